@@ -1,0 +1,208 @@
+//! Whole-model dynamics from the oracle Newton–Euler and a passivity-based
+//! recursion: mass matrix, gravity, a Coriolis matrix with `Ḣ − 2C`
+//! skew-symmetric, forward dynamics and energy (digest §0, §5.1).
+
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+
+use crate::kinematics::forward_kinematics;
+use crate::model::{JointKind, Model};
+use crate::rnea::inverse_dynamics_with_gravity;
+
+/// `H(q)`, including rotor inertia: column `j` is Newton–Euler with
+/// `q̇ = 0`, `q̈ = e_j` and no gravity.
+pub fn mass_matrix(model: &Model, q: &[f64]) -> DMatrix<f64> {
+    let n = model.dof();
+    let zero = vec![0.0; n];
+    let mut h = DMatrix::zeros(n, n);
+    for j in 0..n {
+        let mut e = vec![0.0; n];
+        e[j] = 1.0;
+        h.set_column(
+            j,
+            &inverse_dynamics_with_gravity(model, q, &zero, &e, &Vector3::zeros()),
+        );
+    }
+    h
+}
+
+/// `g(q)`: Newton–Euler at rest.
+pub fn gravity_torque(model: &Model, q: &[f64]) -> DVector<f64> {
+    let zero = vec![0.0; model.dof()];
+    inverse_dynamics_with_gravity(model, q, &zero, &zero, &model.gravity)
+}
+
+/// Spatial motion `(ω, v)` and force `(n, f)` vectors as 3-vector pairs.
+type Pair = (Vector3<f64>, Vector3<f64>);
+
+fn motion_cross((w, v): &Pair, (w2, v2): &Pair) -> Pair {
+    (w.cross(w2), w.cross(v2) + v.cross(w2))
+}
+
+fn force_cross((w, v): &Pair, (n, f): &Pair) -> Pair {
+    (w.cross(n) + v.cross(f), w.cross(f))
+}
+
+fn add((a, b): Pair, (c, d): Pair) -> Pair {
+    (a + c, b + d)
+}
+
+/// The passivity-based recursion of digest §5.1 (Niemeyer & Slotine):
+/// `H q̈_r + C(q, q̇) q̇_r + g` with a `C` for which `Ḣ − 2C` is
+/// skew-symmetric, rigid-body terms only (no rotor inertia or friction).
+pub fn passivity_torque(
+    model: &Model,
+    q: &[f64],
+    qd: &[f64],
+    qd_ref: &[f64],
+    qdd_ref: &[f64],
+    gravity: &Vector3<f64>,
+) -> DVector<f64> {
+    let n = model.dof();
+    let mut rot: Vec<Matrix3<f64>> = Vec::with_capacity(n);
+    let mut pos: Vec<Vector3<f64>> = Vec::with_capacity(n);
+    let mut v: Vec<Pair> = Vec::with_capacity(n);
+    let mut vr: Vec<Pair> = Vec::with_capacity(n);
+    let mut ar: Vec<Pair> = Vec::with_capacity(n);
+    let mut f: Vec<Pair> = Vec::with_capacity(n);
+    let zero = Vector3::zeros();
+    for i in 0..n {
+        let joint = &model.joints[i];
+        let x = joint.transform(q[i]);
+        let r = *x.rotation.to_rotation_matrix().matrix();
+        let p = x.translation.vector;
+        let rt = r.transpose();
+        let transform = |(w, lin): &Pair| (rt * w, rt * (lin + w.cross(&p)));
+        let (v_p, vr_p, ar_p) = match joint.parent {
+            Some(k) => (v[k], vr[k], ar[k]),
+            None => ((zero, zero), (zero, zero), (zero, -gravity)),
+        };
+        let a = joint.axis.into_inner();
+        let s: Pair = match joint.kind {
+            JointKind::Revolute => (a, zero),
+            JointKind::Prismatic => (zero, a),
+        };
+        let scale = |(x, y): &Pair, k: f64| (x * k, y * k);
+        let vi = add(transform(&v_p), scale(&s, qd[i]));
+        let vri = add(transform(&vr_p), scale(&s, qd_ref[i]));
+        let ari = add(
+            add(transform(&ar_p), scale(&s, qdd_ref[i])),
+            motion_cross(&vi, &scale(&s, qd_ref[i])),
+        );
+        let body = &model.bodies[i].inertia;
+        let (m, c, i_o) = (body.mass, body.com * body.mass, body.inertia_origin());
+        let inertia = |(w, lin): &Pair| (i_o * w + c.cross(lin), lin * m - c.cross(w));
+        let gyro = add(
+            add(
+                force_cross(&vi, &inertia(&vri)),
+                scale(&inertia(&motion_cross(&vi, &vri)), -1.0),
+            ),
+            force_cross(&vri, &inertia(&vi)),
+        );
+        f.push(add(inertia(&ari), scale(&gyro, 0.5)));
+        rot.push(r);
+        pos.push(p);
+        v.push(vi);
+        vr.push(vri);
+        ar.push(ari);
+    }
+    let mut tau = DVector::zeros(n);
+    for i in (0..n).rev() {
+        let joint = &model.joints[i];
+        let a = joint.axis.into_inner();
+        let (moment, force) = f[i];
+        tau[i] = match joint.kind {
+            JointKind::Revolute => a.dot(&moment),
+            JointKind::Prismatic => a.dot(&force),
+        };
+        if let Some(k) = joint.parent {
+            let fp = rot[i] * force;
+            f[k].0 += rot[i] * moment + pos[i].cross(&fp);
+            f[k].1 += fp;
+        }
+    }
+    tau
+}
+
+/// A Coriolis matrix `C(q, q̇)` with `C q̇` the velocity terms and
+/// `Ḣ − 2C` skew-symmetric (column `j` from §5.1 with `q̇_r = e_j`).
+pub fn coriolis_matrix(model: &Model, q: &[f64], qd: &[f64]) -> DMatrix<f64> {
+    let n = model.dof();
+    let zero = vec![0.0; n];
+    let mut c = DMatrix::zeros(n, n);
+    for j in 0..n {
+        let mut e = vec![0.0; n];
+        e[j] = 1.0;
+        c.set_column(
+            j,
+            &passivity_torque(model, q, qd, &e, &zero, &Vector3::zeros()),
+        );
+    }
+    c
+}
+
+/// Why forward dynamics failed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ForwardDynamicsError {
+    /// `H(q)` is not positive definite (massless subtree or bad data).
+    SingularMassMatrix,
+}
+
+/// `q̈ = H⁻¹ (τ − C q̇ − g − f)` by Cholesky.
+pub fn forward_dynamics(
+    model: &Model,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> Result<DVector<f64>, ForwardDynamicsError> {
+    let zero = vec![0.0; model.dof()];
+    let bias = inverse_dynamics_with_gravity(model, q, qd, &zero, &model.gravity);
+    let h = mass_matrix(model, q);
+    let chol = h
+        .cholesky()
+        .ok_or(ForwardDynamicsError::SingularMassMatrix)?;
+    Ok(chol.solve(&(DVector::from_column_slice(tau) - bias)))
+}
+
+/// Kinetic energy computed from body velocities (independent of `H`),
+/// rotor energy `½ I_m q̇²` included.
+pub fn kinetic_energy(model: &Model, q: &[f64], qd: &[f64]) -> f64 {
+    let n = model.dof();
+    let mut w: Vec<Vector3<f64>> = Vec::with_capacity(n);
+    let mut v: Vec<Vector3<f64>> = Vec::with_capacity(n);
+    let mut energy = 0.0;
+    for i in 0..n {
+        let joint = &model.joints[i];
+        let x = joint.transform(q[i]);
+        let rt = x.rotation.inverse();
+        let p = x.translation.vector;
+        let (w_p, v_p) = joint
+            .parent
+            .map_or((Vector3::zeros(), Vector3::zeros()), |k| (w[k], v[k]));
+        let a = joint.axis.into_inner();
+        let (mut wi, mut vi) = (rt * w_p, rt * (v_p + w_p.cross(&p)));
+        match joint.kind {
+            JointKind::Revolute => wi += a * qd[i],
+            JointKind::Prismatic => vi += a * qd[i],
+        }
+        let body = &model.bodies[i].inertia;
+        let vc = vi + wi.cross(&body.com);
+        energy += 0.5 * body.mass * vc.norm_squared()
+            + 0.5 * wi.dot(&(body.inertia_com * wi))
+            + 0.5 * joint.rotor_inertia * qd[i] * qd[i];
+        w.push(wi);
+        v.push(vi);
+    }
+    energy
+}
+
+/// Potential energy `−Σ m gᵀ p_c` (base frame).
+pub fn potential_energy(model: &Model, q: &[f64]) -> f64 {
+    forward_kinematics(model, q)
+        .iter()
+        .zip(&model.bodies)
+        .map(|(pose, body)| {
+            let c = pose.transform_point(&body.inertia.com.into()).coords;
+            -body.inertia.mass * model.gravity.dot(&c)
+        })
+        .sum()
+}

@@ -1,0 +1,72 @@
+//! dynreg's code generator and everything it stands on: validated robot
+//! models read from URDF or Denavit–Hartenberg tables, generic (run-time)
+//! dynamics and regressors used as the oracle, and the symbolic generator
+//! that emits unrolled, allocation-free Rust.
+
+pub mod dh;
+pub mod dynamics;
+pub mod error;
+pub mod kinematics;
+pub mod lock;
+pub mod model;
+pub mod params;
+pub mod regressor_recursive;
+pub mod rnea;
+pub mod scalar;
+pub mod urdf;
+
+use std::path::Path;
+
+use nalgebra::Vector3;
+
+pub use error::ModelError;
+pub use model::Model;
+
+/// How to read a model: joints to lock and a gravity override.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LoadOptions {
+    /// `(joint name, position)`: the joint is fixed at that position.
+    pub locks: Vec<(String, f64)>,
+    /// Gravity in the base frame; `None` keeps the file's (DH) or
+    /// `[0, 0, −9.81]` (URDF).
+    pub gravity: Option<Vector3<f64>>,
+}
+
+impl LoadOptions {
+    /// Text that identifies the options, hashed into the model fingerprint.
+    pub(crate) fn fingerprint_text(&self) -> String {
+        format!(
+            "{:?}|{:?}",
+            self.locks,
+            self.gravity.map(|g| [g.x, g.y, g.z])
+        )
+    }
+}
+
+/// Reads a model file: `.toml` is a DH table, anything else URDF.
+pub fn load_model(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Model, ModelError> {
+    let path = path.as_ref();
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        ModelError::new(
+            &file,
+            "file",
+            format!("cannot be read: {e}"),
+            "a readable URDF (.urdf) or DH table (.toml) file",
+        )
+    })?;
+    if let Some(g) = &options.gravity
+        && g.iter().any(|x| !x.is_finite())
+    {
+        return Err(ModelError::new(
+            &file,
+            "--gravity",
+            "non-finite gravity",
+            "three finite numbers in m/s²",
+        ));
+    }
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("toml") => dh::from_str(&text, &file, options),
+        _ => urdf::from_str(&text, &file, options),
+    }
+}

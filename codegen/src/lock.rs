@@ -1,0 +1,107 @@
+//! Locking joints at given positions (the way users remove gripper fingers
+//! from an arm): the body of a locked joint is merged exactly into its
+//! parent, its children re-attached, and the model re-indexed. Also runs the
+//! checks every finished model must pass.
+
+use crate::error::ModelError;
+use crate::model::{MergedLink, Model};
+
+/// Locks `locks` (joint name, position) in `model`, then validates it.
+pub fn apply(mut model: Model, locks: &[(String, f64)], file: &str) -> Result<Model, ModelError> {
+    for (name, value) in locks {
+        let element = format!("--lock {name}={value}");
+        let Some(k) = model.joint_index(name) else {
+            return Err(ModelError::new(
+                file,
+                element,
+                format!("there is no moving joint '{name}'"),
+                format!("one of {}", model.joint_names().join(", ")),
+            ));
+        };
+        if !value.is_finite() {
+            return Err(ModelError::new(
+                file,
+                element,
+                "non-finite lock position",
+                "a finite position in radians (metres for prismatic joints)",
+            ));
+        }
+        lock_joint(&mut model, k, *value);
+    }
+    finish(model, file)
+}
+
+fn lock_joint(model: &mut Model, k: usize, value: f64) {
+    let joint = model.joints.remove(k);
+    let body = model.bodies.remove(k);
+    if let Some((lo, hi)) = joint.limits
+        && !(lo..=hi).contains(&value)
+    {
+        model.warnings.push(format!(
+            "joint '{}' locked at {value}, outside its limits [{lo}, {hi}]",
+            joint.name
+        ));
+    }
+    let offset = joint.transform(value);
+    let reindex = |p: usize| if p > k { p - 1 } else { p };
+    let new_parent = joint.parent.map(reindex);
+    for j in &mut model.joints {
+        match j.parent {
+            Some(p) if p == k => {
+                j.parent = new_parent;
+                j.origin = offset * j.origin;
+            }
+            Some(p) => j.parent = Some(reindex(p)),
+            None => {}
+        }
+    }
+    for f in &mut model.frames {
+        match f.body {
+            Some(b) if b == k => {
+                f.body = new_parent;
+                f.offset = offset * f.offset;
+            }
+            Some(b) => f.body = Some(reindex(b)),
+            None => {}
+        }
+    }
+    let target = match new_parent {
+        Some(p) => &mut model.bodies[p],
+        None => &mut model.base,
+    };
+    target.inertia = target.inertia.combined(&body.inertia.transformed(&offset));
+    target.merged.push(MergedLink {
+        link: body.name,
+        via_joint: joint.name,
+        locked_at: Some(value),
+    });
+    target.merged.extend(body.merged);
+}
+
+fn finish(mut model: Model, file: &str) -> Result<Model, ModelError> {
+    if model.joints.is_empty() {
+        return Err(ModelError::new(
+            file,
+            "robot",
+            "has no moving joint (after locking)",
+            "at least one revolute, continuous or prismatic joint",
+        ));
+    }
+    for (b, body) in model.bodies.iter().enumerate() {
+        if body.inertia.is_zero() {
+            let carries_mass = (b..model.dof())
+                .any(|c| model.ancestors(c).contains(&b) && !model.bodies[c].inertia.is_zero());
+            model.warnings.push(format!(
+                "body '{}' moved by joint '{}' is massless{}",
+                body.name,
+                model.joints[b].name,
+                if carries_mass {
+                    ""
+                } else {
+                    " and carries nothing with mass: the mass matrix is singular"
+                }
+            ));
+        }
+    }
+    Ok(model)
+}

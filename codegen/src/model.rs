@@ -1,0 +1,261 @@
+//! The validated robot model: a fixed-base kinematic tree of rigid bodies and
+//! one-degree-of-freedom joints, holding constants only (geometry, inertias,
+//! drive parameters, gravity).
+//!
+//! Per-call quantities (velocities, accelerations, force buffers) never live
+//! here; the algorithms take `&Model` and allocate or receive their own
+//! workspace, as Pinocchio separates `Model` from `Data`.
+//!
+//! Conventions (thesis digest §0):
+//! * every moving joint `i` carries body `i`; joint order is the order of the
+//!   rows of every regressor and of every `q` vector;
+//! * a body's frame is its joint frame after the joint motion, i.e. the URDF
+//!   child-link frame (for modified DH: frame `i`);
+//! * `origin` maps the parent body frame to the joint frame at `q = 0`:
+//!   `ᵖX_j = origin · Motion(q)`.
+
+use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
+
+/// Kind of a moving joint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about `axis` by `q` radians.
+    Revolute,
+    /// Translation along `axis` by `q` metres.
+    Prismatic,
+}
+
+impl JointKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "revolute",
+            JointKind::Prismatic => "prismatic",
+        }
+    }
+}
+
+/// Mass, centre of mass and inertia about the centre of mass, all in one
+/// frame's axes (the tensor uses the standard sign convention: off-diagonal
+/// entries are `−∫xy dm`, as URDF's `ixy`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidInertia {
+    pub mass: f64,
+    pub com: Vector3<f64>,
+    pub inertia_com: Matrix3<f64>,
+}
+
+impl RigidInertia {
+    pub fn zero() -> Self {
+        RigidInertia {
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia_com: Matrix3::zeros(),
+        }
+    }
+
+    pub fn is_zero(&self) -> bool {
+        self.mass == 0.0 && self.inertia_com.iter().all(|&x| x == 0.0)
+    }
+
+    /// The same body expressed in a parent frame where this frame sits at
+    /// `pose` (`parent_X_this`).
+    pub fn transformed(&self, pose: &Isometry3<f64>) -> Self {
+        let r = pose.rotation.to_rotation_matrix();
+        RigidInertia {
+            mass: self.mass,
+            com: pose.transform_point(&self.com.into()).coords,
+            inertia_com: r.matrix() * self.inertia_com * r.matrix().transpose(),
+        }
+    }
+
+    /// Inertia tensor about the frame origin (parallel-axis theorem).
+    pub fn inertia_origin(&self) -> Matrix3<f64> {
+        let c = self.com;
+        self.inertia_com + self.mass * (Matrix3::identity() * c.norm_squared() - c * c.transpose())
+    }
+
+    /// The union of two bodies given in the same frame: exact mass, centre
+    /// of mass and inertia about the new centre of mass.
+    pub fn combined(&self, other: &RigidInertia) -> Self {
+        let mass = self.mass + other.mass;
+        if mass == 0.0 {
+            return RigidInertia {
+                mass: 0.0,
+                com: Vector3::zeros(),
+                inertia_com: self.inertia_com + other.inertia_com,
+            };
+        }
+        let com = (self.com * self.mass + other.com * other.mass) / mass;
+        let shift = |b: &RigidInertia| {
+            let d = b.com - com;
+            b.inertia_com + b.mass * (Matrix3::identity() * d.norm_squared() - d * d.transpose())
+        };
+        RigidInertia {
+            mass,
+            com,
+            inertia_com: shift(self) + shift(other),
+        }
+    }
+}
+
+/// A moving joint; joint `i` carries body `i`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint {
+    pub name: String,
+    pub kind: JointKind,
+    /// Parent body index, `None` for the fixed base.
+    pub parent: Option<usize>,
+    /// Parent body frame to joint frame at `q = 0`.
+    pub origin: Isometry3<f64>,
+    /// Unit joint axis in the joint (= body) frame.
+    pub axis: Unit<Vector3<f64>>,
+    /// Rotor inertia reflected to the joint (kg·m² or kg), adds `I_m q̈`.
+    pub rotor_inertia: f64,
+    /// Viscous friction coefficient, adds `F_v q̇`.
+    pub viscous: f64,
+    /// Coulomb friction level, adds `F_c sign(q̇)`.
+    pub coulomb: f64,
+    /// Position limits `(lower, upper)` if the source gives them.
+    pub limits: Option<(f64, f64)>,
+}
+
+impl Joint {
+    /// Joint motion `Motion(q)` in the joint frame.
+    pub fn motion(&self, q: f64) -> Isometry3<f64> {
+        match self.kind {
+            JointKind::Revolute => Isometry3::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&self.axis, q),
+            ),
+            JointKind::Prismatic => Isometry3::from_parts(
+                Translation3::from(self.axis.into_inner() * q),
+                UnitQuaternion::identity(),
+            ),
+        }
+    }
+
+    /// Parent body frame to this body's frame at position `q`.
+    pub fn transform(&self, q: f64) -> Isometry3<f64> {
+        self.origin * self.motion(q)
+    }
+}
+
+/// A rigid body carried by one moving joint, with everything rigidly
+/// attached to it merged in.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    /// Name of the link whose frame is the body frame.
+    pub name: String,
+    /// Inertia in the body frame.
+    pub inertia: RigidInertia,
+    /// Links merged into this body through fixed or locked joints, with the
+    /// joint that attached each.
+    pub merged: Vec<MergedLink>,
+}
+
+/// A link folded into a body through a fixed (or locked) joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MergedLink {
+    pub link: String,
+    pub via_joint: String,
+    pub locked_at: Option<f64>,
+}
+
+/// A named frame of the source model (every URDF link, every DH frame)
+/// located on a body.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    pub name: String,
+    /// Body the frame is fixed to, `None` for the base.
+    pub body: Option<usize>,
+    /// Body frame to this frame.
+    pub offset: Isometry3<f64>,
+}
+
+/// The validated model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    pub name: String,
+    /// SHA-256 of the source bytes and the load options (first 16 hex
+    /// digits), written into generated headers to tell models apart.
+    pub content_hash: String,
+    /// Gravity in the base frame (m/s²).
+    pub gravity: Vector3<f64>,
+    pub joints: Vec<Joint>,
+    pub bodies: Vec<Body>,
+    /// Name of the base link and the links merged into it.
+    pub base: Body,
+    pub frames: Vec<Frame>,
+    /// Non-fatal findings (triangle inequality, massless bodies, …).
+    pub warnings: Vec<String>,
+}
+
+impl Model {
+    /// Number of moving joints.
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    pub fn joint_names(&self) -> Vec<String> {
+        self.joints.iter().map(|j| j.name.clone()).collect()
+    }
+
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+
+    pub fn frame(&self, name: &str) -> Option<&Frame> {
+        self.frames.iter().find(|f| f.name == name)
+    }
+
+    /// Whether any joint has a nonzero rotor inertia or friction.
+    pub fn has_drive_terms(&self) -> bool {
+        self.joints
+            .iter()
+            .any(|j| j.rotor_inertia != 0.0 || j.viscous != 0.0 || j.coulomb != 0.0)
+    }
+
+    /// Body indices from body `i` up to the root (inclusive of `i`).
+    pub fn ancestors(&self, i: usize) -> Vec<usize> {
+        let mut out = vec![i];
+        let mut k = i;
+        while let Some(p) = self.joints[k].parent {
+            out.push(p);
+            k = p;
+        }
+        out
+    }
+
+    /// The same model without rotor inertia and friction (the rigid-body
+    /// part that URDF-based libraries compute).
+    pub fn rigid_only(&self) -> Model {
+        let mut m = self.clone();
+        for j in &mut m.joints {
+            j.rotor_inertia = 0.0;
+            j.viscous = 0.0;
+            j.coulomb = 0.0;
+        }
+        m
+    }
+
+    /// The same model with another gravity vector.
+    pub fn with_gravity(&self, gravity: Vector3<f64>) -> Model {
+        let mut m = self.clone();
+        m.gravity = gravity;
+        m
+    }
+}
+
+/// SHA-256 over the given parts (each length-prefixed), first 16 hex digits.
+pub fn fingerprint(parts: &[&[u8]]) -> String {
+    use sha2::{Digest, Sha256};
+    let mut hasher = Sha256::new();
+    for part in parts {
+        hasher.update((part.len() as u64).to_le_bytes());
+        hasher.update(part);
+    }
+    hasher.finalize()[..8]
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}

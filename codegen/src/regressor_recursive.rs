@@ -1,0 +1,310 @@
+//! The recursive regressor, thesis Algorithm 2.1 [2.87]–[2.106] (digest §3),
+//! for the 16-parameter (thesis) and the 10-parameter (standard) vectors,
+//! on chains and trees, with general joint axes and prismatic joints
+//! [2.3a]–[2.5a].
+//!
+//! Generic over [`Real`]: with `f64` it is the run-time (generic) regressor;
+//! with expression-graph nodes it builds the symbolic regressor that the
+//! code generator emits.
+//!
+//! The inward pass of Algorithm 2.1 is linear and separates by column
+//! block: the block of body `d` in `Λ_i, Π_i` is nonzero only for the
+//! ancestors `i` of `d`. So each body's 6 × k block (force rows `A_d`
+//! [2.88], moment rows `Φ_d + E_d` [2.90]–[2.94], here about the body
+//! origin) is transported up its ancestor chain with
+//! `Λ ← R Λ`, `Π ← R Π + Ω(P) R Λ` [2.102]–[2.105], and row `i` of `Y`
+//! reads `aᵢᵀ Π` (revolute) or `aᵢᵀ Λ` (prismatic) [2.106]. No structurally
+//! zero block is ever formed.
+
+use nalgebra::{DMatrix, Matrix3, Vector3};
+
+use crate::model::{JointKind, Model};
+use crate::params::{ParamKind, ParamLayout};
+use crate::scalar::Real;
+
+/// Rounds geometry constants that are zero or ±1 up to floating-point noise
+/// (e.g. `cos 90°`), so that the symbolic graph sees the exact structure.
+pub fn snap(x: f64) -> f64 {
+    if x.abs() < 1e-13 {
+        0.0
+    } else if (x.abs() - 1.0).abs() < 1e-13 {
+        x.signum()
+    } else {
+        x
+    }
+}
+
+fn constant_matrix<T: Real>(m: &Matrix3<f64>) -> Matrix3<T> {
+    m.map(|x| T::constant(snap(x)))
+}
+
+fn constant_vector<T: Real>(v: &Vector3<f64>) -> Vector3<T> {
+    v.map(|x| T::constant(snap(x)))
+}
+
+/// Outward-pass quantities of every body, in its own frame [2.3]–[2.5].
+pub struct Kinematics<T: Real> {
+    /// `R(parent → i)`: body `i`'s axes in the parent frame.
+    pub rot: Vec<Matrix3<T>>,
+    /// `P(parent, i)`: body `i`'s origin in the parent frame.
+    pub pos: Vec<Vector3<T>>,
+    pub w: Vec<Vector3<T>>,
+    pub wd: Vec<Vector3<T>>,
+    /// Linear acceleration of the body origin, gravity included as a base
+    /// acceleration `v̇₀ = −g`.
+    pub vd: Vec<Vector3<T>>,
+}
+
+/// Joint placement `R(parent → i)`, `P(parent, i)` at position `q`.
+/// Revolute about unit axis `a`: `R = R_o (c (1 − a aᵀ) + s Ω(a) + a aᵀ)`.
+pub fn joint_placement<T: Real>(model: &Model, i: usize, q: T) -> (Matrix3<T>, Vector3<T>) {
+    let joint = &model.joints[i];
+    let r_o = *joint.origin.rotation.to_rotation_matrix().matrix();
+    let p_o = joint.origin.translation.vector;
+    let a = joint.axis.into_inner();
+    match joint.kind {
+        JointKind::Revolute => {
+            let aat = a * a.transpose();
+            let cos_part = constant_matrix::<T>(&(r_o * (Matrix3::identity() - aat)));
+            let sin_part = constant_matrix::<T>(&(r_o * a.cross_matrix()));
+            let fixed_part = constant_matrix::<T>(&(r_o * aat));
+            let (s, c) = (q.sin(), q.cos());
+            let rot = cos_part.map(|x| x * c) + sin_part.map(|x| x * s) + fixed_part;
+            (rot, constant_vector(&p_o))
+        }
+        JointKind::Prismatic => {
+            let dir = constant_vector::<T>(&(r_o * a));
+            (
+                constant_matrix(&r_o),
+                constant_vector::<T>(&p_o) + dir.map(|x| x * q),
+            )
+        }
+    }
+}
+
+/// The outward pass of Algorithm 2.1 (no parameters involved).
+pub fn outward<T: Real>(model: &Model, q: &[T], qd: &[T], qdd: &[T]) -> Kinematics<T> {
+    let n = model.dof();
+    let gravity = constant_vector::<T>(&model.gravity);
+    let mut kin = Kinematics {
+        rot: Vec::with_capacity(n),
+        pos: Vec::with_capacity(n),
+        w: Vec::with_capacity(n),
+        wd: Vec::with_capacity(n),
+        vd: Vec::with_capacity(n),
+    };
+    for i in 0..n {
+        let joint = &model.joints[i];
+        let (rot, pos) = joint_placement(model, i, q[i]);
+        let (w_p, wd_p, vd_p) = match joint.parent {
+            Some(p) => (kin.w[p], kin.wd[p], kin.vd[p]),
+            None => (Vector3::zeros(), Vector3::zeros(), -gravity),
+        };
+        let rt = rot.transpose();
+        let z = constant_vector::<T>(&joint.axis.into_inner());
+        let w_in = rt * w_p;
+        let vd_origin = rt * (wd_p.cross(&pos) + w_p.cross(&w_p.cross(&pos)) + vd_p);
+        let (w, wd, vd) = match joint.kind {
+            JointKind::Revolute => {
+                let zqd = z * qd[i];
+                (
+                    w_in + zqd,
+                    rt * wd_p + w_in.cross(&zqd) + z * qdd[i],
+                    vd_origin,
+                )
+            }
+            JointKind::Prismatic => {
+                let zqd = z * qd[i];
+                let two = T::constant(2.0);
+                (
+                    w_in,
+                    rt * wd_p,
+                    vd_origin + w_in.cross(&zqd) * two + z * qdd[i],
+                )
+            }
+        };
+        kin.rot.push(rot);
+        kin.pos.push(pos);
+        kin.w.push(w);
+        kin.wd.push(wd);
+        kin.vd.push(vd);
+    }
+    kin
+}
+
+/// One regressor column of a body: the force and the moment about the body
+/// origin that a unit value of the parameter produces, in the body frame.
+pub type Wrench<T> = (Vector3<T>, Vector3<T>);
+
+/// `E w` for the symmetric unit matrix of tensor entry `(j, k)`.
+fn unit_sym<T: Real>(j: usize, k: usize, w: &Vector3<T>) -> Vector3<T> {
+    let mut out = Vector3::zeros();
+    out[j] = w[k];
+    if j != k {
+        out[k] = w[j];
+    }
+    out
+}
+
+/// Index pairs of the six inertia-like entries, in each parameter order.
+const PAIRS10: [(usize, usize); 6] = [(0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2)];
+const PAIRS16_MPP: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
+
+/// The body regressor of body `i` (6 × k, as columns): [2.87]–[2.94] for
+/// 16 parameters, the standard Newton–Euler body regressor for 10.
+pub fn body_columns<T: Real>(kind: ParamKind, kin: &Kinematics<T>, i: usize) -> Vec<Wrench<T>> {
+    let (w, wd, vd) = (kin.w[i], kin.wd[i], kin.vd[i]);
+    // Hm = Ω(ω̇) + ω ωᵀ − |ω|² 1  [2.89]: ω̇ × p + ω × (ω × p) = Hm p.
+    let w2 = w.dot(&w);
+    let omega_wd = Matrix3::new(
+        T::zero(),
+        -wd.z,
+        wd.y,
+        wd.z,
+        T::zero(),
+        -wd.x,
+        -wd.y,
+        wd.x,
+        T::zero(),
+    );
+    let hm = omega_wd + w * w.transpose() - Matrix3::from_diagonal_element(w2);
+    let zero = Vector3::zeros();
+    let e = |a: usize| {
+        let mut v = Vector3::zeros();
+        v[a] = T::one();
+        v
+    };
+    let mut cols = Vec::with_capacity(kind.per_body());
+    // m: F = v̇ [2.88]
+    cols.push((vd, zero));
+    // m·p: F = Hm e_a, moment p × F gives e_a × v̇ [2.93]
+    for a in 0..3 {
+        cols.push((hm.column(a).into_owned(), e(a).cross(&vd)));
+    }
+    match kind {
+        ParamKind::Ten => {
+            // Inertia about the origin: n = I ω̇ + ω × I ω.
+            for &(j, k) in &PAIRS10 {
+                cols.push((zero, unit_sym(j, k, &wd) + w.cross(&unit_sym(j, k, &w))));
+            }
+        }
+        ParamKind::Sixteen => {
+            // m·pa·pb: p × Hm p collected per entry (Ψ, [A.13]–[A.21]).
+            for &(a, b) in &PAIRS16_MPP {
+                let ha = hm.column(a).into_owned();
+                let hb = hm.column(b).into_owned();
+                let n = if a == b {
+                    e(a).cross(&ha)
+                } else {
+                    e(a).cross(&hb) + e(b).cross(&ha)
+                };
+                cols.push((zero, n));
+            }
+            // Inertia about the COM with positive products: ᶜI d = B(d) θ3,
+            // N = B(ω̇) θ3 + Ω(ω) B(ω) θ3 [2.90, 2.91, A.11].
+            for &(j, k) in &PAIRS16_MPP {
+                let sign = if j == k { T::one() } else { -T::one() };
+                let n = unit_sym(j, k, &wd) + w.cross(&unit_sym(j, k, &w));
+                cols.push((zero, n * sign));
+            }
+        }
+    }
+    cols
+}
+
+/// Moves a wrench from a body frame to its parent frame: [2.102]–[2.105].
+pub fn to_parent<T: Real>(rot: &Matrix3<T>, pos: &Vector3<T>, (f, n): &Wrench<T>) -> Wrench<T> {
+    let f_p = rot * f;
+    (f_p, rot * n + pos.cross(&f_p))
+}
+
+/// The joint's generalised force from a wrench in its body frame [2.106].
+pub fn project<T: Real>(model: &Model, i: usize, (f, n): &Wrench<T>) -> T {
+    let z = constant_vector::<T>(&model.joints[i].axis.into_inner());
+    match model.joints[i].kind {
+        JointKind::Revolute => z.dot(n),
+        JointKind::Prismatic => z.dot(f),
+    }
+}
+
+/// The regressor `Y(q, q̇, q̈)` (DOF × layout.count), `τ = Y θ`.
+pub fn regressor<T: Real>(
+    model: &Model,
+    layout: ParamLayout,
+    q: &[T],
+    qd: &[T],
+    qdd: &[T],
+) -> DMatrix<T> {
+    let n = model.dof();
+    let kin = outward(model, q, qd, qdd);
+    let mut y = DMatrix::zeros(n, layout.count(model));
+    for d in 0..n {
+        let offset = layout.body_offset(d);
+        for (k, col) in body_columns(layout.kind, &kin, d).into_iter().enumerate() {
+            let mut wrench = col;
+            let mut i = d;
+            loop {
+                y[(i, offset + k)] = project(model, i, &wrench);
+                match model.joints[i].parent {
+                    Some(p) => {
+                        wrench = to_parent(&kin.rot[i], &kin.pos[i], &wrench);
+                        i = p;
+                    }
+                    None => break,
+                }
+            }
+        }
+    }
+    if layout.drive {
+        for i in 0..n {
+            let c = layout.drive_offset(model, i);
+            y[(i, c)] = qdd[i];
+            y[(i, c + 1)] = qd[i];
+            y[(i, c + 2)] = qd[i].sign();
+        }
+    }
+    y
+}
+
+/// `τ = Y(q, q̇, q̈) θ` computed without forming `Y`: each body's wrench
+/// is its columns contracted with θ, then one inward pass.
+pub fn inverse_dynamics<T: Real>(
+    model: &Model,
+    layout: ParamLayout,
+    q: &[T],
+    qd: &[T],
+    qdd: &[T],
+    theta: &[T],
+) -> Vec<T> {
+    let n = model.dof();
+    let kin = outward(model, q, qd, qdd);
+    let mut wrenches: Vec<Wrench<T>> = (0..n)
+        .map(|d| {
+            let offset = layout.body_offset(d);
+            body_columns(layout.kind, &kin, d)
+                .into_iter()
+                .enumerate()
+                .fold(
+                    (Vector3::zeros(), Vector3::zeros()),
+                    |(f, m), (k, (cf, cn))| {
+                        let t = theta[offset + k];
+                        (f + cf * t, m + cn * t)
+                    },
+                )
+        })
+        .collect();
+    let mut tau = vec![T::zero(); n];
+    for i in (0..n).rev() {
+        tau[i] = project(model, i, &wrenches[i]);
+        if layout.drive {
+            let c = layout.drive_offset(model, i);
+            tau[i] += theta[c] * qdd[i] + theta[c + 1] * qd[i] + theta[c + 2] * qd[i].sign();
+        }
+        if let Some(p) = model.joints[i].parent {
+            let (f, m) = to_parent(&kin.rot[i], &kin.pos[i], &wrenches[i]);
+            wrenches[p].0 += f;
+            wrenches[p].1 += m;
+        }
+    }
+    tau
+}

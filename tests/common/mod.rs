@@ -1,0 +1,223 @@
+//! Random robots (as URDF and DH text, so the parsers are exercised too),
+//! random states and relative-error helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use dynreg_codegen::{LoadOptions, Model, dh, urdf};
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use proptest::prelude::*;
+
+pub fn models_dir() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models")
+}
+
+pub fn shipped(name: &str) -> Model {
+    dynreg_codegen::load_model(models_dir().join(name), &LoadOptions::default())
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// `|a − b|_∞ / max(1, |b|_∞)` over matrices or vectors of equal shape.
+pub fn rel_err<R: nalgebra::Dim, C: nalgebra::Dim, S1, S2>(
+    a: &nalgebra::Matrix<f64, R, C, S1>,
+    b: &nalgebra::Matrix<f64, R, C, S2>,
+) -> f64
+where
+    S1: nalgebra::RawStorage<f64, R, C>,
+    S2: nalgebra::RawStorage<f64, R, C>,
+{
+    assert_eq!(a.shape(), b.shape());
+    let scale = b.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+    a.iter()
+        .zip(b.iter())
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+        / scale
+}
+
+pub fn rel_err_slice(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let scale = b.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+        / scale
+}
+
+/// A random physical inertia about the COM: `R diag(p) Rᵀ` with principal
+/// moments satisfying the triangle inequality.
+fn inertia_strategy() -> impl Strategy<Value = Matrix3<f64>> {
+    (
+        0.01f64..1.0,
+        0.01f64..1.0,
+        0.0f64..1.0,
+        prop::array::uniform3(-3.0f64..3.0),
+    )
+        .prop_map(|(a, b, t, rpy)| {
+            let c = (a - b).abs() + t * (a + b - (a - b).abs());
+            let r = Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]);
+            r.matrix() * Matrix3::from_diagonal(&Vector3::new(a, b, c)) * r.matrix().transpose()
+        })
+}
+
+#[derive(Clone, Debug)]
+pub struct RandomLink {
+    pub parent: usize,
+    pub kind: u8, // 0 revolute, 1 continuous, 2 prismatic, 3 fixed
+    pub xyz: [f64; 3],
+    pub rpy: [f64; 3],
+    pub axis: [f64; 3],
+    pub mass: f64,
+    pub com: [f64; 3],
+    pub inertial_rpy: [f64; 3],
+    pub inertia: Matrix3<f64>,
+}
+
+fn link_strategy(max_parent: usize) -> impl Strategy<Value = RandomLink> {
+    (
+        0..=max_parent,
+        prop_oneof![4 => Just(0u8), 1 => Just(1u8), 2 => Just(2u8), 1 => Just(3u8)],
+        prop::array::uniform3(-0.5f64..0.5),
+        prop::array::uniform3(-3.1f64..3.1),
+        prop::array::uniform3(-1.0f64..1.0).prop_filter("nonzero axis", |a| {
+            a.iter().map(|x| x * x).sum::<f64>() > 0.05
+        }),
+        0.1f64..5.0,
+        prop::array::uniform3(-0.3f64..0.3),
+        prop::array::uniform3(-3.1f64..3.1),
+        inertia_strategy(),
+    )
+        .prop_map(
+            |(parent, kind, xyz, rpy, axis, mass, com, inertial_rpy, inertia)| RandomLink {
+                parent,
+                kind,
+                xyz,
+                rpy,
+                axis,
+                mass,
+                com,
+                inertial_rpy,
+                inertia,
+            },
+        )
+}
+
+/// A random URDF tree of `links.len()` links after the root; link `k + 1`
+/// hangs from link `min(parent, k)`.
+pub fn urdf_text(links: &[RandomLink]) -> String {
+    let mut s = String::from("<robot name=\"random\">\n  <link name=\"root\"/>\n");
+    let v = |a: &[f64; 3]| format!("{:e} {:e} {:e}", a[0], a[1], a[2]);
+    for (k, l) in links.iter().enumerate() {
+        let i = &l.inertia;
+        s += &format!(
+            "  <link name=\"l{}\"><inertial><origin xyz=\"{}\" rpy=\"{}\"/><mass value=\"{:e}\"/>\
+             <inertia ixx=\"{:e}\" ixy=\"{:e}\" ixz=\"{:e}\" iyy=\"{:e}\" iyz=\"{:e}\" izz=\"{:e}\"/></inertial></link>\n",
+            k + 1,
+            v(&l.com),
+            v(&l.inertial_rpy),
+            l.mass,
+            i[(0, 0)],
+            i[(0, 1)],
+            i[(0, 2)],
+            i[(1, 1)],
+            i[(1, 2)],
+            i[(2, 2)]
+        );
+    }
+    for (k, l) in links.iter().enumerate() {
+        let parent = if l.parent.min(k) == 0 {
+            "root".to_string()
+        } else {
+            format!("l{}", l.parent.min(k))
+        };
+        let kind = ["revolute", "continuous", "prismatic", "fixed"][l.kind as usize];
+        s += &format!(
+            "  <joint name=\"j{}\" type=\"{kind}\"><parent link=\"{parent}\"/><child link=\"l{}\"/>\
+             <origin xyz=\"{}\" rpy=\"{}\"/><axis xyz=\"{}\"/><limit lower=\"-3\" upper=\"3\" effort=\"1\" velocity=\"1\"/></joint>\n",
+            k + 1,
+            k + 1,
+            v(&l.xyz),
+            v(&l.rpy),
+            v(&l.axis)
+        );
+    }
+    s + "</robot>\n"
+}
+
+/// Random URDF trees with at least one moving joint.
+pub fn urdf_model_strategy(max_links: usize) -> impl Strategy<Value = (String, Model)> {
+    prop::collection::vec(link_strategy(max_links), 1..=max_links).prop_filter_map(
+        "needs a moving joint",
+        |links| {
+            let text = urdf_text(&links);
+            urdf::from_str(&text, "random.urdf", &LoadOptions::default())
+                .ok()
+                .map(|m| (text, m))
+        },
+    )
+}
+
+/// A random DH chain in either convention as TOML text.
+pub fn dh_text(standard: bool, rows: &[([f64; 4], bool, f64, [f64; 3], Matrix3<f64>)]) -> String {
+    let mut s = format!(
+        "name = \"random_dh\"\nconvention = \"{}\"\nangle_unit = \"rad\"\nproducts_of_inertia = \"tensor\"\ngravity = [0.3, -1.2, -9.81]\n",
+        if standard { "standard" } else { "modified" }
+    );
+    for ([alpha, a, d, theta], prismatic, mass, com, i) in rows {
+        s += &format!(
+            "[[link]]\ntype = \"{}\"\nalpha = {alpha:e}\na = {a:e}\nd = {d:e}\ntheta = {theta:e}\nmass = {mass:e}\ncom = [{:e}, {:e}, {:e}]\ninertia = [{:e}, {:e}, {:e}, {:e}, {:e}, {:e}]\nrotor_inertia = 0.1\nviscous = 0.2\ncoulomb = 0.3\n",
+            if *prismatic { "prismatic" } else { "revolute" },
+            com[0],
+            com[1],
+            com[2],
+            i[(0, 0)],
+            i[(1, 1)],
+            i[(2, 2)],
+            i[(0, 1)],
+            i[(0, 2)],
+            i[(1, 2)]
+        );
+    }
+    s
+}
+
+pub fn dh_model_strategy(max_links: usize) -> impl Strategy<Value = (String, Model)> {
+    (
+        any::<bool>(),
+        prop::collection::vec(
+            (
+                prop::array::uniform4(-1.5f64..1.5),
+                prop::bool::weighted(0.2),
+                0.1f64..5.0,
+                prop::array::uniform3(-0.3f64..0.3),
+                inertia_strategy(),
+            ),
+            1..=max_links,
+        ),
+    )
+        .prop_map(|(standard, rows)| {
+            let text = dh_text(standard, &rows);
+            let model = dh::from_str(&text, "random.toml", &LoadOptions::default())
+                .unwrap_or_else(|e| panic!("{e}\n{text}"));
+            (text, model)
+        })
+}
+
+/// A random state for `n` joints.
+pub fn state_strategy(n: usize) -> impl Strategy<Value = (Vec<f64>, Vec<f64>, Vec<f64>)> {
+    (
+        prop::collection::vec(-3.0f64..3.0, n),
+        prop::collection::vec(-2.0f64..2.0, n),
+        prop::collection::vec(-4.0f64..4.0, n),
+    )
+}
+
+/// Deterministic pseudo-random states for loops over many states.
+pub fn states(n: usize, count: usize, seed: u8) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    use proptest::prelude::Rng;
+    use proptest::test_runner::{RngAlgorithm, TestRng};
+    let mut rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[seed; 32]);
+    let mut draw = |lo: f64, hi: f64, n: usize| -> Vec<f64> {
+        (0..n).map(|_| rng.random_range(lo..hi)).collect()
+    };
+    (0..count)
+        .map(|_| (draw(-3.0, 3.0, n), draw(-2.0, 2.0, n), draw(-4.0, 4.0, n)))
+        .collect()
+}
