@@ -1,1 +1,99 @@
-fn main() {}
+//! `dynreg`: inspect robot models, evaluate their dynamics and generate
+//! code for them.
+
+mod eval;
+mod info;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+use dynreg_codegen::LoadOptions;
+use nalgebra::Vector3;
+
+#[derive(Parser)]
+#[command(
+    name = "dynreg",
+    version,
+    about = "Verified dynamics and regressor code for robot arms"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Joints, bodies, merged links, parameters and warnings of a model.
+    Info {
+        #[command(flatten)]
+        model: ModelArgs,
+    },
+    /// Torques, regressors, mass matrix and gravity at given states.
+    Eval(eval::EvalArgs),
+}
+
+/// How to load a model, shared by every subcommand.
+#[derive(Args, Clone)]
+pub struct ModelArgs {
+    /// A URDF file (.urdf) or a DH table (.toml).
+    pub model: PathBuf,
+    /// Fix a joint at a position (radians, metres for prismatic): JOINT=VALUE. Repeatable.
+    #[arg(long = "lock", value_name = "JOINT=VALUE", value_parser = parse_lock)]
+    pub locks: Vec<(String, f64)>,
+    /// Gravity in the base frame, m/s² (URDF default 0,0,-9.81; DH tables state their own).
+    #[arg(
+        long,
+        value_name = "X,Y,Z",
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        num_args = 1
+    )]
+    pub gravity: Option<Vec<f64>>,
+}
+
+impl ModelArgs {
+    pub fn load(&self) -> Result<dynreg_codegen::Model, String> {
+        let gravity = match &self.gravity {
+            None => None,
+            Some(g) if g.len() == 3 => Some(Vector3::new(g[0], g[1], g[2])),
+            Some(g) => {
+                return Err(format!(
+                    "--gravity takes three numbers X,Y,Z, got {}",
+                    g.len()
+                ));
+            }
+        };
+        let options = LoadOptions {
+            locks: self.locks.clone(),
+            gravity,
+        };
+        dynreg_codegen::load_model(&self.model, &options).map_err(|e| e.to_string())
+    }
+}
+
+fn parse_lock(text: &str) -> Result<(String, f64), String> {
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| format!("'{text}' is not JOINT=VALUE"))?;
+    let value: f64 = value
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{value}' in '{text}' is not a number"))?;
+    Ok((name.trim().to_string(), value))
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Info { model } => info::run(&model),
+        Command::Eval(args) => eval::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}

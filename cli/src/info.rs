@@ -1,0 +1,81 @@
+//! `dynreg info`: what the model reader made of a file.
+
+use dynreg_codegen::params::{ParamKind, ParamLayout};
+
+use crate::ModelArgs;
+
+pub fn run(args: &ModelArgs) -> Result<(), String> {
+    let model = args.load()?;
+    println!("model {} (content hash {})", model.name, model.content_hash);
+    println!(
+        "gravity [{}, {}, {}] m/s², {} moving joints",
+        model.gravity.x,
+        model.gravity.y,
+        model.gravity.z,
+        model.dof()
+    );
+    println!("\njoints (row order of every regressor):");
+    for (i, j) in model.joints.iter().enumerate() {
+        let parent = j.parent.map_or(format!("base '{}'", model.base.name), |p| {
+            format!("'{}'", model.bodies[p].name)
+        });
+        let a = j.axis.into_inner();
+        println!(
+            "  {i:2} {:<20} {:<9} axis [{:.6}, {:.6}, {:.6}]  parent {parent}  carries '{}'",
+            j.name,
+            j.kind.as_str(),
+            a.x,
+            a.y,
+            a.z,
+            model.bodies[i].name
+        );
+        if j.rotor_inertia != 0.0 || j.viscous != 0.0 || j.coulomb != 0.0 {
+            println!(
+                "     rotor inertia {}, viscous {}, Coulomb {}",
+                j.rotor_inertia, j.viscous, j.coulomb
+            );
+        }
+    }
+    println!("\nbodies:");
+    for body in std::iter::once(&model.base).chain(&model.bodies) {
+        let b = &body.inertia;
+        println!(
+            "  {:<20} mass {:.6} kg, COM [{:.6}, {:.6}, {:.6}]",
+            body.name, b.mass, b.com.x, b.com.y, b.com.z
+        );
+        for m in &body.merged {
+            match m.locked_at {
+                Some(v) => println!(
+                    "     merged '{}' (joint '{}' locked at {v})",
+                    m.link, m.via_joint
+                ),
+                None => println!("     merged '{}' (through '{}')", m.link, m.via_joint),
+            }
+        }
+    }
+    let layout = ParamLayout::new(ParamKind::Ten, model.has_drive_terms());
+    println!(
+        "\nparameters (10 per body{}):",
+        if layout.drive {
+            ", then rotor inertia and friction per joint"
+        } else {
+            ""
+        }
+    );
+    for (name, value) in layout
+        .names(&model)
+        .iter()
+        .zip(layout.nominal(&model).iter())
+    {
+        println!("  {name:<28} {value:.9}");
+    }
+    if model.warnings.is_empty() {
+        println!("\nno warnings");
+    } else {
+        println!("\nwarnings:");
+        for w in &model.warnings {
+            println!("  {w}");
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,319 @@
+//! Malformed models: each gives an error naming the file, the element, what
+//! is wrong and what would be accepted; garbage never panics the readers.
+
+use dynreg_codegen::{LoadOptions, dh, load_model, urdf};
+use proptest::prelude::*;
+
+const LINK: &str = r#"<inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#;
+
+fn robot(body: &str) -> String {
+    format!(r#"<robot name="bad"><link name="base"/><link name="a">{LINK}</link>{body}</robot>"#)
+}
+
+fn joint(name: &str, kind: &str, parent: &str, child: &str, extra: &str) -> String {
+    format!(
+        r#"<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>{extra}<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#
+    )
+}
+
+fn urdf_err(text: &str, locks: &[(&str, f64)]) -> String {
+    let options = LoadOptions {
+        locks: locks.iter().map(|(n, v)| (n.to_string(), *v)).collect(),
+        gravity: None,
+    };
+    match urdf::from_str(text, "bad.urdf", &options) {
+        Ok(_) => panic!("accepted:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn assert_mentions(message: &str, parts: &[&str]) {
+    for p in parts {
+        assert!(message.contains(p), "'{message}' does not mention '{p}'");
+    }
+}
+
+#[test]
+fn urdf_errors_name_file_element_problem_and_fix() {
+    let j = |extra: &str| joint("j", "revolute", "base", "a", extra);
+    let cases: Vec<(String, Vec<&str>)> = vec![
+        (
+            robot(&joint("j", "revolute", "nowhere", "a", "")),
+            vec![
+                "bad.urdf",
+                "joint 'j'",
+                "parent link 'nowhere' does not exist",
+                "expected",
+            ],
+        ),
+        (
+            robot(&joint("j", "revolute", "base", "ghost", "")),
+            vec!["joint 'j'", "child link 'ghost'"],
+        ),
+        (
+            format!(
+                r#"<robot name="bad"><link name="a">{LINK}</link><link name="b">{LINK}</link>{}{}</robot>"#,
+                joint("j1", "revolute", "a", "b", ""),
+                joint("j2", "revolute", "b", "a", "")
+            ),
+            vec!["robot", "cycle"],
+        ),
+        (
+            format!(
+                r#"<robot name="bad"><link name="base"/><link name="a">{LINK}</link><link name="b">{LINK}</link><link name="c">{LINK}</link>{}{}{}</robot>"#,
+                joint("j0", "revolute", "base", "a", ""),
+                joint("j1", "revolute", "b", "c", ""),
+                joint("j2", "revolute", "c", "b", "")
+            ),
+            vec!["link 'b'", "not reachable from the root", "cycle"],
+        ),
+        (
+            robot(
+                &(joint("j1", "revolute", "base", "a", "")
+                    + &joint("j2", "revolute", "base", "a", "")),
+            ),
+            vec!["joint 'j2'", "already the child of joint 'j1'", "a tree"],
+        ),
+        (
+            format!(r#"<robot name="bad"><link name="base"/><link name="base"/></robot>"#),
+            vec!["link 'base'", "name used twice", "unique link names"],
+        ),
+        (
+            format!(
+                r#"<robot name="bad"><link name="base"/><link name="a">{LINK}</link><link name="b">{LINK}</link>{}{}</robot>"#,
+                joint("j", "revolute", "base", "a", ""),
+                joint("j", "revolute", "a", "b", "")
+            ),
+            vec!["joint 'j'", "name used twice"],
+        ),
+        (
+            robot(&j(r#"<axis xyz="0 0 0"/>"#)),
+            vec!["joint 'j'", "zero vector", "nonzero axis"],
+        ),
+        (
+            robot(&j(r#"<axis xyz="0 nan 1"/>"#)),
+            vec!["joint 'j'", "<axis>", "non-finite"],
+        ),
+        (
+            robot(&j(r#"<origin xyz="0 inf 0"/>"#)),
+            vec!["joint 'j'", "<origin>", "non-finite"],
+        ),
+        (
+            format!(
+                r#"<robot name="bad"><link name="base"/><link name="a"><inertial><mass value="-1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>{}</robot>"#,
+                j("")
+            ),
+            vec!["link 'a'", "negative mass"],
+        ),
+        (
+            format!(
+                r#"<robot name="bad"><link name="base"/><link name="a"><inertial><mass value="1"/><inertia ixx="1" ixy="2" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>{}</robot>"#,
+                j("")
+            ),
+            vec!["link 'a'", "not positive semi-definite"],
+        ),
+        (
+            format!(
+                r#"<robot name="bad"><link name="base"/><link name="a"><inertial><mass value="NaN"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>{}</robot>"#,
+                j("")
+            ),
+            vec!["link 'a'", "non-finite"],
+        ),
+        (
+            robot(&joint("j", "floating", "base", "a", "")),
+            vec![
+                "joint 'j'",
+                "unsupported joint type 'floating'",
+                "revolute, continuous, prismatic or fixed",
+            ],
+        ),
+        (
+            robot(&joint("j", "planar", "base", "a", "")),
+            vec!["unsupported joint type 'planar'"],
+        ),
+        (
+            robot(&joint("j", "fixed", "base", "a", "")),
+            vec!["no moving joint"],
+        ),
+        (
+            robot(&j(r#"<dynamics damping="-1"/>"#)),
+            vec!["joint 'j'", "negative"],
+        ),
+        (
+            "<robot name=\"x\"><link name=\"a\"></robot>".to_string(),
+            vec!["bad.urdf", "not a readable URDF"],
+        ),
+        ("not xml at all".to_string(), vec!["bad.urdf", "document"]),
+        (
+            r#"<robot name="bad"><link name="a"/><link name="b"/></robot>"#.to_string(),
+            vec!["links 'a', 'b' have no parent joint", "single tree"],
+        ),
+    ];
+    assert!(cases.len() >= 15);
+    for (text, parts) in &cases {
+        assert_mentions(&urdf_err(text, &[]), parts);
+    }
+    // Locks: unknown joint, fixed joint, non-finite position.
+    let ok = robot(&j(""));
+    assert_mentions(
+        &urdf_err(&ok, &[("elbow", 0.1)]),
+        &["--lock elbow=0.1", "no moving joint 'elbow'", "one of j"],
+    );
+    assert_mentions(
+        &urdf_err(&ok, &[("j", f64::NAN)]),
+        &["non-finite lock position"],
+    );
+}
+
+#[test]
+fn dh_errors_name_key_and_line() {
+    let header = "name = \"t\"\nconvention = \"modified\"\nangle_unit = \"deg\"\nproducts_of_inertia = \"tensor\"\n";
+    let link = "[[link]]\nalpha = 0.0\na = 0.0\nd = 0.0\nmass = 1.0\n";
+    let cases: Vec<(String, Vec<&str>)> = vec![
+        (
+            header.replace("modified", "craig") + link,
+            vec![
+                "bad.toml",
+                "key convention (line 2)",
+                "unknown DH convention 'craig'",
+                "\"modified\" (Craig) or \"standard\"",
+            ],
+        ),
+        (
+            header.replace("\"deg\"", "\"grad\"") + link,
+            vec!["key angle_unit (line 3)", "\"deg\" or \"rad\""],
+        ),
+        (
+            header.replace("\"tensor\"", "\"minus\"") + link,
+            vec!["products_of_inertia (line 4)"],
+        ),
+        (
+            format!("{header}{link}colour = 3\n"),
+            vec!["TOML (line 10)", "unknown field `colour`"],
+        ),
+        (
+            format!("{header}{}", link.replace("mass = 1.0", "mass = -2.0")),
+            vec!["link[0] (line 5).mass", "negative mass"],
+        ),
+        (
+            format!("{header}{link}inertia = [1.0, 1.0, 1.0, 5.0, 0.0, 0.0]\n"),
+            vec!["link[0] (line 5).inertia", "positive semi-definite"],
+        ),
+        (
+            format!("{header}{}", link.replace("a = 0.0", "a = nan")),
+            vec!["link[0] (line 5)", "non-finite"],
+        ),
+        (
+            format!("{header}{link}type = \"ball\"\n"),
+            vec!["link[0] (line 5).type", "\"revolute\" or \"prismatic\""],
+        ),
+        (
+            format!("{header}{}", link.replace("d = 0.0\n", "")),
+            vec!["TOML", "missing field `d`"],
+        ),
+        (header.to_string(), vec!["missing field `link`"]),
+        (format!("{header}link = []\n"), vec!["no [[link]]"]),
+        (
+            format!("{header}{link}limits = [1.0, -1.0]\n"),
+            vec!["limits", "lower limit 1 above upper limit -1"],
+        ),
+        (
+            format!("{header}{link}[payload]\nmass = -1.0\n"),
+            vec!["payload (line 10).mass", "negative mass"],
+        ),
+        (
+            format!("{header}gravity = [0.0, 0.0, inf]\n{link}"),
+            vec!["key gravity (line 5)", "non-finite"],
+        ),
+        (
+            "this is = = not toml".to_string(),
+            vec!["bad.toml", "TOML (line 1)"],
+        ),
+    ];
+    for (text, parts) in &cases {
+        let e = dh::from_str(text, "bad.toml", &LoadOptions::default())
+            .err()
+            .unwrap_or_else(|| panic!("accepted:\n{text}"))
+            .to_string();
+        assert_mentions(&e, parts);
+    }
+}
+
+#[test]
+fn missing_file_and_bad_gravity() {
+    let e = load_model("/nonexistent/robot.urdf", &LoadOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert_mentions(&e, &["/nonexistent/robot.urdf", "cannot be read"]);
+    let options = LoadOptions {
+        locks: vec![],
+        gravity: Some(nalgebra::Vector3::new(0.0, f64::INFINITY, 0.0)),
+    };
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/puma560.urdf");
+    assert_mentions(
+        &load_model(path, &options).unwrap_err().to_string(),
+        &["--gravity", "non-finite"],
+    );
+}
+
+#[test]
+fn thesis_inertias_warn_but_load() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/puma560.toml");
+    let model = load_model(path, &LoadOptions::default()).unwrap();
+    assert!(
+        model
+            .warnings
+            .iter()
+            .any(|w| w.contains("link[2]") && w.contains("triangle inequality")),
+        "{:?}",
+        model.warnings
+    );
+}
+
+const PUMA_URDF: &str = include_str!("../models/puma560.urdf");
+const PUMA_DH: &str = include_str!("../models/puma560.toml");
+
+/// Deletes, duplicates or replaces a byte range: near-valid garbage.
+fn mutate(text: &str, edits: &[(usize, usize, u8, u8)]) -> String {
+    let mut bytes = text.as_bytes().to_vec();
+    for &(at, len, op, byte) in edits {
+        if bytes.is_empty() {
+            break;
+        }
+        let at = at % bytes.len();
+        let end = (at + len % 16).min(bytes.len());
+        match op % 3 {
+            0 => {
+                bytes.drain(at..end);
+            }
+            1 => {
+                let chunk = bytes[at..end].to_vec();
+                bytes.splice(at..at, chunk);
+            }
+            _ => bytes[at] = byte,
+        }
+    }
+    String::from_utf8_lossy(&bytes).into_owned()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    #[test]
+    fn urdf_reader_never_panics(edits in prop::collection::vec((any::<usize>(), any::<usize>(), any::<u8>(), any::<u8>()), 1..6)) {
+        let text = mutate(PUMA_URDF, &edits);
+        let _ = urdf::from_str(&text, "fuzz.urdf", &LoadOptions::default());
+    }
+
+    #[test]
+    fn dh_reader_never_panics(edits in prop::collection::vec((any::<usize>(), any::<usize>(), any::<u8>(), any::<u8>()), 1..6)) {
+        let text = mutate(PUMA_DH, &edits);
+        let _ = dh::from_str(&text, "fuzz.toml", &LoadOptions::default());
+    }
+
+    #[test]
+    fn readers_never_panic_on_arbitrary_text(text in ".{0,300}") {
+        let _ = urdf::from_str(&text, "fuzz.urdf", &LoadOptions::default());
+        let _ = dh::from_str(&text, "fuzz.toml", &LoadOptions::default());
+    }
+}

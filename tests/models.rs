@@ -1,0 +1,252 @@
+//! The model readers: DH PUMA = URDF PUMA, golden URDF cases (rotated
+//! inertials, fixed-joint chains, massless roots, grippers, element order)
+//! and the thesis's worked example (§4.1).
+
+mod common;
+
+use common::*;
+use dynreg_codegen::dynamics::{gravity_torque, mass_matrix};
+use dynreg_codegen::params::{ParamKind, ParamLayout};
+use dynreg_codegen::regressor_recursive::regressor;
+use dynreg_codegen::{LoadOptions, rnea, urdf};
+use nalgebra::{DMatrix, Matrix3};
+
+fn parse(text: &str, locks: &[(&str, f64)]) -> dynreg_codegen::Model {
+    let options = LoadOptions {
+        locks: locks.iter().map(|(n, v)| (n.to_string(), *v)).collect(),
+        gravity: None,
+    };
+    urdf::from_str(text, "golden.urdf", &options).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn dh_puma_equals_urdf_puma() {
+    let dh = shipped("puma560.toml").rigid_only();
+    let urdf = shipped("puma560.urdf").rigid_only();
+    assert_eq!(dh.joint_names(), urdf.joint_names());
+    for (q, qd, qdd) in states(6, 50, 3) {
+        let a = rnea::inverse_dynamics(&dh, &q, &qd, &qdd);
+        let b = rnea::inverse_dynamics(&urdf, &q, &qd, &qdd);
+        assert!(rel_err(&a, &b) < 1e-12, "tau {a} vs {b}");
+        assert!(rel_err(&mass_matrix(&dh, &q), &mass_matrix(&urdf, &q)) < 1e-12);
+        assert!(rel_err(&gravity_torque(&dh, &q), &gravity_torque(&urdf, &q)) < 1e-12);
+    }
+    let urdf_drive = shipped("puma560.urdf");
+    assert_eq!(
+        urdf_drive.joints[1].viscous, 27.63,
+        "<dynamics damping> is viscous friction"
+    );
+}
+
+#[test]
+fn rotated_inertial_rpy_is_rotated_into_the_link_frame() {
+    let text = r#"<robot name="r"><link name="base"/>
+      <link name="arm"><inertial><origin xyz="0.1 0.2 0.3" rpy="0 0 1.5707963267948966"/>
+        <mass value="2"/><inertia ixx="1" ixy="0" ixz="0" iyy="2" iyz="0" izz="3"/></inertial></link>
+      <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
+        <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#;
+    let m = parse(text, &[]);
+    let i = &m.bodies[0].inertia;
+    let expected = Matrix3::from_diagonal(&nalgebra::Vector3::new(2.0, 1.0, 3.0));
+    assert!(
+        (i.inertia_com - expected).amax() < 1e-12,
+        "{}",
+        i.inertia_com
+    );
+    assert!((i.com - nalgebra::Vector3::new(0.1, 0.2, 0.3)).amax() < 1e-15);
+    // τ about z = (Izz + m(x² + y²)) q̈ at rest without gravity along z.
+    let tau = rnea::inverse_dynamics(&m, &[0.3], &[0.0], &[1.0]);
+    assert!((tau[0] - (3.0 + 2.0 * (0.01 + 0.04))).abs() < 1e-12);
+}
+
+/// A chain whose fixed joints carry offset, rotated inertials must give the
+/// torques of the same chain with those joints made revolute and held still.
+#[test]
+fn fixed_joint_chain_merges_exactly() {
+    let template = |fixed: &str| {
+        format!(
+            r#"<robot name="chain"><link name="base"/>
+      <link name="a"><inertial><origin xyz="0.1 0 0.05" rpy="0.3 0.2 0.1"/><mass value="1.5"/>
+        <inertia ixx="0.02" ixy="0.001" ixz="0" iyy="0.03" iyz="0.002" izz="0.04"/></inertial></link>
+      <link name="b"><inertial><origin xyz="0 0.2 0.1" rpy="-0.4 0.1 0.7"/><mass value="0.7"/>
+        <inertia ixx="0.01" ixy="0" ixz="0.001" iyy="0.012" iyz="0" izz="0.008"/></inertial></link>
+      <link name="c"><inertial><origin xyz="0.05 0.05 0" rpy="0 0.5 0"/><mass value="0.3"/>
+        <inertia ixx="0.004" ixy="0" ixz="0" iyy="0.005" iyz="0" izz="0.006"/></inertial></link>
+      <link name="d"><inertial><origin xyz="0.1 0 0"/><mass value="0.9"/>
+        <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+      <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0 0 0.3" rpy="0.1 0 0"/>
+        <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+      <joint name="f1" type="{fixed}"><parent link="a"/><child link="b"/><origin xyz="0.4 0 0" rpy="0 0.3 0.2"/>
+        <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+      <joint name="f2" type="{fixed}"><parent link="b"/><child link="c"/><origin xyz="0 0.2 0.1" rpy="0.5 0 0"/>
+        <axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+      <joint name="j2" type="revolute"><parent link="c"/><child link="d"/><origin xyz="0.3 0 0" rpy="0 0 0.4"/>
+        <axis xyz="0 1 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint></robot>"#
+        )
+    };
+    let merged = parse(&template("fixed"), &[]);
+    let full = parse(&template("revolute"), &[]);
+    assert_eq!(merged.dof(), 2);
+    assert_eq!(full.dof(), 4);
+    let names: Vec<_> = merged.bodies[0]
+        .merged
+        .iter()
+        .map(|m| m.link.as_str())
+        .collect();
+    assert_eq!(names, ["b", "c"]);
+    for (q, qd, qdd) in states(2, 20, 11) {
+        let tau = rnea::inverse_dynamics(&merged, &q, &qd, &qdd);
+        let expand = |v: &[f64]| vec![v[0], 0.0, 0.0, v[1]];
+        let full_tau = rnea::inverse_dynamics(&full, &expand(&q), &expand(&qd), &expand(&qdd));
+        assert!((tau[0] - full_tau[0]).abs() < 1e-12 * full_tau.amax().max(1.0));
+        assert!((tau[1] - full_tau[3]).abs() < 1e-12 * full_tau.amax().max(1.0));
+    }
+    // Locking the revolute version at 0 is the fixed version.
+    let locked = parse(&template("revolute"), &[("f1", 0.0), ("f2", 0.0)]);
+    for (q, qd, qdd) in states(2, 5, 12) {
+        let a = rnea::inverse_dynamics(&merged, &q, &qd, &qdd);
+        let b = rnea::inverse_dynamics(&locked, &q, &qd, &qdd);
+        assert!(rel_err(&a, &b) < 1e-12);
+    }
+}
+
+#[test]
+fn dummy_massless_root_link() {
+    let text = r#"<robot name="r"><link name="world"/>
+      <link name="base_link"><inertial><mass value="5"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+      <link name="arm"><inertial><origin xyz="0.5 0 0"/><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+      <joint name="world_joint" type="fixed"><parent link="world"/><child link="base_link"/></joint>
+      <joint name="shoulder" type="continuous"><parent link="base_link"/><child link="arm"/><axis xyz="0 1 0"/></joint></robot>"#;
+    let m = parse(text, &[]);
+    assert_eq!(m.dof(), 1);
+    assert_eq!(m.base.name, "world");
+    assert_eq!(m.base.merged[0].link, "base_link");
+    assert!(
+        !m.warnings.iter().any(|w| w.contains("'world'")),
+        "{:?}",
+        m.warnings
+    );
+    // Gravity torque about y of a point at 0.5 m along x with g = −9.81 z.
+    let g = gravity_torque(&m, &[0.0]);
+    assert!((g[0] - (-0.5 * 9.81)).abs() < 1e-12, "{g}");
+}
+
+fn gripper(mimic: bool) -> String {
+    let mimic = |j: &str| {
+        if mimic {
+            format!(r#"<mimic joint="{j}" multiplier="1" offset="0"/>"#)
+        } else {
+            String::new()
+        }
+    };
+    format!(
+        r#"<robot name="g"><link name="base"/>
+      <link name="arm"><inertial><origin xyz="0.3 0 0"/><mass value="2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial></link>
+      <link name="finger_l"><inertial><origin xyz="0 0.02 0.05"/><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>
+      <link name="finger_r"><inertial><origin xyz="0 -0.02 0.05"/><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>
+      <joint name="shoulder" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+      <joint name="finger_l_joint" type="prismatic"><parent link="arm"/><child link="finger_l"/><origin xyz="0.6 0 0"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04" effort="1" velocity="1"/></joint>
+      <joint name="finger_r_joint" type="prismatic"><parent link="arm"/><child link="finger_r"/><origin xyz="0.6 0 0"/><axis xyz="0 -1 0"/><limit lower="0" upper="0.04" effort="1" velocity="1"/>{}</joint></robot>"#,
+        mimic("finger_l_joint")
+    )
+}
+
+#[test]
+fn gripper_with_mimic_and_locked_fingers() {
+    let err = urdf::from_str(&gripper(true), "gripper.urdf", &LoadOptions::default()).unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.contains("gripper.urdf")
+            && text.contains("finger_r_joint")
+            && text.contains("--lock finger_r_joint="),
+        "{text}"
+    );
+    let locks = [("finger_l_joint", 0.03), ("finger_r_joint", 0.03)];
+    let locked = parse(&gripper(true), &locks);
+    assert_eq!(locked.joint_names(), ["shoulder"]);
+    assert_eq!(locked.bodies[0].merged.len(), 2);
+    let free = parse(&gripper(false), &[]);
+    for (q, qd, qdd) in states(1, 10, 5) {
+        let a = rnea::inverse_dynamics(&locked, &q, &qd, &qdd);
+        let x = |v: f64, lock: f64| vec![v, lock, lock];
+        let b = rnea::inverse_dynamics(&free, &x(q[0], 0.03), &x(qd[0], 0.0), &x(qdd[0], 0.0));
+        assert!((a[0] - b[0]).abs() < 1e-12 * b.amax().max(1.0));
+    }
+}
+
+#[test]
+fn origin_after_geometry_and_other_element_orders() {
+    let ordered = r#"<robot name="o"><link name="base"/>
+      <link name="l"><inertial><origin xyz="0.1 0.2 0" rpy="0.1 0 0"/><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.3"/></inertial>
+        <visual><origin xyz="1 0 0"/><geometry><box size="1 1 1"/></geometry></visual></link>
+      <joint name="j" type="revolute"><origin xyz="0 0 1" rpy="0 0.2 0"/><parent link="base"/><child link="l"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#;
+    let shuffled = r#"<robot name="o">
+      <joint name="j" type="revolute"><axis xyz="1 0 0"/><child link="l"/><limit lower="-1" upper="1" effort="1" velocity="1"/><parent link="base"/><origin xyz="0 0 1" rpy="0 0.2 0"/></joint>
+      <link name="l"><visual><geometry><box size="1 1 1"/></geometry><origin xyz="1 0 0"/></visual>
+        <inertial><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.3"/><mass value="1"/><origin xyz="0.1 0.2 0" rpy="0.1 0 0"/></inertial></link>
+      <link name="base"/></robot>"#;
+    let a = parse(ordered, &[]);
+    let b = parse(shuffled, &[]);
+    assert_eq!(a.joints, b.joints);
+    assert_eq!(a.bodies, b.bodies);
+}
+
+/// The worked example (digest §4.1): the thesis's 5-parameter regressor
+/// equals the generic Y10 mapped onto θ = [m2, m3, m3·px, m3·px², Izz].
+#[test]
+fn worked_example_closed_form() {
+    let model = shipped("worked_example_2dof.toml");
+    let (l1, l2, g) = (0.5, 0.4, 9.81);
+    // θ10 of body 2 (frame 2): m = m2 + m3, mcx = l2 m3 + m3 px,
+    // Izz_O = Izz + l2² m3 + 2 l2 m3px + m3px²; body 1 holds m1 at its origin.
+    let mut map = DMatrix::zeros(20, 5);
+    map[(10, 0)] = 1.0;
+    map[(10, 1)] = 1.0;
+    map[(11, 1)] = l2;
+    map[(11, 2)] = 1.0;
+    map[(19, 1)] = l2 * l2;
+    map[(19, 2)] = 2.0 * l2;
+    map[(19, 3)] = 1.0;
+    map[(19, 4)] = 1.0;
+    for (q, qd, qdd) in states(2, 50, 9) {
+        let (c1, c2, s2) = (q[0].cos(), q[1].cos(), q[1].sin());
+        let c12 = (q[0] + q[1]).cos();
+        let (a1, a2) = (qdd[0], qdd[1]);
+        let (v1, v2) = (qd[0], qd[1]);
+        // The m2 entry of row 1 reads `l1 c1 g` in the OCR; the point mass m2
+        // at distance l1 also has inertia m2 l1², so the entry is
+        // `l1² q̈1 + l1 c1 g` (a term the OCR lost).
+        let thesis = DMatrix::from_row_slice(
+            2,
+            5,
+            &[
+                l1 * l1 * a1 + l1 * c1 * g,
+                (l1 * l1 + 2.0 * l1 * l2 * c2 + l2 * l2) * a1 + l2 * (l1 * c2 + l2) * a2
+                    - l1 * l2 * s2 * v2 * (2.0 * v1 + v2)
+                    + (l1 * c1 + l2 * c12) * g,
+                2.0 * (l1 * c2 + l2) * a1 + (l1 * c2 + 2.0 * l2) * a2
+                    - l1 * s2 * v2 * (2.0 * v1 + v2)
+                    + c12 * g,
+                a1 + a2,
+                a1 + a2,
+                0.0,
+                l2 * (l1 * c2 + l2) * a1 + l2 * l2 * a2 + l1 * l2 * s2 * v1 * v1 + l2 * c12 * g,
+                (l1 * c2 + 2.0 * l2) * a1 + 2.0 * l2 * a2 + l1 * s2 * v1 * v1 + c12 * g,
+                a1 + a2,
+                a1 + a2,
+            ],
+        );
+        let y10 = regressor(
+            &model,
+            ParamLayout::new(ParamKind::Ten, false),
+            &q,
+            &qd,
+            &qdd,
+        );
+        let generic = &y10 * &map;
+        assert!(
+            rel_err(&generic, &thesis) < 1e-12,
+            "generic {generic} thesis {thesis}"
+        );
+    }
+}
