@@ -3,9 +3,13 @@
 //! dynamics and regressors used as the oracle, and the symbolic generator
 //! that emits unrolled, allocation-free Rust.
 
+pub mod config;
 pub mod dh;
 pub mod dynamics;
+pub mod emit;
 pub mod error;
+pub mod expr;
+pub mod generate;
 pub mod kinematics;
 pub mod lock;
 pub mod model;
@@ -19,6 +23,8 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
+pub use config::Config;
+pub use emit::ScalarType;
 pub use error::ModelError;
 pub use model::Model;
 

@@ -1,0 +1,274 @@
+//! Emission of straight-line Rust from expression graphs: one `let` per live
+//! operation in topological (node) order, no loops, no branches, no heap,
+//! constant indices only, trig through `libm`; formatted by `prettyplease`.
+//!
+//! Functions larger than [`EmitOptions::max_statements_per_fn`] are split
+//! into part functions that pass the values crossing a split through a
+//! stack array, so no single function grows without bound.
+
+use std::collections::BTreeMap;
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::expr::{Graph, Id, Input, Node};
+
+/// The scalar type of the emitted code.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum ScalarType {
+    #[default]
+    F64,
+    F32,
+}
+
+impl ScalarType {
+    pub fn ident(self) -> Ident {
+        match self {
+            ScalarType::F64 => format_ident!("f64"),
+            ScalarType::F32 => format_ident!("f32"),
+        }
+    }
+
+    /// A literal of this type (negative values parenthesised).
+    pub fn literal(self, x: f64) -> TokenStream {
+        let lit = match self {
+            ScalarType::F64 => Literal::f64_unsuffixed(x.abs()),
+            ScalarType::F32 => Literal::f32_unsuffixed(x.abs() as f32),
+        };
+        if x.is_sign_negative() && x != 0.0 {
+            quote!((-#lit))
+        } else {
+            quote!(#lit)
+        }
+    }
+
+    fn libm(self, name: &str) -> Ident {
+        match self {
+            ScalarType::F64 => Ident::new(name, Span::call_site()),
+            ScalarType::F32 => format_ident!("{}f", name),
+        }
+    }
+}
+
+/// Where an output value goes, e.g. `y[2][17]` or `tau[0]`.
+pub struct Output {
+    pub target: TokenStream,
+    pub value: Id,
+}
+
+/// A function to emit: name, doc text, parameter list and its outputs.
+pub struct FunctionSpec<'a> {
+    pub name: &'a str,
+    pub doc: String,
+    /// `q: &[Scalar; DOF]`, …
+    pub params: TokenStream,
+    /// The input arrays the parameters provide, passed on to part functions.
+    pub inputs: &'a [Input],
+    /// The input arrays' types, in the order of `inputs`.
+    pub input_types: &'a [TokenStream],
+    /// Statements run before the outputs are written (e.g. zero-filling).
+    pub prelude: TokenStream,
+    pub outputs: Vec<Output>,
+}
+
+/// Emission settings.
+#[derive(Clone, Copy, Debug)]
+pub struct EmitOptions {
+    pub scalar: ScalarType,
+    pub max_statements_per_fn: usize,
+}
+
+fn value_ident(id: Id) -> Ident {
+    format_ident!("v{}", id)
+}
+
+fn operand(
+    graph: &Graph,
+    id: Id,
+    scalar: ScalarType,
+    slots: &BTreeMap<Id, usize>,
+    local: bool,
+) -> TokenStream {
+    match graph.node(id) {
+        Node::Const(bits) => scalar.literal(f64::from_bits(bits)),
+        Node::Input(kind, i) => {
+            let name = format_ident!("{}", kind.name());
+            let i = Literal::usize_unsuffixed(i as usize);
+            quote!(#name[#i])
+        }
+        _ if local => {
+            let v = value_ident(id);
+            quote!(#v)
+        }
+        _ => {
+            let k = Literal::usize_unsuffixed(slots[&id]);
+            quote!(s[#k])
+        }
+    }
+}
+
+fn expression(
+    graph: &Graph,
+    id: Id,
+    scalar: ScalarType,
+    arg: impl Fn(Id) -> TokenStream,
+) -> TokenStream {
+    match graph.node(id) {
+        Node::Add(a, b) => {
+            let (a, b) = (arg(a), arg(b));
+            quote!(#a + #b)
+        }
+        Node::Sub(a, b) => {
+            let (a, b) = (arg(a), arg(b));
+            quote!(#a - #b)
+        }
+        Node::Mul(a, b) => {
+            let (a, b) = (arg(a), arg(b));
+            quote!(#a * #b)
+        }
+        Node::Neg(a) => {
+            let a = arg(a);
+            quote!(-#a)
+        }
+        Node::Sin(a) => {
+            let f = scalar.libm("sin");
+            let a = arg(a);
+            quote!(libm::#f(#a))
+        }
+        Node::Cos(a) => {
+            let f = scalar.libm("cos");
+            let a = arg(a);
+            quote!(libm::#f(#a))
+        }
+        Node::Sign(a) => {
+            let a = arg(a);
+            quote!(sign(#a))
+        }
+        Node::Const(_) | Node::Input(..) => unreachable!("leaves are not statements"),
+    }
+}
+
+/// Emits one function (and its part functions when it is split).
+pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -> TokenStream {
+    let scalar = options.scalar;
+    let roots: Vec<Id> = spec.outputs.iter().map(|o| o.value).collect();
+    let live = graph.live(&roots);
+    let statements: Vec<Id> = (0..graph.len() as Id)
+        .filter(|&id| {
+            live[id as usize] && !matches!(graph.node(id), Node::Const(_) | Node::Input(..))
+        })
+        .collect();
+    let name = format_ident!("{}", spec.name);
+    let doc = &spec.doc;
+    let params = &spec.params;
+    let prelude = &spec.prelude;
+    let chunk = options.max_statements_per_fn.max(1);
+
+    if statements.len() <= chunk {
+        let lets = statements.iter().map(|&id| {
+            let v = value_ident(id);
+            let e = expression(graph, id, scalar, |a| {
+                operand(graph, a, scalar, &BTreeMap::new(), true)
+            });
+            quote!(let #v = #e;)
+        });
+        let writes = spec.outputs.iter().map(|o| {
+            let target = &o.target;
+            let value = operand(graph, o.value, scalar, &BTreeMap::new(), true);
+            quote!(#target = #value;)
+        });
+        return quote! {
+            #[doc = #doc]
+            #[allow(unused_variables, clippy::all)]
+            pub fn #name(#params) {
+                #prelude
+                #(#lets)*
+                #(#writes)*
+            }
+        };
+    }
+
+    // Split: part p holds statements [p·chunk, (p+1)·chunk). Values used
+    // outside their part, and every output, live in the scratch array `s`.
+    let part_of: BTreeMap<Id, usize> = statements
+        .iter()
+        .enumerate()
+        .map(|(k, &id)| (id, k / chunk))
+        .collect();
+    let mut slots: BTreeMap<Id, usize> = BTreeMap::new();
+    let need_slot = |id: Id, slots: &mut BTreeMap<Id, usize>| {
+        if part_of.contains_key(&id) && !slots.contains_key(&id) {
+            let k = slots.len();
+            slots.insert(id, k);
+        }
+    };
+    for &id in &statements {
+        let operands: Vec<Id> = match graph.node(id) {
+            Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => vec![a, b],
+            Node::Neg(a) | Node::Sin(a) | Node::Cos(a) | Node::Sign(a) => vec![a],
+            _ => vec![],
+        };
+        for a in operands {
+            if part_of.get(&a).is_some_and(|&p| p != part_of[&id]) {
+                need_slot(a, &mut slots);
+            }
+        }
+    }
+    for o in &spec.outputs {
+        need_slot(o.value, &mut slots);
+    }
+    let scratch_len = Literal::usize_unsuffixed(slots.len().max(1));
+    let t = scalar.ident();
+    let inputs: Vec<Ident> = spec
+        .inputs
+        .iter()
+        .map(|i| format_ident!("{}", i.name()))
+        .collect();
+    let input_types = spec.input_types;
+    let parts = statements.len().div_ceil(chunk);
+    let mut part_fns = Vec::new();
+    let mut calls = Vec::new();
+    for p in 0..parts {
+        let part_name = format_ident!("{}_part{}", spec.name, p);
+        let mine = &statements[p * chunk..((p + 1) * chunk).min(statements.len())];
+        let lets = mine.iter().map(|&id| {
+            let v = value_ident(id);
+            let e = expression(graph, id, scalar, |a| {
+                let local = part_of.get(&a).is_none_or(|&q| q == p);
+                operand(graph, a, scalar, &slots, local)
+            });
+            let store = slots.get(&id).map(|&k| {
+                let k = Literal::usize_unsuffixed(k);
+                quote!(s[#k] = #v;)
+            });
+            quote!(let #v = #e; #store)
+        });
+        let part_doc = format!("Part {} of {} of [`{}`].", p + 1, parts, spec.name);
+        part_fns.push(quote! {
+            #[doc = #part_doc]
+            #[allow(unused_variables, clippy::all)]
+            #[inline(never)]
+            fn #part_name(#(#inputs: #input_types,)* s: &mut [#t; #scratch_len]) {
+                #(#lets)*
+            }
+        });
+        calls.push(quote!(#part_name(#(#inputs,)* &mut s);));
+    }
+    let writes = spec.outputs.iter().map(|o| {
+        let target = &o.target;
+        let value = operand(graph, o.value, scalar, &slots, false);
+        quote!(#target = #value;)
+    });
+    let zero = scalar.literal(0.0);
+    quote! {
+        #[doc = #doc]
+        #[allow(unused_variables, clippy::all)]
+        pub fn #name(#params) {
+            #prelude
+            let mut s = [#zero; #scratch_len];
+            #(#calls)*
+            #(#writes)*
+        }
+        #(#part_fns)*
+    }
+}

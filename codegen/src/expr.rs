@@ -1,0 +1,419 @@
+//! The symbolic expression graph: a hash-consed DAG of scalar operations.
+//!
+//! Identical subexpressions are one node; constants are folded and zeros,
+//! ones and negations simplified as nodes are built, so a product with a
+//! structural zero never exists and `sin q_i`, `cos q_i` are each one node.
+//! Node ids grow in creation order, which is a topological order, and the
+//! graph is deterministic for a deterministic construction.
+//!
+//! [`Sym`] implements [`Real`] over a graph held by [`Graph::build`], so the
+//! numeric algorithms (Algorithm 2.1 in `regressor_recursive`) run on it
+//! unchanged.
+
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::ops::{Add, AddAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+
+use num_traits::{One, Zero};
+
+use crate::scalar::Real;
+
+/// Index of a node in its graph.
+pub type Id = u32;
+
+/// A run-time input array of the generated function.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Input {
+    Q,
+    Qd,
+    Qdd,
+    Theta,
+}
+
+impl Input {
+    pub fn name(self) -> &'static str {
+        match self {
+            Input::Q => "q",
+            Input::Qd => "qd",
+            Input::Qdd => "qdd",
+            Input::Theta => "theta",
+        }
+    }
+}
+
+/// One operation. Commutative operands are stored in id order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Node {
+    /// `f64` bits, `-0.0` normalised to `0.0`.
+    Const(u64),
+    Input(Input, u32),
+    Add(Id, Id),
+    Sub(Id, Id),
+    Mul(Id, Id),
+    Neg(Id),
+    Sin(Id),
+    Cos(Id),
+    /// `sign(x)`, 0 at 0.
+    Sign(Id),
+}
+
+/// The graph of one generation run.
+#[derive(Clone, Debug, Default)]
+pub struct Graph {
+    nodes: Vec<Node>,
+    index: HashMap<Node, Id>,
+}
+
+/// Operation counts of the live part of a graph.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OpCounts {
+    /// Additions and subtractions.
+    pub adds: usize,
+    pub muls: usize,
+    pub negs: usize,
+    /// `sin` and `cos` calls.
+    pub trig: usize,
+    /// `sign` evaluations (Coulomb friction).
+    pub signs: usize,
+}
+
+impl OpCounts {
+    pub fn total(&self) -> usize {
+        self.adds + self.muls + self.negs + self.trig + self.signs
+    }
+}
+
+thread_local! {
+    static CURRENT: RefCell<Option<Graph>> = const { RefCell::new(None) };
+}
+
+fn with<R>(f: impl FnOnce(&mut Graph) -> R) -> R {
+    CURRENT.with(|cell| {
+        let mut slot = cell.borrow_mut();
+        let graph = slot
+            .as_mut()
+            .expect("symbolic values exist only inside Graph::build");
+        f(graph)
+    })
+}
+
+impl Graph {
+    /// Runs `f` with a fresh current graph (nested calls are not allowed)
+    /// and returns the graph with what `f` returned.
+    pub fn build<R>(f: impl FnOnce() -> R) -> (Graph, R) {
+        CURRENT.with(|cell| {
+            let previous = cell.borrow_mut().replace(Graph::default());
+            assert!(previous.is_none(), "Graph::build does not nest");
+        });
+        let result = f();
+        let graph = CURRENT.with(|cell| cell.borrow_mut().take().expect("graph present"));
+        (graph, result)
+    }
+
+    pub fn node(&self, id: Id) -> Node {
+        self.nodes[id as usize]
+    }
+
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// The constant value of a node, if it is one.
+    pub fn constant(&self, id: Id) -> Option<f64> {
+        match self.node(id) {
+            Node::Const(bits) => Some(f64::from_bits(bits)),
+            _ => None,
+        }
+    }
+
+    fn intern(&mut self, node: Node) -> Id {
+        if let Some(&id) = self.index.get(&node) {
+            return id;
+        }
+        let id = Id::try_from(self.nodes.len()).expect("graph larger than u32::MAX nodes");
+        self.nodes.push(node);
+        self.index.insert(node, id);
+        id
+    }
+
+    pub fn constant_node(&mut self, x: f64) -> Id {
+        let x = if x == 0.0 { 0.0 } else { x };
+        self.intern(Node::Const(x.to_bits()))
+    }
+
+    pub fn input(&mut self, input: Input, index: u32) -> Id {
+        self.intern(Node::Input(input, index))
+    }
+
+    fn is(&self, id: Id, value: f64) -> bool {
+        self.constant(id) == Some(value)
+    }
+
+    fn negated(&self, id: Id) -> Option<Id> {
+        match self.node(id) {
+            Node::Neg(x) => Some(x),
+            _ => None,
+        }
+    }
+
+    pub fn add(&mut self, a: Id, b: Id) -> Id {
+        if let (Some(x), Some(y)) = (self.constant(a), self.constant(b)) {
+            return self.constant_node(x + y);
+        }
+        if self.is(a, 0.0) {
+            return b;
+        }
+        if self.is(b, 0.0) {
+            return a;
+        }
+        if let Some(x) = self.negated(b) {
+            return self.sub(a, x);
+        }
+        if let Some(x) = self.negated(a) {
+            return self.sub(b, x);
+        }
+        self.intern(Node::Add(a.min(b), a.max(b)))
+    }
+
+    pub fn sub(&mut self, a: Id, b: Id) -> Id {
+        if let (Some(x), Some(y)) = (self.constant(a), self.constant(b)) {
+            return self.constant_node(x - y);
+        }
+        if a == b {
+            return self.constant_node(0.0);
+        }
+        if self.is(b, 0.0) {
+            return a;
+        }
+        if self.is(a, 0.0) {
+            return self.neg(b);
+        }
+        if let Some(x) = self.negated(b) {
+            return self.add(a, x);
+        }
+        if let Some(x) = self.negated(a) {
+            // −x − b = −(x + b)
+            let s = self.add(x, b);
+            return self.neg(s);
+        }
+        self.intern(Node::Sub(a, b))
+    }
+
+    pub fn mul(&mut self, a: Id, b: Id) -> Id {
+        if let (Some(x), Some(y)) = (self.constant(a), self.constant(b)) {
+            return self.constant_node(x * y);
+        }
+        if self.is(a, 0.0) || self.is(b, 0.0) {
+            return self.constant_node(0.0);
+        }
+        if self.is(a, 1.0) {
+            return b;
+        }
+        if self.is(b, 1.0) {
+            return a;
+        }
+        if self.is(a, -1.0) {
+            return self.neg(b);
+        }
+        if self.is(b, -1.0) {
+            return self.neg(a);
+        }
+        if let Some(x) = self.negated(a) {
+            let p = self.mul(x, b);
+            return self.neg(p);
+        }
+        if let Some(y) = self.negated(b) {
+            let p = self.mul(a, y);
+            return self.neg(p);
+        }
+        // A negative constant factor becomes a negation of the positive one,
+        // so `-c·x` and `c·x` share their product.
+        for (k, x) in [(a, b), (b, a)] {
+            if let Some(c) = self.constant(k)
+                && c < 0.0
+            {
+                let pos = self.constant_node(-c);
+                let p = self.mul(pos, x);
+                return self.neg(p);
+            }
+        }
+        self.intern(Node::Mul(a.min(b), a.max(b)))
+    }
+
+    pub fn neg(&mut self, a: Id) -> Id {
+        if let Some(x) = self.constant(a) {
+            return self.constant_node(-x);
+        }
+        match self.node(a) {
+            Node::Neg(x) => x,
+            Node::Sub(x, y) => self.sub(y, x),
+            _ => self.intern(Node::Neg(a)),
+        }
+    }
+
+    pub fn sin(&mut self, a: Id) -> Id {
+        match self.constant(a) {
+            Some(x) => self.constant_node(x.sin()),
+            None => self.intern(Node::Sin(a)),
+        }
+    }
+
+    pub fn cos(&mut self, a: Id) -> Id {
+        match self.constant(a) {
+            Some(x) => self.constant_node(x.cos()),
+            None => self.intern(Node::Cos(a)),
+        }
+    }
+
+    pub fn sign(&mut self, a: Id) -> Id {
+        match self.constant(a) {
+            Some(x) => self.constant_node(crate::rnea::sign(x)),
+            None => self.intern(Node::Sign(a)),
+        }
+    }
+
+    /// Nodes reachable from `roots`, as a mask over all node ids.
+    pub fn live(&self, roots: &[Id]) -> Vec<bool> {
+        let mut live = vec![false; self.nodes.len()];
+        let mut stack: Vec<Id> = roots.to_vec();
+        while let Some(id) = stack.pop() {
+            if std::mem::replace(&mut live[id as usize], true) {
+                continue;
+            }
+            match self.node(id) {
+                Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => stack.extend([a, b]),
+                Node::Neg(a) | Node::Sin(a) | Node::Cos(a) | Node::Sign(a) => stack.push(a),
+                Node::Const(_) | Node::Input(..) => {}
+            }
+        }
+        live
+    }
+
+    /// Operation counts of the nodes reachable from `roots`.
+    pub fn op_counts(&self, roots: &[Id]) -> OpCounts {
+        let mut counts = OpCounts::default();
+        for (id, live) in self.live(roots).into_iter().enumerate() {
+            if !live {
+                continue;
+            }
+            match self.nodes[id] {
+                Node::Add(..) | Node::Sub(..) => counts.adds += 1,
+                Node::Mul(..) => counts.muls += 1,
+                Node::Neg(_) => counts.negs += 1,
+                Node::Sin(_) | Node::Cos(_) => counts.trig += 1,
+                Node::Sign(_) => counts.signs += 1,
+                Node::Const(_) | Node::Input(..) => {}
+            }
+        }
+        counts
+    }
+
+    /// Evaluates every node numerically (the interpreter used by tests):
+    /// `inputs(kind, index)` supplies the input values.
+    pub fn evaluate(&self, inputs: impl Fn(Input, u32) -> f64) -> Vec<f64> {
+        let mut values: Vec<f64> = Vec::with_capacity(self.nodes.len());
+        for node in &self.nodes {
+            let v = |id: &Id| values[*id as usize];
+            let x = match node {
+                Node::Const(bits) => f64::from_bits(*bits),
+                Node::Input(kind, i) => inputs(*kind, *i),
+                Node::Add(a, b) => v(a) + v(b),
+                Node::Sub(a, b) => v(a) - v(b),
+                Node::Mul(a, b) => v(a) * v(b),
+                Node::Neg(a) => -v(a),
+                Node::Sin(a) => v(a).sin(),
+                Node::Cos(a) => v(a).cos(),
+                Node::Sign(a) => crate::rnea::sign(v(a)),
+            };
+            values.push(x);
+        }
+        values
+    }
+}
+
+/// A node of the current graph, usable as a [`Real`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Sym(pub Id);
+
+impl Sym {
+    pub fn input(kind: Input, index: usize) -> Sym {
+        Sym(with(|g| g.input(kind, index as u32)))
+    }
+
+    /// Inputs `kind[0..n]`.
+    pub fn inputs(kind: Input, n: usize) -> Vec<Sym> {
+        (0..n).map(|i| Sym::input(kind, i)).collect()
+    }
+}
+
+impl Add for Sym {
+    type Output = Sym;
+    fn add(self, b: Sym) -> Sym {
+        Sym(with(|g| g.add(self.0, b.0)))
+    }
+}
+impl Sub for Sym {
+    type Output = Sym;
+    fn sub(self, b: Sym) -> Sym {
+        Sym(with(|g| g.sub(self.0, b.0)))
+    }
+}
+impl Mul for Sym {
+    type Output = Sym;
+    fn mul(self, b: Sym) -> Sym {
+        Sym(with(|g| g.mul(self.0, b.0)))
+    }
+}
+impl Neg for Sym {
+    type Output = Sym;
+    fn neg(self) -> Sym {
+        Sym(with(|g| g.neg(self.0)))
+    }
+}
+impl AddAssign for Sym {
+    fn add_assign(&mut self, b: Sym) {
+        *self = *self + b;
+    }
+}
+impl SubAssign for Sym {
+    fn sub_assign(&mut self, b: Sym) {
+        *self = *self - b;
+    }
+}
+impl MulAssign for Sym {
+    fn mul_assign(&mut self, b: Sym) {
+        *self = *self * b;
+    }
+}
+impl Zero for Sym {
+    fn zero() -> Sym {
+        Sym(with(|g| g.constant_node(0.0)))
+    }
+    fn is_zero(&self) -> bool {
+        with(|g| g.is(self.0, 0.0))
+    }
+}
+impl One for Sym {
+    fn one() -> Sym {
+        Sym(with(|g| g.constant_node(1.0)))
+    }
+}
+
+impl Real for Sym {
+    fn constant(x: f64) -> Sym {
+        Sym(with(|g| g.constant_node(x)))
+    }
+    fn sin(self) -> Sym {
+        Sym(with(|g| g.sin(self.0)))
+    }
+    fn cos(self) -> Sym {
+        Sym(with(|g| g.cos(self.0)))
+    }
+    fn sign(self) -> Sym {
+        Sym(with(|g| g.sign(self.0)))
+    }
+}

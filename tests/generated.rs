@@ -1,0 +1,225 @@
+//! Generated code against the generic (run-time) regressor and the oracle
+//! Newton–Euler on every shipped model, thousands of states each; the
+//! expression graph's interpreter on random models; the f32 error bound.
+
+mod common;
+
+use common::*;
+use dynreg_codegen::expr::Input;
+use dynreg_codegen::generate::{symbolic_inverse_dynamics, symbolic_regressor};
+use dynreg_codegen::params::{ParamKind, ParamLayout};
+use dynreg_codegen::regressor_recursive::regressor;
+use dynreg_codegen::{Model, rnea};
+use proptest::prelude::*;
+
+const STATES: usize = 2000;
+const TOL: f64 = 1e-12;
+
+macro_rules! check_module {
+    ($test:ident, $module:ident, $file:expr, $kind:expr, $drive:expr) => {
+        #[test]
+        fn $test() {
+            use dynreg::$module as generated;
+            const N: usize = generated::DOF;
+            let model = shipped($file);
+            let model = if $drive { model } else { model.rigid_only() };
+            let layout = ParamLayout::new($kind, $drive);
+            assert_eq!(generated::NUM_PARAMS, layout.count(&model));
+            assert_eq!(generated::JOINT_NAMES.to_vec(), model.joint_names());
+            assert_eq!(generated::PARAM_NAMES.to_vec(), layout.names(&model));
+            let theta = layout.nominal(&model);
+            assert_eq!(generated::THETA_NOMINAL.as_slice(), theta.as_slice());
+            let mut worst = 0.0f64;
+            for (q, qd, qdd) in states(N, STATES, 21) {
+                let (qa, qda, qdda): ([f64; N], [f64; N], [f64; N]) = (
+                    q.clone().try_into().unwrap(),
+                    qd.clone().try_into().unwrap(),
+                    qdd.clone().try_into().unwrap(),
+                );
+                let mut y = [[f64::NAN; generated::NUM_PARAMS]; N];
+                generated::regressor(&qa, &qda, &qdda, &mut y);
+                let generic = regressor(&model, layout, &q, &qd, &qdd);
+                for i in 0..N {
+                    for k in 0..generated::NUM_PARAMS {
+                        // The pattern is conservative: outside it both are exactly 0.
+                        if !generated::SPARSITY[i][k] {
+                            assert_eq!(y[i][k], 0.0, "generated Y[{i}][{k}] outside the pattern");
+                            assert_eq!(
+                                generic[(i, k)],
+                                0.0,
+                                "generic Y[{i}][{k}] outside the pattern"
+                            );
+                        }
+                    }
+                }
+                let flat: Vec<f64> = (0..generated::NUM_PARAMS)
+                    .flat_map(|k| (0..N).map(move |i| (i, k)))
+                    .map(|(i, k)| y[i][k])
+                    .collect();
+                let e = rel_err_slice(&flat, generic.as_slice());
+                worst = worst.max(e);
+                let mut tau = [0.0; N];
+                let theta_arr: [f64; generated::NUM_PARAMS] = theta.as_slice().try_into().unwrap();
+                generated::inverse_dynamics(&qa, &qda, &qdda, &theta_arr, &mut tau);
+                let oracle = rnea::inverse_dynamics(&model, &q, &qd, &qdd);
+                worst = worst.max(rel_err_slice(&tau, oracle.as_slice()));
+                let mut g = [0.0; N];
+                generated::gravity(&qa, &theta_arr, &mut g);
+                let zero = vec![0.0; N];
+                let g_oracle = rnea::inverse_dynamics(&model, &q, &zero, &zero);
+                worst = worst.max(rel_err_slice(&g, g_oracle.as_slice()));
+            }
+            assert!(worst < TOL, "worst relative error {worst:e}");
+        }
+    };
+}
+
+check_module!(puma560, puma560, "puma560.toml", ParamKind::Ten, false);
+check_module!(
+    puma560_p16,
+    puma560_p16,
+    "puma560.toml",
+    ParamKind::Sixteen,
+    false
+);
+check_module!(
+    puma560_drive,
+    puma560_drive,
+    "puma560.toml",
+    ParamKind::Ten,
+    true
+);
+check_module!(
+    worked_example,
+    worked_example_2dof,
+    "worked_example_2dof.toml",
+    ParamKind::Ten,
+    false
+);
+check_module!(
+    impedance_2dof,
+    impedance_2dof,
+    "impedance_2dof.toml",
+    ParamKind::Ten,
+    false
+);
+check_module!(
+    case_study_4dof,
+    case_study_4dof,
+    "case_study_4dof.toml",
+    ParamKind::Ten,
+    false
+);
+check_module!(
+    puma_planar_235,
+    puma_planar_235,
+    "puma_planar_235.toml",
+    ParamKind::Ten,
+    false
+);
+check_module!(
+    kuka_like_7dof,
+    kuka_like_7dof,
+    "kuka_like_7dof.urdf",
+    ParamKind::Ten,
+    false
+);
+
+/// f32 code against f64 code: the bound is relative to the largest
+/// torque-scale quantity, `|Y|_∞ · (1 + |θ|_∞)`, and stated in the README.
+#[test]
+fn puma560_f32_error_bound() {
+    use dynreg::{puma560 as f64m, puma560_f32 as f32m};
+    let mut worst_y = 0.0f64;
+    let mut worst_tau = 0.0f64;
+    let theta32: [f32; 60] = f32m::THETA_NOMINAL;
+    for (q, qd, qdd) in states(6, STATES, 5) {
+        let to32 = |v: &[f64]| -> [f32; 6] { std::array::from_fn(|i| v[i] as f32) };
+        let to64 = |v: &[f64]| -> [f64; 6] { std::array::from_fn(|i| v[i] as f32 as f64) };
+        let mut y32 = [[0.0f32; 60]; 6];
+        let mut y64 = [[0.0f64; 60]; 6];
+        f32m::regressor(&to32(&q), &to32(&qd), &to32(&qdd), &mut y32);
+        f64m::regressor(&to64(&q), &to64(&qd), &to64(&qdd), &mut y64);
+        let scale = y64.iter().flatten().fold(1.0f64, |m, x| m.max(x.abs()));
+        for (a, b) in y32.iter().flatten().zip(y64.iter().flatten()) {
+            worst_y = worst_y.max((*a as f64 - b).abs() / scale);
+        }
+        let mut t32 = [0.0f32; 6];
+        let mut t64 = [0.0f64; 6];
+        f32m::inverse_dynamics(&to32(&q), &to32(&qd), &to32(&qdd), &theta32, &mut t32);
+        f64m::inverse_dynamics(
+            &to64(&q),
+            &to64(&qd),
+            &to64(&qdd),
+            &f64m::THETA_NOMINAL,
+            &mut t64,
+        );
+        let scale = t64.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+        for (a, b) in t32.iter().zip(&t64) {
+            worst_tau = worst_tau.max((*a as f64 - b).abs() / scale);
+        }
+    }
+    assert!(worst_y < 2e-5, "f32 regressor error {worst_y:e}");
+    assert!(worst_tau < 2e-5, "f32 torque error {worst_tau:e}");
+}
+
+fn interpret(
+    model: &Model,
+    layout: ParamLayout,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    theta: &[f64],
+) -> Result<(), String> {
+    let inputs = |kind: Input, i: u32| match kind {
+        Input::Q => q[i as usize],
+        Input::Qd => qd[i as usize],
+        Input::Qdd => qdd[i as usize],
+        Input::Theta => theta[i as usize],
+    };
+    let (graph, ids) = symbolic_regressor(model, layout);
+    let values = graph.evaluate(inputs);
+    let generic = regressor(model, layout, q, qd, qdd);
+    for (i, row) in ids.iter().enumerate() {
+        for (k, &id) in row.iter().enumerate() {
+            let (a, b) = (values[id as usize], generic[(i, k)]);
+            if (a - b).abs() > TOL * generic.amax().max(1.0) {
+                return Err(format!("Y[{i}][{k}]: graph {a} generic {b}"));
+            }
+        }
+    }
+    let (graph, tau_ids) = symbolic_inverse_dynamics(model, layout, false);
+    let values = graph.evaluate(inputs);
+    let oracle = rnea::inverse_dynamics(model, q, qd, qdd);
+    let tau: Vec<f64> = tau_ids.iter().map(|&id| values[id as usize]).collect();
+    let e = rel_err_slice(&tau, oracle.as_slice());
+    if e > TOL {
+        return Err(format!("τ graph vs Newton–Euler: {e:e}"));
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn graph_interpreter_on_random_trees((text, model) in urdf_model_strategy(6), seed in any::<u8>()) {
+        let model = model.rigid_only();
+        let layout = ParamLayout::new(ParamKind::Ten, false);
+        let theta = layout.nominal(&model);
+        for (q, qd, qdd) in states(model.dof(), 4, seed) {
+            interpret(&model, layout, &q, &qd, &qdd, theta.as_slice()).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+        }
+    }
+
+    #[test]
+    fn graph_interpreter_on_random_dh((text, model) in dh_model_strategy(6), seed in any::<u8>()) {
+        for kind in [ParamKind::Ten, ParamKind::Sixteen] {
+            let layout = ParamLayout::new(kind, true);
+            let theta = layout.nominal(&model);
+            for (q, qd, qdd) in states(model.dof(), 3, seed) {
+                interpret(&model, layout, &q, &qd, &qdd, theta.as_slice()).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+            }
+        }
+    }
+}
