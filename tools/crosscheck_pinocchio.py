@@ -1,0 +1,106 @@
+#!/usr/bin/env python3
+"""Optional cross-check of `dynreg eval --json` against Pinocchio (pip install pin).
+
+Not part of CI (the product's build and tests are Rust only). Usage:
+    python3 tools/crosscheck_pinocchio.py [--random N] [URDF ...]
+Random URDF trees (arbitrary axes, rpy origins, fixed joints, rotated
+inertials, prismatic joints) are generated with a fixed seed. Reports the
+worst relative error of tau, Y10, H and g over all models and states.
+"""
+import argparse, json, os, subprocess, sys, tempfile
+import numpy as np
+import pinocchio as pin
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DYNREG = os.path.join(ROOT, "target", "release", "dynreg")
+
+
+def random_urdf(rng, n):
+    def v(a):
+        return " ".join(repr(float(x)) for x in a)
+    links = ['<link name="root"/>']
+    joints = []
+    for k in range(1, n + 1):
+        A = rng.uniform(0.01, 1.0, 3)
+        A[2] = abs(A[0] - A[1]) + rng.uniform() * (A[0] + A[1] - abs(A[0] - A[1]))
+        links.append(
+            f'<link name="l{k}"><inertial><origin xyz="{v(rng.uniform(-.3,.3,3))}" rpy="{v(rng.uniform(-3,3,3))}"/>'
+            f'<mass value="{rng.uniform(0.1,5)}"/><inertia ixx="{A[0]}" ixy="0" ixz="0" iyy="{A[1]}" iyz="0" izz="{A[2]}"/></inertial></link>')
+        parent = "root" if k == 1 else f"l{rng.integers(1, k)}"
+        kind = rng.choice(["revolute", "revolute", "continuous", "prismatic", "fixed"]) if k > 1 else "revolute"
+        axis = rng.uniform(-1, 1, 3)
+        joints.append(
+            f'<joint name="j{k}" type="{kind}"><parent link="{parent}"/><child link="l{k}"/>'
+            f'<origin xyz="{v(rng.uniform(-.5,.5,3))}" rpy="{v(rng.uniform(-3,3,3))}"/><axis xyz="{v(axis)}"/>'
+            f'<limit lower="-3" upper="3" effort="1" velocity="1"/></joint>')
+    return '<robot name="random">' + "".join(links) + "".join(joints) + "</robot>"
+
+
+def check(path, rng, count):
+    model = pin.buildModelFromUrdf(path)
+    data = model.createData()
+    names = [model.names[i] for i in range(1, model.njoints)]
+    nv = model.nv
+    states = [{"q": rng.uniform(-3, 3, nv).tolist(), "qd": rng.uniform(-2, 2, nv).tolist(),
+               "qdd": rng.uniform(-4, 4, nv).tolist()} for _ in range(count)]
+    # dynreg states are in dynreg joint order; get it first.
+    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+        json.dump(states[:1], f)
+    first = json.loads(subprocess.run([DYNREG, "eval", path, "--states", f.name, "--json"], check=True, capture_output=True, text=True).stdout)
+    order = [names.index(j) for j in first["joint_names"]]  # dynreg index -> pinocchio index
+    with open(f.name, "w") as g:
+        json.dump(states, g)
+    out = json.loads(subprocess.run([DYNREG, "eval", path, "--states", f.name, "--json"], check=True, capture_output=True, text=True).stdout)
+    worst = {"tau": 0.0, "Y10": 0.0, "H": 0.0, "g": 0.0}
+    P = np.zeros((nv, nv))
+    for i, j in enumerate(order):
+        P[j, i] = 1.0  # pin vector = P @ dynreg vector
+    cols = np.concatenate([np.arange(10 * j, 10 * j + 10) for j in order])
+    for s in out["states"]:
+        theta, qd, qdd = (P @ np.array(s[k]) for k in ("q", "qd", "qdd"))
+        q = np.zeros(model.nq)
+        for jm in model.joints[1:]:
+            a = theta[jm.idx_v]
+            if jm.nq == 2:  # continuous joint: (cos, sin)
+                q[jm.idx_q:jm.idx_q + 2] = [np.cos(a), np.sin(a)]
+            else:
+                q[jm.idx_q] = a
+        tau = pin.rnea(model, data, q, qd, qdd)
+        Y = np.atleast_2d(pin.computeJointTorqueRegressor(model, data, q, qd, qdd)).reshape(nv, -1)
+        H = np.atleast_2d(pin.crba(model, data, q)); H = np.triu(H) + np.triu(H, 1).T
+        g = pin.computeGeneralizedGravity(model, data, q)
+        def rel(a, b):
+            return float(np.max(np.abs(a - b)) / max(1.0, np.max(np.abs(b))))
+        worst["tau"] = max(worst["tau"], rel(np.array(s["tau"]), P.T @ tau))
+        worst["Y10"] = max(worst["Y10"], rel(np.array(s["Y10"]), (P.T @ Y)[:, cols]))
+        worst["H"] = max(worst["H"], rel(np.array(s["H"]), P.T @ H @ P))
+        worst["g"] = max(worst["g"], rel(np.array(s["g"]), P.T @ g))
+    os.unlink(f.name)
+    return worst
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("urdf", nargs="*")
+    ap.add_argument("--random", type=int, default=20)
+    ap.add_argument("--states", type=int, default=50)
+    args = ap.parse_args()
+    rng = np.random.default_rng(2026)
+    total = {"tau": 0.0, "Y10": 0.0, "H": 0.0, "g": 0.0}
+    paths = list(args.urdf)
+    tmp = tempfile.mkdtemp()
+    for k in range(args.random):
+        p = os.path.join(tmp, f"random{k}.urdf")
+        with open(p, "w") as f:
+            f.write(random_urdf(rng, int(rng.integers(2, 9))))
+        paths.append(p)
+    for p in paths:
+        w = check(p, rng, args.states)
+        total = {k: max(total[k], w[k]) for k in total}
+        print(os.path.basename(p), " ".join(f"{k} {v:.1e}" for k, v in w.items()))
+    print("worst over all:", " ".join(f"{k} {v:.1e}" for k, v in total.items()))
+    sys.exit(0 if max(total.values()) < 1e-9 else 1)
+
+
+if __name__ == "__main__":
+    main()
