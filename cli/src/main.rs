@@ -2,6 +2,7 @@
 //! code for them.
 
 mod eval;
+mod generate;
 mod info;
 
 use std::path::PathBuf;
@@ -31,6 +32,8 @@ enum Command {
     },
     /// Torques, regressors, mass matrix and gravity at given states.
     Eval(eval::EvalArgs),
+    /// Generate unrolled no_std Rust: a standalone crate (--crate) or a module.
+    Generate(generate::GenerateArgs),
 }
 
 /// How to load a model, shared by every subcommand.
@@ -88,6 +91,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Info { model } => info::run(&model),
         Command::Eval(args) => eval::run(&args),
+        Command::Generate(args) => generate::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

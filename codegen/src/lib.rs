@@ -17,6 +17,7 @@ pub mod params;
 pub mod regressor_recursive;
 pub mod rnea;
 pub mod scalar;
+pub mod standalone;
 pub mod urdf;
 
 use std::path::Path;

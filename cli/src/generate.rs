@@ -1,0 +1,87 @@
+//! `dynreg generate`: emit the generated code of a model as a standalone
+//! no_std crate or a single module file.
+
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+use dynreg_codegen::ScalarType;
+use dynreg_codegen::generate::{GenerateOptions, module_source};
+use dynreg_codegen::params::ParamKind;
+use dynreg_codegen::standalone::write_crate;
+
+use crate::ModelArgs;
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum Scalar {
+    F64,
+    F32,
+}
+
+#[derive(Args)]
+pub struct GenerateArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Scalar type of the generated code.
+    #[arg(long, value_enum, default_value = "f64")]
+    scalar: Scalar,
+    /// Inertial parameters per body: 10 (standard) or 16 (thesis).
+    #[arg(long, default_value = "10", value_parser = ["10", "16"])]
+    params: String,
+    /// Add rotor-inertia and friction columns [Im, Fv, Fc] per joint.
+    #[arg(long)]
+    drive: bool,
+    /// Write a complete no_std crate (Cargo.toml, src/lib.rs) into DIR.
+    #[arg(long = "crate", value_name = "DIR", conflicts_with = "out")]
+    crate_dir: Option<PathBuf>,
+    /// Write the module source to FILE (for include! in your own crate).
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Print operation counts and sizes.
+    #[arg(long)]
+    stats: bool,
+    /// Total operations past which generation stops with an error.
+    #[arg(long, default_value_t = GenerateOptions::default().size_budget)]
+    size_budget: usize,
+}
+
+pub fn run(args: &GenerateArgs) -> Result<(), String> {
+    let model = args.model.load()?;
+    let options = GenerateOptions {
+        scalar: match args.scalar {
+            Scalar::F64 => ScalarType::F64,
+            Scalar::F32 => ScalarType::F32,
+        },
+        params: if args.params == "16" { ParamKind::Sixteen } else { ParamKind::Ten },
+        drive: args.drive,
+        size_budget: args.size_budget,
+        ..GenerateOptions::default()
+    };
+    let stats = match (&args.crate_dir, &args.out) {
+        (Some(dir), _) => {
+            let (name, stats) = write_crate(&model, &options, dir).map_err(|e| e.to_string())?;
+            eprintln!("wrote crate '{name}' to {}", dir.display());
+            stats
+        }
+        (None, Some(file)) => {
+            let (text, stats) = module_source(&model, &options).map_err(|e| e.to_string())?;
+            std::fs::write(file, text).map_err(|e| format!("{}: {e}", file.display()))?;
+            eprintln!("wrote {}", file.display());
+            stats
+        }
+        (None, None) => {
+            let (text, stats) = module_source(&model, &options).map_err(|e| e.to_string())?;
+            if !args.stats {
+                print!("{text}");
+            }
+            stats
+        }
+    };
+    for w in &model.warnings {
+        eprintln!("warning: {w}");
+    }
+    if args.stats {
+        println!("model {} ({})", model.name, model.content_hash);
+        println!("{}", stats.summary());
+    }
+    Ok(())
+}
