@@ -1,0 +1,55 @@
+//! A bare binary: `#![no_std]`, `#![no_main]`, its own panic handler and no
+//! global allocator. It links the generated PUMA 560 code and the runtime;
+//! if either pulled in `std` or `alloc`, this would not build (duplicate
+//! `panic_impl` lang item, or no allocator).
+#![no_std]
+#![no_main]
+
+use core::panic::PanicInfo;
+
+use dynreg::puma560 as puma;
+use dynreg_runtime as _;
+
+#[panic_handler]
+fn panic(_: &PanicInfo) -> ! {
+    loop {}
+}
+
+/// The host's precompiled `core` carries unwind tables that name this
+/// symbol; with `panic = "abort"` it is never called.
+#[unsafe(no_mangle)]
+pub extern "C" fn rust_eh_personality() {}
+
+/// Process entry without a C runtime: align the stack as the C ABI expects
+/// at a call, then run [`check`].
+#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+#[unsafe(naked)]
+#[unsafe(no_mangle)]
+pub extern "C" fn _start() -> ! {
+    core::arch::naked_asm!("xor ebp, ebp", "and rsp, -16", "call {check}", "ud2", check = sym check);
+}
+
+/// Evaluates the regressor and torque once and exits with a status derived
+/// from the result, so nothing is optimised away.
+extern "C" fn check() -> ! {
+    let q = [0.1, -0.5, 0.3, 0.2, -0.4, 0.6];
+    let qd = [0.2; puma::DOF];
+    let qdd = [0.5; puma::DOF];
+    let mut y = [[0.0; puma::NUM_PARAMS]; puma::DOF];
+    puma::regressor(&q, &qd, &qdd, &mut y);
+    let mut tau = [0.0; puma::DOF];
+    puma::inverse_dynamics(&q, &qd, &qdd, &puma::THETA_NOMINAL, &mut tau);
+    let status = i32::from(tau[1].is_finite() && y[1][10].is_finite()) ^ 1;
+    exit(status)
+}
+
+#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+fn exit(status: i32) -> ! {
+    // SAFETY: the exit_group system call takes one integer and never returns.
+    unsafe {
+        core::arch::asm!("syscall", in("rax") 231, in("rdi") status, options(noreturn));
+    }
+}
+
+#[cfg(not(all(target_os = "linux", target_arch = "x86_64")))]
+compile_error!("the no_std link check runs on x86_64 Linux hosts; on other targets build dynreg and dynreg-runtime for a bare-metal target instead");
