@@ -10,7 +10,11 @@ use dynreg_codegen::{LoadOptions, load_model};
 
 fn check(model_file: &str, golden: &str) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let model = load_model(root.join("models").join(model_file), &LoadOptions::default()).unwrap();
+    let model = load_model(
+        root.join("models").join(model_file),
+        &LoadOptions::default(),
+    )
+    .unwrap();
     let (text, _) = module_source(&model, &GenerateOptions::default()).unwrap();
     let (again, _) = module_source(&model, &GenerateOptions::default()).unwrap();
     assert_eq!(text, again, "generation is not deterministic");
@@ -21,7 +25,11 @@ fn check(model_file: &str, golden: &str) {
     }
     let stored = std::fs::read_to_string(&path).unwrap_or_default();
     if stored != text {
-        let line = stored.lines().zip(text.lines()).position(|(a, b)| a != b).unwrap_or(stored.lines().count().min(text.lines().count()));
+        let line = stored
+            .lines()
+            .zip(text.lines())
+            .position(|(a, b)| a != b)
+            .unwrap_or(stored.lines().count().min(text.lines().count()));
         panic!(
             "{} is stale from line {}: regenerate with DYNREG_BLESS=1 cargo test --test golden",
             path.display(),

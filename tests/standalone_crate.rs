@@ -17,7 +17,10 @@ use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
 #[test]
 fn standalone_crate_builds_offline_and_matches_generic() {
-    let mut runner = TestRunner::new_with_rng(Config::default(), TestRng::from_seed(RngAlgorithm::ChaCha, &[42; 32]));
+    let mut runner = TestRunner::new_with_rng(
+        Config::default(),
+        TestRng::from_seed(RngAlgorithm::ChaCha, &[42; 32]),
+    );
     let (text, model) = urdf_model_strategy(6)
         .prop_filter("at least 3 DOF", |(_, m)| m.dof() >= 3)
         .new_tree(&mut runner)
@@ -27,11 +30,25 @@ fn standalone_crate_builds_offline_and_matches_generic() {
     let n = model.dof();
     let dir = tempfile::tempdir().unwrap();
     let crate_dir = dir.path().join("robot");
-    let options = GenerateOptions { scalar: ScalarType::F64, params: ParamKind::Ten, ..GenerateOptions::default() };
+    // A small statement limit so the split into part functions is built and checked too.
+    let options = GenerateOptions {
+        scalar: ScalarType::F64,
+        params: ParamKind::Ten,
+        max_statements_per_fn: 150,
+        ..GenerateOptions::default()
+    };
     let (name, _) = write_crate(&model, &options, &crate_dir).unwrap();
     let manifest = std::fs::read_to_string(crate_dir.join("Cargo.toml")).unwrap();
-    assert!(manifest.contains("[dependencies]\nlibm = \"0.2\"\n\n#"), "only libm: {manifest}");
-    assert!(std::fs::read_to_string(crate_dir.join("src/lib.rs")).unwrap().contains("#![no_std]"));
+    assert!(
+        manifest.contains("[dependencies]\nlibm = \"0.2\"\n\n#"),
+        "only libm: {manifest}"
+    );
+    let lib_rs = std::fs::read_to_string(crate_dir.join("src/lib.rs")).unwrap();
+    assert!(lib_rs.contains("#![no_std]"));
+    assert!(
+        lib_rs.contains("fn regressor_part1("),
+        "the regressor was not split"
+    );
 
     let cases = states(n, 50, 17);
     let checker = dir.path().join("checker");
@@ -41,8 +58,19 @@ fn standalone_crate_builds_offline_and_matches_generic() {
         format!("[package]\nname = \"checker\"\nversion = \"0.0.0\"\nedition = \"2021\"\n\n[dependencies]\nrobot = {{ package = \"{name}\", path = \"../robot\" }}\n\n[workspace]\n"),
     )
     .unwrap();
-    let literal = |v: &[f64]| format!("[{}]", v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(", "));
-    let states_src: Vec<String> = cases.iter().map(|(q, qd, qdd)| format!("({}, {}, {})", literal(q), literal(qd), literal(qdd))).collect();
+    let literal = |v: &[f64]| {
+        format!(
+            "[{}]",
+            v.iter()
+                .map(|x| format!("{x:?}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    };
+    let states_src: Vec<String> = cases
+        .iter()
+        .map(|(q, qd, qdd)| format!("({}, {}, {})", literal(q), literal(qd), literal(qdd)))
+        .collect();
     std::fs::write(
         checker.join("src/main.rs"),
         format!(
@@ -62,14 +90,24 @@ fn standalone_crate_builds_offline_and_matches_generic() {
         .env("CARGO_TARGET_DIR", dir.path().join("target"))
         .output()
         .unwrap();
-    assert!(output.status.success(), "cargo failed:\n{}\n{text}", String::from_utf8_lossy(&output.stderr));
+    assert!(
+        output.status.success(),
+        "cargo failed:\n{}\n{text}",
+        String::from_utf8_lossy(&output.stderr)
+    );
     let stdout = String::from_utf8(output.stdout).unwrap();
     let layout = ParamLayout::new(ParamKind::Ten, false);
     for ((q, qd, qdd), line) in cases.iter().zip(stdout.lines()) {
-        let values: Vec<f64> = line.split_whitespace().map(|v| v.parse().unwrap()).collect();
+        let values: Vec<f64> = line
+            .split_whitespace()
+            .map(|v| v.parse().unwrap())
+            .collect();
         let p = layout.count(&model);
         let generic = regressor(&model, layout, q, qd, qdd);
-        let row_major: Vec<f64> = (0..n).flat_map(|i| (0..p).map(move |k| (i, k))).map(|(i, k)| generic[(i, k)]).collect();
+        let row_major: Vec<f64> = (0..n)
+            .flat_map(|i| (0..p).map(move |k| (i, k)))
+            .map(|(i, k)| generic[(i, k)])
+            .collect();
         assert!(rel_err_slice(&values[..n * p], &row_major) < 1e-12);
         let tau = rnea::inverse_dynamics(&model, q, qd, qdd);
         assert!(rel_err_slice(&values[n * p..], tau.as_slice()) < 1e-12);

@@ -51,7 +51,11 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
             Scalar::F64 => ScalarType::F64,
             Scalar::F32 => ScalarType::F32,
         },
-        params: if args.params == "16" { ParamKind::Sixteen } else { ParamKind::Ten },
+        params: if args.params == "16" {
+            ParamKind::Sixteen
+        } else {
+            ParamKind::Ten
+        },
         drive: args.drive,
         size_budget: args.size_budget,
         ..GenerateOptions::default()

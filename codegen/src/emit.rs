@@ -148,6 +148,53 @@ fn expression(
     }
 }
 
+/// `sin x` and `cos x` that are both computed (in the same part) become one
+/// `libm::sincos` call: maps the first of each pair to the second.
+fn sincos_pairs(graph: &Graph, statements: &[Id], part: impl Fn(Id) -> usize) -> BTreeMap<Id, Id> {
+    let set: std::collections::BTreeSet<Id> = statements.iter().copied().collect();
+    let mut pairs = BTreeMap::new();
+    for &id in statements {
+        if let Node::Sin(x) = graph.node(id)
+            && let Some(c) = graph.find(Node::Cos(x))
+            && set.contains(&c)
+            && part(id) == part(c)
+        {
+            pairs.insert(id.min(c), id.max(c));
+        }
+    }
+    pairs
+}
+
+/// The `let` statement(s) of one node: a sin/cos pair is one `sincos`.
+fn statement(
+    graph: &Graph,
+    id: Id,
+    scalar: ScalarType,
+    pairs: &BTreeMap<Id, Id>,
+    arg: impl Fn(Id) -> TokenStream,
+) -> Option<TokenStream> {
+    if pairs.values().any(|&second| second == id) {
+        return None;
+    }
+    let v = value_ident(id);
+    if let Some(&second) = pairs.get(&id) {
+        let w = value_ident(second);
+        let f = scalar.libm("sincos");
+        let (Node::Sin(x) | Node::Cos(x)) = graph.node(id) else {
+            unreachable!("pairs hold sin and cos nodes")
+        };
+        let x = arg(x);
+        let (sin, cos) = if matches!(graph.node(id), Node::Sin(_)) {
+            (v, w)
+        } else {
+            (w, v)
+        };
+        return Some(quote!(let (#sin, #cos) = libm::#f(#x);));
+    }
+    let e = expression(graph, id, scalar, arg);
+    Some(quote!(let #v = #e;))
+}
+
 /// Emits one function (and its part functions when it is split).
 pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -> TokenStream {
     let scalar = options.scalar;
@@ -165,12 +212,11 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
     let chunk = options.max_statements_per_fn.max(1);
 
     if statements.len() <= chunk {
-        let lets = statements.iter().map(|&id| {
-            let v = value_ident(id);
-            let e = expression(graph, id, scalar, |a| {
+        let pairs = sincos_pairs(graph, &statements, |_| 0);
+        let lets = statements.iter().filter_map(|&id| {
+            statement(graph, id, scalar, &pairs, |a| {
                 operand(graph, a, scalar, &BTreeMap::new(), true)
-            });
-            quote!(let #v = #e;)
+            })
         });
         let writes = spec.outputs.iter().map(|o| {
             let target = &o.target;
@@ -226,6 +272,7 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
         .collect();
     let input_types = spec.input_types;
     let parts = statements.len().div_ceil(chunk);
+    let pairs = sincos_pairs(graph, &statements, |id| part_of[&id]);
     let mut part_fns = Vec::new();
     let mut calls = Vec::new();
     for p in 0..parts {
@@ -233,7 +280,7 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
         let mine = &statements[p * chunk..((p + 1) * chunk).min(statements.len())];
         let lets = mine.iter().map(|&id| {
             let v = value_ident(id);
-            let e = expression(graph, id, scalar, |a| {
+            let stmt = statement(graph, id, scalar, &pairs, |a| {
                 let local = part_of.get(&a).is_none_or(|&q| q == p);
                 operand(graph, a, scalar, &slots, local)
             });
@@ -241,7 +288,7 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
                 let k = Literal::usize_unsuffixed(k);
                 quote!(s[#k] = #v;)
             });
-            quote!(let #v = #e; #store)
+            quote!(#stmt #store)
         });
         let part_doc = format!("Part {} of {} of [`{}`].", p + 1, parts, spec.name);
         part_fns.push(quote! {

@@ -130,6 +130,11 @@ impl Graph {
         }
     }
 
+    /// The id of `node` if the graph holds it.
+    pub fn find(&self, node: Node) -> Option<Id> {
+        self.index.get(&node).copied()
+    }
+
     fn intern(&mut self, node: Node) -> Id {
         if let Some(&id) = self.index.get(&node) {
             return id;

@@ -92,12 +92,10 @@ pub fn regressor(
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
     *y = [[0.0; NUM_PARAMS]; DOF];
-    let v10 = libm::sin(q[0]);
-    let v11 = libm::cos(q[0]);
+    let (v10, v11) = libm::sincos(q[0]);
     let v14 = v10 * 9.81;
     let v15 = v11 * 9.81;
-    let v16 = libm::sin(q[1]);
-    let v17 = libm::cos(q[1]);
+    let (v16, v17) = libm::sincos(q[1]);
     let v19 = qd[0] * qd[0];
     let v21 = v14 - v19;
     let v22 = qdd[0] + v15;
@@ -147,12 +145,10 @@ pub fn inverse_dynamics(
     theta: &[f64; NUM_PARAMS],
     tau: &mut [f64; DOF],
 ) {
-    let v30 = libm::sin(q[0]);
-    let v31 = libm::cos(q[0]);
+    let (v30, v31) = libm::sincos(q[0]);
     let v34 = v30 * 9.81;
     let v35 = v31 * 9.81;
-    let v36 = libm::sin(q[1]);
-    let v37 = libm::cos(q[1]);
+    let (v36, v37) = libm::sincos(q[1]);
     let v39 = qd[0] * qd[0];
     let v41 = v34 - v39;
     let v42 = qdd[0] + v35;
@@ -198,12 +194,10 @@ pub fn inverse_dynamics(
  Operation count: 7 adds, 14 muls, 0 negs, 4 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
-    let v26 = libm::sin(q[0]);
-    let v27 = libm::cos(q[0]);
+    let (v26, v27) = libm::sincos(q[0]);
     let v30 = v26 * 9.81;
     let v31 = v27 * 9.81;
-    let v32 = libm::sin(q[1]);
-    let v33 = libm::cos(q[1]);
+    let (v32, v33) = libm::sincos(q[1]);
     let v35 = v30 * v33;
     let v36 = v30 * v32;
     let v38 = v31 * v32;

@@ -215,8 +215,7 @@ pub fn regressor(
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
     *y = [[0.0; NUM_PARAMS]; DOF];
-    let v26 = libm::sin(q[1]);
-    let v27 = libm::cos(q[1]);
+    let (v26, v27) = libm::sincos(q[1]);
     let v31 = qd[0] * v26;
     let v33 = qd[0] * v27;
     let v35 = qdd[0] * 0.234;
@@ -234,8 +233,7 @@ pub fn regressor(
     let v58 = qd[1] * v31;
     let v60 = v52 + v56;
     let v62 = v58 - v54;
-    let v63 = libm::sin(q[2]);
-    let v64 = libm::cos(q[2]);
+    let (v63, v64) = libm::sincos(q[2]);
     let v68 = v31 * v64;
     let v70 = v31 * v63;
     let v72 = v33 * v63;
@@ -285,8 +283,7 @@ pub fn regressor(
     let v138 = v132 + v135;
     let v139 = v134 + v136;
     let v140 = qdd[1] + qdd[2];
-    let v141 = libm::sin(q[3]);
-    let v142 = libm::cos(q[3]);
+    let (v141, v142) = libm::sincos(q[3]);
     let v146 = v74 * v142;
     let v148 = v74 * v141;
     let v150 = v76 - v70;
@@ -337,8 +334,7 @@ pub fn regressor(
     let v213 = v207 + v210;
     let v214 = v209 - v211;
     let v215 = qdd[3] - v139;
-    let v216 = libm::sin(q[4]);
-    let v217 = libm::cos(q[4]);
+    let (v216, v217) = libm::sincos(q[4]);
     let v220 = v152 * v217;
     let v221 = v152 * v216;
     let v223 = v201 * v216;
@@ -363,8 +359,7 @@ pub fn regressor(
     let v254 = v245 - v250;
     let v255 = v248 + v252;
     let v257 = qdd[4] + v214;
-    let v258 = libm::sin(q[5]);
-    let v259 = libm::cos(q[5]);
+    let (v258, v259) = libm::sincos(q[5]);
     let v261 = v225 * v259;
     let v262 = v225 * v258;
     let v264 = v239 * v258;
@@ -1925,8 +1920,7 @@ pub fn inverse_dynamics(
     theta: &[f64; NUM_PARAMS],
     tau: &mut [f64; DOF],
 ) {
-    let v86 = libm::sin(q[1]);
-    let v87 = libm::cos(q[1]);
+    let (v86, v87) = libm::sincos(q[1]);
     let v91 = qd[0] * v86;
     let v93 = qd[0] * v87;
     let v95 = qdd[0] * 0.234;
@@ -1944,8 +1938,7 @@ pub fn inverse_dynamics(
     let v118 = qd[1] * v91;
     let v120 = v112 + v116;
     let v122 = v118 - v114;
-    let v123 = libm::sin(q[2]);
-    let v124 = libm::cos(q[2]);
+    let (v123, v124) = libm::sincos(q[2]);
     let v128 = v91 * v124;
     let v130 = v91 * v123;
     let v132 = v93 * v123;
@@ -1995,8 +1988,7 @@ pub fn inverse_dynamics(
     let v198 = v192 + v195;
     let v199 = v194 + v196;
     let v200 = qdd[1] + qdd[2];
-    let v201 = libm::sin(q[3]);
-    let v202 = libm::cos(q[3]);
+    let (v201, v202) = libm::sincos(q[3]);
     let v206 = v134 * v202;
     let v208 = v134 * v201;
     let v210 = v136 - v130;
@@ -2047,8 +2039,7 @@ pub fn inverse_dynamics(
     let v273 = v267 + v270;
     let v274 = v269 - v271;
     let v275 = qdd[3] - v199;
-    let v276 = libm::sin(q[4]);
-    let v277 = libm::cos(q[4]);
+    let (v276, v277) = libm::sincos(q[4]);
     let v280 = v212 * v277;
     let v281 = v212 * v276;
     let v283 = v261 * v276;
@@ -2073,8 +2064,7 @@ pub fn inverse_dynamics(
     let v314 = v305 - v310;
     let v315 = v308 + v312;
     let v317 = qdd[4] + v274;
-    let v318 = libm::sin(q[5]);
-    let v319 = libm::cos(q[5]);
+    let (v318, v319) = libm::sincos(q[5]);
     let v321 = v285 * v319;
     let v322 = v285 * v318;
     let v324 = v299 * v318;
@@ -2649,33 +2639,28 @@ pub fn inverse_dynamics(
  Operation count: 69 adds, 100 muls, 1 negs, 10 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
-    let v74 = libm::sin(q[1]);
-    let v75 = libm::cos(q[1]);
+    let (v74, v75) = libm::sincos(q[1]);
     let v79 = 9.81 * v74;
     let v81 = 9.81 * v75;
-    let v83 = libm::sin(q[2]);
-    let v84 = libm::cos(q[2]);
+    let (v83, v84) = libm::sincos(q[2]);
     let v88 = v79 * v84;
     let v90 = v79 * v83;
     let v92 = v81 * v83;
     let v94 = v88 + v92;
     let v96 = v81 * v84;
     let v98 = v90 - v96;
-    let v99 = libm::sin(q[3]);
-    let v100 = libm::cos(q[3]);
+    let (v99, v100) = libm::sincos(q[3]);
     let v104 = v94 * v100;
     let v106 = v94 * v99;
     let v108 = v96 - v90;
-    let v109 = libm::sin(q[4]);
-    let v110 = libm::cos(q[4]);
+    let (v109, v110) = libm::sincos(q[4]);
     let v113 = v104 * v110;
     let v115 = v104 * v109;
     let v117 = v108 * v109;
     let v119 = v113 + v117;
     let v121 = v108 * v110;
     let v123 = v115 - v121;
-    let v124 = libm::sin(q[5]);
-    let v125 = libm::cos(q[5]);
+    let (v124, v125) = libm::sincos(q[5]);
     let v127 = v119 * v125;
     let v129 = v119 * v124;
     let v131 = v121 - v115;

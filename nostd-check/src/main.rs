@@ -52,4 +52,6 @@ fn exit(status: i32) -> ! {
 }
 
 #[cfg(not(all(target_os = "linux", target_arch = "x86_64")))]
-compile_error!("the no_std link check runs on x86_64 Linux hosts; on other targets build dynreg and dynreg-runtime for a bare-metal target instead");
+compile_error!(
+    "the no_std link check runs on x86_64 Linux hosts; on other targets build dynreg and dynreg-runtime for a bare-metal target instead"
+);

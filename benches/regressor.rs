@@ -1,0 +1,69 @@
+//! Generated versus generic (run-time) regressor and inverse dynamics on the
+//! PUMA 560 and a 7-DOF arm. `cargo bench --bench regressor`.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use dynreg_codegen::params::{ParamKind, ParamLayout};
+use dynreg_codegen::{LoadOptions, load_model, regressor_recursive, rnea};
+
+macro_rules! bench_model {
+    ($c:expr, $label:literal, $module:ident, $file:literal) => {{
+        use dynreg::$module as generated;
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/", $file);
+        let model = load_model(path, &LoadOptions::default())
+            .unwrap()
+            .rigid_only();
+        let layout = ParamLayout::new(ParamKind::Ten, false);
+        let q: [f64; generated::DOF] = core::array::from_fn(|i| 0.3 + 0.1 * i as f64);
+        let qd: [f64; generated::DOF] = core::array::from_fn(|i| -0.2 + 0.05 * i as f64);
+        let qdd: [f64; generated::DOF] = core::array::from_fn(|i| 0.5 - 0.07 * i as f64);
+        let theta = generated::THETA_NOMINAL;
+        let mut group = $c.benchmark_group($label);
+        group.bench_function("regressor/generated", |b| {
+            let mut y = [[0.0; generated::NUM_PARAMS]; generated::DOF];
+            b.iter(|| {
+                generated::regressor(black_box(&q), black_box(&qd), black_box(&qdd), &mut y);
+                black_box(&y);
+            })
+        });
+        group.bench_function("regressor/generic", |b| {
+            b.iter(|| {
+                regressor_recursive::regressor(
+                    &model,
+                    layout,
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&qdd),
+                )
+            })
+        });
+        group.bench_function("inverse_dynamics/generated", |b| {
+            let mut tau = [0.0; generated::DOF];
+            b.iter(|| {
+                generated::inverse_dynamics(
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&qdd),
+                    black_box(&theta),
+                    &mut tau,
+                );
+                black_box(&tau);
+            })
+        });
+        group.bench_function("inverse_dynamics/generic_newton_euler", |b| {
+            b.iter(|| {
+                rnea::inverse_dynamics(&model, black_box(&q), black_box(&qd), black_box(&qdd))
+            })
+        });
+        group.finish();
+    }};
+}
+
+fn benches(c: &mut Criterion) {
+    bench_model!(c, "puma560", puma560, "puma560.toml");
+    bench_model!(c, "kuka_like_7dof", kuka_like_7dof, "kuka_like_7dof.urdf");
+}
+
+criterion_group!(regressor, benches);
+criterion_main!(regressor);
