@@ -12,7 +12,7 @@ use dynreg_codegen::dynamics::{
     potential_energy,
 };
 use dynreg_codegen::params::{ParamKind, ParamLayout, l_matrix};
-use dynreg_codegen::regressor_recursive::{inverse_dynamics, regressor};
+use dynreg_codegen::regressor_recursive::{inverse_dynamics, regressor, regressor_projected};
 use dynreg_codegen::rnea;
 use nalgebra::DVector;
 use proptest::prelude::*;
@@ -42,6 +42,14 @@ fn check_regressors(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result
         let e = rel_err(&(&y16 * &t16), &expected);
         if e > TOL {
             return Err(format!("Y16 θ16 vs Newton–Euler (drive {drive}): {e:e}"));
+        }
+        for (layout, y) in [(l10, &y10), (l16, &y16)] {
+            let e = rel_err(&regressor_projected(model, layout, q, qd, qdd), y);
+            if e > TOL {
+                return Err(format!(
+                    "projected vs column-transport inward pass ({layout:?}): {e:e}"
+                ));
+            }
         }
         let e = rel_err(&(&y10 * l_matrix(model, drive)), &y16);
         if e > TOL {

@@ -148,18 +148,70 @@ fn expression(
     }
 }
 
+/// The operations the outputs need, each placed just before its first use
+/// when the outputs are written in order (post-order from each output in
+/// turn). Short live ranges keep register pressure low in the emitted code;
+/// the order is still topological and deterministic.
+fn demand_order(graph: &Graph, outputs: &[Output]) -> Vec<Id> {
+    let mut placed = vec![false; graph.len()];
+    let mut order = Vec::new();
+    for output in outputs {
+        let mut stack: Vec<(Id, bool)> = vec![(output.value, false)];
+        while let Some((id, expanded)) = stack.pop() {
+            if placed[id as usize] {
+                continue;
+            }
+            let node = graph.node(id);
+            if matches!(node, Node::Const(_) | Node::Input(..)) {
+                placed[id as usize] = true;
+                continue;
+            }
+            if expanded {
+                placed[id as usize] = true;
+                order.push(id);
+                continue;
+            }
+            stack.push((id, true));
+            let operands: &[Id] = match &node {
+                Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => &[*b, *a],
+                Node::Neg(a) | Node::Sin(a) | Node::Cos(a) | Node::Sign(a) => {
+                    std::slice::from_ref(a)
+                }
+                Node::Const(_) | Node::Input(..) => &[],
+            };
+            for &a in operands {
+                if !placed[a as usize] {
+                    stack.push((a, false));
+                }
+            }
+        }
+    }
+    order
+}
+
 /// `sin x` and `cos x` that are both computed (in the same part) become one
-/// `libm::sincos` call: maps the first of each pair to the second.
+/// `libm::sincos` call: maps the first of each pair (in statement order) to
+/// the second.
 fn sincos_pairs(graph: &Graph, statements: &[Id], part: impl Fn(Id) -> usize) -> BTreeMap<Id, Id> {
-    let set: std::collections::BTreeSet<Id> = statements.iter().copied().collect();
+    let position: BTreeMap<Id, usize> = statements
+        .iter()
+        .enumerate()
+        .map(|(k, &id)| (id, k))
+        .collect();
+    let set = &position;
     let mut pairs = BTreeMap::new();
     for &id in statements {
         if let Node::Sin(x) = graph.node(id)
             && let Some(c) = graph.find(Node::Cos(x))
-            && set.contains(&c)
+            && set.contains_key(&c)
             && part(id) == part(c)
         {
-            pairs.insert(id.min(c), id.max(c));
+            let (first, second) = if position[&id] < position[&c] {
+                (id, c)
+            } else {
+                (c, id)
+            };
+            pairs.insert(first, second);
         }
     }
     pairs
@@ -198,13 +250,7 @@ fn statement(
 /// Emits one function (and its part functions when it is split).
 pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -> TokenStream {
     let scalar = options.scalar;
-    let roots: Vec<Id> = spec.outputs.iter().map(|o| o.value).collect();
-    let live = graph.live(&roots);
-    let statements: Vec<Id> = (0..graph.len() as Id)
-        .filter(|&id| {
-            live[id as usize] && !matches!(graph.node(id), Node::Const(_) | Node::Input(..))
-        })
-        .collect();
+    let statements = demand_order(graph, &spec.outputs);
     let name = format_ident!("{}", spec.name);
     let doc = &spec.doc;
     let params = &spec.params;

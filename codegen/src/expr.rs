@@ -181,6 +181,14 @@ impl Graph {
         if let Some(x) = self.negated(a) {
             return self.sub(b, x);
         }
+        // (x − y) + y = x
+        for (s, other) in [(a, b), (b, a)] {
+            if let Node::Sub(x, y) = self.node(s)
+                && y == other
+            {
+                return x;
+            }
+        }
         self.intern(Node::Add(a.min(b), a.max(b)))
     }
 
@@ -204,6 +212,20 @@ impl Graph {
             // −x − b = −(x + b)
             let s = self.add(x, b);
             return self.neg(s);
+        }
+        // (x + y) − y = x, (x + y) − x = y, (x − y) − x = −y
+        match self.node(a) {
+            Node::Add(x, y) if y == b => return x,
+            Node::Add(x, y) if x == b => return y,
+            Node::Sub(x, y) if x == b => return self.neg(y),
+            _ => {}
+        }
+        // x − (x + y) = −y, x − (x − y) = y
+        match self.node(b) {
+            Node::Add(x, y) if x == a => return self.neg(y),
+            Node::Add(x, y) if y == a => return self.neg(x),
+            Node::Sub(x, y) if x == a => return y,
+            _ => {}
         }
         self.intern(Node::Sub(a, b))
     }

@@ -104,7 +104,7 @@ pub fn symbolic_regressor(model: &Model, layout: ParamLayout) -> (Graph, Vec<Vec
         let q = Sym::inputs(Input::Q, n);
         let qd = Sym::inputs(Input::Qd, n);
         let qdd = Sym::inputs(Input::Qdd, n);
-        let y = rr::regressor(model, layout, &q, &qd, &qdd);
+        let y = rr::regressor_projected(model, layout, &q, &qd, &qdd);
         (0..n)
             .map(|i| (0..y.ncols()).map(|k| y[(i, k)].0).collect())
             .collect()
@@ -180,21 +180,19 @@ pub fn module_source(
     };
     let arr = |len: TokenStream| quote!(&[#t; #len]);
     let state_types = [arr(quote!(DOF)), arr(quote!(DOF)), arr(quote!(DOF))];
-    let zero = scalar.literal(0.0);
 
+    // Every entry is written: the structural zeros as literal zeros (no
+    // memset of the whole array first).
     let y_outputs: Vec<Output> = y_ids
         .iter()
         .enumerate()
         .flat_map(|(i, row)| {
-            let graph = &y_graph;
-            row.iter().enumerate().filter_map(move |(k, &id)| {
-                (graph.constant(id) != Some(0.0)).then(|| {
-                    let (i, k) = (lit_usize(i), lit_usize(k));
-                    Output {
-                        target: quote!(y[#i][#k]),
-                        value: id,
-                    }
-                })
+            row.iter().enumerate().map(move |(k, &id)| {
+                let (i, k) = (lit_usize(i), lit_usize(k));
+                Output {
+                    target: quote!(y[#i][#k]),
+                    value: id,
+                }
             })
         })
         .collect();
@@ -214,7 +212,7 @@ pub fn module_source(
             params: quote!(q: &[#t; DOF], qd: &[#t; DOF], qdd: &[#t; DOF], y: &mut [[#t; NUM_PARAMS]; DOF]),
             inputs: &[Input::Q, Input::Qd, Input::Qdd],
             input_types: &state_types,
-            prelude: quote!(*y = [[#zero; NUM_PARAMS]; DOF];),
+            prelude: quote!(),
             outputs: y_outputs,
         },
         &emit_options,

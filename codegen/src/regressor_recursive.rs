@@ -155,19 +155,19 @@ const PAIRS16_MPP: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2)
 pub fn body_columns<T: Real>(kind: ParamKind, kin: &Kinematics<T>, i: usize) -> Vec<Wrench<T>> {
     let (w, wd, vd) = (kin.w[i], kin.wd[i], kin.vd[i]);
     // Hm = Ω(ω̇) + ω ωᵀ − |ω|² 1  [2.89]: ω̇ × p + ω × (ω × p) = Hm p.
-    let w2 = w.dot(&w);
-    let omega_wd = Matrix3::new(
-        T::zero(),
-        -wd.z,
-        wd.y,
-        wd.z,
-        T::zero(),
-        -wd.x,
-        -wd.y,
-        wd.x,
-        T::zero(),
-    );
-    let hm = omega_wd + w * w.transpose() - Matrix3::from_diagonal_element(w2);
+    // The diagonal is formed as −(ω_b² + ω_c²), which is what remains of
+    // ω_a² − |ω|², so no cancellation is left in the expression graph.
+    let hm = Matrix3::from_fn(|j, k| {
+        if j == k {
+            let (b, c) = ((j + 1) % 3, (j + 2) % 3);
+            -(w[b] * w[b] + w[c] * w[c])
+        } else {
+            // Ω(ω̇)[j][k] = −ε_jkl ω̇_l
+            let l = 3 - j - k;
+            let skew = if (j + 1) % 3 == k { -wd[l] } else { wd[l] };
+            skew + w[j] * w[k]
+        }
+    });
     let zero = Vector3::zeros();
     let e = |a: usize| {
         let mut v = Vector3::zeros();
@@ -252,6 +252,60 @@ pub fn regressor<T: Real>(
                     }
                     None => break,
                 }
+            }
+        }
+    }
+    if layout.drive {
+        for i in 0..n {
+            let c = layout.drive_offset(model, i);
+            y[(i, c)] = qdd[i];
+            y[(i, c + 1)] = qd[i];
+            y[(i, c + 2)] = qd[i].sign();
+        }
+    }
+    y
+}
+
+/// The same `Y` with the inward pass in transposed form: instead of moving
+/// each of body `d`'s k columns up to every ancestor `i`, joint `i`'s motion
+/// axis `Sᵢ` is moved down to frame `d` once (`s = X_{d←i} Sᵢ`, as a
+/// velocity), and `Y[i, block d] = s_ωᵀ Π_d + s_vᵀ Λ_d` for the body's own
+/// force and moment columns. It computes the numbers of [2.102]–[2.106]
+/// with one 6-vector per (i, d) pair instead of k; the code generator emits
+/// this form.
+pub fn regressor_projected<T: Real>(
+    model: &Model,
+    layout: ParamLayout,
+    q: &[T],
+    qd: &[T],
+    qdd: &[T],
+) -> DMatrix<T> {
+    let n = model.dof();
+    let kin = outward(model, q, qd, qdd);
+    let columns: Vec<Vec<Wrench<T>>> = (0..n).map(|d| body_columns(layout.kind, &kin, d)).collect();
+    let mut y = DMatrix::zeros(n, layout.count(model));
+    for i in 0..n {
+        let z = constant_vector::<T>(&model.joints[i].axis.into_inner());
+        let own: (Vector3<T>, Vector3<T>) = match model.joints[i].kind {
+            JointKind::Revolute => (z, Vector3::zeros()),
+            JointKind::Prismatic => (Vector3::zeros(), z),
+        };
+        // axis[d]: joint i's axis as a motion vector in frame d, for d in
+        // the subtree of i (bodies are ordered parents first).
+        let mut axis: Vec<Option<(Vector3<T>, Vector3<T>)>> = vec![None; n];
+        axis[i] = Some(own);
+        for d in i..n {
+            if d > i {
+                let Some((w, v)) = model.joints[d].parent.and_then(|p| axis[p]) else {
+                    continue;
+                };
+                let rt = kin.rot[d].transpose();
+                axis[d] = Some((rt * w, rt * (v + w.cross(&kin.pos[d]))));
+            }
+            let (w, v) = axis[d].expect("set above");
+            let offset = layout.body_offset(d);
+            for (k, (f, m)) in columns[d].iter().enumerate() {
+                y[(i, offset + k)] = w.dot(m) + v.dot(f);
             }
         }
     }
