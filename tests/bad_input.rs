@@ -75,7 +75,7 @@ fn urdf_errors_name_file_element_problem_and_fix() {
             vec!["joint 'j2'", "already the child of joint 'j1'", "a tree"],
         ),
         (
-            format!(r#"<robot name="bad"><link name="base"/><link name="base"/></robot>"#),
+            r#"<robot name="bad"><link name="base"/><link name="base"/></robot>"#.to_string(),
             vec!["link 'base'", "name used twice", "unique link names"],
         ),
         (

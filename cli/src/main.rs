@@ -4,6 +4,7 @@
 mod eval;
 mod generate;
 mod info;
+mod scale;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -34,6 +35,8 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Generate unrolled no_std Rust: a standalone crate (--crate) or a module.
     Generate(generate::GenerateArgs),
+    /// Generation time, size and operation counts versus DOF (random-like chains and a tree).
+    Scale(scale::ScaleArgs),
 }
 
 /// How to load a model, shared by every subcommand.
@@ -92,6 +95,7 @@ fn main() -> ExitCode {
         Command::Info { model } => info::run(&model),
         Command::Eval(args) => eval::run(&args),
         Command::Generate(args) => generate::run(&args),
+        Command::Scale(args) => scale::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,16 +1,17 @@
 //! The build-script entry point, in the manner of `prost-build`:
 //!
+//! In `build.rs`:
+//!
 //! ```no_run
-//! // build.rs
-//! fn main() {
-//!     dynreg_codegen::Config::new()
-//!         .model("models/my_arm.urdf")
-//!         .lock("gripper_finger", 0.0)
-//!         .generate()
-//!         .unwrap();
-//! }
-//! // src/lib.rs:  pub mod my_arm { include!(concat!(env!("OUT_DIR"), "/my_arm.rs")); }
+//! dynreg_codegen::Config::new()
+//!     .model("models/my_arm.urdf")
+//!     .lock("gripper_finger", 0.0)
+//!     .generate()
+//!     .unwrap();
 //! ```
+//!
+//! and in `src/lib.rs`:
+//! `pub mod my_arm { include!(concat!(env!("OUT_DIR"), "/my_arm.rs")); }`.
 //!
 //! Output is deterministic; every input gets a `cargo:rerun-if-changed`.
 

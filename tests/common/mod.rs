@@ -154,8 +154,11 @@ pub fn urdf_model_strategy(max_links: usize) -> impl Strategy<Value = (String, M
     )
 }
 
+/// One DH row: `[alpha, a, d, theta]`, prismatic?, mass, COM, inertia.
+pub type DhRow = ([f64; 4], bool, f64, [f64; 3], Matrix3<f64>);
+
 /// A random DH chain in either convention as TOML text.
-pub fn dh_text(standard: bool, rows: &[([f64; 4], bool, f64, [f64; 3], Matrix3<f64>)]) -> String {
+pub fn dh_text(standard: bool, rows: &[DhRow]) -> String {
     let mut s = format!(
         "name = \"random_dh\"\nconvention = \"{}\"\nangle_unit = \"rad\"\nproducts_of_inertia = \"tensor\"\ngravity = [0.3, -1.2, -9.81]\n",
         if standard { "standard" } else { "modified" }
