@@ -1,6 +1,7 @@
 //! Generates the code of every shipped model into `OUT_DIR` through the
 //! same `Config` entry point firmware users call from their own build.rs.
 
+use dynreg_codegen::generate::Form;
 use dynreg_codegen::{Config, ScalarType, params::ParamKind};
 
 fn main() {
@@ -28,6 +29,18 @@ fn main() {
         .model("models/puma560.toml")
         .module("puma560_drive")
         .drive(true);
+    for (file, module) in [
+        ("models/puma560.toml", "puma560_closed"),
+        (
+            "models/worked_example_2dof.toml",
+            "worked_example_2dof_closed",
+        ),
+        ("models/impedance_2dof.toml", "impedance_2dof_closed"),
+        ("models/case_study_4dof.toml", "case_study_4dof_closed"),
+        ("models/puma_planar_235.toml", "puma_planar_235_closed"),
+    ] {
+        config.model(file).module(module).form(Form::Closed);
+    }
     if let Err(e) = config.generate() {
         eprintln!("dynreg code generation failed: {e}");
         std::process::exit(1);

@@ -35,4 +35,14 @@ generated! {
     puma_planar_235,
     /// A 7-DOF arm with KUKA LBR iiwa-like geometry (benchmarks, tests).
     kuka_like_7dof,
+    /// PUMA 560, closed (Lagrangian) form, identically zero columns dropped.
+    puma560_closed,
+    /// Worked example, closed form.
+    worked_example_2dof_closed,
+    /// Impedance 2-DOF arm, closed form.
+    impedance_2dof_closed,
+    /// Case study 4-DOF arm, closed form.
+    case_study_4dof_closed,
+    /// PUMA joints 2, 3, 5, closed form.
+    puma_planar_235_closed,
 }

@@ -223,3 +223,98 @@ proptest! {
         }
     }
 }
+
+/// The closed-form modules: same API, dropped columns named; checked
+/// against the generic regressor (by parameter name), the oracle
+/// Newton–Euler, its mass matrix, and `C q̇` = velocity terms.
+macro_rules! check_closed_module {
+    ($test:ident, $module:ident, $file:expr) => {
+        #[test]
+        fn $test() {
+            use dynreg::$module as generated;
+            const N: usize = generated::DOF;
+            let model = shipped($file).rigid_only();
+            let layout = ParamLayout::new(ParamKind::Ten, false);
+            let names = layout.names(&model);
+            let columns: Vec<usize> = generated::PARAM_NAMES
+                .iter()
+                .map(|p| names.iter().position(|n| n == p).unwrap())
+                .collect();
+            assert_eq!(
+                columns.len() + generated::DROPPED_COLUMNS.len(),
+                layout.count(&model)
+            );
+            let theta_full = layout.nominal(&model);
+            let mut worst = 0.0f64;
+            for (q, qd, qdd) in states(N, 300, 23) {
+                let arr = |v: &[f64]| -> [f64; N] { v.try_into().unwrap() };
+                let (qa, qda, qdda) = (arr(&q), arr(&qd), arr(&qdd));
+                let mut y = [[0.0; generated::NUM_PARAMS]; N];
+                generated::regressor(&qa, &qda, &qdda, &mut y);
+                let generic = regressor(&model, layout, &q, &qd, &qdd);
+                let scale = generic.amax().max(1.0);
+                for i in 0..N {
+                    for (k, &c) in columns.iter().enumerate() {
+                        worst = worst.max((y[i][k] - generic[(i, c)]).abs() / scale);
+                    }
+                }
+                for d in generated::DROPPED_COLUMNS {
+                    let c = names.iter().position(|n| n == d.0).unwrap();
+                    assert!(
+                        generic.column(c).amax() <= 1e-12 * scale,
+                        "dropped column {} is not zero",
+                        d.0
+                    );
+                }
+                let mut tau = [0.0; N];
+                generated::inverse_dynamics(&qa, &qda, &qdda, &generated::THETA_NOMINAL, &mut tau);
+                let oracle = rnea::inverse_dynamics(&model, &q, &qd, &qdd);
+                worst = worst.max(rel_err_slice(&tau, oracle.as_slice()));
+                let mut h = [[0.0; N]; N];
+                generated::mass_matrix(&qa, &generated::THETA_NOMINAL, &mut h);
+                let h_oracle = dynreg_codegen::dynamics::mass_matrix(&model, &q);
+                for i in 0..N {
+                    worst = worst.max(rel_err_slice(&h[i], h_oracle.row(i).transpose().as_slice()));
+                    assert_eq!(
+                        h[i][(i + 1) % N],
+                        h[(i + 1) % N][i],
+                        "H symmetric by construction"
+                    );
+                }
+                let mut c = [[0.0; N]; N];
+                generated::coriolis_matrix(&qa, &qda, &generated::THETA_NOMINAL, &mut c);
+                let zero = vec![0.0; N];
+                let bias = rnea::inverse_dynamics(&model, &q, &qd, &zero)
+                    - rnea::inverse_dynamics(&model, &q, &zero, &zero);
+                let cq: Vec<f64> = (0..N)
+                    .map(|i| (0..N).map(|j| c[i][j] * qd[j]).sum())
+                    .collect();
+                worst = worst.max(rel_err_slice(&cq, bias.as_slice()));
+            }
+            assert_eq!(theta_full.len(), layout.count(&model));
+            assert!(worst < TOL, "worst relative error {worst:e}");
+        }
+    };
+}
+
+check_closed_module!(puma560_closed, puma560_closed, "puma560.toml");
+check_closed_module!(
+    worked_example_closed,
+    worked_example_2dof_closed,
+    "worked_example_2dof.toml"
+);
+check_closed_module!(
+    impedance_2dof_closed,
+    impedance_2dof_closed,
+    "impedance_2dof.toml"
+);
+check_closed_module!(
+    case_study_4dof_closed,
+    case_study_4dof_closed,
+    "case_study_4dof.toml"
+);
+check_closed_module!(
+    puma_planar_235_closed,
+    puma_planar_235_closed,
+    "puma_planar_235.toml"
+);

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 use dynreg_codegen::ScalarType;
-use dynreg_codegen::generate::{GenerateOptions, module_source};
+use dynreg_codegen::generate::{Columns, Form, GenerateOptions, module_source};
 use dynreg_codegen::params::ParamKind;
 use dynreg_codegen::standalone::write_crate;
 
@@ -15,6 +15,33 @@ use crate::ModelArgs;
 pub enum Scalar {
     F64,
     F32,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum FormArg {
+    /// Algorithm 2.1 (thesis §2.3.7).
+    Recursive,
+    /// The Lagrangian route with Appendix A extraction; adds mass_matrix and coriolis_matrix.
+    Closed,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum ColumnsArg {
+    /// Every column of the layout.
+    Full,
+    /// Drop identically zero columns.
+    Nonzero,
+    /// Also drop columns whose nominal parameter is zero (point masses, COM on an axis).
+    Reduced,
+}
+
+impl From<FormArg> for Form {
+    fn from(f: FormArg) -> Form {
+        match f {
+            FormArg::Recursive => Form::Recursive,
+            FormArg::Closed => Form::Closed,
+        }
+    }
 }
 
 #[derive(Args)]
@@ -27,6 +54,15 @@ pub struct GenerateArgs {
     /// Inertial parameters per body: 10 (standard) or 16 (thesis).
     #[arg(long, default_value = "10", value_parser = ["10", "16"])]
     params: String,
+    /// Regressor formulation.
+    #[arg(long, value_enum, default_value = "recursive")]
+    form: FormArg,
+    /// Column policy (default: full for recursive, nonzero for closed).
+    #[arg(long, value_enum)]
+    columns: Option<ColumnsArg>,
+    /// With --form closed: emit the recursive form instead of failing past the size budget.
+    #[arg(long)]
+    fallback: bool,
     /// Add rotor-inertia and friction columns [Im, Fv, Fc] per joint.
     #[arg(long)]
     drive: bool,
@@ -58,6 +94,13 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
         },
         drive: args.drive,
         size_budget: args.size_budget,
+        form: args.form.into(),
+        columns: args.columns.map(|c| match c {
+            ColumnsArg::Full => Columns::Full,
+            ColumnsArg::Nonzero => Columns::NonZero,
+            ColumnsArg::Reduced => Columns::Reduced,
+        }),
+        fallback: args.fallback,
         ..GenerateOptions::default()
     };
     let stats = match (&args.crate_dir, &args.out) {

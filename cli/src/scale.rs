@@ -20,6 +20,12 @@ pub struct ScaleArgs {
     /// Also build every generated crate (release) in this scratch directory and time it.
     #[arg(long, value_name = "DIR")]
     compile: Option<PathBuf>,
+    /// With --compile: build the debug profile (full debug info) instead of release.
+    #[arg(long)]
+    debug: bool,
+    /// Regressor formulation to measure.
+    #[arg(long, value_enum, default_value = "recursive")]
+    form: crate::generate::FormArg,
 }
 
 /// A serial chain of `n` revolute joints with varied axes, offsets and full
@@ -79,7 +85,10 @@ pub fn tree_urdf() -> String {
 }
 
 fn measure(name: &str, model: &Model, args: &ScaleArgs, out: &mut String) -> Result<(), String> {
-    let options = GenerateOptions::default();
+    let options = GenerateOptions {
+        form: args.form.into(),
+        ..GenerateOptions::default()
+    };
     let start = Instant::now();
     let (text, stats) = module_source(model, &options).map_err(|e| e.to_string())?;
     let generation = start.elapsed();
@@ -125,7 +134,7 @@ fn measure(name: &str, model: &Model, args: &ScaleArgs, out: &mut String) -> Res
 
 pub fn run(args: &ScaleArgs) -> Result<(), String> {
     let mut out = String::from(
-        "| model | DOF | nonzero Y entries | regressor ops | inverse dynamics ops | lines | KiB | generation ms | release build s |\n\
+        "| model | DOF | nonzero Y entries | regressor ops | inverse dynamics ops | lines | KiB | generation ms | build s |\n\
          |---|---|---|---|---|---|---|---|---|\n",
     );
     let load = |text: &str| {

@@ -21,7 +21,7 @@ use nalgebra::Vector3;
 
 use crate::LoadOptions;
 use crate::emit::ScalarType;
-use crate::generate::{GenerateOptions, Stats, module_source};
+use crate::generate::{Columns, Form, GenerateOptions, Stats, module_source};
 use crate::params::ParamKind;
 
 struct ModelEntry {
@@ -121,6 +121,21 @@ impl Config {
 
     pub fn params(&mut self, params: ParamKind) -> &mut Self {
         self.set_generate(|g| g.params = params)
+    }
+
+    /// Recursive (Algorithm 2.1, default) or closed (Lagrangian) form.
+    pub fn form(&mut self, form: Form) -> &mut Self {
+        self.set_generate(|g| g.form = form)
+    }
+
+    /// Column policy (default: full for recursive, nonzero for closed).
+    pub fn columns(&mut self, columns: Columns) -> &mut Self {
+        self.set_generate(|g| g.columns = Some(columns))
+    }
+
+    /// Fall back to the recursive form when the closed form is too large.
+    pub fn fallback(&mut self, on: bool) -> &mut Self {
+        self.set_generate(|g| g.fallback = on)
     }
 
     /// Adds rotor-inertia and friction columns.

@@ -303,6 +303,74 @@ impl Graph {
         }
     }
 
+    /// `∂f/∂x` for the input `x = (kind, index)`, built in this graph with
+    /// the same simplifications (sum, product and chain rules; `sign` is
+    /// treated as locally constant). `cache` memoises per variable.
+    pub fn derivative(
+        &mut self,
+        f: Id,
+        x: (Input, u32),
+        cache: &mut HashMap<(Id, Input, u32), Id>,
+    ) -> Id {
+        if let Some(&d) = cache.get(&(f, x.0, x.1)) {
+            return d;
+        }
+        let d = match self.node(f) {
+            Node::Const(_) | Node::Sign(_) => self.constant_node(0.0),
+            Node::Input(kind, i) => self.constant_node(if (kind, i) == x { 1.0 } else { 0.0 }),
+            Node::Add(a, b) => {
+                let (da, db) = (self.derivative(a, x, cache), self.derivative(b, x, cache));
+                self.add(da, db)
+            }
+            Node::Sub(a, b) => {
+                let (da, db) = (self.derivative(a, x, cache), self.derivative(b, x, cache));
+                self.sub(da, db)
+            }
+            Node::Mul(a, b) => {
+                let (da, db) = (self.derivative(a, x, cache), self.derivative(b, x, cache));
+                let (l, r) = (self.mul(da, b), self.mul(a, db));
+                self.add(l, r)
+            }
+            Node::Neg(a) => {
+                let da = self.derivative(a, x, cache);
+                self.neg(da)
+            }
+            Node::Sin(a) => {
+                let da = self.derivative(a, x, cache);
+                let c = self.cos(a);
+                self.mul(c, da)
+            }
+            Node::Cos(a) => {
+                let da = self.derivative(a, x, cache);
+                let s = self.sin(a);
+                let p = self.mul(s, da);
+                self.neg(p)
+            }
+        };
+        cache.insert((f, x.0, x.1), d);
+        d
+    }
+
+    /// The total time derivative `Σ_j q̇_j ∂f/∂q_j + q̈_j ∂f/∂q̇_j` over
+    /// `dof` joints.
+    pub fn time_derivative(
+        &mut self,
+        f: Id,
+        dof: usize,
+        cache: &mut HashMap<(Id, Input, u32), Id>,
+    ) -> Id {
+        let mut total = self.constant_node(0.0);
+        for j in 0..dof as u32 {
+            for (wrt, rate) in [(Input::Q, Input::Qd), (Input::Qd, Input::Qdd)] {
+                let d = self.derivative(f, (wrt, j), cache);
+                let r = self.input(rate, j);
+                let term = self.mul(r, d);
+                total = self.add(total, term);
+            }
+        }
+        total
+    }
+
     /// Nodes reachable from `roots`, as a mask over all node ids.
     pub fn live(&self, roots: &[Id]) -> Vec<bool> {
         let mut live = vec![false; self.nodes.len()];
@@ -367,6 +435,12 @@ impl Graph {
 pub struct Sym(pub Id);
 
 impl Sym {
+    /// Runs `f` on the current graph (for operations beyond arithmetic,
+    /// such as differentiation).
+    pub fn with_graph<R>(f: impl FnOnce(&mut Graph) -> R) -> R {
+        with(f)
+    }
+
     pub fn input(kind: Input, index: usize) -> Sym {
         Sym(with(|g| g.input(kind, index as u32)))
     }

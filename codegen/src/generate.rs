@@ -24,6 +24,37 @@ pub struct GenerateOptions {
     pub max_statements_per_fn: usize,
     /// Past this many operations in total, generation stops with an error.
     pub size_budget: usize,
+    /// Recursive (Algorithm 2.1) or closed (Lagrangian) form.
+    pub form: Form,
+    /// Which columns to keep; `None`: all for the recursive form, the
+    /// nonzero ones for the closed form.
+    pub columns: Option<Columns>,
+    /// When the closed form exceeds the size budget, emit the recursive
+    /// form (with a note in the header) instead of failing.
+    pub fallback: bool,
+}
+
+/// The formulation of the emitted regressor.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Form {
+    /// Algorithm 2.1, O(n) per column block [2.87]–[2.106].
+    #[default]
+    Recursive,
+    /// The Lagrangian route with Appendix A extraction [2.30]–[2.69];
+    /// also emits `mass_matrix` and `coriolis_matrix`.
+    Closed,
+}
+
+/// Column policy of the emitted regressor.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Columns {
+    /// The full layout.
+    Full,
+    /// Drop columns that are identically zero for this model.
+    NonZero,
+    /// Also drop columns whose nominal parameter is zero: the point-mass
+    /// [2.70] and principal-axes / COM-on-an-axis [2.71]–[2.80] reductions.
+    Reduced,
 }
 
 impl Default for GenerateOptions {
@@ -32,8 +63,11 @@ impl Default for GenerateOptions {
             scalar: ScalarType::F64,
             params: ParamKind::Ten,
             drive: false,
-            max_statements_per_fn: 4000,
+            max_statements_per_fn: 1000,
             size_budget: 2_000_000,
+            form: Form::Recursive,
+            columns: None,
+            fallback: false,
         }
     }
 }
@@ -48,11 +82,26 @@ pub struct Stats {
     pub regressor: OpCounts,
     pub inverse_dynamics: OpCounts,
     pub gravity: OpCounts,
+    /// Closed form only.
+    pub mass_matrix: Option<OpCounts>,
+    /// Closed form only.
+    pub coriolis: Option<OpCounts>,
+    pub dropped: Vec<DroppedColumn>,
+    pub form: Form,
     pub bytes: usize,
     pub lines: usize,
 }
 
 impl Stats {
+    /// Operations of every emitted function together.
+    pub fn total_operations(&self) -> usize {
+        self.regressor.total()
+            + self.inverse_dynamics.total()
+            + self.gravity.total()
+            + self.mass_matrix.map_or(0, |c| c.total())
+            + self.coriolis.map_or(0, |c| c.total())
+    }
+
     pub fn summary(&self) -> String {
         let f = |c: &OpCounts| {
             format!(
@@ -68,19 +117,31 @@ impl Stats {
                 }
             )
         };
-        format!(
-            "DOF {}, {} parameters, {} of {} regressor entries structurally nonzero\n\
-             regressor:        {}\ninverse_dynamics: {}\ngravity:          {}\n\
-             generated source: {} lines, {} bytes",
+        let mut out = format!(
+            "{:?} form, DOF {}, {} parameters ({} dropped), {} of {} regressor entries structurally nonzero\n\
+             regressor:        {}\ninverse_dynamics: {}\ngravity:          {}\n",
+            self.form,
             self.dof,
             self.num_params,
+            self.dropped.len(),
             self.nonzeros,
             self.dof * self.num_params,
             f(&self.regressor),
             f(&self.inverse_dynamics),
             f(&self.gravity),
-            self.lines,
-            self.bytes
+        );
+        if let Some(c) = &self.mass_matrix {
+            out += &format!("mass_matrix:      {}\n", f(c));
+        }
+        if let Some(c) = &self.coriolis {
+            out += &format!("coriolis_matrix:  {}\n", f(c));
+        }
+        for d in &self.dropped {
+            out += &format!("dropped {}: {}\n", d.name, d.reason);
+        }
+        out + &format!(
+            "generated source: {} lines, {} bytes",
+            self.lines, self.bytes
         )
     }
 }
@@ -111,12 +172,23 @@ pub fn symbolic_regressor(model: &Model, layout: ParamLayout) -> (Graph, Vec<Vec
     })
 }
 
+/// θ as graph inputs for the kept columns (`kept[k]` is `theta[k]`) and
+/// zero for dropped ones.
+pub fn theta_inputs(count: usize, kept: &[usize]) -> Vec<Sym> {
+    let mut theta = vec![Sym::constant(0.0); count];
+    for (k, &column) in kept.iter().enumerate() {
+        theta[column] = Sym::input(Input::Theta, k);
+    }
+    theta
+}
+
 /// The symbolic `τ = Y θ` without forming `Y`; `at_rest` gives `g(q)`.
 pub fn symbolic_inverse_dynamics(
     model: &Model,
     layout: ParamLayout,
     at_rest: bool,
 ) -> (Graph, Vec<Id>) {
+    let all: Vec<usize> = (0..layout.count(model)).collect();
     let n = model.dof();
     Graph::build(|| {
         let q = Sym::inputs(Input::Q, n);
@@ -125,12 +197,155 @@ pub fn symbolic_inverse_dynamics(
         } else {
             (Sym::inputs(Input::Qd, n), Sym::inputs(Input::Qdd, n))
         };
-        let theta = Sym::inputs(Input::Theta, layout.count(model));
+        let theta = theta_inputs(layout.count(model), &all);
         rr::inverse_dynamics(model, layout, &q, &qd, &qdd, &theta)
             .into_iter()
             .map(|s| s.0)
             .collect()
     })
+}
+
+/// Every symbolic output of one model, in one graph.
+pub struct Symbolic {
+    pub graph: Graph,
+    pub y: Vec<Vec<Id>>,
+    pub tau: Vec<Id>,
+    pub gravity: Vec<Id>,
+    pub mass_matrix: Option<Vec<Vec<Id>>>,
+    pub coriolis: Option<Vec<Vec<Id>>>,
+}
+
+/// Builds the outputs of `form` for the `kept` columns (`kept[k]` is
+/// `theta[k]` and column `k` of the emitted `Y`).
+pub fn build_symbolic(
+    model: &Model,
+    layout: ParamLayout,
+    form: Form,
+    kept: &[usize],
+    size_budget: usize,
+) -> Result<Symbolic, GenerateError> {
+    let n = model.dof();
+    match form {
+        Form::Recursive => {
+            let (graph, (y, tau, gravity)) = Graph::build(|| {
+                let q = Sym::inputs(Input::Q, n);
+                let qd = Sym::inputs(Input::Qd, n);
+                let qdd = Sym::inputs(Input::Qdd, n);
+                let theta = theta_inputs(layout.count(model), kept);
+                let full = rr::regressor_projected(model, layout, &q, &qd, &qdd);
+                let y: Vec<Vec<Id>> = (0..n)
+                    .map(|i| kept.iter().map(|&k| full[(i, k)].0).collect())
+                    .collect();
+                let tau = rr::inverse_dynamics(model, layout, &q, &qd, &qdd, &theta);
+                let zero = vec![Sym::constant(0.0); n];
+                let gravity = rr::inverse_dynamics(model, layout, &q, &zero, &zero, &theta);
+                (
+                    y,
+                    tau.iter().map(|s| s.0).collect(),
+                    gravity.iter().map(|s| s.0).collect(),
+                )
+            });
+            Ok(Symbolic {
+                graph,
+                y,
+                tau,
+                gravity,
+                mass_matrix: None,
+                coriolis: None,
+            })
+        }
+        Form::Closed => {
+            // The graph holds several nodes per operation; stop well before
+            // the operation budget would be exceeded many times over.
+            let node_limit = size_budget.saturating_mul(4);
+            let cf = crate::regressor_closed_form::closed_form_with(model, layout, kept, node_limit).map_err(|nodes| {
+                GenerateError(format!(
+                    "closed form of '{}' ({n} DOF) stopped at {nodes} graph nodes, past the size budget of {size_budget} operations: \
+                     use the recursive form (--form recursive), lock joints, or raise the budget",
+                    model.name
+                ))
+            })?;
+            let y =
+                cf.y.iter()
+                    .map(|row| kept.iter().map(|&k| row[k]).collect())
+                    .collect();
+            Ok(Symbolic {
+                graph: cf.graph,
+                y,
+                tau: cf.tau,
+                gravity: cf.gravity,
+                mass_matrix: Some(cf.mass_matrix),
+                coriolis: Some(cf.coriolis),
+            })
+        }
+    }
+}
+
+/// A dropped column and why.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DroppedColumn {
+    pub name: String,
+    pub reason: &'static str,
+}
+
+const STRUCTURAL: &str = "structurally zero: the parameter cannot act on any joint of this model";
+const VANISHES: &str = "identically zero: it vanishes at every state (checked at 8 random states), e.g. a mass moment along the only axis that moves the body";
+const NOMINAL: &str = "nominal value 0 in the model (point mass [2.70], COM on an axis or principal axes [2.71]-[2.80])";
+
+/// Classifies the columns of `Y` for `policy`: kept indices and dropped
+/// columns with reasons.
+pub fn select_columns(
+    model: &Model,
+    layout: ParamLayout,
+    policy: Columns,
+) -> (Vec<usize>, Vec<DroppedColumn>) {
+    let count = layout.count(model);
+    if policy == Columns::Full {
+        return ((0..count).collect(), Vec::new());
+    }
+    let (graph, y) = symbolic_regressor(model, layout);
+    // Deterministic, well-spread states (no two joints in phase).
+    let samples: Vec<Vec<f64>> = (0..8)
+        .map(|s| {
+            let values = graph.evaluate(|kind, i| {
+                let x = f64::from(i) * 1.618 + f64::from(s) * 2.414 + kind as u8 as f64 * 0.577;
+                (x * 12.9898).sin() * 2.5
+            });
+            y.iter().flatten().map(|&id| values[id as usize]).collect()
+        })
+        .collect();
+    let scale = samples
+        .iter()
+        .flatten()
+        .fold(1e-300f64, |m, x| m.max(x.abs()));
+    let names = layout.names(model);
+    let nominal = layout.nominal(model);
+    let mut kept = Vec::new();
+    let mut dropped = Vec::new();
+    for k in 0..count {
+        let column = |row: usize| y[row][k];
+        let structural = (0..model.dof()).all(|r| graph.constant(column(r)) == Some(0.0));
+        let vanishes = samples
+            .iter()
+            .all(|s| (0..model.dof()).all(|r| s[r * count + k].abs() <= 1e-13 * scale));
+        let reason = if structural {
+            Some(STRUCTURAL)
+        } else if vanishes {
+            Some(VANISHES)
+        } else if policy == Columns::Reduced && nominal[k] == 0.0 {
+            Some(NOMINAL)
+        } else {
+            None
+        };
+        match reason {
+            Some(reason) => dropped.push(DroppedColumn {
+                name: names[k].clone(),
+                reason,
+            }),
+            None => kept.push(k),
+        }
+    }
+    (kept, dropped)
 }
 
 fn lit_usize(x: usize) -> Literal {
@@ -143,34 +358,66 @@ pub fn module_source(
     model: &Model,
     options: &GenerateOptions,
 ) -> Result<(String, Stats), GenerateError> {
+    match module_source_exact(model, options) {
+        Err(e) if options.fallback && options.form == Form::Closed => {
+            let recursive = GenerateOptions {
+                form: Form::Recursive,
+                ..*options
+            };
+            let (text, stats) = module_source_exact(model, &recursive)?;
+            let note =
+                format!("// Closed form not generated ({e}); fell back to the recursive form.\n");
+            Ok((note + &text, stats))
+        }
+        other => other,
+    }
+}
+
+fn module_source_exact(
+    model: &Model,
+    options: &GenerateOptions,
+) -> Result<(String, Stats), GenerateError> {
     let layout = ParamLayout::new(options.params, options.drive);
     let n = model.dof();
-    let p = layout.count(model);
     let scalar = options.scalar;
     let t = scalar.ident();
-
-    let (y_graph, y_ids) = symbolic_regressor(model, layout);
-    let (id_graph, tau_ids) = symbolic_inverse_dynamics(model, layout, false);
-    let (g_graph, g_ids) = symbolic_inverse_dynamics(model, layout, true);
-    let y_roots: Vec<Id> = y_ids.iter().flatten().copied().collect();
+    let policy = options.columns.unwrap_or(match options.form {
+        Form::Recursive => Columns::Full,
+        Form::Closed => Columns::NonZero,
+    });
+    let (kept, dropped) = select_columns(model, layout, policy);
+    let p = kept.len();
+    let sym = build_symbolic(model, layout, options.form, &kept, options.size_budget)?;
+    let graph = &sym.graph;
+    let y_roots: Vec<Id> = sym.y.iter().flatten().copied().collect();
+    let counts = |ids: &[Id]| graph.op_counts(ids);
+    let flat =
+        |m: &Option<Vec<Vec<Id>>>| m.iter().flatten().flatten().copied().collect::<Vec<Id>>();
     let mut stats = Stats {
         dof: n,
         num_params: p,
         nonzeros: y_roots
             .iter()
-            .filter(|&&id| y_graph.constant(id) != Some(0.0))
+            .filter(|&&id| graph.constant(id) != Some(0.0))
             .count(),
-        regressor: y_graph.op_counts(&y_roots),
-        inverse_dynamics: id_graph.op_counts(&tau_ids),
-        gravity: g_graph.op_counts(&g_ids),
+        regressor: counts(&y_roots),
+        inverse_dynamics: counts(&sym.tau),
+        gravity: counts(&sym.gravity),
+        mass_matrix: sym
+            .mass_matrix
+            .as_ref()
+            .map(|_| counts(&flat(&sym.mass_matrix))),
+        coriolis: sym.coriolis.as_ref().map(|_| counts(&flat(&sym.coriolis))),
+        dropped: dropped.clone(),
+        form: options.form,
         ..Stats::default()
     };
-    let total = stats.regressor.total() + stats.inverse_dynamics.total() + stats.gravity.total();
+    let total = stats.total_operations();
     if total > options.size_budget {
         return Err(GenerateError(format!(
-            "model '{}' ({n} DOF) needs {total} operations, over the size budget of {}: \
-             lock joints to reduce it, or raise the budget (Config::size_budget, --size-budget)",
-            model.name, options.size_budget
+            "model '{}' ({n} DOF, {:?} form) needs {total} operations, over the size budget of {}: \
+             lock joints to reduce it, use the recursive form, or raise the budget (Config::size_budget, --size-budget)",
+            model.name, options.form, options.size_budget
         )));
     }
 
@@ -179,45 +426,15 @@ pub fn module_source(
         max_statements_per_fn: options.max_statements_per_fn,
     };
     let arr = |len: TokenStream| quote!(&[#t; #len]);
-    let state_types = [arr(quote!(DOF)), arr(quote!(DOF)), arr(quote!(DOF))];
-
-    // Every entry is written: the structural zeros as literal zeros (no
-    // memset of the whole array first).
-    let y_outputs: Vec<Output> = y_ids
-        .iter()
-        .enumerate()
-        .flat_map(|(i, row)| {
-            row.iter().enumerate().map(move |(k, &id)| {
-                let (i, k) = (lit_usize(i), lit_usize(k));
-                Output {
-                    target: quote!(y[#i][#k]),
-                    value: id,
-                }
-            })
-        })
-        .collect();
-    let regressor_fn = emit::function(
-        &y_graph,
-        &FunctionSpec {
-            name: "regressor",
-            doc: format!(
-                " The regressor `Y(q, q̇, q̈)` (thesis Algorithm 2.1): `τ = Y θ` for any θ in the\n \
-                 layout of [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros\n \
-                 included).\n\n Operation count: {} adds, {} muls, {} negs, {} trig.",
-                stats.regressor.adds,
-                stats.regressor.muls,
-                stats.regressor.negs,
-                stats.regressor.trig
-            ),
-            params: quote!(q: &[#t; DOF], qd: &[#t; DOF], qdd: &[#t; DOF], y: &mut [[#t; NUM_PARAMS]; DOF]),
-            inputs: &[Input::Q, Input::Qd, Input::Qdd],
-            input_types: &state_types,
-            prelude: quote!(),
-            outputs: y_outputs,
-        },
-        &emit_options,
-    );
-    let tau_outputs = |ids: &[Id], name: &str| -> Vec<Output> {
+    let dof_t = arr(quote!(DOF));
+    let theta_t = arr(quote!(NUM_PARAMS));
+    let op_doc = |c: &OpCounts| {
+        format!(
+            "\n\n Operation count: {} adds, {} muls, {} negs, {} trig.",
+            c.adds, c.muls, c.negs, c.trig
+        )
+    };
+    let vector_outputs = |ids: &[Id], name: &str| -> Vec<Output> {
         let target = proc_macro2::Ident::new(name, proc_macro2::Span::call_site());
         ids.iter()
             .enumerate()
@@ -230,63 +447,135 @@ pub fn module_source(
             })
             .collect()
     };
-    let id_types = [
-        arr(quote!(DOF)),
-        arr(quote!(DOF)),
-        arr(quote!(DOF)),
-        arr(quote!(NUM_PARAMS)),
-    ];
-    let inverse_fn = emit::function(
-        &id_graph,
-        &FunctionSpec {
-            name: "inverse_dynamics",
-            doc: format!(
-                " Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one\n \
-                 inward pass of body wrenches).\n\n Operation count: {} adds, {} muls, {} negs, {} trig.",
-                stats.inverse_dynamics.adds,
-                stats.inverse_dynamics.muls,
-                stats.inverse_dynamics.negs,
-                stats.inverse_dynamics.trig
-            ),
-            params: quote!(q: &[#t; DOF], qd: &[#t; DOF], qdd: &[#t; DOF], theta: &[#t; NUM_PARAMS], tau: &mut [#t; DOF]),
-            inputs: &[Input::Q, Input::Qd, Input::Qdd, Input::Theta],
-            input_types: &id_types,
-            prelude: quote!(),
-            outputs: tau_outputs(&tau_ids, "tau"),
-        },
-        &emit_options,
+    // Every entry is written: structural zeros as literal zeros.
+    let matrix_outputs = |rows: &[Vec<Id>], name: &str| -> Vec<Output> {
+        let target = proc_macro2::Ident::new(name, proc_macro2::Span::call_site());
+        rows.iter()
+            .enumerate()
+            .flat_map(|(i, row)| {
+                let target = target.clone();
+                row.iter().enumerate().map(move |(k, &id)| {
+                    let (i, k) = (lit_usize(i), lit_usize(k));
+                    Output {
+                        target: quote!(#target[#i][#k]),
+                        value: id,
+                    }
+                })
+            })
+            .collect()
+    };
+    let form_doc = match options.form {
+        Form::Recursive => "thesis Algorithm 2.1",
+        Form::Closed => "closed form, Lagrangian route [2.36]",
+    };
+    let emit = |name: &str,
+                doc: String,
+                params: TokenStream,
+                inputs: &[Input],
+                types: &[TokenStream],
+                outputs: Vec<Output>| {
+        emit::function(
+            graph,
+            &FunctionSpec {
+                name,
+                doc,
+                params,
+                inputs,
+                input_types: types,
+                prelude: quote!(),
+                outputs,
+            },
+            &emit_options,
+        )
+    };
+    let state = [dof_t.clone(), dof_t.clone(), dof_t.clone()];
+    let regressor_fn = emit(
+        "regressor",
+        format!(
+            " The regressor `Y(q, q̇, q̈)` ({form_doc}): `τ = Y θ` for any θ in the layout of\n \
+             [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included).{}",
+            op_doc(&stats.regressor)
+        ),
+        quote!(q: &[#t; DOF], qd: &[#t; DOF], qdd: &[#t; DOF], y: &mut [[#t; NUM_PARAMS]; DOF]),
+        &[Input::Q, Input::Qd, Input::Qdd],
+        &state,
+        matrix_outputs(&sym.y, "y"),
     );
-    let g_types = [arr(quote!(DOF)), arr(quote!(NUM_PARAMS))];
-    let gravity_fn = emit::function(
-        &g_graph,
-        &FunctionSpec {
-            name: "gravity",
-            doc: format!(
-                " Gravity torque `g(q) = Y(q, 0, 0) θ`.\n\n Operation count: {} adds, {} muls, {} negs, {} trig.",
-                stats.gravity.adds, stats.gravity.muls, stats.gravity.negs, stats.gravity.trig
-            ),
-            params: quote!(q: &[#t; DOF], theta: &[#t; NUM_PARAMS], g: &mut [#t; DOF]),
-            inputs: &[Input::Q, Input::Theta],
-            input_types: &g_types,
-            prelude: quote!(),
-            outputs: tau_outputs(&g_ids, "g"),
-        },
-        &emit_options,
+    let inverse_fn = emit(
+        "inverse_dynamics",
+        format!(
+            " Inverse dynamics `τ = Y(q, q̇, q̈) θ`{}.{}",
+            if options.form == Form::Recursive {
+                ", computed without forming `Y` (one inward pass of body wrenches)"
+            } else {
+                ""
+            },
+            op_doc(&stats.inverse_dynamics)
+        ),
+        quote!(q: &[#t; DOF], qd: &[#t; DOF], qdd: &[#t; DOF], theta: &[#t; NUM_PARAMS], tau: &mut [#t; DOF]),
+        &[Input::Q, Input::Qd, Input::Qdd, Input::Theta],
+        &[dof_t.clone(), dof_t.clone(), dof_t.clone(), theta_t.clone()],
+        vector_outputs(&sym.tau, "tau"),
     );
+    let gravity_fn = emit(
+        "gravity",
+        format!(
+            " Gravity torque `g(q) = Y(q, 0, 0) θ`.{}",
+            op_doc(&stats.gravity)
+        ),
+        quote!(q: &[#t; DOF], theta: &[#t; NUM_PARAMS], g: &mut [#t; DOF]),
+        &[Input::Q, Input::Theta],
+        &[dof_t.clone(), theta_t.clone()],
+        vector_outputs(&sym.gravity, "g"),
+    );
+    let mass_fn = sym.mass_matrix.as_ref().map(|h| {
+        emit(
+            "mass_matrix",
+            format!(
+                " The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).{}",
+                op_doc(stats.mass_matrix.as_ref().expect("closed form"))
+            ),
+            quote!(q: &[#t; DOF], theta: &[#t; NUM_PARAMS], h: &mut [[#t; DOF]; DOF]),
+            &[Input::Q, Input::Theta],
+            &[dof_t.clone(), theta_t.clone()],
+            matrix_outputs(h, "h"),
+        )
+    });
+    let coriolis_fn = sym.coriolis.as_ref().map(|c| {
+        emit(
+            "coriolis_matrix",
+            format!(
+                " The Christoffel Coriolis matrix `C_ij = Σ_k Γ_kij q̇_k`: `C q̇` are the\n \
+                 velocity terms and `Ḣ − 2C` is skew-symmetric.{}",
+                op_doc(stats.coriolis.as_ref().expect("closed form"))
+            ),
+            quote!(q: &[#t; DOF], qd: &[#t; DOF], theta: &[#t; NUM_PARAMS], c: &mut [[#t; DOF]; DOF]),
+            &[Input::Q, Input::Qd, Input::Theta],
+            &[dof_t.clone(), dof_t.clone(), theta_t.clone()],
+            matrix_outputs(c, "c"),
+        )
+    });
 
     let joint_names = model.joint_names();
-    let param_names = layout.names(model);
-    let theta: Vec<TokenStream> = layout
-        .nominal(model)
-        .iter()
-        .map(|&x| scalar.literal(x))
-        .collect();
+    let all_names = layout.names(model);
+    let all_theta = layout.nominal(model);
+    let param_names: Vec<&String> = kept.iter().map(|&k| &all_names[k]).collect();
+    let theta: Vec<TokenStream> = kept.iter().map(|&k| scalar.literal(all_theta[k])).collect();
     let gravity: Vec<TokenStream> = model.gravity.iter().map(|&x| scalar.literal(x)).collect();
-    let sparsity: Vec<TokenStream> = y_ids
+    let sparsity: Vec<TokenStream> = sym
+        .y
         .iter()
         .map(|row| {
-            let flags = row.iter().map(|&id| y_graph.constant(id) != Some(0.0));
+            let flags = row.iter().map(|&id| graph.constant(id) != Some(0.0));
             quote!([#(#flags),*])
+        })
+        .collect();
+    let dropped_len = lit_usize(dropped.len());
+    let dropped_items: Vec<TokenStream> = dropped
+        .iter()
+        .map(|d| {
+            let (name, reason) = (&d.name, d.reason);
+            quote!((#name, #reason))
         })
         .collect();
     let (dof, num_params) = (lit_usize(n), lit_usize(p));
@@ -337,9 +626,13 @@ pub fn module_source(
         pub const GRAVITY: [#t; 3] = [#(#gravity),*];
         /// `SPARSITY[i][k]`: whether `Y[i][k]` is structurally nonzero.
         pub const SPARSITY: [[bool; NUM_PARAMS]; DOF] = [#(#sparsity),*];
+        /// Columns of the full layout left out of this module, and why.
+        pub const DROPPED_COLUMNS: [(&str, &str); #dropped_len] = [#(#dropped_items),*];
         #regressor_fn
         #inverse_fn
         #gravity_fn
+        #mass_fn
+        #coriolis_fn
         #sign_fn
     };
     let file: syn::File = syn::parse2(items)

@@ -14,6 +14,7 @@ pub mod kinematics;
 pub mod lock;
 pub mod model;
 pub mod params;
+pub mod regressor_closed_form;
 pub mod regressor_recursive;
 pub mod rnea;
 pub mod scalar;

@@ -1,0 +1,266 @@
+//! The closed-form regressor by the Lagrangian route, thesis [2.30]–[2.69]
+//! (digest §4): each link Lagrangian is linear in the link's parameters,
+//! `l_i = ℓ_i(q, q̇)ᵀ θ⁽ⁱ⁾` [2.31], and
+//! `Y⁽ⁱ⁾ = d/dt(∂ℓ_i/∂q̇) − ∂ℓ_i/∂q` [2.36], applied symbolically in the
+//! expression graph.
+//!
+//! The coefficients come from the link Jacobians and rotations [2.45]–[2.47]:
+//! `⁰v = J_v q̇` (frame origin), `ω = ⁰Rᵀ J_ω q̇`, `u = −m ⁰gᵀ(⁰P + ⁰R p)`,
+//! extracted with the Appendix A identities: [A.3] for `m·p`
+//! (`⁰Rᵀ(J_v q̇ × J_ω q̇)`), [A.22]–[A.34] for the quadratic `θ4` terms and
+//! [A.11] for `θ3`. The mass matrix `H = ∂²T/∂q̇²` and the Christoffel
+//! Coriolis matrix come from the same kinetic coefficients.
+
+use std::collections::HashMap;
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::Model;
+use crate::expr::{Graph, Id, Input, Sym};
+use crate::model::JointKind;
+use crate::params::{ParamKind, ParamLayout};
+use crate::regressor_recursive::joint_placement;
+use crate::scalar::Real;
+
+/// The Lagrangian coefficients of every parameter column, split into the
+/// kinetic part (quadratic in q̇) and the potential part (q only). Drive
+/// friction columns are not Lagrangian: their entries are `None`.
+pub struct Coefficients {
+    pub kinetic: Vec<Sym>,
+    pub potential: Vec<Sym>,
+}
+
+/// `ℓ_T` and `ℓ_U` of every column for symbolic `q`, `q̇`.
+pub fn coefficients(model: &Model, layout: ParamLayout, q: &[Sym], qd: &[Sym]) -> Coefficients {
+    let n = model.dof();
+    let zero = Sym::constant(0.0);
+    let half = Sym::constant(0.5);
+    let gravity = model.gravity.map(Sym::constant);
+    let mut rot: Vec<Matrix3<Sym>> = Vec::with_capacity(n);
+    let mut pos: Vec<Vector3<Sym>> = Vec::with_capacity(n);
+    let mut kinetic = vec![zero; layout.count(model)];
+    let mut potential = vec![zero; layout.count(model)];
+    for i in 0..n {
+        let joint = &model.joints[i];
+        let (r, p) = joint_placement(model, i, q[i]);
+        let (r0, p0) = match joint.parent {
+            Some(k) => (rot[k] * r, pos[k] + rot[k] * p),
+            None => (r, p),
+        };
+        rot.push(r0);
+        pos.push(p0);
+        // Jacobian columns of frame i's origin (base axes), times q̇.
+        let mut jv = Vector3::repeat(zero);
+        let mut jw = Vector3::repeat(zero);
+        for j in model.ancestors(i) {
+            let axis = rot[j] * model.joints[j].axis.into_inner().map(Sym::constant);
+            match model.joints[j].kind {
+                JointKind::Revolute => {
+                    jw += axis * qd[j];
+                    jv += axis.cross(&(pos[i] - pos[j])) * qd[j];
+                }
+                JointKind::Prismatic => jv += axis * qd[j],
+            }
+        }
+        let rt = rot[i].transpose();
+        let (v, w) = (rt * jv, rt * jw);
+        let g_body = rt * gravity;
+        let offset = layout.body_offset(i);
+        // m: ½|J_v q̇|² + ⁰gᵀ ⁰P;  m·p: ⁰Rᵀ(J_v q̇ × J_ω q̇) + ⁰Rᵀ ⁰g  [A.3]
+        kinetic[offset] = half * v.dot(&v);
+        potential[offset] = gravity.dot(&pos[i]);
+        let vxw = v.cross(&w);
+        for a in 0..3 {
+            kinetic[offset + 1 + a] = vxw[a];
+            potential[offset + 1 + a] = g_body[a];
+        }
+        let sq = |a: usize| w[a] * w[a];
+        let (xx, yy, zz) = (half * sq(0), half * sq(1), half * sq(2));
+        let (xy, xz, yz) = (w[0] * w[1], w[0] * w[2], w[1] * w[2]);
+        let rest: Vec<Sym> = match layout.kind {
+            // ½ ωᵀ I_O ω with I_O = [Ixx, Ixy, Iyy, Ixz, Iyz, Izz] tensor entries.
+            ParamKind::Ten => vec![xx, xy, yy, xz, yz, zz],
+            // θ4 = m[px², py², pz², px·py, px·pz, py·pz]: ½ ωᵀ(|p|²1 − ppᵀ)ω
+            // [A.22]–[A.34]; θ3 = [Ixx, Iyy, Izz, Ixy, Ixz, Iyz], positive
+            // products: ½ ωᵀ ᶜI ω [A.11].
+            ParamKind::Sixteen => vec![
+                yy + zz,
+                xx + zz,
+                xx + yy,
+                -xy,
+                -xz,
+                -yz,
+                xx,
+                yy,
+                zz,
+                -xy,
+                -xz,
+                -yz,
+            ],
+        };
+        for (k, c) in rest.into_iter().enumerate() {
+            kinetic[offset + 4 + k] = c;
+        }
+        if layout.drive {
+            kinetic[layout.drive_offset(model, i)] = half * qd[i] * qd[i];
+        }
+    }
+    Coefficients { kinetic, potential }
+}
+
+/// The symbolic closed-form products of one model.
+pub struct ClosedForm {
+    pub graph: Graph,
+    /// `Y[row][column]`.
+    pub y: Vec<Vec<Id>>,
+    /// `τ = Y θ` with θ an input.
+    pub tau: Vec<Id>,
+    /// `g(q) = −∂(Σ ℓ_U θ)/∂q`.
+    pub gravity: Vec<Id>,
+    /// `H(q) = Σ θ ∂²ℓ_T/∂q̇²` (plus rotor inertia), symmetric by construction.
+    pub mass_matrix: Vec<Vec<Id>>,
+    /// Christoffel `C_ij = Σ_k ½(∂H_ij/∂q_k + ∂H_ik/∂q_j − ∂H_jk/∂q_i) q̇_k`.
+    pub coriolis: Vec<Vec<Id>>,
+}
+
+/// Builds `Y`, `τ`, `g`, `H` and `C` in closed form, with every column's
+/// parameter an input.
+pub fn closed_form(model: &Model, layout: ParamLayout) -> ClosedForm {
+    let all: Vec<usize> = (0..layout.count(model)).collect();
+    closed_form_with(model, layout, &all, usize::MAX).expect("no node limit")
+}
+
+/// As [`closed_form`] for a subset of the columns: parameter `kept[k]` is
+/// input `theta[k]`, the others are zero (dropped columns). Stops with
+/// `Err(nodes)` once the graph grows past `node_limit` nodes.
+// H and C are filled by (i, j) index: H symmetrically, C from three
+// derivatives of H with permuted indices.
+#[allow(clippy::needless_range_loop)]
+pub fn closed_form_with(
+    model: &Model,
+    layout: ParamLayout,
+    kept: &[usize],
+    node_limit: usize,
+) -> Result<ClosedForm, usize> {
+    let n = model.dof();
+    let count = layout.count(model);
+    let (graph, result) = Graph::build(|| {
+        let q = Sym::inputs(Input::Q, n);
+        let qd = Sym::inputs(Input::Qd, n);
+        let theta = crate::generate::theta_inputs(count, kept);
+        let c = coefficients(model, layout, &q, &qd);
+        Sym::with_graph(|g| {
+            let mut cache = HashMap::new();
+            let var = |kind: Input, r: usize| (kind, r as u32);
+            // Euler–Lagrange operator per column [2.36].
+            let mut y = vec![vec![0; count]; n];
+            for (k, (lt, lu)) in c.kinetic.iter().zip(&c.potential).enumerate() {
+                if g.len() > node_limit {
+                    return Err(g.len());
+                }
+                for (r, row) in y.iter_mut().enumerate() {
+                    let p = g.derivative(lt.0, var(Input::Qd, r), &mut cache);
+                    let dt = g.time_derivative(p, n, &mut cache);
+                    let dq_t = g.derivative(lt.0, var(Input::Q, r), &mut cache);
+                    let dq_u = g.derivative(lu.0, var(Input::Q, r), &mut cache);
+                    let a = g.sub(dt, dq_t);
+                    row[k] = g.sub(a, dq_u);
+                }
+            }
+            if layout.drive {
+                for (i, row) in y.iter_mut().enumerate() {
+                    let c0 = layout.drive_offset(model, i);
+                    row[c0 + 1] = g.input(Input::Qd, i as u32);
+                    row[c0 + 2] = g.sign(row[c0 + 1]);
+                }
+            }
+            let dot = |g: &mut Graph, terms: &mut dyn Iterator<Item = (Id, Id)>| {
+                let mut acc = g.constant_node(0.0);
+                for (a, b) in terms {
+                    let p = g.mul(a, b);
+                    acc = g.add(acc, p);
+                }
+                acc
+            };
+            let potential: Vec<(Id, Id)> = c
+                .potential
+                .iter()
+                .map(|s| s.0)
+                .zip(theta.iter().map(|t| t.0))
+                .collect();
+            let u = dot(g, &mut potential.into_iter());
+            let gravity: Vec<Id> = (0..n)
+                .map(|r| {
+                    let d = g.derivative(u, var(Input::Q, r), &mut cache);
+                    g.neg(d)
+                })
+                .collect();
+            let kinetic: Vec<(Id, Id)> = c
+                .kinetic
+                .iter()
+                .map(|s| s.0)
+                .zip(theta.iter().map(|t| t.0))
+                .collect();
+            let t = dot(g, &mut kinetic.into_iter());
+            // τ from the contracted Lagrangian T = ℓ_Tᵀθ (and g from ℓ_Uᵀθ): one
+            // Euler–Lagrange operator on a scalar instead of Y θ; friction
+            // is not Lagrangian and is added as F_v q̇ + F_c sign(q̇).
+            let tau: Vec<Id> = (0..n)
+                .map(|r| {
+                    let p = g.derivative(t, var(Input::Qd, r), &mut cache);
+                    let dt = g.time_derivative(p, n, &mut cache);
+                    let dq = g.derivative(t, var(Input::Q, r), &mut cache);
+                    let mut tau_r = g.sub(dt, dq);
+                    tau_r = g.add(tau_r, gravity[r]);
+                    if layout.drive {
+                        let c0 = layout.drive_offset(model, r);
+                        for (col, rate) in [(c0 + 1, y[r][c0 + 1]), (c0 + 2, y[r][c0 + 2])] {
+                            let term = g.mul(theta[col].0, rate);
+                            tau_r = g.add(tau_r, term);
+                        }
+                    }
+                    tau_r
+                })
+                .collect();
+            let mut h = vec![vec![0; n]; n];
+            for i in 0..n {
+                let di = g.derivative(t, var(Input::Qd, i), &mut cache);
+                for j in i..n {
+                    let hij = g.derivative(di, var(Input::Qd, j), &mut cache);
+                    h[i][j] = hij;
+                    h[j][i] = hij;
+                }
+            }
+            let mut dh = |g: &mut Graph, i: usize, j: usize, k: usize| {
+                g.derivative(h[i][j], var(Input::Q, k), &mut cache)
+            };
+            let mut cor = vec![vec![0; n]; n];
+            for i in 0..n {
+                for j in 0..n {
+                    let mut acc = g.constant_node(0.0);
+                    for k in 0..n {
+                        let (a, b, c) = (dh(g, i, j, k), dh(g, i, k, j), dh(g, j, k, i));
+                        let s = g.add(a, b);
+                        let s = g.sub(s, c);
+                        let half = g.constant_node(0.5);
+                        let s = g.mul(half, s);
+                        let qdk = g.input(Input::Qd, k as u32);
+                        let term = g.mul(s, qdk);
+                        acc = g.add(acc, term);
+                    }
+                    cor[i][j] = acc;
+                }
+            }
+            Ok((y, tau, gravity, h, cor))
+        })
+    });
+    let (y, tau, gravity, mass_matrix, coriolis) = result?;
+    Ok(ClosedForm {
+        graph,
+        y,
+        tau,
+        gravity,
+        mass_matrix,
+        coriolis,
+    })
+}
