@@ -19,7 +19,7 @@ fn joint(name: &str, kind: &str, parent: &str, child: &str, extra: &str) -> Stri
 fn urdf_err(text: &str, locks: &[(&str, f64)]) -> String {
     let options = LoadOptions {
         locks: locks.iter().map(|(n, v)| (n.to_string(), *v)).collect(),
-        gravity: None,
+        ..LoadOptions::default()
     };
     match urdf::from_str(text, "bad.urdf", &options) {
         Ok(_) => panic!("accepted:\n{text}"),
@@ -246,8 +246,8 @@ fn missing_file_and_bad_gravity() {
         .to_string();
     assert_mentions(&e, &["/nonexistent/robot.urdf", "cannot be read"]);
     let options = LoadOptions {
-        locks: vec![],
         gravity: Some(nalgebra::Vector3::new(0.0, f64::INFINITY, 0.0)),
+        ..LoadOptions::default()
     };
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/puma560.urdf");
     assert_mentions(

@@ -96,6 +96,7 @@ fn check_mass_columns(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Resu
     for body in 0..model.dof() {
         // A unit point mass at the body origin: θ10 = e_m.
         let mut point = model.rigid_only();
+        point.attachments.clear();
         for b in &mut point.bodies {
             b.inertia = dynreg_codegen::model::RigidInertia::zero();
         }

@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, Matrix3};
 fn parse(text: &str, locks: &[(&str, f64)]) -> dynreg_codegen::Model {
     let options = LoadOptions {
         locks: locks.iter().map(|(n, v)| (n.to_string(), *v)).collect(),
-        gravity: None,
+        ..LoadOptions::default()
     };
     urdf::from_str(text, "golden.urdf", &options).unwrap_or_else(|e| panic!("{e}"))
 }
@@ -197,17 +197,14 @@ fn origin_after_geometry_and_other_element_orders() {
 fn worked_example_closed_form() {
     let model = shipped("worked_example_2dof.toml");
     let (l1, l2, g) = (0.5, 0.4, 9.81);
-    // θ10 of body 2 (frame 2): m = m2 + m3, mcx = l2 m3 + m3 px,
-    // Izz_O = Izz + l2² m3 + 2 l2 m3px + m3px²; body 1 holds m1 at its origin.
-    let mut map = DMatrix::zeros(20, 5);
+    // θ10 blocks: body 1, body 2 (m2 at its origin), the bar in the tip
+    // frame (the thesis's link 3): m = m3, mcx = m3 px, Izz_O = Izz + m3 px².
+    let mut map = DMatrix::zeros(30, 5);
     map[(10, 0)] = 1.0;
-    map[(10, 1)] = 1.0;
-    map[(11, 1)] = l2;
-    map[(11, 2)] = 1.0;
-    map[(19, 1)] = l2 * l2;
-    map[(19, 2)] = 2.0 * l2;
-    map[(19, 3)] = 1.0;
-    map[(19, 4)] = 1.0;
+    map[(20, 1)] = 1.0;
+    map[(21, 2)] = 1.0;
+    map[(29, 3)] = 1.0;
+    map[(29, 4)] = 1.0;
     for (q, qd, qdd) in states(2, 50, 9) {
         let (c1, c2, s2) = (q[0].cos(), q[1].cos(), q[1].sin());
         let c12 = (q[0] + q[1]).cos();
@@ -243,10 +240,103 @@ fn worked_example_closed_form() {
             &qd,
             &qdd,
         );
+        assert_eq!(y10.ncols(), 30, "two bodies and the separate bar block");
         let generic = &y10 * &map;
         assert!(
             rel_err(&generic, &thesis) < 1e-12,
             "generic {generic} thesis {thesis}"
         );
     }
+}
+
+/// The closed form on the worked example, with the point-mass and
+/// COM-on-axis reductions: exactly the thesis's θ = [m2, m3, m3·px, m3·px², Izz].
+#[test]
+fn worked_example_reduced_closed_form_parameters() {
+    use dynreg_codegen::generate::{Columns, Form, GenerateOptions, select_columns};
+    let model = shipped("worked_example_2dof.toml");
+    let layout = ParamLayout::new(ParamKind::Sixteen, false);
+    let (kept, dropped) = select_columns(&model, layout, Columns::Reduced);
+    let names = layout.names(&model);
+    let kept: Vec<&str> = kept.iter().map(|&k| names[k].as_str()).collect();
+    assert_eq!(
+        kept,
+        [
+            "link2.m",
+            "payload.m",
+            "payload.mpx",
+            "payload.mpx2",
+            "payload.Iczz"
+        ]
+    );
+    assert!(
+        dropped
+            .iter()
+            .any(|d| d.name == "link1.m" && d.reason.contains("zero"))
+    );
+    assert!(
+        dropped
+            .iter()
+            .any(|d| d.name == "payload.Icyy" && !d.reason.starts_with("nominal")),
+        "planar motion: no torque from Icyy"
+    );
+    assert!(
+        dropped
+            .iter()
+            .any(|d| d.name == "payload.mpy" && d.reason.starts_with("nominal value 0"))
+    );
+    let options = GenerateOptions {
+        form: Form::Closed,
+        params: ParamKind::Sixteen,
+        columns: Some(Columns::Reduced),
+        ..GenerateOptions::default()
+    };
+    let (text, stats) = dynreg_codegen::generate::module_source(&model, &options).unwrap();
+    assert_eq!(stats.num_params, 5);
+    assert!(
+        text.contains("pub const DROPPED_COLUMNS: [(&str, &str); 43]"),
+        "every dropped column is listed with its reason"
+    );
+}
+
+/// A fixed-attached link kept as its own parameter block: same dynamics as
+/// merged, its columns are the payload's, and naming a link that cannot be
+/// separate is an error.
+#[test]
+fn separate_payload_block() {
+    let path = models_dir().join("puma560.urdf");
+    let merged = shipped("puma560.urdf").rigid_only();
+    let options = LoadOptions {
+        separate: vec!["hand".into()],
+        ..LoadOptions::default()
+    };
+    let separate = dynreg_codegen::load_model(&path, &options)
+        .unwrap()
+        .rigid_only();
+    assert_eq!(separate.attachments.len(), 1);
+    let layout = ParamLayout::new(ParamKind::Ten, false);
+    assert_eq!(layout.count(&separate), 70);
+    assert!(
+        layout.names(&separate)[60..]
+            .iter()
+            .all(|n| n.starts_with("hand."))
+    );
+    for (q, qd, qdd) in states(6, 20, 4) {
+        let a = rnea::inverse_dynamics(&merged, &q, &qd, &qdd);
+        let b = rnea::inverse_dynamics(&separate, &q, &qd, &qdd);
+        assert!(rel_err(&a, &b) < 1e-12);
+        let y = regressor(&separate, layout, &q, &qd, &qdd);
+        assert!(rel_err(&(&y * layout.nominal(&separate)), &a) < 1e-12);
+    }
+    let bad = LoadOptions {
+        separate: vec!["link3".into()],
+        ..LoadOptions::default()
+    };
+    let e = dynreg_codegen::load_model(&path, &bad)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("--separate link3") && e.contains("fixed joint"),
+        "{e}"
+    );
 }

@@ -47,6 +47,9 @@ pub struct ModelArgs {
     /// Fix a joint at a position (radians, metres for prismatic): JOINT=VALUE. Repeatable.
     #[arg(long = "lock", value_name = "JOINT=VALUE", value_parser = parse_lock)]
     pub locks: Vec<(String, f64)>,
+    /// Keep a fixed-attached URDF link (payload, tool) as its own parameter block. Repeatable.
+    #[arg(long = "separate", value_name = "LINK")]
+    pub separate: Vec<String>,
     /// Gravity in the base frame, m/s² (URDF default 0,0,-9.81; DH tables state their own).
     #[arg(
         long,
@@ -73,6 +76,7 @@ impl ModelArgs {
         let options = LoadOptions {
             locks: self.locks.clone(),
             gravity,
+            separate: self.separate.clone(),
         };
         dynreg_codegen::load_model(&self.model, &options).map_err(|e| e.to_string())
     }

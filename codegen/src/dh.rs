@@ -24,10 +24,13 @@
 //! coulomb = 0.0         # optional
 //! limits = [-216.0, 35.0] # optional, angle_unit (metres for prismatic)
 //!
-//! [payload]            # optional, rigidly attached to the last link's frame
+//! [payload]            # optional, rigidly attached to the last link
 //! mass = 1.0
-//! com = [0.0, 0.0, 0.1]
-//! inertia = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+//! com = [0.0, 0.0, 0.1]                       # in the payload frame
+//! inertia = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]    # about the COM, payload axes
+//! origin_xyz = [0.0, 0.0, 0.0]  # payload frame in the last link's DH frame (optional)
+//! origin_rpy = [0.0, 0.0, 0.0]  # angle_unit (optional)
+//! separate = false     # true: its own parameter block (the thesis's link n+1)
 //! ```
 //!
 //! Inertial data are given in the DH frame of the link. With the modified
@@ -41,7 +44,9 @@ use toml::Spanned;
 
 use crate::LoadOptions;
 use crate::error::{ModelError, check};
-use crate::model::{Body, Frame, Joint, JointKind, MergedLink, Model, RigidInertia, fingerprint};
+use crate::model::{
+    Attachment, Body, Frame, Joint, JointKind, MergedLink, Model, RigidInertia, fingerprint,
+};
 use crate::urdf::DEFAULT_GRAVITY;
 
 #[derive(Deserialize)]
@@ -94,6 +99,16 @@ struct DhBody {
     com: [f64; 3],
     #[serde(default)]
     inertia: [f64; 6],
+    /// The payload frame in the last link's DH frame: translation…
+    #[serde(default)]
+    origin_xyz: [f64; 3],
+    /// …and roll-pitch-yaw (angle_unit).
+    #[serde(default)]
+    origin_rpy: [f64; 3],
+    /// Keep the payload as a parameter block of its own (the thesis's link
+    /// n+1) instead of merging it into the last link.
+    #[serde(default)]
+    separate: bool,
 }
 
 /// 1-based line of a byte offset.
@@ -340,20 +355,51 @@ pub fn from_str(text: &str, file: &str, options: &LoadOptions) -> Result<Model, 
         });
     }
     let last = bodies.len() - 1;
+    let mut attachments = Vec::new();
     if let Some(payload) = &parsed.payload {
         let element = format!("payload (line {})", line_of(text, payload.span().start));
         let p = payload.get_ref();
         let (inertia, warning) = inertia_of(p.mass, p.com, p.inertia, &element)?;
         warnings.extend(warning);
-        let body = &mut bodies[last];
-        body.inertia = body.inertia.combined(&inertia.transformed(&previous_post));
-        body.merged.push(MergedLink {
-            link: "payload".into(),
-            via_joint: "payload attachment".into(),
-            locked_at: None,
+        check::finite(&p.origin_xyz)
+            .and(check::finite(&p.origin_rpy))
+            .map_err(|e| {
+                err(
+                    format!("{element}.origin"),
+                    e,
+                    "finite origin_xyz and origin_rpy",
+                )
+            })?;
+        let [r, pi, y] = p.origin_rpy.map(|a| a * angle_scale);
+        let frame = previous_post
+            * Isometry3::from_parts(
+                Translation3::from(Vector3::from(p.origin_xyz)),
+                UnitQuaternion::from_euler_angles(r, pi, y),
+            );
+        if p.separate {
+            attachments.push(Attachment {
+                name: "payload".into(),
+                body: last,
+                offset: frame,
+                inertia,
+            });
+        } else {
+            let body = &mut bodies[last];
+            body.inertia = body.inertia.combined(&inertia.transformed(&frame));
+            body.merged.push(MergedLink {
+                link: "payload".into(),
+                via_joint: "payload attachment".into(),
+                locked_at: None,
+            });
+        }
+        frames.push(Frame {
+            name: "payload".into(),
+            body: Some(last),
+            offset: frame,
         });
     }
     let model = Model {
+        attachments,
         name: parsed.name,
         content_hash: fingerprint(&[text.as_bytes(), options.fingerprint_text().as_bytes()]),
         gravity,

@@ -88,7 +88,7 @@ pub fn passivity_torque(
             add(transform(&ar_p), scale(&s, qdd_ref[i])),
             motion_cross(&vi, &scale(&s, qd_ref[i])),
         );
-        let body = &model.bodies[i].inertia;
+        let body = &model.effective_inertia(i);
         let (m, c, i_o) = (body.mass, body.com * body.mass, body.inertia_origin());
         let inertia = |(w, lin): &Pair| (i_o * w + c.cross(lin), lin * m - c.cross(w));
         let gyro = add(
@@ -184,7 +184,7 @@ pub fn kinetic_energy(model: &Model, q: &[f64], qd: &[f64]) -> f64 {
             JointKind::Revolute => wi += a * qd[i],
             JointKind::Prismatic => vi += a * qd[i],
         }
-        let body = &model.bodies[i].inertia;
+        let body = &model.effective_inertia(i);
         let vc = vi + wi.cross(&body.com);
         energy += 0.5 * body.mass * vc.norm_squared()
             + 0.5 * wi.dot(&(body.inertia_com * wi))
@@ -199,10 +199,11 @@ pub fn kinetic_energy(model: &Model, q: &[f64], qd: &[f64]) -> f64 {
 pub fn potential_energy(model: &Model, q: &[f64]) -> f64 {
     forward_kinematics(model, q)
         .iter()
-        .zip(&model.bodies)
-        .map(|(pose, body)| {
-            let c = pose.transform_point(&body.inertia.com.into()).coords;
-            -body.inertia.mass * model.gravity.dot(&c)
+        .enumerate()
+        .map(|(i, pose)| {
+            let body = model.effective_inertia(i);
+            let c = pose.transform_point(&body.com.into()).coords;
+            -body.mass * model.gravity.dot(&c)
         })
         .sum()
 }

@@ -38,15 +38,20 @@ pub struct LoadOptions {
     /// Gravity in the base frame; `None` keeps the file's (DH) or
     /// `[0, 0, −9.81]` (URDF).
     pub gravity: Option<Vector3<f64>>,
+    /// URDF links attached by fixed joints that keep a parameter block of
+    /// their own (a payload or tool to identify separately) instead of being
+    /// merged into the moving body that carries them.
+    pub separate: Vec<String>,
 }
 
 impl LoadOptions {
     /// Text that identifies the options, hashed into the model fingerprint.
     pub(crate) fn fingerprint_text(&self) -> String {
         format!(
-            "{:?}|{:?}",
+            "{:?}|{:?}|{:?}",
             self.locks,
-            self.gravity.map(|g| [g.x, g.y, g.z])
+            self.gravity.map(|g| [g.x, g.y, g.z]),
+            self.separate
         )
     }
 }

@@ -65,6 +65,28 @@ fn lock_joint(model: &mut Model, k: usize, value: f64) {
             None => {}
         }
     }
+    // Attachments move with their body; on the base they no longer move
+    // and are merged into it.
+    let mut kept = Vec::with_capacity(model.attachments.len());
+    for mut a in std::mem::take(&mut model.attachments) {
+        if a.body == k {
+            a.offset = offset * a.offset;
+            match new_parent {
+                Some(p) => a.body = p,
+                None => {
+                    model.base.inertia = model
+                        .base
+                        .inertia
+                        .combined(&a.inertia.transformed(&a.offset));
+                    continue;
+                }
+            }
+        } else {
+            a.body = reindex(a.body);
+        }
+        kept.push(a);
+    }
+    model.attachments = kept;
     let target = match new_parent {
         Some(p) => &mut model.bodies[p],
         None => &mut model.base,
@@ -88,9 +110,9 @@ fn finish(mut model: Model, file: &str) -> Result<Model, ModelError> {
         ));
     }
     for (b, body) in model.bodies.iter().enumerate() {
-        if body.inertia.is_zero() {
+        if model.effective_inertia(b).is_zero() {
             let carries_mass = (b..model.dof())
-                .any(|c| model.ancestors(c).contains(&b) && !model.bodies[c].inertia.is_zero());
+                .any(|c| model.ancestors(c).contains(&b) && !model.effective_inertia(c).is_zero());
             model.warnings.push(format!(
                 "body '{}' moved by joint '{}' is massless{}",
                 body.name,

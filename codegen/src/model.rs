@@ -161,6 +161,21 @@ pub struct MergedLink {
     pub locked_at: Option<f64>,
 }
 
+/// A rigid body fixed to a moving body that keeps its own parameter block
+/// (the thesis's payload as "link n+1"): its parameters are expressed in its
+/// own frame, so a user can adapt exactly them (e.g. a payload's mass and
+/// first moment about the tool frame).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Attachment {
+    pub name: String,
+    /// The moving body it is fixed to.
+    pub body: usize,
+    /// Body frame to the attachment frame.
+    pub offset: Isometry3<f64>,
+    /// Inertia in the attachment frame.
+    pub inertia: RigidInertia,
+}
+
 /// A named frame of the source model (every URDF link, every DH frame)
 /// located on a body.
 #[derive(Clone, Debug, PartialEq)]
@@ -183,6 +198,9 @@ pub struct Model {
     pub gravity: Vector3<f64>,
     pub joints: Vec<Joint>,
     pub bodies: Vec<Body>,
+    /// Bodies fixed to moving bodies with parameter blocks of their own,
+    /// after the body blocks in θ.
+    pub attachments: Vec<Attachment>,
     /// Name of the base link and the links merged into it.
     pub base: Body,
     pub frames: Vec<Frame>,
@@ -206,6 +224,17 @@ impl Model {
 
     pub fn frame(&self, name: &str) -> Option<&Frame> {
         self.frames.iter().find(|f| f.name == name)
+    }
+
+    /// The whole rigid body moved by joint `i`: body `i` with its
+    /// attachments merged in (what the oracle Newton–Euler uses).
+    pub fn effective_inertia(&self, i: usize) -> RigidInertia {
+        self.attachments
+            .iter()
+            .filter(|a| a.body == i)
+            .fold(self.bodies[i].inertia, |acc, a| {
+                acc.combined(&a.inertia.transformed(&a.offset))
+            })
     }
 
     /// Whether any joint has a nonzero rotor inertia or friction.

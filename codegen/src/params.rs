@@ -61,9 +61,14 @@ impl ParamLayout {
         ParamLayout { kind, drive }
     }
 
+    /// Number of inertial blocks: bodies, then attachments.
+    pub fn blocks(model: &Model) -> usize {
+        model.dof() + model.attachments.len()
+    }
+
     /// Number of columns of the regressor for `model`.
     pub fn count(&self, model: &Model) -> usize {
-        model.dof() * (self.kind.per_body() + if self.drive { 3 } else { 0 })
+        Self::blocks(model) * self.kind.per_body() + if self.drive { 3 * model.dof() } else { 0 }
     }
 
     /// First column of body `i`'s block.
@@ -71,21 +76,29 @@ impl ParamLayout {
         i * self.kind.per_body()
     }
 
+    /// First column of attachment `a`'s block.
+    pub fn attachment_offset(&self, model: &Model, a: usize) -> usize {
+        (model.dof() + a) * self.kind.per_body()
+    }
+
     /// First column of joint `i`'s drive block.
     pub fn drive_offset(&self, model: &Model, i: usize) -> usize {
-        model.dof() * self.kind.per_body() + 3 * i
+        Self::blocks(model) * self.kind.per_body() + 3 * i
     }
 
     /// `body.name` per column, e.g. `upper_arm.Ixx`, `shoulder.Fv`.
     pub fn names(&self, model: &Model) -> Vec<String> {
-        let mut out: Vec<String> = model
+        let block_names = model
             .bodies
             .iter()
-            .flat_map(|b| {
+            .map(|b| &b.name)
+            .chain(model.attachments.iter().map(|a| &a.name));
+        let mut out: Vec<String> = block_names
+            .flat_map(|name| {
                 self.kind
                     .short_names()
                     .iter()
-                    .map(move |n| format!("{}.{n}", b.name))
+                    .map(move |n| format!("{name}.{n}"))
             })
             .collect();
         if self.drive {
@@ -101,12 +114,15 @@ impl ParamLayout {
 
     /// The model's nominal θ in this layout.
     pub fn nominal(&self, model: &Model) -> DVector<f64> {
-        let mut theta: Vec<f64> = model
+        let inertias = model
             .bodies
             .iter()
+            .map(|b| &b.inertia)
+            .chain(model.attachments.iter().map(|a| &a.inertia));
+        let mut theta: Vec<f64> = inertias
             .flat_map(|b| match self.kind {
-                ParamKind::Ten => theta10(&b.inertia).to_vec(),
-                ParamKind::Sixteen => theta16(&b.inertia).to_vec(),
+                ParamKind::Ten => theta10(b).to_vec(),
+                ParamKind::Sixteen => theta16(b).to_vec(),
             })
             .collect();
         if self.drive {
@@ -192,15 +208,15 @@ pub fn l_block() -> DMatrix<f64> {
 /// The full map `θ10 = L·θ16` for `model` (block diagonal; drive columns,
 /// when present, map to themselves).
 pub fn l_matrix(model: &Model, drive: bool) -> DMatrix<f64> {
-    let n = model.dof();
-    let extra = if drive { 3 * n } else { 0 };
-    let mut l = DMatrix::zeros(10 * n + extra, 16 * n + extra);
+    let b = ParamLayout::blocks(model);
+    let extra = if drive { 3 * model.dof() } else { 0 };
+    let mut l = DMatrix::zeros(10 * b + extra, 16 * b + extra);
     let block = l_block();
-    for i in 0..n {
+    for i in 0..b {
         l.view_mut((10 * i, 16 * i), (10, 16)).copy_from(&block);
     }
     for k in 0..extra {
-        l[(10 * n + k, 16 * n + k)] = 1.0;
+        l[(10 * b + k, 16 * b + k)] = 1.0;
     }
     l
 }

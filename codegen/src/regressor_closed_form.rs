@@ -19,8 +19,90 @@ use crate::Model;
 use crate::expr::{Graph, Id, Input, Sym};
 use crate::model::JointKind;
 use crate::params::{ParamKind, ParamLayout};
-use crate::regressor_recursive::joint_placement;
+use crate::regressor_recursive::{joint_placement, snap};
 use crate::scalar::Real;
+
+/// A body orientation `⁰R = S · Rot(a, φ) · T` in which consecutive
+/// parallel revolute axes share one angle `φ = ±q_j ± q_k …`: the product
+/// `Rot(a, q_j) M Rot(b, q_k)` with `M b = ±a` is `Rot(a, q_j ± q_k) M`, so
+/// `cos(q_j + q_k)` is one node instead of an expanded product of sines and
+/// cosines (what the thesis's hand expansion writes as `c12`).
+#[derive(Clone)]
+struct AngleGroup {
+    /// Orientation of the frame where the group starts (symbolic).
+    start: Matrix3<Sym>,
+    /// The common axis in the start frame.
+    axis: Vector3<f64>,
+    angle: Sym,
+    /// Constant rotation after the group's rotation.
+    tail: Matrix3<f64>,
+}
+
+impl AngleGroup {
+    fn matrix(&self) -> Matrix3<Sym> {
+        let a = self.axis;
+        let aat = a * a.transpose();
+        let constant = |m: Matrix3<f64>| m.map(|x| Sym::constant(snap(x)));
+        let (s, c) = (self.angle.sin(), self.angle.cos());
+        let rot = constant(Matrix3::identity() - aat).map(|x| x * c)
+            + constant(a.cross_matrix()).map(|x| x * s)
+            + constant(aat);
+        self.start * rot * constant(self.tail)
+    }
+
+    /// Body `i`'s orientation from its parent's group and orientation.
+    fn extend(
+        model: &Model,
+        i: usize,
+        q: Sym,
+        parent: Option<(&AngleGroup, &Matrix3<Sym>)>,
+    ) -> AngleGroup {
+        let joint = &model.joints[i];
+        let r_o = *joint.origin.rotation.to_rotation_matrix().matrix();
+        let a = joint.axis.into_inner();
+        let Some((group, parent_rot)) = parent else {
+            return AngleGroup {
+                start: r_o.map(|x| Sym::constant(snap(x))),
+                axis: a,
+                angle: match joint.kind {
+                    JointKind::Revolute => q,
+                    JointKind::Prismatic => Sym::constant(0.0),
+                },
+                tail: Matrix3::identity(),
+            };
+        };
+        let m = group.tail * r_o;
+        match joint.kind {
+            JointKind::Prismatic => AngleGroup {
+                tail: m,
+                ..group.clone()
+            },
+            JointKind::Revolute => {
+                let along = m * a;
+                if (along - group.axis).amax() < 1e-12 {
+                    AngleGroup {
+                        angle: group.angle + q,
+                        tail: m,
+                        ..group.clone()
+                    }
+                } else if (along + group.axis).amax() < 1e-12 {
+                    AngleGroup {
+                        angle: group.angle - q,
+                        tail: m,
+                        ..group.clone()
+                    }
+                } else {
+                    AngleGroup {
+                        start: parent_rot * r_o.map(|x| Sym::constant(snap(x))),
+                        axis: a,
+                        angle: q,
+                        tail: Matrix3::identity(),
+                    }
+                }
+            }
+        }
+    }
+}
 
 /// The Lagrangian coefficients of every parameter column, split into the
 /// kinetic part (quadratic in q̇) and the potential part (q only). Drive
@@ -40,15 +122,17 @@ pub fn coefficients(model: &Model, layout: ParamLayout, q: &[Sym], qd: &[Sym]) -
     let mut pos: Vec<Vector3<Sym>> = Vec::with_capacity(n);
     let mut kinetic = vec![zero; layout.count(model)];
     let mut potential = vec![zero; layout.count(model)];
+    let mut groups: Vec<AngleGroup> = Vec::with_capacity(n);
     for i in 0..n {
         let joint = &model.joints[i];
-        let (r, p) = joint_placement(model, i, q[i]);
-        let (r0, p0) = match joint.parent {
-            Some(k) => (rot[k] * r, pos[k] + rot[k] * p),
-            None => (r, p),
-        };
-        rot.push(r0);
-        pos.push(p0);
+        let (_, p) = joint_placement(model, i, q[i]);
+        let group = AngleGroup::extend(model, i, q[i], joint.parent.map(|k| (&groups[k], &rot[k])));
+        rot.push(group.matrix());
+        pos.push(match joint.parent {
+            Some(k) => pos[k] + rot[k] * p,
+            None => p,
+        });
+        groups.push(group);
         // Jacobian columns of frame i's origin (base axes), times q̇.
         let mut jv = Vector3::repeat(zero);
         let mut jw = Vector3::repeat(zero);
@@ -62,50 +146,92 @@ pub fn coefficients(model: &Model, layout: ParamLayout, q: &[Sym], qd: &[Sym]) -
                 JointKind::Prismatic => jv += axis * qd[j],
             }
         }
-        let rt = rot[i].transpose();
-        let (v, w) = (rt * jv, rt * jw);
-        let g_body = rt * gravity;
-        let offset = layout.body_offset(i);
-        // m: ½|J_v q̇|² + ⁰gᵀ ⁰P;  m·p: ⁰Rᵀ(J_v q̇ × J_ω q̇) + ⁰Rᵀ ⁰g  [A.3]
-        kinetic[offset] = half * v.dot(&v);
-        potential[offset] = gravity.dot(&pos[i]);
-        let vxw = v.cross(&w);
-        for a in 0..3 {
-            kinetic[offset + 1 + a] = vxw[a];
-            potential[offset + 1 + a] = g_body[a];
-        }
-        let sq = |a: usize| w[a] * w[a];
-        let (xx, yy, zz) = (half * sq(0), half * sq(1), half * sq(2));
-        let (xy, xz, yz) = (w[0] * w[1], w[0] * w[2], w[1] * w[2]);
-        let rest: Vec<Sym> = match layout.kind {
-            // ½ ωᵀ I_O ω with I_O = [Ixx, Ixy, Iyy, Ixz, Iyz, Izz] tensor entries.
-            ParamKind::Ten => vec![xx, xy, yy, xz, yz, zz],
-            // θ4 = m[px², py², pz², px·py, px·pz, py·pz]: ½ ωᵀ(|p|²1 − ppᵀ)ω
-            // [A.22]–[A.34]; θ3 = [Ixx, Iyy, Izz, Ixy, Ixz, Iyz], positive
-            // products: ½ ωᵀ ᶜI ω [A.11].
-            ParamKind::Sixteen => vec![
-                yy + zz,
-                xx + zz,
-                xx + yy,
-                -xy,
-                -xz,
-                -yz,
-                xx,
-                yy,
-                zz,
-                -xy,
-                -xz,
-                -yz,
-            ],
-        };
-        for (k, c) in rest.into_iter().enumerate() {
-            kinetic[offset + 4 + k] = c;
+        let mut write =
+            |offset: usize, rot0: &Matrix3<Sym>, pos0: &Vector3<Sym>, jv: Vector3<Sym>| {
+                let (kin, pot) = block_coefficients(layout.kind, rot0, pos0, jv, jw, &gravity);
+                kinetic[offset..offset + kin.len()].copy_from_slice(&kin);
+                potential[offset..offset + pot.len()].copy_from_slice(&pot);
+            };
+        write(layout.body_offset(i), &rot[i], &pos[i], jv);
+        // Attachments: the frame at the offset, velocity of its origin.
+        for (a, attachment) in model
+            .attachments
+            .iter()
+            .enumerate()
+            .filter(|(_, a)| a.body == i)
+        {
+            let r_off = attachment
+                .offset
+                .rotation
+                .to_rotation_matrix()
+                .matrix()
+                .map(|x| Sym::constant(snap(x)));
+            let p_off = attachment
+                .offset
+                .translation
+                .vector
+                .map(|x| Sym::constant(snap(x)));
+            let arm = rot[i] * p_off;
+            write(
+                layout.attachment_offset(model, a),
+                &(rot[i] * r_off),
+                &(pos[i] + arm),
+                jv + jw.cross(&arm),
+            );
         }
         if layout.drive {
             kinetic[layout.drive_offset(model, i)] = half * qd[i] * qd[i];
         }
     }
     Coefficients { kinetic, potential }
+}
+
+/// The kinetic and potential coefficients of one inertial block whose frame
+/// has orientation `rot0` and origin `pos0` (base frame), origin velocity
+/// `jv = J_v q̇` and angular velocity `jw = J_ω q̇` (base axes).
+fn block_coefficients(
+    kind: ParamKind,
+    rot0: &Matrix3<Sym>,
+    pos0: &Vector3<Sym>,
+    jv: Vector3<Sym>,
+    jw: Vector3<Sym>,
+    gravity: &Vector3<Sym>,
+) -> (Vec<Sym>, Vec<Sym>) {
+    let zero = Sym::constant(0.0);
+    let half = Sym::constant(0.5);
+    let rt = rot0.transpose();
+    let (v, w) = (rt * jv, rt * jw);
+    let g_body = rt * gravity;
+    let vxw = v.cross(&w);
+    // m: ½|J_v q̇|² + ⁰gᵀ ⁰P;  m·p: ⁰Rᵀ(J_v q̇ × J_ω q̇) + ⁰Rᵀ ⁰g  [A.3]
+    let mut kinetic = vec![half * v.dot(&v), vxw[0], vxw[1], vxw[2]];
+    let mut potential = vec![gravity.dot(pos0), g_body[0], g_body[1], g_body[2]];
+    let sq = |a: usize| w[a] * w[a];
+    let (xx, yy, zz) = (half * sq(0), half * sq(1), half * sq(2));
+    let (xy, xz, yz) = (w[0] * w[1], w[0] * w[2], w[1] * w[2]);
+    match kind {
+        // ½ ωᵀ I_O ω with I_O = [Ixx, Ixy, Iyy, Ixz, Iyz, Izz] tensor entries.
+        ParamKind::Ten => kinetic.extend([xx, xy, yy, xz, yz, zz]),
+        // θ4 = m[px², py², pz², px·py, px·pz, py·pz]: ½ ωᵀ(|p|²1 − ppᵀ)ω
+        // [A.22]–[A.34]; θ3 = [Ixx, Iyy, Izz, Ixy, Ixz, Iyz], positive
+        // products: ½ ωᵀ ᶜI ω [A.11].
+        ParamKind::Sixteen => kinetic.extend([
+            yy + zz,
+            xx + zz,
+            xx + yy,
+            -xy,
+            -xz,
+            -yz,
+            xx,
+            yy,
+            zz,
+            -xy,
+            -xz,
+            -yz,
+        ]),
+    }
+    potential.resize(kinetic.len(), zero);
+    (kinetic, potential)
 }
 
 /// The symbolic closed-form products of one model.

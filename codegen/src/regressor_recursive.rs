@@ -153,7 +153,17 @@ const PAIRS16_MPP: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2)
 /// The body regressor of body `i` (6 × k, as columns): [2.87]–[2.94] for
 /// 16 parameters, the standard Newton–Euler body regressor for 10.
 pub fn body_columns<T: Real>(kind: ParamKind, kin: &Kinematics<T>, i: usize) -> Vec<Wrench<T>> {
-    let (w, wd, vd) = (kin.w[i], kin.wd[i], kin.vd[i]);
+    frame_columns(kind, kin.w[i], kin.wd[i], kin.vd[i])
+}
+
+/// The regressor columns of a rigid body in a frame with angular velocity
+/// `w`, angular acceleration `wd` and origin acceleration `vd` (own axes).
+pub fn frame_columns<T: Real>(
+    kind: ParamKind,
+    w: Vector3<T>,
+    wd: Vector3<T>,
+    vd: Vector3<T>,
+) -> Vec<Wrench<T>> {
     // Hm = Ω(ω̇) + ω ωᵀ − |ω|² 1  [2.89]: ω̇ × p + ω × (ω × p) = Hm p.
     // The diagonal is formed as −(ω_b² + ω_c²), which is what remains of
     // ω_a² − |ω|², so no cancellation is left in the expression graph.
@@ -212,6 +222,53 @@ pub fn body_columns<T: Real>(kind: ParamKind, kin: &Kinematics<T>, i: usize) -> 
     cols
 }
 
+/// Constant rotation and translation of an attachment on its body.
+fn attachment_placement<T: Real>(model: &Model, a: usize) -> (Matrix3<T>, Vector3<T>) {
+    let offset = &model.attachments[a].offset;
+    (
+        constant_matrix(offset.rotation.to_rotation_matrix().matrix()),
+        constant_vector(&offset.translation.vector),
+    )
+}
+
+/// Columns of attachment `a`, expressed as wrenches in its body's frame.
+pub fn attachment_columns<T: Real>(
+    model: &Model,
+    kind: ParamKind,
+    kin: &Kinematics<T>,
+    a: usize,
+) -> Vec<Wrench<T>> {
+    let d = model.attachments[a].body;
+    let (rot, pos) = attachment_placement::<T>(model, a);
+    let rt = rot.transpose();
+    let (w, wd, vd) = (kin.w[d], kin.wd[d], kin.vd[d]);
+    let vd_a = rt * (wd.cross(&pos) + w.cross(&w.cross(&pos)) + vd);
+    frame_columns(kind, rt * w, rt * wd, vd_a)
+        .iter()
+        .map(|c| to_parent(&rot, &pos, c))
+        .collect()
+}
+
+/// Every inertial block's columns as wrenches in the frame of the body that
+/// carries it, with the block's first column and that body.
+fn block_columns<T: Real>(
+    model: &Model,
+    layout: ParamLayout,
+    kin: &Kinematics<T>,
+) -> Vec<(usize, usize, Vec<Wrench<T>>)> {
+    let mut blocks: Vec<(usize, usize, Vec<Wrench<T>>)> = (0..model.dof())
+        .map(|d| (layout.body_offset(d), d, body_columns(layout.kind, kin, d)))
+        .collect();
+    for a in 0..model.attachments.len() {
+        blocks.push((
+            layout.attachment_offset(model, a),
+            model.attachments[a].body,
+            attachment_columns(model, layout.kind, kin, a),
+        ));
+    }
+    blocks
+}
+
 /// Moves a wrench from a body frame to its parent frame: [2.102]–[2.105].
 pub fn to_parent<T: Real>(rot: &Matrix3<T>, pos: &Vector3<T>, (f, n): &Wrench<T>) -> Wrench<T> {
     let f_p = rot * f;
@@ -238,9 +295,8 @@ pub fn regressor<T: Real>(
     let n = model.dof();
     let kin = outward(model, q, qd, qdd);
     let mut y = DMatrix::zeros(n, layout.count(model));
-    for d in 0..n {
-        let offset = layout.body_offset(d);
-        for (k, col) in body_columns(layout.kind, &kin, d).into_iter().enumerate() {
+    for (offset, d, columns) in block_columns(model, layout, &kin) {
+        for (k, col) in columns.into_iter().enumerate() {
             let mut wrench = col;
             let mut i = d;
             loop {
@@ -282,7 +338,7 @@ pub fn regressor_projected<T: Real>(
 ) -> DMatrix<T> {
     let n = model.dof();
     let kin = outward(model, q, qd, qdd);
-    let columns: Vec<Vec<Wrench<T>>> = (0..n).map(|d| body_columns(layout.kind, &kin, d)).collect();
+    let blocks = block_columns(model, layout, &kin);
     let mut y = DMatrix::zeros(n, layout.count(model));
     for i in 0..n {
         let z = constant_vector::<T>(&model.joints[i].axis.into_inner());
@@ -303,9 +359,10 @@ pub fn regressor_projected<T: Real>(
                 axis[d] = Some((rt * w, rt * (v + w.cross(&kin.pos[d]))));
             }
             let (w, v) = axis[d].expect("set above");
-            let offset = layout.body_offset(d);
-            for (k, (f, m)) in columns[d].iter().enumerate() {
-                y[(i, offset + k)] = w.dot(m) + v.dot(f);
+            for (offset, _, columns) in blocks.iter().filter(|b| b.1 == d) {
+                for (k, (f, m)) in columns.iter().enumerate() {
+                    y[(i, offset + k)] = w.dot(m) + v.dot(f);
+                }
             }
         }
     }
@@ -332,21 +389,14 @@ pub fn inverse_dynamics<T: Real>(
 ) -> Vec<T> {
     let n = model.dof();
     let kin = outward(model, q, qd, qdd);
-    let mut wrenches: Vec<Wrench<T>> = (0..n)
-        .map(|d| {
-            let offset = layout.body_offset(d);
-            body_columns(layout.kind, &kin, d)
-                .into_iter()
-                .enumerate()
-                .fold(
-                    (Vector3::zeros(), Vector3::zeros()),
-                    |(f, m), (k, (cf, cn))| {
-                        let t = theta[offset + k];
-                        (f + cf * t, m + cn * t)
-                    },
-                )
-        })
-        .collect();
+    let mut wrenches: Vec<Wrench<T>> = vec![(Vector3::zeros(), Vector3::zeros()); n];
+    for (offset, d, columns) in block_columns(model, layout, &kin) {
+        for (k, (cf, cn)) in columns.into_iter().enumerate() {
+            let t = theta[offset + k];
+            wrenches[d].0 += cf * t;
+            wrenches[d].1 += cn * t;
+        }
+    }
     let mut tau = vec![T::zero(); n];
     for i in (0..n).rev() {
         tau[i] = project(model, i, &wrenches[i]);

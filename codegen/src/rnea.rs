@@ -61,7 +61,7 @@ pub fn inverse_dynamics_with_gravity(
                 vd[i] = vd_origin + 2.0 * w[i].cross(&(z * qd[i])) + z * qdd[i];
             }
         }
-        let body = &model.bodies[i].inertia;
+        let body = &model.effective_inertia(i);
         let c = body.com;
         let vd_com = wd[i].cross(&c) + w[i].cross(&w[i].cross(&c)) + vd[i];
         force[i] = body.mass * vd_com;

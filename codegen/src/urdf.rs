@@ -11,7 +11,9 @@ use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::LoadOptions;
 use crate::error::{ModelError, check};
-use crate::model::{Body, Frame, Joint, JointKind, MergedLink, Model, RigidInertia, fingerprint};
+use crate::model::{
+    Attachment, Body, Frame, Joint, JointKind, MergedLink, Model, RigidInertia, fingerprint,
+};
 
 /// Default gravity for URDF input, which carries none: `[0, 0, −9.81]` m/s².
 pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
@@ -171,6 +173,7 @@ fn build(
         offset: Isometry3::identity(),
     });
     let mut joints: Vec<Joint> = Vec::new();
+    let mut attachments: Vec<Attachment> = Vec::new();
     let mut bodies: Vec<Body> = Vec::new();
     let mut base = Body {
         name: robot.links[root].name.clone(),
@@ -277,6 +280,21 @@ fn build(
                     offset: Isometry3::identity(),
                 });
             }
+            _ if place.body.is_some()
+                && options.separate.contains(&joint.child.link) =>
+            {
+                let body = place.body.expect("checked by the guard");
+                attachments.push(Attachment {
+                    name: joint.child.link.clone(),
+                    body,
+                    offset: origin,
+                    inertia: inertias[child],
+                });
+                places[child] = Some(Place {
+                    body: place.body,
+                    offset: origin,
+                });
+            }
             _ => {
                 let target = match place.body {
                     Some(b) => &mut bodies[b],
@@ -331,7 +349,17 @@ fn build(
         })
         .collect();
     let options_text = options.fingerprint_text();
+    for name in &options.separate {
+        if !attachments.iter().any(|a| a.name == *name) {
+            return Err(err(
+                format!("--separate {name}"),
+                "is not a link attached by a fixed joint to a moving body".into(),
+                "the name of a link whose parent joint is fixed and not on the base",
+            ));
+        }
+    }
     let model = Model {
+        attachments,
         name: if robot.name.is_empty() {
             "robot".into()
         } else {

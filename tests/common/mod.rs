@@ -183,6 +183,14 @@ pub fn dh_text(standard: bool, rows: &[DhRow]) -> String {
 
 pub fn dh_model_strategy(max_links: usize) -> impl Strategy<Value = (String, Model)> {
     (
+        prop::option::of((
+            0.1f64..3.0,
+            prop::array::uniform3(-0.3f64..0.3),
+            prop::array::uniform3(-0.3f64..0.3),
+            prop::array::uniform3(-3.0f64..3.0),
+            any::<bool>(),
+            inertia_strategy(),
+        )),
         any::<bool>(),
         prop::collection::vec(
             (
@@ -195,8 +203,15 @@ pub fn dh_model_strategy(max_links: usize) -> impl Strategy<Value = (String, Mod
             1..=max_links,
         ),
     )
-        .prop_map(|(standard, rows)| {
-            let text = dh_text(standard, &rows);
+        .prop_map(|(payload, standard, rows)| {
+            let mut text = dh_text(standard, &rows);
+            if let Some((mass, com, xyz, rpy, separate, i)) = payload {
+                text += &format!(
+                    "[payload]\nseparate = {separate}\nmass = {mass:e}\ncom = [{:e}, {:e}, {:e}]\norigin_xyz = [{:e}, {:e}, {:e}]\norigin_rpy = [{:e}, {:e}, {:e}]\ninertia = [{:e}, {:e}, {:e}, {:e}, {:e}, {:e}]\n",
+                    com[0], com[1], com[2], xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2],
+                    i[(0, 0)], i[(1, 1)], i[(2, 2)], i[(0, 1)], i[(0, 2)], i[(1, 2)]
+                );
+            }
             let model = dh::from_str(&text, "random.toml", &LoadOptions::default())
                 .unwrap_or_else(|e| panic!("{e}\n{text}"));
             (text, model)
