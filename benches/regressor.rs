@@ -60,10 +60,72 @@ macro_rules! bench_model {
     }};
 }
 
+/// Generated recursive versus generated closed form (same API; the closed
+/// modules drop identically zero columns).
+macro_rules! bench_forms {
+    ($c:expr, $label:literal, $recursive:ident, $closed:ident) => {{
+        let mut group = $c.benchmark_group(concat!("forms/", $label));
+        macro_rules! one {
+            ($m:ident, $name:literal) => {{
+                use dynreg::$m as g;
+                let q: [f64; g::DOF] = core::array::from_fn(|i| 0.3 + 0.1 * i as f64);
+                let qd: [f64; g::DOF] = core::array::from_fn(|i| -0.2 + 0.05 * i as f64);
+                let qdd: [f64; g::DOF] = core::array::from_fn(|i| 0.5 - 0.07 * i as f64);
+                group.bench_function(concat!("regressor/", $name), |b| {
+                    let mut y = [[0.0; g::NUM_PARAMS]; g::DOF];
+                    b.iter(|| {
+                        g::regressor(black_box(&q), black_box(&qd), black_box(&qdd), &mut y);
+                        black_box(&y);
+                    })
+                });
+                group.bench_function(concat!("inverse_dynamics/", $name), |b| {
+                    let mut tau = [0.0; g::DOF];
+                    b.iter(|| {
+                        g::inverse_dynamics(
+                            black_box(&q),
+                            black_box(&qd),
+                            black_box(&qdd),
+                            black_box(&g::THETA_NOMINAL),
+                            &mut tau,
+                        );
+                        black_box(&tau);
+                    })
+                });
+            }};
+        }
+        one!($recursive, "recursive");
+        one!($closed, "closed");
+        group.finish();
+    }};
+}
+
 fn benches(c: &mut Criterion) {
     bench_model!(c, "puma560", puma560, "puma560.toml");
     bench_model!(c, "kuka_like_7dof", kuka_like_7dof, "kuka_like_7dof.urdf");
 }
 
-criterion_group!(regressor, benches);
+fn forms(c: &mut Criterion) {
+    bench_forms!(c, "impedance_2dof", impedance_2dof, impedance_2dof_closed);
+    bench_forms!(
+        c,
+        "worked_example_2dof",
+        worked_example_2dof,
+        worked_example_2dof_closed
+    );
+    bench_forms!(
+        c,
+        "puma_planar_235",
+        puma_planar_235,
+        puma_planar_235_closed
+    );
+    bench_forms!(
+        c,
+        "case_study_4dof",
+        case_study_4dof,
+        case_study_4dof_closed
+    );
+    bench_forms!(c, "puma560", puma560, puma560_closed);
+}
+
+criterion_group!(regressor, benches, forms);
 criterion_main!(regressor);

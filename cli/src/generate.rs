@@ -75,6 +75,9 @@ pub struct GenerateArgs {
     /// Print operation counts and sizes.
     #[arg(long)]
     stats: bool,
+    /// Statements per emitted function before it is split into parts.
+    #[arg(long, default_value_t = GenerateOptions::default().max_statements_per_fn)]
+    max_statements: usize,
     /// Total operations past which generation stops with an error.
     #[arg(long, default_value_t = GenerateOptions::default().size_budget)]
     size_budget: usize,
@@ -101,7 +104,7 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
             ColumnsArg::Reduced => Columns::Reduced,
         }),
         fallback: args.fallback,
-        ..GenerateOptions::default()
+        max_statements_per_fn: args.max_statements,
     };
     let stats = match (&args.crate_dir, &args.out) {
         (Some(dir), _) => {

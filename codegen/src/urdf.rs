@@ -280,9 +280,7 @@ fn build(
                     offset: Isometry3::identity(),
                 });
             }
-            _ if place.body.is_some()
-                && options.separate.contains(&joint.child.link) =>
-            {
+            _ if place.body.is_some() && options.separate.contains(&joint.child.link) => {
                 let body = place.body.expect("checked by the guard");
                 attachments.push(Attachment {
                     name: joint.child.link.clone(),

@@ -8,7 +8,10 @@
 use core::panic::PanicInfo;
 
 use dynreg::puma560 as puma;
-use dynreg_runtime as _;
+use dynreg_runtime::computed_torque::ComputedTorque;
+use dynreg_runtime::{Desired, Measurement};
+
+dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560);
 
 #[panic_handler]
 fn panic(_: &PanicInfo) -> ! {
@@ -39,7 +42,16 @@ extern "C" fn check() -> ! {
     puma::regressor(&q, &qd, &qdd, &mut y);
     let mut tau = [0.0; puma::DOF];
     puma::inverse_dynamics(&q, &qd, &qdd, &puma::THETA_NOMINAL, &mut tau);
-    let status = i32::from(tau[1].is_finite() && y[1][10].is_finite()) ^ 1;
+    let controller = ComputedTorque::critically_damped([20.0; puma::DOF], puma::THETA_NOMINAL);
+    let measurement = Measurement { q, qd, qdd: None };
+    let desired = Desired {
+        q: [0.0; puma::DOF],
+        qd: [0.0; puma::DOF],
+        qdd: [0.0; puma::DOF],
+    };
+    let command = controller.step::<Puma>(&measurement, &desired, 0.005);
+    let ok = tau[1].is_finite() && y[1][10].is_finite() && command.is_ok_and(|t| t[1].is_finite());
+    let status = i32::from(ok) ^ 1;
     exit(status)
 }
 

@@ -1,1 +1,90 @@
+//! dynreg's `no_std` runtime: the thesis's position controllers on top of
+//! generated dynamics code (digest §5). No allocation, no panics; `f32` and
+//! `f64`; every controller is a plain struct with explicit state and a
+//! `step` that takes the measurement, the desired trajectory and the sample
+//! time and returns the torque, or an error value (never NaN torques; the
+//! state survives a rejected sample).
+//!
+//! A generated module becomes a [`RobotModel`] with [`impl_robot_model!`].
 #![no_std]
+// Fixed-size joint-space loops read as the equations they implement.
+#![allow(clippy::needless_range_loop)]
+
+pub mod adaptation;
+pub mod computed_torque;
+pub mod craig;
+pub mod linalg;
+pub mod model;
+pub mod pd;
+pub mod scalar;
+pub mod slotine_li_modified;
+
+pub use model::RobotModel;
+pub use scalar::Float;
+
+/// Why a control step produced no torque.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ControlError {
+    /// A measurement, reference or sample time was NaN or infinite.
+    NonFiniteInput,
+    /// The sample time was not positive.
+    BadSampleTime,
+    /// The estimated mass matrix was not positive definite (Craig's law
+    /// needs `Ĥ⁻¹`); the estimates were left unchanged.
+    SingularMassMatrix,
+    /// The computation produced a non-finite value (e.g. diverged estimates).
+    NonFiniteOutput,
+}
+
+/// Joint measurement: positions, velocities and, where available,
+/// accelerations.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measurement<S, const N: usize> {
+    pub q: [S; N],
+    pub qd: [S; N],
+    /// Measured or estimated `q̈` (Craig's law needs it).
+    pub qdd: Option<[S; N]>,
+}
+
+/// Desired joint trajectory sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Desired<S, const N: usize> {
+    pub q: [S; N],
+    pub qd: [S; N],
+    pub qdd: [S; N],
+}
+
+pub(crate) fn all_finite<S: Float>(values: &[S]) -> bool {
+    values.iter().all(|x| x.is_finite())
+}
+
+pub(crate) fn check_inputs<S: Float, const N: usize>(
+    m: &Measurement<S, N>,
+    d: &Desired<S, N>,
+    dt: S,
+) -> Result<(), ControlError> {
+    let acc_ok = m.qdd.as_ref().is_none_or(|a| all_finite(a));
+    if !(all_finite(&m.q)
+        && all_finite(&m.qd)
+        && acc_ok
+        && all_finite(&d.q)
+        && all_finite(&d.qd)
+        && all_finite(&d.qdd)
+        && dt.is_finite())
+    {
+        return Err(ControlError::NonFiniteInput);
+    }
+    if dt <= S::zero() {
+        return Err(ControlError::BadSampleTime);
+    }
+    Ok(())
+}
+
+/// Clamps each torque to `±limit` (actuator saturation); `None` leaves it.
+pub fn saturate<S: Float, const N: usize>(tau: &mut [S; N], limit: &Option<[S; N]>) {
+    if let Some(limit) = limit {
+        for (t, l) in tau.iter_mut().zip(limit) {
+            *t = t.clamp_to(-*l, *l);
+        }
+    }
+}

@@ -1,0 +1,90 @@
+//! The interface generated models implement: DOF `N` and parameter count
+//! `P` as const generics, so controllers size their state at compile time.
+
+use crate::scalar::Float;
+
+/// A generated dynamics module seen by the controllers.
+pub trait RobotModel<const N: usize, const P: usize> {
+    type Scalar: Float;
+    /// `Y(q, q̇, q̈)`, every entry written.
+    fn regressor(
+        q: &[Self::Scalar; N],
+        qd: &[Self::Scalar; N],
+        qdd: &[Self::Scalar; N],
+        y: &mut [[Self::Scalar; P]; N],
+    );
+    /// `τ = Y(q, q̇, q̈) θ`.
+    fn inverse_dynamics(
+        q: &[Self::Scalar; N],
+        qd: &[Self::Scalar; N],
+        qdd: &[Self::Scalar; N],
+        theta: &[Self::Scalar; P],
+        tau: &mut [Self::Scalar; N],
+    );
+    /// `g(q) = Y(q, 0, 0) θ`.
+    fn gravity(q: &[Self::Scalar; N], theta: &[Self::Scalar; P], g: &mut [Self::Scalar; N]);
+    /// The model's nominal parameters.
+    fn theta_nominal() -> [Self::Scalar; P];
+
+    /// `H(q)` from `N + 1` inverse-dynamics calls: column `j` is
+    /// `τ(q, 0, e_j) − g(q)`.
+    fn mass_matrix(
+        q: &[Self::Scalar; N],
+        theta: &[Self::Scalar; P],
+        h: &mut [[Self::Scalar; N]; N],
+    ) {
+        let zero = [Self::Scalar::zero(); N];
+        let mut g = [Self::Scalar::zero(); N];
+        Self::gravity(q, theta, &mut g);
+        let mut column = [Self::Scalar::zero(); N];
+        for j in 0..N {
+            let mut e = zero;
+            e[j] = Self::Scalar::one();
+            Self::inverse_dynamics(q, &zero, &e, theta, &mut column);
+            for i in 0..N {
+                h[i][j] = column[i] - g[i];
+            }
+        }
+    }
+}
+
+/// Implements [`RobotModel`] for a unit struct over a generated module:
+/// `impl_robot_model!(Puma, dynreg::puma560);`
+#[macro_export]
+macro_rules! impl_robot_model {
+    ($name:ident, $($module:ident)::+) => {
+        /// Generated dynamics as a [`RobotModel`]($crate::RobotModel).
+        #[derive(Clone, Copy, Debug, Default)]
+        pub struct $name;
+        impl $crate::RobotModel<{ $($module)::+::DOF }, { $($module)::+::NUM_PARAMS }> for $name {
+            type Scalar = $($module)::+::Scalar;
+            fn regressor(
+                q: &[Self::Scalar; $($module)::+::DOF],
+                qd: &[Self::Scalar; $($module)::+::DOF],
+                qdd: &[Self::Scalar; $($module)::+::DOF],
+                y: &mut [[Self::Scalar; $($module)::+::NUM_PARAMS]; $($module)::+::DOF],
+            ) {
+                $($module)::+::regressor(q, qd, qdd, y)
+            }
+            fn inverse_dynamics(
+                q: &[Self::Scalar; $($module)::+::DOF],
+                qd: &[Self::Scalar; $($module)::+::DOF],
+                qdd: &[Self::Scalar; $($module)::+::DOF],
+                theta: &[Self::Scalar; $($module)::+::NUM_PARAMS],
+                tau: &mut [Self::Scalar; $($module)::+::DOF],
+            ) {
+                $($module)::+::inverse_dynamics(q, qd, qdd, theta, tau)
+            }
+            fn gravity(
+                q: &[Self::Scalar; $($module)::+::DOF],
+                theta: &[Self::Scalar; $($module)::+::NUM_PARAMS],
+                g: &mut [Self::Scalar; $($module)::+::DOF],
+            ) {
+                $($module)::+::gravity(q, theta, g)
+            }
+            fn theta_nominal() -> [Self::Scalar; $($module)::+::NUM_PARAMS] {
+                $($module)::+::THETA_NOMINAL
+            }
+        }
+    };
+}

@@ -1,0 +1,324 @@
+//! The runtime's controllers in closed loop with a simulated robot: the
+//! plant is the generic forward dynamics of the model (RK4, 0.25 ms), the
+//! controller runs on the generated code at its own rate with zero-order
+//! hold. Gains and trajectories are stated in each test.
+
+mod common;
+
+use common::*;
+use dynreg_codegen::Model;
+use dynreg_codegen::dynamics::forward_dynamics;
+use dynreg_codegen::model::RigidInertia;
+use dynreg_runtime::adaptation::{Adaptation, unit_point_mass};
+use dynreg_runtime::computed_torque::ComputedTorque;
+use dynreg_runtime::craig::{Craig, CraigConfigError};
+use dynreg_runtime::pd::Pd;
+use dynreg_runtime::slotine_li_modified::{Law, ModifiedSlotineLi};
+use dynreg_runtime::{ControlError, Desired, Measurement, RobotModel};
+use nalgebra::Vector3;
+
+dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560);
+dynreg_runtime::impl_robot_model!(TwoLink, dynreg::impedance_2dof);
+
+/// One RK4 step of the plant under constant torque.
+fn rk4(model: &Model, q: &mut [f64], qd: &mut [f64], tau: &[f64], h: f64) {
+    let n = q.len();
+    let f = |q: &[f64], qd: &[f64]| {
+        forward_dynamics(model, q, qd, tau)
+            .expect("plant mass matrix")
+            .as_slice()
+            .to_vec()
+    };
+    let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
+        a.iter().zip(b).map(|(x, y)| x + s * y).collect()
+    };
+    let k1v = qd.to_vec();
+    let k1a = f(q, qd);
+    let k2v = add(qd, &k1a, h / 2.0);
+    let k2a = f(&add(q, &k1v, h / 2.0), &k2v);
+    let k3v = add(qd, &k2a, h / 2.0);
+    let k3a = f(&add(q, &k2v, h / 2.0), &k3v);
+    let k4v = add(qd, &k3a, h);
+    let k4a = f(&add(q, &k3v, h), &k4v);
+    for i in 0..n {
+        q[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
+        qd[i] += h / 6.0 * (k1a[i] + 2.0 * k2a[i] + 2.0 * k3a[i] + k4a[i]);
+    }
+}
+
+/// The thesis's PUMA trajectory (§2.4) on joints 1–3, slow sinusoids on
+/// the wrist: `θ1 = 60° sin(0.628 t)`, `θ2 = 50° sin(0.628 t) − 90°`,
+/// `θ3 = 40° sin(0.628 t)`.
+fn puma_desired(t: f64) -> Desired<f64, 6> {
+    let w = 0.628;
+    let amp = [60.0f64, 50.0, 40.0, 20.0, 20.0, 20.0].map(f64::to_radians);
+    let offset = [0.0, -90.0f64.to_radians(), 0.0, 0.0, 0.0, 0.0];
+    Desired {
+        q: std::array::from_fn(|i| offset[i] + amp[i] * (w * t).sin()),
+        qd: std::array::from_fn(|i| amp[i] * w * (w * t).cos()),
+        qdd: std::array::from_fn(|i| -amp[i] * w * w * (w * t).sin()),
+    }
+}
+
+/// Runs `controller` against `plant` for `duration`; returns the max-norm
+/// error history per control sample.
+fn simulate<const N: usize>(
+    plant: &Model,
+    q0: [f64; N],
+    desired: impl Fn(f64) -> Desired<f64, N>,
+    control_period: f64,
+    duration: f64,
+    mut controller: impl FnMut(&Measurement<f64, N>, &Desired<f64, N>) -> [f64; N],
+) -> Vec<f64> {
+    let substeps = 4;
+    let mut q = q0.to_vec();
+    let mut qd = desired(0.0).qd.to_vec();
+    let mut errors = Vec::new();
+    let steps = (duration / control_period).round() as usize;
+    for k in 0..steps {
+        let t = k as f64 * control_period;
+        let d = desired(t);
+        let m = Measurement {
+            q: q.clone().try_into().unwrap(),
+            qd: qd.clone().try_into().unwrap(),
+            qdd: None,
+        };
+        errors.push((0..N).map(|i| (d.q[i] - q[i]).abs()).fold(0.0, f64::max));
+        let tau = controller(&m, &d);
+        for _ in 0..substeps {
+            rk4(
+                plant,
+                &mut q,
+                &mut qd,
+                &tau,
+                control_period / substeps as f64,
+            );
+        }
+    }
+    errors
+}
+
+fn puma_plant(extra_payload: f64) -> Model {
+    let mut plant = shipped("puma560.toml").rigid_only();
+    let point = RigidInertia {
+        mass: extra_payload,
+        com: Vector3::new(0.0, 0.0, 0.062),
+        inertia_com: nalgebra::Matrix3::zeros(),
+    };
+    plant.bodies[5].inertia = plant.bodies[5].inertia.combined(&point);
+    plant
+}
+
+#[test]
+fn computed_torque_tracks_the_puma_trajectory() {
+    let plant = puma_plant(0.0);
+    let ct = ComputedTorque::critically_damped([20.0; 6], Puma::theta_nominal());
+    let mut q0 = puma_desired(0.0).q;
+    q0[1] += 0.05;
+    let errors = simulate(&plant, q0, puma_desired, 0.001, 1.5, |m, d| {
+        ct.step::<Puma>(m, d, 0.001).unwrap()
+    });
+    let last = errors.last().unwrap();
+    assert!(*last < 1e-4, "final error {last} rad");
+}
+
+#[test]
+fn pd_with_gravity_compensation_holds_a_setpoint() {
+    let plant = puma_plant(0.0);
+    // The wrist links carry about 1e-3 kg·m²: their gains are scaled to it.
+    let pd = Pd {
+        kp: [300.0, 300.0, 300.0, 2.0, 2.0, 2.0],
+        kv: [30.0, 30.0, 30.0, 0.1, 0.1, 0.1],
+        gravity_theta: Some(Puma::theta_nominal()),
+        torque_limit: None,
+    };
+    let target = Desired {
+        q: [0.3, -1.2, 0.4, 0.2, -0.3, 0.1],
+        qd: [0.0; 6],
+        qdd: [0.0; 6],
+    };
+    let errors = simulate(
+        &plant,
+        [0.0, -1.0, 0.2, 0.0, 0.0, 0.0],
+        |_| target,
+        0.001,
+        4.0,
+        |m, d| pd.step::<Puma>(m, d, 0.001).unwrap(),
+    );
+    assert!(
+        *errors.last().unwrap() < 1e-3,
+        "final error {}",
+        errors.last().unwrap()
+    );
+}
+
+/// The payload mass as the one unknown: the column of a unit point mass at
+/// the hand's COM on link 6 (block offset 50). True extra payload 2 kg,
+/// initial estimate 0.
+fn payload_adaptation(gain: f64) -> Adaptation<f64, 60, 1> {
+    let column: [f64; 60] = unit_point_mass(50, [0.0, 0.0, 0.062]).unwrap();
+    let basis: [[f64; 1]; 60] = column.map(|x| [x]);
+    Adaptation::new(Puma::theta_nominal(), basis, [0.0], [gain], [0.0], [20.0]).unwrap()
+}
+
+#[test]
+fn modified_slotine_li_identifies_the_payload_on_the_puma() {
+    for law in [Law::Standard, Law::QuasiComputedTorque] {
+        let plant = puma_plant(2.0);
+        // 200 Hz as in the thesis; K scaled to each joint's inertia.
+        let k = [60.0, 60.0, 30.0, 0.3, 0.3, 0.3];
+        let mut controller = ModifiedSlotineLi {
+            lambda: [10.0; 6],
+            k,
+            law,
+            adaptation: payload_adaptation(20.0),
+            torque_limit: None,
+        };
+        let errors = simulate(
+            &plant,
+            puma_desired(0.0).q,
+            puma_desired,
+            0.005,
+            10.0,
+            |m, d| controller.step::<Puma>(m, d, 0.005).unwrap(),
+        );
+        let estimate = controller.adaptation.estimate[0];
+        assert!(
+            (estimate - 2.0).abs() < 0.1,
+            "{law:?}: payload estimate {estimate} kg, true 2 kg"
+        );
+        let late = errors[errors.len() - 200..]
+            .iter()
+            .fold(0.0f64, |a, &b| a.max(b));
+        assert!(late < 0.5f64.to_radians(), "{law:?}: late error {late} rad");
+    }
+}
+
+#[test]
+fn craig_identifies_the_payload_on_the_two_link_arm() {
+    // True payload 1.0 kg at the tip instead of the model's 0.5 kg.
+    let mut plant = shipped("impedance_2dof.toml").rigid_only();
+    let tip = RigidInertia {
+        mass: 0.5,
+        com: Vector3::new(1.0, 0.0, 0.0),
+        inertia_com: nalgebra::Matrix3::zeros(),
+    };
+    plant.bodies[1].inertia = plant.bodies[1].inertia.combined(&tip);
+    let column: [f64; 20] = unit_point_mass(10, [1.0, 0.0, 0.0]).unwrap();
+    let nominal = TwoLink::theta_nominal();
+    let adaptation =
+        Adaptation::new(nominal, column.map(|x| [x]), [0.0], [5.0], [-0.5], [5.0]).unwrap();
+    let mut craig = Craig::new([100.0; 2], [20.0; 2], [5.0; 2], adaptation).unwrap();
+    let desired = |t: f64| {
+        let (w1, w2) = (2.0, 3.1);
+        Desired {
+            q: [0.5 * (w1 * t).sin(), 0.8 + 0.6 * (w2 * t).sin()],
+            qd: [0.5 * w1 * (w1 * t).cos(), 0.6 * w2 * (w2 * t).cos()],
+            qdd: [
+                -0.5 * w1 * w1 * (w1 * t).sin(),
+                -0.6 * w2 * w2 * (w2 * t).sin(),
+            ],
+        }
+    };
+    simulate(&plant, desired(0.0).q, desired, 0.002, 15.0, |m, d| {
+        craig.step::<TwoLink>(m, d, 0.002).unwrap()
+    });
+    let extra = craig.adaptation.estimate[0];
+    assert!(
+        (extra - 0.5).abs() < 0.05,
+        "extra payload estimate {extra} kg, true 0.5 kg"
+    );
+}
+
+#[test]
+fn craig_checks_the_spr_condition() {
+    let adaptation =
+        Adaptation::select(TwoLink::theta_nominal(), [10], [1.0], [1.0], [0.0], [5.0]).unwrap();
+    assert_eq!(
+        Craig::new([100.0; 2], [20.0; 2], [5.0, 25.0], adaptation).unwrap_err(),
+        CraigConfigError::NotStrictlyPositiveReal(1)
+    );
+    assert_eq!(
+        Craig::new([100.0; 2], [20.0; 2], [0.0, 5.0], adaptation).unwrap_err(),
+        CraigConfigError::NotStrictlyPositiveReal(0)
+    );
+}
+
+#[test]
+fn non_finite_inputs_give_errors_and_leave_the_state() {
+    let mut controller = ModifiedSlotineLi {
+        lambda: [5.0; 6],
+        k: [20.0; 6],
+        law: Law::Standard,
+        adaptation: payload_adaptation(1.0),
+        torque_limit: None,
+    };
+    let d = puma_desired(0.3);
+    let good = Measurement {
+        q: d.q,
+        qd: d.qd,
+        qdd: None,
+    };
+    controller.step::<Puma>(&good, &d, 0.005).unwrap();
+    let before = controller;
+    let mut bad = good;
+    bad.q[2] = f64::NAN;
+    assert_eq!(
+        controller.step::<Puma>(&bad, &d, 0.005),
+        Err(ControlError::NonFiniteInput)
+    );
+    let mut bad_d = d;
+    bad_d.qdd[0] = f64::INFINITY;
+    assert_eq!(
+        controller.step::<Puma>(&good, &bad_d, 0.005),
+        Err(ControlError::NonFiniteInput)
+    );
+    assert_eq!(
+        controller.step::<Puma>(&good, &d, 0.0),
+        Err(ControlError::BadSampleTime)
+    );
+    assert_eq!(controller, before, "a rejected sample changes no state");
+    let ct = ComputedTorque::critically_damped([10.0; 6], Puma::theta_nominal());
+    assert_eq!(
+        ct.step::<Puma>(&bad, &d, 0.005),
+        Err(ControlError::NonFiniteInput)
+    );
+}
+
+#[test]
+fn torque_saturation_and_projection() {
+    let mut ct = ComputedTorque::critically_damped([30.0; 6], Puma::theta_nominal());
+    ct.torque_limit = Some([5.0; 6]);
+    let d = puma_desired(0.0);
+    let far = Measurement {
+        q: [1.0; 6],
+        qd: [0.0; 6],
+        qdd: None,
+    };
+    let tau = ct.step::<Puma>(&far, &d, 0.001).unwrap();
+    assert!(
+        tau.iter().all(|t| t.abs() <= 5.0) && tau.iter().any(|t| t.abs() == 5.0),
+        "{tau:?}"
+    );
+    // A mass estimate never leaves [0, 20] kg, however large the update.
+    let a = payload_adaptation(1e9);
+    assert_eq!(a.stepped(&[-1.0], 1.0), Some([0.0]));
+    assert_eq!(a.stepped(&[1.0], 1.0), Some([20.0]));
+}
+
+#[test]
+fn runtime_mass_matrix_matches_the_oracle() {
+    let model = shipped("puma560.toml").rigid_only();
+    for (q, _, _) in states(6, 20, 8) {
+        let mut h = [[0.0; 6]; 6];
+        Puma::mass_matrix(
+            &q.clone().try_into().unwrap(),
+            &Puma::theta_nominal(),
+            &mut h,
+        );
+        let oracle = dynreg_codegen::dynamics::mass_matrix(&model, &q);
+        for i in 0..6 {
+            assert!(rel_err_slice(&h[i], oracle.row(i).transpose().as_slice()) < 1e-12);
+        }
+    }
+}
