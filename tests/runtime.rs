@@ -317,8 +317,8 @@ fn runtime_mass_matrix_matches_the_oracle() {
             &mut h,
         );
         let oracle = dynreg_codegen::dynamics::mass_matrix(&model, &q);
-        for i in 0..6 {
-            assert!(rel_err_slice(&h[i], oracle.row(i).transpose().as_slice()) < 1e-12);
+        for (row, expected) in h.iter().zip(oracle.row_iter()) {
+            assert!(rel_err_slice(row, expected.transpose().as_slice()) < 1e-12);
         }
     }
 }
