@@ -340,3 +340,126 @@ fn separate_payload_block() {
         "{e}"
     );
 }
+
+/// The reduced closed form's Y on the worked example is the thesis's 2 × 5
+/// expression (with the `l1² q̈1` term of the m2 column the OCR lost).
+#[test]
+fn worked_example_closed_form_matches_the_thesis_expression() {
+    use dynreg_codegen::expr::Input;
+    use dynreg_codegen::generate::{Columns, Form, build_symbolic, select_columns};
+    let model = shipped("worked_example_2dof.toml");
+    let layout = ParamLayout::new(ParamKind::Sixteen, false);
+    let (kept, _) = select_columns(&model, layout, Columns::Reduced);
+    let sym = build_symbolic(&model, layout, Form::Closed, &kept, usize::MAX).unwrap();
+    let (l1, l2, g) = (0.5, 0.4, 9.81);
+    for (q, qd, qdd) in states(2, 50, 13) {
+        let values = sym.graph.evaluate(|kind, i| match kind {
+            Input::Q => q[i as usize],
+            Input::Qd => qd[i as usize],
+            Input::Qdd => qdd[i as usize],
+            Input::Theta => 0.0,
+        });
+        let y = DMatrix::from_fn(2, 5, |i, k| values[sym.y[i][k] as usize]);
+        let (c1, c2, s2, c12) = (q[0].cos(), q[1].cos(), q[1].sin(), (q[0] + q[1]).cos());
+        let (a1, a2, v1, v2) = (qdd[0], qdd[1], qd[0], qd[1]);
+        let thesis = DMatrix::from_row_slice(
+            2,
+            5,
+            &[
+                l1 * l1 * a1 + l1 * c1 * g,
+                (l1 * l1 + 2.0 * l1 * l2 * c2 + l2 * l2) * a1 + l2 * (l1 * c2 + l2) * a2
+                    - l1 * l2 * s2 * v2 * (2.0 * v1 + v2)
+                    + (l1 * c1 + l2 * c12) * g,
+                2.0 * (l1 * c2 + l2) * a1 + (l1 * c2 + 2.0 * l2) * a2
+                    - l1 * s2 * v2 * (2.0 * v1 + v2)
+                    + c12 * g,
+                a1 + a2,
+                a1 + a2,
+                0.0,
+                l2 * (l1 * c2 + l2) * a1 + l2 * l2 * a2 + l1 * l2 * s2 * v1 * v1 + l2 * c12 * g,
+                (l1 * c2 + 2.0 * l2) * a1 + 2.0 * l2 * a2 + l1 * s2 * v1 * v1 + c12 * g,
+                a1 + a2,
+                a1 + a2,
+            ],
+        );
+        assert!(
+            rel_err(&y, &thesis) < 1e-12,
+            "closed form {y} thesis {thesis}"
+        );
+    }
+}
+
+/// Past the size budget the closed form stops with a message naming the
+/// model and the ways out; with the fallback it emits the recursive form.
+#[test]
+fn closed_form_size_budget_and_fallback() {
+    use dynreg_codegen::generate::{Form, GenerateOptions, module_source};
+    let model = shipped("kuka_like_7dof.urdf");
+    let options = GenerateOptions {
+        form: Form::Closed,
+        size_budget: 20_000,
+        ..GenerateOptions::default()
+    };
+    let e = module_source(&model, &options).unwrap_err().to_string();
+    assert!(
+        e.contains("kuka_like_7dof") && e.contains("size budget") && e.contains("recursive"),
+        "{e}"
+    );
+    let (text, stats) = module_source(
+        &model,
+        &GenerateOptions {
+            fallback: true,
+            ..options
+        },
+    )
+    .unwrap();
+    assert_eq!(stats.form, Form::Recursive);
+    assert!(
+        text.starts_with("// Closed form not generated"),
+        "the header says what happened"
+    );
+}
+
+/// Geometric Jacobians against finite differences of forward kinematics.
+#[test]
+fn jacobians_match_forward_kinematics() {
+    use dynreg_codegen::kinematics::{forward_kinematics, frame_pose, geometric_jacobian};
+    for name in [
+        "puma560.toml",
+        "kuka_like_7dof.urdf",
+        "case_study_4dof.toml",
+    ] {
+        let model = shipped(name);
+        let n = model.dof();
+        for (q, qd, _) in states(n, 10, 31) {
+            for body in 0..n {
+                let offset = nalgebra::Vector3::new(0.1, -0.05, 0.2);
+                let j = geometric_jacobian(&model, &q, body, &offset);
+                let twist = &j * nalgebra::DVector::from_column_slice(&qd);
+                let h = 1e-6;
+                let at = |s: f64| -> nalgebra::Isometry3<f64> {
+                    let qs: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a + s * b).collect();
+                    forward_kinematics(&model, &qs)[body]
+                };
+                let (p, m) = (at(h), at(-h));
+                let v = (p.transform_point(&offset.into()) - m.transform_point(&offset.into()))
+                    / (2.0 * h);
+                let dr = (p.rotation.to_rotation_matrix().matrix()
+                    - m.rotation.to_rotation_matrix().matrix())
+                    / (2.0 * h);
+                let w_skew = dr * at(0.0).rotation.to_rotation_matrix().matrix().transpose();
+                let w = nalgebra::Vector3::new(w_skew[(2, 1)], w_skew[(0, 2)], w_skew[(1, 0)]);
+                assert!(
+                    (twist.fixed_rows::<3>(0) - v).amax() < 1e-7,
+                    "{name} body {body} linear"
+                );
+                assert!(
+                    (twist.fixed_rows::<3>(3) - w).amax() < 1e-7,
+                    "{name} body {body} angular"
+                );
+            }
+        }
+        let tip = model.frames.last().unwrap().name.clone();
+        assert!(frame_pose(&model, &vec![0.0; n], &tip).is_some());
+    }
+}

@@ -284,6 +284,25 @@ pub fn project<T: Real>(model: &Model, i: usize, (f, n): &Wrench<T>) -> T {
     }
 }
 
+/// The drive columns `[q̈_i, q̇_i, sign(q̇_i)]` of rotor inertia, viscous
+/// and Coulomb friction (§1.4), when the layout has them.
+fn drive_columns<T: Real>(
+    model: &Model,
+    layout: ParamLayout,
+    qd: &[T],
+    qdd: &[T],
+    y: &mut DMatrix<T>,
+) {
+    if layout.drive {
+        for i in 0..model.dof() {
+            let c = layout.drive_offset(model, i);
+            y[(i, c)] = qdd[i];
+            y[(i, c + 1)] = qd[i];
+            y[(i, c + 2)] = qd[i].sign();
+        }
+    }
+}
+
 /// The regressor `Y(q, q̇, q̈)` (DOF × layout.count), `τ = Y θ`.
 pub fn regressor<T: Real>(
     model: &Model,
@@ -311,14 +330,7 @@ pub fn regressor<T: Real>(
             }
         }
     }
-    if layout.drive {
-        for i in 0..n {
-            let c = layout.drive_offset(model, i);
-            y[(i, c)] = qdd[i];
-            y[(i, c + 1)] = qd[i];
-            y[(i, c + 2)] = qd[i].sign();
-        }
-    }
+    drive_columns(model, layout, qd, qdd, &mut y);
     y
 }
 
@@ -366,14 +378,7 @@ pub fn regressor_projected<T: Real>(
             }
         }
     }
-    if layout.drive {
-        for i in 0..n {
-            let c = layout.drive_offset(model, i);
-            y[(i, c)] = qdd[i];
-            y[(i, c + 1)] = qd[i];
-            y[(i, c + 2)] = qd[i].sign();
-        }
-    }
+    drive_columns(model, layout, qd, qdd, &mut y);
     y
 }
 
