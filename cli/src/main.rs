@@ -5,6 +5,8 @@ mod eval;
 mod generate;
 mod info;
 mod scale;
+mod sim;
+mod simulate;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -37,6 +39,8 @@ enum Command {
     Generate(generate::GenerateArgs),
     /// Generation time, size and operation counts versus DOF (random-like chains and a tree).
     Scale(scale::ScaleArgs),
+    /// The thesis's Chapter 2 experiments in simulation: CSV, SVG plots, summary.json.
+    Simulate(simulate::SimulateArgs),
 }
 
 /// How to load a model, shared by every subcommand.
@@ -100,6 +104,7 @@ fn main() -> ExitCode {
         Command::Eval(args) => eval::run(&args),
         Command::Generate(args) => generate::run(&args),
         Command::Scale(args) => scale::run(&args),
+        Command::Simulate(args) => simulate::run_experiment(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

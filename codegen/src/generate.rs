@@ -63,7 +63,7 @@ impl Default for GenerateOptions {
             scalar: ScalarType::F64,
             params: ParamKind::Ten,
             drive: false,
-            max_statements_per_fn: 1000,
+            max_statements_per_fn: 2000,
             size_budget: 2_000_000,
             form: Form::Recursive,
             columns: None,

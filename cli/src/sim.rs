@@ -1,0 +1,209 @@
+//! The simulator: the true robot is the generic forward dynamics of a model
+//! (RK4 at a fine step), the controller runs on generated code at its own
+//! rate with zero-order hold, the payload can change at given times, the
+//! actuators saturate and the position measurement can be noisy (seeded).
+
+use dynreg_codegen::Model;
+use dynreg_codegen::dynamics::forward_dynamics;
+use dynreg_codegen::model::RigidInertia;
+use dynreg_runtime::{ControlError, Desired, Measurement};
+use nalgebra::{Matrix3, Vector3};
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+use rand_distr::{Distribution, Normal};
+
+/// A controller under test, seen through one interface.
+pub trait Controller<const N: usize> {
+    fn step(
+        &mut self,
+        m: &Measurement<f64, N>,
+        d: &Desired<f64, N>,
+        dt: f64,
+    ) -> Result<[f64; N], ControlError>;
+    /// The current estimate of the unknown parameter, if the controller adapts.
+    fn estimate(&self) -> Option<f64>;
+}
+
+/// A payload (point mass at a fixed point of one body) whose mass changes
+/// at given times.
+#[derive(Clone, Debug)]
+pub struct Payload {
+    pub body: usize,
+    pub com: Vector3<f64>,
+    /// `(time, mass)`, sorted by time; the first entry applies from t = 0.
+    pub schedule: Vec<(f64, f64)>,
+}
+
+impl Payload {
+    pub fn mass_at(&self, t: f64) -> f64 {
+        self.schedule
+            .iter()
+            .take_while(|(at, _)| *at <= t)
+            .last()
+            .map_or(0.0, |(_, m)| *m)
+    }
+}
+
+/// Simulation settings.
+pub struct Setup<'a, const N: usize> {
+    pub plant: &'a Model,
+    pub payload: Option<Payload>,
+    pub q0: [f64; N],
+    pub desired: &'a dyn Fn(f64) -> Desired<f64, N>,
+    pub rate_hz: f64,
+    pub duration: f64,
+    /// Actuator limits (the plant saturates whatever the controller asks).
+    pub torque_limit: Option<[f64; N]>,
+    /// Standard deviation of the position measurement noise (rad or m).
+    pub noise: f64,
+    pub seed: u64,
+    /// Give the controller the true acceleration as a measurement.
+    pub measure_acceleration: bool,
+}
+
+/// What a run recorded, one entry per control sample.
+#[derive(Clone, Debug, Default)]
+pub struct Trace {
+    pub t: Vec<f64>,
+    /// `q_d − q` per joint.
+    pub error: Vec<Vec<f64>>,
+    pub tau: Vec<Vec<f64>>,
+    pub estimate: Vec<Option<f64>>,
+    pub payload: Vec<f64>,
+    /// Samples where the controller returned an error (torque held).
+    pub rejected: usize,
+    /// When the simulated robot left any sensible range (run stopped).
+    pub diverged_at: Option<f64>,
+}
+
+impl Trace {
+    pub fn max_error(&self, k: usize) -> f64 {
+        self.error[k].iter().fold(0.0, |m, e| m.max(e.abs()))
+    }
+
+    /// First time after which the max-norm joint error stays below `tol`.
+    pub fn settle_time(&self, tol: f64) -> Option<f64> {
+        if self.diverged_at.is_some() {
+            return None;
+        }
+        let last_bad = (0..self.t.len()).rev().find(|&k| self.max_error(k) >= tol);
+        match last_bad {
+            None => Some(0.0),
+            Some(k) if k + 1 < self.t.len() => Some(self.t[k + 1]),
+            Some(_) => None,
+        }
+    }
+
+    /// RMS over samples with `t ≥ from` of the max-norm joint error
+    /// (infinite if the run diverged).
+    pub fn rms_after(&self, from: f64) -> f64 {
+        if self.diverged_at.is_some() {
+            return f64::INFINITY;
+        }
+        let values: Vec<f64> = (0..self.t.len())
+            .filter(|&k| self.t[k] >= from)
+            .map(|k| self.max_error(k))
+            .collect();
+        (values.iter().map(|e| e * e).sum::<f64>() / values.len().max(1) as f64).sqrt()
+    }
+}
+
+fn with_payload(base: &Model, payload: &Payload, mass: f64) -> Model {
+    let mut model = base.clone();
+    let point = RigidInertia {
+        mass,
+        com: payload.com,
+        inertia_com: Matrix3::zeros(),
+    };
+    model.bodies[payload.body].inertia = model.bodies[payload.body].inertia.combined(&point);
+    model
+}
+
+fn acceleration(model: &Model, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<Vec<f64>, String> {
+    forward_dynamics(model, q, qd, tau)
+        .map(|a| a.as_slice().to_vec())
+        .map_err(|e| format!("plant forward dynamics failed: {e:?}"))
+}
+
+fn rk4(model: &Model, q: &mut [f64], qd: &mut [f64], tau: &[f64], h: f64) -> Result<(), String> {
+    let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
+        a.iter().zip(b).map(|(x, y)| x + s * y).collect()
+    };
+    let k1v = qd.to_vec();
+    let k1a = acceleration(model, q, qd, tau)?;
+    let k2v = add(qd, &k1a, h / 2.0);
+    let k2a = acceleration(model, &add(q, &k1v, h / 2.0), &k2v, tau)?;
+    let k3v = add(qd, &k2a, h / 2.0);
+    let k3a = acceleration(model, &add(q, &k2v, h / 2.0), &k3v, tau)?;
+    let k4v = add(qd, &k3a, h);
+    let k4a = acceleration(model, &add(q, &k3v, h), &k4v, tau)?;
+    for i in 0..q.len() {
+        q[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
+        qd[i] += h / 6.0 * (k1a[i] + 2.0 * k2a[i] + 2.0 * k3a[i] + k4a[i]);
+    }
+    Ok(())
+}
+
+/// Runs one controller; the plant steps at ≤ 0.5 ms.
+pub fn run<const N: usize>(
+    setup: &Setup<'_, N>,
+    controller: &mut dyn Controller<N>,
+) -> Result<Trace, String> {
+    let dt = 1.0 / setup.rate_hz;
+    let substeps = (dt / 5e-4).ceil().max(1.0) as usize;
+    let h = dt / substeps as f64;
+    let mut rng = StdRng::seed_from_u64(setup.seed);
+    let noise = Normal::new(0.0, setup.noise.max(0.0)).map_err(|e| e.to_string())?;
+    let mut q = setup.q0.to_vec();
+    let mut qd = (setup.desired)(0.0).qd.to_vec();
+    let mut tau = [0.0; N];
+    let mut trace = Trace::default();
+    let steps = (setup.duration * setup.rate_hz).round() as usize;
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        let mass = setup.payload.as_ref().map_or(0.0, |p| p.mass_at(t));
+        let plant = match &setup.payload {
+            Some(p) => with_payload(setup.plant, p, mass),
+            None => setup.plant.clone(),
+        };
+        let d = (setup.desired)(t);
+        let measured_q: [f64; N] = std::array::from_fn(|i| {
+            q[i] + if setup.noise > 0.0 {
+                noise.sample(&mut rng)
+            } else {
+                0.0
+            }
+        });
+        let qdd = match setup.measure_acceleration {
+            true => acceleration(&plant, &q, &qd, &tau)
+                .ok()
+                .map(|a| std::array::from_fn(|i| a[i])),
+            false => None,
+        };
+        let m = Measurement {
+            q: measured_q,
+            qd: std::array::from_fn(|i| qd[i]),
+            qdd,
+        };
+        match controller.step(&m, &d, dt) {
+            Ok(command) => tau = command,
+            Err(_) => trace.rejected += 1,
+        }
+        if let Some(limit) = &setup.torque_limit {
+            for (t, l) in tau.iter_mut().zip(limit) {
+                *t = t.clamp(-l, *l);
+            }
+        }
+        trace.t.push(t);
+        trace.error.push((0..N).map(|i| d.q[i] - q[i]).collect());
+        trace.tau.push(tau.to_vec());
+        trace.estimate.push(controller.estimate());
+        trace.payload.push(mass);
+        let stepped = (0..substeps).try_for_each(|_| rk4(&plant, &mut q, &mut qd, &tau, h));
+        if stepped.is_err() || q.iter().chain(&qd).any(|x| !x.is_finite() || x.abs() > 1e4) {
+            trace.diverged_at = Some(t);
+            break;
+        }
+    }
+    Ok(trace)
+}
