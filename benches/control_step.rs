@@ -1,0 +1,84 @@
+//! One full control step (regressor, torque, adaptation) of the modified
+//! Slotine–Li law on the PUMA 560: the runtime on generated code versus the
+//! same step on the generic (run-time) regressor. `cargo bench --bench control_step`.
+//! (The thesis's 486/33 took 2.8 ms for a control step.)
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use dynreg_codegen::params::{ParamKind, ParamLayout};
+use dynreg_codegen::regressor_recursive::regressor;
+use dynreg_codegen::{LoadOptions, load_model};
+use dynreg_runtime::adaptation::{Adaptation, unit_point_mass};
+use dynreg_runtime::slotine_li_modified::{Law, ModifiedSlotineLi};
+use dynreg_runtime::{Desired, Measurement, RobotModel};
+use nalgebra::DVector;
+
+dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560);
+
+fn step(c: &mut Criterion) {
+    let column: [f64; 60] = unit_point_mass(50, [0.0, 0.0, 0.1]).unwrap();
+    let adaptation = Adaptation::new(
+        Puma::theta_nominal(),
+        column.map(|x| [x]),
+        [5.0],
+        [20.0],
+        [0.0],
+        [30.0],
+    )
+    .unwrap();
+    let lambda = 10.0;
+    let k = [60.0, 60.0, 30.0, 1.0, 1.0, 1.0];
+    let mut controller = ModifiedSlotineLi {
+        lambda: [lambda; 6],
+        k,
+        law: Law::Standard,
+        adaptation,
+        torque_limit: None,
+    };
+    let m = Measurement {
+        q: [0.1, -1.4, 0.3, 0.05, -0.2, 0.1],
+        qd: [0.3, -0.2, 0.4, 0.1, 0.0, -0.1],
+        qdd: None,
+    };
+    let d = Desired {
+        q: [0.12, -1.38, 0.31, 0.0, 0.0, 0.0],
+        qd: [0.31, -0.18, 0.42, 0.0, 0.0, 0.0],
+        qdd: [0.5, 0.2, -0.3, 0.0, 0.0, 0.0],
+    };
+    let mut group = c.benchmark_group("puma560_modified_slotine_li_step");
+    group.bench_function("generated", |b| {
+        b.iter(|| {
+            controller
+                .step::<Puma>(black_box(&m), black_box(&d), 0.005)
+                .unwrap()
+        })
+    });
+
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/puma560.toml");
+    let model = load_model(path, &LoadOptions::default())
+        .unwrap()
+        .rigid_only();
+    let layout = ParamLayout::new(ParamKind::Ten, false);
+    let basis = DVector::from_column_slice(&column);
+    let known = DVector::from_column_slice(&Puma::theta_nominal());
+    let mut estimate = 5.0;
+    group.bench_function("generic", |b| {
+        b.iter(|| {
+            let (m, d) = (black_box(&m), black_box(&d));
+            let e: Vec<f64> = (0..6).map(|i| m.q[i] - d.q[i]).collect();
+            let ed: Vec<f64> = (0..6).map(|i| m.qd[i] - d.qd[i]).collect();
+            let s = DVector::from_fn(6, |i, _| ed[i] + lambda * e[i]);
+            let qdd_r: Vec<f64> = (0..6).map(|i| d.qdd[i] - lambda * ed[i]).collect();
+            let y = regressor(&model, layout, &m.q, &m.qd, &qdd_r);
+            let theta = &known + &basis * estimate;
+            let tau = &y * theta - DVector::from_fn(6, |i, _| k[i] * s[i]);
+            estimate = (estimate - 20.0 * (&y * &basis).dot(&s) * 0.005).clamp(0.0, 30.0);
+            black_box(tau)
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(control, step);
+criterion_main!(control);
