@@ -12,7 +12,9 @@ use dynreg_codegen::dynamics::{
     potential_energy,
 };
 use dynreg_codegen::params::{ParamKind, ParamLayout, l_matrix};
-use dynreg_codegen::regressor_recursive::{inverse_dynamics, regressor, regressor_projected};
+use dynreg_codegen::regressor_recursive::{
+    inverse_dynamics, regressor, regressor_projected, regressor_transpose_times,
+};
 use dynreg_codegen::rnea;
 use nalgebra::DVector;
 use proptest::prelude::*;
@@ -58,6 +60,12 @@ fn check_regressors(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result
         let e = rel_err(&(l_matrix(model, drive) * &t16), &t10);
         if e > TOL {
             return Err(format!("θ10 vs L θ16: {e:e}"));
+        }
+        let s: Vec<f64> = qd.iter().zip(q).map(|(a, b)| a - 0.5 * b).collect();
+        let yts = regressor_transpose_times(model, l10, q, qd, qdd, &s);
+        let e = rel_err_slice(&yts, (y10.transpose() * nalgebra::DVector::from_column_slice(&s)).as_slice());
+        if e > TOL {
+            return Err(format!("Yᵀ s (O(n)) vs the transpose of Y: {e:e}"));
         }
         let id = inverse_dynamics(model, l10, q, qd, qdd, t10.as_slice());
         let e = rel_err_slice(&id, expected.as_slice());

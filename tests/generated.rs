@@ -52,6 +52,11 @@ macro_rules! check_module {
                         }
                     }
                 }
+                let s_vec: [f64; N] = std::array::from_fn(|i| qd[(i + 1) % N] - 0.3 * q[i]);
+                let mut yts = [f64::NAN; generated::NUM_PARAMS];
+                generated::regressor_transpose_times(&qa, &qda, &qdda, &s_vec, &mut yts);
+                let expected: Vec<f64> = (0..generated::NUM_PARAMS).map(|k| (0..N).map(|i| y[i][k] * s_vec[i]).sum()).collect();
+                worst = worst.max(rel_err_slice(&yts, &expected));
                 let flat: Vec<f64> = (0..generated::NUM_PARAMS)
                     .flat_map(|k| (0..N).map(move |i| (i, k)))
                     .map(|(i, k)| y[i][k])
@@ -176,6 +181,7 @@ fn interpret(
         Input::Qd => qd[i as usize],
         Input::Qdd => qdd[i as usize],
         Input::Theta => theta[i as usize],
+        Input::S => 0.0,
     };
     let (graph, ids) = symbolic_regressor(model, layout);
     let values = graph.evaluate(inputs);

@@ -102,7 +102,7 @@ fn operand(
         }
         _ => {
             let k = Literal::usize_unsuffixed(slots[&id]);
-            quote!(s[#k])
+            quote!(scratch[#k])
         }
     }
 }
@@ -281,7 +281,7 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
     }
 
     // Split: part p holds statements [p·chunk, (p+1)·chunk). Values used
-    // outside their part, and every output, live in the scratch array `s`.
+    // outside their part, and every output, live in the scratch array.
     let part_of: BTreeMap<Id, usize> = statements
         .iter()
         .enumerate()
@@ -332,7 +332,7 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
             });
             let store = slots.get(&id).map(|&k| {
                 let k = Literal::usize_unsuffixed(k);
-                quote!(s[#k] = #v;)
+                quote!(scratch[#k] = #v;)
             });
             quote!(#stmt #store)
         });
@@ -341,11 +341,11 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
             #[doc = #part_doc]
             #[allow(unused_variables, clippy::all)]
             #[inline(never)]
-            fn #part_name(#(#inputs: #input_types,)* s: &mut [#t; #scratch_len]) {
+            fn #part_name(#(#inputs: #input_types,)* scratch: &mut [#t; #scratch_len]) {
                 #(#lets)*
             }
         });
-        calls.push(quote!(#part_name(#(#inputs,)* &mut s);));
+        calls.push(quote!(#part_name(#(#inputs,)* &mut scratch);));
     }
     let writes = spec.outputs.iter().map(|o| {
         let target = &o.target;
@@ -358,7 +358,7 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
         #[allow(unused_variables, clippy::all)]
         pub fn #name(#params) {
             #prelude
-            let mut s = [#zero; #scratch_len];
+            let mut scratch = [#zero; #scratch_len];
             #(#calls)*
             #(#writes)*
         }

@@ -28,6 +28,8 @@ pub enum Input {
     Qd,
     Qdd,
     Theta,
+    /// The joint-space vector of `Yᵀ s` (e.g. Slotine–Li's `s`).
+    S,
 }
 
 impl Input {
@@ -37,6 +39,7 @@ impl Input {
             Input::Qd => "qd",
             Input::Qdd => "qdd",
             Input::Theta => "theta",
+            Input::S => "s",
         }
     }
 }

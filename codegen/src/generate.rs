@@ -80,6 +80,8 @@ pub struct Stats {
     /// Structurally nonzero entries of `Y`.
     pub nonzeros: usize,
     pub regressor: OpCounts,
+    /// `regressor_transpose_times`.
+    pub regressor_transpose: OpCounts,
     pub inverse_dynamics: OpCounts,
     pub gravity: OpCounts,
     /// Closed form only.
@@ -96,6 +98,7 @@ impl Stats {
     /// Operations of every emitted function together.
     pub fn total_operations(&self) -> usize {
         self.regressor.total()
+            + self.regressor_transpose.total()
             + self.inverse_dynamics.total()
             + self.gravity.total()
             + self.mass_matrix.map_or(0, |c| c.total())
@@ -119,7 +122,7 @@ impl Stats {
         };
         let mut out = format!(
             "{:?} form, DOF {}, {} parameters ({} dropped), {} of {} regressor entries structurally nonzero\n\
-             regressor:        {}\ninverse_dynamics: {}\ngravity:          {}\n",
+             regressor:        {}\nregressor_transpose_times: {}\ninverse_dynamics: {}\ngravity:          {}\n",
             self.form,
             self.dof,
             self.num_params,
@@ -127,6 +130,7 @@ impl Stats {
             self.nonzeros,
             self.dof * self.num_params,
             f(&self.regressor),
+            f(&self.regressor_transpose),
             f(&self.inverse_dynamics),
             f(&self.gravity),
         );
@@ -209,6 +213,8 @@ pub fn symbolic_inverse_dynamics(
 pub struct Symbolic {
     pub graph: Graph,
     pub y: Vec<Vec<Id>>,
+    /// `(Yᵀ s)_k` for the kept columns, `s` an input.
+    pub y_transpose_s: Vec<Id>,
     pub tau: Vec<Id>,
     pub gravity: Vec<Id>,
     pub mass_matrix: Option<Vec<Vec<Id>>>,
@@ -227,7 +233,7 @@ pub fn build_symbolic(
     let n = model.dof();
     match form {
         Form::Recursive => {
-            let (graph, (y, tau, gravity)) = Graph::build(|| {
+            let (graph, (y, y_transpose_s, tau, gravity)) = Graph::build(|| {
                 let q = Sym::inputs(Input::Q, n);
                 let qd = Sym::inputs(Input::Qd, n);
                 let qdd = Sym::inputs(Input::Qdd, n);
@@ -236,11 +242,14 @@ pub fn build_symbolic(
                 let y: Vec<Vec<Id>> = (0..n)
                     .map(|i| kept.iter().map(|&k| full[(i, k)].0).collect())
                     .collect();
+                let s = Sym::inputs(Input::S, n);
+                let yts = rr::regressor_transpose_times(model, layout, &q, &qd, &qdd, &s);
                 let tau = rr::inverse_dynamics(model, layout, &q, &qd, &qdd, &theta);
                 let zero = vec![Sym::constant(0.0); n];
                 let gravity = rr::inverse_dynamics(model, layout, &q, &zero, &zero, &theta);
                 (
                     y,
+                    kept.iter().map(|&k| yts[k].0).collect::<Vec<Id>>(),
                     tau.iter().map(|s| s.0).collect(),
                     gravity.iter().map(|s| s.0).collect(),
                 )
@@ -248,6 +257,7 @@ pub fn build_symbolic(
             Ok(Symbolic {
                 graph,
                 y,
+                y_transpose_s,
                 tau,
                 gravity,
                 mass_matrix: None,
@@ -265,13 +275,23 @@ pub fn build_symbolic(
                     model.name
                 ))
             })?;
-            let y =
-                cf.y.iter()
-                    .map(|row| kept.iter().map(|&k| row[k]).collect())
-                    .collect();
+            let y: Vec<Vec<Id>> = cf.y.iter().map(|row| kept.iter().map(|&k| row[k]).collect()).collect();
+            let mut graph = cf.graph;
+            let y_transpose_s = (0..kept.len())
+                .map(|k| {
+                    let mut acc = graph.constant_node(0.0);
+                    for (i, row) in y.iter().enumerate() {
+                        let s = graph.input(Input::S, i as u32);
+                        let p = graph.mul(row[k], s);
+                        acc = graph.add(acc, p);
+                    }
+                    acc
+                })
+                .collect();
             Ok(Symbolic {
-                graph: cf.graph,
+                graph,
                 y,
+                y_transpose_s,
                 tau: cf.tau,
                 gravity: cf.gravity,
                 mass_matrix: Some(cf.mass_matrix),
@@ -401,6 +421,7 @@ fn module_source_exact(
             .filter(|&&id| graph.constant(id) != Some(0.0))
             .count(),
         regressor: counts(&y_roots),
+        regressor_transpose: counts(&sym.y_transpose_s),
         inverse_dynamics: counts(&sym.tau),
         gravity: counts(&sym.gravity),
         mass_matrix: sym
@@ -500,6 +521,18 @@ fn module_source_exact(
         &[Input::Q, Input::Qd, Input::Qdd],
         &state,
         matrix_outputs(&sym.y, "y"),
+    );
+    let transpose_fn = emit(
+        "regressor_transpose_times",
+        format!(
+            " The adaptation product `Y(q, q̇, q̈)ᵀ s` (O(n): `s` propagated outward like a\n \
+             joint velocity, no `Y` formed), written to every entry of `out`.{}",
+            op_doc(&stats.regressor_transpose)
+        ),
+        quote!(q: &[#t; DOF], qd: &[#t; DOF], qdd: &[#t; DOF], s: &[#t; DOF], out: &mut [#t; NUM_PARAMS]),
+        &[Input::Q, Input::Qd, Input::Qdd, Input::S],
+        &[dof_t.clone(), dof_t.clone(), dof_t.clone(), dof_t.clone()],
+        vector_outputs(&sym.y_transpose_s, "out"),
     );
     let inverse_fn = emit(
         "inverse_dynamics",
@@ -629,6 +662,7 @@ fn module_source_exact(
         /// Columns of the full layout left out of this module, and why.
         pub const DROPPED_COLUMNS: [(&str, &str); #dropped_len] = [#(#dropped_items),*];
         #regressor_fn
+        #transpose_fn
         #inverse_fn
         #gravity_fn
         #mass_fn

@@ -382,6 +382,51 @@ pub fn regressor_projected<T: Real>(
     y
 }
 
+/// The adaptation product `Y(q, q̇, q̈)ᵀ s` in O(n) without forming `Y`:
+/// `s` is propagated outward like a joint velocity,
+/// `u_d = X_{d←p} u_p + S_d s_d`, so `u_d = Σ_{i ≤ d} s_i X_{d←i} S_i`, and
+/// each block's entries are its body columns dotted with `u_d`
+/// (`(Yᵀ s)_k = Σ_i s_i Y_ik`, the transposed form of [2.106]).
+pub fn regressor_transpose_times<T: Real>(
+    model: &Model,
+    layout: ParamLayout,
+    q: &[T],
+    qd: &[T],
+    qdd: &[T],
+    s: &[T],
+) -> Vec<T> {
+    let n = model.dof();
+    let kin = outward(model, q, qd, qdd);
+    let mut u: Vec<(Vector3<T>, Vector3<T>)> = Vec::with_capacity(n);
+    for d in 0..n {
+        let joint = &model.joints[d];
+        let (w_p, v_p) = joint.parent.map_or((Vector3::zeros(), Vector3::zeros()), |p| u[p]);
+        let rt = kin.rot[d].transpose();
+        let z = constant_vector::<T>(&joint.axis.into_inner()) * s[d];
+        let (w, v) = (rt * w_p, rt * (v_p + w_p.cross(&kin.pos[d])));
+        u.push(match joint.kind {
+            JointKind::Revolute => (w + z, v),
+            JointKind::Prismatic => (w, v + z),
+        });
+    }
+    let mut out = vec![T::zero(); layout.count(model)];
+    for (offset, d, columns) in block_columns(model, layout, &kin) {
+        let (w, v) = u[d];
+        for (k, (f, m)) in columns.iter().enumerate() {
+            out[offset + k] = w.dot(m) + v.dot(f);
+        }
+    }
+    if layout.drive {
+        for i in 0..n {
+            let c = layout.drive_offset(model, i);
+            out[c] = qdd[i] * s[i];
+            out[c + 1] = qd[i] * s[i];
+            out[c + 2] = qd[i].sign() * s[i];
+        }
+    }
+    out
+}
+
 /// `τ = Y(q, q̇, q̈) θ` computed without forming `Y`: each body's wrench
 /// is its columns contracted with θ, then one inward pass.
 pub fn inverse_dynamics<T: Real>(

@@ -2,6 +2,7 @@
 // Model 'impedance_2dof' (content hash edf6c8c942f01315), 2 DOF, f64 scalars.
 // Recursive form, DOF 2, 20 parameters (0 dropped), 10 of 40 regressor entries structurally nonzero
 // regressor:        11 adds, 14 muls, 3 negs, 4 trig
+// regressor_transpose_times: 12 adds, 22 muls, 2 negs, 4 trig
 // inverse_dynamics: 17 adds, 22 muls, 0 negs, 4 trig
 // gravity:          7 adds, 14 muls, 0 negs, 4 trig
 
@@ -163,6 +164,77 @@ pub fn regressor(
     y[1][18] = 0.0;
     y[1][19] = v51;
 }
+/** The adaptation product `Y(q, q̇, q̈)ᵀ s` (O(n): `s` propagated outward like a
+ joint velocity, no `Y` formed), written to every entry of `out`.
+
+ Operation count: 12 adds, 22 muls, 2 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn regressor_transpose_times(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    s: &[f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let (v30, v31) = libm::sincos(q[0]);
+    let v35 = v31 * 9.81;
+    let v81 = v35 * s[0];
+    let v34 = v30 * 9.81;
+    let v82 = v34 * s[0];
+    let v83 = -v82;
+    let v84 = qdd[0] * s[0];
+    let (v36, v37) = libm::sincos(q[1]);
+    let v39 = qd[0] * qd[0];
+    let v41 = v34 - v39;
+    let v43 = v37 * v41;
+    let v42 = qdd[0] + v35;
+    let v46 = v36 * v42;
+    let v47 = v43 + v46;
+    let v78 = v36 * s[0];
+    let v85 = v47 * v78;
+    let v48 = v37 * v42;
+    let v44 = v36 * v41;
+    let v49 = v48 - v44;
+    let v79 = v37 * s[0];
+    let v86 = v49 * v79;
+    let v87 = v85 + v86;
+    let v80 = s[0] + s[1];
+    let v88 = v49 * v80;
+    let v51 = qdd[0] + qdd[1];
+    let v91 = v51 * v79;
+    let v50 = qd[0] + qd[1];
+    let v55 = v50 * v50;
+    let v89 = v55 * v78;
+    let v92 = v91 - v89;
+    let v93 = v88 + v92;
+    let v94 = v47 * v80;
+    let v96 = v51 * v78;
+    let v98 = v55 * v79;
+    let v100 = v96 + v98;
+    let v102 = v94 + v100;
+    let v103 = -v102;
+    let v104 = v51 * v80;
+    out[0] = 0.0;
+    out[1] = v81;
+    out[2] = v83;
+    out[3] = 0.0;
+    out[4] = 0.0;
+    out[5] = 0.0;
+    out[6] = 0.0;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[9] = v84;
+    out[10] = v87;
+    out[11] = v93;
+    out[12] = v103;
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = 0.0;
+    out[17] = 0.0;
+    out[18] = 0.0;
+    out[19] = v104;
+}
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
  Operation count: 17 adds, 22 muls, 0 negs, 4 trig.*/
@@ -176,12 +248,12 @@ pub fn inverse_dynamics(
 ) {
     let (v30, v31) = libm::sincos(q[0]);
     let v35 = v31 * 9.81;
-    let v83 = theta[1] * v35;
+    let v112 = theta[1] * v35;
     let v34 = v30 * 9.81;
-    let v90 = theta[2] * v34;
-    let v92 = v83 - v90;
-    let v105 = qdd[0] * theta[9];
-    let v106 = v92 + v105;
+    let v119 = theta[2] * v34;
+    let v121 = v112 - v119;
+    let v134 = qdd[0] * theta[9];
+    let v135 = v121 + v134;
     let (v36, v37) = libm::sincos(q[1]);
     let v42 = qdd[0] + v35;
     let v48 = v37 * v42;
@@ -189,34 +261,34 @@ pub fn inverse_dynamics(
     let v41 = v34 - v39;
     let v44 = v36 * v41;
     let v49 = v48 - v44;
-    let v114 = theta[11] * v49;
+    let v143 = theta[11] * v49;
     let v43 = v37 * v41;
     let v46 = v36 * v42;
     let v47 = v43 + v46;
-    let v121 = theta[12] * v47;
-    let v123 = v114 - v121;
+    let v150 = theta[12] * v47;
+    let v152 = v143 - v150;
     let v51 = qdd[0] + qdd[1];
-    let v135 = theta[19] * v51;
-    let v136 = v123 + v135;
-    let v107 = theta[10] * v47;
+    let v164 = theta[19] * v51;
+    let v165 = v152 + v164;
+    let v136 = theta[10] * v47;
     let v50 = qd[0] + qd[1];
     let v55 = v50 * v50;
-    let v109 = theta[11] * v55;
-    let v112 = v107 - v109;
-    let v115 = theta[12] * v51;
-    let v119 = v112 - v115;
-    let v138 = v36 * v119;
-    let v108 = theta[10] * v49;
-    let v111 = theta[11] * v51;
-    let v113 = v108 + v111;
-    let v117 = theta[12] * v55;
-    let v120 = v113 - v117;
-    let v142 = v37 * v120;
-    let v143 = v138 + v142;
-    let v151 = v136 + v143;
-    let v156 = v106 + v151;
-    tau[0] = v156;
-    tau[1] = v136;
+    let v138 = theta[11] * v55;
+    let v141 = v136 - v138;
+    let v144 = theta[12] * v51;
+    let v148 = v141 - v144;
+    let v167 = v36 * v148;
+    let v137 = theta[10] * v49;
+    let v140 = theta[11] * v51;
+    let v142 = v137 + v140;
+    let v146 = theta[12] * v55;
+    let v149 = v142 - v146;
+    let v171 = v37 * v149;
+    let v172 = v167 + v171;
+    let v180 = v165 + v172;
+    let v185 = v135 + v180;
+    tau[0] = v185;
+    tau[1] = v165;
 }
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
@@ -225,27 +297,27 @@ pub fn inverse_dynamics(
 pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
     let (v30, v31) = libm::sincos(q[0]);
     let v35 = v31 * 9.81;
-    let v83 = theta[1] * v35;
+    let v112 = theta[1] * v35;
     let v34 = v30 * 9.81;
-    let v90 = theta[2] * v34;
-    let v92 = v83 - v90;
+    let v119 = theta[2] * v34;
+    let v121 = v112 - v119;
     let (v36, v37) = libm::sincos(q[1]);
-    let v162 = v35 * v37;
-    let v158 = v34 * v36;
-    let v163 = v162 - v158;
-    let v168 = theta[11] * v163;
-    let v157 = v34 * v37;
-    let v160 = v35 * v36;
-    let v161 = v157 + v160;
-    let v169 = theta[12] * v161;
-    let v171 = v168 - v169;
-    let v166 = theta[10] * v161;
-    let v175 = v36 * v166;
-    let v167 = theta[10] * v163;
-    let v179 = v37 * v167;
-    let v180 = v175 + v179;
-    let v188 = v171 + v180;
-    let v193 = v92 + v188;
-    g[0] = v193;
-    g[1] = v171;
+    let v191 = v35 * v37;
+    let v187 = v34 * v36;
+    let v192 = v191 - v187;
+    let v197 = theta[11] * v192;
+    let v186 = v34 * v37;
+    let v189 = v35 * v36;
+    let v190 = v186 + v189;
+    let v198 = theta[12] * v190;
+    let v200 = v197 - v198;
+    let v195 = theta[10] * v190;
+    let v204 = v36 * v195;
+    let v196 = theta[10] * v192;
+    let v208 = v37 * v196;
+    let v209 = v204 + v208;
+    let v217 = v200 + v209;
+    let v222 = v121 + v217;
+    g[0] = v222;
+    g[1] = v200;
 }

@@ -7,7 +7,6 @@
 //! within bounds (a projection keeps, e.g., a mass ≥ 0); the rest is
 //! feed-forward.
 
-use crate::linalg::transpose_times;
 use crate::scalar::Float;
 
 /// Adaptation state of `U` unknown parameters of a `P`-parameter model.
@@ -122,11 +121,10 @@ impl<S: Float, const P: usize, const U: usize> Adaptation<S, P, U> {
         theta
     }
 
-    /// `Y_uᵀ v = Bᵀ (Yᵀ v)`.
-    pub fn regressor_product<const N: usize>(&self, y: &[[S; P]; N], v: &[S; N]) -> [S; U] {
-        let ytv = transpose_times(y, v);
+    /// `Y_uᵀ v = Bᵀ (Yᵀ v)` from `ytv = Yᵀ v`.
+    pub fn project(&self, ytv: &[S; P]) -> [S; U] {
         let mut out = [S::zero(); U];
-        for (row, &x) in self.basis.iter().zip(&ytv) {
+        for (row, &x) in self.basis.iter().zip(ytv) {
             for (o, b) in out.iter_mut().zip(row) {
                 *o += *b * x;
             }

@@ -98,9 +98,9 @@ impl<S: Float, const N: usize, const P: usize, const U: usize> Craig<S, N, P, U>
         let mut h = [[S::zero(); N]; N];
         M::mass_matrix(&m.q, &theta, &mut h);
         let x = cholesky_solve(&h, &e1).ok_or(ControlError::SingularMassMatrix)?;
-        let mut y = [[S::zero(); P]; N];
-        M::regressor(&m.q, &m.qd, &qdd, &mut y);
-        let direction = self.adaptation.regressor_product(&y, &x);
+        let mut ytx = [S::zero(); P];
+        M::regressor_transpose_times(&m.q, &m.qd, &qdd, &x, &mut ytx);
+        let direction = self.adaptation.project(&ytx);
         self.adaptation.estimate = self
             .adaptation
             .stepped(&direction, dt)

@@ -40,17 +40,3 @@ pub fn cholesky_solve<S: Float, const N: usize>(a: &[[S; N]; N], b: &[S; N]) -> 
     }
     Some(x)
 }
-
-/// `Yᵀ v` for an `N × P` regressor.
-pub fn transpose_times<S: Float, const N: usize, const P: usize>(
-    y: &[[S; P]; N],
-    v: &[S; N],
-) -> [S; P] {
-    let mut out = [S::zero(); P];
-    for (row, &vi) in y.iter().zip(v) {
-        for (o, &yik) in out.iter_mut().zip(row) {
-            *o += yik * vi;
-        }
-    }
-    out
-}

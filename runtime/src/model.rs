@@ -13,6 +13,14 @@ pub trait RobotModel<const N: usize, const P: usize> {
         qdd: &[Self::Scalar; N],
         y: &mut [[Self::Scalar; P]; N],
     );
+    /// `Y(q, q̇, q̈)ᵀ s` in O(n), without forming `Y`.
+    fn regressor_transpose_times(
+        q: &[Self::Scalar; N],
+        qd: &[Self::Scalar; N],
+        qdd: &[Self::Scalar; N],
+        s: &[Self::Scalar; N],
+        out: &mut [Self::Scalar; P],
+    );
     /// `τ = Y(q, q̇, q̈) θ`.
     fn inverse_dynamics(
         q: &[Self::Scalar; N],
@@ -65,6 +73,15 @@ macro_rules! impl_robot_model {
                 y: &mut [[Self::Scalar; $($module)::+::NUM_PARAMS]; $($module)::+::DOF],
             ) {
                 $($module)::+::regressor(q, qd, qdd, y)
+            }
+            fn regressor_transpose_times(
+                q: &[Self::Scalar; $($module)::+::DOF],
+                qd: &[Self::Scalar; $($module)::+::DOF],
+                qdd: &[Self::Scalar; $($module)::+::DOF],
+                s: &[Self::Scalar; $($module)::+::DOF],
+                out: &mut [Self::Scalar; $($module)::+::NUM_PARAMS],
+            ) {
+                $($module)::+::regressor_transpose_times(q, qd, qdd, s, out)
             }
             fn inverse_dynamics(
                 q: &[Self::Scalar; $($module)::+::DOF],

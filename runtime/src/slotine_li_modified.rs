@@ -64,9 +64,9 @@ impl<S: Float, const N: usize, const P: usize, const U: usize> ModifiedSlotineLi
                 tau[i] -= self.k[i] * s[i];
             }
         }
-        let mut y = [[S::zero(); P]; N];
-        M::regressor(&m.q, &m.qd, &qdd, &mut y);
-        let mut direction = self.adaptation.regressor_product(&y, &s);
+        let mut yts = [S::zero(); P];
+        M::regressor_transpose_times(&m.q, &m.qd, &qdd, &s, &mut yts);
+        let mut direction = self.adaptation.project(&yts);
         for x in &mut direction {
             *x = -*x;
         }
