@@ -63,7 +63,10 @@ fn check_regressors(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result
         }
         let s: Vec<f64> = qd.iter().zip(q).map(|(a, b)| a - 0.5 * b).collect();
         let yts = regressor_transpose_times(model, l10, q, qd, qdd, &s);
-        let e = rel_err_slice(&yts, (y10.transpose() * nalgebra::DVector::from_column_slice(&s)).as_slice());
+        let e = rel_err_slice(
+            &yts,
+            (y10.transpose() * nalgebra::DVector::from_column_slice(&s)).as_slice(),
+        );
         if e > TOL {
             return Err(format!("Yᵀ s (O(n)) vs the transpose of Y: {e:e}"));
         }
@@ -191,8 +194,39 @@ fn check_energy(model: &Model, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<(),
     Ok(())
 }
 
+/// The Slotine–Li regressor against the independent spatial passivity
+/// recursion, and against the plain regressor when `q̇_r = q̇`.
+fn check_slotine_li(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<(), String> {
+    use dynreg_codegen::dynamics::passivity_torque;
+    use dynreg_codegen::regressor_slotine_li::regressor_slotine_li;
+    let rigid = model.rigid_only();
+    let qd_ref: Vec<f64> = qd.iter().zip(q).map(|(a, b)| 0.7 * a - 0.4 * b).collect();
+    for kind in [ParamKind::Ten, ParamKind::Sixteen] {
+        let layout = ParamLayout::new(kind, false);
+        let y = regressor_slotine_li(&rigid, layout, q, qd, &qd_ref, qdd);
+        let expected = passivity_torque(&rigid, q, qd, &qd_ref, qdd, &rigid.gravity);
+        let e = rel_err(&(&y * layout.nominal(&rigid)), &expected);
+        if e > TOL {
+            return Err(format!(
+                "Slotine–Li regressor ({kind:?}) vs passivity recursion: {e:e}"
+            ));
+        }
+        let e = rel_err(
+            &regressor_slotine_li(&rigid, layout, q, qd, qd, qdd),
+            &regressor(&rigid, layout, q, qd, qdd),
+        );
+        if e > TOL {
+            return Err(format!(
+                "Slotine–Li regressor at q̇_r = q̇ vs Y ({kind:?}): {e:e}"
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn check_all(model: &Model, state: &(Vec<f64>, Vec<f64>, Vec<f64>)) -> Result<(), TestCaseError> {
     let (q, qd, qdd) = state;
+    check_slotine_li(model, q, qd, qdd).map_err(TestCaseError::fail)?;
     check_regressors(model, q, qd, qdd).map_err(TestCaseError::fail)?;
     check_linearity(model, q, qd, qdd).map_err(TestCaseError::fail)?;
     check_mass_columns(model, q, qd, qdd).map_err(TestCaseError::fail)?;

@@ -55,8 +55,21 @@ macro_rules! check_module {
                 let s_vec: [f64; N] = std::array::from_fn(|i| qd[(i + 1) % N] - 0.3 * q[i]);
                 let mut yts = [f64::NAN; generated::NUM_PARAMS];
                 generated::regressor_transpose_times(&qa, &qda, &qdda, &s_vec, &mut yts);
-                let expected: Vec<f64> = (0..generated::NUM_PARAMS).map(|k| (0..N).map(|i| y[i][k] * s_vec[i]).sum()).collect();
+                let expected: Vec<f64> = (0..generated::NUM_PARAMS)
+                    .map(|k| (0..N).map(|i| y[i][k] * s_vec[i]).sum())
+                    .collect();
                 worst = worst.max(rel_err_slice(&yts, &expected));
+                let qd_ref: [f64; N] = std::array::from_fn(|i| 0.6 * qd[i] + 0.2 * q[i]);
+                let mut y_sl = [[f64::NAN; generated::NUM_PARAMS]; N];
+                generated::slotine_li_regressor(&qa, &qda, &qd_ref, &qdda, &mut y_sl);
+                let generic_sl = dynreg_codegen::regressor_slotine_li::regressor_slotine_li(
+                    &model, layout, &q, &qd, &qd_ref, &qdd,
+                );
+                let flat_sl: Vec<f64> = (0..generated::NUM_PARAMS)
+                    .flat_map(|k| (0..N).map(move |i| (i, k)))
+                    .map(|(i, k)| y_sl[i][k])
+                    .collect();
+                worst = worst.max(rel_err_slice(&flat_sl, generic_sl.as_slice()));
                 let flat: Vec<f64> = (0..generated::NUM_PARAMS)
                     .flat_map(|k| (0..N).map(move |i| (i, k)))
                     .map(|(i, k)| y[i][k])
@@ -181,7 +194,7 @@ fn interpret(
         Input::Qd => qd[i as usize],
         Input::Qdd => qdd[i as usize],
         Input::Theta => theta[i as usize],
-        Input::S => 0.0,
+        Input::S | Input::QdRef | Input::QddRef => 0.0,
     };
     let (graph, ids) = symbolic_regressor(model, layout);
     let values = graph.evaluate(inputs);
@@ -324,3 +337,41 @@ check_closed_module!(
     puma_planar_235_closed,
     "puma_planar_235.toml"
 );
+
+/// The generated Slotine–Li regressor's Coriolis matrix on the PUMA:
+/// `C e_j = Y(q, q̇, e_j, 0) θ − g(q)`, and `Ḣ − 2C` is skew-symmetric
+/// (`Ḣ` by central differences of the oracle mass matrix).
+#[test]
+fn puma560_slotine_li_coriolis_is_skew() {
+    use dynreg::puma560 as g;
+    let model = shipped("puma560.toml").rigid_only();
+    for (q, qd, _) in states(6, 50, 41) {
+        let (qa, qda): ([f64; 6], [f64; 6]) = (
+            q.clone().try_into().unwrap(),
+            qd.clone().try_into().unwrap(),
+        );
+        let mut grav = [0.0; 6];
+        g::gravity(&qa, &g::THETA_NOMINAL, &mut grav);
+        let mut c = nalgebra::DMatrix::zeros(6, 6);
+        for j in 0..6 {
+            let mut e = [0.0; 6];
+            e[j] = 1.0;
+            let mut y = [[0.0; g::NUM_PARAMS]; 6];
+            g::slotine_li_regressor(&qa, &qda, &e, &[0.0; 6], &mut y);
+            for i in 0..6 {
+                c[(i, j)] = (0..g::NUM_PARAMS)
+                    .map(|k| y[i][k] * g::THETA_NOMINAL[k])
+                    .sum::<f64>()
+                    - grav[i];
+            }
+        }
+        let h = 1e-6;
+        let shift = |s: f64| -> Vec<f64> { q.iter().zip(&qd).map(|(a, b)| a + s * b).collect() };
+        let hdot = (dynreg_codegen::dynamics::mass_matrix(&model, &shift(h))
+            - dynreg_codegen::dynamics::mass_matrix(&model, &shift(-h)))
+            / (2.0 * h);
+        let n = &hdot - 2.0 * &c;
+        let skew = (&n + n.transpose()).amax() / hdot.amax().max(1.0);
+        assert!(skew < 1e-6, "Ḣ − 2C not skew: {skew:e}");
+    }
+}

@@ -357,7 +357,7 @@ fn worked_example_closed_form_matches_the_thesis_expression() {
             Input::Q => q[i as usize],
             Input::Qd => qd[i as usize],
             Input::Qdd => qdd[i as usize],
-            Input::Theta | Input::S => 0.0,
+            Input::Theta | Input::S | Input::QdRef | Input::QddRef => 0.0,
         });
         let y = DMatrix::from_fn(2, 5, |i, k| values[sym.y[i][k] as usize]);
         let (c1, c2, s2, c12) = (q[0].cos(), q[1].cos(), q[1].sin(), (q[0] + q[1]).cos());

@@ -195,6 +195,36 @@ fn modified_slotine_li_identifies_the_payload_on_the_puma() {
 }
 
 #[test]
+fn slotine_li_identifies_the_payload_on_the_puma() {
+    use dynreg_runtime::slotine_li::SlotineLi;
+    let plant = puma_plant(2.0);
+    let k = [60.0, 60.0, 30.0, 0.3, 0.3, 0.3];
+    let mut controller = SlotineLi {
+        lambda: [10.0; 6],
+        k,
+        adaptation: payload_adaptation(20.0),
+        torque_limit: None,
+    };
+    let errors = simulate(
+        &plant,
+        puma_desired(0.0).q,
+        puma_desired,
+        0.005,
+        10.0,
+        |m, d| controller.step::<Puma>(m, d, 0.005).unwrap(),
+    );
+    let estimate = controller.adaptation.estimate[0];
+    assert!(
+        (estimate - 2.0).abs() < 0.1,
+        "payload estimate {estimate} kg, true 2 kg"
+    );
+    let late = errors[errors.len() - 200..]
+        .iter()
+        .fold(0.0f64, |a, &b| a.max(b));
+    assert!(late < 0.5f64.to_radians(), "late error {late} rad");
+}
+
+#[test]
 fn craig_identifies_the_payload_on_the_two_link_arm() {
     // True payload 1.0 kg at the tip instead of the model's 0.5 kg.
     let mut plant = shipped("impedance_2dof.toml").rigid_only();

@@ -30,6 +30,10 @@ pub enum Input {
     Theta,
     /// The joint-space vector of `Yᵀ s` (e.g. Slotine–Li's `s`).
     S,
+    /// Slotine–Li reference velocity `q̇_r`.
+    QdRef,
+    /// Slotine–Li reference acceleration `q̈_r`.
+    QddRef,
 }
 
 impl Input {
@@ -40,6 +44,8 @@ impl Input {
             Input::Qdd => "qdd",
             Input::Theta => "theta",
             Input::S => "s",
+            Input::QdRef => "qd_ref",
+            Input::QddRef => "qdd_ref",
         }
     }
 }

@@ -82,6 +82,8 @@ pub struct Stats {
     pub regressor: OpCounts,
     /// `regressor_transpose_times`.
     pub regressor_transpose: OpCounts,
+    /// `slotine_li_regressor`.
+    pub slotine_li: OpCounts,
     pub inverse_dynamics: OpCounts,
     pub gravity: OpCounts,
     /// Closed form only.
@@ -99,6 +101,7 @@ impl Stats {
     pub fn total_operations(&self) -> usize {
         self.regressor.total()
             + self.regressor_transpose.total()
+            + self.slotine_li.total()
             + self.inverse_dynamics.total()
             + self.gravity.total()
             + self.mass_matrix.map_or(0, |c| c.total())
@@ -122,7 +125,7 @@ impl Stats {
         };
         let mut out = format!(
             "{:?} form, DOF {}, {} parameters ({} dropped), {} of {} regressor entries structurally nonzero\n\
-             regressor:        {}\nregressor_transpose_times: {}\ninverse_dynamics: {}\ngravity:          {}\n",
+             regressor:        {}\nregressor_transpose_times: {}\nslotine_li_regressor: {}\ninverse_dynamics: {}\ngravity:          {}\n",
             self.form,
             self.dof,
             self.num_params,
@@ -131,6 +134,7 @@ impl Stats {
             self.dof * self.num_params,
             f(&self.regressor),
             f(&self.regressor_transpose),
+            f(&self.slotine_li),
             f(&self.inverse_dynamics),
             f(&self.gravity),
         );
@@ -275,7 +279,10 @@ pub fn build_symbolic(
                     model.name
                 ))
             })?;
-            let y: Vec<Vec<Id>> = cf.y.iter().map(|row| kept.iter().map(|&k| row[k]).collect()).collect();
+            let y: Vec<Vec<Id>> =
+                cf.y.iter()
+                    .map(|row| kept.iter().map(|&k| row[k]).collect())
+                    .collect();
             let mut graph = cf.graph;
             let y_transpose_s = (0..kept.len())
                 .map(|k| {
@@ -299,6 +306,28 @@ pub fn build_symbolic(
             })
         }
     }
+}
+
+/// The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)` for the kept columns, in
+/// a graph of its own.
+pub fn symbolic_slotine_li(
+    model: &Model,
+    layout: ParamLayout,
+    kept: &[usize],
+) -> (Graph, Vec<Vec<Id>>) {
+    let n = model.dof();
+    Graph::build(|| {
+        let q = Sym::inputs(Input::Q, n);
+        let qd = Sym::inputs(Input::Qd, n);
+        let qd_ref = Sym::inputs(Input::QdRef, n);
+        let qdd_ref = Sym::inputs(Input::QddRef, n);
+        let y = crate::regressor_slotine_li::regressor_slotine_li(
+            model, layout, &q, &qd, &qd_ref, &qdd_ref,
+        );
+        (0..n)
+            .map(|i| kept.iter().map(|&k| y[(i, k)].0).collect())
+            .collect()
+    })
 }
 
 /// A dropped column and why.
@@ -522,6 +551,27 @@ fn module_source_exact(
         &state,
         matrix_outputs(&sym.y, "y"),
     );
+    let (sl_graph, sl_y) = symbolic_slotine_li(model, layout, &kept);
+    let sl_roots: Vec<Id> = sl_y.iter().flatten().copied().collect();
+    stats.slotine_li = sl_graph.op_counts(&sl_roots);
+    let slotine_li_fn = emit::function(
+        &sl_graph,
+        &FunctionSpec {
+            name: "slotine_li_regressor",
+            doc: format!(
+                " The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`\n \
+                 with `Ḣ − 2C` skew-symmetric (digest §5.1), as the original Slotine–Li law\n \
+                 [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.{}",
+                op_doc(&stats.slotine_li)
+            ),
+            params: quote!(q: &[#t; DOF], qd: &[#t; DOF], qd_ref: &[#t; DOF], qdd_ref: &[#t; DOF], y: &mut [[#t; NUM_PARAMS]; DOF]),
+            inputs: &[Input::Q, Input::Qd, Input::QdRef, Input::QddRef],
+            input_types: &[dof_t.clone(), dof_t.clone(), dof_t.clone(), dof_t.clone()],
+            prelude: quote!(),
+            outputs: matrix_outputs(&sl_y, "y"),
+        },
+        &emit_options,
+    );
     let transpose_fn = emit(
         "regressor_transpose_times",
         format!(
@@ -663,6 +713,7 @@ fn module_source_exact(
         pub const DROPPED_COLUMNS: [(&str, &str); #dropped_len] = [#(#dropped_items),*];
         #regressor_fn
         #transpose_fn
+        #slotine_li_fn
         #inverse_fn
         #gravity_fn
         #mass_fn

@@ -16,6 +16,7 @@ pub mod model;
 pub mod params;
 pub mod regressor_closed_form;
 pub mod regressor_recursive;
+pub mod regressor_slotine_li;
 pub mod rnea;
 pub mod scalar;
 pub mod standalone;

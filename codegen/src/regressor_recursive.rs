@@ -398,9 +398,10 @@ pub fn regressor_transpose_times<T: Real>(
     let n = model.dof();
     let kin = outward(model, q, qd, qdd);
     let mut u: Vec<(Vector3<T>, Vector3<T>)> = Vec::with_capacity(n);
-    for d in 0..n {
-        let joint = &model.joints[d];
-        let (w_p, v_p) = joint.parent.map_or((Vector3::zeros(), Vector3::zeros()), |p| u[p]);
+    for (d, joint) in model.joints.iter().enumerate() {
+        let (w_p, v_p) = joint
+            .parent
+            .map_or((Vector3::zeros(), Vector3::zeros()), |p| u[p]);
         let rt = kin.rot[d].transpose();
         let z = constant_vector::<T>(&joint.axis.into_inner()) * s[d];
         let (w, v) = (rt * w_p, rt * (v_p + w_p.cross(&kin.pos[d])));

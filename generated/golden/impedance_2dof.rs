@@ -3,6 +3,7 @@
 // Recursive form, DOF 2, 20 parameters (0 dropped), 10 of 40 regressor entries structurally nonzero
 // regressor:        11 adds, 14 muls, 3 negs, 4 trig
 // regressor_transpose_times: 12 adds, 22 muls, 2 negs, 4 trig
+// slotine_li_regressor: 30 adds, 31 muls, 1 negs, 4 trig
 // inverse_dynamics: 17 adds, 22 muls, 0 negs, 4 trig
 // gravity:          7 adds, 14 muls, 0 negs, 4 trig
 
@@ -234,6 +235,124 @@ pub fn regressor_transpose_times(
     out[17] = 0.0;
     out[18] = 0.0;
     out[19] = v104;
+}
+/** The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`
+ with `Ḣ − 2C` skew-symmetric (digest §5.1), as the original Slotine–Li law
+ [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.
+
+ Operation count: 30 adds, 31 muls, 1 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn slotine_li_regressor(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    y: &mut [[f64; NUM_PARAMS]; DOF],
+) {
+    let (v12, v13) = libm::sincos(q[0]);
+    let v17 = v13 * 9.81;
+    let v16 = v12 * 9.81;
+    let v51 = -v16;
+    let (v18, v19) = libm::sincos(q[1]);
+    let v21 = qd[0] * v18;
+    let v25 = qd_ref[0] * v19;
+    let v61 = v21 * v25;
+    let v22 = qd[0] * v19;
+    let v24 = qd_ref[0] * v18;
+    let v62 = v22 * v24;
+    let v63 = v61 - v62;
+    let v64 = v62 - v61;
+    let v66 = v63 + v64;
+    let v70 = 0.5 * v66;
+    let v28 = v16 * v19;
+    let v27 = qdd_ref[0] + v17;
+    let v31 = v18 * v27;
+    let v32 = v28 + v31;
+    let v36 = qd_ref[1] * v22;
+    let v39 = v32 + v36;
+    let v26 = qd_ref[0] + qd_ref[1];
+    let v56 = v22 * v26;
+    let v67 = v56 + v56;
+    let v71 = 0.5 * v67;
+    let v74 = v39 - v71;
+    let v105 = v18 * v74;
+    let v33 = v19 * v27;
+    let v29 = v16 * v18;
+    let v34 = v33 - v29;
+    let v37 = qd_ref[1] * v21;
+    let v40 = v34 - v37;
+    let v57 = v21 * v26;
+    let v69 = v57 + v57;
+    let v73 = 0.5 * v69;
+    let v75 = v40 + v73;
+    let v106 = v19 * v75;
+    let v107 = v105 + v106;
+    let v108 = v70 + v107;
+    let v23 = qd[0] + qd[1];
+    let v55 = v23 * v24;
+    let v60 = v55 - v57;
+    let v80 = v57 - v60;
+    let v81 = v55 + v80;
+    let v85 = 0.5 * v81;
+    let v88 = v40 + v85;
+    let v35 = qdd_ref[0] + qdd_ref[1];
+    let v111 = v19 * v35;
+    let v77 = v23 * v26;
+    let v82 = v77 + v77;
+    let v86 = 0.5 * v82;
+    let v109 = v18 * v86;
+    let v112 = v111 - v109;
+    let v113 = v88 + v112;
+    let v53 = v23 * v25;
+    let v90 = v53 - v56;
+    let v92 = v56 - v90;
+    let v93 = v53 + v92;
+    let v95 = 0.5 * v93;
+    let v96 = v95 - v39;
+    let v114 = v18 * v35;
+    let v116 = v19 * v86;
+    let v118 = v114 + v116;
+    let v120 = v96 - v118;
+    y[0][0] = 0.0;
+    y[0][1] = v17;
+    y[0][2] = v51;
+    y[0][3] = 0.0;
+    y[0][4] = 0.0;
+    y[0][5] = 0.0;
+    y[0][6] = 0.0;
+    y[0][7] = 0.0;
+    y[0][8] = 0.0;
+    y[0][9] = qdd_ref[0];
+    y[0][10] = v108;
+    y[0][11] = v113;
+    y[0][12] = v120;
+    y[0][13] = 0.0;
+    y[0][14] = 0.0;
+    y[0][15] = 0.0;
+    y[0][16] = 0.0;
+    y[0][17] = 0.0;
+    y[0][18] = 0.0;
+    y[0][19] = v35;
+    y[1][0] = 0.0;
+    y[1][1] = 0.0;
+    y[1][2] = 0.0;
+    y[1][3] = 0.0;
+    y[1][4] = 0.0;
+    y[1][5] = 0.0;
+    y[1][6] = 0.0;
+    y[1][7] = 0.0;
+    y[1][8] = 0.0;
+    y[1][9] = 0.0;
+    y[1][10] = v70;
+    y[1][11] = v88;
+    y[1][12] = v96;
+    y[1][13] = 0.0;
+    y[1][14] = 0.0;
+    y[1][15] = 0.0;
+    y[1][16] = 0.0;
+    y[1][17] = 0.0;
+    y[1][18] = 0.0;
+    y[1][19] = v35;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 

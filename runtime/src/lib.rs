@@ -17,6 +17,7 @@ pub mod linalg;
 pub mod model;
 pub mod pd;
 pub mod scalar;
+pub mod slotine_li;
 pub mod slotine_li_modified;
 
 pub use model::RobotModel;

@@ -21,6 +21,14 @@ pub trait RobotModel<const N: usize, const P: usize> {
         s: &[Self::Scalar; N],
         out: &mut [Self::Scalar; P],
     );
+    /// The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)` (`Ḣ − 2C` skew).
+    fn slotine_li_regressor(
+        q: &[Self::Scalar; N],
+        qd: &[Self::Scalar; N],
+        qd_ref: &[Self::Scalar; N],
+        qdd_ref: &[Self::Scalar; N],
+        y: &mut [[Self::Scalar; P]; N],
+    );
     /// `τ = Y(q, q̇, q̈) θ`.
     fn inverse_dynamics(
         q: &[Self::Scalar; N],
@@ -82,6 +90,15 @@ macro_rules! impl_robot_model {
                 out: &mut [Self::Scalar; $($module)::+::NUM_PARAMS],
             ) {
                 $($module)::+::regressor_transpose_times(q, qd, qdd, s, out)
+            }
+            fn slotine_li_regressor(
+                q: &[Self::Scalar; $($module)::+::DOF],
+                qd: &[Self::Scalar; $($module)::+::DOF],
+                qd_ref: &[Self::Scalar; $($module)::+::DOF],
+                qdd_ref: &[Self::Scalar; $($module)::+::DOF],
+                y: &mut [[Self::Scalar; $($module)::+::NUM_PARAMS]; $($module)::+::DOF],
+            ) {
+                $($module)::+::slotine_li_regressor(q, qd, qd_ref, qdd_ref, y)
             }
             fn inverse_dynamics(
                 q: &[Self::Scalar; $($module)::+::DOF],

@@ -1,0 +1,67 @@
+//! The original Slotine–Li adaptive controller [1.32]–[1.36] (digest §5):
+//! `q̃ = q − q_d`, `q̇_r = q̇_d − Λ q̃`, `s = q̇ − q̇_r`, `q̈_r = q̈_d − Λ q̃̇`;
+//! `τ = Y(q, q̇, q̇_r, q̈_r) θ̂ − K s`, `θ̂̇_u = −Γ Y_uᵀ s`, with the generated
+//! Slotine–Li regressor whose `C` makes `Ḣ − 2C` skew (digest §5.1), so
+//! `V̇ = −sᵀ K s` for any positive K.
+
+use crate::adaptation::Adaptation;
+use crate::model::RobotModel;
+use crate::scalar::Float;
+use crate::{ControlError, Desired, Measurement, all_finite, check_inputs, saturate};
+
+/// Controller state: gains and the adaptation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlotineLi<S, const N: usize, const P: usize, const U: usize> {
+    pub lambda: [S; N],
+    pub k: [S; N],
+    pub adaptation: Adaptation<S, P, U>,
+    pub torque_limit: Option<[S; N]>,
+}
+
+impl<S: Float, const N: usize, const P: usize, const U: usize> SlotineLi<S, N, P, U> {
+    /// One sample: the torque, and the estimate advanced over `dt`.
+    pub fn step<M: RobotModel<N, P, Scalar = S>>(
+        &mut self,
+        m: &Measurement<S, N>,
+        d: &Desired<S, N>,
+        dt: S,
+    ) -> Result<[S; N], ControlError> {
+        check_inputs(m, d, dt)?;
+        let mut s = [S::zero(); N];
+        let mut qd_ref = [S::zero(); N];
+        let mut qdd_ref = [S::zero(); N];
+        for i in 0..N {
+            let e = m.q[i] - d.q[i];
+            let ed = m.qd[i] - d.qd[i];
+            qd_ref[i] = d.qd[i] - self.lambda[i] * e;
+            qdd_ref[i] = d.qdd[i] - self.lambda[i] * ed;
+            s[i] = m.qd[i] - qd_ref[i];
+        }
+        let mut y = [[S::zero(); P]; N];
+        M::slotine_li_regressor(&m.q, &m.qd, &qd_ref, &qdd_ref, &mut y);
+        let theta = self.adaptation.theta();
+        let mut tau = [S::zero(); N];
+        let mut yts = [S::zero(); P];
+        for i in 0..N {
+            for k in 0..P {
+                tau[i] += y[i][k] * theta[k];
+                yts[k] += y[i][k] * s[i];
+            }
+            tau[i] -= self.k[i] * s[i];
+        }
+        let mut direction = self.adaptation.project(&yts);
+        for x in &mut direction {
+            *x = -*x;
+        }
+        let next = self
+            .adaptation
+            .stepped(&direction, dt)
+            .ok_or(ControlError::NonFiniteOutput)?;
+        if !all_finite(&tau) {
+            return Err(ControlError::NonFiniteOutput);
+        }
+        self.adaptation.estimate = next;
+        saturate(&mut tau, &self.torque_limit);
+        Ok(tau)
+    }
+}
