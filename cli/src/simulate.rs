@@ -11,6 +11,7 @@ use dynreg_runtime::adaptation::{Adaptation, unit_point_mass};
 use dynreg_runtime::computed_torque::ComputedTorque;
 use dynreg_runtime::craig::Craig;
 use dynreg_runtime::pd::Pd;
+use dynreg_runtime::slotine_li::SlotineLi;
 use dynreg_runtime::slotine_li_modified::{Law, ModifiedSlotineLi};
 use dynreg_runtime::{ControlError, Desired, Measurement, RobotModel};
 use nalgebra::Vector3;
@@ -80,6 +81,22 @@ controller_impl!(ComputedTorque<f64, 6, 78>, 6, Puma);
 
 impl<const N: usize, const P: usize, M: RobotModel<N, P, Scalar = f64>> Controller<N>
     for Adaptive<ModifiedSlotineLi<f64, N, P, 1>, M>
+{
+    fn step(
+        &mut self,
+        m: &Measurement<f64, N>,
+        d: &Desired<f64, N>,
+        dt: f64,
+    ) -> Result<[f64; N], ControlError> {
+        self.controller.step::<M>(m, d, dt)
+    }
+    fn estimate(&self) -> Option<f64> {
+        Some(self.offset + self.controller.adaptation.estimate[0])
+    }
+}
+
+impl<const N: usize, const P: usize, M: RobotModel<N, P, Scalar = f64>> Controller<N>
+    for Adaptive<SlotineLi<f64, N, P, 1>, M>
 {
     fn step(
         &mut self,
@@ -449,6 +466,20 @@ fn case_study(args: &SimulateArgs) -> Result<(BTreeMap<String, Trace>, Value), S
         "modified_slotine_li_quasi_ct".to_string(),
         run(&setup, &mut quasi)?,
     );
+    let mut original = Adaptive::<_, CaseStudy> {
+        controller: SlotineLi {
+            lambda: [20.0; 4],
+            k: [20.0, 20.0, 10.0, 1.0],
+            adaptation: adaptation()?,
+            torque_limit: None,
+        },
+        model: std::marker::PhantomData,
+        offset: 0.5,
+    };
+    traces.insert(
+        "original_slotine_li".to_string(),
+        run(&setup, &mut original)?,
+    );
     let craig = Craig::new([400.0; 4], [40.0; 4], [10.0; 4], adaptation()?)
         .map_err(|e| format!("{e:?}"))?;
     let mut craig = Adaptive::<_, CaseStudy> {
@@ -467,10 +498,11 @@ fn case_study(args: &SimulateArgs) -> Result<(BTreeMap<String, Trace>, Value), S
         "plant": "models/case_study_4dof.toml: PUMA links 1-4 geometry, point masses; generic forward dynamics, RK4 at <= 0.5 ms",
         "unknown": "m4 = link (0.5 kg) + load; estimate starts at 0.5 kg (load 0), true 1 kg",
         "rate_hz": 500,
-        "modified_slotine_li": "lambda = 20, K = [40, 40, 20, 2], Gamma = 20",
-        "modified_slotine_li_quasi_ct": "lambda = 20 (K = lambda H implicit), Gamma = 20",
-        "craig": "Kp = 400, Kv = 40, psi = 10 (SPR: 0 < psi < Kv), Gamma = 20, measured acceleration",
-        "original_slotine_li": "not run: its regressor Y(q, qd, qd_r, qdd_r) is not generated yet",
+        "modified_slotine_li": "lambda = 20, K = [20, 20, 10, 1], Gamma = 2",
+        "modified_slotine_li_quasi_ct": "lambda = 20 (K = lambda H implicit), Gamma = 2",
+        "original_slotine_li": "[1.32]-[1.36] with the generated Slotine-Li regressor, lambda = 20, K = [20, 20, 10, 1], Gamma = 2",
+        "craig": "Kp = 400, Kv = 40, psi = 10 (SPR: 0 < psi < Kv), Gamma = 2, measured acceleration",
+        "load_bounds_kg": [0.0, 5.0],
         "noise_rad": args.noise,
         "seed": args.seed,
     });
@@ -490,6 +522,7 @@ pub fn run_experiment(args: &SimulateArgs) -> Result<(), String> {
                     vec![
                         "modified_slotine_li",
                         "modified_slotine_li_quasi_ct",
+                        "original_slotine_li",
                         "craig",
                     ],
                 )],
