@@ -191,12 +191,41 @@ fn origin_after_geometry_and_other_element_orders() {
     assert_eq!(a.bodies, b.bodies);
 }
 
+/// The thesis's worked-example regressor (digest §4.1) for
+/// θ = [m2, m3, m3·px, m3·px², Izz] with the shipped model's l1 = 0.5 m,
+/// l2 = 0.4 m. The m2 entry of row 1 reads `l1 c1 g` in the OCR; the point
+/// mass m2 at distance l1 also has inertia m2 l1², so the entry is
+/// `l1² q̈1 + l1 c1 g` (a term the OCR lost).
+fn thesis_worked_example(q: &[f64], qd: &[f64], qdd: &[f64]) -> DMatrix<f64> {
+    let (l1, l2, g) = (0.5, 0.4, 9.81);
+    let (c1, c2, s2, c12) = (q[0].cos(), q[1].cos(), q[1].sin(), (q[0] + q[1]).cos());
+    let (a1, a2, v1, v2) = (qdd[0], qdd[1], qd[0], qd[1]);
+    DMatrix::from_row_slice(
+        2,
+        5,
+        &[
+            l1 * l1 * a1 + l1 * c1 * g,
+            (l1 * l1 + 2.0 * l1 * l2 * c2 + l2 * l2) * a1 + l2 * (l1 * c2 + l2) * a2
+                - l1 * l2 * s2 * v2 * (2.0 * v1 + v2)
+                + (l1 * c1 + l2 * c12) * g,
+            2.0 * (l1 * c2 + l2) * a1 + (l1 * c2 + 2.0 * l2) * a2 - l1 * s2 * v2 * (2.0 * v1 + v2)
+                + c12 * g,
+            a1 + a2,
+            a1 + a2,
+            0.0,
+            l2 * (l1 * c2 + l2) * a1 + l2 * l2 * a2 + l1 * l2 * s2 * v1 * v1 + l2 * c12 * g,
+            (l1 * c2 + 2.0 * l2) * a1 + 2.0 * l2 * a2 + l1 * s2 * v1 * v1 + c12 * g,
+            a1 + a2,
+            a1 + a2,
+        ],
+    )
+}
+
 /// The worked example (digest §4.1): the thesis's 5-parameter regressor
 /// equals the generic Y10 mapped onto θ = [m2, m3, m3·px, m3·px², Izz].
 #[test]
 fn worked_example_closed_form() {
     let model = shipped("worked_example_2dof.toml");
-    let (l1, l2, g) = (0.5, 0.4, 9.81);
     // θ10 blocks: body 1, body 2 (m2 at its origin), the bar in the tip
     // frame (the thesis's link 3): m = m3, mcx = m3 px, Izz_O = Izz + m3 px².
     let mut map = DMatrix::zeros(30, 5);
@@ -206,33 +235,7 @@ fn worked_example_closed_form() {
     map[(29, 3)] = 1.0;
     map[(29, 4)] = 1.0;
     for (q, qd, qdd) in states(2, 50, 9) {
-        let (c1, c2, s2) = (q[0].cos(), q[1].cos(), q[1].sin());
-        let c12 = (q[0] + q[1]).cos();
-        let (a1, a2) = (qdd[0], qdd[1]);
-        let (v1, v2) = (qd[0], qd[1]);
-        // The m2 entry of row 1 reads `l1 c1 g` in the OCR; the point mass m2
-        // at distance l1 also has inertia m2 l1², so the entry is
-        // `l1² q̈1 + l1 c1 g` (a term the OCR lost).
-        let thesis = DMatrix::from_row_slice(
-            2,
-            5,
-            &[
-                l1 * l1 * a1 + l1 * c1 * g,
-                (l1 * l1 + 2.0 * l1 * l2 * c2 + l2 * l2) * a1 + l2 * (l1 * c2 + l2) * a2
-                    - l1 * l2 * s2 * v2 * (2.0 * v1 + v2)
-                    + (l1 * c1 + l2 * c12) * g,
-                2.0 * (l1 * c2 + l2) * a1 + (l1 * c2 + 2.0 * l2) * a2
-                    - l1 * s2 * v2 * (2.0 * v1 + v2)
-                    + c12 * g,
-                a1 + a2,
-                a1 + a2,
-                0.0,
-                l2 * (l1 * c2 + l2) * a1 + l2 * l2 * a2 + l1 * l2 * s2 * v1 * v1 + l2 * c12 * g,
-                (l1 * c2 + 2.0 * l2) * a1 + 2.0 * l2 * a2 + l1 * s2 * v1 * v1 + c12 * g,
-                a1 + a2,
-                a1 + a2,
-            ],
-        );
+        let thesis = thesis_worked_example(&q, &qd, &qdd);
         let y10 = regressor(
             &model,
             ParamLayout::new(ParamKind::Ten, false),
@@ -351,7 +354,6 @@ fn worked_example_closed_form_matches_the_thesis_expression() {
     let layout = ParamLayout::new(ParamKind::Sixteen, false);
     let (kept, _) = select_columns(&model, layout, Columns::Reduced);
     let sym = build_symbolic(&model, layout, Form::Closed, &kept, usize::MAX).unwrap();
-    let (l1, l2, g) = (0.5, 0.4, 9.81);
     for (q, qd, qdd) in states(2, 50, 13) {
         let values = sym.graph.evaluate(|kind, i| match kind {
             Input::Q => q[i as usize],
@@ -360,28 +362,7 @@ fn worked_example_closed_form_matches_the_thesis_expression() {
             Input::Theta | Input::S | Input::QdRef | Input::QddRef => 0.0,
         });
         let y = DMatrix::from_fn(2, 5, |i, k| values[sym.y[i][k] as usize]);
-        let (c1, c2, s2, c12) = (q[0].cos(), q[1].cos(), q[1].sin(), (q[0] + q[1]).cos());
-        let (a1, a2, v1, v2) = (qdd[0], qdd[1], qd[0], qd[1]);
-        let thesis = DMatrix::from_row_slice(
-            2,
-            5,
-            &[
-                l1 * l1 * a1 + l1 * c1 * g,
-                (l1 * l1 + 2.0 * l1 * l2 * c2 + l2 * l2) * a1 + l2 * (l1 * c2 + l2) * a2
-                    - l1 * l2 * s2 * v2 * (2.0 * v1 + v2)
-                    + (l1 * c1 + l2 * c12) * g,
-                2.0 * (l1 * c2 + l2) * a1 + (l1 * c2 + 2.0 * l2) * a2
-                    - l1 * s2 * v2 * (2.0 * v1 + v2)
-                    + c12 * g,
-                a1 + a2,
-                a1 + a2,
-                0.0,
-                l2 * (l1 * c2 + l2) * a1 + l2 * l2 * a2 + l1 * l2 * s2 * v1 * v1 + l2 * c12 * g,
-                (l1 * c2 + 2.0 * l2) * a1 + 2.0 * l2 * a2 + l1 * s2 * v1 * v1 + c12 * g,
-                a1 + a2,
-                a1 + a2,
-            ],
-        );
+        let thesis = thesis_worked_example(&q, &qd, &qdd);
         assert!(
             rel_err(&y, &thesis) < 1e-12,
             "closed form {y} thesis {thesis}"

@@ -79,53 +79,22 @@ macro_rules! controller_impl {
 controller_impl!(Pd<f64, 6, 78>, 6, Puma);
 controller_impl!(ComputedTorque<f64, 6, 78>, 6, Puma);
 
-impl<const N: usize, const P: usize, M: RobotModel<N, P, Scalar = f64>> Controller<N>
-    for Adaptive<ModifiedSlotineLi<f64, N, P, 1>, M>
-{
-    fn step(
-        &mut self,
-        m: &Measurement<f64, N>,
-        d: &Desired<f64, N>,
-        dt: f64,
-    ) -> Result<[f64; N], ControlError> {
-        self.controller.step::<M>(m, d, dt)
-    }
-    fn estimate(&self) -> Option<f64> {
-        Some(self.offset + self.controller.adaptation.estimate[0])
-    }
+/// The adaptive controllers report `offset + θ̂_u[0]`.
+macro_rules! adaptive_impl {
+    ($($controller:ident),*) => {$(
+        impl<const N: usize, const P: usize, M: RobotModel<N, P, Scalar = f64>> Controller<N>
+            for Adaptive<$controller<f64, N, P, 1>, M>
+        {
+            fn step(&mut self, m: &Measurement<f64, N>, d: &Desired<f64, N>, dt: f64) -> Result<[f64; N], ControlError> {
+                self.controller.step::<M>(m, d, dt)
+            }
+            fn estimate(&self) -> Option<f64> {
+                Some(self.offset + self.controller.adaptation.estimate[0])
+            }
+        }
+    )*};
 }
-
-impl<const N: usize, const P: usize, M: RobotModel<N, P, Scalar = f64>> Controller<N>
-    for Adaptive<SlotineLi<f64, N, P, 1>, M>
-{
-    fn step(
-        &mut self,
-        m: &Measurement<f64, N>,
-        d: &Desired<f64, N>,
-        dt: f64,
-    ) -> Result<[f64; N], ControlError> {
-        self.controller.step::<M>(m, d, dt)
-    }
-    fn estimate(&self) -> Option<f64> {
-        Some(self.offset + self.controller.adaptation.estimate[0])
-    }
-}
-
-impl<const N: usize, const P: usize, M: RobotModel<N, P, Scalar = f64>> Controller<N>
-    for Adaptive<Craig<f64, N, P, 1>, M>
-{
-    fn step(
-        &mut self,
-        m: &Measurement<f64, N>,
-        d: &Desired<f64, N>,
-        dt: f64,
-    ) -> Result<[f64; N], ControlError> {
-        self.controller.step::<M>(m, d, dt)
-    }
-    fn estimate(&self) -> Option<f64> {
-        Some(self.offset + self.controller.adaptation.estimate[0])
-    }
-}
+adaptive_impl!(ModifiedSlotineLi, SlotineLi, Craig);
 
 /// A shipped model, with (`drive`) or without rotor inertia and friction.
 fn model(name: &str, drive: bool) -> Result<Model, String> {

@@ -8,6 +8,7 @@
 //! feed-forward.
 
 use crate::scalar::Float;
+use crate::{ControlError, all_finite, saturate};
 
 /// Adaptation state of `U` unknown parameters of a `P`-parameter model.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -141,5 +142,27 @@ impl<S: Float, const P: usize, const U: usize> Adaptation<S, P, U> {
                 (next[u] + self.gain[u] * direction[u] * dt).clamp_to(self.lower[u], self.upper[u]);
         }
         next.iter().all(|x| x.is_finite()).then_some(next)
+    }
+
+    /// Ends a Slotine–Li-type step: `θ̂̇_u = −Γ Y_uᵀ s` from `yts = Yᵀ s`
+    /// over `dt`, and the torque saturated. Nothing changes if the torque or
+    /// the new estimate is not finite.
+    pub fn descend<const N: usize>(
+        &mut self,
+        yts: &[S; P],
+        dt: S,
+        mut tau: [S; N],
+        torque_limit: &Option<[S; N]>,
+    ) -> Result<[S; N], ControlError> {
+        let direction = self.project(yts).map(|x| -x);
+        let next = self
+            .stepped(&direction, dt)
+            .ok_or(ControlError::NonFiniteOutput)?;
+        if !all_finite(&tau) {
+            return Err(ControlError::NonFiniteOutput);
+        }
+        self.estimate = next;
+        saturate(&mut tau, torque_limit);
+        Ok(tau)
     }
 }

@@ -7,7 +7,7 @@
 use crate::adaptation::Adaptation;
 use crate::model::RobotModel;
 use crate::scalar::Float;
-use crate::{ControlError, Desired, Measurement, all_finite, check_inputs, saturate};
+use crate::{ControlError, Desired, Measurement, check_inputs};
 
 /// Controller state: gains and the adaptation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -49,19 +49,6 @@ impl<S: Float, const N: usize, const P: usize, const U: usize> SlotineLi<S, N, P
             }
             tau[i] -= self.k[i] * s[i];
         }
-        let mut direction = self.adaptation.project(&yts);
-        for x in &mut direction {
-            *x = -*x;
-        }
-        let next = self
-            .adaptation
-            .stepped(&direction, dt)
-            .ok_or(ControlError::NonFiniteOutput)?;
-        if !all_finite(&tau) {
-            return Err(ControlError::NonFiniteOutput);
-        }
-        self.adaptation.estimate = next;
-        saturate(&mut tau, &self.torque_limit);
-        Ok(tau)
+        self.adaptation.descend(&yts, dt, tau, &self.torque_limit)
     }
 }

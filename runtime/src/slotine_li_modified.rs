@@ -12,7 +12,7 @@
 use crate::adaptation::Adaptation;
 use crate::model::RobotModel;
 use crate::scalar::Float;
-use crate::{ControlError, Desired, Measurement, all_finite, check_inputs, saturate};
+use crate::{ControlError, Desired, Measurement, check_inputs};
 
 /// Which law of the family.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -66,19 +66,6 @@ impl<S: Float, const N: usize, const P: usize, const U: usize> ModifiedSlotineLi
         }
         let mut yts = [S::zero(); P];
         M::regressor_transpose_times(&m.q, &m.qd, &qdd, &s, &mut yts);
-        let mut direction = self.adaptation.project(&yts);
-        for x in &mut direction {
-            *x = -*x;
-        }
-        let next = self
-            .adaptation
-            .stepped(&direction, dt)
-            .ok_or(ControlError::NonFiniteOutput)?;
-        if !all_finite(&tau) {
-            return Err(ControlError::NonFiniteOutput);
-        }
-        self.adaptation.estimate = next;
-        saturate(&mut tau, &self.torque_limit);
-        Ok(tau)
+        self.adaptation.descend(&yts, dt, tau, &self.torque_limit)
     }
 }
