@@ -352,3 +352,53 @@ fn runtime_mass_matrix_matches_the_oracle() {
         }
     }
 }
+
+dynreg_runtime::impl_robot_model!(PumaF32, dynreg::puma560_f32);
+
+/// The same controllers in f32 on the f32 generated code agree with f64.
+#[test]
+fn f32_controllers_agree_with_f64() {
+    let d = puma_desired(0.7);
+    let m = Measurement {
+        q: d.q.map(|x| x + 0.01),
+        qd: d.qd,
+        qdd: None,
+    };
+    let ct = ComputedTorque::critically_damped([10.0; 6], Puma::theta_nominal());
+    let ct32 = ComputedTorque::critically_damped([10.0f32; 6], PumaF32::theta_nominal());
+    let to32 = |v: [f64; 6]| v.map(|x| x as f32);
+    let m32 = Measurement {
+        q: to32(m.q),
+        qd: to32(m.qd),
+        qdd: None,
+    };
+    let d32 = Desired {
+        q: to32(d.q),
+        qd: to32(d.qd),
+        qdd: to32(d.qdd),
+    };
+    let a = ct.step::<Puma>(&m, &d, 0.005).unwrap();
+    let b = ct32.step::<PumaF32>(&m32, &d32, 0.005).unwrap();
+    let scale = a.iter().fold(1.0f64, |s, x| s.max(x.abs()));
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - f64::from(*y)).abs() < 1e-4 * scale, "{a:?} vs {b:?}");
+    }
+    let column: [f32; 60] = unit_point_mass(50, [0.0, 0.0, 0.062]).unwrap();
+    let adaptation = Adaptation::new(
+        PumaF32::theta_nominal(),
+        column.map(|x| [x]),
+        [0.0],
+        [20.0],
+        [0.0],
+        [20.0],
+    )
+    .unwrap();
+    let mut sl = dynreg_runtime::slotine_li::SlotineLi {
+        lambda: [10.0f32; 6],
+        k: [10.0; 6],
+        adaptation,
+        torque_limit: None,
+    };
+    let tau = sl.step::<PumaF32>(&m32, &d32, 0.005).unwrap();
+    assert!(tau.iter().all(|t| t.is_finite()));
+}
