@@ -1,8 +1,11 @@
 //! Generated dynamics of the shipped robot models, built from `models/` by
 //! `build.rs` with `dynreg_codegen::Config`. Each module exposes `DOF`,
-//! `NUM_PARAMS`, `JOINT_NAMES`, `PARAM_NAMES`, `THETA_NOMINAL`, `SPARSITY`,
-//! `regressor`, `inverse_dynamics` and `gravity`: unrolled, allocation-free,
-//! branch-free straight-line code that only needs `core` and `libm`.
+//! `NUM_PARAMS`, `JOINT_NAMES`, `PARAM_NAMES`, `THETA_NOMINAL`, `GRAVITY`,
+//! `SPARSITY`, `DROPPED_COLUMNS`, `regressor`, `regressor_transpose_times`,
+//! `slotine_li_regressor`, `inverse_dynamics` and `gravity` (the `_closed`
+//! modules also `mass_matrix` and `coriolis_matrix`): unrolled,
+//! allocation-free, branch-free straight-line code that only needs `core`
+//! and `libm`.
 #![no_std]
 
 macro_rules! generated {
