@@ -134,27 +134,27 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
             "theta16": theta16.as_slice(),
             "states": results,
         });
-        println!(
+        say!(
             "{}",
             serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
         );
         return Ok(());
     }
-    println!(
+    say!(
         "model {} ({} joints: {})",
         model.name,
         model.dof(),
         model.joint_names().join(", ")
     );
     for (k, r) in results.iter().enumerate() {
-        println!("\nstate {k}: q = {}", r["q"]);
-        println!("  tau = {}", r["tau"]);
-        println!("  g   = {}", r["g"]);
-        println!("  H   =");
+        say!("\nstate {k}: q = {}", r["q"]);
+        say!("  tau = {}", r["tau"]);
+        say!("  g   = {}", r["g"]);
+        say!("  H   =");
         for row in r["H"].as_array().into_iter().flatten() {
-            println!("    {row}");
+            say!("    {row}");
         }
-        println!(
+        say!(
             "  Y10 ({} × {}), nonzero entries:",
             model.dof(),
             theta10.len()
@@ -163,7 +163,7 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
         for (i, row) in r["Y10"].as_array().into_iter().flatten().enumerate() {
             for (c, v) in row.as_array().into_iter().flatten().enumerate() {
                 if v.as_f64().is_some_and(|x| x != 0.0) {
-                    println!("    Y[{i}][{}] = {v}", names[c]);
+                    say!("    Y[{i}][{}] = {v}", names[c]);
                 }
             }
         }

@@ -121,7 +121,7 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
         (None, None) => {
             let (text, stats) = module_source(&model, &options).map_err(|e| e.to_string())?;
             if !args.stats {
-                print!("{text}");
+                say_inline!("{text}");
             }
             stats
         }
@@ -130,8 +130,8 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
         eprintln!("warning: {w}");
     }
     if args.stats {
-        println!("model {} ({})", model.name, model.content_hash);
-        println!("{}", stats.summary());
+        say!("model {} ({})", model.name, model.content_hash);
+        say!("{}", stats.summary());
     }
     Ok(())
 }

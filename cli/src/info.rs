@@ -6,21 +6,21 @@ use crate::ModelArgs;
 
 pub fn run(args: &ModelArgs) -> Result<(), String> {
     let model = args.load()?;
-    println!("model {} (content hash {})", model.name, model.content_hash);
-    println!(
+    say!("model {} (content hash {})", model.name, model.content_hash);
+    say!(
         "gravity [{}, {}, {}] m/s², {} moving joints",
         model.gravity.x,
         model.gravity.y,
         model.gravity.z,
         model.dof()
     );
-    println!("\njoints (row order of every regressor):");
+    say!("\njoints (row order of every regressor):");
     for (i, j) in model.joints.iter().enumerate() {
         let parent = j.parent.map_or(format!("base '{}'", model.base.name), |p| {
             format!("'{}'", model.bodies[p].name)
         });
         let a = j.axis.into_inner();
-        println!(
+        say!(
             "  {i:2} {:<20} {:<9} axis [{:.6}, {:.6}, {:.6}]  parent {parent}  carries '{}'",
             j.name,
             j.kind.as_str(),
@@ -30,31 +30,38 @@ pub fn run(args: &ModelArgs) -> Result<(), String> {
             model.bodies[i].name
         );
         if j.rotor_inertia != 0.0 || j.viscous != 0.0 || j.coulomb != 0.0 {
-            println!(
+            say!(
                 "     rotor inertia {}, viscous {}, Coulomb {}",
-                j.rotor_inertia, j.viscous, j.coulomb
+                j.rotor_inertia,
+                j.viscous,
+                j.coulomb
             );
         }
     }
-    println!("\nbodies:");
+    say!("\nbodies:");
     for body in std::iter::once(&model.base).chain(&model.bodies) {
         let b = &body.inertia;
-        println!(
+        say!(
             "  {:<20} mass {:.6} kg, COM [{:.6}, {:.6}, {:.6}]",
-            body.name, b.mass, b.com.x, b.com.y, b.com.z
+            body.name,
+            b.mass,
+            b.com.x,
+            b.com.y,
+            b.com.z
         );
         for m in &body.merged {
             match m.locked_at {
-                Some(v) => println!(
+                Some(v) => say!(
                     "     merged '{}' (joint '{}' locked at {v})",
-                    m.link, m.via_joint
+                    m.link,
+                    m.via_joint
                 ),
-                None => println!("     merged '{}' (through '{}')", m.link, m.via_joint),
+                None => say!("     merged '{}' (through '{}')", m.link, m.via_joint),
             }
         }
     }
     let layout = ParamLayout::new(ParamKind::Ten, model.has_drive_terms());
-    println!(
+    say!(
         "\nparameters (10 per body{}):",
         if layout.drive {
             ", then rotor inertia and friction per joint"
@@ -67,14 +74,14 @@ pub fn run(args: &ModelArgs) -> Result<(), String> {
         .iter()
         .zip(layout.nominal(&model).iter())
     {
-        println!("  {name:<28} {value:.9}");
+        say!("  {name:<28} {value:.9}");
     }
     if model.warnings.is_empty() {
-        println!("\nno warnings");
+        say!("\nno warnings");
     } else {
-        println!("\nwarnings:");
+        say!("\nwarnings:");
         for w in &model.warnings {
-            println!("  {w}");
+            say!("  {w}");
         }
     }
     Ok(())

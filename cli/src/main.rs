@@ -1,6 +1,27 @@
 //! `dynreg`: inspect robot models, evaluate their dynamics and generate
 //! code for them.
 
+/// `println!` that ends the process quietly when stdout is closed (as in
+/// `dynreg info … | head`) instead of panicking.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if writeln!(std::io::stdout(), $($arg)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
+/// `print!` with the same behaviour as [`say!`].
+macro_rules! say_inline {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if write!(std::io::stdout(), $($arg)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
 mod eval;
 mod generate;
 mod info;

@@ -146,6 +146,6 @@ pub fn run(args: &ScaleArgs) -> Result<(), String> {
     }
     measure("tree (2 + 2×7)", &load(&tree_urdf())?, args, &mut out)?;
     eprintln!();
-    print!("{out}");
+    say_inline!("{out}");
     Ok(())
 }

@@ -560,7 +560,7 @@ pub fn run_experiment(args: &SimulateArgs) -> Result<(), String> {
     });
     let text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
     std::fs::write(args.out.join("summary.json"), &text).map_err(|e| e.to_string())?;
-    println!("{name}: wrote {}", args.out.display());
+    say!("{name}: wrote {}", args.out.display());
     for (n, t) in &traces {
         let settle = t
             .settle_time(SETTLE_TOLERANCE)
@@ -576,7 +576,7 @@ pub fn run_experiment(args: &SimulateArgs) -> Result<(), String> {
         let diverged = t
             .diverged_at
             .map_or(String::new(), |d| format!(", DIVERGED at {d:.2} s"));
-        println!(
+        say!(
             "  {n:<30} settles (1°) {settle:>8}, RMS error after 1 s {:.4}°{estimate}{diverged}",
             t.rms_after(1.0).to_degrees()
         );
