@@ -182,16 +182,25 @@ fn modified_slotine_li_identifies_the_payload_on_the_puma() {
             10.0,
             |m, d| controller.step::<Puma>(m, d, 0.005).unwrap(),
         );
-        let estimate = controller.adaptation.estimate[0];
-        assert!(
-            (estimate - 2.0).abs() < 0.1,
-            "{law:?}: payload estimate {estimate} kg, true 2 kg"
+        assert_identified(
+            &format!("{law:?}"),
+            &errors,
+            controller.adaptation.estimate[0],
         );
-        let late = errors[errors.len() - 200..]
-            .iter()
-            .fold(0.0f64, |a, &b| a.max(b));
-        assert!(late < 0.5f64.to_radians(), "{law:?}: late error {late} rad");
     }
+}
+
+/// The 2 kg payload identified to 0.1 kg, tracking within 0.5° over the
+/// last second of the 10 s run at 200 Hz.
+fn assert_identified(label: &str, errors: &[f64], estimate: f64) {
+    assert!(
+        (estimate - 2.0).abs() < 0.1,
+        "{label}: payload estimate {estimate} kg, true 2 kg"
+    );
+    let late = errors[errors.len() - 200..]
+        .iter()
+        .fold(0.0f64, |a, &b| a.max(b));
+    assert!(late < 0.5f64.to_radians(), "{label}: late error {late} rad");
 }
 
 #[test]
@@ -213,15 +222,11 @@ fn slotine_li_identifies_the_payload_on_the_puma() {
         10.0,
         |m, d| controller.step::<Puma>(m, d, 0.005).unwrap(),
     );
-    let estimate = controller.adaptation.estimate[0];
-    assert!(
-        (estimate - 2.0).abs() < 0.1,
-        "payload estimate {estimate} kg, true 2 kg"
+    assert_identified(
+        "original Slotine–Li",
+        &errors,
+        controller.adaptation.estimate[0],
     );
-    let late = errors[errors.len() - 200..]
-        .iter()
-        .fold(0.0f64, |a, &b| a.max(b));
-    assert!(late < 0.5f64.to_radians(), "late error {late} rad");
 }
 
 #[test]
