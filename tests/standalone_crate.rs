@@ -10,7 +10,7 @@ use common::*;
 use dynreg_codegen::generate::GenerateOptions;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::regressor;
-use dynreg_codegen::standalone::write_crate;
+use dynreg_codegen::standalone::{CrateTarget, write_crate};
 use dynreg_codegen::{ScalarType, rnea};
 use proptest::strategy::{Strategy, ValueTree};
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -37,10 +37,17 @@ fn standalone_crate_builds_offline_and_matches_generic() {
         max_statements_per_fn: 150,
         ..GenerateOptions::default()
     };
-    let (name, _) = write_crate(&model, &options, &crate_dir).unwrap();
+    let target = CrateTarget {
+        dir: &crate_dir,
+        module: Some("robot"),
+        force: false,
+    };
+    let (name, _) = write_crate(&model, &options, target).unwrap();
     let manifest = std::fs::read_to_string(crate_dir.join("Cargo.toml")).unwrap();
-    assert!(
-        manifest.contains("[dependencies]\nlibm = \"0.2\"\n\n#"),
+    let parsed: toml::Table = manifest.parse().unwrap();
+    assert_eq!(
+        parsed["dependencies"].as_table().unwrap().keys().collect::<Vec<_>>(),
+        ["libm"],
         "only libm: {manifest}"
     );
     let lib_rs = std::fs::read_to_string(crate_dir.join("src/lib.rs")).unwrap();

@@ -142,9 +142,9 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
     }
     say!(
         "model {} ({} joints: {})",
-        model.name,
+        dynreg_codegen::sanitize::display(&model.name),
         model.dof(),
-        model.joint_names().join(", ")
+        dynreg_codegen::sanitize::display(&model.joint_names().join(", "))
     );
     for (k, r) in results.iter().enumerate() {
         say!("\nstate {k}: q = {}", r["q"]);

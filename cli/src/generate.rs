@@ -7,7 +7,8 @@ use clap::{Args, ValueEnum};
 use dynreg_codegen::ScalarType;
 use dynreg_codegen::generate::{Columns, Form, GenerateOptions, module_source};
 use dynreg_codegen::params::ParamKind;
-use dynreg_codegen::standalone::write_crate;
+use dynreg_codegen::sanitize;
+use dynreg_codegen::standalone::{CrateTarget, write_crate};
 
 use crate::ModelArgs;
 
@@ -72,6 +73,13 @@ pub struct GenerateArgs {
     /// Write the module source to FILE (for include! in your own crate).
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
+    /// With --crate: module name NAME, crate NAME-dynamics (a-z, 0-9, _;
+    /// default: the model file's stem, e.g. my_arm for my_arm.urdf).
+    #[arg(long, value_name = "NAME")]
+    name: Option<String>,
+    /// With --crate: overwrite a directory that dynreg did not write.
+    #[arg(long)]
+    force: bool,
     /// Print operation counts and sizes.
     #[arg(long)]
     stats: bool,
@@ -108,13 +116,24 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
     };
     let stats = match (&args.crate_dir, &args.out) {
         (Some(dir), _) => {
-            let (name, stats) = write_crate(&model, &options, dir).map_err(|e| e.to_string())?;
+            let module = match &args.name {
+                Some(name) => name.clone(),
+                None => default_module(&args.model.model)?,
+            };
+            let target = CrateTarget {
+                dir,
+                module: Some(&module),
+                force: args.force,
+            };
+            let (name, stats) =
+                write_crate(&model, &options, target).map_err(|e| e.to_string())?;
             eprintln!("wrote crate '{name}' to {}", dir.display());
             stats
         }
         (None, Some(file)) => {
             let (text, stats) = module_source(&model, &options).map_err(|e| e.to_string())?;
-            std::fs::write(file, text).map_err(|e| format!("{}: {e}", file.display()))?;
+            std::fs::write(file, text)
+                .map_err(|e| format!("{}: cannot be written: {e}", file.display()))?;
             eprintln!("wrote {}", file.display());
             stats
         }
@@ -127,11 +146,24 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
         }
     };
     for w in &model.warnings {
-        eprintln!("warning: {w}");
+        eprintln!("warning: {}", dynreg_codegen::sanitize::display(w));
     }
     if args.stats {
-        say!("model {} ({})", model.name, model.content_hash);
+        say!(
+            "model {} ({})",
+            dynreg_codegen::sanitize::display(&model.name),
+            model.content_hash
+        );
         say!("{}", stats.summary());
     }
     Ok(())
+}
+
+/// The module name from the model file's stem (`my_arm.urdf` → `my_arm`).
+fn default_module(model: &std::path::Path) -> Result<String, String> {
+    let stem = model
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    sanitize::module_ident(&stem).map_err(|e| format!("{}: {e}", model.display()))
 }

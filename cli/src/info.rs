@@ -1,12 +1,13 @@
 //! `dynreg info`: what the model reader made of a file.
 
 use dynreg_codegen::params::{ParamKind, ParamLayout};
+use dynreg_codegen::sanitize::display as d;
 
 use crate::ModelArgs;
 
 pub fn run(args: &ModelArgs) -> Result<(), String> {
     let model = args.load()?;
-    say!("model {} (content hash {})", model.name, model.content_hash);
+    say!("model {} (content hash {})", d(&model.name), model.content_hash);
     say!(
         "gravity [{}, {}, {}] m/s², {} moving joints",
         model.gravity.x,
@@ -16,18 +17,18 @@ pub fn run(args: &ModelArgs) -> Result<(), String> {
     );
     say!("\njoints (row order of every regressor):");
     for (i, j) in model.joints.iter().enumerate() {
-        let parent = j.parent.map_or(format!("base '{}'", model.base.name), |p| {
-            format!("'{}'", model.bodies[p].name)
+        let parent = j.parent.map_or(format!("base '{}'", d(&model.base.name)), |p| {
+            format!("'{}'", d(&model.bodies[p].name))
         });
         let a = j.axis.into_inner();
         say!(
             "  {i:2} {:<20} {:<9} axis [{:.6}, {:.6}, {:.6}]  parent {parent}  carries '{}'",
-            j.name,
+            d(&j.name),
             j.kind.as_str(),
             a.x,
             a.y,
             a.z,
-            model.bodies[i].name
+            d(&model.bodies[i].name)
         );
         if j.rotor_inertia != 0.0 || j.viscous != 0.0 || j.coulomb != 0.0 {
             say!(
@@ -43,7 +44,7 @@ pub fn run(args: &ModelArgs) -> Result<(), String> {
         let b = &body.inertia;
         say!(
             "  {:<20} mass {:.6} kg, COM [{:.6}, {:.6}, {:.6}]",
-            body.name,
+            d(&body.name),
             b.mass,
             b.com.x,
             b.com.y,
@@ -53,10 +54,14 @@ pub fn run(args: &ModelArgs) -> Result<(), String> {
             match m.locked_at {
                 Some(v) => say!(
                     "     merged '{}' (joint '{}' locked at {v})",
-                    m.link,
-                    m.via_joint
+                    d(&m.link),
+                    d(&m.via_joint)
                 ),
-                None => say!("     merged '{}' (through '{}')", m.link, m.via_joint),
+                None => say!(
+                    "     merged '{}' (through '{}')",
+                    d(&m.link),
+                    d(&m.via_joint)
+                ),
             }
         }
     }
@@ -74,14 +79,14 @@ pub fn run(args: &ModelArgs) -> Result<(), String> {
         .iter()
         .zip(layout.nominal(&model).iter())
     {
-        say!("  {name:<28} {value:.9}");
+        say!("  {:<28} {value:.9}", d(name));
     }
     if model.warnings.is_empty() {
         say!("\nno warnings");
     } else {
         say!("\nwarnings:");
         for w in &model.warnings {
-            say!("  {w}");
+            say!("  {}", d(w));
         }
     }
     Ok(())

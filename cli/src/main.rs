@@ -130,7 +130,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
-            eprintln!("error: {message}");
+            eprintln!("error: {}", dynreg_codegen::sanitize::display(&message));
             ExitCode::FAILURE
         }
     }

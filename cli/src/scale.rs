@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use clap::Args;
 use dynreg_codegen::generate::{GenerateOptions, module_source};
-use dynreg_codegen::standalone::write_crate;
+use dynreg_codegen::standalone::{CrateTarget, write_crate};
 use dynreg_codegen::{LoadOptions, Model, urdf};
 
 #[derive(Args)]
@@ -95,7 +95,12 @@ fn measure(name: &str, model: &Model, args: &ScaleArgs, out: &mut String) -> Res
     let compile = match &args.compile {
         Some(dir) => {
             let crate_dir = dir.join(name);
-            write_crate(model, &options, &crate_dir).map_err(|e| e.to_string())?;
+            let target = CrateTarget {
+                dir: &crate_dir,
+                module: None,
+                force: false,
+            };
+            write_crate(model, &options, target).map_err(|e| e.to_string())?;
             let start = Instant::now();
             let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
                 .args([

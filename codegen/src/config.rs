@@ -13,7 +13,11 @@
 //! and in `src/lib.rs`:
 //! `pub mod my_arm { include!(concat!(env!("OUT_DIR"), "/my_arm.rs")); }`.
 //!
-//! Output is deterministic; every input gets a `cargo:rerun-if-changed`.
+//! The output file is `<module>.rs`, where the module is the one set with
+//! [`Config::module`] or else the model file's stem made an identifier by
+//! [`sanitize::module_ident`] (`robot/UR5-arm.urdf` → `ur5_arm.rs`), never
+//! the robot name inside the file. Output is deterministic; every input
+//! gets a `cargo:rerun-if-changed`.
 
 use std::path::{Path, PathBuf};
 
@@ -21,6 +25,7 @@ use nalgebra::Vector3;
 
 use crate::LoadOptions;
 use crate::emit::ScalarType;
+use crate::sanitize;
 use crate::generate::{Columns, Form, GenerateOptions, Stats, module_source};
 use crate::params::ParamKind;
 
@@ -35,9 +40,13 @@ struct ModelEntry {
 pub struct Config {
     models: Vec<ModelEntry>,
     defaults: GenerateOptions,
+    default_load: LoadOptions,
     out_dir: Option<PathBuf>,
     rerun_if_changed: bool,
+    print_paths: bool,
     warn_operations: usize,
+    /// A setter called where it cannot apply; reported by `generate`.
+    misuse: Option<String>,
 }
 
 impl Default for Config {
@@ -59,21 +68,25 @@ impl Config {
         Config {
             models: Vec::new(),
             defaults: GenerateOptions::default(),
+            default_load: LoadOptions::default(),
             out_dir: None,
             rerun_if_changed: true,
+            print_paths: false,
             warn_operations: 200_000,
+            misuse: None,
         }
     }
 
     /// Adds a model file (URDF or DH TOML). Settings called after it and
     /// before the next `model` (`lock`, `gravity`, `module`, `scalar`,
-    /// `params`, `drive`) apply to it alone; before the first model they set
-    /// the defaults.
+    /// `params`, `drive`, …) apply to it alone; before the first model they
+    /// set the defaults of every model (except `module`, which names one
+    /// model and is an error there).
     pub fn model(&mut self, path: impl AsRef<Path>) -> &mut Self {
         self.models.push(ModelEntry {
             path: path.as_ref().to_path_buf(),
             module: None,
-            options: LoadOptions::default(),
+            options: self.default_load.clone(),
             generate: self.defaults,
         });
         self
@@ -91,27 +104,47 @@ impl Config {
         self
     }
 
-    /// Locks a joint of the last added model at `value` (rad or m).
+    fn set_load(&mut self, f: impl Fn(&mut LoadOptions)) -> &mut Self {
+        match self.models.last_mut() {
+            Some(m) => f(&mut m.options),
+            None => f(&mut self.default_load),
+        }
+        self
+    }
+
+    /// Locks a joint at `value` (rad or m).
     pub fn lock(&mut self, joint: &str, value: f64) -> &mut Self {
-        if let Some(m) = self.current() {
-            m.options.locks.push((joint.to_string(), value));
-        }
-        self
+        self.set_load(|o| o.locks.push((joint.to_string(), value)))
     }
 
-    /// Overrides the gravity vector of the last added model.
+    /// Overrides the gravity vector.
     pub fn gravity(&mut self, gravity: [f64; 3]) -> &mut Self {
-        if let Some(m) = self.current() {
-            m.options.gravity = Some(Vector3::from(gravity));
+        self.set_load(|o| o.gravity = Some(Vector3::from(gravity)))
+    }
+
+    /// Names the last added model's module and output file `<name>.rs`
+    /// (a-z, 0-9 and `_`, starting with a letter; checked by `generate`).
+    pub fn module(&mut self, name: &str) -> &mut Self {
+        match self.current() {
+            Some(m) => m.module = Some(name.to_string()),
+            None => {
+                self.misuse = Some(format!(
+                    "Config::module(\"{}\") was called before Config::model: it names one model, so call it after that model",
+                    sanitize::comment(name)
+                ));
+            }
         }
         self
     }
 
-    /// Names the generated module (default: the model name in snake case).
-    pub fn module(&mut self, name: &str) -> &mut Self {
-        if let Some(m) = self.current() {
-            m.module = Some(name.to_string());
-        }
+    /// Statements per emitted function before it is split into parts.
+    pub fn max_statements(&mut self, statements: usize) -> &mut Self {
+        self.set_generate(|g| g.max_statements_per_fn = statements.max(1))
+    }
+
+    /// Print each written file as a `cargo:warning` (default off).
+    pub fn print_paths(&mut self, on: bool) -> &mut Self {
+        self.print_paths = on;
         self
     }
 
@@ -160,8 +193,17 @@ impl Config {
         self
     }
 
-    /// Generates `<out_dir>/<module>.rs` for every model.
+    /// Generates `<out_dir>/<module>.rs` for every model and returns the
+    /// modules with their paths.
+    ///
+    /// # Errors
+    /// A misused setter, an unreadable or invalid model, a module name that
+    /// is not an identifier (or given to two models), generation failures
+    /// and I/O errors.
     pub fn generate(&self) -> Result<Vec<GeneratedModule>, Box<dyn std::error::Error>> {
+        if let Some(misuse) = &self.misuse {
+            return Err(misuse.clone().into());
+        }
         let out_dir = match &self.out_dir {
             Some(d) => d.clone(),
             None => PathBuf::from(
@@ -175,22 +217,30 @@ impl Config {
             if self.rerun_if_changed {
                 println!("cargo:rerun-if-changed={}", entry.path.display());
             }
+            let module = entry_module(entry)?;
+            if out.iter().any(|m: &GeneratedModule| m.module == module) {
+                return Err(format!(
+                    "{}: module name '{module}' is already used by another model of this Config: set Config::module",
+                    entry.path.display()
+                )
+                .into());
+            }
             let model = crate::load_model(&entry.path, &entry.options)?;
-            let module = entry
-                .module
-                .clone()
-                .unwrap_or_else(|| module_name(&model.name));
             let (text, stats) = module_source(&model, &entry.generate)?;
             let total =
                 stats.regressor.total() + stats.inverse_dynamics.total() + stats.gravity.total();
             if total > self.warn_operations && self.rerun_if_changed {
                 println!(
                     "cargo:warning=dynreg: model '{}' generates {total} operations ({} bytes of source); compile times grow with it",
-                    model.name, stats.bytes
+                    sanitize::comment(&model.name), stats.bytes
                 );
             }
             let path = out_dir.join(format!("{module}.rs"));
-            write_if_changed(&path, &text)?;
+            write_if_changed(&path, &text)
+                .map_err(|e| format!("{}: cannot be written: {e}", path.display()))?;
+            if self.print_paths {
+                println!("cargo:warning=dynreg: wrote {}", path.display());
+            }
             out.push(GeneratedModule {
                 module,
                 path,
@@ -201,22 +251,21 @@ impl Config {
     }
 }
 
-/// A Rust identifier from a model name: lower snake case.
-pub fn module_name(name: &str) -> String {
-    let mut s: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() {
-                c.to_ascii_lowercase()
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
-        s.insert(0, 'm');
+/// The module of one entry: explicit and checked, or from the file stem.
+fn entry_module(entry: &ModelEntry) -> Result<String, String> {
+    let path = entry.path.display();
+    match &entry.module {
+        Some(m) => sanitize::check_module_ident(m).map(|()| m.clone()),
+        None => {
+            let stem = entry
+                .path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            sanitize::module_ident(&stem)
+        }
     }
-    s
+    .map_err(|e| format!("{path}: {e}"))
 }
 
 /// Writes only when the content differs, so unchanged output keeps its

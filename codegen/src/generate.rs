@@ -145,7 +145,11 @@ impl Stats {
             out += &format!("coriolis_matrix:  {}\n", f(c));
         }
         for d in &self.dropped {
-            out += &format!("dropped {}: {}\n", d.name, d.reason);
+            out += &format!(
+                "dropped {}: {}\n",
+                crate::sanitize::comment(&d.name),
+                d.reason
+            );
         }
         out + &format!(
             "generated source: {} lines, {} bytes",
@@ -276,7 +280,7 @@ pub fn build_symbolic(
                 GenerateError(format!(
                     "closed form of '{}' ({n} DOF) stopped at {nodes} graph nodes, past the size budget of {size_budget} operations: \
                      use the recursive form (--form recursive), lock joints, or raise the budget",
-                    model.name
+                    crate::sanitize::comment(&model.name)
                 ))
             })?;
             let y: Vec<Vec<Id>> =
@@ -414,8 +418,10 @@ pub fn module_source(
                 ..*options
             };
             let (text, stats) = module_source_exact(model, &recursive)?;
-            let note =
-                format!("// Closed form not generated ({e}); fell back to the recursive form.\n");
+            let note = format!(
+                "// Closed form not generated ({}); fell back to the recursive form.\n",
+                crate::sanitize::comment(&e.to_string())
+            );
             Ok((note + &text, stats))
         }
         other => other,
@@ -467,7 +473,7 @@ fn module_source_exact(
         return Err(GenerateError(format!(
             "model '{}' ({n} DOF, {:?} form) needs {total} operations, over the size budget of {}: \
              lock joints to reduce it, use the recursive form, or raise the budget (Config::size_budget, --size-budget)",
-            model.name, options.form, options.size_budget
+            crate::sanitize::comment(&model.name), options.form, options.size_budget
         )));
     }
 
@@ -731,7 +737,7 @@ fn module_source_exact(
     let _ = writeln!(
         text,
         "// Model '{}' (content hash {}), {} DOF, {} scalars.",
-        model.name,
+        crate::sanitize::comment(&model.name),
         hash,
         n,
         if scalar == ScalarType::F64 {

@@ -18,6 +18,7 @@ pub mod regressor_closed_form;
 pub mod regressor_recursive;
 pub mod regressor_slotine_li;
 pub mod rnea;
+pub mod sanitize;
 pub mod scalar;
 pub mod standalone;
 pub mod urdf;
