@@ -46,7 +46,11 @@ fn standalone_crate_builds_offline_and_matches_generic() {
     let manifest = std::fs::read_to_string(crate_dir.join("Cargo.toml")).unwrap();
     let parsed: toml::Table = manifest.parse().unwrap();
     assert_eq!(
-        parsed["dependencies"].as_table().unwrap().keys().collect::<Vec<_>>(),
+        parsed["dependencies"]
+            .as_table()
+            .unwrap()
+            .keys()
+            .collect::<Vec<_>>(),
         ["libm"],
         "only libm: {manifest}"
     );

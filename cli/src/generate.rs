@@ -125,8 +125,7 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
                 module: Some(&module),
                 force: args.force,
             };
-            let (name, stats) =
-                write_crate(&model, &options, target).map_err(|e| e.to_string())?;
+            let (name, stats) = write_crate(&model, &options, target).map_err(|e| e.to_string())?;
             eprintln!("wrote crate '{name}' to {}", dir.display());
             stats
         }

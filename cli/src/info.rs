@@ -7,7 +7,11 @@ use crate::ModelArgs;
 
 pub fn run(args: &ModelArgs) -> Result<(), String> {
     let model = args.load()?;
-    say!("model {} (content hash {})", d(&model.name), model.content_hash);
+    say!(
+        "model {} (content hash {})",
+        d(&model.name),
+        model.content_hash
+    );
     say!(
         "gravity [{}, {}, {}] m/s², {} moving joints",
         model.gravity.x,
@@ -17,9 +21,11 @@ pub fn run(args: &ModelArgs) -> Result<(), String> {
     );
     say!("\njoints (row order of every regressor):");
     for (i, j) in model.joints.iter().enumerate() {
-        let parent = j.parent.map_or(format!("base '{}'", d(&model.base.name)), |p| {
-            format!("'{}'", d(&model.bodies[p].name))
-        });
+        let parent = j
+            .parent
+            .map_or(format!("base '{}'", d(&model.base.name)), |p| {
+                format!("'{}'", d(&model.bodies[p].name))
+            });
         let a = j.axis.into_inner();
         say!(
             "  {i:2} {:<20} {:<9} axis [{:.6}, {:.6}, {:.6}]  parent {parent}  carries '{}'",

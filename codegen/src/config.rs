@@ -25,9 +25,9 @@ use nalgebra::Vector3;
 
 use crate::LoadOptions;
 use crate::emit::ScalarType;
-use crate::sanitize;
 use crate::generate::{Columns, Form, GenerateOptions, Stats, module_source};
 use crate::params::ParamKind;
+use crate::sanitize;
 
 struct ModelEntry {
     path: PathBuf,
@@ -232,7 +232,8 @@ impl Config {
             if total > self.warn_operations && self.rerun_if_changed {
                 println!(
                     "cargo:warning=dynreg: model '{}' generates {total} operations ({} bytes of source); compile times grow with it",
-                    sanitize::comment(&model.name), stats.bytes
+                    sanitize::comment(&model.name),
+                    stats.bytes
                 );
             }
             let path = out_dir.join(format!("{module}.rs"));

@@ -473,7 +473,9 @@ fn module_source_exact(
         return Err(GenerateError(format!(
             "model '{}' ({n} DOF, {:?} form) needs {total} operations, over the size budget of {}: \
              lock joints to reduce it, use the recursive form, or raise the budget (Config::size_budget, --size-budget)",
-            crate::sanitize::comment(&model.name), options.form, options.size_budget
+            crate::sanitize::comment(&model.name),
+            options.form,
+            options.size_budget
         )));
     }
 

@@ -194,6 +194,11 @@ mod tests {
         let text = manifest("arm-dynamics", "x\"\n[dependencies.evil]\npath = \"/tmp\"");
         let parsed: toml::Table = text.parse().unwrap();
         assert_eq!(parsed["dependencies"].as_table().unwrap().len(), 1);
-        assert!(parsed["package"]["description"].as_str().unwrap().contains("evil"));
+        assert!(
+            parsed["package"]["description"]
+                .as_str()
+                .unwrap()
+                .contains("evil")
+        );
     }
 }
