@@ -444,3 +444,20 @@ fn jacobians_match_forward_kinematics() {
         assert!(frame_pose(&model, &vec![0.0; n], &tip).is_some());
     }
 }
+
+/// Joint order is depth first with a link's child joints sorted by name,
+/// as Pinocchio 4.1.0 numbers this file (checked with `pin`):
+/// `m_left, b_leftchild, z_right, a_rightchild2, y_rightchild`, although
+/// the file lists `z_right` first and `y_rightchild` before `a_rightchild2`.
+#[test]
+fn tree_joint_order_is_depth_first_by_joint_name() {
+    let text = include_str!("data/tree_order.urdf");
+    let model = parse(text, &[]);
+    assert_eq!(
+        model.joint_names(),
+        ["m_left", "b_leftchild", "z_right", "a_rightchild2", "y_rightchild"]
+    );
+    for (i, joint) in model.joints.iter().enumerate() {
+        assert!(joint.parent.is_none_or(|p| p < i), "parent after child");
+    }
+}

@@ -48,6 +48,8 @@ def check(path, rng, count):
         json.dump(states[:1], f)
     first = json.loads(subprocess.run([DYNREG, "eval", path, "--states", f.name, "--json"], check=True, capture_output=True, text=True).stdout)
     order = [names.index(j) for j in first["joint_names"]]  # dynreg index -> pinocchio index
+    if order != list(range(nv)):
+        raise SystemExit(f"{path}: joint order differs from Pinocchio's: {first['joint_names']} vs {names}")
     with open(f.name, "w") as g:
         json.dump(states, g)
     out = json.loads(subprocess.run([DYNREG, "eval", path, "--states", f.name, "--json"], check=True, capture_output=True, text=True).stdout)

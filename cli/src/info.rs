@@ -19,7 +19,9 @@ pub fn run(args: &ModelArgs) -> Result<(), String> {
         model.gravity.z,
         model.dof()
     );
-    say!("\njoints (row order of every regressor):");
+    say!(
+        "\njoints (row order of every regressor: depth first, a link's child joints by name, as Pinocchio/KDL/RBDL):"
+    );
     for (i, j) in model.joints.iter().enumerate() {
         let parent = j
             .parent

@@ -1,5 +1,11 @@
 //! URDF reader: parses with `urdf-rs`, validates, and builds a [`Model`].
 //!
+//! Joint order (the rows of every regressor and the entries of `q`): depth
+//! first from the root link, the child joints of a link in the order of
+//! their names (bytewise), which is the order of Pinocchio, KDL and RBDL
+//! (urdfdom keeps child joints in a name-sorted map; measured against
+//! Pinocchio 4.1.0). Every parent comes before its children.
+//!
 //! Revolute, continuous and prismatic joints become moving joints; fixed and
 //! locked joints are merged exactly into their parent body (mass, centre of
 //! mass, inertia) and recorded. Floating, planar and spherical joints are
@@ -129,6 +135,12 @@ fn build(
         children[parent].push(k);
     }
 
+    // Siblings in the order of their joint names (bytewise), so that the
+    // depth-first walk below numbers joints as urdfdom-based libraries do
+    // (Pinocchio, KDL, RBDL keep a link's child joints in a name-sorted map).
+    for siblings in &mut children {
+        siblings.sort_by(|&a, &b| robot.joints[a].name.cmp(&robot.joints[b].name));
+    }
     let roots: Vec<usize> = (0..robot.links.len())
         .filter(|&l| parent_joint[l].is_none())
         .collect();
