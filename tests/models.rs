@@ -455,7 +455,13 @@ fn tree_joint_order_is_depth_first_by_joint_name() {
     let model = parse(text, &[]);
     assert_eq!(
         model.joint_names(),
-        ["m_left", "b_leftchild", "z_right", "a_rightchild2", "y_rightchild"]
+        [
+            "m_left",
+            "b_leftchild",
+            "z_right",
+            "a_rightchild2",
+            "y_rightchild"
+        ]
     );
     for (i, joint) in model.joints.iter().enumerate() {
         assert!(joint.parent.is_none_or(|p| p < i), "parent after child");

@@ -19,23 +19,13 @@ pub struct EvalArgs {
     #[command(flatten)]
     model: ModelArgs,
     /// Joint positions, one per joint (rad, m for prismatic).
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, num_args = 1, requires_all = ["qd", "qdd"], conflicts_with = "states")]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1, requires_all = ["qd", "qdd"], conflicts_with = "states")]
     q: Option<Vec<f64>>,
     /// Joint velocities.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        allow_negative_numbers = true,
-        num_args = 1
-    )]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
     qd: Option<Vec<f64>>,
     /// Joint accelerations.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        allow_negative_numbers = true,
-        num_args = 1
-    )]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
     qdd: Option<Vec<f64>>,
     /// JSON array of {"q": [...], "qd": [...], "qdd": [...]}.
     #[arg(long)]
@@ -57,27 +47,9 @@ struct State {
     qdd: Vec<f64>,
 }
 
-fn read_states(args: &EvalArgs, dof: usize) -> Result<Vec<State>, String> {
-    let states = match (&args.states, &args.q, &args.qd, &args.qdd) {
-        (Some(path), _, _, _) => {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| format!("{}: cannot be read: {e}", path.display()))?;
-            serde_json::from_str::<Vec<State>>(&text).map_err(|e| {
-                format!(
-                    "{}: {e} (expected a JSON array of {{\"q\": [...], \"qd\": [...], \"qdd\": [...]}})",
-                    path.display()
-                )
-            })?
-        }
-        (None, Some(q), Some(qd), Some(qdd)) => vec![State {
-            q: q.clone(),
-            qd: qd.clone(),
-            qdd: qdd.clone(),
-        }],
-        _ => return Err("give --q, --qd and --qdd, or --states FILE".into()),
-    };
-    for (k, s) in states.iter().enumerate() {
-        for (name, v) in [("q", &s.q), ("qd", &s.qd), ("qdd", &s.qdd)] {
+impl State {
+    fn check(&self, k: usize, dof: usize) -> Result<(), String> {
+        for (name, v) in [("q", &self.q), ("qd", &self.qd), ("qdd", &self.qdd)] {
             if v.len() != dof {
                 return Err(format!(
                     "state {k}: {name} has {} values; the model has {dof} joints",
@@ -88,12 +60,90 @@ fn read_states(args: &EvalArgs, dof: usize) -> Result<Vec<State>, String> {
                 return Err(format!("state {k}: {name} holds the non-finite value {x}"));
             }
         }
+        Ok(())
     }
-    Ok(states)
+}
+
+/// Calls `each` for every state of a JSON array as it is read, so memory
+/// stays one state whatever the file's length.
+struct EachState<'a>(&'a mut dyn FnMut(State) -> Result<(), String>);
+
+impl<'de> serde::de::Visitor<'de> for EachState<'_> {
+    type Value = ();
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a JSON array of {\"q\": [...], \"qd\": [...], \"qdd\": [...]}")
+    }
+
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
+        while let Some(state) = seq.next_element::<State>()? {
+            (self.0)(state).map_err(serde::de::Error::custom)?;
+        }
+        Ok(())
+    }
+}
+
+fn for_each_state(
+    args: &EvalArgs,
+    mut each: impl FnMut(State) -> Result<(), String>,
+) -> Result<(), String> {
+    match (&args.states, &args.q, &args.qd, &args.qdd) {
+        (Some(path), _, _, _) => {
+            let file = std::fs::File::open(path)
+                .map_err(|e| format!("{}: cannot be read: {e}", path.display()))?;
+            let mut reader = serde_json::Deserializer::from_reader(std::io::BufReader::new(file));
+            serde::Deserializer::deserialize_seq(&mut reader, EachState(&mut each))
+                .and_then(|()| reader.end())
+                .map_err(|e| format!("{}: {e}", path.display()))
+        }
+        (None, Some(q), Some(qd), Some(qdd)) => each(State {
+            q: q.clone(),
+            qd: qd.clone(),
+            qdd: qdd.clone(),
+        }),
+        _ => Err("give --q, --qd and --qdd, or --states FILE".into()),
+    }
 }
 
 fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
     m.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+/// Every result of one state; an error names the state and the first
+/// non-finite quantity (values too large for f64, e.g. huge masses).
+fn evaluate(
+    model: &Model,
+    s: &State,
+    k: usize,
+    l10: ParamLayout,
+    l16: ParamLayout,
+) -> Result<serde_json::Value, String> {
+    let tau = rnea::inverse_dynamics(model, &s.q, &s.qd, &s.qdd);
+    let y10 = regressor(model, l10, &s.q, &s.qd, &s.qdd);
+    let y16 = regressor(model, l16, &s.q, &s.qd, &s.qdd);
+    let h = mass_matrix(model, &s.q);
+    let g = gravity_torque(model, &s.q);
+    for (name, values) in [
+        ("tau", tau.as_slice()),
+        ("Y10", y10.as_slice()),
+        ("Y16", y16.as_slice()),
+        ("H", h.as_slice()),
+        ("g", g.as_slice()),
+    ] {
+        if values.iter().any(|x| !x.is_finite()) {
+            return Err(format!(
+                "state {k}: {name} is not finite (the model's values or the state are too large for f64)"
+            ));
+        }
+    }
+    Ok(json!({
+        "q": s.q, "qd": s.qd, "qdd": s.qdd,
+        "tau": tau.as_slice(),
+        "Y10": rows(&y10),
+        "Y16": rows(&y16),
+        "H": rows(&h),
+        "g": g.as_slice(),
+    }))
 }
 
 pub fn run(args: &EvalArgs) -> Result<(), String> {
@@ -103,41 +153,43 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
     } else {
         loaded.rigid_only()
     };
-    let states = read_states(args, model.dof())?;
     let l10 = ParamLayout::new(ParamKind::Ten, args.drive);
     let l16 = ParamLayout::new(ParamKind::Sixteen, args.drive);
     let theta10 = l10.nominal(&model);
     let theta16 = l16.nominal(&model);
-    let results: Vec<serde_json::Value> = states
-        .iter()
-        .map(|s| {
-            let tau = rnea::inverse_dynamics(&model, &s.q, &s.qd, &s.qdd);
-            let y10 = regressor(&model, l10, &s.q, &s.qd, &s.qdd);
-            let y16 = regressor(&model, l16, &s.q, &s.qd, &s.qdd);
-            json!({
-                "q": s.q, "qd": s.qd, "qdd": s.qdd,
-                "tau": tau.as_slice(),
-                "Y10": rows(&y10),
-                "Y16": rows(&y16),
-                "H": rows(&mass_matrix(&model, &s.q)),
-                "g": gravity_torque(&model, &s.q).as_slice(),
-            })
-        })
-        .collect();
+    for (name, theta) in [("theta10", &theta10), ("theta16", &theta16)] {
+        if theta.iter().any(|x| !x.is_finite()) {
+            return Err(format!(
+                "{name} of the model is not finite (values too large for f64)"
+            ));
+        }
+    }
     if args.json {
-        let out = json!({
+        let header = json!({
             "model": model.name,
             "joint_names": model.joint_names(),
             "param_names10": l10.names(&model),
             "param_names16": l16.names(&model),
             "theta10": theta10.as_slice(),
             "theta16": theta16.as_slice(),
-            "states": results,
         });
-        say!(
-            "{}",
-            serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
+        let header = serde_json::to_string_pretty(&header).map_err(|e| e.to_string())?;
+        // The header object without its closing brace, then the states as
+        // they are computed.
+        say_inline!(
+            "{},\n  \"states\": [",
+            header.trim_end().trim_end_matches('}').trim_end()
         );
+        let mut count = 0usize;
+        for_each_state(args, |s| {
+            s.check(count, model.dof())?;
+            let result = evaluate(&model, &s, count, l10, l16)?;
+            let text = serde_json::to_string(&result).map_err(|e| e.to_string())?;
+            say_inline!("{}\n    {text}", if count == 0 { "" } else { "," });
+            count += 1;
+            Ok(())
+        })?;
+        say!("\n  ]\n}}");
         return Ok(());
     }
     say!(
@@ -146,27 +198,31 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
         model.dof(),
         dynreg_codegen::sanitize::display(&model.joint_names().join(", "))
     );
-    for (k, r) in results.iter().enumerate() {
-        say!("\nstate {k}: q = {}", r["q"]);
-        say!("  tau = {}", r["tau"]);
-        say!("  g   = {}", r["g"]);
-        say!("  H   =");
-        for row in r["H"].as_array().into_iter().flatten() {
-            say!("    {row}");
-        }
-        say!(
-            "  Y10 ({} × {}), nonzero entries:",
-            model.dof(),
-            theta10.len()
-        );
-        let names = l10.names(&model);
-        for (i, row) in r["Y10"].as_array().into_iter().flatten().enumerate() {
-            for (c, v) in row.as_array().into_iter().flatten().enumerate() {
-                if v.as_f64().is_some_and(|x| x != 0.0) {
-                    say!("    Y[{i}][{}] = {v}", names[c]);
-                }
+    let names = l10.names(&model);
+    let mut count = 0usize;
+    for_each_state(args, |s| {
+        s.check(count, model.dof())?;
+        let r = evaluate(&model, &s, count, l10, l16)?;
+        print_state(count, &r, &names, theta10.len(), model.dof());
+        count += 1;
+        Ok(())
+    })
+}
+
+fn print_state(k: usize, r: &serde_json::Value, names: &[String], params: usize, dof: usize) {
+    say!("\nstate {k}: q = {}", r["q"]);
+    say!("  tau = {}", r["tau"]);
+    say!("  g   = {}", r["g"]);
+    say!("  H   =");
+    for row in r["H"].as_array().into_iter().flatten() {
+        say!("    {row}");
+    }
+    say!("  Y10 ({dof} × {params}), nonzero entries:");
+    for (i, row) in r["Y10"].as_array().into_iter().flatten().enumerate() {
+        for (c, v) in row.as_array().into_iter().flatten().enumerate() {
+            if v.as_f64().is_some_and(|x| x != 0.0) {
+                say!("    Y[{i}][{}] = {v}", names[c]);
             }
         }
     }
-    Ok(())
 }

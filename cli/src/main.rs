@@ -80,7 +80,7 @@ pub struct ModelArgs {
         long,
         value_name = "X,Y,Z",
         value_delimiter = ',',
-        allow_negative_numbers = true,
+        allow_hyphen_values = true,
         num_args = 1
     )]
     pub gravity: Option<Vec<f64>>,

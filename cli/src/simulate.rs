@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
-use dynreg_codegen::{LoadOptions, Model, load_model};
+use dynreg_codegen::{LoadOptions, Model, dh};
 use dynreg_runtime::adaptation::{Adaptation, unit_point_mass};
 use dynreg_runtime::computed_torque::ComputedTorque;
 use dynreg_runtime::craig::Craig;
@@ -42,9 +42,18 @@ pub struct SimulateArgs {
     /// Seed of the measurement noise.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Position measurement noise, standard deviation in rad.
-    #[arg(long, default_value_t = 0.0)]
+    /// Position measurement noise, standard deviation in rad (finite, ≥ 0).
+    #[arg(long, default_value_t = 0.0, value_parser = parse_noise, allow_hyphen_values = true)]
     noise: f64,
+}
+
+fn parse_noise(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        _ => Err(format!(
+            "'{text}' is not a noise level: expected a finite standard deviation ≥ 0 in rad"
+        )),
+    }
 }
 
 /// Settle tolerance on the max-norm joint error: 1° (the thesis's bound
@@ -96,12 +105,24 @@ macro_rules! adaptive_impl {
 }
 adaptive_impl!(ModifiedSlotineLi, SlotineLi, Craig);
 
+/// The shipped models the experiments simulate, embedded in the binary so
+/// that an installed `dynreg` works without the source tree.
+const SHIPPED: [(&str, &str); 2] = [
+    ("puma560.toml", include_str!("../../models/puma560.toml")),
+    (
+        "case_study_4dof.toml",
+        include_str!("../../models/case_study_4dof.toml"),
+    ),
+];
+
 /// A shipped model, with (`drive`) or without rotor inertia and friction.
 fn model(name: &str, drive: bool) -> Result<Model, String> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../models")
-        .join(name);
-    let model = load_model(path, &LoadOptions::default()).map_err(|e| e.to_string())?;
+    let (_, text) = SHIPPED
+        .iter()
+        .find(|(file, _)| *file == name)
+        .ok_or_else(|| format!("no shipped model '{name}'"))?;
+    let file = format!("models/{name} (embedded)");
+    let model = dh::from_str(text, &file, &LoadOptions::default()).map_err(|e| e.to_string())?;
     Ok(if drive { model } else { model.rigid_only() })
 }
 

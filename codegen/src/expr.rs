@@ -71,6 +71,11 @@ pub enum Node {
 pub struct Graph {
     nodes: Vec<Node>,
     index: HashMap<Node, Id>,
+    /// Node budget of a [`Graph::build_limited`] run.
+    limit: Option<usize>,
+    /// Set when a node was refused for the budget; the graph is then
+    /// garbage and the run fails.
+    overflowed: bool,
 }
 
 /// Operation counts of the live part of a graph.
@@ -110,8 +115,28 @@ impl Graph {
     /// Runs `f` with a fresh current graph (nested calls are not allowed)
     /// and returns the graph with what `f` returned.
     pub fn build<R>(f: impl FnOnce() -> R) -> (Graph, R) {
+        Self::build_with(Graph::default(), f)
+    }
+
+    /// [`Graph::build`] holding at most `limit` nodes, so that a model too
+    /// large to generate fails in bounded memory: once the budget is spent
+    /// every new node is refused (the construction finishes on a dummy
+    /// node, quickly) and the result is `Err(limit)`.
+    pub fn build_limited<R>(limit: usize, f: impl FnOnce() -> R) -> Result<(Graph, R), usize> {
+        let graph = Graph {
+            limit: Some(limit.max(1)),
+            ..Graph::default()
+        };
+        let (graph, result) = Self::build_with(graph, f);
+        if graph.overflowed {
+            return Err(limit);
+        }
+        Ok((graph, result))
+    }
+
+    fn build_with<R>(graph: Graph, f: impl FnOnce() -> R) -> (Graph, R) {
         CURRENT.with(|cell| {
-            let previous = cell.borrow_mut().replace(Graph::default());
+            let previous = cell.borrow_mut().replace(graph);
             assert!(previous.is_none(), "Graph::build does not nest");
         });
         let result = f();
@@ -147,6 +172,11 @@ impl Graph {
     fn intern(&mut self, node: Node) -> Id {
         if let Some(&id) = self.index.get(&node) {
             return id;
+        }
+        if self.limit.is_some_and(|l| self.nodes.len() >= l) {
+            // Any existing node: the graph is discarded by build_limited.
+            self.overflowed = true;
+            return 0;
         }
         let id = Id::try_from(self.nodes.len()).expect("graph larger than u32::MAX nodes");
         self.nodes.push(node);

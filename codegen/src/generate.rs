@@ -64,7 +64,7 @@ impl Default for GenerateOptions {
             params: ParamKind::Ten,
             drive: false,
             max_statements_per_fn: 2000,
-            size_budget: 2_000_000,
+            size_budget: 500_000,
             form: Form::Recursive,
             columns: None,
             fallback: false,
@@ -241,7 +241,8 @@ pub fn build_symbolic(
     let n = model.dof();
     match form {
         Form::Recursive => {
-            let (graph, (y, y_transpose_s, tau, gravity)) = Graph::build(|| {
+            let node_limit = size_budget.saturating_mul(NODES_PER_OPERATION);
+            let built = Graph::build_limited(node_limit, || {
                 let q = Sym::inputs(Input::Q, n);
                 let qd = Sym::inputs(Input::Qd, n);
                 let qdd = Sym::inputs(Input::Qdd, n);
@@ -262,6 +263,8 @@ pub fn build_symbolic(
                     gravity.iter().map(|s| s.0).collect(),
                 )
             });
+            let (graph, (y, y_transpose_s, tau, gravity)) =
+                built.map_err(|nodes| over_budget(model, form, nodes, size_budget))?;
             Ok(Symbolic {
                 graph,
                 y,
@@ -273,16 +276,10 @@ pub fn build_symbolic(
             })
         }
         Form::Closed => {
-            // The graph holds several nodes per operation; stop well before
-            // the operation budget would be exceeded many times over.
-            let node_limit = size_budget.saturating_mul(4);
-            let cf = crate::regressor_closed_form::closed_form_with(model, layout, kept, node_limit).map_err(|nodes| {
-                GenerateError(format!(
-                    "closed form of '{}' ({n} DOF) stopped at {nodes} graph nodes, past the size budget of {size_budget} operations: \
-                     use the recursive form (--form recursive), lock joints, or raise the budget",
-                    crate::sanitize::comment(&model.name)
-                ))
-            })?;
+            let node_limit = size_budget.saturating_mul(NODES_PER_OPERATION);
+            let cf =
+                crate::regressor_closed_form::closed_form_with(model, layout, kept, node_limit)
+                    .map_err(|nodes| over_budget(model, form, nodes, size_budget))?;
             let y: Vec<Vec<Id>> =
                 cf.y.iter()
                     .map(|row| kept.iter().map(|&k| row[k]).collect())
@@ -312,6 +309,37 @@ pub fn build_symbolic(
     }
 }
 
+/// Graph nodes allowed per operation of the size budget: the graph also
+/// holds dead and intermediate nodes, so it may grow past the operation
+/// count, but never unboundedly.
+const NODES_PER_OPERATION: usize = 2;
+
+fn over_budget(model: &Model, form: Form, nodes: usize, size_budget: usize) -> GenerateError {
+    GenerateError(format!(
+        "{form:?} form of '{}' ({} DOF) stopped at {nodes} graph nodes, past the size budget of {size_budget} operations: \
+         lock joints to reduce it, use the recursive form (--form recursive), or raise the budget (Config::size_budget, --size-budget)",
+        crate::sanitize::comment(&model.name),
+        model.dof()
+    ))
+}
+
+/// A lower estimate of the operations of every generated function,
+/// from the structure alone (no graph): row `i` of `Y` holds the
+/// parameter blocks of the bodies joint `i` moves, about five operations
+/// per entry for each of the regressor and the Slotine–Li regressor
+/// (`docs/scaling.md`: 51·n² regressor operations for an n-DOF chain);
+/// the closed form about ten times that from 4 DOF on, growing with n².
+pub fn estimated_operations(model: &Model, layout: ParamLayout, form: Form) -> usize {
+    let n = model.dof();
+    let per_body = layout.count(model) / (n + model.attachments.len()).max(1);
+    let blocks: usize = (0..n).map(|j| model.ancestors(j).len() + 1).sum();
+    let recursive = blocks.saturating_mul(per_body).saturating_mul(8);
+    match form {
+        Form::Recursive => recursive,
+        Form::Closed => recursive.saturating_mul(n).saturating_mul(n) / 4,
+    }
+}
+
 /// The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)` for the kept columns, in
 /// a graph of its own.
 pub fn symbolic_slotine_li(
@@ -319,8 +347,12 @@ pub fn symbolic_slotine_li(
     layout: ParamLayout,
     kept: &[usize],
 ) -> (Graph, Vec<Vec<Id>>) {
+    Graph::build(|| slotine_li_roots(model, layout, kept))
+}
+
+fn slotine_li_roots(model: &Model, layout: ParamLayout, kept: &[usize]) -> Vec<Vec<Id>> {
     let n = model.dof();
-    Graph::build(|| {
+    {
         let q = Sym::inputs(Input::Q, n);
         let qd = Sym::inputs(Input::Qd, n);
         let qd_ref = Sym::inputs(Input::QdRef, n);
@@ -331,7 +363,7 @@ pub fn symbolic_slotine_li(
         (0..n)
             .map(|i| kept.iter().map(|&k| y[(i, k)].0).collect())
             .collect()
-    })
+    }
 }
 
 /// A dropped column and why.
@@ -436,6 +468,16 @@ fn module_source_exact(
     let n = model.dof();
     let scalar = options.scalar;
     let t = scalar.ident();
+    let estimate = estimated_operations(model, layout, options.form);
+    if estimate > options.size_budget {
+        return Err(GenerateError(format!(
+            "model '{}' ({n} DOF, {:?} form) needs at least {estimate} operations (estimated from its structure), over the size budget of {}: \
+             lock joints to reduce it, use the recursive form, or raise the budget (Config::size_budget, --size-budget)",
+            crate::sanitize::comment(&model.name),
+            options.form,
+            options.size_budget
+        )));
+    }
     let policy = options.columns.unwrap_or(match options.form {
         Form::Recursive => Columns::Full,
         Form::Closed => Columns::NonZero,
@@ -468,6 +510,12 @@ fn module_source_exact(
         form: options.form,
         ..Stats::default()
     };
+    let node_limit = options.size_budget.saturating_mul(NODES_PER_OPERATION);
+    let (sl_graph, sl_y) =
+        Graph::build_limited(node_limit, || slotine_li_roots(model, layout, &kept))
+            .map_err(|nodes| over_budget(model, options.form, nodes, options.size_budget))?;
+    let sl_roots: Vec<Id> = sl_y.iter().flatten().copied().collect();
+    stats.slotine_li = sl_graph.op_counts(&sl_roots);
     let total = stats.total_operations();
     if total > options.size_budget {
         return Err(GenerateError(format!(
@@ -559,9 +607,6 @@ fn module_source_exact(
         &state,
         matrix_outputs(&sym.y, "y"),
     );
-    let (sl_graph, sl_y) = symbolic_slotine_li(model, layout, &kept);
-    let sl_roots: Vec<Id> = sl_y.iter().flatten().copied().collect();
-    stats.slotine_li = sl_graph.op_counts(&sl_roots);
     let slotine_li_fn = emit::function(
         &sl_graph,
         &FunctionSpec {

@@ -8,8 +8,16 @@ use crate::model::{MergedLink, Model};
 
 /// Locks `locks` (joint name, position) in `model`, then validates it.
 pub fn apply(mut model: Model, locks: &[(String, f64)], file: &str) -> Result<Model, ModelError> {
-    for (name, value) in locks {
+    for (index, (name, value)) in locks.iter().enumerate() {
         let element = format!("--lock {name}={value}");
+        if locks[..index].iter().any(|(earlier, _)| earlier == name) {
+            return Err(ModelError::new(
+                file,
+                element,
+                format!("joint '{name}' is locked twice"),
+                "each joint locked at most once",
+            ));
+        }
         let Some(k) = model.joint_index(name) else {
             return Err(ModelError::new(
                 file,
@@ -100,7 +108,20 @@ fn lock_joint(model: &mut Model, k: usize, value: f64) {
     target.merged.extend(body.merged);
 }
 
+/// Most moving joints a model may have: every per-state result is at
+/// least `DOF × 10·DOF` numbers (80 MB at this size), and generation is
+/// bounded by its budget long before.
+pub const MAX_JOINTS: usize = 1000;
+
 fn finish(mut model: Model, file: &str) -> Result<Model, ModelError> {
+    if model.joints.len() > MAX_JOINTS {
+        return Err(ModelError::new(
+            file,
+            "robot",
+            format!("has {} moving joints", model.joints.len()),
+            format!("at most {MAX_JOINTS} moving joints (lock joints with --lock to reduce them)"),
+        ));
+    }
     if model.joints.is_empty() {
         return Err(ModelError::new(
             file,

@@ -24,8 +24,22 @@ use crate::model::{
 /// Default gravity for URDF input, which carries none: `[0, 0, −9.81]` m/s².
 pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
+/// Largest URDF text accepted, in bytes (meshes are referenced, not
+/// inlined, so real robots stay far below).
+pub const MAX_BYTES: usize = 64 << 20;
+/// Deepest element nesting accepted (a URDF needs about 5; vendor
+/// extensions such as `<gazebo>` plugins a few more).
+pub const MAX_DEPTH: usize = 64;
+/// Most elements accepted.
+pub const MAX_ELEMENTS: usize = 1_000_000;
+
 /// Parses URDF text; `file` names the source in error messages.
+///
+/// # Errors
+/// Text past the size, nesting or element limits, malformed XML or URDF,
+/// and every invalid model (see [`ModelError`]).
 pub fn from_str(text: &str, file: &str, options: &LoadOptions) -> Result<Model, ModelError> {
+    check_limits(text, file)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| {
         ModelError::new(
             file,
@@ -35,6 +49,57 @@ pub fn from_str(text: &str, file: &str, options: &LoadOptions) -> Result<Model, 
         )
     })?;
     build(&robot, file, text.as_bytes(), options)
+}
+
+/// Checks size, nesting depth and element count with a streaming parser
+/// before the document is deserialised (the deserialiser recurses per
+/// level, so a deeply nested file would overflow the stack). Malformed XML
+/// is left to the URDF reader, which reports it.
+fn check_limits(text: &str, file: &str) -> Result<(), ModelError> {
+    let limit = |element: String, problem: String, expected: String| {
+        Err(ModelError::new(file, element, problem, expected))
+    };
+    if text.len() > MAX_BYTES {
+        return limit(
+            "document".into(),
+            format!("is {} bytes long", text.len()),
+            format!("a URDF of at most {MAX_BYTES} bytes"),
+        );
+    }
+    let mut reader = xml::reader::EventReader::new(text.as_bytes());
+    let (mut depth, mut elements) = (0usize, 0usize);
+    loop {
+        match reader.next() {
+            Ok(xml::reader::XmlEvent::StartElement { name, .. }) => {
+                depth += 1;
+                elements += 1;
+                let at = xml::common::Position::position(&reader);
+                let here = format!(
+                    "element <{}> (line {}, column {})",
+                    crate::sanitize::comment(&name.local_name),
+                    at.row + 1,
+                    at.column + 1
+                );
+                if depth > MAX_DEPTH {
+                    return limit(
+                        here,
+                        format!("is nested {depth} elements deep"),
+                        format!("at most {MAX_DEPTH} levels of nesting"),
+                    );
+                }
+                if elements > MAX_ELEMENTS {
+                    return limit(
+                        here,
+                        format!("is element number {elements}"),
+                        format!("at most {MAX_ELEMENTS} elements"),
+                    );
+                }
+            }
+            Ok(xml::reader::XmlEvent::EndElement { .. }) => depth = depth.saturating_sub(1),
+            Ok(xml::reader::XmlEvent::EndDocument) | Err(_) => return Ok(()),
+            Ok(_) => {}
+        }
+    }
 }
 
 fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
@@ -63,6 +128,17 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<(RigidInertia, Option<String>), 
         inertia_com: tensor,
     };
     Ok((local.transformed(&pose(&inertial.origin)), warning))
+}
+
+/// The direction of a finite vector, normalised without overflow or
+/// underflow (`1e308 1e308 0` and `1e-200 0 0` are valid directions):
+/// scaled by its largest component first. `None` for the zero vector.
+fn unit_axis(a: &Vector3<f64>) -> Option<Unit<Vector3<f64>>> {
+    let largest = a.amax();
+    if largest == 0.0 {
+        return None;
+    }
+    Some(Unit::new_normalize(a / largest))
 }
 
 /// Where a URDF link ended up: on which body, at which offset from its frame.
@@ -235,7 +311,7 @@ fn build(
                 let a = Vector3::from(joint.axis.xyz.0);
                 check::finite(a.as_slice())
                     .map_err(|e| err(here.clone(), format!("<axis>: {e}"), "finite xyz"))?;
-                Some(Unit::try_new(a, 1e-12).ok_or_else(|| {
+                Some(unit_axis(&a).ok_or_else(|| {
                     err(
                         here.clone(),
                         "<axis xyz> is the zero vector".into(),
@@ -263,10 +339,16 @@ fn build(
             }
             None => (0.0, 0.0),
         };
-        let limits = (joint.joint_type == urdf_rs::JointType::Revolute
-            || joint.joint_type == urdf_rs::JointType::Prismatic)
-            .then_some((joint.limit.lower, joint.limit.upper))
-            .filter(|(lo, hi)| lo < hi);
+        let bounded = joint.joint_type == urdf_rs::JointType::Revolute
+            || joint.joint_type == urdf_rs::JointType::Prismatic;
+        let (lower, upper) = (joint.limit.lower, joint.limit.upper);
+        if bounded && lower > upper {
+            warnings.push(format!(
+                "joint '{}': <limit lower=\"{lower}\" upper=\"{upper}\"> is inverted (lower > upper); the limits are ignored",
+                joint.name
+            ));
+        }
+        let limits = bounded.then_some((lower, upper)).filter(|(lo, hi)| lo < hi);
 
         match (kind, axis) {
             (Some(kind), Some(axis)) => {
