@@ -1,8 +1,7 @@
 //! Malformed models: each gives an error naming the file, the element, what
-//! is wrong and what would be accepted; garbage never panics the readers.
+//! is wrong and what would be accepted (fuzzing: `tests/fuzz.rs`).
 
 use dynreg_codegen::{LoadOptions, dh, load_model, urdf};
-use proptest::prelude::*;
 
 const LINK: &str = r#"<inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#;
 
@@ -268,52 +267,4 @@ fn thesis_inertias_warn_but_load() {
         "{:?}",
         model.warnings
     );
-}
-
-const PUMA_URDF: &str = include_str!("../models/puma560.urdf");
-const PUMA_DH: &str = include_str!("../models/puma560.toml");
-
-/// Deletes, duplicates or replaces a byte range: near-valid garbage.
-fn mutate(text: &str, edits: &[(usize, usize, u8, u8)]) -> String {
-    let mut bytes = text.as_bytes().to_vec();
-    for &(at, len, op, byte) in edits {
-        if bytes.is_empty() {
-            break;
-        }
-        let at = at % bytes.len();
-        let end = (at + len % 16).min(bytes.len());
-        match op % 3 {
-            0 => {
-                bytes.drain(at..end);
-            }
-            1 => {
-                let chunk = bytes[at..end].to_vec();
-                bytes.splice(at..at, chunk);
-            }
-            _ => bytes[at] = byte,
-        }
-    }
-    String::from_utf8_lossy(&bytes).into_owned()
-}
-
-proptest! {
-    #![proptest_config(ProptestConfig::with_cases(300))]
-
-    #[test]
-    fn urdf_reader_never_panics(edits in prop::collection::vec((any::<usize>(), any::<usize>(), any::<u8>(), any::<u8>()), 1..6)) {
-        let text = mutate(PUMA_URDF, &edits);
-        let _ = urdf::from_str(&text, "fuzz.urdf", &LoadOptions::default());
-    }
-
-    #[test]
-    fn dh_reader_never_panics(edits in prop::collection::vec((any::<usize>(), any::<usize>(), any::<u8>(), any::<u8>()), 1..6)) {
-        let text = mutate(PUMA_DH, &edits);
-        let _ = dh::from_str(&text, "fuzz.toml", &LoadOptions::default());
-    }
-
-    #[test]
-    fn readers_never_panic_on_arbitrary_text(text in ".{0,300}") {
-        let _ = urdf::from_str(&text, "fuzz.urdf", &LoadOptions::default());
-        let _ = dh::from_str(&text, "fuzz.toml", &LoadOptions::default());
-    }
 }

@@ -144,3 +144,181 @@ fn case_study_simulation_writes_summary_plots_and_csv() {
     }
     assert!(dir.path().join("errors_error.svg").exists() && dir.path().join("trace.csv").exists());
 }
+
+const BODY: &str = r#"<inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#;
+
+/// A one-joint URDF (inverted limits) with the given robot name, axis and
+/// link mass, written into `dir`.
+fn one_joint(dir: &std::path::Path, file: &str, robot: &str, axis: &str, mass: &str) -> String {
+    let text = format!(
+        r#"<robot name="{robot}"><link name="base"/><link name="a"><inertial><origin xyz="0.2 0 0"/><mass value="{mass}"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+<joint name="j" type="revolute"><parent link="base"/><child link="a"/><axis xyz="{axis}"/><limit lower="1" upper="-1" effort="1" velocity="1"/></joint></robot>"#
+    );
+    let path = dir.join(file);
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+#[test]
+fn negative_leading_values_are_values() {
+    let (ok, out, err) = dynreg(&[
+        "eval",
+        &model("puma560.urdf"),
+        "--q",
+        "-0.1,-0.2,0,0,0,0",
+        "--qd",
+        "-1,0,0,0,0,0",
+        "--qdd",
+        "-0.5,0,0,0,0,0",
+        "--gravity",
+        "-9.81,0,0",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["states"][0]["q"][1], -0.2);
+    for noise in ["-1", "nan", "inf"] {
+        let (ok, _, err) = dynreg(&["simulate", "puma-payload", "--noise", noise]);
+        assert!(!ok && err.contains("not a noise level"), "{noise}: {err}");
+    }
+}
+
+#[test]
+fn papercuts_give_clear_messages() {
+    let dir = tempfile::tempdir().unwrap();
+    let puma = model("puma560.urdf");
+    let (ok, _, err) = dynreg(&[
+        "info",
+        &puma,
+        "--lock",
+        "link1_joint=0",
+        "--lock",
+        "link1_joint=1",
+    ]);
+    assert!(!ok && err.contains("locked twice"), "{err}");
+    // Control characters in names are escaped; inverted limits warn.
+    let hostile = one_joint(
+        dir.path(),
+        "ctl.urdf",
+        "evil&#133;&#10;name\u{202e}",
+        "0 0 1",
+        "1",
+    );
+    let (ok, out, err) = dynreg(&["info", &hostile]);
+    assert!(ok, "{err}");
+    assert!(out.contains("evil\\u{85}\\u{a}name\\u{202e}"), "{out}");
+    assert!(out.contains("is inverted"), "{out}");
+    let dh = std::fs::read_to_string(model("impedance_2dof.toml")).unwrap();
+    let (_, rest) = dh.split_once("\nconvention").unwrap();
+    let escape = dir.path().join("esc.toml");
+    std::fs::write(
+        &escape,
+        format!("name = \"x\\u001b[2Jy\"\nconvention{rest}"),
+    )
+    .unwrap();
+    let (ok, out, err) = dynreg(&["info", escape.to_str().unwrap()]);
+    assert!(
+        ok && out.contains("x\\u{1b}[2Jy") && !out.contains('\u{1b}'),
+        "{out}{err}"
+    );
+    // --crate refuses a directory it did not write, naming it.
+    let theirs = dir.path().join("theirs");
+    std::fs::create_dir_all(&theirs).unwrap();
+    std::fs::write(theirs.join("Cargo.toml"), "[package]\n").unwrap();
+    let (ok, _, err) = dynreg(&["generate", &puma, "--crate", theirs.to_str().unwrap()]);
+    assert!(
+        !ok && err.contains("--force") && err.contains("theirs"),
+        "{err}"
+    );
+    let file = dir.path().join("a_file");
+    std::fs::write(&file, "").unwrap();
+    let (ok, _, err) = dynreg(&["generate", &puma, "--crate", file.to_str().unwrap()]);
+    assert!(!ok && err.contains("a_file"), "{err}");
+    // The crate is named after the file stem, or --name.
+    let (ok, _, err) = dynreg(&[
+        "generate",
+        &puma,
+        "--crate",
+        dir.path().join("c").to_str().unwrap(),
+    ]);
+    assert!(ok && err.contains("puma560-dynamics"), "{err}");
+    let (ok, _, err) = dynreg(&[
+        "generate",
+        &puma,
+        "--name",
+        "9x",
+        "--crate",
+        dir.path().join("d").to_str().unwrap(),
+    ]);
+    assert!(!ok && err.contains("not a usable module name"), "{err}");
+}
+
+#[test]
+fn numeric_edge_cases() {
+    let dir = tempfile::tempdir().unwrap();
+    let state = ["--q", "0.3", "--qd", "0.5", "--qdd", "1", "--json"];
+    // Huge and tiny axes are directions; the zero axis is an error.
+    for axis in ["1e308 1e308 0", "1e-200 1e-200 0"] {
+        let path = one_joint(dir.path(), "axis.urdf", "r", axis, "1");
+        let (ok, out, err) = dynreg(&[&["eval", &path][..], &state[..]].concat());
+        assert!(ok, "{axis}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert!(v["states"][0]["tau"][0].as_f64().unwrap().is_finite());
+    }
+    let path = one_joint(dir.path(), "zero.urdf", "r", "0 0 0", "1");
+    let (ok, _, err) = dynreg(&["info", &path]);
+    assert!(!ok && err.contains("zero vector"), "{err}");
+    // A mass too large for f64 arithmetic: an error naming the state.
+    let path = one_joint(dir.path(), "huge.urdf", "r", "0 0 1", "1e308");
+    let (ok, out, err) = dynreg(&[&["eval", &path][..], &state[..]].concat());
+    assert!(
+        !ok && err.contains("state 0") && err.contains("not finite"),
+        "{err}"
+    );
+    assert!(!out.contains("null"), "{out}");
+}
+
+#[test]
+fn deep_and_huge_inputs_fail_fast() {
+    let dir = tempfile::tempdir().unwrap();
+    let deep = dir.path().join("deep.urdf");
+    let d = 200_000;
+    std::fs::write(
+        &deep,
+        format!(
+            "<robot name=\"x\">{}{}</robot>",
+            "<a>".repeat(d),
+            "</a>".repeat(d)
+        ),
+    )
+    .unwrap();
+    let (ok, _, err) = dynreg(&["info", deep.to_str().unwrap()]);
+    assert!(
+        !ok && err.contains("nested 65 elements deep") && err.contains("line 1"),
+        "{err}"
+    );
+    let mut text = String::from(r#"<robot name="long"><link name="l0"/>"#);
+    for k in 1..=10_000 {
+        text += &format!(
+            r#"<link name="l{k}">{BODY}</link><joint name="j{k}" type="continuous"><parent link="l{}"/><child link="l{k}"/><axis xyz="0 0 1"/></joint>"#,
+            k - 1
+        );
+    }
+    text += "</robot>";
+    let long = dir.path().join("long.urdf");
+    std::fs::write(&long, text).unwrap();
+    let (ok, _, err) = dynreg(&[
+        "eval",
+        long.to_str().unwrap(),
+        "--q",
+        "0",
+        "--qd",
+        "0",
+        "--qdd",
+        "0",
+    ]);
+    assert!(
+        !ok && err.contains("10000 moving joints") && err.contains("at most 1000"),
+        "{err}"
+    );
+}

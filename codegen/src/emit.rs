@@ -30,6 +30,16 @@ impl ScalarType {
     }
 
     /// A literal of this type (negative values parenthesised).
+    /// Whether `x` is a finite value of this type (what [`Self::literal`]
+    /// can write).
+    pub fn represents(self, x: f64) -> bool {
+        match self {
+            ScalarType::F64 => x.is_finite(),
+            ScalarType::F32 => (x as f32).is_finite(),
+        }
+    }
+
+    /// `x` as a literal; `x` must be [representable](Self::represents).
     pub fn literal(self, x: f64) -> TokenStream {
         let lit = match self {
             ScalarType::F64 => Literal::f64_unsuffixed(x.abs()),

@@ -428,6 +428,15 @@ impl Graph {
     }
 
     /// Operation counts of the nodes reachable from `roots`.
+    /// The first constant of the graph for which `ok` fails (constants
+    /// folded from huge model values can overflow to infinity).
+    pub fn bad_constant(&self, ok: impl Fn(f64) -> bool) -> Option<f64> {
+        self.nodes.iter().find_map(|n| match n {
+            Node::Const(bits) if !ok(f64::from_bits(*bits)) => Some(f64::from_bits(*bits)),
+            _ => None,
+        })
+    }
+
     pub fn op_counts(&self, roots: &[Id]) -> OpCounts {
         let mut counts = OpCounts::default();
         for (id, live) in self.live(roots).into_iter().enumerate() {

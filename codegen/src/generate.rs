@@ -340,6 +340,34 @@ pub fn estimated_operations(model: &Model, layout: ParamLayout, form: Form) -> u
     }
 }
 
+/// Every constant the module would contain (graph constants, nominal
+/// parameters, gravity) must be a finite value of the scalar type: huge
+/// model values overflow when folded, and an infinite literal is no code.
+fn check_representable(
+    model: &Model,
+    layout: ParamLayout,
+    scalar: ScalarType,
+    graphs: &[&Graph],
+) -> Result<(), GenerateError> {
+    let from_graphs = graphs
+        .iter()
+        .find_map(|g| g.bad_constant(|x| scalar.represents(x)));
+    let from_model = layout
+        .nominal(model)
+        .iter()
+        .chain(model.gravity.iter())
+        .copied()
+        .find(|&x| !scalar.represents(x));
+    match from_graphs.or(from_model) {
+        None => Ok(()),
+        Some(x) => Err(GenerateError(format!(
+            "model '{}': a constant of the generated code is {x} in {scalar:?} (the model's values are too large for the scalar type): \
+             use values within range (SI units), or --scalar f64",
+            crate::sanitize::comment(&model.name)
+        ))),
+    }
+}
+
 /// The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)` for the kept columns, in
 /// a graph of its own.
 pub fn symbolic_slotine_li(
@@ -516,6 +544,7 @@ fn module_source_exact(
             .map_err(|nodes| over_budget(model, options.form, nodes, options.size_budget))?;
     let sl_roots: Vec<Id> = sl_y.iter().flatten().copied().collect();
     stats.slotine_li = sl_graph.op_counts(&sl_roots);
+    check_representable(model, layout, scalar, &[graph, &sl_graph])?;
     let total = stats.total_operations();
     if total > options.size_budget {
         return Err(GenerateError(format!(

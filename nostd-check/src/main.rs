@@ -18,19 +18,7 @@ fn panic(_: &PanicInfo) -> ! {
     loop {}
 }
 
-/// The host's precompiled `core` carries unwind tables that name this
-/// symbol; with `panic = "abort"` it is never called.
-#[unsafe(no_mangle)]
-pub extern "C" fn rust_eh_personality() {}
-
-/// Process entry without a C runtime: align the stack as the C ABI expects
-/// at a call, then run [`check`].
-#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
-#[unsafe(naked)]
-#[unsafe(no_mangle)]
-pub extern "C" fn _start() -> ! {
-    core::arch::naked_asm!("xor ebp, ebp", "and rsp, -16", "call {check}", "ud2", check = sym check);
-}
+mod rt;
 
 /// Evaluates the regressor and torque once and exits with a status derived
 /// from the result, so nothing is optimised away.
@@ -52,18 +40,5 @@ extern "C" fn check() -> ! {
     let command = controller.step::<Puma>(&measurement, &desired, 0.005);
     let ok = tau[1].is_finite() && y[1][10].is_finite() && command.is_ok_and(|t| t[1].is_finite());
     let status = i32::from(ok) ^ 1;
-    exit(status)
+    rt::exit(status)
 }
-
-#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
-fn exit(status: i32) -> ! {
-    // SAFETY: the exit_group system call takes one integer and never returns.
-    unsafe {
-        core::arch::asm!("syscall", in("rax") 231, in("rdi") status, options(noreturn));
-    }
-}
-
-#[cfg(not(all(target_os = "linux", target_arch = "x86_64")))]
-compile_error!(
-    "the no_std link check runs on x86_64 Linux hosts; on other targets build dynreg and dynreg-runtime for a bare-metal target instead"
-);

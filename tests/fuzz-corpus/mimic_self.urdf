@@ -1,0 +1,1 @@
+<robot name="r"><link name="base"/><link name="a"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link><joint name="j" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/><mimic joint="j" multiplier="1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>
