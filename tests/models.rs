@@ -161,6 +161,20 @@ fn gripper_with_mimic_and_locked_fingers() {
             && text.contains("--lock finger_r_joint="),
         "{text}"
     );
+    assert!(text.contains("--mimic independent"), "{text}");
+    let independent = LoadOptions {
+        mimic: dynreg_codegen::MimicMode::Independent,
+        ..LoadOptions::default()
+    };
+    let read = urdf::from_str(&gripper(true), "gripper.urdf", &independent).unwrap();
+    assert_eq!(
+        read.joint_names(),
+        parse(&gripper(false), &[]).joint_names()
+    );
+    assert_ne!(
+        read.content_hash,
+        parse(&gripper(true), &[("finger_r_joint", 0.0)]).content_hash
+    );
     let locks = [("finger_l_joint", 0.03), ("finger_r_joint", 0.03)];
     let locked = parse(&gripper(true), &locks);
     assert_eq!(locked.joint_names(), ["shoulder"]);

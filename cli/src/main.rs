@@ -75,6 +75,9 @@ pub struct ModelArgs {
     /// Keep a fixed-attached URDF link (payload, tool) as its own parameter block. Repeatable.
     #[arg(long = "separate", value_name = "LINK")]
     pub separate: Vec<String>,
+    /// URDF <mimic> joints: refuse (default) or read as independent joints.
+    #[arg(long, value_enum, default_value = "refuse")]
+    pub mimic: MimicArg,
     /// Gravity in the base frame, m/s² (URDF default 0,0,-9.81; DH tables state their own).
     #[arg(
         long,
@@ -84,6 +87,14 @@ pub struct ModelArgs {
         num_args = 1
     )]
     pub gravity: Option<Vec<f64>>,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum MimicArg {
+    /// Refuse mimic joints (lock them, or use `independent`).
+    Refuse,
+    /// Mimic joints as ordinary joints with their own coordinate (the coupling ignored).
+    Independent,
 }
 
 impl ModelArgs {
@@ -102,6 +113,10 @@ impl ModelArgs {
             locks: self.locks.clone(),
             gravity,
             separate: self.separate.clone(),
+            mimic: match self.mimic {
+                MimicArg::Refuse => dynreg_codegen::MimicMode::Refuse,
+                MimicArg::Independent => dynreg_codegen::MimicMode::Independent,
+            },
         };
         dynreg_codegen::load_model(&self.model, &options).map_err(|e| e.to_string())
     }

@@ -122,6 +122,11 @@ impl Config {
         self.set_load(|o| o.gravity = Some(Vector3::from(gravity)))
     }
 
+    /// How URDF `<mimic>` joints are read (default: refused).
+    pub fn mimic(&mut self, mimic: crate::MimicMode) -> &mut Self {
+        self.set_load(|o| o.mimic = mimic)
+    }
+
     /// Names the last added model's module and output file `<name>.rs`
     /// (a-z, 0-9 and `_`, starting with a letter; checked by `generate`).
     pub fn module(&mut self, name: &str) -> &mut Self {

@@ -30,7 +30,9 @@ use nalgebra::Vector3;
 pub use config::Config;
 pub use emit::ScalarType;
 pub use error::ModelError;
+pub use generate::{Columns, Form};
 pub use model::Model;
+pub use params::ParamKind;
 
 /// How to read a model: joints to lock and a gravity override.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -44,16 +46,37 @@ pub struct LoadOptions {
     /// their own (a payload or tool to identify separately) instead of being
     /// merged into the moving body that carries them.
     pub separate: Vec<String>,
+    /// How URDF `<mimic>` joints are read.
+    pub mimic: MimicMode,
+}
+
+/// How URDF `<mimic>` joints are read.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MimicMode {
+    /// Refused with a message (lock the joint, or read it as independent):
+    /// folding `q_m = a·q_master + b` into the reduced coordinates is not
+    /// implemented yet.
+    #[default]
+    Refuse,
+    /// Mimic joints are ordinary joints with their own coordinate, row and
+    /// column, as most URDF parsers read them (the coupling is ignored).
+    Independent,
 }
 
 impl LoadOptions {
     /// Text that identifies the options, hashed into the model fingerprint.
     pub(crate) fn fingerprint_text(&self) -> String {
         format!(
-            "{:?}|{:?}|{:?}",
+            "{:?}|{:?}|{:?}{}",
             self.locks,
             self.gravity.map(|g| [g.x, g.y, g.z]),
-            self.separate
+            self.separate,
+            // Only a non-default mode changes the hash, so existing
+            // content hashes (and golden files) stay as they were.
+            match self.mimic {
+                MimicMode::Refuse => "",
+                MimicMode::Independent => "|mimic=independent",
+            }
         )
     }
 }

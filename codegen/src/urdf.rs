@@ -9,7 +9,8 @@
 //! Revolute, continuous and prismatic joints become moving joints; fixed and
 //! locked joints are merged exactly into their parent body (mass, centre of
 //! mass, inertia) and recorded. Floating, planar and spherical joints are
-//! rejected, and so are `<mimic>` joints unless locked.
+//! rejected, and so are `<mimic>` joints unless locked or read as
+//! independent joints ([`crate::MimicMode`]).
 
 use std::collections::HashMap;
 
@@ -293,7 +294,8 @@ fn build(
                 ));
             }
         };
-        if let Some(m) = joint.mimic.as_ref().filter(|_| !locked(&joint.name)) {
+        let refuse_mimic = options.mimic == crate::MimicMode::Refuse && !locked(&joint.name);
+        if let Some(m) = joint.mimic.as_ref().filter(|_| refuse_mimic) {
             return Err(err(
                 here,
                 format!(
@@ -301,7 +303,8 @@ fn build(
                     m.joint
                 ),
                 &format!(
-                    "no <mimic>, or lock the joint with --lock {}=VALUE (Config::lock) to fix it at a position",
+                    "no <mimic>; or lock the joint with --lock {}=VALUE (Config::lock) to fix it at a position; \
+                     or --mimic independent (Config::mimic) to read it as an ordinary joint",
                     joint.name
                 ),
             ));
