@@ -7,8 +7,10 @@
 
 use std::collections::BTreeSet;
 use std::path::Path;
-use std::process::Command;
 
+mod common;
+
+use common::cargo_offline;
 use dynreg_codegen::generate::GenerateOptions;
 use dynreg_codegen::standalone::{CrateTarget, write_crate};
 use dynreg_codegen::{Config, LoadOptions, Model, dh, sanitize, urdf};
@@ -230,39 +232,16 @@ fn hostile_crate_builds_offline_and_cargo_reads_its_manifest() {
     let model = urdf::from_str(&urdf_text(name), "evil.urdf", &LoadOptions::default()).unwrap();
     let crate_dir = dir.path().join("robot");
     write(&model, &crate_dir);
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let manifest = crate_dir.join("Cargo.toml");
-    let metadata = Command::new(&cargo)
-        .args([
-            "metadata",
-            "--offline",
-            "--format-version",
-            "1",
-            "--no-deps",
-            "--manifest-path",
-        ])
-        .arg(&manifest)
-        .output()
-        .unwrap();
-    assert!(
-        metadata.status.success(),
-        "{}",
-        String::from_utf8_lossy(&metadata.stderr)
+    let target = dir.path().join("target");
+    let json = cargo_offline(
+        &["metadata", "--format-version", "1", "--no-deps"],
+        &manifest,
+        &target,
     );
-    let json = String::from_utf8(metadata.stdout).unwrap();
     assert!(json.contains("\"name\":\"robot-dynamics\""));
     assert!(!json.contains("\"name\":\"evil\""), "{json}");
-    let build = Command::new(&cargo)
-        .args(["build", "--offline", "--quiet", "--manifest-path"])
-        .arg(&manifest)
-        .env("CARGO_TARGET_DIR", dir.path().join("target"))
-        .output()
-        .unwrap();
-    assert!(
-        build.status.success(),
-        "{}",
-        String::from_utf8_lossy(&build.stderr)
-    );
+    cargo_offline(&["build"], &manifest, &target);
 }
 
 #[test]

@@ -3,7 +3,11 @@
 //! crate with a URDF at `robot/my_arm.urdf` (whose robot name differs from
 //! the file name, as `ur5_robot.urdf` holding `ur5` does), and built offline.
 
-use std::process::Command;
+mod common;
+
+use std::path::Path;
+
+use common::cargo_offline;
 
 /// The fenced block of `lang` that follows the line containing `marker`.
 fn block_after(readme: &str, marker: &str, lang: &str) -> String {
@@ -63,19 +67,9 @@ fn readme_firmware_example_builds_as_written() {
         root.join("Cargo.lock"),
     )
     .unwrap();
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let output = Command::new(cargo)
-        .args(["build", "--offline", "--quiet", "--manifest-path"])
-        .arg(root.join("Cargo.toml"))
-        .env(
-            "CARGO_TARGET_DIR",
-            concat!(env!("CARGO_TARGET_TMPDIR"), "/readme-example"),
-        )
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "the README's firmware example does not build:\n{}",
-        String::from_utf8_lossy(&output.stderr)
+    cargo_offline(
+        &["build"],
+        &root.join("Cargo.toml"),
+        Path::new(concat!(env!("CARGO_TARGET_TMPDIR"), "/readme-example")),
     );
 }

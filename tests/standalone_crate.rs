@@ -4,8 +4,6 @@
 
 mod common;
 
-use std::process::Command;
-
 use common::*;
 use dynreg_codegen::generate::GenerateOptions;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
@@ -21,7 +19,7 @@ fn standalone_crate_builds_offline_and_matches_generic() {
         Config::default(),
         TestRng::from_seed(RngAlgorithm::ChaCha, &[42; 32]),
     );
-    let (text, model) = urdf_model_strategy(6)
+    let (_, model) = urdf_model_strategy(6)
         .prop_filter("at least 3 DOF", |(_, m)| m.dof() >= 3)
         .new_tree(&mut runner)
         .unwrap()
@@ -94,19 +92,11 @@ fn standalone_crate_builds_offline_and_matches_generic() {
         ),
     )
     .unwrap();
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let output = Command::new(cargo)
-        .args(["run", "--quiet", "--offline", "--manifest-path"])
-        .arg(checker.join("Cargo.toml"))
-        .env("CARGO_TARGET_DIR", dir.path().join("target"))
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "cargo failed:\n{}\n{text}",
-        String::from_utf8_lossy(&output.stderr)
+    let stdout = cargo_offline(
+        &["run"],
+        &checker.join("Cargo.toml"),
+        &dir.path().join("target"),
     );
-    let stdout = String::from_utf8(output.stdout).unwrap();
     let layout = ParamLayout::new(ParamKind::Ten, false);
     for ((q, qd, qdd), line) in cases.iter().zip(stdout.lines()) {
         let values: Vec<f64> = line

@@ -239,3 +239,28 @@ pub fn states(n: usize, count: usize, seed: u8) -> Vec<(Vec<f64>, Vec<f64>, Vec<
         .map(|_| (draw(-3.0, 3.0, n), draw(-2.0, 2.0, n), draw(-4.0, 4.0, n)))
         .collect()
 }
+
+/// Runs `cargo ARGS --offline --quiet --manifest-path MANIFEST` with its own
+/// target directory (the generated crates are built as firmware users do)
+/// and panics with cargo's messages if it fails; returns its stdout.
+pub fn cargo_offline(
+    args: &[&str],
+    manifest: &std::path::Path,
+    target_dir: &std::path::Path,
+) -> String {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let output = std::process::Command::new(cargo)
+        .args(args)
+        .args(["--offline", "--quiet", "--manifest-path"])
+        .arg(manifest)
+        .env("CARGO_TARGET_DIR", target_dir)
+        .output()
+        .expect("cargo runs");
+    assert!(
+        output.status.success(),
+        "cargo {args:?} failed for {}:\n{}",
+        manifest.display(),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    String::from_utf8(output.stdout).expect("UTF-8 output")
+}
