@@ -4,7 +4,8 @@
 Not part of CI (the product's build and tests are Rust only). Usage:
     python3 tools/crosscheck_pinocchio.py [--random N] [URDF ...]
 Random URDF trees (arbitrary axes, rpy origins, fixed joints, rotated
-inertials, prismatic joints) are generated with a fixed seed. Reports the
+inertials, prismatic joints; with --mimic N also N trees with mimic joints,
+compared with Pinocchio's mimic-aware model) are generated with a fixed seed. Reports the
 worst relative error of tau, Y10, H and g over all models and states.
 """
 import argparse, json, os, subprocess, sys, tempfile
@@ -15,11 +16,12 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DYNREG = os.path.join(ROOT, "target", "release", "dynreg")
 
 
-def random_urdf(rng, n):
+def random_urdf(rng, n, mimic=False):
     def v(a):
         return " ".join(repr(float(x)) for x in a)
     links = ['<link name="root"/>']
     joints = []
+    kinds, mimics = {}, set()
     for k in range(1, n + 1):
         A = rng.uniform(0.01, 1.0, 3)
         A[2] = abs(A[0] - A[1]) + rng.uniform() * (A[0] + A[1] - abs(A[0] - A[1]))
@@ -29,17 +31,27 @@ def random_urdf(rng, n):
         parent = "root" if k == 1 else f"l{rng.integers(1, k)}"
         kind = rng.choice(["revolute", "revolute", "continuous", "prismatic", "fixed"]) if k > 1 else "revolute"
         axis = rng.uniform(-1, 1, 3)
+        extra = ""
+        # Mimic of an earlier independent revolute joint (no chains, which
+        # Pinocchio does not take).
+        masters = [j for j, t in kinds.items() if t == "revolute" and j not in mimics]
+        if mimic and kind in ("revolute", "prismatic") and masters and rng.uniform() < 0.4:
+            master = masters[int(rng.integers(0, len(masters)))]
+            extra = f'<mimic joint="j{master}" multiplier="{rng.uniform(-2, 2)}" offset="{rng.uniform(-0.5, 0.5)}"/>'
+            mimics.add(k)
+        kinds[k] = kind
         joints.append(
             f'<joint name="j{k}" type="{kind}"><parent link="{parent}"/><child link="l{k}"/>'
             f'<origin xyz="{v(rng.uniform(-.5,.5,3))}" rpy="{v(rng.uniform(-3,3,3))}"/><axis xyz="{v(axis)}"/>'
-            f'<limit lower="-3" upper="3" effort="1" velocity="1"/></joint>')
+            f'<limit lower="-3" upper="3" effort="1" velocity="1"/>{extra}</joint>')
     return '<robot name="random">' + "".join(links) + "".join(joints) + "</robot>"
 
 
 def check(path, rng, count):
-    model = pin.buildModelFromUrdf(path)
+    model = pin.buildModelFromUrdf(path, mimic=True)
     data = model.createData()
-    names = [model.names[i] for i in range(1, model.njoints)]
+    is_mimic = [model.joints[i].shortname() == "JointModelMimic" for i in range(1, model.njoints)]
+    names = [model.names[i] for i in range(1, model.njoints) if not is_mimic[i - 1]]
     nv = model.nv
     states = [{"q": rng.uniform(-3, 3, nv).tolist(), "qd": rng.uniform(-2, 2, nv).tolist(),
                "qdd": rng.uniform(-4, 4, nv).tolist()} for _ in range(count)]
@@ -57,24 +69,36 @@ def check(path, rng, count):
     P = np.zeros((nv, nv))
     for i, j in enumerate(order):
         P[j, i] = 1.0  # pin vector = P @ dynreg vector
-    cols = np.concatenate([np.arange(10 * j, 10 * j + 10) for j in order])
+    # Parameter blocks follow all joints (mimics included) in the same order.
+    cols = np.arange(10 * (model.njoints - 1))
     for s in out["states"]:
         theta, qd, qdd = (P @ np.array(s[k]) for k in ("q", "qd", "qdd"))
         q = np.zeros(model.nq)
         for jm in model.joints[1:]:
+            if jm.shortname() == "JointModelMimic":
+                continue
             a = theta[jm.idx_v]
             if jm.nq == 2:  # continuous joint: (cos, sin)
                 q[jm.idx_q:jm.idx_q + 2] = [np.cos(a), np.sin(a)]
             else:
                 q[jm.idx_q] = a
         tau = pin.rnea(model, data, q, qd, qdd)
-        Y = np.atleast_2d(pin.computeJointTorqueRegressor(model, data, q, qd, qdd)).reshape(nv, -1)
-        H = np.atleast_2d(pin.crba(model, data, q)); H = np.triu(H) + np.triu(H, 1).T
+        # Pinocchio's regressor does not take mimic joints: Y10 is compared
+        # on the other models only (dynreg's tests check Y10 θ = τ).
+        Y = None if any(is_mimic) else np.atleast_2d(pin.computeJointTorqueRegressor(model, data, q, qd, qdd)).reshape(nv, -1)
+        if any(is_mimic):
+            # crba's triangle is not complete with mimic joints; H by columns
+            # of the (mimic-aware) rnea instead: H e_k = rnea(q, 0, e_k) - g.
+            g0 = pin.rnea(model, data, q, np.zeros(nv), np.zeros(nv))
+            H = np.column_stack([pin.rnea(model, data, q, np.zeros(nv), e) - g0 for e in np.eye(nv)])
+        else:
+            H = np.atleast_2d(pin.crba(model, data, q)); H = np.triu(H) + np.triu(H, 1).T
         g = pin.computeGeneralizedGravity(model, data, q)
         def rel(a, b):
             return float(np.max(np.abs(a - b)) / max(1.0, np.max(np.abs(b))))
         worst["tau"] = max(worst["tau"], rel(np.array(s["tau"]), P.T @ tau))
-        worst["Y10"] = max(worst["Y10"], rel(np.array(s["Y10"]), (P.T @ Y)[:, cols]))
+        if Y is not None:
+            worst["Y10"] = max(worst["Y10"], rel(np.array(s["Y10"]), (P.T @ Y)[:, cols]))
         worst["H"] = max(worst["H"], rel(np.array(s["H"]), P.T @ H @ P))
         worst["g"] = max(worst["g"], rel(np.array(s["g"]), P.T @ g))
     os.unlink(f.name)
@@ -86,6 +110,7 @@ def main():
     ap.add_argument("urdf", nargs="*")
     ap.add_argument("--random", type=int, default=20)
     ap.add_argument("--states", type=int, default=50)
+    ap.add_argument("--mimic", type=int, default=0, help="random trees with mimic joints")
     args = ap.parse_args()
     rng = np.random.default_rng(2026)
     total = {"tau": 0.0, "Y10": 0.0, "H": 0.0, "g": 0.0}
@@ -95,6 +120,11 @@ def main():
         p = os.path.join(tmp, f"random{k}.urdf")
         with open(p, "w") as f:
             f.write(random_urdf(rng, int(rng.integers(2, 9))))
+        paths.append(p)
+    for k in range(args.mimic):
+        p = os.path.join(tmp, f"mimic{k}.urdf")
+        with open(p, "w") as f:
+            f.write(random_urdf(rng, int(rng.integers(3, 9)), mimic=True))
         paths.append(p)
     for p in paths:
         w = check(p, rng, args.states)

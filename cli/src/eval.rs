@@ -7,7 +7,7 @@ use clap::Args;
 use dynreg_codegen::dynamics::{gravity_torque, mass_matrix};
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::regressor;
-use dynreg_codegen::{Model, rnea};
+use dynreg_codegen::{Model, mimic, rnea};
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
@@ -118,17 +118,26 @@ fn evaluate(
     l10: ParamLayout,
     l16: ParamLayout,
 ) -> Result<serde_json::Value, String> {
-    let tau = rnea::inverse_dynamics(model, &s.q, &s.qd, &s.qdd);
-    let y10 = regressor(model, l10, &s.q, &s.qd, &s.qdd);
-    let y16 = regressor(model, l16, &s.q, &s.qd, &s.qdd);
-    let h = mass_matrix(model, &s.q);
-    let g = gravity_torque(model, &s.q);
+    // Joint space first, then reduced to the coordinates (mimic joints).
+    let (q, qd, qdd) = (
+        mimic::positions(model, &s.q),
+        mimic::rates(model, &s.qd),
+        mimic::rates(model, &s.qdd),
+    );
+    let tau = mimic::reduce(
+        model,
+        rnea::inverse_dynamics(model, &q, &qd, &qdd).as_slice(),
+    );
+    let y10 = mimic::reduce_rows(model, &regressor(model, l10, &q, &qd, &qdd));
+    let y16 = mimic::reduce_rows(model, &regressor(model, l16, &q, &qd, &qdd));
+    let h = mimic::congruence(model, &mass_matrix(model, &q));
+    let g = mimic::reduce(model, gravity_torque(model, &q).as_slice());
     for (name, values) in [
-        ("tau", tau.as_slice()),
+        ("tau", &tau[..]),
         ("Y10", y10.as_slice()),
         ("Y16", y16.as_slice()),
         ("H", h.as_slice()),
-        ("g", g.as_slice()),
+        ("g", &g[..]),
     ] {
         if values.iter().any(|x| !x.is_finite()) {
             return Err(format!(
@@ -138,11 +147,11 @@ fn evaluate(
     }
     Ok(json!({
         "q": s.q, "qd": s.qd, "qdd": s.qdd,
-        "tau": tau.as_slice(),
+        "tau": tau,
         "Y10": rows(&y10),
         "Y16": rows(&y16),
         "H": rows(&h),
-        "g": g.as_slice(),
+        "g": g,
     }))
 }
 
@@ -167,7 +176,7 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
     if args.json {
         let header = json!({
             "model": model.name,
-            "joint_names": model.joint_names(),
+            "joint_names": model.coordinate_names(),
             "param_names10": l10.names(&model),
             "param_names16": l16.names(&model),
             "theta10": theta10.as_slice(),
@@ -182,7 +191,7 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
         );
         let mut count = 0usize;
         for_each_state(args, |s| {
-            s.check(count, model.dof())?;
+            s.check(count, model.nq())?;
             let result = evaluate(&model, &s, count, l10, l16)?;
             let text = serde_json::to_string(&result).map_err(|e| e.to_string())?;
             say_inline!("{}\n    {text}", if count == 0 { "" } else { "," });
@@ -195,15 +204,15 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
     say!(
         "model {} ({} joints: {})",
         dynreg_codegen::sanitize::display(&model.name),
-        model.dof(),
-        dynreg_codegen::sanitize::display(&model.joint_names().join(", "))
+        model.nq(),
+        dynreg_codegen::sanitize::display(&model.coordinate_names().join(", "))
     );
     let names = l10.names(&model);
     let mut count = 0usize;
     for_each_state(args, |s| {
-        s.check(count, model.dof())?;
+        s.check(count, model.nq())?;
         let r = evaluate(&model, &s, count, l10, l16)?;
-        print_state(count, &r, &names, theta10.len(), model.dof());
+        print_state(count, &r, &names, theta10.len(), model.nq());
         count += 1;
         Ok(())
     })

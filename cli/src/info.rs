@@ -19,9 +19,16 @@ pub fn run(args: &ModelArgs) -> Result<(), String> {
         model.gravity.z,
         model.dof()
     );
+    if model.has_mimic() {
+        say!(
+            "{} coordinates (mimic joints follow their masters and have no row)",
+            model.nq()
+        );
+    }
     say!(
         "\njoints (row order of every regressor: depth first, a link's child joints by name, as Pinocchio/KDL/RBDL):"
     );
+    let coupling = model.coupling();
     for (i, j) in model.joints.iter().enumerate() {
         let parent = j
             .parent
@@ -38,6 +45,17 @@ pub fn run(args: &ModelArgs) -> Result<(), String> {
             a.z,
             d(&model.bodies[i].name)
         );
+        if let Some(m) = &j.mimic {
+            let c = coupling[i];
+            say!(
+                "     mimic of '{}' (q = {} · q_{} + {}), row {} of the regressor",
+                d(&m.master),
+                c.multiplier,
+                c.coordinate,
+                c.offset,
+                c.coordinate
+            );
+        }
         if j.rotor_inertia != 0.0 || j.viscous != 0.0 || j.coulomb != 0.0 {
             say!(
                 "     rotor inertia {}, viscous {}, Coulomb {}",

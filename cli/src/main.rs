@@ -75,8 +75,8 @@ pub struct ModelArgs {
     /// Keep a fixed-attached URDF link (payload, tool) as its own parameter block. Repeatable.
     #[arg(long = "separate", value_name = "LINK")]
     pub separate: Vec<String>,
-    /// URDF <mimic> joints: refuse (default) or read as independent joints.
-    #[arg(long, value_enum, default_value = "refuse")]
+    /// URDF <mimic> joints: fold into the master's coordinate (default) or read as independent joints.
+    #[arg(long, value_enum, default_value = "fold")]
     pub mimic: MimicArg,
     /// Gravity in the base frame, m/s² (URDF default 0,0,-9.81; DH tables state their own).
     #[arg(
@@ -91,8 +91,8 @@ pub struct ModelArgs {
 
 #[derive(Clone, Copy, clap::ValueEnum)]
 pub enum MimicArg {
-    /// Refuse mimic joints (lock them, or use `independent`).
-    Refuse,
+    /// q_m = a·q_master + b: no coordinate of its own, its torque row added a times to the master's.
+    Fold,
     /// Mimic joints as ordinary joints with their own coordinate (the coupling ignored).
     Independent,
 }
@@ -114,7 +114,7 @@ impl ModelArgs {
             gravity,
             separate: self.separate.clone(),
             mimic: match self.mimic {
-                MimicArg::Refuse => dynreg_codegen::MimicMode::Refuse,
+                MimicArg::Fold => dynreg_codegen::MimicMode::Fold,
                 MimicArg::Independent => dynreg_codegen::MimicMode::Independent,
             },
         };

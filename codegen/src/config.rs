@@ -122,7 +122,7 @@ impl Config {
         self.set_load(|o| o.gravity = Some(Vector3::from(gravity)))
     }
 
-    /// How URDF `<mimic>` joints are read (default: refused).
+    /// How URDF `<mimic>` joints are read (default: folded).
     pub fn mimic(&mut self, mimic: crate::MimicMode) -> &mut Self {
         self.set_load(|o| o.mimic = mimic)
     }

@@ -337,6 +337,7 @@ pub fn from_str(text: &str, file: &str, options: &LoadOptions) -> Result<Model, 
             viscous: link.viscous,
             coulomb: link.coulomb,
             limits,
+            mimic: None,
         });
         bodies.push(Body {
             name: link_name.clone(),

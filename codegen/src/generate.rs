@@ -10,6 +10,7 @@ use quote::quote;
 use crate::Model;
 use crate::emit::{self, EmitOptions, FunctionSpec, Output, ScalarType};
 use crate::expr::{Graph, Id, Input, OpCounts, Sym};
+use crate::mimic;
 use crate::params::{ParamKind, ParamLayout};
 use crate::regressor_recursive as rr;
 use crate::scalar::Real;
@@ -172,16 +173,28 @@ impl std::error::Error for GenerateError {}
 
 /// The symbolic regressor: graph and the id of every entry (row-major).
 pub fn symbolic_regressor(model: &Model, layout: ParamLayout) -> (Graph, Vec<Vec<Id>>) {
-    let n = model.dof();
+    let n = model.nq();
     Graph::build(|| {
-        let q = Sym::inputs(Input::Q, n);
-        let qd = Sym::inputs(Input::Qd, n);
-        let qdd = Sym::inputs(Input::Qdd, n);
-        let y = rr::regressor_projected(model, layout, &q, &qd, &qdd);
+        let (q, qd, qdd) = state_inputs(model);
+        let y = mimic::reduce_rows(
+            model,
+            &rr::regressor_projected(model, layout, &q, &qd, &qdd),
+        );
         (0..n)
             .map(|i| (0..y.ncols()).map(|k| y[(i, k)].0).collect())
             .collect()
     })
+}
+
+/// `q`, `q̇`, `q̈` of every joint as graph expressions of the coordinate
+/// inputs (mimic joints follow their masters, [`mimic`]).
+pub fn state_inputs(model: &Model) -> (Vec<Sym>, Vec<Sym>, Vec<Sym>) {
+    let n = model.nq();
+    (
+        mimic::positions(model, &Sym::inputs(Input::Q, n)),
+        mimic::rates(model, &Sym::inputs(Input::Qd, n)),
+        mimic::rates(model, &Sym::inputs(Input::Qdd, n)),
+    )
 }
 
 /// θ as graph inputs for the kept columns (`kept[k]` is `theta[k]`) and
@@ -203,14 +216,13 @@ pub fn symbolic_inverse_dynamics(
     let all: Vec<usize> = (0..layout.count(model)).collect();
     let n = model.dof();
     Graph::build(|| {
-        let q = Sym::inputs(Input::Q, n);
-        let (qd, qdd) = if at_rest {
-            (vec![Sym::constant(0.0); n], vec![Sym::constant(0.0); n])
-        } else {
-            (Sym::inputs(Input::Qd, n), Sym::inputs(Input::Qdd, n))
-        };
+        let (q, mut qd, mut qdd) = state_inputs(model);
+        if at_rest {
+            (qd, qdd) = (vec![Sym::constant(0.0); n], vec![Sym::constant(0.0); n]);
+        }
         let theta = theta_inputs(layout.count(model), &all);
-        rr::inverse_dynamics(model, layout, &q, &qd, &qdd, &theta)
+        let tau = rr::inverse_dynamics(model, layout, &q, &qd, &qdd, &theta);
+        mimic::reduce(model, &tau)
             .into_iter()
             .map(|s| s.0)
             .collect()
@@ -238,24 +250,29 @@ pub fn build_symbolic(
     kept: &[usize],
     size_budget: usize,
 ) -> Result<Symbolic, GenerateError> {
-    let n = model.dof();
+    let (n, nq) = (model.dof(), model.nq());
     match form {
         Form::Recursive => {
             let node_limit = size_budget.saturating_mul(NODES_PER_OPERATION);
             let built = Graph::build_limited(node_limit, || {
-                let q = Sym::inputs(Input::Q, n);
-                let qd = Sym::inputs(Input::Qd, n);
-                let qdd = Sym::inputs(Input::Qdd, n);
+                let (q, qd, qdd) = state_inputs(model);
                 let theta = theta_inputs(layout.count(model), kept);
                 let full = rr::regressor_projected(model, layout, &q, &qd, &qdd);
-                let y: Vec<Vec<Id>> = (0..n)
+                let full = mimic::reduce_rows(model, &full);
+                let y: Vec<Vec<Id>> = (0..nq)
                     .map(|i| kept.iter().map(|&k| full[(i, k)].0).collect())
                     .collect();
-                let s = Sym::inputs(Input::S, n);
+                let s = mimic::rates(model, &Sym::inputs(Input::S, nq));
                 let yts = rr::regressor_transpose_times(model, layout, &q, &qd, &qdd, &s);
-                let tau = rr::inverse_dynamics(model, layout, &q, &qd, &qdd, &theta);
+                let tau = mimic::reduce(
+                    model,
+                    &rr::inverse_dynamics(model, layout, &q, &qd, &qdd, &theta),
+                );
                 let zero = vec![Sym::constant(0.0); n];
-                let gravity = rr::inverse_dynamics(model, layout, &q, &zero, &zero, &theta);
+                let gravity = mimic::reduce(
+                    model,
+                    &rr::inverse_dynamics(model, layout, &q, &zero, &zero, &theta),
+                );
                 (
                     y,
                     kept.iter().map(|&k| yts[k].0).collect::<Vec<Id>>(),
@@ -379,15 +396,15 @@ pub fn symbolic_slotine_li(
 }
 
 fn slotine_li_roots(model: &Model, layout: ParamLayout, kept: &[usize]) -> Vec<Vec<Id>> {
-    let n = model.dof();
+    let n = model.nq();
     {
-        let q = Sym::inputs(Input::Q, n);
-        let qd = Sym::inputs(Input::Qd, n);
-        let qd_ref = Sym::inputs(Input::QdRef, n);
-        let qdd_ref = Sym::inputs(Input::QddRef, n);
+        let (q, qd, _) = state_inputs(model);
+        let qd_ref = mimic::rates(model, &Sym::inputs(Input::QdRef, n));
+        let qdd_ref = mimic::rates(model, &Sym::inputs(Input::QddRef, n));
         let y = crate::regressor_slotine_li::regressor_slotine_li(
             model, layout, &q, &qd, &qd_ref, &qdd_ref,
         );
+        let y = mimic::reduce_rows(model, &y);
         (0..n)
             .map(|i| kept.iter().map(|&k| y[(i, k)].0).collect())
             .collect()
@@ -437,10 +454,10 @@ pub fn select_columns(
     let mut dropped = Vec::new();
     for k in 0..count {
         let column = |row: usize| y[row][k];
-        let structural = (0..model.dof()).all(|r| graph.constant(column(r)) == Some(0.0));
+        let structural = (0..model.nq()).all(|r| graph.constant(column(r)) == Some(0.0));
         let vanishes = samples
             .iter()
-            .all(|s| (0..model.dof()).all(|r| s[r * count + k].abs() <= 1e-13 * scale));
+            .all(|s| (0..model.nq()).all(|r| s[r * count + k].abs() <= 1e-13 * scale));
         let reason = if structural {
             Some(STRUCTURAL)
         } else if vanishes {
@@ -493,7 +510,7 @@ fn module_source_exact(
     options: &GenerateOptions,
 ) -> Result<(String, Stats), GenerateError> {
     let layout = ParamLayout::new(options.params, options.drive);
-    let n = model.dof();
+    let n = model.nq();
     let scalar = options.scalar;
     let t = scalar.ident();
     let estimate = estimated_operations(model, layout, options.form);
@@ -721,7 +738,7 @@ fn module_source_exact(
         )
     });
 
-    let joint_names = model.joint_names();
+    let joint_names = model.coordinate_names();
     let all_names = layout.names(model);
     let all_theta = layout.nominal(model);
     let param_names: Vec<&String> = kept.iter().map(|&k| &all_names[k]).collect();

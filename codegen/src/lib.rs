@@ -12,6 +12,7 @@ pub mod expr;
 pub mod generate;
 pub mod kinematics;
 pub mod lock;
+pub mod mimic;
 pub mod model;
 pub mod params;
 pub mod regressor_closed_form;
@@ -53,11 +54,10 @@ pub struct LoadOptions {
 /// How URDF `<mimic>` joints are read.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum MimicMode {
-    /// Refused with a message (lock the joint, or read it as independent):
-    /// folding `q_m = a·q_master + b` into the reduced coordinates is not
-    /// implemented yet.
+    /// Folded: `q_m = a·q_master + b`, no coordinate, row or `q` entry of
+    /// their own ([`mimic`]), as Pinocchio's mimic-aware models.
     #[default]
-    Refuse,
+    Fold,
     /// Mimic joints are ordinary joints with their own coordinate, row and
     /// column, as most URDF parsers read them (the coupling is ignored).
     Independent,
@@ -74,7 +74,7 @@ impl LoadOptions {
             // Only a non-default mode changes the hash, so existing
             // content hashes (and golden files) stay as they were.
             match self.mimic {
-                MimicMode::Refuse => "",
+                MimicMode::Fold => "",
                 MimicMode::Independent => "|mimic=independent",
             }
         )

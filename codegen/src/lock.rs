@@ -36,7 +36,66 @@ pub fn apply(mut model: Model, locks: &[(String, f64)], file: &str) -> Result<Mo
         }
         lock_joint(&mut model, k, *value);
     }
+    resolve_mimics(&mut model, locks, file)?;
     finish(model, file)
+}
+
+/// Checks every mimic's master and locks the followers of locked joints
+/// (`q = a·v + b` for a master locked at `v`, through chains), then refuses
+/// cycles. A master that is fixed or absent is an error.
+fn resolve_mimics(
+    model: &mut Model,
+    locks: &[(String, f64)],
+    file: &str,
+) -> Result<(), ModelError> {
+    let mut locked: Vec<(String, f64)> = locks.to_vec();
+    while let Some((k, value)) = follower_of_locked(model, &locked, file)? {
+        locked.push((model.joints[k].name.clone(), value));
+        lock_joint(model, k, value);
+    }
+    for (k, joint) in model.joints.iter().enumerate() {
+        let mut at = k;
+        for _ in 0..=model.joints.len() {
+            match &model.joints[at].mimic {
+                Some(m) => at = model.joint_index(&m.master).unwrap_or(at),
+                None => break,
+            }
+            if at == k {
+                return Err(ModelError::new(
+                    file,
+                    format!("joint '{}' <mimic>", joint.name),
+                    "the mimic chain through it returns to it (a cycle)",
+                    "mimic chains that end at an independent joint",
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The first mimic joint whose master is not moving: `Some` with its lock
+/// position if the master is locked, an error if it is fixed or absent.
+fn follower_of_locked(
+    model: &Model,
+    locked: &[(String, f64)],
+    file: &str,
+) -> Result<Option<(usize, f64)>, ModelError> {
+    for (k, joint) in model.joints.iter().enumerate() {
+        let Some(m) = &joint.mimic else { continue };
+        if model.joint_index(&m.master).is_some() {
+            continue;
+        }
+        return match locked.iter().find(|(name, _)| *name == m.master) {
+            Some((_, v)) => Ok(Some((k, m.multiplier * v + m.offset))),
+            None => Err(ModelError::new(
+                file,
+                format!("joint '{}' <mimic joint=\"{}\">", joint.name, m.master),
+                format!("'{}' is not a moving joint of this robot", m.master),
+                "the name of a revolute, continuous or prismatic joint (or lock both joints)",
+            )),
+        };
+    }
+    Ok(None)
 }
 
 fn lock_joint(model: &mut Model, k: usize, value: f64) {

@@ -117,6 +117,18 @@ pub struct Joint {
     pub coulomb: f64,
     /// Position limits `(lower, upper)` if the source gives them.
     pub limits: Option<(f64, f64)>,
+    /// URDF `<mimic>`: this joint follows another and has no coordinate of
+    /// its own ([`crate::mimic`]).
+    pub mimic: Option<Mimic>,
+}
+
+/// `q = multiplier · q_master + offset`: a joint driven by another.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mimic {
+    /// Name of the joint followed (itself possibly a mimic).
+    pub master: String,
+    pub multiplier: f64,
+    pub offset: f64,
 }
 
 impl Joint {
@@ -209,7 +221,8 @@ pub struct Model {
 }
 
 impl Model {
-    /// Number of moving joints.
+    /// Number of moving joints (mimic joints included; the generalised
+    /// coordinates are [`Model::nq`]).
     pub fn dof(&self) -> usize {
         self.joints.len()
     }

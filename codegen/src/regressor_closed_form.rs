@@ -268,11 +268,13 @@ pub fn closed_form_with(
     kept: &[usize],
     node_limit: usize,
 ) -> Result<ClosedForm, usize> {
-    let n = model.dof();
+    // Rows and derivatives are in the coordinates: with mimic joints, the
+    // Lagrangian of the joint motion expressed in them (crate::mimic).
+    let n = model.nq();
     let count = layout.count(model);
     let (graph, result) = Graph::build(|| {
-        let q = Sym::inputs(Input::Q, n);
-        let qd = Sym::inputs(Input::Qd, n);
+        let (q, qd, _) = crate::generate::state_inputs(model);
+        let joint_qd = qd.clone();
         let theta = crate::generate::theta_inputs(count, kept);
         let c = coefficients(model, layout, &q, &qd);
         Sym::with_graph(|g| {
@@ -294,10 +296,15 @@ pub fn closed_form_with(
                 }
             }
             if layout.drive {
-                for (i, row) in y.iter_mut().enumerate() {
-                    let c0 = layout.drive_offset(model, i);
-                    row[c0 + 1] = g.input(Input::Qd, i as u32);
-                    row[c0 + 2] = g.sign(row[c0 + 1]);
+                // Friction F_v q̇_j + F_c sign(q̇_j) of joint j acts on its
+                // coordinate with the multiplier (generalised force).
+                for (j, c) in model.coupling().iter().enumerate() {
+                    let c0 = layout.drive_offset(model, j);
+                    let a = g.constant_node(c.multiplier);
+                    let rate = joint_qd[j].0;
+                    let sign = g.sign(rate);
+                    y[c.coordinate][c0 + 1] = g.mul(a, rate);
+                    y[c.coordinate][c0 + 2] = g.mul(a, sign);
                 }
             }
             let dot = |g: &mut Graph, terms: &mut dyn Iterator<Item = (Id, Id)>| {
@@ -339,10 +346,13 @@ pub fn closed_form_with(
                     let mut tau_r = g.sub(dt, dq);
                     tau_r = g.add(tau_r, gravity[r]);
                     if layout.drive {
-                        let c0 = layout.drive_offset(model, r);
-                        for (col, rate) in [(c0 + 1, y[r][c0 + 1]), (c0 + 2, y[r][c0 + 2])] {
-                            let term = g.mul(theta[col].0, rate);
-                            tau_r = g.add(tau_r, term);
+                        let joints = model.coupling().into_iter().enumerate();
+                        for (j, _) in joints.filter(|(_, c)| c.coordinate == r) {
+                            let c0 = layout.drive_offset(model, j);
+                            for col in [c0 + 1, c0 + 2] {
+                                let term = g.mul(theta[col].0, y[r][col]);
+                                tau_r = g.add(tau_r, term);
+                            }
                         }
                     }
                     tau_r

@@ -9,8 +9,8 @@
 //! Revolute, continuous and prismatic joints become moving joints; fixed and
 //! locked joints are merged exactly into their parent body (mass, centre of
 //! mass, inertia) and recorded. Floating, planar and spherical joints are
-//! rejected, and so are `<mimic>` joints unless locked or read as
-//! independent joints ([`crate::MimicMode`]).
+//! rejected. `<mimic>` joints are folded into reduced coordinates
+//! ([`crate::mimic`]) or read as independent joints ([`crate::MimicMode`]).
 
 use std::collections::HashMap;
 
@@ -19,7 +19,7 @@ use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 use crate::LoadOptions;
 use crate::error::{ModelError, check};
 use crate::model::{
-    Attachment, Body, Frame, Joint, JointKind, MergedLink, Model, RigidInertia, fingerprint,
+    Attachment, Body, Frame, Joint, JointKind, MergedLink, Mimic, Model, RigidInertia, fingerprint,
 };
 
 /// Default gravity for URDF input, which carries none: `[0, 0, −9.81]` m/s².
@@ -129,6 +129,17 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<(RigidInertia, Option<String>), 
         inertia_com: tensor,
     };
     Ok((local.transformed(&pose(&inertial.origin)), warning))
+}
+
+fn mimic_of(m: &urdf_rs::Mimic) -> Result<Mimic, String> {
+    let multiplier = m.multiplier.unwrap_or(1.0);
+    let offset = m.offset.unwrap_or(0.0);
+    check::finite(&[multiplier, offset])?;
+    Ok(Mimic {
+        master: m.joint.clone(),
+        multiplier,
+        offset,
+    })
 }
 
 /// The direction of a finite vector, normalised without overflow or
@@ -243,7 +254,6 @@ fn build(
         }
     };
 
-    let locked = |name: &str| options.locks.iter().any(|(n, _)| n == name);
     let gravity = options.gravity.unwrap_or(Vector3::from(DEFAULT_GRAVITY));
     let mut warnings = Vec::new();
     let mut inertias = Vec::with_capacity(robot.links.len());
@@ -294,21 +304,18 @@ fn build(
                 ));
             }
         };
-        let refuse_mimic = options.mimic == crate::MimicMode::Refuse && !locked(&joint.name);
-        if let Some(m) = joint.mimic.as_ref().filter(|_| refuse_mimic) {
-            return Err(err(
-                here,
-                format!(
-                    "is a <mimic> of joint '{}', which dynreg does not fold into the regressor",
-                    m.joint
-                ),
-                &format!(
-                    "no <mimic>; or lock the joint with --lock {}=VALUE (Config::lock) to fix it at a position; \
-                     or --mimic independent (Config::mimic) to read it as an ordinary joint",
-                    joint.name
-                ),
-            ));
-        }
+        let mimic = match (&joint.mimic, options.mimic) {
+            (Some(m), crate::MimicMode::Fold) if kind.is_some() => {
+                Some(mimic_of(m).map_err(|e| {
+                    err(
+                        here.clone(),
+                        format!("<mimic>: {e}"),
+                        "a finite multiplier and offset",
+                    )
+                })?)
+            }
+            _ => None,
+        };
         let axis = match kind {
             Some(_) => {
                 let a = Vector3::from(joint.axis.xyz.0);
@@ -366,6 +373,7 @@ fn build(
                     viscous,
                     coulomb,
                     limits,
+                    mimic,
                 });
                 bodies.push(Body {
                     name: joint.child.link.clone(),
