@@ -18,6 +18,10 @@ fn main() {
         config.model(file).module(module);
     }
     config
+        .model("models/gripper_mimic.urdf")
+        .module("gripper_mimic")
+        .drive(true);
+    config
         .model("models/puma560.toml")
         .module("puma560_f32")
         .scalar(ScalarType::F32);

@@ -38,6 +38,9 @@ generated! {
     puma_planar_235,
     /// A 7-DOF arm with KUKA LBR iiwa-like geometry (benchmarks, tests).
     kuka_like_7dof,
+    /// A 3-DOF arm with a mimic wrist and a mimic gripper finger (folded:
+    /// 3 coordinates), with drive columns.
+    gripper_mimic,
     /// PUMA 560, closed (Lagrangian) form, identically zero columns dropped.
     puma560_closed,
     /// Worked example, closed form.

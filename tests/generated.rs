@@ -9,7 +9,7 @@ use dynreg_codegen::expr::Input;
 use dynreg_codegen::generate::{symbolic_inverse_dynamics, symbolic_regressor};
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::regressor;
-use dynreg_codegen::{Model, rnea};
+use dynreg_codegen::{Model, mimic, rnea};
 use proptest::prelude::*;
 
 const STATES: usize = 2000;
@@ -25,7 +25,7 @@ macro_rules! check_module {
             let model = if $drive { model } else { model.rigid_only() };
             let layout = ParamLayout::new($kind, $drive);
             assert_eq!(generated::NUM_PARAMS, layout.count(&model));
-            assert_eq!(generated::JOINT_NAMES.to_vec(), model.joint_names());
+            assert_eq!(generated::JOINT_NAMES.to_vec(), model.coordinate_names());
             assert_eq!(generated::PARAM_NAMES.to_vec(), layout.names(&model));
             let theta = layout.nominal(&model);
             assert_eq!(generated::THETA_NOMINAL.as_slice(), theta.as_slice());
@@ -38,7 +38,15 @@ macro_rules! check_module {
                 );
                 let mut y = [[f64::NAN; generated::NUM_PARAMS]; N];
                 generated::regressor(&qa, &qda, &qdda, &mut y);
-                let generic = regressor(&model, layout, &q, &qd, &qdd);
+                // The generic code runs in joint space; mimic joints (if
+                // any) are expanded and their rows folded (identity otherwise).
+                let (qj, qdj, qddj) = (
+                    mimic::positions(&model, &q),
+                    mimic::rates(&model, &qd),
+                    mimic::rates(&model, &qdd),
+                );
+                let generic =
+                    mimic::reduce_rows(&model, &regressor(&model, layout, &qj, &qdj, &qddj));
                 for i in 0..N {
                     for k in 0..generated::NUM_PARAMS {
                         // The pattern is conservative: outside it both are exactly 0.
@@ -62,8 +70,16 @@ macro_rules! check_module {
                 let qd_ref: [f64; N] = std::array::from_fn(|i| 0.6 * qd[i] + 0.2 * q[i]);
                 let mut y_sl = [[f64::NAN; generated::NUM_PARAMS]; N];
                 generated::slotine_li_regressor(&qa, &qda, &qd_ref, &qdda, &mut y_sl);
-                let generic_sl = dynreg_codegen::regressor_slotine_li::regressor_slotine_li(
-                    &model, layout, &q, &qd, &qd_ref, &qdd,
+                let generic_sl = mimic::reduce_rows(
+                    &model,
+                    &dynreg_codegen::regressor_slotine_li::regressor_slotine_li(
+                        &model,
+                        layout,
+                        &qj,
+                        &qdj,
+                        &mimic::rates(&model, &qd_ref),
+                        &qddj,
+                    ),
                 );
                 let flat_sl: Vec<f64> = (0..generated::NUM_PARAMS)
                     .flat_map(|k| (0..N).map(move |i| (i, k)))
@@ -79,19 +95,26 @@ macro_rules! check_module {
                 let mut tau = [0.0; N];
                 let theta_arr: [f64; generated::NUM_PARAMS] = theta.as_slice().try_into().unwrap();
                 generated::inverse_dynamics(&qa, &qda, &qdda, &theta_arr, &mut tau);
-                let oracle = rnea::inverse_dynamics(&model, &q, &qd, &qdd);
-                worst = worst.max(rel_err_slice(&tau, oracle.as_slice()));
+                let oracle = mimic::inverse_dynamics(&model, &q, &qd, &qdd);
+                worst = worst.max(rel_err_slice(&tau, &oracle));
                 let mut g = [0.0; N];
                 generated::gravity(&qa, &theta_arr, &mut g);
                 let zero = vec![0.0; N];
-                let g_oracle = rnea::inverse_dynamics(&model, &q, &zero, &zero);
-                worst = worst.max(rel_err_slice(&g, g_oracle.as_slice()));
+                let g_oracle = mimic::inverse_dynamics(&model, &q, &zero, &zero);
+                worst = worst.max(rel_err_slice(&g, &g_oracle));
             }
             assert!(worst < TOL, "worst relative error {worst:e}");
         }
     };
 }
 
+check_module!(
+    gripper_mimic,
+    gripper_mimic,
+    "gripper_mimic.urdf",
+    ParamKind::Ten,
+    true
+);
 check_module!(puma560, puma560, "puma560.toml", ParamKind::Ten, false);
 check_module!(
     puma560_p16,

@@ -153,28 +153,19 @@ fn gripper(mimic: bool) -> String {
 
 #[test]
 fn gripper_with_mimic_and_locked_fingers() {
-    let err = urdf::from_str(&gripper(true), "gripper.urdf", &LoadOptions::default()).unwrap_err();
-    let text = err.to_string();
-    assert!(
-        text.contains("gripper.urdf")
-            && text.contains("finger_r_joint")
-            && text.contains("--lock finger_r_joint="),
-        "{text}"
-    );
-    assert!(text.contains("--mimic independent"), "{text}");
+    // Folded by default: finger_r follows finger_l and has no coordinate.
+    let folded = parse(&gripper(true), &[]);
+    assert_eq!(folded.coordinate_names(), ["shoulder", "finger_l_joint"]);
     let independent = LoadOptions {
         mimic: dynreg_codegen::MimicMode::Independent,
         ..LoadOptions::default()
     };
     let read = urdf::from_str(&gripper(true), "gripper.urdf", &independent).unwrap();
     assert_eq!(
-        read.joint_names(),
+        read.coordinate_names(),
         parse(&gripper(false), &[]).joint_names()
     );
-    assert_ne!(
-        read.content_hash,
-        parse(&gripper(true), &[("finger_r_joint", 0.0)]).content_hash
-    );
+    assert_ne!(read.content_hash, folded.content_hash);
     let locks = [("finger_l_joint", 0.03), ("finger_r_joint", 0.03)];
     let locked = parse(&gripper(true), &locks);
     assert_eq!(locked.joint_names(), ["shoulder"]);

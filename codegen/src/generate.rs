@@ -189,11 +189,21 @@ pub fn symbolic_regressor(model: &Model, layout: ParamLayout) -> (Graph, Vec<Vec
 /// `q`, `q̇`, `q̈` of every joint as graph expressions of the coordinate
 /// inputs (mimic joints follow their masters, [`mimic`]).
 pub fn state_inputs(model: &Model) -> (Vec<Sym>, Vec<Sym>, Vec<Sym>) {
+    let (q, qd) = position_velocity_inputs(model);
+    (
+        q,
+        qd,
+        mimic::rates(model, &Sym::inputs(Input::Qdd, model.nq())),
+    )
+}
+
+/// `q` and `q̇` of every joint as in [`state_inputs`], for functions that
+/// take no `q̈` (no unused input node, so node numbering stays stable).
+pub fn position_velocity_inputs(model: &Model) -> (Vec<Sym>, Vec<Sym>) {
     let n = model.nq();
     (
         mimic::positions(model, &Sym::inputs(Input::Q, n)),
         mimic::rates(model, &Sym::inputs(Input::Qd, n)),
-        mimic::rates(model, &Sym::inputs(Input::Qdd, n)),
     )
 }
 
@@ -398,7 +408,7 @@ pub fn symbolic_slotine_li(
 fn slotine_li_roots(model: &Model, layout: ParamLayout, kept: &[usize]) -> Vec<Vec<Id>> {
     let n = model.nq();
     {
-        let (q, qd, _) = state_inputs(model);
+        let (q, qd) = position_velocity_inputs(model);
         let qd_ref = mimic::rates(model, &Sym::inputs(Input::QdRef, n));
         let qdd_ref = mimic::rates(model, &Sym::inputs(Input::QddRef, n));
         let y = crate::regressor_slotine_li::regressor_slotine_li(
