@@ -232,8 +232,7 @@ impl Config {
             }
             let model = crate::load_model(&entry.path, &entry.options)?;
             let (text, stats) = module_source(&model, &entry.generate)?;
-            let total =
-                stats.regressor.total() + stats.inverse_dynamics.total() + stats.gravity.total();
+            let total = stats.total_operations();
             if total > self.warn_operations && self.rerun_if_changed {
                 println!(
                     "cargo:warning=dynreg: model '{}' generates {total} operations ({} bytes of source); compile times grow with it",

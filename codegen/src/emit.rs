@@ -29,7 +29,6 @@ impl ScalarType {
         }
     }
 
-    /// A literal of this type (negative values parenthesised).
     /// Whether `x` is a finite value of this type (what [`Self::literal`]
     /// can write).
     pub fn represents(self, x: f64) -> bool {
@@ -39,7 +38,8 @@ impl ScalarType {
         }
     }
 
-    /// `x` as a literal; `x` must be [representable](Self::represents).
+    /// `x` as a literal of this type (negative values parenthesised); `x`
+    /// must be [representable](Self::represents).
     pub fn literal(self, x: f64) -> TokenStream {
         let lit = match self {
             ScalarType::F64 => Literal::f64_unsuffixed(x.abs()),
@@ -76,8 +76,6 @@ pub struct FunctionSpec<'a> {
     pub inputs: &'a [Input],
     /// The input arrays' types, in the order of `inputs`.
     pub input_types: &'a [TokenStream],
-    /// Statements run before the outputs are written (e.g. zero-filling).
-    pub prelude: TokenStream,
     pub outputs: Vec<Output>,
 }
 
@@ -264,7 +262,6 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
     let name = format_ident!("{}", spec.name);
     let doc = &spec.doc;
     let params = &spec.params;
-    let prelude = &spec.prelude;
     let chunk = options.max_statements_per_fn.max(1);
 
     if statements.len() <= chunk {
@@ -283,7 +280,6 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
             #[doc = #doc]
             #[allow(unused_variables, clippy::all)]
             pub fn #name(#params) {
-                #prelude
                 #(#lets)*
                 #(#writes)*
             }
@@ -367,7 +363,6 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
         #[doc = #doc]
         #[allow(unused_variables, clippy::all)]
         pub fn #name(#params) {
-            #prelude
             let mut scratch = [#zero; #scratch_len];
             #(#calls)*
             #(#writes)*

@@ -3,13 +3,16 @@
 //! dynamics and regressors used as the oracle, and the symbolic generator
 //! that emits unrolled, allocation-free Rust.
 
+pub mod columns;
 pub mod config;
 pub mod dh;
 pub mod dynamics;
 pub mod emit;
+pub mod emit_module;
 pub mod error;
 pub mod expr;
 pub mod generate;
+pub mod inputs;
 pub mod kinematics;
 pub mod lock;
 pub mod mimic;
@@ -22,6 +25,8 @@ pub mod rnea;
 pub mod sanitize;
 pub mod scalar;
 pub mod standalone;
+pub mod stats;
+pub mod symbolic;
 pub mod urdf;
 
 use std::path::Path;

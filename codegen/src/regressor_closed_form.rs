@@ -273,9 +273,9 @@ pub fn closed_form_with(
     let n = model.nq();
     let count = layout.count(model);
     let (graph, result) = Graph::build(|| {
-        let (q, qd) = crate::generate::position_velocity_inputs(model);
+        let (q, qd) = crate::inputs::position_velocity_inputs(model);
         let joint_qd = qd.clone();
-        let theta = crate::generate::theta_inputs(count, kept);
+        let theta = crate::inputs::theta_inputs(count, kept);
         let c = coefficients(model, layout, &q, &qd);
         Sym::with_graph(|g| {
             let mut cache = HashMap::new();

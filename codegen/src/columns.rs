@@ -1,0 +1,87 @@
+//! Which columns of `Y` a generated module keeps: all, the nonzero ones,
+//! or also without nominally zero parameters (the thesis's point-mass
+//! [2.70] and COM-on-an-axis [2.71]–[2.80] reductions), each dropped
+//! column with its reason.
+
+use crate::Model;
+use crate::params::ParamLayout;
+use crate::symbolic::symbolic_regressor;
+
+/// Column policy of the emitted regressor.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Columns {
+    /// The full layout.
+    Full,
+    /// Drop columns that are identically zero for this model.
+    NonZero,
+    /// Also drop columns whose nominal parameter is zero: the point-mass
+    /// [2.70] and principal-axes / COM-on-an-axis [2.71]–[2.80] reductions.
+    Reduced,
+}
+
+/// A dropped column and why.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DroppedColumn {
+    pub name: String,
+    pub reason: &'static str,
+}
+
+const STRUCTURAL: &str = "structurally zero: the parameter cannot act on any joint of this model";
+const VANISHES: &str = "identically zero: it vanishes at every state (checked at 8 random states), e.g. a mass moment along the only axis that moves the body";
+const NOMINAL: &str = "nominal value 0 in the model (point mass [2.70], COM on an axis or principal axes [2.71]-[2.80])";
+
+/// Classifies the columns of `Y` for `policy`: kept indices and dropped
+/// columns with reasons.
+pub fn select_columns(
+    model: &Model,
+    layout: ParamLayout,
+    policy: Columns,
+) -> (Vec<usize>, Vec<DroppedColumn>) {
+    let count = layout.count(model);
+    if policy == Columns::Full {
+        return ((0..count).collect(), Vec::new());
+    }
+    let (graph, y) = symbolic_regressor(model, layout);
+    // Deterministic, well-spread states (no two joints in phase).
+    let samples: Vec<Vec<f64>> = (0..8)
+        .map(|s| {
+            let values = graph.evaluate(|kind, i| {
+                let x = f64::from(i) * 1.618 + f64::from(s) * 2.414 + kind as u8 as f64 * 0.577;
+                (x * 12.9898).sin() * 2.5
+            });
+            y.iter().flatten().map(|&id| values[id as usize]).collect()
+        })
+        .collect();
+    let scale = samples
+        .iter()
+        .flatten()
+        .fold(1e-300f64, |m, x| m.max(x.abs()));
+    let names = layout.names(model);
+    let nominal = layout.nominal(model);
+    let mut kept = Vec::new();
+    let mut dropped = Vec::new();
+    for k in 0..count {
+        let column = |row: usize| y[row][k];
+        let structural = (0..model.nq()).all(|r| graph.constant(column(r)) == Some(0.0));
+        let vanishes = samples
+            .iter()
+            .all(|s| (0..model.nq()).all(|r| s[r * count + k].abs() <= 1e-13 * scale));
+        let reason = if structural {
+            Some(STRUCTURAL)
+        } else if vanishes {
+            Some(VANISHES)
+        } else if policy == Columns::Reduced && nominal[k] == 0.0 {
+            Some(NOMINAL)
+        } else {
+            None
+        };
+        match reason {
+            Some(reason) => dropped.push(DroppedColumn {
+                name: names[k].clone(),
+                reason,
+            }),
+            None => kept.push(k),
+        }
+    }
+    (kept, dropped)
+}

@@ -1,0 +1,535 @@
+//! The generated module of one model, table-driven in the manner of
+//! `prost-build`'s code generator: [`function_table`] lists every generated
+//! function as one [`GeneratedFunction`] (name, doc, input arrays, graph,
+//! output array); parameters, types, operation counts, statistics and the
+//! emitted code all follow from the entry. Adding a generated function is
+//! one entry here plus its algorithm in [`crate::symbolic`].
+
+use std::fmt::Write as _;
+
+use proc_macro2::{Ident, Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::Model;
+use crate::columns::{Columns, DroppedColumn, select_columns};
+use crate::emit::{self, EmitOptions, FunctionSpec, Output, ScalarType};
+use crate::expr::{Graph, Id, Input, OpCounts};
+use crate::generate::{Form, GenerateError, GenerateOptions};
+use crate::params::{ParamKind, ParamLayout};
+use crate::stats::{FunctionStats, Stats};
+use crate::symbolic::{self, Symbolic};
+
+/// The length of a generated array: `DOF` or `NUM_PARAMS`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Len {
+    Dof,
+    Params,
+}
+
+impl Len {
+    fn of(input: Input) -> Len {
+        match input {
+            Input::Theta => Len::Params,
+            _ => Len::Dof,
+        }
+    }
+
+    fn tokens(self) -> TokenStream {
+        match self {
+            Len::Dof => quote!(DOF),
+            Len::Params => quote!(NUM_PARAMS),
+        }
+    }
+}
+
+/// The array a generated function writes, every entry of it.
+enum OutputArray<'g> {
+    /// `name: &mut [T; len]`.
+    Vector {
+        name: &'static str,
+        len: Len,
+        values: &'g [Id],
+    },
+    /// `name: &mut [[T; cols]; DOF]`, row-major values.
+    Matrix {
+        name: &'static str,
+        cols: Len,
+        values: &'g [Vec<Id>],
+    },
+}
+
+impl OutputArray<'_> {
+    fn roots(&self) -> Vec<Id> {
+        match self {
+            OutputArray::Vector { values, .. } => values.to_vec(),
+            OutputArray::Matrix { values, .. } => values.iter().flatten().copied().collect(),
+        }
+    }
+
+    fn parameter(&self, t: &Ident) -> TokenStream {
+        match self {
+            OutputArray::Vector { name, len, .. } => {
+                let (name, len) = (format_ident!("{name}"), len.tokens());
+                quote!(#name: &mut [#t; #len])
+            }
+            OutputArray::Matrix { name, cols, .. } => {
+                let (name, cols) = (format_ident!("{name}"), cols.tokens());
+                quote!(#name: &mut [[#t; #cols]; DOF])
+            }
+        }
+    }
+
+    /// One assignment per entry (structural zeros as literal zeros).
+    fn outputs(&self) -> Vec<Output> {
+        let index = Literal::usize_unsuffixed;
+        match self {
+            OutputArray::Vector { name, values, .. } => {
+                let target = format_ident!("{name}");
+                values
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &value)| {
+                        let i = index(i);
+                        Output {
+                            target: quote!(#target[#i]),
+                            value,
+                        }
+                    })
+                    .collect()
+            }
+            OutputArray::Matrix { name, values, .. } => {
+                let target = format_ident!("{name}");
+                let cells = values.iter().enumerate().flat_map(|(i, row)| {
+                    row.iter().enumerate().map(move |(k, &value)| (i, k, value))
+                });
+                cells
+                    .map(|(i, k, value)| {
+                        let (i, k) = (index(i), index(k));
+                        Output {
+                            target: quote!(#target[#i][#k]),
+                            value,
+                        }
+                    })
+                    .collect()
+            }
+        }
+    }
+}
+
+/// One generated function: everything emission needs.
+struct GeneratedFunction<'g> {
+    name: &'static str,
+    /// What it computes; the operation count is appended.
+    doc: String,
+    /// Its input arrays, in parameter order (the output comes last).
+    inputs: &'static [Input],
+    graph: &'g Graph,
+    output: OutputArray<'g>,
+}
+
+/// The Slotine–Li regressor's graph, built apart from the others.
+struct SlotineLi {
+    graph: Graph,
+    y: Vec<Vec<Id>>,
+}
+
+/// Every generated function of a module, in emission order.
+fn function_table<'g>(
+    sym: &'g Symbolic,
+    slotine_li: &'g SlotineLi,
+    form: Form,
+) -> Vec<GeneratedFunction<'g>> {
+    use Input::{Q, Qd, QdRef, Qdd, QddRef, S, Theta};
+    let form_doc = match form {
+        Form::Recursive => "thesis Algorithm 2.1",
+        Form::Closed => "closed form, Lagrangian route [2.36]",
+    };
+    let graph = &sym.graph;
+    let mut table = vec![
+        GeneratedFunction {
+            name: "regressor",
+            doc: format!(
+                " The regressor `Y(q, q̇, q̈)` ({form_doc}): `τ = Y θ` for any θ in the layout of\n \
+                 [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included)."
+            ),
+            inputs: &[Q, Qd, Qdd],
+            graph,
+            output: OutputArray::Matrix {
+                name: "y",
+                cols: Len::Params,
+                values: &sym.y,
+            },
+        },
+        GeneratedFunction {
+            name: "regressor_transpose_times",
+            doc: " The adaptation product `Y(q, q̇, q̈)ᵀ s` (O(n): `s` propagated outward like a\n \
+                  joint velocity, no `Y` formed), written to every entry of `out`."
+                .into(),
+            inputs: &[Q, Qd, Qdd, S],
+            graph,
+            output: OutputArray::Vector {
+                name: "out",
+                len: Len::Params,
+                values: &sym.y_transpose_s,
+            },
+        },
+        GeneratedFunction {
+            name: "slotine_li_regressor",
+            doc:
+                " The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`\n \
+                  with `Ḣ − 2C` skew-symmetric (digest §5.1), as the original Slotine–Li law\n \
+                  [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written."
+                    .into(),
+            inputs: &[Q, Qd, QdRef, QddRef],
+            graph: &slotine_li.graph,
+            output: OutputArray::Matrix {
+                name: "y",
+                cols: Len::Params,
+                values: &slotine_li.y,
+            },
+        },
+        GeneratedFunction {
+            name: "inverse_dynamics",
+            doc: format!(
+                " Inverse dynamics `τ = Y(q, q̇, q̈) θ`{}.",
+                if form == Form::Recursive {
+                    ", computed without forming `Y` (one inward pass of body wrenches)"
+                } else {
+                    ""
+                }
+            ),
+            inputs: &[Q, Qd, Qdd, Theta],
+            graph,
+            output: OutputArray::Vector {
+                name: "tau",
+                len: Len::Dof,
+                values: &sym.tau,
+            },
+        },
+        GeneratedFunction {
+            name: "gravity",
+            doc: " Gravity torque `g(q) = Y(q, 0, 0) θ`.".into(),
+            inputs: &[Q, Theta],
+            graph,
+            output: OutputArray::Vector {
+                name: "g",
+                len: Len::Dof,
+                values: &sym.gravity,
+            },
+        },
+    ];
+    if let Some(h) = &sym.mass_matrix {
+        table.push(GeneratedFunction {
+            name: "mass_matrix",
+            doc: " The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).".into(),
+            inputs: &[Q, Theta],
+            graph,
+            output: OutputArray::Matrix {
+                name: "h",
+                cols: Len::Dof,
+                values: h,
+            },
+        });
+    }
+    if let Some(c) = &sym.coriolis {
+        table.push(GeneratedFunction {
+            name: "coriolis_matrix",
+            doc: " The Christoffel Coriolis matrix `C_ij = Σ_k Γ_kij q̇_k`: `C q̇` are the\n \
+                  velocity terms and `Ḣ − 2C` is skew-symmetric."
+                .into(),
+            inputs: &[Q, Qd, Theta],
+            graph,
+            output: OutputArray::Matrix {
+                name: "c",
+                cols: Len::Dof,
+                values: c,
+            },
+        });
+    }
+    table
+}
+
+/// The emitted function of one table entry.
+fn emit_function(
+    f: &GeneratedFunction<'_>,
+    counts: &OpCounts,
+    options: &EmitOptions,
+) -> TokenStream {
+    let t = options.scalar.ident();
+    let input_types: Vec<TokenStream> = f
+        .inputs
+        .iter()
+        .map(|&i| {
+            let len = Len::of(i).tokens();
+            quote!(&[#t; #len])
+        })
+        .collect();
+    let names = f.inputs.iter().map(|i| format_ident!("{}", i.name()));
+    let output = f.output.parameter(&t);
+    let doc = format!(
+        "{}\n\n Operation count: {} adds, {} muls, {} negs, {} trig.",
+        f.doc, counts.adds, counts.muls, counts.negs, counts.trig
+    );
+    emit::function(
+        f.graph,
+        &FunctionSpec {
+            name: f.name,
+            doc,
+            params: quote!(#(#names: #input_types,)* #output),
+            inputs: f.inputs,
+            input_types: &input_types,
+            outputs: f.output.outputs(),
+        },
+        options,
+    )
+}
+
+/// The generated module's source text (items only, no inner attributes, so
+/// it can be `include!`d into a `mod` or become a crate root).
+///
+/// # Errors
+/// A model over the size budget (unless `fallback` moves a closed form to
+/// the recursive one), or constants the scalar type cannot represent.
+pub fn module_source(
+    model: &Model,
+    options: &GenerateOptions,
+) -> Result<(String, Stats), GenerateError> {
+    match module_source_exact(model, options) {
+        Err(e) if options.fallback && options.form == Form::Closed => {
+            let recursive = GenerateOptions {
+                form: Form::Recursive,
+                ..*options
+            };
+            let (text, stats) = module_source_exact(model, &recursive)?;
+            let note = format!(
+                "// Closed form not generated ({}); fell back to the recursive form.\n",
+                crate::sanitize::comment(&e.to_string())
+            );
+            Ok((note + &text, stats))
+        }
+        other => other,
+    }
+}
+
+fn module_source_exact(
+    model: &Model,
+    options: &GenerateOptions,
+) -> Result<(String, Stats), GenerateError> {
+    let layout = ParamLayout::new(options.params, options.drive);
+    check_estimate(model, layout, options)?;
+    let policy = options.columns.unwrap_or(match options.form {
+        Form::Recursive => Columns::Full,
+        Form::Closed => Columns::NonZero,
+    });
+    let (kept, dropped) = select_columns(model, layout, policy);
+    let sym = symbolic::build_symbolic(model, layout, options.form, &kept, options.size_budget)?;
+    let node_limit = options
+        .size_budget
+        .saturating_mul(symbolic::NODES_PER_OPERATION);
+    let (graph, y) = Graph::build_limited(node_limit, || {
+        symbolic::slotine_li_roots(model, layout, &kept)
+    })
+    .map_err(|nodes| symbolic::over_budget(model, options.form, nodes, options.size_budget))?;
+    let slotine_li = SlotineLi { graph, y };
+    symbolic::check_representable(
+        model,
+        layout,
+        options.scalar,
+        &[&sym.graph, &slotine_li.graph],
+    )?;
+    let table = function_table(&sym, &slotine_li, options.form);
+    let y_roots: Vec<Id> = sym.y.iter().flatten().copied().collect();
+    let mut stats = Stats {
+        dof: model.nq(),
+        num_params: kept.len(),
+        nonzeros: y_roots
+            .iter()
+            .filter(|&&id| sym.graph.constant(id) != Some(0.0))
+            .count(),
+        functions: table
+            .iter()
+            .map(|f| FunctionStats {
+                name: f.name,
+                counts: f.graph.op_counts(&f.output.roots()),
+            })
+            .collect(),
+        dropped: dropped.clone(),
+        form: options.form,
+        ..Stats::default()
+    };
+    check_total(model, &stats, options)?;
+    let emit_options = EmitOptions {
+        scalar: options.scalar,
+        max_statements_per_fn: options.max_statements_per_fn,
+    };
+    let functions = table
+        .iter()
+        .zip(&stats.functions)
+        .map(|(f, s)| emit_function(f, &s.counts, &emit_options));
+    let constants = constants(model, layout, options, &kept, &dropped, &sym);
+    let sign = sign_helper(&stats, options.scalar);
+    let items = quote! {
+        #constants
+        #(#functions)*
+        #sign
+    };
+    let file: syn::File = syn::parse2(items)
+        .map_err(|e| GenerateError(format!("internal error: emitted code does not parse: {e}")))?;
+    let text = header(model, options.scalar, &stats) + &prettyplease::unparse(&file);
+    stats.bytes = text.len();
+    stats.lines = text.lines().count();
+    Ok((text, stats))
+}
+
+fn check_estimate(
+    model: &Model,
+    layout: ParamLayout,
+    options: &GenerateOptions,
+) -> Result<(), GenerateError> {
+    let estimate = symbolic::estimated_operations(model, layout, options.form);
+    if estimate <= options.size_budget {
+        return Ok(());
+    }
+    Err(GenerateError(format!(
+        "model '{}' ({} DOF, {:?} form) needs at least {estimate} operations (estimated from its structure), over the size budget of {}: \
+         lock joints to reduce it, use the recursive form, or raise the budget (Config::size_budget, --size-budget)",
+        crate::sanitize::comment(&model.name),
+        model.nq(),
+        options.form,
+        options.size_budget
+    )))
+}
+
+fn check_total(
+    model: &Model,
+    stats: &Stats,
+    options: &GenerateOptions,
+) -> Result<(), GenerateError> {
+    let total = stats.total_operations();
+    if total <= options.size_budget {
+        return Ok(());
+    }
+    Err(GenerateError(format!(
+        "model '{}' ({} DOF, {:?} form) needs {total} operations, over the size budget of {}: \
+         lock joints to reduce it, use the recursive form, or raise the budget (Config::size_budget, --size-budget)",
+        crate::sanitize::comment(&model.name),
+        model.nq(),
+        options.form,
+        options.size_budget
+    )))
+}
+
+/// The module's constants: names, sizes, nominal parameters, gravity,
+/// sparsity and dropped columns.
+fn constants(
+    model: &Model,
+    layout: ParamLayout,
+    options: &GenerateOptions,
+    kept: &[usize],
+    dropped: &[DroppedColumn],
+    sym: &Symbolic,
+) -> TokenStream {
+    let scalar = options.scalar;
+    let t = scalar.ident();
+    let joint_names = model.coordinate_names();
+    let all_names = layout.names(model);
+    let all_theta = layout.nominal(model);
+    let param_names: Vec<&String> = kept.iter().map(|&k| &all_names[k]).collect();
+    let theta: Vec<TokenStream> = kept.iter().map(|&k| scalar.literal(all_theta[k])).collect();
+    let gravity: Vec<TokenStream> = model.gravity.iter().map(|&x| scalar.literal(x)).collect();
+    let sparsity = sym.y.iter().map(|row| {
+        let flags = row.iter().map(|&id| sym.graph.constant(id) != Some(0.0));
+        quote!([#(#flags),*])
+    });
+    let dropped_len = Literal::usize_unsuffixed(dropped.len());
+    let dropped_items = dropped.iter().map(|d| {
+        let (name, reason) = (&d.name, d.reason);
+        quote!((#name, #reason))
+    });
+    let dof = Literal::usize_unsuffixed(model.nq());
+    let num_params = Literal::usize_unsuffixed(kept.len());
+    let model_name = &model.name;
+    let hash = &model.content_hash;
+    let version = env!("CARGO_PKG_VERSION");
+    let kind_doc = match options.params {
+        ParamKind::Ten => {
+            " Ten per body: `[m, m·cx, m·cy, m·cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`, inertia about the body-frame origin (tensor entries)."
+        }
+        ParamKind::Sixteen => {
+            " Sixteen per body (thesis [2.52]): `[m, m·p, m·pa·pb, Ixx, Iyy, Izz, Ixy, Ixz, Iyz]`, inertia about the COM with positive products."
+        }
+    };
+    quote! {
+        /// Name of the model this code was generated from.
+        pub const MODEL_NAME: &str = #model_name;
+        /// Content hash of the model source and load options.
+        pub const MODEL_HASH: &str = #hash;
+        /// Version of dynreg-codegen that generated this code.
+        pub const GENERATOR_VERSION: &str = #version;
+        /// The scalar type of this module.
+        pub type Scalar = #t;
+        /// Number of moving joints (rows of the regressor).
+        pub const DOF: usize = #dof;
+        /// Number of parameters (columns of the regressor).
+        #[doc = #kind_doc]
+        pub const NUM_PARAMS: usize = #num_params;
+        /// Joint names in row order.
+        pub const JOINT_NAMES: [&str; DOF] = [#(#joint_names),*];
+        /// Parameter names in column order, `body.parameter`.
+        pub const PARAM_NAMES: [&str; NUM_PARAMS] = [#(#param_names),*];
+        /// The model's nominal parameters.
+        pub const THETA_NOMINAL: [#t; NUM_PARAMS] = [#(#theta),*];
+        /// Gravity in the base frame the code was generated for (m/s²).
+        pub const GRAVITY: [#t; 3] = [#(#gravity),*];
+        /// `SPARSITY[i][k]`: whether `Y[i][k]` is structurally nonzero.
+        pub const SPARSITY: [[bool; NUM_PARAMS]; DOF] = [#(#sparsity),*];
+        /// Columns of the full layout left out of this module, and why.
+        pub const DROPPED_COLUMNS: [(&str, &str); #dropped_len] = [#(#dropped_items),*];
+    }
+}
+
+/// `sign`, for the Coulomb friction columns, when a function uses it.
+fn sign_helper(stats: &Stats, scalar: ScalarType) -> Option<TokenStream> {
+    let used = stats.functions.iter().any(|f| f.counts.signs > 0);
+    used.then(|| {
+        let t = scalar.ident();
+        let one = scalar.literal(1.0);
+        let zero = scalar.literal(0.0);
+        quote! {
+            /// `sign(x)` with `sign(0) = 0` (and 0 for NaN), branch-free.
+            #[inline(always)]
+            fn sign(x: #t) -> #t {
+                ((x > #zero) as i8 - (x < #zero) as i8) as #t * #one
+            }
+        }
+    })
+}
+
+/// The comment header: generator, model (escaped), sizes and counts.
+fn header(model: &Model, scalar: ScalarType, stats: &Stats) -> String {
+    let mut text = format!(
+        "// @generated by dynreg-codegen {}: do not edit.\n",
+        env!("CARGO_PKG_VERSION")
+    );
+    let _ = writeln!(
+        text,
+        "// Model '{}' (content hash {}), {} DOF, {} scalars.",
+        crate::sanitize::comment(&model.name),
+        model.content_hash,
+        model.nq(),
+        if scalar == ScalarType::F64 {
+            "f64"
+        } else {
+            "f32"
+        }
+    );
+    for line in stats
+        .summary()
+        .lines()
+        .filter(|l| !l.starts_with("generated source"))
+    {
+        let _ = writeln!(text, "// {line}");
+    }
+    text.push('\n');
+    text
+}

@@ -1,0 +1,239 @@
+//! Building the expression graphs of a model's generated functions:
+//! symbolic Algorithm 2.1 [2.87]–[2.106] (recursive form) or the Lagrangian
+//! route [2.30]–[2.69] (closed form), the Slotine–Li regressor, under the
+//! size budget (an estimate from the structure first, then a graph node
+//! limit), and the check that every constant is representable.
+
+use crate::Model;
+use crate::emit::ScalarType;
+use crate::expr::{Graph, Id, Input, Sym};
+use crate::generate::{Form, GenerateError};
+use crate::inputs;
+use crate::mimic;
+use crate::params::ParamLayout;
+use crate::regressor_recursive as rr;
+use crate::scalar::Real;
+
+/// The symbolic regressor: graph and the id of every entry (row-major).
+pub fn symbolic_regressor(model: &Model, layout: ParamLayout) -> (Graph, Vec<Vec<Id>>) {
+    let n = model.nq();
+    Graph::build(|| {
+        let (q, qd, qdd) = inputs::state_inputs(model);
+        let y = mimic::reduce_rows(
+            model,
+            &rr::regressor_projected(model, layout, &q, &qd, &qdd),
+        );
+        (0..n)
+            .map(|i| (0..y.ncols()).map(|k| y[(i, k)].0).collect())
+            .collect()
+    })
+}
+
+/// The symbolic `τ = Y θ` without forming `Y`; `at_rest` gives `g(q)`.
+pub fn symbolic_inverse_dynamics(
+    model: &Model,
+    layout: ParamLayout,
+    at_rest: bool,
+) -> (Graph, Vec<Id>) {
+    let all: Vec<usize> = (0..layout.count(model)).collect();
+    let n = model.dof();
+    Graph::build(|| {
+        let (q, mut qd, mut qdd) = inputs::state_inputs(model);
+        if at_rest {
+            (qd, qdd) = (vec![Sym::constant(0.0); n], vec![Sym::constant(0.0); n]);
+        }
+        let theta = inputs::theta_inputs(layout.count(model), &all);
+        let tau = rr::inverse_dynamics(model, layout, &q, &qd, &qdd, &theta);
+        mimic::reduce(model, &tau)
+            .into_iter()
+            .map(|s| s.0)
+            .collect()
+    })
+}
+
+/// Every symbolic output of one model, in one graph.
+pub struct Symbolic {
+    pub graph: Graph,
+    pub y: Vec<Vec<Id>>,
+    /// `(Yᵀ s)_k` for the kept columns, `s` an input.
+    pub y_transpose_s: Vec<Id>,
+    pub tau: Vec<Id>,
+    pub gravity: Vec<Id>,
+    pub mass_matrix: Option<Vec<Vec<Id>>>,
+    pub coriolis: Option<Vec<Vec<Id>>>,
+}
+
+/// Builds the outputs of `form` for the `kept` columns (`kept[k]` is
+/// `theta[k]` and column `k` of the emitted `Y`).
+pub fn build_symbolic(
+    model: &Model,
+    layout: ParamLayout,
+    form: Form,
+    kept: &[usize],
+    size_budget: usize,
+) -> Result<Symbolic, GenerateError> {
+    let (n, nq) = (model.dof(), model.nq());
+    match form {
+        Form::Recursive => {
+            let node_limit = size_budget.saturating_mul(NODES_PER_OPERATION);
+            let built = Graph::build_limited(node_limit, || {
+                let (q, qd, qdd) = inputs::state_inputs(model);
+                let theta = inputs::theta_inputs(layout.count(model), kept);
+                let full = rr::regressor_projected(model, layout, &q, &qd, &qdd);
+                let full = mimic::reduce_rows(model, &full);
+                let y: Vec<Vec<Id>> = (0..nq)
+                    .map(|i| kept.iter().map(|&k| full[(i, k)].0).collect())
+                    .collect();
+                let s = mimic::rates(model, &Sym::inputs(Input::S, nq));
+                let yts = rr::regressor_transpose_times(model, layout, &q, &qd, &qdd, &s);
+                let tau = mimic::reduce(
+                    model,
+                    &rr::inverse_dynamics(model, layout, &q, &qd, &qdd, &theta),
+                );
+                let zero = vec![Sym::constant(0.0); n];
+                let gravity = mimic::reduce(
+                    model,
+                    &rr::inverse_dynamics(model, layout, &q, &zero, &zero, &theta),
+                );
+                (
+                    y,
+                    kept.iter().map(|&k| yts[k].0).collect::<Vec<Id>>(),
+                    tau.iter().map(|s| s.0).collect(),
+                    gravity.iter().map(|s| s.0).collect(),
+                )
+            });
+            let (graph, (y, y_transpose_s, tau, gravity)) =
+                built.map_err(|nodes| over_budget(model, form, nodes, size_budget))?;
+            Ok(Symbolic {
+                graph,
+                y,
+                y_transpose_s,
+                tau,
+                gravity,
+                mass_matrix: None,
+                coriolis: None,
+            })
+        }
+        Form::Closed => {
+            let node_limit = size_budget.saturating_mul(NODES_PER_OPERATION);
+            let cf =
+                crate::regressor_closed_form::closed_form_with(model, layout, kept, node_limit)
+                    .map_err(|nodes| over_budget(model, form, nodes, size_budget))?;
+            let y: Vec<Vec<Id>> =
+                cf.y.iter()
+                    .map(|row| kept.iter().map(|&k| row[k]).collect())
+                    .collect();
+            let mut graph = cf.graph;
+            let y_transpose_s = (0..kept.len())
+                .map(|k| {
+                    let mut acc = graph.constant_node(0.0);
+                    for (i, row) in y.iter().enumerate() {
+                        let s = graph.input(Input::S, i as u32);
+                        let p = graph.mul(row[k], s);
+                        acc = graph.add(acc, p);
+                    }
+                    acc
+                })
+                .collect();
+            Ok(Symbolic {
+                graph,
+                y,
+                y_transpose_s,
+                tau: cf.tau,
+                gravity: cf.gravity,
+                mass_matrix: Some(cf.mass_matrix),
+                coriolis: Some(cf.coriolis),
+            })
+        }
+    }
+}
+
+/// Graph nodes allowed per operation of the size budget: the graph also
+/// holds dead and intermediate nodes, so it may grow past the operation
+/// count, but never unboundedly.
+pub(crate) const NODES_PER_OPERATION: usize = 2;
+
+pub(crate) fn over_budget(
+    model: &Model,
+    form: Form,
+    nodes: usize,
+    size_budget: usize,
+) -> GenerateError {
+    GenerateError(format!(
+        "{form:?} form of '{}' ({} DOF) stopped at {nodes} graph nodes, past the size budget of {size_budget} operations: \
+         lock joints to reduce it, use the recursive form (--form recursive), or raise the budget (Config::size_budget, --size-budget)",
+        crate::sanitize::comment(&model.name),
+        model.dof()
+    ))
+}
+
+/// A lower estimate of the operations of every generated function,
+/// from the structure alone (no graph): row `i` of `Y` holds the
+/// parameter blocks of the bodies joint `i` moves, about five operations
+/// per entry for each of the regressor and the Slotine–Li regressor
+/// (`docs/scaling.md`: 51·n² regressor operations for an n-DOF chain);
+/// the closed form about ten times that from 4 DOF on, growing with n².
+pub fn estimated_operations(model: &Model, layout: ParamLayout, form: Form) -> usize {
+    let n = model.dof();
+    let per_body = layout.count(model) / (n + model.attachments.len()).max(1);
+    let blocks: usize = (0..n).map(|j| model.ancestors(j).len() + 1).sum();
+    let recursive = blocks.saturating_mul(per_body).saturating_mul(8);
+    match form {
+        Form::Recursive => recursive,
+        Form::Closed => recursive.saturating_mul(n).saturating_mul(n) / 4,
+    }
+}
+
+/// Every constant the module would contain (graph constants, nominal
+/// parameters, gravity) must be a finite value of the scalar type: huge
+/// model values overflow when folded, and an infinite literal is no code.
+pub(crate) fn check_representable(
+    model: &Model,
+    layout: ParamLayout,
+    scalar: ScalarType,
+    graphs: &[&Graph],
+) -> Result<(), GenerateError> {
+    let from_graphs = graphs
+        .iter()
+        .find_map(|g| g.bad_constant(|x| scalar.represents(x)));
+    let from_model = layout
+        .nominal(model)
+        .iter()
+        .chain(model.gravity.iter())
+        .copied()
+        .find(|&x| !scalar.represents(x));
+    match from_graphs.or(from_model) {
+        None => Ok(()),
+        Some(x) => Err(GenerateError(format!(
+            "model '{}': a constant of the generated code is {x} in {scalar:?} (the model's values are too large for the scalar type): \
+             use values within range (SI units), or --scalar f64",
+            crate::sanitize::comment(&model.name)
+        ))),
+    }
+}
+
+/// The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)` for the kept columns, in
+/// a graph of its own.
+pub fn symbolic_slotine_li(
+    model: &Model,
+    layout: ParamLayout,
+    kept: &[usize],
+) -> (Graph, Vec<Vec<Id>>) {
+    Graph::build(|| slotine_li_roots(model, layout, kept))
+}
+
+pub(crate) fn slotine_li_roots(model: &Model, layout: ParamLayout, kept: &[usize]) -> Vec<Vec<Id>> {
+    let n = model.nq();
+    {
+        let (q, qd) = inputs::position_velocity_inputs(model);
+        let qd_ref = mimic::rates(model, &Sym::inputs(Input::QdRef, n));
+        let qdd_ref = mimic::rates(model, &Sym::inputs(Input::QddRef, n));
+        let y = crate::regressor_slotine_li::regressor_slotine_li(
+            model, layout, &q, &qd, &qd_ref, &qdd_ref,
+        );
+        let y = mimic::reduce_rows(model, &y);
+        (0..n)
+            .map(|i| kept.iter().map(|&k| y[(i, k)].0).collect())
+            .collect()
+    }
+}
