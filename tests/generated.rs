@@ -108,64 +108,6 @@ macro_rules! check_module {
     };
 }
 
-check_module!(
-    gripper_mimic,
-    gripper_mimic,
-    "gripper_mimic.urdf",
-    ParamKind::Ten,
-    true
-);
-check_module!(puma560, puma560, "puma560.toml", ParamKind::Ten, false);
-check_module!(
-    puma560_p16,
-    puma560_p16,
-    "puma560.toml",
-    ParamKind::Sixteen,
-    false
-);
-check_module!(
-    puma560_drive,
-    puma560_drive,
-    "puma560.toml",
-    ParamKind::Ten,
-    true
-);
-check_module!(
-    worked_example,
-    worked_example_2dof,
-    "worked_example_2dof.toml",
-    ParamKind::Ten,
-    false
-);
-check_module!(
-    impedance_2dof,
-    impedance_2dof,
-    "impedance_2dof.toml",
-    ParamKind::Ten,
-    false
-);
-check_module!(
-    case_study_4dof,
-    case_study_4dof,
-    "case_study_4dof.toml",
-    ParamKind::Ten,
-    false
-);
-check_module!(
-    puma_planar_235,
-    puma_planar_235,
-    "puma_planar_235.toml",
-    ParamKind::Ten,
-    false
-);
-check_module!(
-    kuka_like_7dof,
-    kuka_like_7dof,
-    "kuka_like_7dof.urdf",
-    ParamKind::Ten,
-    false
-);
-
 /// f32 code against f64 code: the bound is relative to the largest
 /// torque-scale quantity, `|Y|_∞ · (1 + |θ|_∞)`, and stated in the README.
 #[test]
@@ -339,28 +281,6 @@ macro_rules! check_closed_module {
     };
 }
 
-check_closed_module!(puma560_closed, puma560_closed, "puma560.toml");
-check_closed_module!(
-    worked_example_closed,
-    worked_example_2dof_closed,
-    "worked_example_2dof.toml"
-);
-check_closed_module!(
-    impedance_2dof_closed,
-    impedance_2dof_closed,
-    "impedance_2dof.toml"
-);
-check_closed_module!(
-    case_study_4dof_closed,
-    case_study_4dof_closed,
-    "case_study_4dof.toml"
-);
-check_closed_module!(
-    puma_planar_235_closed,
-    puma_planar_235_closed,
-    "puma_planar_235.toml"
-);
-
 /// The generated Slotine–Li regressor's Coriolis matrix on the PUMA:
 /// `C e_j = Y(q, q̇, e_j, 0) θ − g(q)`, and `Ḣ − 2C` is skew-symmetric
 /// (`Ḣ` by central differences of the oracle mass matrix).
@@ -398,3 +318,20 @@ fn puma560_slotine_li_coriolis_is_skew() {
         assert!(skew < 1e-6, "Ḣ − 2C not skew: {skew:e}");
     }
 }
+
+// Every module of `models/registry.rs` against the oracle (f32 modules:
+// `puma560_f32_error_bound`).
+macro_rules! registry {
+    (@check $module:ident, $file:literal, $params:ident, F64, Recursive, $drive:literal) => {
+        check_module!($module, $module, $file, ParamKind::$params, $drive);
+    };
+    (@check $module:ident, $file:literal, $params:ident, F64, Closed, $drive:literal) => {
+        check_closed_module!($module, $module, $file);
+    };
+    (@check $module:ident, $file:literal, $params:ident, F32, $form:ident, $drive:literal) => {};
+    ($($(#[$doc:meta])* $module:ident: $file:literal, $params:ident, $scalar:ident, $form:ident, drive = $drive:literal;)*) => {
+        $(registry!(@check $module, $file, $params, $scalar, $form, $drive);)*
+    };
+}
+
+include!("../models/registry.rs");
