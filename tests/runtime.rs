@@ -7,7 +7,6 @@ mod common;
 
 use common::*;
 use dynreg_codegen::Model;
-use dynreg_codegen::dynamics::forward_dynamics;
 use dynreg_codegen::model::RigidInertia;
 use dynreg_runtime::adaptation::{Adaptation, unit_point_mass};
 use dynreg_runtime::computed_torque::ComputedTorque;
@@ -15,87 +14,50 @@ use dynreg_runtime::craig::{Craig, CraigConfigError};
 use dynreg_runtime::pd::Pd;
 use dynreg_runtime::slotine_li_modified::{Law, ModifiedSlotineLi};
 use dynreg_runtime::{ControlError, Desired, Measurement, RobotModel};
+use dynreg_sim::trajectory::Sinusoid;
+use dynreg_sim::{FnController, Setup};
 use nalgebra::Vector3;
 
 dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560);
 dynreg_runtime::impl_robot_model!(TwoLink, dynreg::impedance_2dof);
 
-/// One RK4 step of the plant under constant torque.
-fn rk4(model: &Model, q: &mut [f64], qd: &mut [f64], tau: &[f64], h: f64) {
-    let n = q.len();
-    let f = |q: &[f64], qd: &[f64]| {
-        forward_dynamics(model, q, qd, tau)
-            .expect("plant mass matrix")
-            .as_slice()
-            .to_vec()
-    };
-    let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
-        a.iter().zip(b).map(|(x, y)| x + s * y).collect()
-    };
-    let k1v = qd.to_vec();
-    let k1a = f(q, qd);
-    let k2v = add(qd, &k1a, h / 2.0);
-    let k2a = f(&add(q, &k1v, h / 2.0), &k2v);
-    let k3v = add(qd, &k2a, h / 2.0);
-    let k3a = f(&add(q, &k2v, h / 2.0), &k3v);
-    let k4v = add(qd, &k3a, h);
-    let k4a = f(&add(q, &k3v, h), &k4v);
-    for i in 0..n {
-        q[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
-        qd[i] += h / 6.0 * (k1a[i] + 2.0 * k2a[i] + 2.0 * k3a[i] + k4a[i]);
-    }
-}
-
-/// The thesis's PUMA trajectory (§2.4) on joints 1–3, slow sinusoids on
-/// the wrist: `θ1 = 60° sin(0.628 t)`, `θ2 = 50° sin(0.628 t) − 90°`,
-/// `θ3 = 40° sin(0.628 t)`.
+/// The thesis's PUMA trajectory (§2.4) on joints 1–3 with 20° wrist
+/// sinusoids, from the simulator's trajectory definitions.
 fn puma_desired(t: f64) -> Desired<f64, 6> {
-    let w = 0.628;
-    let amp = [60.0f64, 50.0, 40.0, 20.0, 20.0, 20.0].map(f64::to_radians);
-    let offset = [0.0, -90.0f64.to_radians(), 0.0, 0.0, 0.0, 0.0];
-    Desired {
-        q: std::array::from_fn(|i| offset[i] + amp[i] * (w * t).sin()),
-        qd: std::array::from_fn(|i| amp[i] * w * (w * t).cos()),
-        qdd: std::array::from_fn(|i| -amp[i] * w * w * (w * t).sin()),
-    }
+    Sinusoid::puma(20.0).desired(t)
 }
 
-/// Runs `controller` against `plant` for `duration`; returns the max-norm
-/// error history per control sample.
+/// Runs `controller` against `plant` in the simulator (RK4 at ≤ 0.5 ms,
+/// zero-order hold); returns the max-norm error history per control
+/// sample. A rejected sample fails the test.
 fn simulate<const N: usize>(
     plant: &Model,
     q0: [f64; N],
     desired: impl Fn(f64) -> Desired<f64, N>,
     control_period: f64,
     duration: f64,
-    mut controller: impl FnMut(&Measurement<f64, N>, &Desired<f64, N>) -> [f64; N],
+    controller: impl FnMut(
+        &Measurement<f64, N>,
+        &Desired<f64, N>,
+        f64,
+    ) -> Result<[f64; N], ControlError>,
 ) -> Vec<f64> {
-    let substeps = 4;
-    let mut q = q0.to_vec();
-    let mut qd = desired(0.0).qd.to_vec();
-    let mut errors = Vec::new();
-    let steps = (duration / control_period).round() as usize;
-    for k in 0..steps {
-        let t = k as f64 * control_period;
-        let d = desired(t);
-        let m = Measurement {
-            q: q.clone().try_into().unwrap(),
-            qd: qd.clone().try_into().unwrap(),
-            qdd: None,
-        };
-        errors.push((0..N).map(|i| (d.q[i] - q[i]).abs()).fold(0.0, f64::max));
-        let tau = controller(&m, &d);
-        for _ in 0..substeps {
-            rk4(
-                plant,
-                &mut q,
-                &mut qd,
-                &tau,
-                control_period / substeps as f64,
-            );
-        }
-    }
-    errors
+    let setup = Setup {
+        plant,
+        payload: None,
+        q0,
+        desired: &desired,
+        rate_hz: 1.0 / control_period,
+        duration,
+        torque_limit: None,
+        noise: 0.0,
+        seed: 0,
+        measure_acceleration: false,
+    };
+    let trace = dynreg_sim::run(&setup, &mut FnController(controller)).expect("plant");
+    assert_eq!(trace.rejected, 0, "the controller rejected samples");
+    assert!(trace.diverged_at.is_none(), "diverged");
+    (0..trace.t.len()).map(|k| trace.max_error(k)).collect()
 }
 
 fn puma_plant(extra_payload: f64) -> Model {
@@ -115,8 +77,8 @@ fn computed_torque_tracks_the_puma_trajectory() {
     let ct = ComputedTorque::critically_damped([20.0; 6], Puma::theta_nominal());
     let mut q0 = puma_desired(0.0).q;
     q0[1] += 0.05;
-    let errors = simulate(&plant, q0, puma_desired, 0.001, 1.5, |m, d| {
-        ct.step::<Puma>(m, d, 0.001).unwrap()
+    let errors = simulate(&plant, q0, puma_desired, 0.001, 1.5, |m, d, dt| {
+        ct.step::<Puma>(m, d, dt)
     });
     let last = errors.last().unwrap();
     assert!(*last < 1e-4, "final error {last} rad");
@@ -143,7 +105,7 @@ fn pd_with_gravity_compensation_holds_a_setpoint() {
         |_| target,
         0.001,
         4.0,
-        |m, d| pd.step::<Puma>(m, d, 0.001).unwrap(),
+        |m, d, dt| pd.step::<Puma>(m, d, dt),
     );
     assert!(
         *errors.last().unwrap() < 1e-3,
@@ -180,7 +142,7 @@ fn modified_slotine_li_identifies_the_payload_on_the_puma() {
             puma_desired,
             0.005,
             10.0,
-            |m, d| controller.step::<Puma>(m, d, 0.005).unwrap(),
+            |m, d, dt| controller.step::<Puma>(m, d, dt),
         );
         assert_identified(
             &format!("{law:?}"),
@@ -220,7 +182,7 @@ fn slotine_li_identifies_the_payload_on_the_puma() {
         puma_desired,
         0.005,
         10.0,
-        |m, d| controller.step::<Puma>(m, d, 0.005).unwrap(),
+        |m, d, dt| controller.step::<Puma>(m, d, dt),
     );
     assert_identified(
         "original Slotine–Li",
@@ -255,8 +217,8 @@ fn craig_identifies_the_payload_on_the_two_link_arm() {
             ],
         }
     };
-    simulate(&plant, desired(0.0).q, desired, 0.002, 15.0, |m, d| {
-        craig.step::<TwoLink>(m, d, 0.002).unwrap()
+    simulate(&plant, desired(0.0).q, desired, 0.002, 15.0, |m, d, dt| {
+        craig.step::<TwoLink>(m, d, dt)
     });
     let extra = craig.adaptation.estimate[0];
     assert!(

@@ -26,7 +26,6 @@ mod eval;
 mod generate;
 mod info;
 mod scale;
-mod sim;
 mod simulate;
 
 use std::path::PathBuf;

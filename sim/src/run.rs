@@ -1,16 +1,14 @@
-//! The simulator: the true robot is the generic forward dynamics of a model
-//! (RK4 at a fine step), the controller runs on generated code at its own
-//! rate with zero-order hold, the payload can change at given times, the
-//! actuators saturate and the position measurement can be noisy (seeded).
+//! The closed loop: a controller at its own rate with zero-order hold
+//! against the plant, with payload changes, actuator saturation and seeded
+//! measurement noise; what happened is recorded per control sample.
 
 use dynreg_codegen::Model;
-use dynreg_codegen::dynamics::forward_dynamics;
-use dynreg_codegen::model::RigidInertia;
 use dynreg_runtime::{ControlError, Desired, Measurement};
-use nalgebra::{Matrix3, Vector3};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 use rand_distr::{Distribution, Normal};
+
+use crate::plant::{self, Payload};
 
 /// A controller under test, seen through one interface.
 pub trait Controller<const N: usize> {
@@ -21,26 +19,25 @@ pub trait Controller<const N: usize> {
         dt: f64,
     ) -> Result<[f64; N], ControlError>;
     /// The current estimate of the unknown parameter, if the controller adapts.
-    fn estimate(&self) -> Option<f64>;
+    fn estimate(&self) -> Option<f64> {
+        None
+    }
 }
 
-/// A payload (point mass at a fixed point of one body) whose mass changes
-/// at given times.
-#[derive(Clone, Debug)]
-pub struct Payload {
-    pub body: usize,
-    pub com: Vector3<f64>,
-    /// `(time, mass)`, sorted by time; the first entry applies from t = 0.
-    pub schedule: Vec<(f64, f64)>,
-}
+/// A closure as a [`Controller`] (no estimate).
+pub struct FnController<F>(pub F);
 
-impl Payload {
-    pub fn mass_at(&self, t: f64) -> f64 {
-        self.schedule
-            .iter()
-            .take_while(|(at, _)| *at <= t)
-            .last()
-            .map_or(0.0, |(_, m)| *m)
+impl<const N: usize, F> Controller<N> for FnController<F>
+where
+    F: FnMut(&Measurement<f64, N>, &Desired<f64, N>, f64) -> Result<[f64; N], ControlError>,
+{
+    fn step(
+        &mut self,
+        m: &Measurement<f64, N>,
+        d: &Desired<f64, N>,
+        dt: f64,
+    ) -> Result<[f64; N], ControlError> {
+        (self.0)(m, d, dt)
     }
 }
 
@@ -108,49 +105,22 @@ impl Trace {
     }
 }
 
-fn with_payload(base: &Model, payload: &Payload, mass: f64) -> Model {
-    let mut model = base.clone();
-    let point = RigidInertia {
-        mass,
-        com: payload.com,
-        inertia_com: Matrix3::zeros(),
-    };
-    model.bodies[payload.body].inertia = model.bodies[payload.body].inertia.combined(&point);
-    model
-}
+/// Longest plant integration step (s): each control period is split into
+/// equal RK4 steps no longer than this.
+pub const MAX_PLANT_STEP: f64 = 5e-4;
 
-fn acceleration(model: &Model, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<Vec<f64>, String> {
-    forward_dynamics(model, q, qd, tau)
-        .map(|a| a.as_slice().to_vec())
-        .map_err(|e| format!("plant forward dynamics failed: {e:?}"))
-}
-
-fn rk4(model: &Model, q: &mut [f64], qd: &mut [f64], tau: &[f64], h: f64) -> Result<(), String> {
-    let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
-        a.iter().zip(b).map(|(x, y)| x + s * y).collect()
-    };
-    let k1v = qd.to_vec();
-    let k1a = acceleration(model, q, qd, tau)?;
-    let k2v = add(qd, &k1a, h / 2.0);
-    let k2a = acceleration(model, &add(q, &k1v, h / 2.0), &k2v, tau)?;
-    let k3v = add(qd, &k2a, h / 2.0);
-    let k3a = acceleration(model, &add(q, &k2v, h / 2.0), &k3v, tau)?;
-    let k4v = add(qd, &k3a, h);
-    let k4a = acceleration(model, &add(q, &k3v, h), &k4v, tau)?;
-    for i in 0..q.len() {
-        q[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
-        qd[i] += h / 6.0 * (k1a[i] + 2.0 * k2a[i] + 2.0 * k3a[i] + k4a[i]);
-    }
-    Ok(())
-}
-
-/// Runs one controller; the plant steps at ≤ 0.5 ms.
+/// Runs one controller against the plant of `setup`.
+///
+/// # Errors
+/// A plant whose forward dynamics fail (a degenerate model). A controller
+/// error holds the previous torque and is counted in [`Trace::rejected`];
+/// a diverging robot stops the run ([`Trace::diverged_at`]).
 pub fn run<const N: usize>(
     setup: &Setup<'_, N>,
     controller: &mut dyn Controller<N>,
 ) -> Result<Trace, String> {
     let dt = 1.0 / setup.rate_hz;
-    let substeps = (dt / 5e-4).ceil().max(1.0) as usize;
+    let substeps = (dt / MAX_PLANT_STEP).ceil().max(1.0) as usize;
     let h = dt / substeps as f64;
     let mut rng = StdRng::seed_from_u64(setup.seed);
     let noise = Normal::new(0.0, setup.noise.max(0.0)).map_err(|e| e.to_string())?;
@@ -163,7 +133,7 @@ pub fn run<const N: usize>(
         let t = k as f64 * dt;
         let mass = setup.payload.as_ref().map_or(0.0, |p| p.mass_at(t));
         let plant = match &setup.payload {
-            Some(p) => with_payload(setup.plant, p, mass),
+            Some(p) => p.added_to(setup.plant, mass),
             None => setup.plant.clone(),
         };
         let d = (setup.desired)(t);
@@ -175,7 +145,7 @@ pub fn run<const N: usize>(
             }
         });
         let qdd = match setup.measure_acceleration {
-            true => acceleration(&plant, &q, &qd, &tau)
+            true => plant::acceleration(&plant, &q, &qd, &tau)
                 .ok()
                 .map(|a| std::array::from_fn(|i| a[i])),
             false => None,
@@ -199,7 +169,7 @@ pub fn run<const N: usize>(
         trace.tau.push(tau.to_vec());
         trace.estimate.push(controller.estimate());
         trace.payload.push(mass);
-        let stepped = (0..substeps).try_for_each(|_| rk4(&plant, &mut q, &mut qd, &tau, h));
+        let stepped = (0..substeps).try_for_each(|_| plant::rk4(&plant, &mut q, &mut qd, &tau, h));
         if stepped.is_err() || q.iter().chain(&qd).any(|x| !x.is_finite() || x.abs() > 1e4) {
             trace.diverged_at = Some(t);
             break;

@@ -1,0 +1,71 @@
+//! The thesis's Chapter 2 experiments (§2.3.10 and §2.4). Each is a struct
+//! whose fields are the choices the thesis leaves open; `run` uses those
+//! fields and nothing else, and the [`Outcome`] carries them serialised, so
+//! `summary.json` records exactly what was simulated.
+
+pub mod case_study;
+pub mod puma_payload;
+
+use std::collections::BTreeMap;
+
+use dynreg_runtime::craig::Craig;
+use dynreg_runtime::slotine_li::SlotineLi;
+use dynreg_runtime::slotine_li_modified::ModifiedSlotineLi;
+use dynreg_runtime::{ControlError, Desired, Measurement, RobotModel};
+
+use crate::run::{Controller, Trace};
+
+dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560_drive);
+dynreg_runtime::impl_robot_model!(CaseStudy, dynreg::case_study_4dof);
+
+/// What an experiment produced: one trace per controller, the choices it
+/// ran with, and which traces to plot together.
+pub struct Outcome {
+    pub name: &'static str,
+    /// Name of the adapted quantity (`m4`, `payload.m`).
+    pub estimate_name: &'static str,
+    pub traces: BTreeMap<String, Trace>,
+    pub choices: serde_json::Value,
+    /// `(label, controllers)`: one error plot (and estimate plot) each.
+    pub plots: Vec<(&'static str, Vec<&'static str>)>,
+}
+
+/// An adaptive controller bound to its model type; reports
+/// `offset + θ̂_u[0]`.
+pub struct Adaptive<C, M> {
+    pub controller: C,
+    pub model: std::marker::PhantomData<M>,
+    /// Maps the adapted parameter to the reported estimate.
+    pub offset: f64,
+}
+
+impl<C, M> Adaptive<C, M> {
+    pub fn new(controller: C, offset: f64) -> Self {
+        Adaptive {
+            controller,
+            model: std::marker::PhantomData,
+            offset,
+        }
+    }
+}
+
+macro_rules! adaptive_impl {
+    ($($controller:ident),*) => {$(
+        impl<const N: usize, const P: usize, M: RobotModel<N, P, Scalar = f64>> Controller<N>
+            for Adaptive<$controller<f64, N, P, 1>, M>
+        {
+            fn step(&mut self, m: &Measurement<f64, N>, d: &Desired<f64, N>, dt: f64) -> Result<[f64; N], ControlError> {
+                self.controller.step::<M>(m, d, dt)
+            }
+            fn estimate(&self) -> Option<f64> {
+                Some(self.offset + self.controller.adaptation.estimate[0])
+            }
+        }
+    )*};
+}
+adaptive_impl!(ModifiedSlotineLi, SlotineLi, Craig);
+
+/// The serialised choices (a struct of plain numbers and strings).
+fn choices_json<T: serde::Serialize>(choices: &T) -> Result<serde_json::Value, String> {
+    serde_json::to_value(choices).map_err(|e| e.to_string())
+}

@@ -1,0 +1,22 @@
+//! `dynreg-sim`: closed-loop simulation of the `dynreg-runtime` controllers.
+//!
+//! The true robot is the generic forward dynamics of a model ([`plant`]),
+//! integrated by RK4 at a fine step; a [`Controller`] runs at its own rate
+//! with zero-order hold ([`run`]); payloads change at given times,
+//! actuators saturate and measurements can be noisy (seeded). The thesis's
+//! experiments ([`experiments`]) are structs whose fields are every choice
+//! the thesis leaves open, serialised into `summary.json` from the values
+//! the run actually used; [`report`] writes CSV, SVG plots and the summary.
+//!
+//! Designed to grow with the later chapters: several robots, contact
+//! environments and objects carried by several arms add plant types and
+//! experiments beside these, on the same [`run::Trace`] and [`report`].
+
+pub mod experiments;
+pub mod models;
+pub mod plant;
+pub mod report;
+pub mod run;
+pub mod trajectory;
+
+pub use run::{Controller, FnController, Setup, Trace, run};

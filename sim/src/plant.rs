@@ -1,0 +1,82 @@
+//! The simulated robot: the generic forward dynamics of a model (Cholesky
+//! of the mass matrix), integrated by classical RK4 under a constant
+//! torque over each step, with an optional point-mass payload.
+
+use dynreg_codegen::Model;
+use dynreg_codegen::dynamics::forward_dynamics;
+use dynreg_codegen::model::RigidInertia;
+use nalgebra::{Matrix3, Vector3};
+use serde::Serialize;
+
+/// A payload (point mass at a fixed point of one body) whose mass changes
+/// at given times.
+#[derive(Clone, Debug, Serialize)]
+pub struct Payload {
+    /// The body carrying it (joint index).
+    pub body: usize,
+    /// Its position in the body frame (m).
+    pub com: [f64; 3],
+    /// `(time s, mass kg)`, sorted by time; the first entry applies from 0.
+    pub schedule: Vec<(f64, f64)>,
+}
+
+impl Payload {
+    pub fn mass_at(&self, t: f64) -> f64 {
+        self.schedule
+            .iter()
+            .take_while(|(at, _)| *at <= t)
+            .last()
+            .map_or(0.0, |(_, m)| *m)
+    }
+
+    /// `base` with this payload's mass `mass` added to its body.
+    pub fn added_to(&self, base: &Model, mass: f64) -> Model {
+        let mut model = base.clone();
+        let point = RigidInertia {
+            mass,
+            com: Vector3::from(self.com),
+            inertia_com: Matrix3::zeros(),
+        };
+        model.bodies[self.body].inertia = model.bodies[self.body].inertia.combined(&point);
+        model
+    }
+}
+
+/// `q̈` of the plant under `tau`.
+///
+/// # Errors
+/// A mass matrix that is not positive definite (a degenerate model).
+pub fn acceleration(model: &Model, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<Vec<f64>, String> {
+    forward_dynamics(model, q, qd, tau)
+        .map(|a| a.as_slice().to_vec())
+        .map_err(|e| format!("plant forward dynamics failed: {e:?}"))
+}
+
+/// One RK4 step of length `h` under constant `tau`.
+///
+/// # Errors
+/// As [`acceleration`].
+pub fn rk4(
+    model: &Model,
+    q: &mut [f64],
+    qd: &mut [f64],
+    tau: &[f64],
+    h: f64,
+) -> Result<(), String> {
+    let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
+        a.iter().zip(b).map(|(x, y)| x + s * y).collect()
+    };
+    let k1v = qd.to_vec();
+    let k1a = acceleration(model, q, qd, tau)?;
+    let k2v = add(qd, &k1a, h / 2.0);
+    let k2a = acceleration(model, &add(q, &k1v, h / 2.0), &k2v, tau)?;
+    let k3v = add(qd, &k2a, h / 2.0);
+    let k3a = acceleration(model, &add(q, &k2v, h / 2.0), &k3v, tau)?;
+    let k4v = add(qd, &k3a, h);
+    let k4a = acceleration(model, &add(q, &k3v, h), &k4v, tau)?;
+    for i in 0..q.len() {
+        q[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
+        qd[i] += h / 6.0 * (k1a[i] + 2.0 * k2a[i] + 2.0 * k3a[i] + k4a[i]);
+    }
+    Ok(())
+}

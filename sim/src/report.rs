@@ -1,0 +1,224 @@
+//! What an experiment writes: `trace.csv` (every controller, every
+//! sample), SVG plots of the max-norm joint error and of the estimate
+//! against the truth, and `summary.json` (figures per controller and the
+//! choices the experiment ran with).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use plotters::prelude::*;
+use serde_json::{Value, json};
+
+use crate::experiments::Outcome;
+use crate::run::Trace;
+
+/// Settle tolerance on the max-norm joint error: 1° (the thesis's bound
+/// for the PUMA experiment).
+pub const SETTLE_TOLERANCE: f64 = std::f64::consts::PI / 180.0;
+
+fn summary_entry(trace: &Trace, estimate_name: &str) -> Value {
+    let mut estimates = serde_json::Map::new();
+    if let Some(Some(e)) = trace.estimate.last() {
+        estimates.insert(estimate_name.into(), json!(e));
+    }
+    json!({
+        "settle_time_s": trace.settle_time(SETTLE_TOLERANCE),
+        "rms_error_after_1s_rad": if trace.diverged_at.is_some() { Value::Null } else { json!(trace.rms_after(1.0)) },
+        "max_error_after_1s_rad": (0..trace.t.len()).filter(|&k| trace.t[k] >= 1.0).map(|k| trace.max_error(k)).fold(0.0, f64::max),
+        "max_abs_torque": trace.tau.iter().flatten().fold(0.0f64, |m, t| m.max(t.abs())),
+        "rejected_samples": trace.rejected,
+        "diverged_at_s": trace.diverged_at,
+        "final_estimates": estimates,
+    })
+}
+
+fn write_csv(path: &Path, traces: &BTreeMap<String, Trace>) -> Result<(), String> {
+    let mut out = String::from("controller,t,payload_kg,estimate,max_error_rad");
+    let n = traces
+        .values()
+        .next()
+        .map_or(0, |t| t.error.first().map_or(0, Vec::len));
+    for i in 0..n {
+        out += &format!(",error{}_rad,tau{}", i + 1, i + 1);
+    }
+    out.push('\n');
+    for (name, trace) in traces {
+        for k in 0..trace.t.len() {
+            out += &format!(
+                "{name},{:.4},{},{},{:.6e}",
+                trace.t[k],
+                trace.payload[k],
+                trace.estimate[k].map_or(String::new(), |e| format!("{e:.6}")),
+                trace.max_error(k)
+            );
+            for i in 0..n {
+                out += &format!(",{:.6e},{:.6e}", trace.error[k][i], trace.tau[k][i]);
+            }
+            out.push('\n');
+        }
+    }
+    std::fs::write(path, out).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Line plot of one quantity per controller.
+fn plot(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    series: &[(String, Vec<(f64, f64)>)],
+) -> Result<(), String> {
+    let root = SVGBackend::new(path, (960, 540)).into_drawing_area();
+    let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let points = series.iter().flat_map(|(_, s)| s.iter());
+    let (t_max, y_min, y_max) = points.fold(
+        (0.0f64, f64::INFINITY, f64::NEG_INFINITY),
+        |(t, lo, hi), &(x, y)| (t.max(x), lo.min(y), hi.max(y)),
+    );
+    let pad = ((y_max - y_min) * 0.05).max(1e-9);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..t_max.max(1e-9), (y_min - pad)..(y_max + pad))
+        .map_err(|e| fail(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc(y_label)
+        .draw()
+        .map_err(|e| fail(&e))?;
+    for (k, (name, data)) in series.iter().enumerate() {
+        let color = Palette99::pick(k).to_rgba();
+        chart
+            .draw_series(LineSeries::new(data.iter().copied(), color.stroke_width(2)))
+            .map_err(|e| fail(&e))?
+            .label(name.as_str())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| fail(&e))?;
+    root.present().map_err(|e| fail(&e))
+}
+
+fn error_series(
+    traces: &BTreeMap<String, Trace>,
+    names: &[&str],
+) -> Vec<(String, Vec<(f64, f64)>)> {
+    names
+        .iter()
+        .filter_map(|n| {
+            traces.get(*n).map(|t| {
+                (
+                    n.to_string(),
+                    (0..t.t.len())
+                        .map(|k| (t.t[k], t.max_error(k).to_degrees()))
+                        .collect(),
+                )
+            })
+        })
+        .collect()
+}
+
+fn estimate_series(
+    traces: &BTreeMap<String, Trace>,
+    names: &[&str],
+) -> Vec<(String, Vec<(f64, f64)>)> {
+    let mut out: Vec<(String, Vec<(f64, f64)>)> = names
+        .iter()
+        .filter_map(|n| {
+            traces.get(*n).map(|t| {
+                (
+                    n.to_string(),
+                    (0..t.t.len())
+                        .filter_map(|k| t.estimate[k].map(|e| (t.t[k], e)))
+                        .collect(),
+                )
+            })
+        })
+        .collect();
+    if let Some(t) = names.first().and_then(|n| traces.get(*n)) {
+        out.push((
+            "true value".into(),
+            t.t.iter().copied().zip(t.payload.iter().copied()).collect(),
+        ));
+    }
+    out
+}
+
+/// Writes CSV, plots and `summary.json` of `outcome` into `out` (created
+/// if needed); returns a one-line summary per controller.
+///
+/// # Errors
+/// I/O and plotting failures, naming the file.
+pub fn write(out: &Path, outcome: &Outcome) -> Result<Vec<String>, String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let (name, estimate_name, traces) = (outcome.name, outcome.estimate_name, &outcome.traces);
+    write_csv(&out.join("trace.csv"), traces)?;
+    for (label, names) in &outcome.plots {
+        plot(
+            &out.join(format!("{label}_error.svg")),
+            &format!("{name}: max-norm joint error ({label})"),
+            "error (deg)",
+            &error_series(traces, names),
+        )?;
+        let estimates = estimate_series(
+            traces,
+            &names
+                .iter()
+                .copied()
+                .filter(|n| traces[*n].estimate.iter().any(Option::is_some))
+                .collect::<Vec<_>>(),
+        );
+        if estimates.len() > 1 {
+            plot(
+                &out.join(format!("{label}_estimate.svg")),
+                &format!("{name}: estimated {estimate_name} ({label})"),
+                "kg",
+                &estimates,
+            )?;
+        }
+    }
+    let controllers: serde_json::Map<String, Value> = traces
+        .iter()
+        .map(|(n, t)| (n.clone(), summary_entry(t, estimate_name)))
+        .collect();
+    let summary = json!({
+        "experiment": name,
+        "settle_tolerance_rad": SETTLE_TOLERANCE,
+        "controllers": controllers,
+        "choices": outcome.choices,
+    });
+    let text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
+    let summary_path = out.join("summary.json");
+    std::fs::write(&summary_path, &text).map_err(|e| format!("{}: {e}", summary_path.display()))?;
+    let mut lines = vec![format!("{name}: wrote {}", out.display())];
+    for (n, t) in traces {
+        let settle = t
+            .settle_time(SETTLE_TOLERANCE)
+            .map_or("never".to_string(), |s| format!("{s:.2} s"));
+        let estimate = t
+            .estimate
+            .last()
+            .copied()
+            .flatten()
+            .map_or(String::new(), |e| {
+                format!(", final {estimate_name} {e:.3} kg")
+            });
+        let diverged = t
+            .diverged_at
+            .map_or(String::new(), |d| format!(", DIVERGED at {d:.2} s"));
+        lines.push(format!(
+            "  {n:<30} settles (1°) {settle:>8}, RMS error after 1 s {:.4}°{estimate}{diverged}",
+            t.rms_after(1.0).to_degrees()
+        ));
+    }
+    Ok(lines)
+}
