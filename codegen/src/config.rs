@@ -281,3 +281,64 @@ pub fn write_if_changed(path: &Path, text: &str) -> std::io::Result<()> {
     }
     std::fs::write(path, text)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ARM: &str = r#"<robot name="not the file name"><link name="base"/><link name="a"><inertial><origin xyz="0.2 0 0"/><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+<link name="b"><inertial><mass value="0.1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+<joint name="j" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+<joint name="finger" type="prismatic"><parent link="a"/><child link="b"/><axis xyz="0 1 0"/><limit lower="0" upper="0.1" effort="1" velocity="1"/></joint></robot>"#;
+
+    fn arm_file(dir: &Path) -> PathBuf {
+        let path = dir.join("My-Arm.urdf");
+        std::fs::write(&path, ARM).unwrap();
+        path
+    }
+
+    #[test]
+    fn output_is_named_after_the_file_stem_or_the_module() {
+        let dir = tempfile::tempdir().unwrap();
+        let arm = arm_file(dir.path());
+        let written = Config::new()
+            .model(&arm)
+            .model(&arm)
+            .module("second")
+            .out_dir(dir.path().join("out"))
+            .emit_rerun_if_changed(false)
+            .generate()
+            .unwrap();
+        let names: Vec<&str> = written.iter().map(|m| m.module.as_str()).collect();
+        assert_eq!(names, ["my_arm", "second"]);
+        assert!(written[0].path.ends_with("out/my_arm.rs") && written[0].path.exists());
+    }
+
+    #[test]
+    fn settings_before_the_first_model_are_defaults() {
+        let dir = tempfile::tempdir().unwrap();
+        let arm = arm_file(dir.path());
+        let written = Config::new()
+            .lock("finger", 0.05)
+            .scalar(ScalarType::F32)
+            .model(&arm)
+            .out_dir(dir.path())
+            .emit_rerun_if_changed(false)
+            .generate()
+            .unwrap();
+        assert_eq!(written[0].stats.dof, 1, "the default lock applies");
+        let text = std::fs::read_to_string(&written[0].path).unwrap();
+        assert!(text.contains("pub type Scalar = f32;"));
+    }
+
+    #[test]
+    fn module_before_any_model_is_an_error() {
+        let err = Config::new()
+            .module("x")
+            .out_dir(".")
+            .generate()
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("before Config::model"), "{err}");
+    }
+}

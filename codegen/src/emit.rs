@@ -370,3 +370,84 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
         #(#part_fns)*
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `out[0] = sin q0 · cos q0 + q1`, `out[1] = q1 · q1`.
+    fn small_graph() -> (Graph, Vec<Id>) {
+        let mut g = Graph::default();
+        let q0 = g.input(Input::Q, 0);
+        let q1 = g.input(Input::Q, 1);
+        let s = g.sin(q0);
+        let c = g.cos(q0);
+        let p = g.mul(s, c);
+        let a = g.add(p, q1);
+        let b = g.mul(q1, q1);
+        (g, vec![a, b])
+    }
+
+    fn emitted(max_statements_per_fn: usize) -> String {
+        let (g, ids) = small_graph();
+        let outputs = ids
+            .iter()
+            .enumerate()
+            .map(|(i, &value)| {
+                let i = Literal::usize_unsuffixed(i);
+                Output {
+                    target: quote!(out[#i]),
+                    value,
+                }
+            })
+            .collect();
+        let ty = quote!(&[f64; 2]);
+        let tokens = function(
+            &g,
+            &FunctionSpec {
+                name: "small",
+                doc: " A test.".into(),
+                params: quote!(q: &[f64; 2], out: &mut [f64; 2]),
+                inputs: &[Input::Q],
+                input_types: std::slice::from_ref(&ty),
+                outputs,
+            },
+            &EmitOptions {
+                scalar: ScalarType::F64,
+                max_statements_per_fn,
+            },
+        );
+        prettyplease::unparse(&syn::parse2(tokens).expect("emitted code parses"))
+    }
+
+    #[test]
+    fn sin_and_cos_of_one_angle_are_one_sincos() {
+        let text = emitted(100);
+        assert_eq!(text.matches("libm::sincos(q[0])").count(), 1, "{text}");
+        assert!(
+            !text.contains("libm::sin(") && !text.contains("for "),
+            "{text}"
+        );
+        assert!(
+            text.contains("out[0] =") && text.contains("out[1] ="),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn large_functions_split_into_parts() {
+        let text = emitted(1);
+        assert!(
+            text.contains("fn small_part0(") && text.contains("scratch"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn literals_parenthesise_negatives_and_check_range() {
+        assert_eq!(ScalarType::F64.literal(-2.5).to_string(), "(- 2.5)");
+        assert!(ScalarType::F64.represents(1e300));
+        assert!(!ScalarType::F32.represents(1e300));
+        assert!(!ScalarType::F64.represents(f64::NAN));
+    }
+}

@@ -566,3 +566,100 @@ impl Real for Sym {
         Sym(with(|g| g.sign(self.0)))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn graph_with(f: impl FnOnce(&mut Graph) -> Vec<Id>) -> (Graph, Vec<Id>) {
+        let mut g = Graph::default();
+        let ids = f(&mut g);
+        (g, ids)
+    }
+
+    #[test]
+    fn simplification_rules() {
+        let (g, ids) = graph_with(|g| {
+            let x = g.input(Input::Q, 0);
+            let y = g.input(Input::Q, 1);
+            let zero = g.constant_node(0.0);
+            let one = g.constant_node(1.0);
+            let minus_one = g.constant_node(-1.0);
+            let nx = g.neg(x);
+            let d = g.sub(x, y);
+            vec![
+                g.add(x, zero),      // x
+                g.mul(x, one),       // x
+                g.mul(x, zero),      // 0
+                g.neg(nx),           // x
+                g.add(d, y),         // x
+                g.sub(x, x),         // 0
+                g.mul(minus_one, x), // −x
+                g.add(x, y),
+                g.add(y, x), // the same node: commutative operands sorted
+            ]
+        });
+        let x = g.find(Node::Input(Input::Q, 0)).unwrap();
+        assert_eq!(&ids[..2], &[x, x]);
+        assert_eq!(g.constant(ids[2]), Some(0.0));
+        assert_eq!(ids[3], x);
+        assert_eq!(ids[4], x);
+        assert_eq!(g.constant(ids[5]), Some(0.0));
+        assert_eq!(g.node(ids[6]), Node::Neg(x));
+        assert_eq!(ids[7], ids[8]);
+    }
+
+    #[test]
+    fn constants_fold_and_negative_factors_share_products() {
+        let (g, ids) = graph_with(|g| {
+            let x = g.input(Input::Qd, 0);
+            let two = g.constant_node(2.0);
+            let three = g.constant_node(3.0);
+            let minus_two = g.constant_node(-2.0);
+            vec![g.mul(two, three), g.mul(two, x), g.mul(minus_two, x)]
+        });
+        assert_eq!(g.constant(ids[0]), Some(6.0));
+        assert_eq!(g.node(ids[2]), Node::Neg(ids[1]));
+    }
+
+    #[test]
+    fn derivatives_follow_the_chain_rule() {
+        let (mut g, f) = graph_with(|g| {
+            let q = g.input(Input::Q, 0);
+            let s = g.sin(q);
+            vec![g.mul(s, q)] // q sin q
+        });
+        let mut cache = HashMap::new();
+        let d = g.derivative(f[0], (Input::Q, 0), &mut cache);
+        let q = 0.7f64;
+        let v = g.evaluate(|_, _| q);
+        assert!((v[d as usize] - (q.cos() * q + q.sin())).abs() < 1e-15);
+    }
+
+    #[test]
+    fn build_limited_refuses_past_the_node_budget() {
+        let grown = Graph::build_limited(50, || {
+            let mut acc = Sym::input(Input::Q, 0);
+            for k in 1..100 {
+                acc = acc * Sym::input(Input::Q, k) + Sym::constant(k as f64);
+            }
+            acc
+        });
+        assert_eq!(grown.err(), Some(50));
+        let small = Graph::build_limited(50, || Sym::input(Input::Q, 0) * Sym::input(Input::Q, 1));
+        assert!(small.is_ok());
+    }
+
+    #[test]
+    fn op_counts_count_live_nodes_only() {
+        let (g, ids) = graph_with(|g| {
+            let x = g.input(Input::Q, 0);
+            let y = g.input(Input::Q, 1);
+            let _dead = g.mul(x, y);
+            let s = g.sin(x);
+            vec![g.add(s, y)]
+        });
+        let c = g.op_counts(&ids);
+        assert_eq!((c.adds, c.muls, c.trig), (1, 0, 1));
+    }
+}
