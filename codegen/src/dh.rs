@@ -42,8 +42,8 @@ use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::LoadOptions;
 use crate::error::{ModelError, check};
+use crate::load::LoadOptions;
 use crate::model::{
     Attachment, Body, Frame, Joint, JointKind, MergedLink, Model, RigidInertia, fingerprint,
 };
@@ -139,114 +139,146 @@ fn trans_z(d: f64) -> Isometry3<f64> {
     Isometry3::translation(0.0, 0.0, d)
 }
 
-/// Parses a DH table; `file` names the source in error messages.
-pub fn from_str(text: &str, file: &str, options: &LoadOptions) -> Result<Model, ModelError> {
-    let parsed: DhFile = toml::from_str(text).map_err(|e| {
-        let line = e.span().map(|s| format!(" (line {})", line_of(text, s.start)));
-        ModelError::new(
-            file,
-            format!("TOML{}", line.unwrap_or_default()),
-            e.message().to_string(),
-            "a DH table as documented in dynreg_codegen::dh (keys name, convention, angle_unit, products_of_inertia, gravity, [[link]], [payload])",
-        )
-    })?;
-    let at = |key: &str, span: std::ops::Range<usize>| {
-        format!("key {key} (line {})", line_of(text, span.start))
-    };
-    let err = |element: String, problem: String, expected: &str| {
-        ModelError::new(file, element, problem, expected)
-    };
+/// The table-wide conventions, checked.
+struct Conventions {
+    standard: bool,
+    /// Radians per angle unit.
+    angle_scale: f64,
+    /// `+1` for tensor products of inertia, `−1` for the thesis's positive ones.
+    product_sign: f64,
+}
 
-    let standard = match parsed.convention.get_ref().as_str() {
-        "modified" => false,
-        "standard" => true,
-        other => {
-            return Err(err(
-                at("convention", parsed.convention.span()),
-                format!("unknown DH convention '{other}'"),
-                "\"modified\" (Craig) or \"standard\"",
-            ));
-        }
-    };
-    let angle_scale = match parsed.angle_unit.get_ref().as_str() {
-        "deg" => std::f64::consts::PI / 180.0,
-        "rad" => 1.0,
-        other => {
-            return Err(err(
-                at("angle_unit", parsed.angle_unit.span()),
-                format!("unknown angle unit '{other}'"),
-                "\"deg\" or \"rad\"",
-            ));
-        }
-    };
-    let product_sign = match parsed.products_of_inertia.get_ref().as_str() {
-        "tensor" => 1.0,
-        "positive" => -1.0,
-        other => {
-            return Err(err(
-                at("products_of_inertia", parsed.products_of_inertia.span()),
-                format!("unknown sign convention '{other}'"),
-                "\"tensor\" (off-diagonals are tensor entries, as URDF) or \"positive\" (the thesis's Ixy = −ixy)",
-            ));
-        }
-    };
-    let gravity = match (&options.gravity, &parsed.gravity) {
-        (Some(g), _) => *g,
-        (None, Some(g)) => {
-            check::finite(g.get_ref())
-                .map_err(|e| err(at("gravity", g.span()), e, "three finite numbers"))?;
-            Vector3::from(*g.get_ref())
-        }
-        (None, None) => Vector3::from(DEFAULT_GRAVITY),
-    };
-    if parsed.link.is_empty() {
-        return Err(err(
-            "key link".into(),
-            "the table has no [[link]]".into(),
-            "at least one [[link]] table",
-        ));
+/// The reader's context: the source text (for line numbers) and file name.
+struct Source<'a> {
+    text: &'a str,
+    file: &'a str,
+}
+
+impl Source<'_> {
+    fn err(&self, element: String, problem: String, expected: &str) -> ModelError {
+        ModelError::new(self.file, element, problem, expected)
     }
 
-    let inertia_of = |mass: f64, com: [f64; 3], i: [f64; 6], element: &str| {
-        check::mass(mass).map_err(|e| err(format!("{element}.mass"), e, "a mass ≥ 0 in kg"))?;
+    fn at(&self, key: &str, span: std::ops::Range<usize>) -> String {
+        format!("key {key} (line {})", line_of(self.text, span.start))
+    }
+
+    fn parse(&self) -> Result<DhFile, ModelError> {
+        toml::from_str(self.text).map_err(|e| {
+            let line = e.span().map(|s| format!(" (line {})", line_of(self.text, s.start)));
+            ModelError::new(
+                self.file,
+                format!("TOML{}", line.unwrap_or_default()),
+                e.message().to_string(),
+                "a DH table as documented in dynreg_codegen::dh (keys name, convention, angle_unit, products_of_inertia, gravity, [[link]], [payload])",
+            )
+        })
+    }
+
+    fn conventions(&self, parsed: &DhFile) -> Result<Conventions, ModelError> {
+        let choose = |key: &str,
+                      what: &str,
+                      value: &Spanned<String>,
+                      table: &[(&str, f64)],
+                      expected: &str| {
+            table
+                .iter()
+                .find(|(name, _)| *name == value.get_ref())
+                .map(|(_, x)| *x)
+                .ok_or_else(|| {
+                    self.err(
+                        self.at(key, value.span()),
+                        format!("unknown {what} '{}'", value.get_ref()),
+                        expected,
+                    )
+                })
+        };
+        let standard = choose(
+            "convention",
+            "DH convention",
+            &parsed.convention,
+            &[("modified", 0.0), ("standard", 1.0)],
+            "\"modified\" (Craig) or \"standard\"",
+        )? == 1.0;
+        let angle_scale = choose(
+            "angle_unit",
+            "angle unit",
+            &parsed.angle_unit,
+            &[("deg", std::f64::consts::PI / 180.0), ("rad", 1.0)],
+            "\"deg\" or \"rad\"",
+        )?;
+        let product_sign = choose(
+            "products_of_inertia",
+            "sign convention",
+            &parsed.products_of_inertia,
+            &[("tensor", 1.0), ("positive", -1.0)],
+            "\"tensor\" (off-diagonals are tensor entries, as URDF) or \"positive\" (the thesis's Ixy = −ixy)",
+        )?;
+        Ok(Conventions {
+            standard,
+            angle_scale,
+            product_sign,
+        })
+    }
+
+    fn gravity(&self, parsed: &DhFile, options: &LoadOptions) -> Result<Vector3<f64>, ModelError> {
+        match (&options.gravity, &parsed.gravity) {
+            (Some(g), _) => Ok(*g),
+            (None, Some(g)) => {
+                check::finite(g.get_ref()).map_err(|e| {
+                    self.err(self.at("gravity", g.span()), e, "three finite numbers")
+                })?;
+                Ok(Vector3::from(*g.get_ref()))
+            }
+            (None, None) => Ok(Vector3::from(DEFAULT_GRAVITY)),
+        }
+    }
+
+    /// Mass, COM and inertia about the COM (in the DH frame), with a
+    /// triangle-inequality warning.
+    fn inertia(
+        &self,
+        conv: &Conventions,
+        (mass, com, i): (f64, [f64; 3], [f64; 6]),
+        element: &str,
+    ) -> Result<(RigidInertia, Option<String>), ModelError> {
+        check::mass(mass)
+            .map_err(|e| self.err(format!("{element}.mass"), e, "a mass ≥ 0 in kg"))?;
         check::finite(&com)
-            .map_err(|e| err(format!("{element}.com"), e, "three finite numbers"))?;
+            .map_err(|e| self.err(format!("{element}.com"), e, "three finite numbers"))?;
         let [ixx, iyy, izz, ixy, ixz, iyz] = i;
-        let (ixy, ixz, iyz) = (product_sign * ixy, product_sign * ixz, product_sign * iyz);
+        let sign = conv.product_sign;
+        let (ixy, ixz, iyz) = (sign * ixy, sign * ixz, sign * iyz);
         let tensor = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
         let warning = check::inertia(&tensor).map_err(|e| {
-            err(
+            self.err(
                 format!("{element}.inertia"),
                 e,
                 "[ixx, iyy, izz, ixy, ixz, iyz] of a positive semi-definite tensor",
             )
         })?;
-        Ok((
-            RigidInertia {
-                mass,
-                com: Vector3::from(com),
-                inertia_com: tensor,
-            },
-            warning.map(|w| format!("{element}: {w}")),
-        ))
-    };
+        let inertia = RigidInertia {
+            mass,
+            com: Vector3::from(com),
+            inertia_com: tensor,
+        };
+        Ok((inertia, warning.map(|w| format!("{element}: {w}"))))
+    }
 
-    let mut warnings = Vec::new();
-    let mut joints = Vec::new();
-    let mut bodies = Vec::new();
-    let mut frames = vec![Frame {
-        name: "frame0".into(),
-        body: None,
-        offset: Isometry3::identity(),
-    }];
-    // Standard DH: the fixed part after the joint motion of the previous link.
-    let mut previous_post = Isometry3::identity();
-    let mut names = std::collections::HashSet::new();
-    for (i, spanned) in parsed.link.iter().enumerate() {
-        let line = line_of(text, spanned.span().start);
-        let element = format!("link[{i}] (line {line})");
-        let link = spanned.get_ref();
-        check::finite(&[
+    fn joint_kind(&self, link: &DhLink, element: &str) -> Result<JointKind, ModelError> {
+        match link.kind.as_deref() {
+            None | Some("revolute") => Ok(JointKind::Revolute),
+            Some("prismatic") => Ok(JointKind::Prismatic),
+            Some(other) => Err(self.err(
+                format!("{element}.type"),
+                format!("unknown joint type '{other}'"),
+                "\"revolute\" or \"prismatic\"",
+            )),
+        }
+    }
+
+    fn drive_terms(&self, link: &DhLink, element: &str) -> Result<(), ModelError> {
+        let values = [
             link.alpha,
             link.a,
             link.d,
@@ -254,138 +286,197 @@ pub fn from_str(text: &str, file: &str, options: &LoadOptions) -> Result<Model, 
             link.rotor_inertia,
             link.viscous,
             link.coulomb,
-        ])
-        .map_err(|e| {
-            err(
-                element.clone(),
+        ];
+        check::finite(&values).map_err(|e| {
+            self.err(
+                element.to_string(),
                 e,
                 "finite alpha, a, d, theta and drive terms",
             )
         })?;
         if link.rotor_inertia < 0.0 || link.viscous < 0.0 || link.coulomb < 0.0 {
-            return Err(err(
-                element,
+            return Err(self.err(
+                element.to_string(),
                 "negative rotor_inertia, viscous or coulomb".into(),
                 "values ≥ 0",
             ));
         }
-        let kind = match link.kind.as_deref() {
-            None | Some("revolute") => JointKind::Revolute,
-            Some("prismatic") => JointKind::Prismatic,
-            Some(other) => {
-                return Err(err(
-                    format!("{element}.type"),
-                    format!("unknown joint type '{other}'"),
-                    "\"revolute\" or \"prismatic\"",
-                ));
-            }
+        Ok(())
+    }
+
+    fn limits(
+        &self,
+        link: &DhLink,
+        kind: JointKind,
+        conv: &Conventions,
+        element: &str,
+    ) -> Result<Option<(f64, f64)>, ModelError> {
+        let Some([lo, hi]) = link.limits else {
+            return Ok(None);
         };
-        let link_name = link
-            .name
-            .clone()
-            .unwrap_or_else(|| format!("link{}", i + 1));
-        if !names.insert(link_name.clone()) {
-            return Err(err(
-                format!("{element}.name"),
-                format!("name '{link_name}' used twice"),
-                "unique link names",
+        let scale = if kind == JointKind::Revolute {
+            conv.angle_scale
+        } else {
+            1.0
+        };
+        check::finite(&[lo, hi])
+            .map_err(|e| self.err(format!("{element}.limits"), e, "[lower, upper]"))?;
+        if lo > hi {
+            return Err(self.err(
+                format!("{element}.limits"),
+                format!("lower limit {lo} above upper limit {hi}"),
+                "[lower, upper] with lower ≤ upper",
             ));
         }
-        let alpha = link.alpha * angle_scale;
-        let theta = link.theta * angle_scale;
-        let (origin, post) = if standard {
-            (
-                previous_post * rot_z(theta) * trans_z(link.d),
-                trans_x(link.a) * rot_x(alpha),
-            )
-        } else {
-            (
-                rot_x(alpha) * trans_x(link.a) * rot_z(theta) * trans_z(link.d),
-                Isometry3::identity(),
-            )
-        };
-        previous_post = post;
-        let (inertia, warning) = inertia_of(link.mass, link.com, link.inertia, &element)?;
-        warnings.extend(warning);
-        let limits = match link.limits {
-            Some([lo, hi]) => {
-                let scale = if kind == JointKind::Revolute {
-                    angle_scale
-                } else {
-                    1.0
-                };
-                check::finite(&[lo, hi])
-                    .map_err(|e| err(format!("{element}.limits"), e, "[lower, upper]"))?;
-                if lo > hi {
-                    return Err(err(
-                        format!("{element}.limits"),
-                        format!("lower limit {lo} above upper limit {hi}"),
-                        "[lower, upper] with lower ≤ upper",
-                    ));
-                }
-                Some((lo * scale, hi * scale))
-            }
-            None => None,
-        };
-        joints.push(Joint {
-            name: format!("{link_name}_joint"),
-            kind,
-            parent: i.checked_sub(1),
-            origin,
-            axis: Vector3::z_axis(),
-            rotor_inertia: link.rotor_inertia,
-            viscous: link.viscous,
-            coulomb: link.coulomb,
-            limits,
-            mimic: None,
-        });
-        bodies.push(Body {
-            name: link_name.clone(),
-            inertia: inertia.transformed(&post),
-            merged: Vec::new(),
-        });
-        frames.push(Frame {
-            name: link_name,
-            body: Some(i),
-            offset: post,
-        });
-        frames.push(Frame {
-            name: format!("frame{}", i + 1),
-            body: Some(i),
-            offset: post,
-        });
+        Ok(Some((lo * scale, hi * scale)))
     }
-    let last = bodies.len() - 1;
-    let mut attachments = Vec::new();
-    if let Some(payload) = &parsed.payload {
-        let element = format!("payload (line {})", line_of(text, payload.span().start));
+}
+
+/// One row's placement: the joint origin in the previous body frame and the
+/// fixed part after the joint motion (standard DH: `TransX(a) RotX(α)`).
+fn placement(
+    link: &DhLink,
+    conv: &Conventions,
+    previous_post: Isometry3<f64>,
+) -> (Isometry3<f64>, Isometry3<f64>) {
+    let alpha = link.alpha * conv.angle_scale;
+    let theta = link.theta * conv.angle_scale;
+    if conv.standard {
+        (
+            previous_post * rot_z(theta) * trans_z(link.d),
+            trans_x(link.a) * rot_x(alpha),
+        )
+    } else {
+        (
+            rot_x(alpha) * trans_x(link.a) * rot_z(theta) * trans_z(link.d),
+            Isometry3::identity(),
+        )
+    }
+}
+
+/// What the rows of the table become.
+#[derive(Default)]
+struct Chain {
+    joints: Vec<Joint>,
+    bodies: Vec<Body>,
+    frames: Vec<Frame>,
+    attachments: Vec<Attachment>,
+    warnings: Vec<String>,
+    /// Standard DH: the fixed part after the last joint's motion.
+    last_post: Isometry3<f64>,
+}
+
+impl Source<'_> {
+    fn chain(&self, parsed: &DhFile, conv: &Conventions) -> Result<Chain, ModelError> {
+        if parsed.link.is_empty() {
+            return Err(self.err(
+                "key link".into(),
+                "the table has no [[link]]".into(),
+                "at least one [[link]] table",
+            ));
+        }
+        let mut chain = Chain {
+            frames: vec![Frame {
+                name: "frame0".into(),
+                body: None,
+                offset: Isometry3::identity(),
+            }],
+            last_post: Isometry3::identity(),
+            ..Chain::default()
+        };
+        let mut names = std::collections::HashSet::new();
+        for (i, spanned) in parsed.link.iter().enumerate() {
+            let element = format!(
+                "link[{i}] (line {})",
+                line_of(self.text, spanned.span().start)
+            );
+            let link = spanned.get_ref();
+            self.drive_terms(link, &element)?;
+            let kind = self.joint_kind(link, &element)?;
+            let link_name = link
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("link{}", i + 1));
+            if !names.insert(link_name.clone()) {
+                return Err(self.err(
+                    format!("{element}.name"),
+                    format!("name '{link_name}' used twice"),
+                    "unique link names",
+                ));
+            }
+            let (origin, post) = placement(link, conv, chain.last_post);
+            chain.last_post = post;
+            let (inertia, warning) =
+                self.inertia(conv, (link.mass, link.com, link.inertia), &element)?;
+            chain.warnings.extend(warning);
+            chain.joints.push(Joint {
+                name: format!("{link_name}_joint"),
+                kind,
+                parent: i.checked_sub(1),
+                origin,
+                axis: Vector3::z_axis(),
+                rotor_inertia: link.rotor_inertia,
+                viscous: link.viscous,
+                coulomb: link.coulomb,
+                limits: self.limits(link, kind, conv, &element)?,
+                mimic: None,
+            });
+            chain.bodies.push(Body {
+                name: link_name.clone(),
+                inertia: inertia.transformed(&post),
+                merged: Vec::new(),
+            });
+            for name in [link_name, format!("frame{}", i + 1)] {
+                chain.frames.push(Frame {
+                    name,
+                    body: Some(i),
+                    offset: post,
+                });
+            }
+        }
+        Ok(chain)
+    }
+
+    /// The `[payload]`: merged into the last body, or kept as its own
+    /// parameter block (`separate = true`).
+    fn payload(
+        &self,
+        payload: &Spanned<DhBody>,
+        conv: &Conventions,
+        chain: &mut Chain,
+    ) -> Result<(), ModelError> {
+        let element = format!(
+            "payload (line {})",
+            line_of(self.text, payload.span().start)
+        );
         let p = payload.get_ref();
-        let (inertia, warning) = inertia_of(p.mass, p.com, p.inertia, &element)?;
-        warnings.extend(warning);
+        let (inertia, warning) = self.inertia(conv, (p.mass, p.com, p.inertia), &element)?;
+        chain.warnings.extend(warning);
         check::finite(&p.origin_xyz)
             .and(check::finite(&p.origin_rpy))
             .map_err(|e| {
-                err(
+                self.err(
                     format!("{element}.origin"),
                     e,
                     "finite origin_xyz and origin_rpy",
                 )
             })?;
-        let [r, pi, y] = p.origin_rpy.map(|a| a * angle_scale);
-        let frame = previous_post
+        let [r, pi, y] = p.origin_rpy.map(|a| a * conv.angle_scale);
+        let frame = chain.last_post
             * Isometry3::from_parts(
                 Translation3::from(Vector3::from(p.origin_xyz)),
                 UnitQuaternion::from_euler_angles(r, pi, y),
             );
+        let last = chain.bodies.len() - 1;
         if p.separate {
-            attachments.push(Attachment {
+            chain.attachments.push(Attachment {
                 name: "payload".into(),
                 body: last,
                 offset: frame,
                 inertia,
             });
         } else {
-            let body = &mut bodies[last];
+            let body = &mut chain.bodies[last];
             body.inertia = body.inertia.combined(&inertia.transformed(&frame));
             body.merged.push(MergedLink {
                 link: "payload".into(),
@@ -393,26 +484,44 @@ pub fn from_str(text: &str, file: &str, options: &LoadOptions) -> Result<Model, 
                 locked_at: None,
             });
         }
-        frames.push(Frame {
+        chain.frames.push(Frame {
             name: "payload".into(),
             body: Some(last),
             offset: frame,
         });
+        Ok(())
+    }
+}
+
+/// Parses a DH table; `file` names the source in error messages.
+///
+/// # Errors
+/// Malformed TOML, unknown keys or conventions, non-finite or negative
+/// values, inverted limits, duplicate names (each naming the key and line),
+/// and every check of [`Model::validate`].
+pub fn from_str(text: &str, file: &str, options: &LoadOptions) -> Result<Model, ModelError> {
+    let source = Source { text, file };
+    let parsed = source.parse()?;
+    let conv = source.conventions(&parsed)?;
+    let gravity = source.gravity(&parsed, options)?;
+    let mut chain = source.chain(&parsed, &conv)?;
+    if let Some(payload) = &parsed.payload {
+        source.payload(payload, &conv, &mut chain)?;
     }
     let model = Model {
-        attachments,
+        attachments: chain.attachments,
         name: parsed.name,
         content_hash: fingerprint(&[text.as_bytes(), options.fingerprint_text().as_bytes()]),
         gravity,
-        joints,
-        bodies,
+        joints: chain.joints,
+        bodies: chain.bodies,
         base: Body {
             name: "base".into(),
             inertia: RigidInertia::zero(),
             merged: Vec::new(),
         },
-        frames,
-        warnings,
+        frames: chain.frames,
+        warnings: chain.warnings,
     };
     crate::lock::apply(model, &options.locks, file)
 }

@@ -180,14 +180,8 @@ fn demand_order(graph: &Graph, outputs: &[Output]) -> Vec<Id> {
                 continue;
             }
             stack.push((id, true));
-            let operands: &[Id] = match &node {
-                Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => &[*b, *a],
-                Node::Neg(a) | Node::Sin(a) | Node::Cos(a) | Node::Sign(a) => {
-                    std::slice::from_ref(a)
-                }
-                Node::Const(_) | Node::Input(..) => &[],
-            };
-            for &a in operands {
+            // Reversed: the stack then places the first operand first.
+            for a in node.operands().rev() {
                 if !placed[a as usize] {
                     stack.push((a, false));
                 }
@@ -301,12 +295,7 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
         }
     };
     for &id in &statements {
-        let operands: Vec<Id> = match graph.node(id) {
-            Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => vec![a, b],
-            Node::Neg(a) | Node::Sin(a) | Node::Cos(a) | Node::Sign(a) => vec![a],
-            _ => vec![],
-        };
-        for a in operands {
+        for a in graph.node(id).operands() {
             if part_of.get(&a).is_some_and(|&p| p != part_of[&id]) {
                 need_slot(a, &mut slots);
             }

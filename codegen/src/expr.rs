@@ -66,6 +66,18 @@ pub enum Node {
     Sign(Id),
 }
 
+impl Node {
+    /// The nodes this one reads, in operand order.
+    pub fn operands(self) -> impl DoubleEndedIterator<Item = Id> {
+        let (ids, count) = match self {
+            Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => ([a, b], 2),
+            Node::Neg(a) | Node::Sin(a) | Node::Cos(a) | Node::Sign(a) => ([a, a], 1),
+            Node::Const(_) | Node::Input(..) => ([0, 0], 0),
+        };
+        ids.into_iter().take(count)
+    }
+}
+
 /// The graph of one generation run.
 #[derive(Clone, Debug, Default)]
 pub struct Graph {
@@ -418,11 +430,7 @@ impl Graph {
             if std::mem::replace(&mut live[id as usize], true) {
                 continue;
             }
-            match self.node(id) {
-                Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => stack.extend([a, b]),
-                Node::Neg(a) | Node::Sin(a) | Node::Cos(a) | Node::Sign(a) => stack.push(a),
-                Node::Const(_) | Node::Input(..) => {}
-            }
+            stack.extend(self.node(id).operands());
         }
         live
     }

@@ -1,12 +1,16 @@
 //! Locking joints at given positions (the way users remove gripper fingers
 //! from an arm): the body of a locked joint is merged exactly into its
-//! parent, its children re-attached, and the model re-indexed. Also runs the
-//! checks every finished model must pass.
+//! parent, its children re-attached, and the model re-indexed; followers of
+//! locked mimic masters are locked with them. Then [`Model::validate`].
 
 use crate::error::ModelError;
 use crate::model::{MergedLink, Model};
 
 /// Locks `locks` (joint name, position) in `model`, then validates it.
+///
+/// # Errors
+/// A joint locked twice, an unknown joint, a non-finite position, a mimic
+/// of a joint that is not moving, and every check of [`Model::validate`].
 pub fn apply(mut model: Model, locks: &[(String, f64)], file: &str) -> Result<Model, ModelError> {
     for (index, (name, value)) in locks.iter().enumerate() {
         let element = format!("--lock {name}={value}");
@@ -37,12 +41,12 @@ pub fn apply(mut model: Model, locks: &[(String, f64)], file: &str) -> Result<Mo
         lock_joint(&mut model, k, *value);
     }
     resolve_mimics(&mut model, locks, file)?;
-    finish(model, file)
+    model.validate(file)
 }
 
 /// Checks every mimic's master and locks the followers of locked joints
-/// (`q = a·v + b` for a master locked at `v`, through chains), then refuses
-/// cycles. A master that is fixed or absent is an error.
+/// (`q = a·v + b` for a master locked at `v`, through chains). A master
+/// that is fixed or absent is an error.
 fn resolve_mimics(
     model: &mut Model,
     locks: &[(String, f64)],
@@ -52,23 +56,6 @@ fn resolve_mimics(
     while let Some((k, value)) = follower_of_locked(model, &locked, file)? {
         locked.push((model.joints[k].name.clone(), value));
         lock_joint(model, k, value);
-    }
-    for (k, joint) in model.joints.iter().enumerate() {
-        let mut at = k;
-        for _ in 0..=model.joints.len() {
-            match &model.joints[at].mimic {
-                Some(m) => at = model.joint_index(&m.master).unwrap_or(at),
-                None => break,
-            }
-            if at == k {
-                return Err(ModelError::new(
-                    file,
-                    format!("joint '{}' <mimic>", joint.name),
-                    "the mimic chain through it returns to it (a cycle)",
-                    "mimic chains that end at an independent joint",
-                ));
-            }
-        }
     }
     Ok(())
 }
@@ -165,45 +152,4 @@ fn lock_joint(model: &mut Model, k: usize, value: f64) {
         locked_at: Some(value),
     });
     target.merged.extend(body.merged);
-}
-
-/// Most moving joints a model may have: every per-state result is at
-/// least `DOF × 10·DOF` numbers (80 MB at this size), and generation is
-/// bounded by its budget long before.
-pub const MAX_JOINTS: usize = 1000;
-
-fn finish(mut model: Model, file: &str) -> Result<Model, ModelError> {
-    if model.joints.len() > MAX_JOINTS {
-        return Err(ModelError::new(
-            file,
-            "robot",
-            format!("has {} moving joints", model.joints.len()),
-            format!("at most {MAX_JOINTS} moving joints (lock joints with --lock to reduce them)"),
-        ));
-    }
-    if model.joints.is_empty() {
-        return Err(ModelError::new(
-            file,
-            "robot",
-            "has no moving joint (after locking)",
-            "at least one revolute, continuous or prismatic joint",
-        ));
-    }
-    for (b, body) in model.bodies.iter().enumerate() {
-        if model.effective_inertia(b).is_zero() {
-            let carries_mass = (b..model.dof())
-                .any(|c| model.ancestors(c).contains(&b) && !model.effective_inertia(c).is_zero());
-            model.warnings.push(format!(
-                "body '{}' moved by joint '{}' is massless{}",
-                body.name,
-                model.joints[b].name,
-                if carries_mass {
-                    ""
-                } else {
-                    " and carries nothing with mass: the mass matrix is singular"
-                }
-            ));
-        }
-    }
-    Ok(model)
 }

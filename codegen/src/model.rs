@@ -16,6 +16,8 @@
 
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
+use crate::error::ModelError;
+
 /// Kind of a moving joint.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JointKind {
@@ -285,6 +287,81 @@ impl Model {
         let mut m = self.clone();
         m.gravity = gravity;
         m
+    }
+}
+
+/// Most moving joints a model may have: every per-state result is at
+/// least `DOF × 10·DOF` numbers (80 MB at this size), and generation is
+/// bounded by its budget long before.
+pub const MAX_JOINTS: usize = 1000;
+
+impl Model {
+    /// The checks every finished model passes, run by both readers after
+    /// locking: at least one and at most [`MAX_JOINTS`] moving joints, mimic
+    /// chains without cycles; warnings for massless bodies.
+    ///
+    /// # Errors
+    /// A model without moving joints, with too many, or with a mimic cycle.
+    pub fn validate(mut self, file: &str) -> Result<Model, ModelError> {
+        let model = &mut self;
+        if model.joints.len() > MAX_JOINTS {
+            return Err(ModelError::new(
+                file,
+                "robot",
+                format!("has {} moving joints", model.joints.len()),
+                format!(
+                    "at most {MAX_JOINTS} moving joints (lock joints with --lock to reduce them)"
+                ),
+            ));
+        }
+        if model.joints.is_empty() {
+            return Err(ModelError::new(
+                file,
+                "robot",
+                "has no moving joint (after locking)",
+                "at least one revolute, continuous or prismatic joint",
+            ));
+        }
+        for (b, body) in model.bodies.iter().enumerate() {
+            if model.effective_inertia(b).is_zero() {
+                let carries_mass = (b..model.dof()).any(|c| {
+                    model.ancestors(c).contains(&b) && !model.effective_inertia(c).is_zero()
+                });
+                model.warnings.push(format!(
+                    "body '{}' moved by joint '{}' is massless{}",
+                    body.name,
+                    model.joints[b].name,
+                    if carries_mass {
+                        ""
+                    } else {
+                        " and carries nothing with mass: the mass matrix is singular"
+                    }
+                ));
+            }
+        }
+        model.check_mimic_cycles(file)?;
+        Ok(self)
+    }
+
+    fn check_mimic_cycles(&self, file: &str) -> Result<(), ModelError> {
+        for (k, joint) in self.joints.iter().enumerate() {
+            let mut at = k;
+            for _ in 0..=self.joints.len() {
+                match &self.joints[at].mimic {
+                    Some(m) => at = self.joint_index(&m.master).unwrap_or(at),
+                    None => break,
+                }
+                if at == k {
+                    return Err(ModelError::new(
+                        file,
+                        format!("joint '{}' <mimic>", joint.name),
+                        "the mimic chain through it returns to it (a cycle)",
+                        "mimic chains that end at an independent joint",
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 }
 

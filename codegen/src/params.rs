@@ -10,6 +10,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::model::{Model, RigidInertia};
+use crate::scalar::Real;
 
 /// Which inertial parameterisation a regressor uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -79,6 +80,13 @@ impl ParamLayout {
     /// First column of attachment `a`'s block.
     pub fn attachment_offset(&self, model: &Model, a: usize) -> usize {
         (model.dof() + a) * self.kind.per_body()
+    }
+
+    /// Joint `i`'s drive columns of the regressor, `[q̈_i, q̇_i, sign(q̇_i)]`
+    /// (rotor inertia, viscous and Coulomb friction, thesis §1.4), or of the
+    /// Slotine–Li regressor with `q̈_r` for `q̈`.
+    pub fn drive_columns<T: Real>(qdd: T, qd: T) -> [T; 3] {
+        [qdd, qd, qd.sign()]
     }
 
     /// First column of joint `i`'s drive block.

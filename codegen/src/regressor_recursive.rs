@@ -21,6 +21,7 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 use crate::model::{JointKind, Model};
 use crate::params::{ParamKind, ParamLayout};
 use crate::scalar::Real;
+use crate::spatial::{Force, Motion};
 
 /// Rounds geometry constants that are zero or ±1 up to floating-point noise
 /// (e.g. `cos 90°`), so that the symbolic graph sees the exact structure.
@@ -132,9 +133,9 @@ pub fn outward<T: Real>(model: &Model, q: &[T], qd: &[T], qdd: &[T]) -> Kinemati
     kin
 }
 
-/// One regressor column of a body: the force and the moment about the body
-/// origin that a unit value of the parameter produces, in the body frame.
-pub type Wrench<T> = (Vector3<T>, Vector3<T>);
+/// One regressor column of a body is a [`Force`]: the moment about the body
+/// origin and the force that a unit value of the parameter produces, in the
+/// body frame.
 
 /// `E w` for the symmetric unit matrix of tensor entry `(j, k)`.
 fn unit_sym<T: Real>(j: usize, k: usize, w: &Vector3<T>) -> Vector3<T> {
@@ -152,7 +153,7 @@ const PAIRS16_MPP: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2)
 
 /// The body regressor of body `i` (6 × k, as columns): [2.87]–[2.94] for
 /// 16 parameters, the standard Newton–Euler body regressor for 10.
-pub fn body_columns<T: Real>(kind: ParamKind, kin: &Kinematics<T>, i: usize) -> Vec<Wrench<T>> {
+pub fn body_columns<T: Real>(kind: ParamKind, kin: &Kinematics<T>, i: usize) -> Vec<Force<T>> {
     frame_columns(kind, kin.w[i], kin.wd[i], kin.vd[i])
 }
 
@@ -163,7 +164,7 @@ pub fn frame_columns<T: Real>(
     w: Vector3<T>,
     wd: Vector3<T>,
     vd: Vector3<T>,
-) -> Vec<Wrench<T>> {
+) -> Vec<Force<T>> {
     // Hm = Ω(ω̇) + ω ωᵀ − |ω|² 1  [2.89]: ω̇ × p + ω × (ω × p) = Hm p.
     // The diagonal is formed as −(ω_b² + ω_c²), which is what remains of
     // ω_a² − |ω|², so no cancellation is left in the expression graph.
@@ -186,16 +187,17 @@ pub fn frame_columns<T: Real>(
     };
     let mut cols = Vec::with_capacity(kind.per_body());
     // m: F = v̇ [2.88]
-    cols.push((vd, zero));
+    cols.push(Force::new(zero, vd));
     // m·p: F = Hm e_a, moment p × F gives e_a × v̇ [2.93]
     for a in 0..3 {
-        cols.push((hm.column(a).into_owned(), e(a).cross(&vd)));
+        cols.push(Force::new(e(a).cross(&vd), hm.column(a).into_owned()));
     }
     match kind {
         ParamKind::Ten => {
             // Inertia about the origin: n = I ω̇ + ω × I ω.
             for &(j, k) in &PAIRS10 {
-                cols.push((zero, unit_sym(j, k, &wd) + w.cross(&unit_sym(j, k, &w))));
+                let n = unit_sym(j, k, &wd) + w.cross(&unit_sym(j, k, &w));
+                cols.push(Force::new(n, zero));
             }
         }
         ParamKind::Sixteen => {
@@ -208,14 +210,14 @@ pub fn frame_columns<T: Real>(
                 } else {
                     e(a).cross(&hb) + e(b).cross(&ha)
                 };
-                cols.push((zero, n));
+                cols.push(Force::new(n, zero));
             }
             // Inertia about the COM with positive products: ᶜI d = B(d) θ3,
             // N = B(ω̇) θ3 + Ω(ω) B(ω) θ3 [2.90, 2.91, A.11].
             for &(j, k) in &PAIRS16_MPP {
                 let sign = if j == k { T::one() } else { -T::one() };
                 let n = unit_sym(j, k, &wd) + w.cross(&unit_sym(j, k, &w));
-                cols.push((zero, n * sign));
+                cols.push(Force::new(n * sign, zero));
             }
         }
     }
@@ -237,7 +239,7 @@ pub fn attachment_columns<T: Real>(
     kind: ParamKind,
     kin: &Kinematics<T>,
     a: usize,
-) -> Vec<Wrench<T>> {
+) -> Vec<Force<T>> {
     let d = model.attachments[a].body;
     let (rot, pos) = attachment_placement::<T>(model, a);
     let rt = rot.transpose();
@@ -245,7 +247,7 @@ pub fn attachment_columns<T: Real>(
     let vd_a = rt * (wd.cross(&pos) + w.cross(&w.cross(&pos)) + vd);
     frame_columns(kind, rt * w, rt * wd, vd_a)
         .iter()
-        .map(|c| to_parent(&rot, &pos, c))
+        .map(|c| c.to_parent(&rot, &pos))
         .collect()
 }
 
@@ -255,8 +257,8 @@ fn block_columns<T: Real>(
     model: &Model,
     layout: ParamLayout,
     kin: &Kinematics<T>,
-) -> Vec<(usize, usize, Vec<Wrench<T>>)> {
-    let mut blocks: Vec<(usize, usize, Vec<Wrench<T>>)> = (0..model.dof())
+) -> Vec<(usize, usize, Vec<Force<T>>)> {
+    let mut blocks: Vec<(usize, usize, Vec<Force<T>>)> = (0..model.dof())
         .map(|d| (layout.body_offset(d), d, body_columns(layout.kind, kin, d)))
         .collect();
     for a in 0..model.attachments.len() {
@@ -269,18 +271,12 @@ fn block_columns<T: Real>(
     blocks
 }
 
-/// Moves a wrench from a body frame to its parent frame: [2.102]–[2.105].
-pub fn to_parent<T: Real>(rot: &Matrix3<T>, pos: &Vector3<T>, (f, n): &Wrench<T>) -> Wrench<T> {
-    let f_p = rot * f;
-    (f_p, rot * n + pos.cross(&f_p))
-}
-
-/// The joint's generalised force from a wrench in its body frame [2.106].
-pub fn project<T: Real>(model: &Model, i: usize, (f, n): &Wrench<T>) -> T {
+/// The joint's generalised force from a force in its body frame [2.106].
+pub fn project<T: Real>(model: &Model, i: usize, f: &Force<T>) -> T {
     let z = constant_vector::<T>(&model.joints[i].axis.into_inner());
     match model.joints[i].kind {
-        JointKind::Revolute => z.dot(n),
-        JointKind::Prismatic => z.dot(f),
+        JointKind::Revolute => z.dot(&f.moment),
+        JointKind::Prismatic => z.dot(&f.force),
     }
 }
 
@@ -296,9 +292,12 @@ fn drive_columns<T: Real>(
     if layout.drive {
         for i in 0..model.dof() {
             let c = layout.drive_offset(model, i);
-            y[(i, c)] = qdd[i];
-            y[(i, c + 1)] = qd[i];
-            y[(i, c + 2)] = qd[i].sign();
+            for (k, value) in ParamLayout::drive_columns(qdd[i], qd[i])
+                .into_iter()
+                .enumerate()
+            {
+                y[(i, c + k)] = value;
+            }
         }
     }
 }
@@ -322,7 +321,7 @@ pub fn regressor<T: Real>(
                 y[(i, offset + k)] = project(model, i, &wrench);
                 match model.joints[i].parent {
                     Some(p) => {
-                        wrench = to_parent(&kin.rot[i], &kin.pos[i], &wrench);
+                        wrench = wrench.to_parent(&kin.rot[i], &kin.pos[i]);
                         i = p;
                     }
                     None => break,
@@ -354,26 +353,22 @@ pub fn regressor_projected<T: Real>(
     let mut y = DMatrix::zeros(n, layout.count(model));
     for i in 0..n {
         let z = constant_vector::<T>(&model.joints[i].axis.into_inner());
-        let own: (Vector3<T>, Vector3<T>) = match model.joints[i].kind {
-            JointKind::Revolute => (z, Vector3::zeros()),
-            JointKind::Prismatic => (Vector3::zeros(), z),
-        };
+        let own = Motion::joint_axis(z, model.joints[i].kind == JointKind::Revolute);
         // axis[d]: joint i's axis as a motion vector in frame d, for d in
         // the subtree of i (bodies are ordered parents first).
-        let mut axis: Vec<Option<(Vector3<T>, Vector3<T>)>> = vec![None; n];
+        let mut axis: Vec<Option<Motion<T>>> = vec![None; n];
         axis[i] = Some(own);
         for d in i..n {
             if d > i {
-                let Some((w, v)) = model.joints[d].parent.and_then(|p| axis[p]) else {
+                let Some(parent) = model.joints[d].parent.and_then(|p| axis[p]) else {
                     continue;
                 };
-                let rt = kin.rot[d].transpose();
-                axis[d] = Some((rt * w, rt * (v + w.cross(&kin.pos[d]))));
+                axis[d] = Some(parent.to_child(&kin.rot[d], &kin.pos[d]));
             }
-            let (w, v) = axis[d].expect("set above");
+            let s = axis[d].expect("set above");
             for (offset, _, columns) in blocks.iter().filter(|b| b.1 == d) {
-                for (k, (f, m)) in columns.iter().enumerate() {
-                    y[(i, offset + k)] = w.dot(m) + v.dot(f);
+                for (k, column) in columns.iter().enumerate() {
+                    y[(i, offset + k)] = s.dot(column);
                 }
             }
         }
@@ -397,32 +392,31 @@ pub fn regressor_transpose_times<T: Real>(
 ) -> Vec<T> {
     let n = model.dof();
     let kin = outward(model, q, qd, qdd);
-    let mut u: Vec<(Vector3<T>, Vector3<T>)> = Vec::with_capacity(n);
+    let mut u: Vec<Motion<T>> = Vec::with_capacity(n);
     for (d, joint) in model.joints.iter().enumerate() {
-        let (w_p, v_p) = joint
-            .parent
-            .map_or((Vector3::zeros(), Vector3::zeros()), |p| u[p]);
-        let rt = kin.rot[d].transpose();
+        let parent = joint.parent.map_or(Motion::zero(), |p| u[p]);
         let z = constant_vector::<T>(&joint.axis.into_inner()) * s[d];
-        let (w, v) = (rt * w_p, rt * (v_p + w_p.cross(&kin.pos[d])));
+        let m = parent.to_child(&kin.rot[d], &kin.pos[d]);
         u.push(match joint.kind {
-            JointKind::Revolute => (w + z, v),
-            JointKind::Prismatic => (w, v + z),
+            JointKind::Revolute => Motion::new(m.angular + z, m.linear),
+            JointKind::Prismatic => Motion::new(m.angular, m.linear + z),
         });
     }
     let mut out = vec![T::zero(); layout.count(model)];
     for (offset, d, columns) in block_columns(model, layout, &kin) {
-        let (w, v) = u[d];
-        for (k, (f, m)) in columns.iter().enumerate() {
-            out[offset + k] = w.dot(m) + v.dot(f);
+        for (k, column) in columns.iter().enumerate() {
+            out[offset + k] = u[d].dot(column);
         }
     }
     if layout.drive {
         for i in 0..n {
             let c = layout.drive_offset(model, i);
-            out[c] = qdd[i] * s[i];
-            out[c + 1] = qd[i] * s[i];
-            out[c + 2] = qd[i].sign() * s[i];
+            for (k, value) in ParamLayout::drive_columns(qdd[i], qd[i])
+                .into_iter()
+                .enumerate()
+            {
+                out[c + k] = value * s[i];
+            }
         }
     }
     out
@@ -440,12 +434,12 @@ pub fn inverse_dynamics<T: Real>(
 ) -> Vec<T> {
     let n = model.dof();
     let kin = outward(model, q, qd, qdd);
-    let mut wrenches: Vec<Wrench<T>> = vec![(Vector3::zeros(), Vector3::zeros()); n];
+    let mut wrenches: Vec<Force<T>> = vec![Force::zero(); n];
     for (offset, d, columns) in block_columns(model, layout, &kin) {
-        for (k, (cf, cn)) in columns.into_iter().enumerate() {
+        for (k, column) in columns.into_iter().enumerate() {
             let t = theta[offset + k];
-            wrenches[d].0 += cf * t;
-            wrenches[d].1 += cn * t;
+            wrenches[d].force += column.force * t;
+            wrenches[d].moment += column.moment * t;
         }
     }
     let mut tau = vec![T::zero(); n];
@@ -453,12 +447,13 @@ pub fn inverse_dynamics<T: Real>(
         tau[i] = project(model, i, &wrenches[i]);
         if layout.drive {
             let c = layout.drive_offset(model, i);
-            tau[i] += theta[c] * qdd[i] + theta[c + 1] * qd[i] + theta[c + 2] * qd[i].sign();
+            let [a, v, s] = ParamLayout::drive_columns(qdd[i], qd[i]);
+            tau[i] += theta[c] * a + theta[c + 1] * v + theta[c + 2] * s;
         }
         if let Some(p) = model.joints[i].parent {
-            let (f, m) = to_parent(&kin.rot[i], &kin.pos[i], &wrenches[i]);
-            wrenches[p].0 += f;
-            wrenches[p].1 += m;
+            let up = wrenches[i].to_parent(&kin.rot[i], &kin.pos[i]);
+            wrenches[p].force += up.force;
+            wrenches[p].moment += up.moment;
         }
     }
     tau

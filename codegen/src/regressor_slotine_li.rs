@@ -205,9 +205,10 @@ pub fn regressor_slotine_li<T: Real>(
     if layout.drive {
         for i in 0..n {
             let c = layout.drive_offset(model, i);
-            y[(i, c)] = qdd_ref[i];
-            y[(i, c + 1)] = qd[i];
-            y[(i, c + 2)] = qd[i].sign();
+            let columns = ParamLayout::drive_columns(qdd_ref[i], qd[i]);
+            for (k, value) in columns.into_iter().enumerate() {
+                y[(i, c + k)] = value;
+            }
         }
     }
     y

@@ -16,8 +16,8 @@ use std::collections::HashMap;
 
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
-use crate::LoadOptions;
 use crate::error::{ModelError, check};
+use crate::load::LoadOptions;
 use crate::model::{
     Attachment, Body, Frame, Joint, JointKind, MergedLink, Mimic, Model, RigidInertia, fingerprint,
 };
@@ -160,136 +160,157 @@ struct Place {
     offset: Isometry3<f64>,
 }
 
-fn build(
-    robot: &urdf_rs::Robot,
-    file: &str,
-    source: &[u8],
-    options: &LoadOptions,
-) -> Result<Model, ModelError> {
-    let err = |element: String, problem: String, expected: &str| {
-        ModelError::new(file, element, problem, expected)
-    };
-    if robot.links.is_empty() {
-        return Err(err(
-            "robot".into(),
-            "has no <link>".into(),
-            "at least one link",
-        ));
+/// The reader's context for error messages.
+struct Source<'a> {
+    file: &'a str,
+}
+
+impl Source<'_> {
+    fn err(&self, element: String, problem: String, expected: &str) -> ModelError {
+        ModelError::new(self.file, element, problem, expected)
+    }
+}
+
+/// Stage 1: the link/joint graph, checked to be one tree.
+struct Tree {
+    link_index: HashMap<String, usize>,
+    /// Child joints of each link, sorted by joint name (the walk order).
+    children: Vec<Vec<usize>>,
+    root: usize,
+}
+
+impl Source<'_> {
+    fn tree(&self, robot: &urdf_rs::Robot) -> Result<Tree, ModelError> {
+        if robot.links.is_empty() {
+            return Err(self.err("robot".into(), "has no <link>".into(), "at least one link"));
+        }
+        let mut link_index: HashMap<String, usize> = HashMap::new();
+        for (k, link) in robot.links.iter().enumerate() {
+            if link_index.insert(link.name.clone(), k).is_some() {
+                return Err(self.err(
+                    format!("link '{}'", link.name),
+                    "name used twice".into(),
+                    "unique link names",
+                ));
+            }
+        }
+        let mut joint_names: HashMap<&str, usize> = HashMap::new();
+        let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+        for (k, joint) in robot.joints.iter().enumerate() {
+            let here = format!("joint '{}'", joint.name);
+            if joint_names.insert(joint.name.as_str(), k).is_some() {
+                return Err(self.err(here, "name used twice".into(), "unique joint names"));
+            }
+            let end = |role: &str, name: &str| {
+                link_index.get(name).copied().ok_or_else(|| {
+                    self.err(
+                        here.clone(),
+                        format!("{role} link '{name}' does not exist"),
+                        "the name of a <link> of this robot",
+                    )
+                })
+            };
+            let parent = end("parent", &joint.parent.link)?;
+            let child = end("child", &joint.child.link)?;
+            if let Some(other) = parent_joint[child] {
+                return Err(self.err(
+                    here,
+                    format!(
+                        "link '{}' is already the child of joint '{}'",
+                        joint.child.link, robot.joints[other].name
+                    ),
+                    "each link the child of at most one joint (a tree)",
+                ));
+            }
+            parent_joint[child] = Some(k);
+            children[parent].push(k);
+        }
+        // Siblings in the order of their joint names (bytewise), so that the
+        // depth-first walk numbers joints as urdfdom-based libraries do
+        // (Pinocchio, KDL, RBDL keep a link's child joints in a name-sorted map).
+        for siblings in &mut children {
+            siblings.sort_by(|&a, &b| robot.joints[a].name.cmp(&robot.joints[b].name));
+        }
+        let root = self.root(robot, &parent_joint)?;
+        Ok(Tree {
+            link_index,
+            children,
+            root,
+        })
     }
 
-    let mut link_index: HashMap<&str, usize> = HashMap::new();
-    for (k, link) in robot.links.iter().enumerate() {
-        if link_index.insert(link.name.as_str(), k).is_some() {
-            return Err(err(
-                format!("link '{}'", link.name),
-                "name used twice".into(),
-                "unique link names",
-            ));
-        }
-    }
-    let mut joint_names: HashMap<&str, usize> = HashMap::new();
-    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
-    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
-    for (k, joint) in robot.joints.iter().enumerate() {
-        let here = format!("joint '{}'", joint.name);
-        if joint_names.insert(joint.name.as_str(), k).is_some() {
-            return Err(err(here, "name used twice".into(), "unique joint names"));
-        }
-        let Some(&parent) = link_index.get(joint.parent.link.as_str()) else {
-            return Err(err(
-                here,
-                format!("parent link '{}' does not exist", joint.parent.link),
-                "the name of a <link> of this robot",
-            ));
-        };
-        let Some(&child) = link_index.get(joint.child.link.as_str()) else {
-            return Err(err(
-                here,
-                format!("child link '{}' does not exist", joint.child.link),
-                "the name of a <link> of this robot",
-            ));
-        };
-        if let Some(other) = parent_joint[child] {
-            return Err(err(
-                here,
-                format!(
-                    "link '{}' is already the child of joint '{}'",
-                    joint.child.link, robot.joints[other].name
-                ),
-                "each link the child of at most one joint (a tree)",
-            ));
-        }
-        parent_joint[child] = Some(k);
-        children[parent].push(k);
-    }
-
-    // Siblings in the order of their joint names (bytewise), so that the
-    // depth-first walk below numbers joints as urdfdom-based libraries do
-    // (Pinocchio, KDL, RBDL keep a link's child joints in a name-sorted map).
-    for siblings in &mut children {
-        siblings.sort_by(|&a, &b| robot.joints[a].name.cmp(&robot.joints[b].name));
-    }
-    let roots: Vec<usize> = (0..robot.links.len())
-        .filter(|&l| parent_joint[l].is_none())
-        .collect();
-    let root = match roots.as_slice() {
-        [r] => *r,
-        [] => {
-            return Err(err(
+    fn root(
+        &self,
+        robot: &urdf_rs::Robot,
+        parent_joint: &[Option<usize>],
+    ) -> Result<usize, ModelError> {
+        let roots: Vec<usize> = (0..robot.links.len())
+            .filter(|&l| parent_joint[l].is_none())
+            .collect();
+        match roots.as_slice() {
+            [r] => Ok(*r),
+            [] => Err(self.err(
                 "robot".into(),
                 "every link is the child of a joint, so the joints form a cycle".into(),
                 "a tree with exactly one root link",
-            ));
+            )),
+            many => {
+                let names: Vec<String> = many
+                    .iter()
+                    .map(|&l| format!("'{}'", robot.links[l].name))
+                    .collect();
+                Err(self.err(
+                    "robot".into(),
+                    format!("links {} have no parent joint", names.join(", ")),
+                    "a single tree: exactly one root link",
+                ))
+            }
         }
-        many => {
-            let names: Vec<String> = many
-                .iter()
-                .map(|&l| format!("'{}'", robot.links[l].name))
-                .collect();
-            return Err(err(
-                "robot".into(),
-                format!("links {} have no parent joint", names.join(", ")),
-                "a single tree: exactly one root link",
-            ));
-        }
-    };
-
-    let gravity = options.gravity.unwrap_or(Vector3::from(DEFAULT_GRAVITY));
-    let mut warnings = Vec::new();
-    let mut inertias = Vec::with_capacity(robot.links.len());
-    for link in &robot.links {
-        let (inertia, warning) =
-            link_inertia(link).map_err(|e| err(format!("link '{}'", link.name), e, ""))?;
-        if let Some(w) = warning {
-            warnings.push(format!("link '{}': {w}", link.name));
-        }
-        inertias.push(inertia);
     }
 
-    let mut places: Vec<Option<Place>> = vec![None; robot.links.len()];
-    places[root] = Some(Place {
-        body: None,
-        offset: Isometry3::identity(),
-    });
-    let mut joints: Vec<Joint> = Vec::new();
-    let mut attachments: Vec<Attachment> = Vec::new();
-    let mut bodies: Vec<Body> = Vec::new();
-    let mut base = Body {
-        name: robot.links[root].name.clone(),
-        inertia: inertias[root],
-        merged: Vec::new(),
-    };
-    let mut stack: Vec<usize> = children[root].iter().rev().copied().collect();
-    while let Some(k) = stack.pop() {
-        let joint = &robot.joints[k];
+    /// Stage 2: every link's inertia in its own frame, with warnings.
+    fn inertias(
+        &self,
+        robot: &urdf_rs::Robot,
+        warnings: &mut Vec<String>,
+    ) -> Result<Vec<RigidInertia>, ModelError> {
+        robot
+            .links
+            .iter()
+            .map(|link| {
+                let (inertia, warning) = link_inertia(link)
+                    .map_err(|e| self.err(format!("link '{}'", link.name), e, ""))?;
+                if let Some(w) = warning {
+                    warnings.push(format!("link '{}': {w}", link.name));
+                }
+                Ok(inertia)
+            })
+            .collect()
+    }
+}
+
+/// Stage 3: what one `<joint>` element says about its motion.
+struct JointSpec {
+    /// `None` for a fixed joint.
+    motion: Option<(JointKind, Unit<Vector3<f64>>)>,
+    viscous: f64,
+    coulomb: f64,
+    limits: Option<(f64, f64)>,
+    mimic: Option<Mimic>,
+}
+
+impl Source<'_> {
+    fn joint_spec(
+        &self,
+        joint: &urdf_rs::Joint,
+        options: &LoadOptions,
+        warnings: &mut Vec<String>,
+    ) -> Result<JointSpec, ModelError> {
         let here = format!("joint '{}'", joint.name);
-        let parent = link_index[joint.parent.link.as_str()];
-        let child = link_index[joint.child.link.as_str()];
-        let place = places[parent].expect("parents are placed before their children");
         check::finite(&joint.origin.xyz.0)
             .and(check::finite(&joint.origin.rpy.0))
-            .map_err(|e| err(here.clone(), format!("<origin>: {e}"), "finite xyz and rpy"))?;
-        let origin = place.offset * pose(&joint.origin);
+            .map_err(|e| self.err(here.clone(), format!("<origin>: {e}"), "finite xyz and rpy"))?;
         let kind = match joint.joint_type {
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
                 Some(JointKind::Revolute)
@@ -297,17 +318,21 @@ fn build(
             urdf_rs::JointType::Prismatic => Some(JointKind::Prismatic),
             urdf_rs::JointType::Fixed => None,
             ref other => {
-                return Err(err(
+                return Err(self.err(
                     here,
-                    format!("unsupported joint type '{other:?}'",).to_lowercase(),
+                    format!("unsupported joint type '{other:?}'").to_lowercase(),
                     "revolute, continuous, prismatic or fixed (dynreg models fixed-base arms with one-DOF joints)",
                 ));
             }
         };
+        let motion = match kind {
+            Some(kind) => Some((kind, self.axis(joint, &here)?)),
+            None => None,
+        };
         let mimic = match (&joint.mimic, options.mimic) {
             (Some(m), crate::MimicMode::Fold) if kind.is_some() => {
                 Some(mimic_of(m).map_err(|e| {
-                    err(
+                    self.err(
                         here.clone(),
                         format!("<mimic>: {e}"),
                         "a finite multiplier and offset",
@@ -316,165 +341,247 @@ fn build(
             }
             _ => None,
         };
-        let axis = match kind {
-            Some(_) => {
-                let a = Vector3::from(joint.axis.xyz.0);
-                check::finite(a.as_slice())
-                    .map_err(|e| err(here.clone(), format!("<axis>: {e}"), "finite xyz"))?;
-                Some(unit_axis(&a).ok_or_else(|| {
-                    err(
-                        here.clone(),
-                        "<axis xyz> is the zero vector".into(),
-                        "a nonzero axis direction (it is normalised)",
-                    )
-                })?)
-            }
-            None => None,
+        let (viscous, coulomb) = self.dynamics(joint, &here)?;
+        Ok(JointSpec {
+            motion,
+            viscous,
+            coulomb,
+            limits: limits(joint, warnings),
+            mimic,
+        })
+    }
+
+    fn axis(&self, joint: &urdf_rs::Joint, here: &str) -> Result<Unit<Vector3<f64>>, ModelError> {
+        let a = Vector3::from(joint.axis.xyz.0);
+        check::finite(a.as_slice())
+            .map_err(|e| self.err(here.to_string(), format!("<axis>: {e}"), "finite xyz"))?;
+        unit_axis(&a).ok_or_else(|| {
+            self.err(
+                here.to_string(),
+                "<axis xyz> is the zero vector".into(),
+                "a nonzero axis direction (it is normalised)",
+            )
+        })
+    }
+
+    fn dynamics(&self, joint: &urdf_rs::Joint, here: &str) -> Result<(f64, f64), ModelError> {
+        let Some(d) = &joint.dynamics else {
+            return Ok((0.0, 0.0));
         };
-        let (viscous, coulomb) = match &joint.dynamics {
-            Some(d) => {
-                check::finite(&[d.damping, d.friction])
-                    .map_err(|e| err(here.clone(), format!("<dynamics>: {e}"), ""))?;
-                if d.damping < 0.0 || d.friction < 0.0 {
-                    return Err(err(
-                        here,
-                        format!(
-                            "<dynamics> damping {} / friction {} is negative",
-                            d.damping, d.friction
-                        ),
-                        "damping ≥ 0 and friction ≥ 0",
-                    ));
-                }
-                (d.damping, d.friction)
-            }
-            None => (0.0, 0.0),
-        };
-        let bounded = joint.joint_type == urdf_rs::JointType::Revolute
-            || joint.joint_type == urdf_rs::JointType::Prismatic;
-        let (lower, upper) = (joint.limit.lower, joint.limit.upper);
-        if bounded && lower > upper {
-            warnings.push(format!(
-                "joint '{}': <limit lower=\"{lower}\" upper=\"{upper}\"> is inverted (lower > upper); the limits are ignored",
-                joint.name
+        check::finite(&[d.damping, d.friction])
+            .map_err(|e| self.err(here.to_string(), format!("<dynamics>: {e}"), ""))?;
+        if d.damping < 0.0 || d.friction < 0.0 {
+            return Err(self.err(
+                here.to_string(),
+                format!(
+                    "<dynamics> damping {} / friction {} is negative",
+                    d.damping, d.friction
+                ),
+                "damping ≥ 0 and friction ≥ 0",
             ));
         }
-        let limits = bounded.then_some((lower, upper)).filter(|(lo, hi)| lo < hi);
+        Ok((d.damping, d.friction))
+    }
+}
 
-        match (kind, axis) {
-            (Some(kind), Some(axis)) => {
-                let index = joints.len();
-                joints.push(Joint {
-                    name: joint.name.clone(),
-                    kind,
-                    parent: place.body,
-                    origin,
-                    axis,
-                    rotor_inertia: 0.0,
-                    viscous,
-                    coulomb,
-                    limits,
-                    mimic,
-                });
-                bodies.push(Body {
-                    name: joint.child.link.clone(),
-                    inertia: inertias[child],
-                    merged: Vec::new(),
-                });
-                places[child] = Some(Place {
-                    body: Some(index),
-                    offset: Isometry3::identity(),
-                });
-            }
-            _ if place.body.is_some() && options.separate.contains(&joint.child.link) => {
-                let body = place.body.expect("checked by the guard");
-                attachments.push(Attachment {
-                    name: joint.child.link.clone(),
+/// The position limits of a revolute or prismatic joint, if proper; an
+/// inverted `<limit>` is ignored with a warning.
+fn limits(joint: &urdf_rs::Joint, warnings: &mut Vec<String>) -> Option<(f64, f64)> {
+    let bounded = joint.joint_type == urdf_rs::JointType::Revolute
+        || joint.joint_type == urdf_rs::JointType::Prismatic;
+    let (lower, upper) = (joint.limit.lower, joint.limit.upper);
+    if bounded && lower > upper {
+        warnings.push(format!(
+            "joint '{}': <limit lower=\"{lower}\" upper=\"{upper}\"> is inverted (lower > upper); the limits are ignored",
+            joint.name
+        ));
+    }
+    bounded.then_some((lower, upper)).filter(|(lo, hi)| lo < hi)
+}
+
+/// Stage 4: the depth-first walk placing every link on a moving body (or
+/// the base), merging fixed links, keeping `--separate` ones apart.
+struct Walk<'r> {
+    robot: &'r urdf_rs::Robot,
+    options: &'r LoadOptions,
+    inertias: Vec<RigidInertia>,
+    places: Vec<Option<Place>>,
+    joints: Vec<Joint>,
+    bodies: Vec<Body>,
+    attachments: Vec<Attachment>,
+    base: Body,
+    warnings: Vec<String>,
+}
+
+impl Walk<'_> {
+    fn run(&mut self, source: &Source<'_>, tree: &Tree) -> Result<(), ModelError> {
+        let mut stack: Vec<usize> = tree.children[tree.root].iter().rev().copied().collect();
+        while let Some(k) = stack.pop() {
+            let joint = &self.robot.joints[k];
+            let child = tree.link_index[&joint.child.link];
+            let parent = tree.link_index[&joint.parent.link];
+            let place = self.places[parent].expect("parents are placed before their children");
+            let spec = source.joint_spec(joint, self.options, &mut self.warnings)?;
+            let origin = place.offset * pose(&joint.origin);
+            self.place(joint, child, place, origin, spec);
+            stack.extend(tree.children[child].iter().rev().copied());
+        }
+        Ok(())
+    }
+
+    fn place(
+        &mut self,
+        joint: &urdf_rs::Joint,
+        child: usize,
+        place: Place,
+        origin: Isometry3<f64>,
+        spec: JointSpec,
+    ) {
+        let child_name = joint.child.link.clone();
+        if let Some((kind, axis)) = spec.motion {
+            self.places[child] = Some(Place {
+                body: Some(self.joints.len()),
+                offset: Isometry3::identity(),
+            });
+            self.joints.push(Joint {
+                name: joint.name.clone(),
+                kind,
+                parent: place.body,
+                origin,
+                axis,
+                rotor_inertia: 0.0,
+                viscous: spec.viscous,
+                coulomb: spec.coulomb,
+                limits: spec.limits,
+                mimic: spec.mimic,
+            });
+            self.bodies.push(Body {
+                name: child_name,
+                inertia: self.inertias[child],
+                merged: Vec::new(),
+            });
+            return;
+        }
+        self.places[child] = Some(Place {
+            body: place.body,
+            offset: origin,
+        });
+        match place.body {
+            Some(body) if self.options.separate.contains(&child_name) => {
+                self.attachments.push(Attachment {
+                    name: child_name,
                     body,
                     offset: origin,
-                    inertia: inertias[child],
-                });
-                places[child] = Some(Place {
-                    body: place.body,
-                    offset: origin,
+                    inertia: self.inertias[child],
                 });
             }
             _ => {
                 let target = match place.body {
-                    Some(b) => &mut bodies[b],
-                    None => &mut base,
+                    Some(b) => &mut self.bodies[b],
+                    None => &mut self.base,
                 };
                 target.inertia = target
                     .inertia
-                    .combined(&inertias[child].transformed(&origin));
+                    .combined(&self.inertias[child].transformed(&origin));
                 target.merged.push(MergedLink {
-                    link: joint.child.link.clone(),
+                    link: child_name,
                     via_joint: joint.name.clone(),
                     locked_at: None,
                 });
-                places[child] = Some(Place {
-                    body: place.body,
-                    offset: origin,
-                });
             }
         }
-        stack.extend(children[child].iter().rev().copied());
     }
 
-    if let Some(l) = places.iter().position(Option::is_none) {
-        return Err(err(
-            format!("link '{}'", robot.links[l].name),
-            "is not reachable from the root link: its joints form a cycle".into(),
-            "a tree with exactly one root link",
-        ));
-    }
-    for link in &robot.links {
-        if link.inertial.mass.value == 0.0 {
-            let is_root = link.name == base.name;
-            if !is_root {
-                warnings.push(format!(
+    /// Stage 5: every link placed, massless links noted, `--separate`
+    /// names all used; the frames of every link.
+    fn finish(&mut self, source: &Source<'_>) -> Result<Vec<Frame>, ModelError> {
+        if let Some(l) = self.places.iter().position(Option::is_none) {
+            return Err(source.err(
+                format!("link '{}'", self.robot.links[l].name),
+                "is not reachable from the root link: its joints form a cycle".into(),
+                "a tree with exactly one root link",
+            ));
+        }
+        for link in &self.robot.links {
+            if link.inertial.mass.value == 0.0 && link.name != self.base.name {
+                self.warnings.push(format!(
                     "link '{}' has no <inertial> (or zero mass): treated as massless",
                     link.name
                 ));
             }
         }
-    }
-    let frames = robot
-        .links
-        .iter()
-        .zip(&places)
-        .map(|(link, place)| {
-            let place = place.expect("checked above");
-            Frame {
-                name: link.name.clone(),
-                body: place.body,
-                offset: place.offset,
+        for name in &self.options.separate {
+            if !self.attachments.iter().any(|a| a.name == *name) {
+                return Err(source.err(
+                    format!("--separate {name}"),
+                    "is not a link attached by a fixed joint to a moving body".into(),
+                    "the name of a link whose parent joint is fixed and not on the base",
+                ));
             }
-        })
-        .collect();
-    let options_text = options.fingerprint_text();
-    for name in &options.separate {
-        if !attachments.iter().any(|a| a.name == *name) {
-            return Err(err(
-                format!("--separate {name}"),
-                "is not a link attached by a fixed joint to a moving body".into(),
-                "the name of a link whose parent joint is fixed and not on the base",
-            ));
         }
+        Ok(self
+            .robot
+            .links
+            .iter()
+            .zip(&self.places)
+            .map(|(link, place)| {
+                let place = place.expect("checked above");
+                Frame {
+                    name: link.name.clone(),
+                    body: place.body,
+                    offset: place.offset,
+                }
+            })
+            .collect())
     }
+}
+
+fn build(
+    robot: &urdf_rs::Robot,
+    file: &str,
+    source_bytes: &[u8],
+    options: &LoadOptions,
+) -> Result<Model, ModelError> {
+    let source = Source { file };
+    let tree = source.tree(robot)?;
+    let mut warnings = Vec::new();
+    let inertias = source.inertias(robot, &mut warnings)?;
+    let mut places: Vec<Option<Place>> = vec![None; robot.links.len()];
+    places[tree.root] = Some(Place {
+        body: None,
+        offset: Isometry3::identity(),
+    });
+    let mut walk = Walk {
+        robot,
+        options,
+        base: Body {
+            name: robot.links[tree.root].name.clone(),
+            inertia: inertias[tree.root],
+            merged: Vec::new(),
+        },
+        inertias,
+        places,
+        joints: Vec::new(),
+        bodies: Vec::new(),
+        attachments: Vec::new(),
+        warnings,
+    };
+    walk.run(&source, &tree)?;
+    let frames = walk.finish(&source)?;
     let model = Model {
-        attachments,
+        attachments: walk.attachments,
         name: if robot.name.is_empty() {
             "robot".into()
         } else {
             robot.name.clone()
         },
-        content_hash: fingerprint(&[source, options_text.as_bytes()]),
-        gravity,
-        joints,
-        bodies,
-        base,
+        content_hash: fingerprint(&[source_bytes, options.fingerprint_text().as_bytes()]),
+        gravity: options.gravity.unwrap_or(Vector3::from(DEFAULT_GRAVITY)),
+        joints: walk.joints,
+        bodies: walk.bodies,
+        base: walk.base,
         frames,
-        warnings,
+        warnings: walk.warnings,
     };
     crate::lock::apply(model, &options.locks, file)
 }
