@@ -133,9 +133,9 @@ pub fn outward<T: Real>(model: &Model, q: &[T], qd: &[T], qdd: &[T]) -> Kinemati
     kin
 }
 
-/// One regressor column of a body is a [`Force`]: the moment about the body
-/// origin and the force that a unit value of the parameter produces, in the
-/// body frame.
+// One regressor column of a body is a `Force`: the moment about the body
+// origin and the force that a unit value of the parameter produces, in the
+// body frame.
 
 /// `E w` for the symmetric unit matrix of tensor entry `(j, k)`.
 fn unit_sym<T: Real>(j: usize, k: usize, w: &Vector3<T>) -> Vector3<T> {
