@@ -1,12 +1,13 @@
 //! Whole-model dynamics from the oracle Newton–Euler and a passivity-based
 //! recursion: mass matrix, gravity, a Coriolis matrix with `Ḣ − 2C`
-//! skew-symmetric, forward dynamics and energy (digest §0, §5.1).
+//! skew-symmetric, forward dynamics and energy.
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 use crate::kinematics::forward_kinematics;
 use crate::model::{JointKind, Model};
 use crate::rnea::inverse_dynamics_with_gravity;
+use crate::spatial::{Force, Motion};
 
 /// `H(q)`, including rotor inertia: column `j` is Newton–Euler with
 /// `q̇ = 0`, `q̈ = e_j` and no gravity.
@@ -31,22 +32,7 @@ pub fn gravity_torque(model: &Model, q: &[f64]) -> DVector<f64> {
     inverse_dynamics_with_gravity(model, q, &zero, &zero, &model.gravity)
 }
 
-/// Spatial motion `(ω, v)` and force `(n, f)` vectors as 3-vector pairs.
-type Pair = (Vector3<f64>, Vector3<f64>);
-
-fn motion_cross((w, v): &Pair, (w2, v2): &Pair) -> Pair {
-    (w.cross(w2), w.cross(v2) + v.cross(w2))
-}
-
-fn force_cross((w, v): &Pair, (n, f): &Pair) -> Pair {
-    (w.cross(n) + v.cross(f), w.cross(f))
-}
-
-fn add((a, b): Pair, (c, d): Pair) -> Pair {
-    (a + c, b + d)
-}
-
-/// The passivity-based recursion of digest §5.1 (Niemeyer & Slotine):
+/// The passivity-based recursion (Niemeyer & Slotine; Slotine–Li [1.32]–[1.36]):
 /// `H q̈_r + C(q, q̇) q̇_r + g` with a `C` for which `Ḣ − 2C` is
 /// skew-symmetric, rigid-body terms only (no rotor inertia or friction).
 pub fn passivity_torque(
@@ -60,45 +46,37 @@ pub fn passivity_torque(
     let n = model.dof();
     let mut rot: Vec<Matrix3<f64>> = Vec::with_capacity(n);
     let mut pos: Vec<Vector3<f64>> = Vec::with_capacity(n);
-    let mut v: Vec<Pair> = Vec::with_capacity(n);
-    let mut vr: Vec<Pair> = Vec::with_capacity(n);
-    let mut ar: Vec<Pair> = Vec::with_capacity(n);
-    let mut f: Vec<Pair> = Vec::with_capacity(n);
+    let mut v: Vec<Motion<f64>> = Vec::with_capacity(n);
+    let mut vr: Vec<Motion<f64>> = Vec::with_capacity(n);
+    let mut ar: Vec<Motion<f64>> = Vec::with_capacity(n);
+    let mut f: Vec<Force<f64>> = Vec::with_capacity(n);
     let zero = Vector3::zeros();
     for i in 0..n {
         let joint = &model.joints[i];
         let x = joint.transform(q[i]);
         let r = *x.rotation.to_rotation_matrix().matrix();
         let p = x.translation.vector;
-        let rt = r.transpose();
-        let transform = |(w, lin): &Pair| (rt * w, rt * (lin + w.cross(&p)));
         let (v_p, vr_p, ar_p) = match joint.parent {
             Some(k) => (v[k], vr[k], ar[k]),
-            None => ((zero, zero), (zero, zero), (zero, -gravity)),
+            None => (Motion::zero(), Motion::zero(), Motion::new(zero, -gravity)),
         };
-        let a = joint.axis.into_inner();
-        let s: Pair = match joint.kind {
-            JointKind::Revolute => (a, zero),
-            JointKind::Prismatic => (zero, a),
-        };
-        let scale = |(x, y): &Pair, k: f64| (x * k, y * k);
-        let vi = add(transform(&v_p), scale(&s, qd[i]));
-        let vri = add(transform(&vr_p), scale(&s, qd_ref[i]));
-        let ari = add(
-            add(transform(&ar_p), scale(&s, qdd_ref[i])),
-            motion_cross(&vi, &scale(&s, qd_ref[i])),
-        );
+        let s = Motion::joint_axis(joint.axis.into_inner(), joint.kind == JointKind::Revolute);
+        let vi = v_p.to_child(&r, &p) + s.scaled(qd[i]);
+        let vri = vr_p.to_child(&r, &p) + s.scaled(qd_ref[i]);
+        let ari = ar_p.to_child(&r, &p) + s.scaled(qdd_ref[i]) + vi.cross(&s.scaled(qd_ref[i]));
         let body = &model.effective_inertia(i);
         let (m, c, i_o) = (body.mass, body.com * body.mass, body.inertia_origin());
-        let inertia = |(w, lin): &Pair| (i_o * w + c.cross(lin), lin * m - c.cross(w));
-        let gyro = add(
-            add(
-                force_cross(&vi, &inertia(&vri)),
-                scale(&inertia(&motion_cross(&vi, &vri)), -1.0),
-            ),
-            force_cross(&vri, &inertia(&vi)),
-        );
-        f.push(add(inertia(&ari), scale(&gyro, 0.5)));
+        // The spatial inertia about the body origin applied to a motion.
+        let inertia = |u: &Motion<f64>| {
+            Force::new(
+                i_o * u.angular + c.cross(&u.linear),
+                u.linear * m - c.cross(&u.angular),
+            )
+        };
+        let gyro = vi.cross_force(&inertia(&vri))
+            + inertia(&vi.cross(&vri)).scaled(-1.0)
+            + vri.cross_force(&inertia(&vi));
+        f.push(inertia(&ari) + gyro.scaled(0.5));
         rot.push(r);
         pos.push(p);
         v.push(vi);
@@ -109,22 +87,20 @@ pub fn passivity_torque(
     for i in (0..n).rev() {
         let joint = &model.joints[i];
         let a = joint.axis.into_inner();
-        let (moment, force) = f[i];
         tau[i] = match joint.kind {
-            JointKind::Revolute => a.dot(&moment),
-            JointKind::Prismatic => a.dot(&force),
+            JointKind::Revolute => a.dot(&f[i].moment),
+            JointKind::Prismatic => a.dot(&f[i].force),
         };
         if let Some(k) = joint.parent {
-            let fp = rot[i] * force;
-            f[k].0 += rot[i] * moment + pos[i].cross(&fp);
-            f[k].1 += fp;
+            let up = f[i].to_parent(&rot[i], &pos[i]);
+            f[k] = f[k] + up;
         }
     }
     tau
 }
 
 /// A Coriolis matrix `C(q, q̇)` with `C q̇` the velocity terms and
-/// `Ḣ − 2C` skew-symmetric (column `j` from §5.1 with `q̇_r = e_j`).
+/// `Ḣ − 2C` skew-symmetric (column `j` from [`passivity_torque`] with `q̇_r = e_j`).
 pub fn coriolis_matrix(model: &Model, q: &[f64], qd: &[f64]) -> DMatrix<f64> {
     let n = model.dof();
     let zero = vec![0.0; n];

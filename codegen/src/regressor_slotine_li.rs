@@ -12,38 +12,19 @@
 //! generated recursive regressor. With `q̇_r = q̇` it is the ordinary
 //! regressor.
 
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::{DMatrix, Vector3};
 
 use crate::Model;
 use crate::model::JointKind;
 use crate::params::{ParamKind, ParamLayout, l_block};
 use crate::regressor_recursive::{joint_placement, snap};
 use crate::scalar::Real;
-
-/// A spatial motion `(ω, v)` or force `(n, f)` vector.
-type Spatial<T> = (Vector3<T>, Vector3<T>);
-
-fn motion_cross<T: Real>((w, v): &Spatial<T>, (w2, v2): &Spatial<T>) -> Spatial<T> {
-    (w.cross(w2), w.cross(v2) + v.cross(w2))
-}
-
-fn force_cross<T: Real>((w, v): &Spatial<T>, (n, f): &Spatial<T>) -> Spatial<T> {
-    (w.cross(n) + v.cross(f), w.cross(f))
-}
-
-fn add<T: Real>((a, b): Spatial<T>, (c, d): Spatial<T>) -> Spatial<T> {
-    (a + c, b + d)
-}
-
-/// Parent-to-child transform of a motion vector.
-fn to_child<T: Real>(rot: &Matrix3<T>, pos: &Vector3<T>, (w, v): &Spatial<T>) -> Spatial<T> {
-    let rt = rot.transpose();
-    (rt * w, rt * (v + w.cross(pos)))
-}
+use crate::spatial::{Force, Motion};
 
 /// The 10 unit spatial inertias (about the frame origin) applied to a
 /// motion vector: parameter order `[m, mcx, mcy, mcz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`.
-fn unit_inertia<T: Real>(k: usize, (w, v): &Spatial<T>) -> Spatial<T> {
+fn unit_inertia<T: Real>(k: usize, m: &Motion<T>) -> Force<T> {
+    let (w, v) = (&m.angular, &m.linear);
     let zero = Vector3::zeros();
     let e = |a: usize| {
         let mut u = Vector3::zeros();
@@ -51,10 +32,10 @@ fn unit_inertia<T: Real>(k: usize, (w, v): &Spatial<T>) -> Spatial<T> {
         u
     };
     match k {
-        0 => (zero, *v),
+        0 => Force::new(zero, *v),
         1..=3 => {
             let c = e(k - 1);
-            (c.cross(v), -c.cross(w))
+            Force::new(c.cross(v), -c.cross(w))
         }
         _ => {
             const PAIRS: [(usize, usize); 6] = [(0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2)];
@@ -64,23 +45,23 @@ fn unit_inertia<T: Real>(k: usize, (w, v): &Spatial<T>) -> Spatial<T> {
             if j != l {
                 n[l] = w[j];
             }
-            (n, zero)
+            Force::new(n, zero)
         }
     }
 }
 
 /// The 10 force columns `(n, f)` of a rigid body with velocity `v`,
 /// reference velocity `vr` and reference acceleration `ar` (own frame).
-fn columns10<T: Real>(v: &Spatial<T>, vr: &Spatial<T>, ar: &Spatial<T>) -> Vec<Spatial<T>> {
+fn columns10<T: Real>(v: &Motion<T>, vr: &Motion<T>, ar: &Motion<T>) -> Vec<Force<T>> {
     let half = T::constant(0.5);
-    let v_vr = motion_cross(v, vr);
+    let v_vr = v.cross(vr);
     (0..10)
         .map(|k| {
-            let (n1, f1) = force_cross(v, &unit_inertia(k, vr));
-            let (n2, f2) = unit_inertia(k, &v_vr);
-            let (n3, f3) = force_cross(vr, &unit_inertia(k, v));
-            let gyro = (n1 - n2 + n3, f1 - f2 + f3);
-            add(unit_inertia(k, ar), (gyro.0 * half, gyro.1 * half))
+            let a = v.cross_force(&unit_inertia(k, vr));
+            let b = unit_inertia(k, &v_vr);
+            let c = vr.cross_force(&unit_inertia(k, v));
+            let gyro = Force::new(a.moment - b.moment + c.moment, a.force - b.force + c.force);
+            unit_inertia(k, ar) + gyro.scaled(half)
         })
         .collect()
 }
@@ -99,28 +80,22 @@ pub fn regressor_slotine_li<T: Real>(
     let gravity = model.gravity.map(|x| T::constant(snap(x)));
     let mut rot = Vec::with_capacity(n);
     let mut pos = Vec::with_capacity(n);
-    let mut v: Vec<Spatial<T>> = Vec::with_capacity(n);
-    let mut vr: Vec<Spatial<T>> = Vec::with_capacity(n);
-    let mut ar: Vec<Spatial<T>> = Vec::with_capacity(n);
+    let mut v: Vec<Motion<T>> = Vec::with_capacity(n);
+    let mut vr: Vec<Motion<T>> = Vec::with_capacity(n);
+    let mut ar: Vec<Motion<T>> = Vec::with_capacity(n);
     for i in 0..n {
         let joint = &model.joints[i];
         let (r, p) = joint_placement(model, i, q[i]);
         let (v_p, vr_p, ar_p) = match joint.parent {
             Some(k) => (v[k], vr[k], ar[k]),
-            None => ((zero, zero), (zero, zero), (zero, -gravity)),
+            // The base accelerates upward by −g: every body then feels gravity.
+            None => (Motion::zero(), Motion::zero(), Motion::new(zero, -gravity)),
         };
         let a = joint.axis.into_inner().map(|x| T::constant(snap(x)));
-        let s: Spatial<T> = match joint.kind {
-            JointKind::Revolute => (a, zero),
-            JointKind::Prismatic => (zero, a),
-        };
-        let scale = |(x, y): &Spatial<T>, k: T| (x * k, y * k);
-        let vi = add(to_child(&r, &p, &v_p), scale(&s, qd[i]));
-        let vri = add(to_child(&r, &p, &vr_p), scale(&s, qd_ref[i]));
-        let ari = add(
-            add(to_child(&r, &p, &ar_p), scale(&s, qdd_ref[i])),
-            motion_cross(&vi, &scale(&s, qd_ref[i])),
-        );
+        let s = Motion::joint_axis(a, joint.kind == JointKind::Revolute);
+        let vi = v_p.to_child(&r, &p) + s.scaled(qd[i]);
+        let vri = vr_p.to_child(&r, &p) + s.scaled(qd_ref[i]);
+        let ari = (ar_p.to_child(&r, &p) + s.scaled(qdd_ref[i])) + vi.cross(&s.scaled(qd_ref[i]));
         rot.push(r);
         pos.push(p);
         v.push(vi);
@@ -128,7 +103,7 @@ pub fn regressor_slotine_li<T: Real>(
         ar.push(ari);
     }
     // Every 10-parameter block as force columns in its carrying body's frame.
-    let mut blocks: Vec<(usize, usize, Vec<Spatial<T>>)> = (0..n)
+    let mut blocks: Vec<(usize, usize, Vec<Force<T>>)> = (0..n)
         .map(|d| (d, d, columns10(&v[d], &vr[d], &ar[d])))
         .collect();
     for (a, attachment) in model.attachments.iter().enumerate() {
@@ -145,14 +120,11 @@ pub fn regressor_slotine_li<T: Real>(
             .vector
             .map(|x| T::constant(snap(x)));
         let cols = columns10(
-            &to_child(&r, &p, &v[d]),
-            &to_child(&r, &p, &vr[d]),
-            &to_child(&r, &p, &ar[d]),
+            &v[d].to_child(&r, &p),
+            &vr[d].to_child(&r, &p),
+            &ar[d].to_child(&r, &p),
         );
-        let to_body = |(nn, f): &Spatial<T>| {
-            let f_b = r * f;
-            (r * nn + p.cross(&f_b), f_b)
-        };
+        let to_body = |f: &Force<T>| f.to_parent(&r, &p);
         blocks.push((n + a, d, cols.iter().map(to_body).collect()));
     }
     let per = layout.kind.per_body();
@@ -163,22 +135,19 @@ pub fn regressor_slotine_li<T: Real>(
             .axis
             .into_inner()
             .map(|x| T::constant(snap(x)));
-        let own: Spatial<T> = match model.joints[i].kind {
-            JointKind::Revolute => (a, zero),
-            JointKind::Prismatic => (zero, a),
-        };
-        let mut axis: Vec<Option<Spatial<T>>> = vec![None; n];
+        let own = Motion::joint_axis(a, model.joints[i].kind == JointKind::Revolute);
+        let mut axis: Vec<Option<Motion<T>>> = vec![None; n];
         axis[i] = Some(own);
         for d in i..n {
             if d > i {
                 let Some(u) = model.joints[d].parent.and_then(|p| axis[p]) else {
                     continue;
                 };
-                axis[d] = Some(to_child(&rot[d], &pos[d], &u));
+                axis[d] = Some(u.to_child(&rot[d], &pos[d]));
             }
-            let (w, vv) = axis[d].expect("set above");
+            let s = axis[d].expect("set above");
             for (block, _, cols) in blocks.iter().filter(|b| b.1 == d) {
-                let row10: Vec<T> = cols.iter().map(|(nn, f)| w.dot(nn) + vv.dot(f)).collect();
+                let row10: Vec<T> = cols.iter().map(|f| s.dot(f)).collect();
                 match layout.kind {
                     ParamKind::Ten => {
                         for (k, x) in row10.into_iter().enumerate() {
