@@ -1,5 +1,5 @@
 //! `dynreg simulate`: a thin front end to `dynreg-sim`'s experiments (the
-//! thesis's Chapter 2, digest §8.3 items 1 and 2): CSV, SVG plots and
+//! thesis's Chapter 2: case study 2.3.10 and §2.4): CSV, SVG plots and
 //! `summary.json`, whose `"choices"` are the experiment's own fields.
 
 use std::path::PathBuf;

@@ -177,7 +177,7 @@ fn function_table<'g>(
             name: "slotine_li_regressor",
             doc:
                 " The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`\n \
-                  with `Ḣ − 2C` skew-symmetric (digest §5.1), as the original Slotine–Li law\n \
+                  with `Ḣ − 2C` skew-symmetric (Niemeyer–Slotine construction), as the original Slotine–Li law\n \
                   [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written."
                     .into(),
             inputs: &[Q, Qd, QdRef, QddRef],

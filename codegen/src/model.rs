@@ -6,7 +6,7 @@
 //! here; the algorithms take `&Model` and allocate or receive their own
 //! workspace, as Pinocchio separates `Model` from `Data`.
 //!
-//! Conventions (thesis digest §0):
+//! Conventions (thesis [1.1], [2.20]–[2.21]; modified DH as in Table 2.1):
 //! * every moving joint `i` carries body `i`; joint order is the order of the
 //!   rows of every regressor and of every `q` vector;
 //! * a body's frame is its joint frame after the joint motion, i.e. the URDF

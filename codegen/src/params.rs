@@ -1,4 +1,4 @@
-//! Inertial parameter vectors (thesis digest §1): the thesis's 16 per body
+//! Inertial parameter vectors (thesis [2.52], Appendix A): the thesis's 16 per body
 //! [2.52, A.2, A.5, A.10, A.17, A.30], the standard 10 [derived, §1.2] in
 //! Pinocchio's order, the map `θ10 = L·θ16`, and the optional drive columns
 //! (rotor inertia, viscous and Coulomb friction, §1.4).

@@ -1,5 +1,5 @@
-//! The closed-form regressor by the Lagrangian route, thesis [2.30]–[2.69]
-//! (digest §4): each link Lagrangian is linear in the link's parameters,
+//! The closed-form regressor by the Lagrangian route, thesis [2.30]–[2.69]:
+//! each link Lagrangian is linear in the link's parameters,
 //! `l_i = ℓ_i(q, q̇)ᵀ θ⁽ⁱ⁾` [2.31], and
 //! `Y⁽ⁱ⁾ = d/dt(∂ℓ_i/∂q̇) − ∂ℓ_i/∂q` [2.36], applied symbolically in the
 //! expression graph.

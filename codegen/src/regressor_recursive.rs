@@ -1,4 +1,4 @@
-//! The recursive regressor, thesis Algorithm 2.1 [2.87]–[2.106] (digest §3),
+//! The recursive regressor, thesis Algorithm 2.1 [2.87]–[2.106],
 //! for the 16-parameter (thesis) and the 10-parameter (standard) vectors,
 //! on chains and trees, with general joint axes and prismatic joints
 //! [2.3a]–[2.5a].

@@ -1,4 +1,4 @@
-//! The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)` (digest §5.1, beyond the
+//! The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)` (beyond the
 //! thesis): the regressor of `H q̈_r + C(q, q̇) q̇_r + g` for a `C` with
 //! `Ḣ − 2C` skew-symmetric, which the original Slotine–Li law [1.32]–[1.36]
 //! needs. Per body, in spatial notation (Niemeyer & Slotine):

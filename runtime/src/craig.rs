@@ -1,4 +1,4 @@
-//! Craig's adaptive computed torque [1.15]–[1.30] (digest §5):
+//! Craig's adaptive computed torque [1.15]–[1.30]:
 //! `τ = Y(q, q̇, q̈*) θ̂` with `q̈* = q̈_d + K_v ė + K_p e`, `e = q_d − q`;
 //! filtered error `e₁ = ė + Ψ e` with `0 < ψ_j < k_vj` so that
 //! `(s + ψ_j)/(s² + k_vj s + k_pj)` is strictly positive real (Appendix B);

@@ -1,5 +1,5 @@
 //! dynreg's `no_std` runtime: the thesis's position controllers on top of
-//! generated dynamics code (digest §5). No allocation, no panics; `f32` and
+//! generated dynamics code (thesis Chapters 1 and 2). No allocation, no panics; `f32` and
 //! `f64`; every controller is a plain struct with explicit state and a
 //! `step` that takes the measurement, the desired trajectory and the sample
 //! time and returns the torque, or an error value (never NaN torques; the

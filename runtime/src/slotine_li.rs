@@ -1,7 +1,7 @@
-//! The original Slotine–Li adaptive controller [1.32]–[1.36] (digest §5):
+//! The original Slotine–Li adaptive controller [1.32]–[1.36]:
 //! `q̃ = q − q_d`, `q̇_r = q̇_d − Λ q̃`, `s = q̇ − q̇_r`, `q̈_r = q̈_d − Λ q̃̇`;
 //! `τ = Y(q, q̇, q̇_r, q̈_r) θ̂ − K s`, `θ̂̇_u = −Γ Y_uᵀ s`, with the generated
-//! Slotine–Li regressor whose `C` makes `Ḣ − 2C` skew (digest §5.1), so
+//! Slotine–Li regressor whose `C` makes `Ḣ − 2C` skew (the Niemeyer–Slotine construction), so
 //! `V̇ = −sᵀ K s` for any positive K.
 
 use crate::adaptation::Adaptation;

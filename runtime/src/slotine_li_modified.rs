@@ -1,5 +1,5 @@
 //! The thesis's modified Slotine–Li adaptive controller [2.107]–[2.112] and
-//! its quasi-computed-torque form [2.117]–[2.119] (digest §5). It uses the
+//! its quasi-computed-torque form [2.117]–[2.119]. It uses the
 //! plain regressor `Y(q, q̇, q̈)`:
 //!
 //! `q̃ = q − q_d`, `q̇_r = q̇_d − Λ q̃`, `s = q̇ − q̇_r`, `q̈_r = q̈_d − Λ q̃̇`;

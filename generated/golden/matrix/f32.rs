@@ -331,7 +331,7 @@ pub fn regressor_transpose_times(
     out[29] = v142;
 }
 /** The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`
- with `Ḣ − 2C` skew-symmetric (digest §5.1), as the original Slotine–Li law
+ with `Ḣ − 2C` skew-symmetric (Niemeyer–Slotine construction), as the original Slotine–Li law
  [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.
 
  Operation count: 51 adds, 50 muls, 1 negs, 4 trig.*/
