@@ -22,7 +22,9 @@ pub enum Columns {
 /// A dropped column and why.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct DroppedColumn {
+    /// The column's parameter name, `body.parameter`.
     pub name: String,
+    /// Why it was dropped.
     pub reason: &'static str,
 }
 

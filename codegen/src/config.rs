@@ -58,12 +58,16 @@ impl Default for Config {
 /// One generated file.
 #[derive(Clone, Debug)]
 pub struct GeneratedModule {
+    /// The module name (and file stem) of the output.
     pub module: String,
+    /// The file written.
     pub path: PathBuf,
+    /// Sizes and operation counts of the module.
     pub stats: Stats,
 }
 
 impl Config {
+    /// An empty configuration: no models, default options, output in `$OUT_DIR`.
     pub fn new() -> Config {
         Config {
             models: Vec::new(),
@@ -153,10 +157,12 @@ impl Config {
         self
     }
 
+    /// The scalar type of the generated code (default `f64`).
     pub fn scalar(&mut self, scalar: ScalarType) -> &mut Self {
         self.set_generate(|g| g.scalar = scalar)
     }
 
+    /// Parameters per body: 10 (default) or the thesis's 16 [2.52].
     pub fn params(&mut self, params: ParamKind) -> &mut Self {
         self.set_generate(|g| g.params = params)
     }

@@ -17,11 +17,14 @@ use crate::expr::{Graph, Id, Input, Node};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum ScalarType {
     #[default]
+    /// `f64` code (`libm::sin`, `cos`, `sincos`).
     F64,
+    /// `f32` code (`libm::sinf`, `cosf`, `sincosf`).
     F32,
 }
 
 impl ScalarType {
+    /// The Rust type name.
     pub fn ident(self) -> Ident {
         match self {
             ScalarType::F64 => format_ident!("f64"),
@@ -62,13 +65,17 @@ impl ScalarType {
 
 /// Where an output value goes, e.g. `y[2][17]` or `tau[0]`.
 pub struct Output {
+    /// The place written, e.g. `y[2][17]`.
     pub target: TokenStream,
+    /// The graph node whose value is written there.
     pub value: Id,
 }
 
 /// A function to emit: name, doc text, parameter list and its outputs.
 pub struct FunctionSpec<'a> {
+    /// The function's name.
     pub name: &'a str,
+    /// Its doc comment text (one `#[doc]`).
     pub doc: String,
     /// `q: &[Scalar; DOF]`, …
     pub params: TokenStream,
@@ -76,13 +83,16 @@ pub struct FunctionSpec<'a> {
     pub inputs: &'a [Input],
     /// The input arrays' types, in the order of `inputs`.
     pub input_types: &'a [TokenStream],
+    /// One assignment per output entry.
     pub outputs: Vec<Output>,
 }
 
 /// Emission settings.
 #[derive(Clone, Copy, Debug)]
 pub struct EmitOptions {
+    /// The scalar type of the emitted code.
     pub scalar: ScalarType,
+    /// Statements per function before it is split into part functions.
     pub max_statements_per_fn: usize,
 }
 

@@ -1,6 +1,6 @@
 //! The generated module of one model, table-driven in the manner of
-//! `prost-build`'s code generator: [`function_table`] lists every generated
-//! function as one [`GeneratedFunction`] (name, doc, input arrays, graph,
+//! `prost-build`'s code generator: `function_table` lists every generated
+//! function as one `GeneratedFunction` (name, doc, input arrays, graph,
 //! output array); parameters, types, operation counts, statistics and the
 //! emitted code all follow from the entry. Adding a generated function is
 //! one entry here plus its algorithm in [`crate::symbolic`].

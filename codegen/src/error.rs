@@ -17,6 +17,7 @@ pub struct ModelError {
 }
 
 impl ModelError {
+    /// An error naming `file`, `element`, the `problem` and what is `expected`.
     pub fn new(
         file: impl Into<String>,
         element: impl Into<String>,

@@ -24,9 +24,13 @@ pub type Id = u32;
 /// A run-time input array of the generated function.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Input {
+    /// Joint (coordinate) positions `q`.
     Q,
+    /// Velocities `q̇`.
     Qd,
+    /// Accelerations `q̈`.
     Qdd,
+    /// Parameters `θ`.
     Theta,
     /// The joint-space vector of `Yᵀ s` (e.g. Slotine–Li's `s`).
     S,
@@ -37,6 +41,7 @@ pub enum Input {
 }
 
 impl Input {
+    /// The parameter name of the input array in generated code.
     pub fn name(self) -> &'static str {
         match self {
             Input::Q => "q",
@@ -55,12 +60,19 @@ impl Input {
 pub enum Node {
     /// `f64` bits, `-0.0` normalised to `0.0`.
     Const(u64),
+    /// Entry `index` of an input array.
     Input(Input, u32),
+    /// `a + b`.
     Add(Id, Id),
+    /// `a − b`.
     Sub(Id, Id),
+    /// `a · b`.
     Mul(Id, Id),
+    /// `−a`.
     Neg(Id),
+    /// `sin a`.
     Sin(Id),
+    /// `cos a`.
     Cos(Id),
     /// `sign(x)`, 0 at 0.
     Sign(Id),
@@ -95,7 +107,9 @@ pub struct Graph {
 pub struct OpCounts {
     /// Additions and subtractions.
     pub adds: usize,
+    /// Multiplications.
     pub muls: usize,
+    /// Negations.
     pub negs: usize,
     /// `sin` and `cos` calls.
     pub trig: usize,
@@ -104,6 +118,7 @@ pub struct OpCounts {
 }
 
 impl OpCounts {
+    /// All operations together.
     pub fn total(&self) -> usize {
         self.adds + self.muls + self.negs + self.trig + self.signs
     }
@@ -126,6 +141,9 @@ fn with<R>(f: impl FnOnce(&mut Graph) -> R) -> R {
 impl Graph {
     /// Runs `f` with a fresh current graph (nested calls are not allowed)
     /// and returns the graph with what `f` returned.
+    ///
+    /// # Panics
+    /// When called inside another `build` on the same thread.
     pub fn build<R>(f: impl FnOnce() -> R) -> (Graph, R) {
         Self::build_with(Graph::default(), f)
     }
@@ -156,14 +174,17 @@ impl Graph {
         (graph, result)
     }
 
+    /// The node with id `id`.
     pub fn node(&self, id: Id) -> Node {
         self.nodes[id as usize]
     }
 
+    /// Number of nodes (live or dead).
     pub fn len(&self) -> usize {
         self.nodes.len()
     }
 
+    /// Whether the graph has no node.
     pub fn is_empty(&self) -> bool {
         self.nodes.is_empty()
     }
@@ -196,11 +217,13 @@ impl Graph {
         id
     }
 
+    /// The node of constant `x` (`-0.0` is `0.0`).
     pub fn constant_node(&mut self, x: f64) -> Id {
         let x = if x == 0.0 { 0.0 } else { x };
         self.intern(Node::Const(x.to_bits()))
     }
 
+    /// The node of input entry `(input, index)`.
     pub fn input(&mut self, input: Input, index: u32) -> Id {
         self.intern(Node::Input(input, index))
     }
@@ -216,6 +239,7 @@ impl Graph {
         }
     }
 
+    /// `a + b`, folded and simplified (`x + 0`, `(x − y) + y`, negations).
     pub fn add(&mut self, a: Id, b: Id) -> Id {
         if let (Some(x), Some(y)) = (self.constant(a), self.constant(b)) {
             return self.constant_node(x + y);
@@ -243,6 +267,7 @@ impl Graph {
         self.intern(Node::Add(a.min(b), a.max(b)))
     }
 
+    /// `a − b`, folded and simplified (`x − x`, `x − 0`, sums and differences that cancel).
     pub fn sub(&mut self, a: Id, b: Id) -> Id {
         if let (Some(x), Some(y)) = (self.constant(a), self.constant(b)) {
             return self.constant_node(x - y);
@@ -281,6 +306,7 @@ impl Graph {
         self.intern(Node::Sub(a, b))
     }
 
+    /// `a · b`, folded and simplified (zeros, ones, signs; a negative constant factor becomes a negation).
     pub fn mul(&mut self, a: Id, b: Id) -> Id {
         if let (Some(x), Some(y)) = (self.constant(a), self.constant(b)) {
             return self.constant_node(x * y);
@@ -322,6 +348,7 @@ impl Graph {
         self.intern(Node::Mul(a.min(b), a.max(b)))
     }
 
+    /// `−a` (`−(−x) = x`, `−(x − y) = y − x`).
     pub fn neg(&mut self, a: Id) -> Id {
         if let Some(x) = self.constant(a) {
             return self.constant_node(-x);
@@ -333,6 +360,7 @@ impl Graph {
         }
     }
 
+    /// `sin a` (folded for constants).
     pub fn sin(&mut self, a: Id) -> Id {
         match self.constant(a) {
             Some(x) => self.constant_node(x.sin()),
@@ -340,6 +368,7 @@ impl Graph {
         }
     }
 
+    /// `cos a` (folded for constants).
     pub fn cos(&mut self, a: Id) -> Id {
         match self.constant(a) {
             Some(x) => self.constant_node(x.cos()),
@@ -347,6 +376,7 @@ impl Graph {
         }
     }
 
+    /// `sign a` with `sign 0 = 0` (folded for constants).
     pub fn sign(&mut self, a: Id) -> Id {
         match self.constant(a) {
             Some(x) => self.constant_node(crate::rnea::sign(x)),
@@ -445,6 +475,7 @@ impl Graph {
         })
     }
 
+    /// Operation counts of the nodes reachable from `roots`.
     pub fn op_counts(&self, roots: &[Id]) -> OpCounts {
         let mut counts = OpCounts::default();
         for (id, live) in self.live(roots).into_iter().enumerate() {
@@ -487,6 +518,10 @@ impl Graph {
 }
 
 /// A node of the current graph, usable as a [`Real`].
+///
+/// # Panics
+/// Arithmetic on a `Sym` outside [`Graph::build`] (or
+/// [`Graph::build_limited`]) panics: the graph it refers to is gone.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Sym(pub Id);
 
@@ -497,6 +532,7 @@ impl Sym {
         with(f)
     }
 
+    /// Entry `index` of input array `kind` in the current graph.
     pub fn input(kind: Input, index: usize) -> Sym {
         Sym(with(|g| g.input(kind, index as u32)))
     }

@@ -19,10 +19,13 @@ use crate::params::ParamKind;
 /// What to generate for one model.
 #[derive(Clone, Copy, Debug)]
 pub struct GenerateOptions {
+    /// The scalar type of the generated code.
     pub scalar: ScalarType,
+    /// Parameters per body: 10 or the thesis's 16 [2.52].
     pub params: ParamKind,
     /// Rotor inertia and friction columns `[I_m, F_v, F_c]` per joint.
     pub drive: bool,
+    /// Statements per emitted function before it is split into parts.
     pub max_statements_per_fn: usize,
     /// Past this many operations in total, generation stops with an error.
     pub size_budget: usize,

@@ -3,6 +3,8 @@
 //! dynamics and regressors used as the oracle, and the symbolic generator
 //! that emits unrolled, allocation-free Rust.
 
+#![warn(missing_docs)]
+
 pub mod columns;
 pub mod config;
 pub mod dh;

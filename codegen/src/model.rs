@@ -28,6 +28,7 @@ pub enum JointKind {
 }
 
 impl JointKind {
+    /// `"revolute"` or `"prismatic"`.
     pub fn as_str(self) -> &'static str {
         match self {
             JointKind::Revolute => "revolute",
@@ -41,12 +42,16 @@ impl JointKind {
 /// entries are `−∫xy dm`, as URDF's `ixy`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RigidInertia {
+    /// Mass (kg).
     pub mass: f64,
+    /// Centre of mass in the frame (m).
     pub com: Vector3<f64>,
+    /// Inertia tensor about the centre of mass, frame axes (kg·m²).
     pub inertia_com: Matrix3<f64>,
 }
 
 impl RigidInertia {
+    /// No mass, no inertia.
     pub fn zero() -> Self {
         RigidInertia {
             mass: 0.0,
@@ -55,6 +60,7 @@ impl RigidInertia {
         }
     }
 
+    /// Whether there is neither mass nor inertia.
     pub fn is_zero(&self) -> bool {
         self.mass == 0.0 && self.inertia_com.iter().all(|&x| x == 0.0)
     }
@@ -103,7 +109,9 @@ impl RigidInertia {
 /// A moving joint; joint `i` carries body `i`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Joint {
+    /// The joint's name (URDF `<joint name>`, DH `<link>_joint`).
     pub name: String,
+    /// Revolute or prismatic.
     pub kind: JointKind,
     /// Parent body index, `None` for the fixed base.
     pub parent: Option<usize>,
@@ -129,7 +137,9 @@ pub struct Joint {
 pub struct Mimic {
     /// Name of the joint followed (itself possibly a mimic).
     pub master: String,
+    /// `a` in `q = a·q_master + b`.
     pub multiplier: f64,
+    /// `b` in `q = a·q_master + b` (rad or m).
     pub offset: f64,
 }
 
@@ -170,8 +180,11 @@ pub struct Body {
 /// A link folded into a body through a fixed (or locked) joint.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MergedLink {
+    /// The merged link's name.
     pub link: String,
+    /// The fixed (or locked) joint it was attached by.
     pub via_joint: String,
+    /// The lock position, if it was a locked moving joint.
     pub locked_at: Option<f64>,
 }
 
@@ -181,6 +194,7 @@ pub struct MergedLink {
 /// first moment about the tool frame).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Attachment {
+    /// The attached link's name.
     pub name: String,
     /// The moving body it is fixed to.
     pub body: usize,
@@ -194,6 +208,7 @@ pub struct Attachment {
 /// located on a body.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frame {
+    /// The link's name.
     pub name: String,
     /// Body the frame is fixed to, `None` for the base.
     pub body: Option<usize>,
@@ -204,19 +219,23 @@ pub struct Frame {
 /// The validated model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Model {
+    /// The robot's name (URDF `<robot name>`, DH `name`).
     pub name: String,
     /// SHA-256 of the source bytes and the load options (first 16 hex
     /// digits), written into generated headers to tell models apart.
     pub content_hash: String,
     /// Gravity in the base frame (m/s²).
     pub gravity: Vector3<f64>,
+    /// Moving joints in joint order; joint `i` carries body `i`.
     pub joints: Vec<Joint>,
+    /// Bodies, one per moving joint.
     pub bodies: Vec<Body>,
     /// Bodies fixed to moving bodies with parameter blocks of their own,
     /// after the body blocks in θ.
     pub attachments: Vec<Attachment>,
     /// Name of the base link and the links merged into it.
     pub base: Body,
+    /// Every link frame of the source (and DH frames), on its body.
     pub frames: Vec<Frame>,
     /// Non-fatal findings (triangle inequality, massless bodies, …).
     pub warnings: Vec<String>,
@@ -229,14 +248,17 @@ impl Model {
         self.joints.len()
     }
 
+    /// Names of the moving joints in joint order (mimic joints included).
     pub fn joint_names(&self) -> Vec<String> {
         self.joints.iter().map(|j| j.name.clone()).collect()
     }
 
+    /// Index of the moving joint `name`.
     pub fn joint_index(&self, name: &str) -> Option<usize> {
         self.joints.iter().position(|j| j.name == name)
     }
 
+    /// The frame `name` (a link of the source).
     pub fn frame(&self, name: &str) -> Option<&Frame> {
         self.frames.iter().find(|f| f.name == name)
     }

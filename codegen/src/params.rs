@@ -25,6 +25,7 @@ pub enum ParamKind {
 }
 
 impl ParamKind {
+    /// Parameters per body block (10 or 16).
     pub fn per_body(self) -> usize {
         match self {
             ParamKind::Ten => 10,
@@ -32,6 +33,7 @@ impl ParamKind {
         }
     }
 
+    /// Names of the parameters of one block, in layout order.
     pub fn short_names(self) -> &'static [&'static str] {
         match self {
             ParamKind::Ten => &NAMES10,
@@ -53,11 +55,14 @@ const DRIVE_NAMES: [&str; 3] = ["Im", "Fv", "Fc"];
 /// (`[I_m, F_v, F_c]` per joint) follow the body blocks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct ParamLayout {
+    /// 10 or 16 parameters per body.
     pub kind: ParamKind,
+    /// Whether the drive columns `[I_m, F_v, F_c]` per joint follow the body blocks.
     pub drive: bool,
 }
 
 impl ParamLayout {
+    /// The layout of `kind` blocks, with or without drive columns.
     pub fn new(kind: ParamKind, drive: bool) -> Self {
         ParamLayout { kind, drive }
     }

@@ -108,7 +108,9 @@ impl AngleGroup {
 /// kinetic part (quadratic in q̇) and the potential part (q only). Drive
 /// friction columns are not Lagrangian: their entries are `None`.
 pub struct Coefficients {
+    /// `ℓ_T` per column: the kinetic-energy coefficients.
     pub kinetic: Vec<Sym>,
+    /// `ℓ_U` per column: the potential-energy coefficients.
     pub potential: Vec<Sym>,
 }
 
@@ -236,6 +238,7 @@ fn block_coefficients(
 
 /// The symbolic closed-form products of one model.
 pub struct ClosedForm {
+    /// The graph holding every output.
     pub graph: Graph,
     /// `Y[row][column]`.
     pub y: Vec<Vec<Id>>,

@@ -49,7 +49,9 @@ pub struct Kinematics<T: Real> {
     pub rot: Vec<Matrix3<T>>,
     /// `P(parent, i)`: body `i`'s origin in the parent frame.
     pub pos: Vec<Vector3<T>>,
+    /// Angular velocity of each body (own axes).
     pub w: Vec<Vector3<T>>,
+    /// Angular acceleration of each body (own axes).
     pub wd: Vec<Vector3<T>>,
     /// Linear acceleration of the body origin, gravity included as a base
     /// acceleration `v̇₀ = −g`.

@@ -25,7 +25,9 @@ pub trait Real:
 {
     /// A model constant (geometry, gravity).
     fn constant(x: f64) -> Self;
+    /// `sin x`.
     fn sin(self) -> Self;
+    /// `cos x`.
     fn cos(self) -> Self;
     /// `sign(x)` with `sign(0) = 0`, for Coulomb friction.
     fn sign(self) -> Self;

@@ -16,22 +16,28 @@ use crate::scalar::Real;
 /// A spatial motion vector `[ω; v]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Motion<T: Real> {
+    /// `ω`.
     pub angular: Vector3<T>,
+    /// `v`, the velocity of the frame origin.
     pub linear: Vector3<T>,
 }
 
 /// A spatial force vector `[n; f]`: moment about the frame origin, force.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Force<T: Real> {
+    /// `n`, the moment about the frame origin.
     pub moment: Vector3<T>,
+    /// `f`.
     pub force: Vector3<T>,
 }
 
 impl<T: Real> Motion<T> {
+    /// `[angular; linear]`.
     pub fn new(angular: Vector3<T>, linear: Vector3<T>) -> Self {
         Motion { angular, linear }
     }
 
+    /// The zero motion.
     pub fn zero() -> Self {
         Motion::new(Vector3::zeros(), Vector3::zeros())
     }
@@ -46,6 +52,7 @@ impl<T: Real> Motion<T> {
         }
     }
 
+    /// `k · self`.
     pub fn scaled(&self, k: T) -> Self {
         Motion::new(self.angular * k, self.linear * k)
     }
@@ -83,14 +90,17 @@ impl<T: Real> Motion<T> {
 }
 
 impl<T: Real> Force<T> {
+    /// `[moment; force]`.
     pub fn new(moment: Vector3<T>, force: Vector3<T>) -> Self {
         Force { moment, force }
     }
 
+    /// The zero force.
     pub fn zero() -> Self {
         Force::new(Vector3::zeros(), Vector3::zeros())
     }
 
+    /// `k · self`.
     pub fn scaled(&self, k: T) -> Self {
         Force::new(self.moment * k, self.force * k)
     }

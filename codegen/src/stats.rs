@@ -8,22 +8,30 @@ use crate::generate::Form;
 /// The operation count of one generated function.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FunctionStats {
+    /// The generated function's name.
     pub name: &'static str,
+    /// Its operation counts.
     pub counts: OpCounts,
 }
 
 /// Sizes and operation counts of a generated module.
 #[derive(Clone, Debug, Default)]
 pub struct Stats {
+    /// Rows of the regressor (coordinates).
     pub dof: usize,
+    /// Columns kept.
     pub num_params: usize,
     /// Structurally nonzero entries of `Y`.
     pub nonzeros: usize,
     /// Every generated function, in emission order.
     pub functions: Vec<FunctionStats>,
+    /// Columns of the layout left out, with reasons.
     pub dropped: Vec<DroppedColumn>,
+    /// Recursive or closed form.
     pub form: Form,
+    /// Size of the generated source in bytes.
     pub bytes: usize,
+    /// Lines of the generated source.
     pub lines: usize,
 }
 
@@ -41,6 +49,7 @@ impl Stats {
         self.functions.iter().map(|f| f.counts.total()).sum()
     }
 
+    /// A human-readable summary (the generated header's lines).
     pub fn summary(&self) -> String {
         let mut out = format!(
             "{:?} form, DOF {}, {} parameters ({} dropped), {} of {} regressor entries structurally nonzero\n",

@@ -53,13 +53,19 @@ pub fn symbolic_inverse_dynamics(
 
 /// Every symbolic output of one model, in one graph.
 pub struct Symbolic {
+    /// The graph holding every output.
     pub graph: Graph,
+    /// `Y`, row-major, kept columns only.
     pub y: Vec<Vec<Id>>,
     /// `(Yᵀ s)_k` for the kept columns, `s` an input.
     pub y_transpose_s: Vec<Id>,
+    /// `τ = Y θ`.
     pub tau: Vec<Id>,
+    /// `g(q)`.
     pub gravity: Vec<Id>,
+    /// `H(q)` (closed form only).
     pub mass_matrix: Option<Vec<Vec<Id>>>,
+    /// The Christoffel `C(q, q̇)` (closed form only).
     pub coriolis: Option<Vec<Vec<Id>>>,
 }
 

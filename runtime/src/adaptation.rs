@@ -13,6 +13,7 @@ use crate::{ControlError, all_finite, saturate};
 /// Adaptation state of `U` unknown parameters of a `P`-parameter model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Adaptation<S, const P: usize, const U: usize> {
+    /// `θ_known`: the known part of θ (zero where θ is adapted).
     pub theta_known: [S; P],
     /// `B`, P × U.
     pub basis: [[S; U]; P],
@@ -22,6 +23,7 @@ pub struct Adaptation<S, const P: usize, const U: usize> {
     pub gain: [S; U],
     /// Projection bounds on `θ̂_u`.
     pub lower: [S; U],
+    /// Upper projection bounds on `θ̂_u`.
     pub upper: [S; U],
 }
 

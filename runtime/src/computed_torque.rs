@@ -8,9 +8,13 @@ use crate::{ControlError, Desired, Measurement, all_finite, check_inputs, satura
 /// Computed-torque gains, the model's parameters and torque limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ComputedTorque<S, const N: usize, const P: usize> {
+    /// Position gains `K_p`.
     pub kp: [S; N],
+    /// Velocity gains `K_v`.
     pub kv: [S; N],
+    /// The model parameters θ used for `Y θ`.
     pub theta: [S; P],
+    /// Actuator limits: each torque clamped to `±limit`.
     pub torque_limit: Option<[S; N]>,
 }
 
@@ -26,6 +30,11 @@ impl<S: Float, const N: usize, const P: usize> ComputedTorque<S, N, P> {
         }
     }
 
+    /// One sample: `τ = Y(q, q̇, q̈_d + K_v ė + K_p e) θ` [1.9]–[1.13].
+    ///
+    /// # Errors
+    /// [`ControlError::NonFiniteInput`], [`ControlError::BadSampleTime`],
+    /// [`ControlError::NonFiniteOutput`].
     pub fn step<M: RobotModel<N, P, Scalar = S>>(
         &self,
         m: &Measurement<S, N>,

@@ -30,7 +30,9 @@ pub struct Craig<S, const N: usize, const P: usize, const U: usize> {
     kp: [S; N],
     kv: [S; N],
     psi: [S; N],
+    /// The known/unknown split and the estimate `θ̂_u`.
     pub adaptation: Adaptation<S, P, U>,
+    /// Actuator limits: each torque clamped to `±limit`.
     pub torque_limit: Option<[S; N]>,
     previous_qd: Option<[S; N]>,
     last_torque: [S; N],
@@ -66,6 +68,13 @@ impl<S: Float, const N: usize, const P: usize, const U: usize> Craig<S, N, P, U>
         self.last_torque
     }
 
+    /// One sample: the torque, and the estimate advanced over `dt` with the
+    /// filtered error `e₁ = ė + ψ e` and `Ĥ⁻¹` (Cholesky).
+    ///
+    /// # Errors
+    /// [`ControlError::NonFiniteInput`], [`ControlError::BadSampleTime`],
+    /// [`ControlError::SingularMassMatrix`] (estimate unchanged),
+    /// [`ControlError::NonFiniteOutput`].
     pub fn step<M: RobotModel<N, P, Scalar = S>>(
         &mut self,
         m: &Measurement<S, N>,

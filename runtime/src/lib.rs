@@ -7,6 +7,7 @@
 //!
 //! A generated module becomes a [`RobotModel`] with [`impl_robot_model!`].
 #![no_std]
+#![warn(missing_docs)]
 // Fixed-size joint-space loops read as the equations they implement.
 #![allow(clippy::needless_range_loop)]
 
@@ -41,7 +42,9 @@ pub enum ControlError {
 /// accelerations.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Measurement<S, const N: usize> {
+    /// Joint positions (rad, m for prismatic joints).
     pub q: [S; N],
+    /// Joint velocities.
     pub qd: [S; N],
     /// Measured or estimated `q̈` (Craig's law needs it).
     pub qdd: Option<[S; N]>,
@@ -50,8 +53,11 @@ pub struct Measurement<S, const N: usize> {
 /// Desired joint trajectory sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Desired<S, const N: usize> {
+    /// Desired positions `q_d`.
     pub q: [S; N],
+    /// Desired velocities `q̇_d`.
     pub qd: [S; N],
+    /// Desired accelerations `q̈_d`.
     pub qdd: [S; N],
 }
 

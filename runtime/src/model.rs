@@ -5,6 +5,7 @@ use crate::scalar::Float;
 
 /// A generated dynamics module seen by the controllers.
 pub trait RobotModel<const N: usize, const P: usize> {
+    /// The scalar type of the generated module (`f32` or `f64`).
     type Scalar: Float;
     /// `Y(q, q̇, q̈)`, every entry written.
     fn regressor(

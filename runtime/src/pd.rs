@@ -8,14 +8,22 @@ use crate::{ControlError, Desired, Measurement, all_finite, check_inputs, satura
 /// PD gains, optional gravity compensation and torque limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pd<S, const N: usize, const P: usize> {
+    /// Position gains `K_p`.
     pub kp: [S; N],
+    /// Velocity gains `K_v`.
     pub kv: [S; N],
     /// `Some(θ)`: add `g(q)` computed with θ [1.8].
     pub gravity_theta: Option<[S; P]>,
+    /// Actuator limits: each torque clamped to `±limit`.
     pub torque_limit: Option<[S; N]>,
 }
 
 impl<S: Float, const N: usize, const P: usize> Pd<S, N, P> {
+    /// One sample: `τ = K_p e + K_v ė (+ g(q))`.
+    ///
+    /// # Errors
+    /// [`ControlError::NonFiniteInput`], [`ControlError::BadSampleTime`],
+    /// [`ControlError::NonFiniteOutput`].
     pub fn step<M: RobotModel<N, P, Scalar = S>>(
         &self,
         m: &Measurement<S, N>,

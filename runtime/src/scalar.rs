@@ -16,10 +16,15 @@ pub trait Float:
     + SubAssign
     + core::fmt::Debug
 {
+    /// `0`.
     fn zero() -> Self;
+    /// `1`.
     fn one() -> Self;
+    /// The nearest value of this type.
     fn from_f64(x: f64) -> Self;
+    /// `√x` (`libm`).
     fn sqrt(self) -> Self;
+    /// Neither NaN nor infinite.
     fn is_finite(self) -> bool;
     /// `min(max(self, lo), hi)`.
     fn clamp_to(self, lo: Self, hi: Self) -> Self {

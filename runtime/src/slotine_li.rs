@@ -12,14 +12,22 @@ use crate::{ControlError, Desired, Measurement, check_inputs};
 /// Controller state: gains and the adaptation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SlotineLi<S, const N: usize, const P: usize, const U: usize> {
+    /// `Λ` of `s = ė + Λ e` (diagonal).
     pub lambda: [S; N],
+    /// Diagonal feedback gain `K_D` on `s`.
     pub k: [S; N],
+    /// The known/unknown split and the estimate `θ̂_u`.
     pub adaptation: Adaptation<S, P, U>,
+    /// Actuator limits: each torque clamped to `±limit`.
     pub torque_limit: Option<[S; N]>,
 }
 
 impl<S: Float, const N: usize, const P: usize, const U: usize> SlotineLi<S, N, P, U> {
     /// One sample: the torque, and the estimate advanced over `dt`.
+    ///
+    /// # Errors
+    /// [`ControlError::NonFiniteInput`], [`ControlError::BadSampleTime`],
+    /// [`ControlError::NonFiniteOutput`]; the estimate is left unchanged.
     pub fn step<M: RobotModel<N, P, Scalar = S>>(
         &mut self,
         m: &Measurement<S, N>,

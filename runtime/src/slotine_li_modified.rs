@@ -26,16 +26,24 @@ pub enum Law {
 /// Controller state: gains, law and the adaptation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ModifiedSlotineLi<S, const N: usize, const P: usize, const U: usize> {
+    /// `Λ` of `s = ė + Λ e` (diagonal).
     pub lambda: [S; N],
     /// Diagonal `K` (standard law only).
     pub k: [S; N],
+    /// Standard [2.107]–[2.112] or quasi-computed-torque [2.117]–[2.119].
     pub law: Law,
+    /// The known/unknown split and the estimate `θ̂_u`.
     pub adaptation: Adaptation<S, P, U>,
+    /// Actuator limits: each torque clamped to `±limit`.
     pub torque_limit: Option<[S; N]>,
 }
 
 impl<S: Float, const N: usize, const P: usize, const U: usize> ModifiedSlotineLi<S, N, P, U> {
     /// One sample: the torque, and the estimate advanced over `dt`.
+    ///
+    /// # Errors
+    /// [`ControlError::NonFiniteInput`], [`ControlError::BadSampleTime`],
+    /// [`ControlError::NonFiniteOutput`]; the estimate is left unchanged.
     pub fn step<M: RobotModel<N, P, Scalar = S>>(
         &mut self,
         m: &Measurement<S, N>,

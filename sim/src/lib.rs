@@ -2,7 +2,7 @@
 //!
 //! The true robot is the generic forward dynamics of a model ([`plant`]),
 //! integrated by RK4 at a fine step; a [`Controller`] runs at its own rate
-//! with zero-order hold ([`run`]); payloads change at given times,
+//! with zero-order hold ([`run()`]); payloads change at given times,
 //! actuators saturate and measurements can be noisy (seeded). The thesis's
 //! experiments ([`experiments`]) are structs whose fields are every choice
 //! the thesis leaves open, serialised into `summary.json` from the values
@@ -11,6 +11,8 @@
 //! Designed to grow with the later chapters: several robots, contact
 //! environments and objects carried by several arms add plant types and
 //! experiments beside these, on the same [`run::Trace`] and [`report`].
+
+#![warn(missing_docs)]
 
 pub mod experiments;
 pub mod models;

@@ -21,6 +21,7 @@ pub struct Payload {
 }
 
 impl Payload {
+    /// The payload mass at time `t` (kg).
     pub fn mass_at(&self, t: f64) -> f64 {
         self.schedule
             .iter()

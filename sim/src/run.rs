@@ -12,6 +12,7 @@ use crate::plant::{self, Payload};
 
 /// A controller under test, seen through one interface.
 pub trait Controller<const N: usize> {
+    /// One control sample: the torque, or why there is none.
     fn step(
         &mut self,
         m: &Measurement<f64, N>,
@@ -43,16 +44,23 @@ where
 
 /// Simulation settings.
 pub struct Setup<'a, const N: usize> {
+    /// The robot without the payload.
     pub plant: &'a Model,
+    /// A payload added to the plant (its mass may change over time).
     pub payload: Option<Payload>,
+    /// Initial positions; initial velocities are the desired ones.
     pub q0: [f64; N],
+    /// The desired trajectory.
     pub desired: &'a dyn Fn(f64) -> Desired<f64, N>,
+    /// Control rate (Hz); the torque is held between samples.
     pub rate_hz: f64,
+    /// Simulated time (s).
     pub duration: f64,
     /// Actuator limits (the plant saturates whatever the controller asks).
     pub torque_limit: Option<[f64; N]>,
     /// Standard deviation of the position measurement noise (rad or m).
     pub noise: f64,
+    /// Seed of the noise.
     pub seed: u64,
     /// Give the controller the true acceleration as a measurement.
     pub measure_acceleration: bool,
@@ -61,11 +69,15 @@ pub struct Setup<'a, const N: usize> {
 /// What a run recorded, one entry per control sample.
 #[derive(Clone, Debug, Default)]
 pub struct Trace {
+    /// Sample times (s).
     pub t: Vec<f64>,
     /// `q_d − q` per joint.
     pub error: Vec<Vec<f64>>,
+    /// Applied (saturated) torques per joint.
     pub tau: Vec<Vec<f64>>,
+    /// The controller's estimate, if it adapts.
     pub estimate: Vec<Option<f64>>,
+    /// The true payload (or reported quantity) per sample.
     pub payload: Vec<f64>,
     /// Samples where the controller returned an error (torque held).
     pub rejected: usize,
@@ -74,6 +86,7 @@ pub struct Trace {
 }
 
 impl Trace {
+    /// Max-norm joint error at sample `k`.
     pub fn max_error(&self, k: usize) -> f64 {
         self.error[k].iter().fold(0.0, |m, e| m.max(e.abs()))
     }

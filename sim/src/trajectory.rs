@@ -9,10 +9,13 @@ use serde::Serialize;
 /// `θ3 = 40° sin(0.628 t)`) with chosen wrist amplitudes.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct Sinusoid<const N: usize> {
+    /// `ω` (rad/s).
     pub omega_rad_s: f64,
     #[serde(with = "degrees")]
+    /// Amplitudes (deg).
     pub amplitude_deg: [f64; N],
     #[serde(with = "degrees")]
+    /// Offsets (deg).
     pub offset_deg: [f64; N],
 }
 
@@ -44,6 +47,7 @@ impl Sinusoid<6> {
 }
 
 impl<const N: usize> Sinusoid<N> {
+    /// Desired position, velocity and acceleration at `t`.
     pub fn desired(&self, t: f64) -> Desired<f64, N> {
         let w = self.omega_rad_s;
         let amp = self.amplitude_deg.map(f64::to_radians);
@@ -61,7 +65,9 @@ impl<const N: usize> Sinusoid<N> {
 /// `f = (sin x, cos(x/2), sin(x/3), cos(x/4))`.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct CaseStudyTrajectory {
+    /// Centres `c_i` (rad).
     pub c_rad: [f64; 4],
+    /// Amplitudes `a_i` (rad).
     pub a_rad: [f64; 4],
     /// Not given by the thesis.
     pub omega_rad_s: f64,
@@ -81,6 +87,7 @@ impl Default for CaseStudyTrajectory {
 }
 
 impl CaseStudyTrajectory {
+    /// Desired position, velocity and acceleration at `t`.
     pub fn desired(&self, t: f64) -> Desired<f64, 4> {
         let w = self.omega_rad_s;
         let (s1, c1) = (w * t).sin_cos();

@@ -24,14 +24,20 @@ const P: usize = 40;
 const LINK4: usize = 30;
 
 #[derive(Clone, Copy, Debug, Serialize)]
+/// Gains of a sliding-surface law.
 pub struct SlidingGains {
+    /// `Λ = λ·1` of `s = ė + Λ e`.
     pub lambda: f64,
+    /// Diagonal `K` on `s`.
     pub k: [f64; N],
 }
 
 #[derive(Clone, Copy, Debug, Serialize)]
+/// Gains of Craig's law [1.15]–[1.30].
 pub struct CraigGains {
+    /// Position gain `K_p` per joint.
     pub kp: f64,
+    /// Velocity gain `K_v` per joint.
     pub kv: f64,
     /// SPR condition `0 < ψ < k_v`.
     pub psi: f64,
@@ -40,27 +46,39 @@ pub struct CraigGains {
 /// The experiment and every choice it runs with.
 #[derive(Clone, Debug, Serialize)]
 pub struct CaseStudy {
+    /// The desired trajectory.
     pub trajectory: CaseStudyTrajectory,
     /// `q(0) = factor · q_d(0)`.
     pub initial_error_factor: f64,
+    /// What the plant is.
     pub plant: &'static str,
     /// The load: a point mass on link 4, the unknown.
     pub load_com_m: [f64; 3],
+    /// The link's own mass on link 4 (kg).
     pub link4_mass_kg: f64,
+    /// The true load (kg).
     pub true_load_kg: f64,
     /// The estimate starts at the link alone (load 0).
     pub initial_load_kg: f64,
+    /// Projection bounds on the load estimate (kg).
     pub load_bounds_kg: [f64; 2],
+    /// Adaptation gain `Γ`.
     pub gamma: f64,
+    /// Control rate (Hz).
     pub rate_hz: f64,
+    /// Simulated time (s).
     pub duration_s: f64,
+    /// Gains of the modified Slotine–Li law [2.107]–[2.112].
     pub modified_slotine_li: SlidingGains,
     /// Quasi-computed-torque form: `K = λ H` implicit.
     pub quasi_computed_torque_lambda: f64,
+    /// Gains of the original Slotine–Li law [1.32]–[1.36].
     pub original_slotine_li: SlidingGains,
     /// With the measured acceleration.
     pub craig: CraigGains,
+    /// Position measurement noise, standard deviation (rad).
     pub noise_rad: f64,
+    /// Seed of the noise.
     pub seed: u64,
 }
 

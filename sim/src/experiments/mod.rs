@@ -21,10 +21,13 @@ dynreg_runtime::impl_robot_model!(CaseStudy, dynreg::case_study_4dof);
 /// What an experiment produced: one trace per controller, the choices it
 /// ran with, and which traces to plot together.
 pub struct Outcome {
+    /// The experiment's CLI name.
     pub name: &'static str,
     /// Name of the adapted quantity (`m4`, `payload.m`).
     pub estimate_name: &'static str,
+    /// One trace per controller, by name.
     pub traces: BTreeMap<String, Trace>,
+    /// The experiment struct, serialised: every choice it ran with.
     pub choices: serde_json::Value,
     /// `(label, controllers)`: one error plot (and estimate plot) each.
     pub plots: Vec<(&'static str, Vec<&'static str>)>,
@@ -33,13 +36,16 @@ pub struct Outcome {
 /// An adaptive controller bound to its model type; reports
 /// `offset + θ̂_u[0]`.
 pub struct Adaptive<C, M> {
+    /// The runtime controller.
     pub controller: C,
+    /// The generated model it runs on.
     pub model: std::marker::PhantomData<M>,
     /// Maps the adapted parameter to the reported estimate.
     pub offset: f64,
 }
 
 impl<C, M> Adaptive<C, M> {
+    /// `controller` on model `M`, reporting `offset + θ̂_u[0]`.
     pub fn new(controller: C, offset: f64) -> Self {
         Adaptive {
             controller,

@@ -25,38 +25,57 @@ const P: usize = 78;
 const LINK6: usize = 50;
 
 #[derive(Clone, Copy, Debug, Serialize)]
+/// PD gains per joint.
 pub struct PdGains {
+    /// `K_p`.
     pub kp: [f64; N],
+    /// `K_v`.
     pub kv: [f64; N],
 }
 
 #[derive(Clone, Copy, Debug, Serialize)]
+/// Gains and adaptation of the modified Slotine–Li law.
 pub struct AdaptiveGains {
+    /// `Λ = λ·1`.
     pub lambda: f64,
+    /// Diagonal `K` per joint.
     pub k: [f64; N],
+    /// Adaptation gain `Γ`.
     pub gamma: f64,
+    /// Initial payload estimate (kg).
     pub initial_kg: f64,
+    /// Projection bounds on the estimate (kg).
     pub bounds_kg: [f64; 2],
 }
 
 /// The experiment and every choice it runs with.
 #[derive(Clone, Debug, Serialize)]
 pub struct PumaPayload {
+    /// The desired trajectory.
     pub trajectory: Sinusoid<N>,
+    /// What the plant is.
     pub plant: &'static str,
+    /// The payload and its mass schedule.
     pub payload: Payload,
+    /// Actuator limits of the plant and the controllers (N·m).
     pub torque_limits_nm: [f64; N],
     /// PD without gravity compensation.
     pub pd: PdGains,
     /// Critically damped computed torque: ω and the payload models.
     pub computed_torque_omega_rad_s: f64,
+    /// The payload masses the two computed-torque models assume (kg).
     pub computed_torque_payload_models_kg: [f64; 2],
+    /// The adaptive law's gains.
     pub adaptive: AdaptiveGains,
+    /// Control rates of the adaptive law (Hz).
     pub adaptive_rates_hz: [f64; 4],
     /// At 40 Hz also with λ and K scaled by this factor.
     pub low_gain_scale: f64,
+    /// Simulated time (s).
     pub duration_s: f64,
+    /// Position measurement noise, standard deviation (rad).
     pub noise_rad: f64,
+    /// Seed of the noise.
     pub seed: u64,
 }
 
