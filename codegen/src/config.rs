@@ -281,6 +281,9 @@ fn entry_module(entry: &ModelEntry) -> Result<String, String> {
 
 /// Writes only when the content differs, so unchanged output keeps its
 /// timestamp and does not trigger rebuilds.
+///
+/// # Errors
+/// The I/O error of writing `path`.
 pub fn write_if_changed(path: &Path, text: &str) -> std::io::Result<()> {
     if std::fs::read_to_string(path).is_ok_and(|old| old == text) {
         return Ok(());

@@ -152,6 +152,9 @@ impl Graph {
     /// large to generate fails in bounded memory: once the budget is spent
     /// every new node is refused (the construction finishes on a dummy
     /// node, quickly) and the result is `Err(limit)`.
+    ///
+    /// # Errors
+    /// `Err(limit)` when the graph would hold more than `limit` nodes.
     pub fn build_limited<R>(limit: usize, f: impl FnOnce() -> R) -> Result<(Graph, R), usize> {
         let graph = Graph {
             limit: Some(limit.max(1)),

@@ -84,6 +84,9 @@ pub const MODULE_MAX_CHARS: usize = 64;
 
 /// Checks an explicit module name: ASCII lower snake case, starting with a
 /// letter, not a keyword, at most [`MODULE_MAX_CHARS`] characters.
+///
+/// # Errors
+/// A message naming the rule the name breaks.
 pub fn check_module_ident(name: &str) -> Result<(), String> {
     let valid_chars = name
         .chars()
@@ -108,6 +111,9 @@ pub fn check_module_ident(name: &str) -> Result<(), String> {
 /// Fails (asking for an explicit name) when that is not a valid
 /// identifier, e.g. for an empty or non-Latin name, one starting with a
 /// digit, or a keyword.
+///
+/// # Errors
+/// A message asking for an explicit `--name` / `Config::module`.
 pub fn module_ident(name: &str) -> Result<String, String> {
     let mut ident = String::new();
     for c in name.chars() {
