@@ -387,17 +387,13 @@ fn check_estimate(
     options: &GenerateOptions,
 ) -> Result<(), GenerateError> {
     let estimate = symbolic::estimated_operations(model, layout, options.form);
-    if estimate <= options.size_budget {
-        return Ok(());
-    }
-    Err(GenerateError(format!(
-        "model '{}' ({} DOF, {:?} form) needs at least {estimate} operations (estimated from its structure), over the size budget of {}: \
-         lock joints to reduce it, use the recursive form, or raise the budget (Config::size_budget, --size-budget)",
-        crate::sanitize::comment(&model.name),
-        model.nq(),
-        options.form,
-        options.size_budget
-    )))
+    within_budget(
+        model,
+        options,
+        estimate,
+        "at least ",
+        " (estimated from its structure)",
+    )
 }
 
 fn check_total(
@@ -405,12 +401,23 @@ fn check_total(
     stats: &Stats,
     options: &GenerateOptions,
 ) -> Result<(), GenerateError> {
-    let total = stats.total_operations();
-    if total <= options.size_budget {
+    within_budget(model, options, stats.total_operations(), "", "")
+}
+
+/// `Ok` when `operations` fit the size budget, else the error saying how
+/// to reduce the model.
+fn within_budget(
+    model: &Model,
+    options: &GenerateOptions,
+    operations: usize,
+    qualifier: &str,
+    source: &str,
+) -> Result<(), GenerateError> {
+    if operations <= options.size_budget {
         return Ok(());
     }
     Err(GenerateError(format!(
-        "model '{}' ({} DOF, {:?} form) needs {total} operations, over the size budget of {}: \
+        "model '{}' ({} DOF, {:?} form) needs {qualifier}{operations} operations{source}, over the size budget of {}: \
          lock joints to reduce it, use the recursive form, or raise the budget (Config::size_budget, --size-budget)",
         crate::sanitize::comment(&model.name),
         model.nq(),
