@@ -1,11 +1,12 @@
 //! `dynreg info`: what the model reader made of a file.
 
+use dynreg_codegen::base_parameters::base_parameters;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::sanitize::display as d;
 
 use crate::ModelArgs;
 
-pub fn run(args: &ModelArgs) -> Result<(), String> {
+pub fn run(args: &ModelArgs, base: bool) -> Result<(), String> {
     let model = args.load()?;
     say!(
         "model {} (content hash {})",
@@ -107,6 +108,9 @@ pub fn run(args: &ModelArgs) -> Result<(), String> {
     {
         say!("  {:<28} {value:.9}", d(name));
     }
+    if base {
+        print_base(&model, layout);
+    }
     if model.warnings.is_empty() {
         say!("\nno warnings");
     } else {
@@ -116,4 +120,30 @@ pub fn run(args: &ModelArgs) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// The base parameters (numerical method, `codegen::base_parameters`).
+fn print_base(model: &dynreg_codegen::Model, layout: ParamLayout) {
+    let base = base_parameters(model, layout, 0);
+    say!(
+        "\nbase parameters: {} of {} (regressor stacked over {} states, QR with column-norm pivoting, relative tolerance {:e}):",
+        base.independent.len(),
+        layout.count(model),
+        base.states,
+        dynreg_codegen::base_parameters::TOLERANCE
+    );
+    for name in &base.names {
+        say!("  {}", d(name));
+    }
+    let names = layout.names(model);
+    let zero: Vec<String> = base.zero.iter().map(|&c| d(&names[c])).collect();
+    say!(
+        "identifiably zero ({}): {}",
+        zero.len(),
+        if zero.is_empty() {
+            "none".into()
+        } else {
+            zero.join(", ")
+        }
+    );
 }

@@ -52,6 +52,9 @@ enum Command {
     Info {
         #[command(flatten)]
         model: ModelArgs,
+        /// Also the base (identifiable) parameters: count, independent columns, regrouping.
+        #[arg(long)]
+        base: bool,
     },
     /// Torques, regressors, mass matrix and gravity at given states.
     Eval(eval::EvalArgs),
@@ -135,7 +138,7 @@ fn parse_lock(text: &str) -> Result<(String, f64), String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Info { model } => info::run(&model),
+        Command::Info { model, base } => info::run(&model, base),
         Command::Eval(args) => eval::run(&args),
         Command::Generate(args) => generate::run(&args),
         Command::Scale(args) => scale::run(&args),

@@ -5,6 +5,7 @@
 
 #![warn(missing_docs)]
 
+pub mod base_parameters;
 pub mod columns;
 pub mod config;
 pub mod dh;

@@ -1,0 +1,161 @@
+//! Base (identifiable) parameters by the numerical method: the regressor
+//! stacked over random states, `W = [Y(x₁); …; Y(x_S)]`, its independent
+//! columns chosen by Gram–Schmidt with pivoting on the largest remaining
+//! column norm (Businger–Golub), and the dependent columns regrouped onto
+//! them by least squares: `W_D = W_B β`, so `Y θ = Y_B θ_b` with
+//! `θ_b = θ_B + β θ_D = K θ`.
+//!
+//! Hand-written because nalgebra's `ColPivQR` pivots on the largest entry,
+//! not the largest column norm, which does not reveal rank reliably.
+//! Columns whose norm stays below `tolerance · max column norm` are
+//! dependent; the numerical rank of `W` (singular values, same tolerance)
+//! is the number of base parameters, which the tests check.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::Model;
+use crate::mimic;
+use crate::params::ParamLayout;
+use crate::regressor_recursive::regressor;
+
+/// Relative tolerance on column norms of the stacked regressor.
+pub const TOLERANCE: f64 = 1e-9;
+
+/// The base parameters of a model in one layout.
+#[derive(Clone, Debug)]
+pub struct BaseParameters {
+    /// The independent columns of `Y` (ascending): `Y_b = Y[:, independent]`.
+    pub independent: Vec<usize>,
+    /// Columns that never act on any joint (zero in `W`).
+    pub zero: Vec<usize>,
+    /// `K` (base × full): `θ_b = K θ`; `K[b][independent[b]] = 1`.
+    pub regrouping: DMatrix<f64>,
+    /// Each base parameter as a readable combination of full parameters.
+    pub names: Vec<String>,
+    /// States stacked.
+    pub states: usize,
+}
+
+/// A deterministic, well-spread state for sample `k` (no RNG dependency).
+fn sample_state(n: usize, k: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let value = |i: usize, kind: usize| {
+        let x = (k * 7919 + i * 104_729 + kind * 1_299_709) as f64;
+        (x * 0.618_033_988_749_895).fract() * 2.0 - 1.0
+    };
+    (
+        (0..n).map(|i| 3.0 * value(i, 0)).collect(),
+        (0..n).map(|i| 2.0 * value(i, 1)).collect(),
+        (0..n).map(|i| 4.0 * value(i, 2)).collect(),
+    )
+}
+
+/// The regressor in coordinates stacked over `states` samples.
+pub fn stacked_regressor(model: &Model, layout: ParamLayout, states: usize) -> DMatrix<f64> {
+    let (n, p) = (model.nq(), layout.count(model));
+    let mut w = DMatrix::zeros(states * n, p);
+    for k in 0..states {
+        let (q, qd, qdd) = sample_state(n, k);
+        let y = regressor(
+            model,
+            layout,
+            &mimic::positions(model, &q),
+            &mimic::rates(model, &qd),
+            &mimic::rates(model, &qdd),
+        );
+        w.view_mut((k * n, 0), (n, p))
+            .copy_from(&mimic::reduce_rows(model, &y));
+    }
+    w
+}
+
+/// Independent columns by Gram–Schmidt with column-norm pivoting; returns
+/// them in pivot order.
+fn pivoted_columns(w: &DMatrix<f64>) -> Vec<usize> {
+    let mut residual = w.clone();
+    let scale = (0..w.ncols())
+        .map(|c| w.column(c).norm())
+        .fold(0.0f64, f64::max);
+    let mut chosen = Vec::new();
+    while chosen.len() < w.ncols().min(w.nrows()) {
+        let (best, norm) = (0..w.ncols())
+            .filter(|c| !chosen.contains(c))
+            .map(|c| (c, residual.column(c).norm()))
+            .fold((usize::MAX, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+        if best == usize::MAX || norm <= TOLERANCE * scale {
+            break;
+        }
+        let u = residual.column(best) / norm;
+        for c in 0..w.ncols() {
+            let projection = u.dot(&residual.column(c));
+            let update = &u * projection;
+            residual.column_mut(c).axpy(-1.0, &update, 1.0);
+        }
+        chosen.push(best);
+    }
+    chosen
+}
+
+/// Base parameters of `model` in `layout` from `states` stacked samples
+/// (at least enough rows for every column).
+pub fn base_parameters(model: &Model, layout: ParamLayout, states: usize) -> BaseParameters {
+    let p = layout.count(model);
+    let states = states.max(p.div_ceil(model.nq().max(1)) * 3);
+    let w = stacked_regressor(model, layout, states);
+    let scale = (0..p).map(|c| w.column(c).norm()).fold(0.0f64, f64::max);
+    let zero: Vec<usize> = (0..p)
+        .filter(|&c| w.column(c).norm() <= TOLERANCE * scale)
+        .collect();
+    let mut independent = pivoted_columns(&w);
+    independent.sort_unstable();
+    let w_b = w.select_columns(independent.iter());
+    // β = argmin |W_B β − W|: the coefficients of every column on the base.
+    let beta = w_b
+        .clone()
+        .svd(true, true)
+        .solve(&w, TOLERANCE * scale)
+        .expect("SVD with both factors");
+    let mut regrouping = DMatrix::zeros(independent.len(), p);
+    for b in 0..independent.len() {
+        for c in 0..p {
+            let x = beta[(b, c)];
+            regrouping[(b, c)] = if x.abs() < 1e-10 { 0.0 } else { x };
+        }
+    }
+    let names = readable_names(&layout.names(model), &regrouping, &independent);
+    BaseParameters {
+        independent,
+        zero,
+        regrouping,
+        names,
+        states,
+    }
+}
+
+/// `link2.Izz + 0.1870·link3.m − …` per base parameter.
+fn readable_names(names: &[String], k: &DMatrix<f64>, independent: &[usize]) -> Vec<String> {
+    independent
+        .iter()
+        .enumerate()
+        .map(|(b, &own)| {
+            let mut text = names[own].clone();
+            for c in (0..k.ncols()).filter(|&c| c != own && k[(b, c)] != 0.0) {
+                let x = k[(b, c)];
+                let sign = if x < 0.0 { '−' } else { '+' };
+                text += &format!(" {sign} {:.4}·{}", x.abs(), names[c]);
+            }
+            text
+        })
+        .collect()
+}
+
+impl BaseParameters {
+    /// `θ_b = K θ`.
+    pub fn theta(&self, theta: &DVector<f64>) -> DVector<f64> {
+        &self.regrouping * theta
+    }
+
+    /// The base regressor `Y_b = Y[:, independent]`.
+    pub fn regressor(&self, y: &DMatrix<f64>) -> DMatrix<f64> {
+        y.select_columns(self.independent.iter())
+    }
+}

@@ -1,0 +1,109 @@
+//! Base parameters (`codegen::base_parameters`): the count equals the
+//! numerical rank of a freshly stacked regressor, `Y θ = Y_b θ_b` on fresh
+//! random states, on every shipped model and on random trees and chains;
+//! and the classical count of the planar two-link arm.
+
+mod common;
+
+use common::*;
+use dynreg_codegen::Model;
+use dynreg_codegen::base_parameters::{base_parameters, stacked_regressor};
+use dynreg_codegen::params::{ParamKind, ParamLayout};
+use dynreg_codegen::regressor_recursive::regressor;
+use nalgebra::DVector;
+use proptest::prelude::*;
+
+/// Numerical rank by singular values (tolerance relative to the largest).
+fn rank(model: &Model, layout: ParamLayout, states: usize) -> usize {
+    let w = stacked_regressor(model, layout, states);
+    let s = w.singular_values();
+    let max = s.max();
+    s.iter().filter(|&&x| x > 1e-8 * max).count()
+}
+
+fn check(model: &Model, layout: ParamLayout) -> Result<usize, String> {
+    let base = base_parameters(model, layout, 0);
+    let r = base.independent.len();
+    let expected = rank(model, layout, base.states + 20);
+    if r != expected {
+        return Err(format!("{r} base parameters, numerical rank {expected}"));
+    }
+    for (b, &c) in base.independent.iter().enumerate() {
+        if (base.regrouping[(b, c)] - 1.0).abs() > 1e-9 {
+            return Err(format!("K[{b}][{c}] = {}", base.regrouping[(b, c)]));
+        }
+    }
+    let theta = layout.nominal(model);
+    let theta_b = base.theta(&theta);
+    for (q, qd, qdd) in states(model.nq(), 20, 77) {
+        let y = regressor(model, layout, &q, &qd, &qdd);
+        let full = &y * &theta;
+        let reduced = base.regressor(&y) * &theta_b;
+        let e = rel_err(&reduced, &full);
+        if e > 1e-9 {
+            return Err(format!("Y_b θ_b vs Y θ: {e:e}"));
+        }
+    }
+    // Any θ, not only the nominal one: τ depends on θ through K θ alone.
+    let other = DVector::from_fn(layout.count(model), |i, _| ((i * 37 % 11) as f64) - 5.0);
+    let (q, qd, qdd) = &states(model.nq(), 1, 5)[0];
+    let y = regressor(model, layout, q, qd, qdd);
+    let e = rel_err(&(base.regressor(&y) * base.theta(&other)), &(&y * &other));
+    if e > 1e-8 {
+        return Err(format!("arbitrary θ: {e:e}"));
+    }
+    Ok(r)
+}
+
+#[test]
+fn shipped_models() {
+    for file in [
+        "puma560.toml",
+        "kuka_like_7dof.urdf",
+        "worked_example_2dof.toml",
+        "impedance_2dof.toml",
+        "case_study_4dof.toml",
+        "puma_planar_235.toml",
+    ] {
+        let model = shipped(file);
+        for layout in [
+            ParamLayout::new(ParamKind::Ten, false),
+            ParamLayout::new(ParamKind::Ten, true),
+            ParamLayout::new(ParamKind::Sixteen, false),
+        ] {
+            check(&model, layout).unwrap_or_else(|e| panic!("{file} {layout:?}: {e}"));
+        }
+    }
+}
+
+/// Known counts: the planar two-link arm with gravity in its plane has six
+/// (ZZ1R, MX1R, MY1, ZZ2, MX2, MY2; the worked example's separate payload
+/// block regroups onto link 2's), the planar three-link arm nine.
+#[test]
+fn classical_counts() {
+    let layout = ParamLayout::new(ParamKind::Ten, false);
+    // Planar 2R and 3R arms with gravity in the plane: 6 and 9.
+    assert_eq!(
+        check(&shipped("worked_example_2dof.toml"), layout).unwrap(),
+        6
+    );
+    assert_eq!(check(&shipped("puma_planar_235.toml"), layout).unwrap(), 9);
+    // The PUMA 560 with full inertias: 36 (Gautier and Khalil's count).
+    assert_eq!(check(&shipped("puma560.toml"), layout).unwrap(), 36);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    #[test]
+    fn random_trees((text, model) in urdf_model_strategy(5)) {
+        let layout = ParamLayout::new(ParamKind::Ten, false);
+        check(&model.rigid_only(), layout).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+    }
+
+    #[test]
+    fn random_chains((text, model) in dh_model_strategy(5)) {
+        let layout = ParamLayout::new(ParamKind::Ten, true);
+        check(&model, layout).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+    }
+}
