@@ -2,10 +2,10 @@
 //! same `Config` entry point firmware users call from their own build.rs;
 //! the list of modules is `models/registry.rs`.
 
-use dynreg_codegen::{Config, Form, ParamKind, ScalarType};
+use dynreg_codegen::{Columns, Config, Form, ParamKind, ScalarType};
 
 macro_rules! registry {
-    ($($(#[$doc:meta])* $module:ident: $file:literal, $params:ident, $scalar:ident, $form:ident, drive = $drive:literal;)*) => {
+    ($($(#[$doc:meta])* $module:ident: $file:literal, $params:ident, $scalar:ident, $form:ident, drive = $drive:literal, columns = $columns:ident;)*) => {
         fn register(config: &mut Config) {
             $(
                 config
@@ -15,8 +15,13 @@ macro_rules! registry {
                     .scalar(ScalarType::$scalar)
                     .form(Form::$form)
                     .drive($drive);
+                registry!(@columns config, $columns);
             )*
         }
+    };
+    (@columns $config:ident, Default) => {};
+    (@columns $config:ident, $columns:ident) => {
+        $config.columns(Columns::$columns);
     };
 }
 

@@ -10,7 +10,7 @@
 #![no_std]
 
 macro_rules! registry {
-    ($($(#[$doc:meta])* $module:ident: $file:literal, $params:ident, $scalar:ident, $form:ident, drive = $drive:literal;)*) => {
+    ($($(#[$doc:meta])* $module:ident: $file:literal, $params:ident, $scalar:ident, $form:ident, drive = $drive:literal, columns = $columns:ident;)*) => {
         $(
             $(#[$doc])*
             #[doc = concat!("\n\nGenerated from `models/", $file, "`.")]

@@ -5,6 +5,8 @@
 mod common;
 
 use common::*;
+use dynreg_codegen::Columns;
+use dynreg_codegen::columns::column_set;
 use dynreg_codegen::expr::Input;
 use dynreg_codegen::generate::{symbolic_inverse_dynamics, symbolic_regressor};
 use dynreg_codegen::params::{ParamKind, ParamLayout};
@@ -319,18 +321,95 @@ fn puma560_slotine_li_coriolis_is_skew() {
     }
 }
 
+/// A base-parameter module: `Y_b` is the full regressor's independent
+/// columns, `THETA_NOMINAL = BASE_MAP θ`, and `Y_b θ_b`, the generated
+/// torque and the Slotine–Li regressor times `θ_b` equal the oracle's.
+macro_rules! check_base_module {
+    ($module:ident, $file:expr, $kind:expr, $drive:expr, $columns:expr) => {
+        #[test]
+        fn $module() {
+            use dynreg::$module as generated;
+            const N: usize = generated::DOF;
+            let model = shipped($file);
+            let model = if $drive { model } else { model.rigid_only() };
+            let layout = ParamLayout::new($kind, $drive);
+            let set = column_set(&model, layout, $columns);
+            assert_eq!(generated::NUM_PARAMS, set.kept.len());
+            assert_eq!(generated::NUM_FULL_PARAMS, layout.count(&model));
+            let theta = layout.nominal(&model);
+            let theta_b: Vec<f64> = (0..generated::NUM_PARAMS)
+                .map(|b| {
+                    (0..generated::NUM_FULL_PARAMS)
+                        .map(|c| generated::BASE_MAP[b][c] * theta[c])
+                        .sum()
+                })
+                .collect();
+            assert!(rel_err_slice(&theta_b, &generated::THETA_NOMINAL) < 1e-12);
+            let mut worst = 0.0f64;
+            for (q, qd, qdd) in states(N, 500, 31) {
+                let arr = |v: &[f64]| -> [f64; N] { v.try_into().unwrap() };
+                let (qa, qda, qdda) = (arr(&q), arr(&qd), arr(&qdd));
+                let mut y = [[0.0; generated::NUM_PARAMS]; N];
+                generated::regressor(&qa, &qda, &qdda, &mut y);
+                let generic = regressor(&model, layout, &q, &qd, &qdd);
+                for i in 0..N {
+                    for (k, &c) in set.kept.iter().enumerate() {
+                        worst =
+                            worst.max((y[i][k] - generic[(i, c)]).abs() / generic.amax().max(1.0));
+                    }
+                }
+                let oracle = rnea::inverse_dynamics(&model, &q, &qd, &qdd);
+                let mut tau = [0.0; N];
+                generated::inverse_dynamics(&qa, &qda, &qdda, &generated::THETA_NOMINAL, &mut tau);
+                worst = worst.max(rel_err_slice(&tau, oracle.as_slice()));
+                let yb_theta: Vec<f64> = (0..N)
+                    .map(|i| {
+                        (0..generated::NUM_PARAMS)
+                            .map(|k| y[i][k] * generated::THETA_NOMINAL[k])
+                            .sum()
+                    })
+                    .collect();
+                worst = worst.max(rel_err_slice(&yb_theta, oracle.as_slice()));
+                let qd_ref: [f64; N] = std::array::from_fn(|i| 0.6 * qd[i] + 0.2 * q[i]);
+                let mut y_sl = [[0.0; generated::NUM_PARAMS]; N];
+                generated::slotine_li_regressor(&qa, &qda, &qd_ref, &qdda, &mut y_sl);
+                let sl: Vec<f64> = (0..N)
+                    .map(|i| {
+                        (0..generated::NUM_PARAMS)
+                            .map(|k| y_sl[i][k] * generated::THETA_NOMINAL[k])
+                            .sum()
+                    })
+                    .collect();
+                let passivity = dynreg_codegen::dynamics::passivity_torque(
+                    &model,
+                    &q,
+                    &qd,
+                    &qd_ref,
+                    &qdd,
+                    &model.gravity,
+                );
+                worst = worst.max(rel_err_slice(&sl, passivity.as_slice()));
+            }
+            assert!(worst < 1e-9, "worst relative error {worst:e}");
+        }
+    };
+}
+
 // Every module of `models/registry.rs` against the oracle (f32 modules:
 // `puma560_f32_error_bound`).
 macro_rules! registry {
-    (@check $module:ident, $file:literal, $params:ident, F64, Recursive, $drive:literal) => {
+    (@check $module:ident, $file:literal, $params:ident, F64, Recursive, $drive:literal, Default) => {
         check_module!($module, $module, $file, ParamKind::$params, $drive);
     };
-    (@check $module:ident, $file:literal, $params:ident, F64, Closed, $drive:literal) => {
+    (@check $module:ident, $file:literal, $params:ident, F64, Closed, $drive:literal, Default) => {
         check_closed_module!($module, $module, $file);
     };
-    (@check $module:ident, $file:literal, $params:ident, F32, $form:ident, $drive:literal) => {};
-    ($($(#[$doc:meta])* $module:ident: $file:literal, $params:ident, $scalar:ident, $form:ident, drive = $drive:literal;)*) => {
-        $(registry!(@check $module, $file, $params, $scalar, $form, $drive);)*
+    (@check $module:ident, $file:literal, $params:ident, F64, Recursive, $drive:literal, $columns:ident) => {
+        check_base_module!($module, $file, ParamKind::$params, $drive, Columns::$columns);
+    };
+    (@check $module:ident, $file:literal, $params:ident, F32, $form:ident, $drive:literal, $columns:ident) => {};
+    ($($(#[$doc:meta])* $module:ident: $file:literal, $params:ident, $scalar:ident, $form:ident, drive = $drive:literal, columns = $columns:ident;)*) => {
+        $(registry!(@check $module, $file, $params, $scalar, $form, $drive, $columns);)*
     };
 }
 

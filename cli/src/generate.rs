@@ -34,6 +34,10 @@ pub enum ColumnsArg {
     Nonzero,
     /// Also drop columns whose nominal parameter is zero (point masses, COM on an axis).
     Reduced,
+    /// The base parameters: independent columns only, θ_b = BASE_MAP θ.
+    Base,
+    /// The base parameters without the nominally zero ones.
+    BaseReduced,
 }
 
 impl From<FormArg> for Form {
@@ -52,8 +56,9 @@ pub struct GenerateArgs {
     /// Scalar type of the generated code.
     #[arg(long, value_enum, default_value = "f64")]
     scalar: Scalar,
-    /// Inertial parameters per body: 10 (standard) or 16 (thesis).
-    #[arg(long, default_value = "10", value_parser = ["10", "16"])]
+    /// Inertial parameters per body: 10 (standard) or 16 (thesis); `base`:
+    /// 10 per body reduced to the base parameters (same as --columns base).
+    #[arg(long, default_value = "10", value_parser = ["10", "16", "base"])]
     params: String,
     /// Regressor formulation.
     #[arg(long, value_enum, default_value = "recursive")]
@@ -106,11 +111,16 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
         drive: args.drive,
         size_budget: args.size_budget,
         form: args.form.into(),
-        columns: args.columns.map(|c| match c {
-            ColumnsArg::Full => Columns::Full,
-            ColumnsArg::Nonzero => Columns::NonZero,
-            ColumnsArg::Reduced => Columns::Reduced,
-        }),
+        columns: match (args.params.as_str(), args.columns) {
+            ("base", None) => Some(Columns::Base),
+            (_, columns) => columns.map(|c| match c {
+                ColumnsArg::Full => Columns::Full,
+                ColumnsArg::Nonzero => Columns::NonZero,
+                ColumnsArg::Reduced => Columns::Reduced,
+                ColumnsArg::Base => Columns::Base,
+                ColumnsArg::BaseReduced => Columns::BaseReduced,
+            }),
+        },
         fallback: args.fallback,
         max_statements_per_fn: args.max_statements,
     };

@@ -3,6 +3,8 @@
 //! [2.70] and COM-on-an-axis [2.71]–[2.80] reductions), each dropped
 //! column with its reason.
 
+use nalgebra::DMatrix;
+
 use crate::Model;
 use crate::params::ParamLayout;
 use crate::symbolic::symbolic_regressor;
@@ -17,6 +19,73 @@ pub enum Columns {
     /// Also drop columns whose nominal parameter is zero: the point-mass
     /// [2.70] and principal-axes / COM-on-an-axis [2.71]–[2.80] reductions.
     Reduced,
+    /// The base parameters ([`crate::base_parameters`]): the independent
+    /// columns, `θ_b = K θ` (`BASE_MAP` in the module).
+    Base,
+    /// The base parameters without those whose nominal value is zero.
+    BaseReduced,
+}
+
+/// The columns a module keeps, with their names and nominal values.
+#[derive(Clone, Debug)]
+pub struct ColumnSet {
+    /// Kept columns of the full layout (`kept[k]` is column `k` of `Y`).
+    pub kept: Vec<usize>,
+    /// Dropped columns with reasons.
+    pub dropped: Vec<DroppedColumn>,
+    /// Names of the kept parameters.
+    pub names: Vec<String>,
+    /// Nominal values of the kept parameters (`θ_b` for base sets).
+    pub nominal: Vec<f64>,
+    /// `K` restricted to the kept base parameters (`θ_b = K θ`).
+    pub base_map: Option<DMatrix<f64>>,
+}
+
+const REGROUPED: &str =
+    "regrouped: not identifiable alone, its effect is carried by the base parameters (BASE_MAP)";
+const BASE_ZERO: &str = "base parameter with nominal value 0 in the model";
+
+/// The column set of `policy`.
+pub fn column_set(model: &Model, layout: ParamLayout, policy: Columns) -> ColumnSet {
+    let all_names = layout.names(model);
+    let theta = layout.nominal(model);
+    if !matches!(policy, Columns::Base | Columns::BaseReduced) {
+        let (kept, dropped) = select_columns(model, layout, policy);
+        return ColumnSet {
+            names: kept.iter().map(|&k| all_names[k].clone()).collect(),
+            nominal: kept.iter().map(|&k| theta[k]).collect(),
+            kept,
+            dropped,
+            base_map: None,
+        };
+    }
+    let base = crate::base_parameters::base_parameters(model, layout, 0);
+    let theta_b = base.theta(&theta);
+    let scale = theta_b.amax().max(f64::MIN_POSITIVE);
+    let keep: Vec<usize> = (0..base.independent.len())
+        .filter(|&b| policy == Columns::Base || theta_b[b].abs() > 1e-12 * scale)
+        .collect();
+    let kept: Vec<usize> = keep.iter().map(|&b| base.independent[b]).collect();
+    let dropped = (0..layout.count(model))
+        .filter(|c| !kept.contains(c))
+        .map(|c| DroppedColumn {
+            name: all_names[c].clone(),
+            reason: if base.independent.contains(&c) {
+                BASE_ZERO
+            } else if base.zero.contains(&c) {
+                STRUCTURAL
+            } else {
+                REGROUPED
+            },
+        })
+        .collect();
+    ColumnSet {
+        names: keep.iter().map(|&b| base.names[b].clone()).collect(),
+        nominal: keep.iter().map(|&b| theta_b[b]).collect(),
+        base_map: Some(base.regrouping.select_rows(keep.iter())),
+        kept,
+        dropped,
+    }
 }
 
 /// A dropped column and why.

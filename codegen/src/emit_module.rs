@@ -11,7 +11,7 @@ use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::Model;
-use crate::columns::{Columns, DroppedColumn, select_columns};
+use crate::columns::{ColumnSet, Columns, column_set};
 use crate::emit::{self, EmitOptions, FunctionSpec, Output, ScalarType};
 use crate::expr::{Graph, Id, Input, OpCounts};
 use crate::generate::{Form, GenerateError, GenerateOptions};
@@ -321,13 +321,14 @@ fn module_source_exact(
         Form::Recursive => Columns::Full,
         Form::Closed => Columns::NonZero,
     });
-    let (kept, dropped) = select_columns(model, layout, policy);
-    let sym = symbolic::build_symbolic(model, layout, options.form, &kept, options.size_budget)?;
+    let columns = column_set(model, layout, policy);
+    let kept = &columns.kept;
+    let sym = symbolic::build_symbolic(model, layout, options.form, kept, options.size_budget)?;
     let node_limit = options
         .size_budget
         .saturating_mul(symbolic::NODES_PER_OPERATION);
     let (graph, y) = Graph::build_limited(node_limit, || {
-        symbolic::slotine_li_roots(model, layout, &kept)
+        symbolic::slotine_li_roots(model, layout, kept)
     })
     .map_err(|nodes| symbolic::over_budget(model, options.form, nodes, options.size_budget))?;
     let slotine_li = SlotineLi { graph, y };
@@ -353,7 +354,7 @@ fn module_source_exact(
                 counts: f.graph.op_counts(&f.output.roots()),
             })
             .collect(),
-        dropped: dropped.clone(),
+        dropped: columns.dropped.clone(),
         form: options.form,
         ..Stats::default()
     };
@@ -366,7 +367,7 @@ fn module_source_exact(
         .iter()
         .zip(&stats.functions)
         .map(|(f, s)| emit_function(f, &s.counts, &emit_options));
-    let constants = constants(model, layout, options, &kept, &dropped, &sym);
+    let constants = constants(model, layout, options, &columns, &sym);
     let sign = sign_helper(&stats, options.scalar);
     let items = quote! {
         #constants
@@ -432,17 +433,15 @@ fn constants(
     model: &Model,
     layout: ParamLayout,
     options: &GenerateOptions,
-    kept: &[usize],
-    dropped: &[DroppedColumn],
+    columns: &ColumnSet,
     sym: &Symbolic,
 ) -> TokenStream {
     let scalar = options.scalar;
     let t = scalar.ident();
     let joint_names = model.coordinate_names();
-    let all_names = layout.names(model);
-    let all_theta = layout.nominal(model);
-    let param_names: Vec<&String> = kept.iter().map(|&k| &all_names[k]).collect();
-    let theta: Vec<TokenStream> = kept.iter().map(|&k| scalar.literal(all_theta[k])).collect();
+    let param_names = &columns.names;
+    let theta: Vec<TokenStream> = columns.nominal.iter().map(|&x| scalar.literal(x)).collect();
+    let dropped = &columns.dropped;
     let gravity: Vec<TokenStream> = model.gravity.iter().map(|&x| scalar.literal(x)).collect();
     let sparsity = sym.y.iter().map(|row| {
         let flags = row.iter().map(|&id| sym.graph.constant(id) != Some(0.0));
@@ -454,7 +453,11 @@ fn constants(
         quote!((#name, #reason))
     });
     let dof = Literal::usize_unsuffixed(model.nq());
-    let num_params = Literal::usize_unsuffixed(kept.len());
+    let num_params = Literal::usize_unsuffixed(columns.kept.len());
+    let base_map = columns
+        .base_map
+        .as_ref()
+        .map(|k| base_map_items(model, layout, k, scalar));
     let model_name = &model.name;
     let hash = &model.content_hash;
     let version = env!("CARGO_PKG_VERSION");
@@ -492,6 +495,33 @@ fn constants(
         pub const SPARSITY: [[bool; NUM_PARAMS]; DOF] = [#(#sparsity),*];
         /// Columns of the full layout left out of this module, and why.
         pub const DROPPED_COLUMNS: [(&str, &str); #dropped_len] = [#(#dropped_items),*];
+        #base_map
+    }
+}
+
+/// `NUM_FULL_PARAMS`, `FULL_PARAM_NAMES` and `BASE_MAP` (`θ_b = K θ`) of a
+/// base-parameter module.
+fn base_map_items(
+    model: &Model,
+    layout: ParamLayout,
+    k: &nalgebra::DMatrix<f64>,
+    scalar: ScalarType,
+) -> TokenStream {
+    let t = scalar.ident();
+    let full = Literal::usize_unsuffixed(k.ncols());
+    let names = layout.names(model);
+    let rows = k.row_iter().map(|row| {
+        let entries = row.iter().map(|&x| scalar.literal(x));
+        quote!([#(#entries),*])
+    });
+    quote! {
+        /// Parameters of the full layout (10 or 16 per body, then drive).
+        pub const NUM_FULL_PARAMS: usize = #full;
+        /// Names of the full layout's parameters, `body.parameter`.
+        pub const FULL_PARAM_NAMES: [&str; NUM_FULL_PARAMS] = [#(#names),*];
+        /// `θ_b = BASE_MAP · θ`: the base parameters from a full parameter
+        /// vector (numerical method, relative tolerance 1e-9).
+        pub const BASE_MAP: [[#t; NUM_FULL_PARAMS]; NUM_PARAMS] = [#(#rows),*];
     }
 }
 
