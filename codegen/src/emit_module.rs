@@ -520,8 +520,9 @@ fn base_map_items(
         /// Names of the full layout's parameters, `body.parameter`.
         pub const FULL_PARAM_NAMES: [&str; NUM_FULL_PARAMS] = [#(#names),*];
         /// `θ_b = BASE_MAP · θ`: the base parameters from a full parameter
-        /// vector (numerical method, relative tolerance 1e-9).
-        pub const BASE_MAP: [[#t; NUM_FULL_PARAMS]; NUM_PARAMS] = [#(#rows),*];
+        /// vector (numerical method, relative tolerance 1e-9); a `static`, so
+        /// it is stored once (in flash on firmware), not copied per use.
+        pub static BASE_MAP: [[#t; NUM_FULL_PARAMS]; NUM_PARAMS] = [#(#rows),*];
     }
 }
 
