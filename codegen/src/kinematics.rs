@@ -1,8 +1,12 @@
-//! Forward kinematics and geometric Jacobians of any body or named frame.
+//! Forward kinematics and geometric Jacobians of any body or named frame,
+//! and the tool-frame kinematics the task-space controllers need (pose,
+//! Jacobian, `J̇ q̇`), generic over [`Real`] for the generator.
 
-use nalgebra::{Isometry3, Matrix6xX, Vector3};
+use nalgebra::{Isometry3, Matrix3, Matrix6xX, Vector3};
 
-use crate::model::{JointKind, Model};
+use crate::model::{Frame, JointKind, Model};
+use crate::regressor_recursive::{joint_placement, snap};
+use crate::scalar::Real;
 
 /// World (base-frame) pose of every body at `q`.
 pub fn forward_kinematics(model: &Model, q: &[f64]) -> Vec<Isometry3<f64>> {
@@ -46,4 +50,108 @@ pub fn geometric_jacobian(
         jac.fixed_view_mut::<3, 1>(3, j).copy_from(&ang);
     }
     jac
+}
+
+/// Base-frame pose, geometric Jacobian and `J̇ q̇` of a frame (the tool),
+/// in joint space, over any [`Real`] (numbers or graph nodes).
+#[derive(Clone, Debug)]
+pub struct ToolKinematics<T: Real> {
+    /// Position of the frame origin (base frame).
+    pub position: Vector3<T>,
+    /// Rotation of the frame (base axes).
+    pub rotation: Matrix3<T>,
+    /// Per joint, the Jacobian column `[v; ω]` of the frame origin (base
+    /// axes, Pinocchio's `LOCAL_WORLD_ALIGNED`); zero for joints that do
+    /// not move the frame.
+    pub columns: Vec<[T; 6]>,
+    /// `J̇ q̇ = [a; α]` at `q̈ = 0`: the classical acceleration of the frame
+    /// origin and the angular acceleration, so that `ẍ = J q̈ + J̇ q̇`.
+    pub bias: [T; 6],
+}
+
+fn stack<T: Real>(linear: Vector3<T>, angular: Vector3<T>) -> [T; 6] {
+    [
+        linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
+    ]
+}
+
+/// [`ToolKinematics`] of `frame` at joint positions `q` and rates `qd`.
+pub fn tool_kinematics<T: Real>(
+    model: &Model,
+    frame: &Frame,
+    q: &[T],
+    qd: &[T],
+) -> ToolKinematics<T> {
+    let n = model.dof();
+    let zero = Vector3::<T>::zeros();
+    // World rotation, origin, angular velocity and origin velocity per body.
+    let mut rot: Vec<Matrix3<T>> = Vec::with_capacity(n);
+    let mut pos: Vec<Vector3<T>> = Vec::with_capacity(n);
+    let mut omega: Vec<Vector3<T>> = Vec::with_capacity(n);
+    let mut vel: Vec<Vector3<T>> = Vec::with_capacity(n);
+    let mut axis: Vec<Vector3<T>> = Vec::with_capacity(n);
+    for (i, joint) in model.joints.iter().enumerate() {
+        let (r, p) = joint_placement(model, i, q[i]);
+        let (r_p, p_p, w_p, v_p) = match joint.parent {
+            Some(k) => (rot[k], pos[k], omega[k], vel[k]),
+            None => (Matrix3::identity(), zero, zero, zero),
+        };
+        let r_i = r_p * r;
+        let p_i = p_p + r_p * p;
+        let a = r_i * joint.axis.into_inner().map(|x| T::constant(snap(x)));
+        let v_origin = v_p + w_p.cross(&(p_i - p_p));
+        let (w_i, v_i) = match joint.kind {
+            JointKind::Revolute => (w_p + a * qd[i], v_origin),
+            JointKind::Prismatic => (w_p, v_origin + a * qd[i]),
+        };
+        rot.push(r_i);
+        pos.push(p_i);
+        omega.push(w_i);
+        vel.push(v_i);
+        axis.push(a);
+    }
+    let r_off = frame
+        .offset
+        .rotation
+        .to_rotation_matrix()
+        .matrix()
+        .map(|x| T::constant(snap(x)));
+    let p_off = frame
+        .offset
+        .translation
+        .vector
+        .map(|x| T::constant(snap(x)));
+    let (rotation, position, v_t) = match frame.body {
+        Some(b) => {
+            let arm = rot[b] * p_off;
+            (rot[b] * r_off, pos[b] + arm, vel[b] + omega[b].cross(&arm))
+        }
+        None => (r_off, p_off, zero),
+    };
+    let mut columns = vec![[T::zero(); 6]; n];
+    let mut bias_linear = zero;
+    let mut bias_angular = zero;
+    let ancestors = frame.body.map_or(Vec::new(), |b| model.ancestors(b));
+    for &j in ancestors.iter().rev() {
+        let (a, r) = (axis[j], position - pos[j]);
+        // The axis is fixed in body j: it turns with ω_j.
+        let a_dot = omega[j].cross(&a);
+        match model.joints[j].kind {
+            JointKind::Revolute => {
+                columns[j] = stack(a.cross(&r), a);
+                bias_linear += (a_dot.cross(&r) + a.cross(&(v_t - vel[j]))) * qd[j];
+                bias_angular += a_dot * qd[j];
+            }
+            JointKind::Prismatic => {
+                columns[j] = stack(a, zero);
+                bias_linear += a_dot * qd[j];
+            }
+        }
+    }
+    ToolKinematics {
+        position,
+        rotation,
+        columns,
+        bias: stack(bias_linear, bias_angular),
+    }
 }
