@@ -161,7 +161,7 @@ fn interpret(
         Input::Qd => qd[i as usize],
         Input::Qdd => qdd[i as usize],
         Input::Theta => theta[i as usize],
-        Input::S | Input::QdRef | Input::QddRef => 0.0,
+        Input::S | Input::QdRef | Input::QddRef | Input::W => 0.0,
     };
     let (graph, ids) = symbolic_regressor(model, layout);
     let values = graph.evaluate(inputs);

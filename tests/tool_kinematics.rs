@@ -1,14 +1,18 @@
 //! Tool-frame kinematics (`codegen::kinematics::tool_kinematics`) on random
 //! trees: pose against forward kinematics, the Jacobian against the
 //! geometric Jacobian and finite differences of the pose, `J̇ q̇` against
-//! finite differences of `J q̇` along the motion.
+//! finite differences of `J q̇` along the motion; the generator's graphs
+//! (with mimic joints folded) and the compiled `tool_*` functions of the
+//! shipped chains against the generic code and finite differences.
 
 mod common;
 
 use common::*;
-use dynreg_codegen::Model;
+use dynreg_codegen::expr::Input;
 use dynreg_codegen::kinematics::{frame_pose, geometric_jacobian, tool_kinematics};
 use dynreg_codegen::model::Frame;
+use dynreg_codegen::symbolic::symbolic_tool;
+use dynreg_codegen::{Model, mimic};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use proptest::prelude::*;
 
@@ -82,3 +86,151 @@ proptest! {
         }
     }
 }
+
+/// The generic tool kinematics in coordinates (mimic columns folded).
+fn in_coordinates(
+    model: &Model,
+    frame: &Frame,
+    q: &[f64],
+    qd: &[f64],
+) -> (Vec<f64>, Vec<f64>, DMatrix<f64>, Vec<f64>) {
+    let k = tool_kinematics(
+        model,
+        frame,
+        &mimic::positions(model, q),
+        &mimic::rates(model, qd),
+    );
+    let mut j = DMatrix::zeros(6, model.nq());
+    for (column, c) in k.columns.iter().zip(model.coupling()) {
+        for r in 0..6 {
+            j[(r, c.coordinate)] += c.multiplier * column[r];
+        }
+    }
+    (
+        k.position.as_slice().to_vec(),
+        k.rotation.transpose().as_slice().to_vec(), // row-major
+        j,
+        k.bias.to_vec(),
+    )
+}
+
+fn interpret(model: &Model, frame: &Frame, q: &[f64], qd: &[f64]) -> Result<(), String> {
+    let sym = symbolic_tool(model, frame, usize::MAX).map_err(|n| format!("{n} nodes"))?;
+    let w = [0.3, -1.2, 0.7, 0.05, -0.4, 0.9];
+    let v = sym.graph.evaluate(|kind, i| match kind {
+        Input::Q => q[i as usize],
+        Input::Qd => qd[i as usize],
+        Input::W => w[i as usize],
+        _ => f64::NAN,
+    });
+    let (p, r, j, bias) = in_coordinates(model, frame, q, qd);
+    let get = |ids: &[u32]| ids.iter().map(|&id| v[id as usize]).collect::<Vec<f64>>();
+    let flat = |m: &[Vec<u32>]| m.iter().flat_map(|row| get(row)).collect::<Vec<f64>>();
+    let j_rows: Vec<f64> = (0..6)
+        .flat_map(|r| (0..model.nq()).map(move |c| (r, c)))
+        .map(|(r, c)| j[(r, c)])
+        .collect();
+    let jtw = j.transpose() * DVector::from_column_slice(&w);
+    for (name, a, b) in [
+        ("position", get(&sym.position), p),
+        ("rotation", flat(&sym.rotation), r),
+        ("jacobian", flat(&sym.jacobian), j_rows),
+        ("bias", get(&sym.bias), bias),
+        (
+            "Jᵀw",
+            get(&sym.jacobian_transpose_w),
+            jtw.as_slice().to_vec(),
+        ),
+    ] {
+        if rel_err_slice(&a, &b) > 1e-12 {
+            return Err(format!("{name}: graph {a:?} generic {b:?}"));
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    #[test]
+    fn generator_graph_on_random_trees((text, model) in urdf_model_strategy(5), seed in any::<u8>()) {
+        let frame = model.frames.iter().rev().find(|f| f.body.is_some()).unwrap().clone();
+        for (q, qd, _) in states(model.nq(), 2, seed) {
+            interpret(&model, &frame, &q, &qd).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+        }
+    }
+}
+
+#[test]
+fn generator_graph_with_mimic_joints() {
+    let model = shipped("gripper_mimic.urdf");
+    for name in ["finger_right", "finger_left", "wrist"] {
+        let frame = model.frame(name).unwrap().clone();
+        for (q, qd, _) in states(model.nq(), 10, 3) {
+            interpret(&model, &frame, &q, &qd).unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+    }
+}
+
+macro_rules! check_generated_tool {
+    ($test:ident, $module:ident, $file:expr) => {
+        #[test]
+        fn $test() {
+            use dynreg::$module as generated;
+            const N: usize = generated::DOF;
+            let model = shipped($file);
+            let frame = model.frame(generated::TOOL_FRAME).unwrap().clone();
+            let mut worst = 0.0f64;
+            for (q, qd, _) in states(N, 200, 8) {
+                let (qa, qda): ([f64; N], [f64; N]) = (
+                    q.clone().try_into().unwrap(),
+                    qd.clone().try_into().unwrap(),
+                );
+                let (mut p, mut r, mut j, mut a) =
+                    ([0.0; 3], [[0.0; 3]; 3], [[0.0; N]; 6], [0.0; 6]);
+                generated::tool_pose(&qa, &mut p, &mut r);
+                generated::tool_jacobian(&qa, &mut j);
+                generated::tool_bias_acceleration(&qa, &qda, &mut a);
+                let w = [1.0, -2.0, 0.5, 0.1, 0.2, -0.3];
+                let mut tau = [0.0; N];
+                generated::tool_jacobian_transpose_times(&qa, &w, &mut tau);
+                let (gp, gr, gj, gb) = in_coordinates(&model, &frame, &q, &qd);
+                worst = worst.max(rel_err_slice(&p, &gp));
+                worst = worst.max(rel_err_slice(&r.concat(), &gr));
+                let j_rows: Vec<f64> = j.iter().flatten().copied().collect();
+                let g_rows: Vec<f64> = (0..6)
+                    .flat_map(|row| (0..N).map(move |c| (row, c)))
+                    .map(|(row, c)| gj[(row, c)])
+                    .collect();
+                worst = worst.max(rel_err_slice(&j_rows, &g_rows));
+                worst = worst.max(rel_err_slice(&a, &gb));
+                let jtw: Vec<f64> = (0..N)
+                    .map(|c| (0..6).map(|row| j[row][c] * w[row]).sum())
+                    .collect();
+                worst = worst.max(rel_err_slice(&tau, &jtw));
+                // The generated Jacobian against finite differences of the generated pose.
+                let h = 1e-6;
+                for c in 0..N {
+                    let (mut qp, mut qm) = (qa, qa);
+                    qp[c] += h;
+                    qm[c] -= h;
+                    let (mut pp, mut rp, mut pm, mut rm) =
+                        ([0.0; 3], [[0.0; 3]; 3], [0.0; 3], [[0.0; 3]; 3]);
+                    generated::tool_pose(&qp, &mut pp, &mut rp);
+                    generated::tool_pose(&qm, &mut pm, &mut rm);
+                    for k in 0..3 {
+                        assert!(
+                            ((pp[k] - pm[k]) / (2.0 * h) - j[k][c]).abs() < 1e-6,
+                            "J[{k}][{c}] vs finite differences"
+                        );
+                    }
+                }
+            }
+            assert!(worst < 1e-12, "worst relative error {worst:e}");
+        }
+    };
+}
+
+check_generated_tool!(puma560_tool, puma560, "puma560.toml");
+check_generated_tool!(kuka_like_7dof_tool, kuka_like_7dof, "kuka_like_7dof.urdf");
+check_generated_tool!(puma560_closed_tool, puma560_closed, "puma560.toml");

@@ -77,6 +77,10 @@ pub struct ModelArgs {
     /// Keep a fixed-attached URDF link (payload, tool) as its own parameter block. Repeatable.
     #[arg(long = "separate", value_name = "LINK")]
     pub separate: Vec<String>,
+    /// The tool frame of the task-space functions (a link or frame name; default: a
+    /// chain's single leaf link, a DH table's `tool` frame).
+    #[arg(long, value_name = "LINK")]
+    pub tool: Option<String>,
     /// URDF <mimic> joints: fold into the master's coordinate (default) or read as independent joints.
     #[arg(long, value_enum, default_value = "fold")]
     pub mimic: MimicArg,
@@ -115,6 +119,7 @@ impl ModelArgs {
             locks: self.locks.clone(),
             gravity,
             separate: self.separate.clone(),
+            tool: self.tool.clone(),
             mimic: match self.mimic {
                 MimicArg::Fold => dynreg_codegen::MimicMode::Fold,
                 MimicArg::Independent => dynreg_codegen::MimicMode::Independent,

@@ -126,6 +126,12 @@ impl Config {
         self.set_load(|o| o.gravity = Some(Vector3::from(gravity)))
     }
 
+    /// The tool frame of the generated task-space functions (a link or
+    /// frame name; default: a chain's single leaf link, a DH table's `tool`).
+    pub fn tool(&mut self, frame: &str) -> &mut Self {
+        self.set_load(|o| o.tool = Some(frame.to_string()))
+    }
+
     /// How URDF `<mimic>` joints are read (default: folded).
     pub fn mimic(&mut self, mimic: crate::MimicMode) -> &mut Self {
         self.set_load(|o| o.mimic = mimic)

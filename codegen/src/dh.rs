@@ -31,6 +31,10 @@
 //! origin_xyz = [0.0, 0.0, 0.0]  # payload frame in the last link's DH frame (optional)
 //! origin_rpy = [0.0, 0.0, 0.0]  # angle_unit (optional)
 //! separate = false     # true: its own parameter block (the thesis's link n+1)
+//!
+//! [tool]               # optional: the tool frame "tool" of the task-space
+//! origin_xyz = [0.0, 0.0, 0.1]  # functions, in the last link's DH frame
+//! origin_rpy = [0.0, 0.0, 0.0]  # angle_unit (default: the last frame itself)
 //! ```
 //!
 //! Inertial data are given in the DH frame of the link. With the modified
@@ -61,6 +65,19 @@ struct DhFile {
     link: Vec<Spanned<DhLink>>,
     #[serde(default)]
     payload: Option<Spanned<DhBody>>,
+    #[serde(default)]
+    tool: Option<Spanned<DhTool>>,
+}
+
+/// The tool frame in the last link's frame (default: that frame itself).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DhTool {
+    #[serde(default)]
+    origin_xyz: [f64; 3],
+    /// Roll-pitch-yaw (angle_unit).
+    #[serde(default)]
+    origin_rpy: [f64; 3],
 }
 
 #[derive(Deserialize)]
@@ -493,6 +510,39 @@ impl Source<'_> {
     }
 }
 
+impl Source<'_> {
+    /// The `tool` frame: the last link's frame moved by the optional
+    /// `[tool]` offset.
+    fn tool(
+        &self,
+        tool: Option<&Spanned<DhTool>>,
+        conv: &Conventions,
+        chain: &mut Chain,
+    ) -> Result<(), ModelError> {
+        let offset = match tool {
+            None => Isometry3::identity(),
+            Some(spanned) => {
+                let t = spanned.get_ref();
+                let element = format!("tool (line {})", line_of(self.text, spanned.span().start));
+                check::finite(&t.origin_xyz)
+                    .and(check::finite(&t.origin_rpy))
+                    .map_err(|e| self.err(element, e, "finite origin_xyz and origin_rpy"))?;
+                let [r, p, y] = t.origin_rpy.map(|a| a * conv.angle_scale);
+                Isometry3::from_parts(
+                    Translation3::from(Vector3::from(t.origin_xyz)),
+                    UnitQuaternion::from_euler_angles(r, p, y),
+                )
+            }
+        };
+        chain.frames.push(Frame {
+            name: "tool".into(),
+            body: Some(chain.bodies.len() - 1),
+            offset: chain.last_post * offset,
+        });
+        Ok(())
+    }
+}
+
 /// Parses a DH table; `file` names the source in error messages.
 ///
 /// # Errors
@@ -508,6 +558,7 @@ pub fn from_str(text: &str, file: &str, options: &LoadOptions) -> Result<Model, 
     if let Some(payload) = &parsed.payload {
         source.payload(payload, &conv, &mut chain)?;
     }
+    source.tool(parsed.tool.as_ref(), &conv, &mut chain)?;
     let model = Model {
         attachments: chain.attachments,
         name: parsed.name,
@@ -522,6 +573,7 @@ pub fn from_str(text: &str, file: &str, options: &LoadOptions) -> Result<Model, 
         },
         frames: chain.frames,
         warnings: chain.warnings,
+        tool: Some(options.tool.clone().unwrap_or_else(|| "tool".into())),
     };
     crate::lock::apply(model, &options.locks, file)
 }

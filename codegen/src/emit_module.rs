@@ -17,19 +17,21 @@ use crate::expr::{Graph, Id, Input, OpCounts};
 use crate::generate::{Form, GenerateError, GenerateOptions};
 use crate::params::{ParamKind, ParamLayout};
 use crate::stats::{FunctionStats, Stats};
-use crate::symbolic::{self, Symbolic};
+use crate::symbolic::{self, Symbolic, ToolSymbolic};
 
-/// The length of a generated array: `DOF` or `NUM_PARAMS`.
+/// The length of a generated array: `DOF`, `NUM_PARAMS` or a number.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Len {
     Dof,
     Params,
+    Fixed(usize),
 }
 
 impl Len {
     fn of(input: Input) -> Len {
         match input {
             Input::Theta => Len::Params,
+            Input::W => Len::Fixed(6),
             _ => Len::Dof,
         }
     }
@@ -38,6 +40,10 @@ impl Len {
         match self {
             Len::Dof => quote!(DOF),
             Len::Params => quote!(NUM_PARAMS),
+            Len::Fixed(n) => {
+                let n = Literal::usize_unsuffixed(n);
+                quote!(#n)
+            }
         }
     }
 }
@@ -50,9 +56,10 @@ enum OutputArray<'g> {
         len: Len,
         values: &'g [Id],
     },
-    /// `name: &mut [[T; cols]; DOF]`, row-major values.
+    /// `name: &mut [[T; cols]; rows]`, row-major values.
     Matrix {
         name: &'static str,
+        rows: Len,
         cols: Len,
         values: &'g [Vec<Id>],
     },
@@ -72,9 +79,11 @@ impl OutputArray<'_> {
                 let (name, len) = (format_ident!("{name}"), len.tokens());
                 quote!(#name: &mut [#t; #len])
             }
-            OutputArray::Matrix { name, cols, .. } => {
-                let (name, cols) = (format_ident!("{name}"), cols.tokens());
-                quote!(#name: &mut [[#t; #cols]; DOF])
+            OutputArray::Matrix {
+                name, rows, cols, ..
+            } => {
+                let (name, rows, cols) = (format_ident!("{name}"), rows.tokens(), cols.tokens());
+                quote!(#name: &mut [[#t; #cols]; #rows])
             }
         }
     }
@@ -121,10 +130,16 @@ struct GeneratedFunction<'g> {
     name: &'static str,
     /// What it computes; the operation count is appended.
     doc: String,
-    /// Its input arrays, in parameter order (the output comes last).
+    /// Its input arrays, in parameter order (the outputs come last).
     inputs: &'static [Input],
     graph: &'g Graph,
-    output: OutputArray<'g>,
+    outputs: Vec<OutputArray<'g>>,
+}
+
+impl GeneratedFunction<'_> {
+    fn roots(&self) -> Vec<Id> {
+        self.outputs.iter().flat_map(OutputArray::roots).collect()
+    }
 }
 
 /// The Slotine–Li regressor's graph, built apart from the others.
@@ -137,6 +152,7 @@ struct SlotineLi {
 fn function_table<'g>(
     sym: &'g Symbolic,
     slotine_li: &'g SlotineLi,
+    tool: Option<&'g ToolSymbolic>,
     form: Form,
 ) -> Vec<GeneratedFunction<'g>> {
     use Input::{Q, Qd, QdRef, Qdd, QddRef, S, Theta};
@@ -154,11 +170,12 @@ fn function_table<'g>(
             ),
             inputs: &[Q, Qd, Qdd],
             graph,
-            output: OutputArray::Matrix {
+            outputs: vec![OutputArray::Matrix {
                 name: "y",
+                rows: Len::Dof,
                 cols: Len::Params,
                 values: &sym.y,
-            },
+            }],
         },
         GeneratedFunction {
             name: "regressor_transpose_times",
@@ -167,11 +184,11 @@ fn function_table<'g>(
                 .into(),
             inputs: &[Q, Qd, Qdd, S],
             graph,
-            output: OutputArray::Vector {
+            outputs: vec![OutputArray::Vector {
                 name: "out",
                 len: Len::Params,
                 values: &sym.y_transpose_s,
-            },
+            }],
         },
         GeneratedFunction {
             name: "slotine_li_regressor",
@@ -182,11 +199,12 @@ fn function_table<'g>(
                     .into(),
             inputs: &[Q, Qd, QdRef, QddRef],
             graph: &slotine_li.graph,
-            output: OutputArray::Matrix {
+            outputs: vec![OutputArray::Matrix {
                 name: "y",
+                rows: Len::Dof,
                 cols: Len::Params,
                 values: &slotine_li.y,
-            },
+            }],
         },
         GeneratedFunction {
             name: "inverse_dynamics",
@@ -200,22 +218,22 @@ fn function_table<'g>(
             ),
             inputs: &[Q, Qd, Qdd, Theta],
             graph,
-            output: OutputArray::Vector {
+            outputs: vec![OutputArray::Vector {
                 name: "tau",
                 len: Len::Dof,
                 values: &sym.tau,
-            },
+            }],
         },
         GeneratedFunction {
             name: "gravity",
             doc: " Gravity torque `g(q) = Y(q, 0, 0) θ`.".into(),
             inputs: &[Q, Theta],
             graph,
-            output: OutputArray::Vector {
+            outputs: vec![OutputArray::Vector {
                 name: "g",
                 len: Len::Dof,
                 values: &sym.gravity,
-            },
+            }],
         },
     ];
     if let Some(h) = &sym.mass_matrix {
@@ -224,11 +242,12 @@ fn function_table<'g>(
             doc: " The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).".into(),
             inputs: &[Q, Theta],
             graph,
-            output: OutputArray::Matrix {
+            outputs: vec![OutputArray::Matrix {
                 name: "h",
+                rows: Len::Dof,
                 cols: Len::Dof,
                 values: h,
-            },
+            }],
         });
     }
     if let Some(c) = &sym.coriolis {
@@ -239,14 +258,77 @@ fn function_table<'g>(
                 .into(),
             inputs: &[Q, Qd, Theta],
             graph,
-            output: OutputArray::Matrix {
+            outputs: vec![OutputArray::Matrix {
                 name: "c",
+                rows: Len::Dof,
                 cols: Len::Dof,
                 values: c,
-            },
+            }],
         });
     }
+    if let Some(tool) = tool {
+        table.extend(tool_functions(tool));
+    }
     table
+}
+
+/// The task-space functions of the tool frame (`TOOL_FRAME`).
+fn tool_functions(tool: &ToolSymbolic) -> Vec<GeneratedFunction<'_>> {
+    use Input::{Q, Qd, W};
+    let graph = &tool.graph;
+    vec![
+        GeneratedFunction {
+            name: "tool_pose",
+            doc: " The tool frame's origin `p` and rotation `r` (base frame).".into(),
+            inputs: &[Q],
+            graph,
+            outputs: vec![
+                OutputArray::Vector { name: "p", len: Len::Fixed(3), values: &tool.position },
+                OutputArray::Matrix {
+                    name: "r",
+                    rows: Len::Fixed(3),
+                    cols: Len::Fixed(3),
+                    values: &tool.rotation,
+                },
+            ],
+        },
+        GeneratedFunction {
+            name: "tool_jacobian",
+            doc: " The geometric Jacobian of the tool frame's origin: rows `[v_x, v_y, v_z, ω_x, ω_y, ω_z]`\n \
+                  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate."
+                .into(),
+            inputs: &[Q],
+            graph,
+            outputs: vec![OutputArray::Matrix {
+                name: "j",
+                rows: Len::Fixed(6),
+                cols: Len::Dof,
+                values: &tool.jacobian,
+            }],
+        },
+        GeneratedFunction {
+            name: "tool_bias_acceleration",
+            doc: " `J̇ q̇` at `q̈ = 0`: the classical acceleration of the tool frame's origin and its angular\n \
+                  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`."
+                .into(),
+            inputs: &[Q, Qd],
+            graph,
+            outputs: vec![OutputArray::Vector { name: "a", len: Len::Fixed(6), values: &tool.bias }],
+        },
+        GeneratedFunction {
+            name: "tool_jacobian_transpose_times",
+            doc: " `Jᵀ w` for a tool wrench `w = [f; n]` (force, moment about the tool origin, base axes):\n \
+                  the joint torques that balance it."
+                .into(),
+            inputs: &[Q, W],
+            graph,
+            outputs: vec![OutputArray::Vector {
+                name: "tau",
+                len: Len::Dof,
+                values: &tool.jacobian_transpose_w,
+            }],
+        },
+    ]
 }
 
 /// The emitted function of one table entry.
@@ -265,7 +347,7 @@ fn emit_function(
         })
         .collect();
     let names = f.inputs.iter().map(|i| format_ident!("{}", i.name()));
-    let output = f.output.parameter(&t);
+    let outputs = f.outputs.iter().map(|o| o.parameter(&t));
     let doc = format!(
         "{}\n\n Operation count: {} adds, {} muls, {} negs, {} trig.",
         f.doc, counts.adds, counts.muls, counts.negs, counts.trig
@@ -275,10 +357,10 @@ fn emit_function(
         &FunctionSpec {
             name: f.name,
             doc,
-            params: quote!(#(#names: #input_types,)* #output),
+            params: quote!(#(#names: #input_types,)* #(#outputs),*),
             inputs: f.inputs,
             input_types: &input_types,
-            outputs: f.output.outputs(),
+            outputs: f.outputs.iter().flat_map(OutputArray::outputs).collect(),
         },
         options,
     )
@@ -332,13 +414,21 @@ fn module_source_exact(
     })
     .map_err(|nodes| symbolic::over_budget(model, options.form, nodes, options.size_budget))?;
     let slotine_li = SlotineLi { graph, y };
+    let tool_frame = model.tool.as_ref().and_then(|name| model.frame(name));
+    let tool = tool_frame
+        .map(|frame| symbolic::symbolic_tool(model, frame, node_limit))
+        .transpose()
+        .map_err(|nodes| symbolic::over_budget(model, options.form, nodes, options.size_budget))?;
     symbolic::check_representable(
         model,
         layout,
         options.scalar,
-        &[&sym.graph, &slotine_li.graph],
+        &[&sym.graph, &slotine_li.graph]
+            .into_iter()
+            .chain(tool.as_ref().map(|t| &t.graph))
+            .collect::<Vec<_>>(),
     )?;
-    let table = function_table(&sym, &slotine_li, options.form);
+    let table = function_table(&sym, &slotine_li, tool.as_ref(), options.form);
     let y_roots: Vec<Id> = sym.y.iter().flatten().copied().collect();
     let mut stats = Stats {
         dof: model.nq(),
@@ -351,7 +441,7 @@ fn module_source_exact(
             .iter()
             .map(|f| FunctionStats {
                 name: f.name,
-                counts: f.graph.op_counts(&f.output.roots()),
+                counts: f.graph.op_counts(&f.roots()),
             })
             .collect(),
         dropped: columns.dropped.clone(),
@@ -454,6 +544,16 @@ fn constants(
     });
     let dof = Literal::usize_unsuffixed(model.nq());
     let num_params = Literal::usize_unsuffixed(columns.kept.len());
+    let tool_frame = model
+        .tool
+        .as_ref()
+        .filter(|t| model.frame(t).is_some())
+        .map(|name| {
+            quote! {
+                /// The frame of the `tool_*` functions (a link or frame of the model).
+                pub const TOOL_FRAME: &str = #name;
+            }
+        });
     let base_map = columns
         .base_map
         .as_ref()
@@ -496,6 +596,7 @@ fn constants(
         /// Columns of the full layout left out of this module, and why.
         pub const DROPPED_COLUMNS: [(&str, &str); #dropped_len] = [#(#dropped_items),*];
         #base_map
+        #tool_frame
     }
 }
 

@@ -38,6 +38,8 @@ pub enum Input {
     QdRef,
     /// Slotine–Li reference acceleration `q̈_r`.
     QddRef,
+    /// A task-space 6-vector `[f; n]` (e.g. of `Jᵀ w`).
+    W,
 }
 
 impl Input {
@@ -51,6 +53,7 @@ impl Input {
             Input::S => "s",
             Input::QdRef => "qd_ref",
             Input::QddRef => "qdd_ref",
+            Input::W => "w",
         }
     }
 }

@@ -22,6 +22,10 @@ pub struct LoadOptions {
     pub separate: Vec<String>,
     /// How URDF `<mimic>` joints are read.
     pub mimic: MimicMode,
+    /// The tool frame (a link or frame name) of the task-space functions;
+    /// `None`: a chain's single leaf link (URDF) or the table's `tool` frame
+    /// (DH).
+    pub tool: Option<String>,
 }
 
 /// How URDF `<mimic>` joints are read.
@@ -40,10 +44,13 @@ impl LoadOptions {
     /// Text that identifies the options, hashed into the model fingerprint.
     pub(crate) fn fingerprint_text(&self) -> String {
         format!(
-            "{:?}|{:?}|{:?}{}",
+            "{:?}|{:?}|{:?}{}{}",
             self.locks,
             self.gravity.map(|g| [g.x, g.y, g.z]),
             self.separate,
+            self.tool
+                .as_ref()
+                .map_or(String::new(), |t| format!("|tool={t:?}")),
             // Only a non-default mode changes the hash, so existing
             // content hashes (and golden files) stay as they were.
             match self.mimic {

@@ -239,6 +239,9 @@ pub struct Model {
     pub frames: Vec<Frame>,
     /// Non-fatal findings (triangle inequality, massless bodies, …).
     pub warnings: Vec<String>,
+    /// The tool frame's name (one of `frames`), if the model has one: the
+    /// frame of the generated task-space functions.
+    pub tool: Option<String>,
 }
 
 impl Model {
@@ -362,6 +365,17 @@ impl Model {
             }
         }
         model.check_mimic_cycles(file)?;
+        if let Some(tool) = &model.tool
+            && model.frame(tool).is_none()
+        {
+            let names: Vec<&str> = model.frames.iter().map(|f| f.name.as_str()).collect();
+            return Err(ModelError::new(
+                file,
+                format!("--tool {tool}"),
+                "is not a link or frame of this model",
+                format!("one of {}", names.join(", ")),
+            ));
+        }
         Ok(self)
     }
 

@@ -154,6 +154,68 @@ pub fn build_symbolic(
     }
 }
 
+/// The tool-frame functions' outputs, in a graph of their own.
+pub struct ToolSymbolic {
+    /// The graph holding every output.
+    pub graph: Graph,
+    /// Frame origin, base frame (3).
+    pub position: Vec<Id>,
+    /// Rotation, row-major (3 × 3).
+    pub rotation: Vec<Vec<Id>>,
+    /// `J` (6 × coordinates), rows `[v; ω]`.
+    pub jacobian: Vec<Vec<Id>>,
+    /// `J̇ q̇` (6).
+    pub bias: Vec<Id>,
+    /// `Jᵀ w` (coordinates).
+    pub jacobian_transpose_w: Vec<Id>,
+}
+
+/// The tool functions of `frame` in the coordinates (mimic columns folded:
+/// `J = J_joints G`), under a node limit.
+///
+/// # Errors
+/// The node limit reached.
+pub fn symbolic_tool(
+    model: &Model,
+    frame: &crate::model::Frame,
+    node_limit: usize,
+) -> Result<ToolSymbolic, usize> {
+    let nq = model.nq();
+    let built = Graph::build_limited(node_limit, || {
+        let (q, qd) = inputs::position_velocity_inputs(model);
+        let k = crate::kinematics::tool_kinematics(model, frame, &q, &qd);
+        let mut jacobian = vec![vec![Sym::constant(0.0); nq]; 6];
+        for (column, c) in k.columns.iter().zip(model.coupling()) {
+            for (r, row) in jacobian.iter_mut().enumerate() {
+                row[c.coordinate] += Sym::constant(c.multiplier) * column[r];
+            }
+        }
+        let w = Sym::inputs(Input::W, 6);
+        let jtw: Vec<Sym> = (0..nq)
+            .map(|c| (0..6).fold(Sym::constant(0.0), |acc, r| acc + jacobian[r][c] * w[r]))
+            .collect();
+        let ids = |v: &[Sym]| v.iter().map(|s| s.0).collect::<Vec<Id>>();
+        (
+            ids(k.position.as_slice()),
+            (0..3)
+                .map(|r| (0..3).map(|c| k.rotation[(r, c)].0).collect())
+                .collect(),
+            jacobian.iter().map(|row| ids(row)).collect(),
+            ids(&k.bias),
+            ids(&jtw),
+        )
+    });
+    let (graph, (position, rotation, jacobian, bias, jacobian_transpose_w)) = built?;
+    Ok(ToolSymbolic {
+        graph,
+        position,
+        rotation,
+        jacobian,
+        bias,
+        jacobian_transpose_w,
+    })
+}
+
 /// Graph nodes allowed per operation of the size budget: the graph also
 /// holds dead and intermediate nodes, so it may grow past the operation
 /// count, but never unboundedly.

@@ -536,6 +536,16 @@ impl Walk<'_> {
     }
 }
 
+/// The one link without child joints, if the robot has exactly one (a
+/// chain, possibly with fixed links at its end).
+fn single_leaf(robot: &urdf_rs::Robot, tree: &Tree) -> Option<String> {
+    let mut leaves = (0..robot.links.len()).filter(|&l| tree.children[l].is_empty());
+    match (leaves.next(), leaves.next()) {
+        (Some(l), None) if l != tree.root => Some(robot.links[l].name.clone()),
+        _ => None,
+    }
+}
+
 fn build(
     robot: &urdf_rs::Robot,
     file: &str,
@@ -582,6 +592,7 @@ fn build(
         base: walk.base,
         frames,
         warnings: walk.warnings,
+        tool: options.tool.clone().or_else(|| single_leaf(robot, &tree)),
     };
     crate::lock::apply(model, &options.locks, file)
 }

@@ -6,6 +6,10 @@
 // slotine_li_regressor: 30 adds, 31 muls, 1 negs, 4 trig
 // inverse_dynamics: 17 adds, 22 muls, 0 negs, 4 trig
 // gravity:          7 adds, 14 muls, 0 negs, 4 trig
+// tool_pose:        2 adds, 4 muls, 1 negs, 4 trig
+// tool_jacobian:    0 adds, 0 muls, 1 negs, 2 trig
+// tool_bias_acceleration: 0 adds, 4 muls, 2 negs, 2 trig
+// tool_jacobian_transpose_times: 2 adds, 2 muls, 0 negs, 2 trig
 
 /// Name of the model this code was generated from.
 pub const MODEL_NAME: &str = "impedance_2dof";
@@ -83,6 +87,8 @@ pub const SPARSITY: [[bool; NUM_PARAMS]; DOF] = [
 ];
 /// Columns of the full layout left out of this module, and why.
 pub const DROPPED_COLUMNS: [(&str, &str); 0] = [];
+/// The frame of the `tool_*` functions (a link or frame of the model).
+pub const TOOL_FRAME: &str = "tool";
 /** The regressor `Y(q, q̇, q̈)` (thesis Algorithm 2.1): `τ = Y θ` for any θ in the layout of
  [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included).
 
@@ -439,4 +445,90 @@ pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
     let v222 = v121 + v217;
     g[0] = v222;
     g[1] = v200;
+}
+/** The tool frame's origin `p` and rotation `r` (base frame).
+
+ Operation count: 2 adds, 4 muls, 1 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
+    let (v7, v8) = libm::sincos(q[0]);
+    let (v10, v11) = libm::sincos(q[1]);
+    let v13 = v8 * v11;
+    let v15 = v7 * v10;
+    let v17 = v13 - v15;
+    let v14 = v7 * v11;
+    let v18 = v8 * v10;
+    let v19 = v14 + v18;
+    let v22 = -v19;
+    p[0] = v8;
+    p[1] = v7;
+    p[2] = 0.0;
+    r[0][0] = v17;
+    r[0][1] = v22;
+    r[0][2] = 0.0;
+    r[1][0] = v19;
+    r[1][1] = v17;
+    r[1][2] = 0.0;
+    r[2][0] = 0.0;
+    r[2][1] = 0.0;
+    r[2][2] = 1.0;
+}
+/** The geometric Jacobian of the tool frame's origin: rows `[v_x, v_y, v_z, ω_x, ω_y, ω_z]`
+ in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
+
+ Operation count: 0 adds, 0 muls, 1 negs, 2 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
+    let (v7, v8) = libm::sincos(q[0]);
+    let v9 = -v7;
+    j[0][0] = v9;
+    j[0][1] = 0.0;
+    j[1][0] = v8;
+    j[1][1] = 0.0;
+    j[2][0] = 0.0;
+    j[2][1] = 0.0;
+    j[3][0] = 0.0;
+    j[3][1] = 0.0;
+    j[4][0] = 0.0;
+    j[4][1] = 0.0;
+    j[5][0] = 1.0;
+    j[5][1] = 1.0;
+}
+/** `J̇ q̇` at `q̈ = 0`: the classical acceleration of the tool frame's origin and its angular
+ acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
+
+ Operation count: 0 adds, 4 muls, 2 negs, 2 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6]) {
+    let (v7, v8) = libm::sincos(q[0]);
+    let v25 = qd[0] * v8;
+    let v28 = qd[0] * v25;
+    let v29 = -v28;
+    let v23 = qd[0] * v7;
+    let v30 = qd[0] * v23;
+    let v31 = -v30;
+    a[0] = v29;
+    a[1] = v31;
+    a[2] = 0.0;
+    a[3] = 0.0;
+    a[4] = 0.0;
+    a[5] = 0.0;
+}
+/** `Jᵀ w` for a tool wrench `w = [f; n]` (force, moment about the tool origin, base axes):
+ the joint torques that balance it.
+
+ Operation count: 2 adds, 2 muls, 0 negs, 2 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn tool_jacobian_transpose_times(
+    q: &[f64; DOF],
+    w: &[f64; 6],
+    tau: &mut [f64; DOF],
+) {
+    let (v7, v8) = libm::sincos(q[0]);
+    let v40 = v8 * w[1];
+    let v38 = v7 * w[0];
+    let v41 = v40 - v38;
+    let v42 = w[5] + v41;
+    tau[0] = v42;
+    tau[1] = w[5];
 }

@@ -4,7 +4,8 @@
 //! section, so the build succeeds only if no panic path (bounds check,
 //! integer overflow or division, `unwrap`, slice copy length check) is
 //! left in anything called here: every function of the generated PUMA 560
-//! module (f64 and f32, recursive and closed form, with drive columns) and
+//! module (f64 and f32, recursive and closed form, with drive columns, the
+//! tool kinematics) and
 //! the `step` of every `dynreg-runtime` controller, on inputs the
 //! optimiser cannot see (`black_box`). A failed proof is a link error
 //! naming `dynreg_panic_path_reachable`.
@@ -58,6 +59,13 @@ macro_rules! every_generated_function {
         black_box((&y, &out, &tau, &g));
         m::slotine_li_regressor(&q, &qd, &qd, &qdd, &mut y);
         black_box(&y);
+        let (mut p, mut r, mut j, mut a) = ([0.0; 3], [[0.0; 3]; 3], [[0.0; m::DOF]; 6], [0.0; 6]);
+        m::tool_pose(&q, &mut p, &mut r);
+        m::tool_jacobian(&q, &mut j);
+        m::tool_bias_acceleration(&q, &qd, &mut a);
+        let w: [$t; 6] = black_box([0.5; 6]);
+        m::tool_jacobian_transpose_times(&q, &w, &mut g);
+        black_box((&p, &r, &j, &a, &g));
         f64::from(tau[1]) + f64::from(y[1][3]) + f64::from(g[2]) + f64::from(out[5])
     }};
 }

@@ -8,6 +8,10 @@
 // gravity:          5 adds, 10 muls, 0 negs, 2 trig
 // mass_matrix:      34 adds, 35 muls, 0 negs, 4 trig
 // coriolis_matrix:  35 adds, 35 muls, 1 negs, 4 trig
+// tool_pose:        2 adds, 6 muls, 1 negs, 4 trig
+// tool_jacobian:    0 adds, 2 muls, 1 negs, 2 trig
+// tool_bias_acceleration: 0 adds, 6 muls, 2 negs, 2 trig
+// tool_jacobian_transpose_times: 2 adds, 4 muls, 0 negs, 2 trig
 // dropped link1.m: structurally zero: the parameter cannot act on any joint of this model
 // dropped link1.mpx: nominal value 0 in the model (point mass [2.70], COM on an axis or principal axes [2.71]-[2.80])
 // dropped link1.mpy: nominal value 0 in the model (point mass [2.70], COM on an axis or principal axes [2.71]-[2.80])
@@ -259,6 +263,8 @@ pub const DROPPED_COLUMNS: [(&str, &str); 43] = [
         "structurally zero: the parameter cannot act on any joint of this model",
     ),
 ];
+/// The frame of the `tool_*` functions (a link or frame of the model).
+pub const TOOL_FRAME: &str = "tool";
 /** The regressor `Y(q, q̇, q̈)` (closed form, Lagrangian route [2.36]): `τ = Y θ` for any θ in the layout of
  [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included).
 
@@ -1150,4 +1156,98 @@ pub fn coriolis_matrix(
     c[0][1] = v493;
     c[1][0] = v496;
     c[1][1] = 0.0;
+}
+/** The tool frame's origin `p` and rotation `r` (base frame).
+
+ Operation count: 2 adds, 6 muls, 1 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
+    let (v7, v8) = libm::sincos(q[0]);
+    let v24 = v8 * 0.5;
+    let v25 = v7 * 0.5;
+    let (v10, v11) = libm::sincos(q[1]);
+    let v14 = v8 * v11;
+    let v16 = v7 * v10;
+    let v18 = v14 - v16;
+    let v15 = v7 * v11;
+    let v19 = v8 * v10;
+    let v20 = v15 + v19;
+    let v23 = -v20;
+    p[0] = v24;
+    p[1] = v25;
+    p[2] = 0.0;
+    r[0][0] = v18;
+    r[0][1] = v23;
+    r[0][2] = 0.0;
+    r[1][0] = v20;
+    r[1][1] = v18;
+    r[1][2] = 0.0;
+    r[2][0] = 0.0;
+    r[2][1] = 0.0;
+    r[2][2] = 1.0;
+}
+/** The geometric Jacobian of the tool frame's origin: rows `[v_x, v_y, v_z, ω_x, ω_y, ω_z]`
+ in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
+
+ Operation count: 0 adds, 2 muls, 1 negs, 2 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
+    let (v7, v8) = libm::sincos(q[0]);
+    let v25 = v7 * 0.5;
+    let v30 = -v25;
+    let v24 = v8 * 0.5;
+    j[0][0] = v30;
+    j[0][1] = 0.0;
+    j[1][0] = v24;
+    j[1][1] = 0.0;
+    j[2][0] = 0.0;
+    j[2][1] = 0.0;
+    j[3][0] = 0.0;
+    j[3][1] = 0.0;
+    j[4][0] = 0.0;
+    j[4][1] = 0.0;
+    j[5][0] = 1.0;
+    j[5][1] = 1.0;
+}
+/** `J̇ q̇` at `q̈ = 0`: the classical acceleration of the tool frame's origin and its angular
+ acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
+
+ Operation count: 0 adds, 6 muls, 2 negs, 2 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6]) {
+    let (v7, v8) = libm::sincos(q[0]);
+    let v24 = v8 * 0.5;
+    let v28 = qd[0] * v24;
+    let v32 = qd[0] * v28;
+    let v33 = -v32;
+    let v25 = v7 * 0.5;
+    let v26 = qd[0] * v25;
+    let v34 = qd[0] * v26;
+    let v35 = -v34;
+    a[0] = v33;
+    a[1] = v35;
+    a[2] = 0.0;
+    a[3] = 0.0;
+    a[4] = 0.0;
+    a[5] = 0.0;
+}
+/** `Jᵀ w` for a tool wrench `w = [f; n]` (force, moment about the tool origin, base axes):
+ the joint torques that balance it.
+
+ Operation count: 2 adds, 4 muls, 0 negs, 2 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn tool_jacobian_transpose_times(
+    q: &[f64; DOF],
+    w: &[f64; 6],
+    tau: &mut [f64; DOF],
+) {
+    let (v7, v8) = libm::sincos(q[0]);
+    let v24 = v8 * 0.5;
+    let v44 = v24 * w[1];
+    let v25 = v7 * 0.5;
+    let v42 = v25 * w[0];
+    let v45 = v44 - v42;
+    let v46 = w[5] + v45;
+    tau[0] = v46;
+    tau[1] = w[5];
 }
