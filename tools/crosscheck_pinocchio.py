@@ -47,8 +47,14 @@ def random_urdf(rng, n, mimic=False):
     return '<robot name="random">' + "".join(links) + "".join(joints) + "</robot>"
 
 
-def check(path, rng, count):
-    model = pin.buildModelFromUrdf(path, mimic=True)
+def check(path, rng, count, tool=None):
+    try:
+        model = pin.buildModelFromUrdf(path, mimic=True)
+    except ValueError as e:
+        # Pinocchio 4.1 refuses a mimic whose master comes later in its
+        # traversal; dynreg reads such models (romeo, alex_psyonic_hands).
+        print(os.path.basename(path), "skipped, Pinocchio refuses it:", e)
+        return None
     data = model.createData()
     is_mimic = [model.joints[i].shortname() == "JointModelMimic" for i in range(1, model.njoints)]
     names = [model.names[i] for i in range(1, model.njoints) if not is_mimic[i - 1]]
@@ -58,14 +64,15 @@ def check(path, rng, count):
     # dynreg states are in dynreg joint order; get it first.
     with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
         json.dump(states[:1], f)
-    first = json.loads(subprocess.run([DYNREG, "eval", path, "--states", f.name, "--json"], check=True, capture_output=True, text=True).stdout)
+    extra = ["--tool", tool] if tool else []
+    first = json.loads(subprocess.run([DYNREG, "eval", path, "--states", f.name, "--json"] + extra, check=True, capture_output=True, text=True).stdout)
     order = [names.index(j) for j in first["joint_names"]]  # dynreg index -> pinocchio index
     if order != list(range(nv)):
         raise SystemExit(f"{path}: joint order differs from Pinocchio's: {first['joint_names']} vs {names}")
     with open(f.name, "w") as g:
         json.dump(states, g)
-    out = json.loads(subprocess.run([DYNREG, "eval", path, "--states", f.name, "--json"], check=True, capture_output=True, text=True).stdout)
-    worst = {"tau": 0.0, "Y10": 0.0, "H": 0.0, "g": 0.0}
+    out = json.loads(subprocess.run([DYNREG, "eval", path, "--states", f.name, "--json"] + extra, check=True, capture_output=True, text=True).stdout)
+    worst = {"tau": 0.0, "Y10": 0.0, "H": 0.0, "g": 0.0, "tool": 0.0}
     P = np.zeros((nv, nv))
     for i, j in enumerate(order):
         P[j, i] = 1.0  # pin vector = P @ dynreg vector
@@ -101,6 +108,17 @@ def check(path, rng, count):
             worst["Y10"] = max(worst["Y10"], rel(np.array(s["Y10"]), (P.T @ Y)[:, cols]))
         worst["H"] = max(worst["H"], rel(np.array(s["H"]), P.T @ H @ P))
         worst["g"] = max(worst["g"], rel(np.array(s["g"]), P.T @ g))
+        if "tool" in s:
+            # Frame Jacobian and classical acceleration at qdd = 0, base axes.
+            fid = model.getFrameId(s["tool"]["name"])
+            pin.forwardKinematics(model, data, q, qd, np.zeros(nv))
+            pin.updateFramePlacements(model, data)
+            pin.computeJointJacobians(model, data, q)
+            J = np.atleast_2d(pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)).reshape(6, nv)
+            acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED).vector
+            pos = data.oMf[fid].translation
+            worst["tool"] = max(worst["tool"], rel(np.array(s["tool"]["J"]), J @ P),
+                                rel(np.array(s["tool"]["Jdot_qd"]), acc), rel(np.array(s["tool"]["position"]), pos))
     os.unlink(f.name)
     return worst
 
@@ -113,7 +131,7 @@ def main():
     ap.add_argument("--mimic", type=int, default=0, help="random trees with mimic joints")
     args = ap.parse_args()
     rng = np.random.default_rng(2026)
-    total = {"tau": 0.0, "Y10": 0.0, "H": 0.0, "g": 0.0}
+    total = {"tau": 0.0, "Y10": 0.0, "H": 0.0, "g": 0.0, "tool": 0.0}
     paths = list(args.urdf)
     tmp = tempfile.mkdtemp()
     for k in range(args.random):
@@ -127,7 +145,14 @@ def main():
             f.write(random_urdf(rng, int(rng.integers(3, 9)), mimic=True))
         paths.append(p)
     for p in paths:
-        w = check(p, rng, args.states)
+        # Random trees: the tool is their last link (they have several leaves).
+        name = os.path.basename(p)
+        tool = None
+        if name.startswith(("random", "mimic")):
+            tool = "l" + str(open(p).read().count("<link ") - 1)
+        w = check(p, rng, args.states, tool)
+        if w is None:
+            continue
         total = {k: max(total[k], w[k]) for k in total}
         print(os.path.basename(p), " ".join(f"{k} {v:.1e}" for k, v in w.items()))
     print("worst over all:", " ".join(f"{k} {v:.1e}" for k, v in total.items()))

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use dynreg_codegen::dynamics::{gravity_torque, mass_matrix};
+use dynreg_codegen::kinematics::tool_kinematics_in_coordinates;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::regressor;
 use dynreg_codegen::{Model, mimic, rnea};
@@ -114,7 +115,7 @@ fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
 fn evaluate(
     model: &Model,
     s: &State,
-    k: usize,
+    k_index: usize,
     l10: ParamLayout,
     l16: ParamLayout,
 ) -> Result<serde_json::Value, String> {
@@ -141,18 +142,45 @@ fn evaluate(
     ] {
         if values.iter().any(|x| !x.is_finite()) {
             return Err(format!(
-                "state {k}: {name} is not finite (the model's values or the state are too large for f64)"
+                "state {k_index}: {name} is not finite (the model's values or the state are too large for f64)"
             ));
         }
     }
-    Ok(json!({
+    let mut result = json!({
         "q": s.q, "qd": s.qd, "qdd": s.qdd,
         "tau": tau,
         "Y10": rows(&y10),
         "Y16": rows(&y16),
         "H": rows(&h),
         "g": g,
-    }))
+    });
+    if let Some(frame) = model.tool.as_ref().and_then(|t| model.frame(t)) {
+        let k = tool_kinematics_in_coordinates(model, frame, &s.q, &s.qd);
+        let jacobian: Vec<Vec<f64>> = (0..6)
+            .map(|r| k.columns.iter().map(|c| c[r]).collect())
+            .collect();
+        let rotation: Vec<Vec<f64>> = (0..3)
+            .map(|r| (0..3).map(|c| k.rotation[(r, c)]).collect())
+            .collect();
+        let values = k
+            .position
+            .iter()
+            .chain(&k.bias)
+            .chain(jacobian.iter().flatten());
+        if values.copied().any(|x: f64| !x.is_finite()) {
+            return Err(format!(
+                "state {k_index}: the tool kinematics are not finite"
+            ));
+        }
+        result["tool"] = json!({
+            "name": frame.name,
+            "position": k.position.as_slice(),
+            "rotation": rotation,
+            "J": jacobian,
+            "Jdot_qd": k.bias,
+        });
+    }
+    Ok(result)
 }
 
 pub fn run(args: &EvalArgs) -> Result<(), String> {

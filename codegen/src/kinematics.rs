@@ -155,3 +155,27 @@ pub fn tool_kinematics<T: Real>(
         bias: stack(bias_linear, bias_angular),
     }
 }
+
+/// [`tool_kinematics`] in the generalised coordinates: `q`, `q̇` per
+/// coordinate, one Jacobian column per coordinate (mimic columns folded,
+/// `J = J_joints G`).
+pub fn tool_kinematics_in_coordinates(
+    model: &Model,
+    frame: &Frame,
+    q: &[f64],
+    qd: &[f64],
+) -> ToolKinematics<f64> {
+    let joints = tool_kinematics(
+        model,
+        frame,
+        &crate::mimic::positions(model, q),
+        &crate::mimic::rates(model, qd),
+    );
+    let mut columns = vec![[0.0; 6]; model.nq()];
+    for (column, c) in joints.columns.iter().zip(model.coupling()) {
+        for (out, x) in columns[c.coordinate].iter_mut().zip(column) {
+            *out += c.multiplier * x;
+        }
+    }
+    ToolKinematics { columns, ..joints }
+}
