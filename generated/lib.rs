@@ -4,7 +4,9 @@
 //! `JOINT_NAMES`, `PARAM_NAMES`, `THETA_NOMINAL`, `GRAVITY`, `SPARSITY`,
 //! `DROPPED_COLUMNS`, `regressor`, `regressor_transpose_times`,
 //! `slotine_li_regressor`, `inverse_dynamics` and `gravity` (the `_closed`
-//! modules also `mass_matrix` and `coriolis_matrix`): unrolled,
+//! modules also `mass_matrix` and `coriolis_matrix`; chains and DH tables
+//! also `TOOL_FRAME` and the `tool_*` task-space kinematics; the `_base`
+//! modules `BASE_MAP`): unrolled,
 //! allocation-free, branch-free straight-line code that only needs `core`
 //! and `libm`.
 #![no_std]
