@@ -69,6 +69,32 @@ macro_rules! check_module {
                     .map(|k| (0..N).map(|i| y[i][k] * s_vec[i]).sum())
                     .collect();
                 worst = worst.max(rel_err_slice(&yts, &expected));
+                // The compact regressor holds exactly the nonzero pattern.
+                let mut compact = [f64::NAN; generated::NNZ];
+                generated::regressor_nonzero(&qa, &qda, &qdda, &mut compact);
+                for (k, &(i, c)) in generated::NONZERO_INDEX.iter().enumerate() {
+                    assert!(generated::SPARSITY[i][c]);
+                    assert_eq!(compact[k], y[i][c], "compact entry {k}");
+                }
+                let pattern = generated::SPARSITY.iter().flatten().filter(|&&f| f).count();
+                assert_eq!(pattern, generated::NNZ);
+                // The fused kernel equals the two separate functions.
+                let theta_fused: [f64; generated::NUM_PARAMS] =
+                    theta.as_slice().try_into().unwrap();
+                let (mut tau_f, mut yts_f) = ([f64::NAN; N], [f64::NAN; generated::NUM_PARAMS]);
+                generated::inverse_dynamics_and_transpose_times(
+                    &qa,
+                    &qda,
+                    &qdda,
+                    &theta_fused,
+                    &s_vec,
+                    &mut tau_f,
+                    &mut yts_f,
+                );
+                let mut tau_s = [0.0; N];
+                generated::inverse_dynamics(&qa, &qda, &qdda, &theta_fused, &mut tau_s);
+                assert_eq!(tau_f, tau_s);
+                assert_eq!(yts_f, yts);
                 let qd_ref: [f64; N] = std::array::from_fn(|i| 0.6 * qd[i] + 0.2 * q[i]);
                 let mut y_sl = [[f64::NAN; generated::NUM_PARAMS]; N];
                 generated::slotine_li_regressor(&qa, &qda, &qd_ref, &qdda, &mut y_sl);

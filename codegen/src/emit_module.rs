@@ -24,6 +24,8 @@ use crate::symbolic::{self, Symbolic, ToolSymbolic};
 enum Len {
     Dof,
     Params,
+    /// `NNZ`, the structurally nonzero entries of `Y`.
+    Nonzeros,
     Fixed(usize),
 }
 
@@ -40,6 +42,7 @@ impl Len {
         match self {
             Len::Dof => quote!(DOF),
             Len::Params => quote!(NUM_PARAMS),
+            Len::Nonzeros => quote!(NNZ),
             Len::Fixed(n) => {
                 let n = Literal::usize_unsuffixed(n);
                 quote!(#n)
@@ -142,6 +145,30 @@ impl GeneratedFunction<'_> {
     }
 }
 
+/// The structurally nonzero entries of `Y`, row-major, and where they are.
+struct Compact {
+    values: Vec<Id>,
+    index: Vec<(usize, usize)>,
+}
+
+impl Compact {
+    fn of(sym: &Symbolic) -> Compact {
+        let mut compact = Compact {
+            values: Vec::new(),
+            index: Vec::new(),
+        };
+        for (i, row) in sym.y.iter().enumerate() {
+            for (k, &id) in row.iter().enumerate() {
+                if sym.graph.constant(id) != Some(0.0) {
+                    compact.values.push(id);
+                    compact.index.push((i, k));
+                }
+            }
+        }
+        compact
+    }
+}
+
 /// The Slotine–Li regressor's graph, built apart from the others.
 struct SlotineLi {
     graph: Graph,
@@ -151,6 +178,7 @@ struct SlotineLi {
 /// Every generated function of a module, in emission order.
 fn function_table<'g>(
     sym: &'g Symbolic,
+    compact: &'g Compact,
     slotine_li: &'g SlotineLi,
     tool: Option<&'g ToolSymbolic>,
     form: Form,
@@ -236,6 +264,40 @@ fn function_table<'g>(
             }],
         },
     ];
+    table.push(GeneratedFunction {
+        name: "regressor_nonzero",
+        doc: " The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of\n \
+              [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other\n \
+              entries of `Y` are zero at every state."
+            .into(),
+        inputs: &[Q, Qd, Qdd],
+        graph,
+        outputs: vec![OutputArray::Vector {
+            name: "y",
+            len: Len::Nonzeros,
+            values: &compact.values,
+        }],
+    });
+    table.push(GeneratedFunction {
+        name: "inverse_dynamics_and_transpose_times",
+        doc: " `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive\n \
+              control step needs (torque and adaptation product) at the cost of about one."
+            .into(),
+        inputs: &[Q, Qd, Qdd, Theta, S],
+        graph,
+        outputs: vec![
+            OutputArray::Vector {
+                name: "tau",
+                len: Len::Dof,
+                values: &sym.tau,
+            },
+            OutputArray::Vector {
+                name: "out",
+                len: Len::Params,
+                values: &sym.y_transpose_s,
+            },
+        ],
+    });
     if let Some(h) = &sym.mass_matrix {
         table.push(GeneratedFunction {
             name: "mass_matrix",
@@ -428,7 +490,8 @@ fn module_source_exact(
             .chain(tool.as_ref().map(|t| &t.graph))
             .collect::<Vec<_>>(),
     )?;
-    let table = function_table(&sym, &slotine_li, tool.as_ref(), options.form);
+    let compact = Compact::of(&sym);
+    let table = function_table(&sym, &compact, &slotine_li, tool.as_ref(), options.form);
     let y_roots: Vec<Id> = sym.y.iter().flatten().copied().collect();
     let mut stats = Stats {
         dof: model.nq(),
@@ -457,7 +520,7 @@ fn module_source_exact(
         .iter()
         .zip(&stats.functions)
         .map(|(f, s)| emit_function(f, &s.counts, &emit_options));
-    let constants = constants(model, layout, options, &columns, &sym);
+    let constants = constants(model, layout, options, &columns, &sym, &compact);
     let sign = sign_helper(&stats, options.scalar);
     let items = quote! {
         #constants
@@ -525,6 +588,7 @@ fn constants(
     options: &GenerateOptions,
     columns: &ColumnSet,
     sym: &Symbolic,
+    compact: &Compact,
 ) -> TokenStream {
     let scalar = options.scalar;
     let t = scalar.ident();
@@ -544,6 +608,11 @@ fn constants(
     });
     let dof = Literal::usize_unsuffixed(model.nq());
     let num_params = Literal::usize_unsuffixed(columns.kept.len());
+    let nnz = Literal::usize_unsuffixed(compact.index.len());
+    let nonzero_index = compact.index.iter().map(|&(i, k)| {
+        let (i, k) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(k));
+        quote!((#i, #k))
+    });
     let tool_frame = model
         .tool
         .as_ref()
@@ -595,6 +664,10 @@ fn constants(
         pub const SPARSITY: [[bool; NUM_PARAMS]; DOF] = [#(#sparsity),*];
         /// Columns of the full layout left out of this module, and why.
         pub const DROPPED_COLUMNS: [(&str, &str); #dropped_len] = [#(#dropped_items),*];
+        /// Number of structurally nonzero entries of `Y`.
+        pub const NNZ: usize = #nnz;
+        /// `(row, column)` of each entry of [`regressor_nonzero`], row-major.
+        pub const NONZERO_INDEX: [(usize, usize); NNZ] = [#(#nonzero_index),*];
         #base_map
         #tool_frame
     }

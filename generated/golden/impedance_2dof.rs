@@ -6,6 +6,8 @@
 // slotine_li_regressor: 30 adds, 31 muls, 1 negs, 4 trig
 // inverse_dynamics: 17 adds, 22 muls, 0 negs, 4 trig
 // gravity:          7 adds, 14 muls, 0 negs, 4 trig
+// regressor_nonzero: 11 adds, 14 muls, 3 negs, 4 trig
+// inverse_dynamics_and_transpose_times: 23 adds, 36 muls, 2 negs, 4 trig
 // tool_pose:        2 adds, 4 muls, 1 negs, 4 trig
 // tool_jacobian:    0 adds, 0 muls, 1 negs, 2 trig
 // tool_bias_acceleration: 0 adds, 4 muls, 2 negs, 2 trig
@@ -87,6 +89,21 @@ pub const SPARSITY: [[bool; NUM_PARAMS]; DOF] = [
 ];
 /// Columns of the full layout left out of this module, and why.
 pub const DROPPED_COLUMNS: [(&str, &str); 0] = [];
+/// Number of structurally nonzero entries of `Y`.
+pub const NNZ: usize = 10;
+/// `(row, column)` of each entry of [`regressor_nonzero`], row-major.
+pub const NONZERO_INDEX: [(usize, usize); NNZ] = [
+    (0, 1),
+    (0, 2),
+    (0, 9),
+    (0, 10),
+    (0, 11),
+    (0, 12),
+    (0, 19),
+    (1, 11),
+    (1, 12),
+    (1, 19),
+];
 /// The frame of the `tool_*` functions (a link or frame of the model).
 pub const TOOL_FRAME: &str = "tool";
 /** The regressor `Y(q, q̇, q̈)` (thesis Algorithm 2.1): `τ = Y θ` for any θ in the layout of
@@ -445,6 +462,159 @@ pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
     let v222 = v121 + v217;
     g[0] = v222;
     g[1] = v200;
+}
+/** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
+ [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
+ entries of `Y` are zero at every state.
+
+ Operation count: 11 adds, 14 muls, 3 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn regressor_nonzero(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [f64; NNZ],
+) {
+    let (v30, v31) = libm::sincos(q[0]);
+    let v35 = v31 * 9.81;
+    let v34 = v30 * 9.81;
+    let v53 = -v34;
+    let (v36, v37) = libm::sincos(q[1]);
+    let v39 = qd[0] * qd[0];
+    let v41 = v34 - v39;
+    let v43 = v37 * v41;
+    let v42 = qdd[0] + v35;
+    let v46 = v36 * v42;
+    let v47 = v43 + v46;
+    let v60 = v36 * v47;
+    let v48 = v37 * v42;
+    let v44 = v36 * v41;
+    let v49 = v48 - v44;
+    let v61 = v37 * v49;
+    let v62 = v60 + v61;
+    let v51 = qdd[0] + qdd[1];
+    let v65 = v37 * v51;
+    let v50 = qd[0] + qd[1];
+    let v55 = v50 * v50;
+    let v63 = v36 * v55;
+    let v66 = v65 - v63;
+    let v67 = v49 + v66;
+    let v68 = v36 * v51;
+    let v70 = v37 * v55;
+    let v72 = v68 + v70;
+    let v74 = v47 + v72;
+    let v75 = -v74;
+    let v58 = -v47;
+    y[0] = v35;
+    y[1] = v53;
+    y[2] = qdd[0];
+    y[3] = v62;
+    y[4] = v67;
+    y[5] = v75;
+    y[6] = v51;
+    y[7] = v49;
+    y[8] = v58;
+    y[9] = v51;
+}
+/** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
+ control step needs (torque and adaptation product) at the cost of about one.
+
+ Operation count: 23 adds, 36 muls, 2 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn inverse_dynamics_and_transpose_times(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let (v30, v31) = libm::sincos(q[0]);
+    let v35 = v31 * 9.81;
+    let v112 = theta[1] * v35;
+    let v34 = v30 * 9.81;
+    let v119 = theta[2] * v34;
+    let v121 = v112 - v119;
+    let v134 = qdd[0] * theta[9];
+    let v135 = v121 + v134;
+    let (v36, v37) = libm::sincos(q[1]);
+    let v42 = qdd[0] + v35;
+    let v48 = v37 * v42;
+    let v39 = qd[0] * qd[0];
+    let v41 = v34 - v39;
+    let v44 = v36 * v41;
+    let v49 = v48 - v44;
+    let v143 = theta[11] * v49;
+    let v43 = v37 * v41;
+    let v46 = v36 * v42;
+    let v47 = v43 + v46;
+    let v150 = theta[12] * v47;
+    let v152 = v143 - v150;
+    let v51 = qdd[0] + qdd[1];
+    let v164 = theta[19] * v51;
+    let v165 = v152 + v164;
+    let v136 = theta[10] * v47;
+    let v50 = qd[0] + qd[1];
+    let v55 = v50 * v50;
+    let v138 = theta[11] * v55;
+    let v141 = v136 - v138;
+    let v144 = theta[12] * v51;
+    let v148 = v141 - v144;
+    let v167 = v36 * v148;
+    let v137 = theta[10] * v49;
+    let v140 = theta[11] * v51;
+    let v142 = v137 + v140;
+    let v146 = theta[12] * v55;
+    let v149 = v142 - v146;
+    let v171 = v37 * v149;
+    let v172 = v167 + v171;
+    let v180 = v165 + v172;
+    let v185 = v135 + v180;
+    let v81 = v35 * s[0];
+    let v82 = v34 * s[0];
+    let v83 = -v82;
+    let v84 = qdd[0] * s[0];
+    let v78 = v36 * s[0];
+    let v85 = v47 * v78;
+    let v79 = v37 * s[0];
+    let v86 = v49 * v79;
+    let v87 = v85 + v86;
+    let v80 = s[0] + s[1];
+    let v88 = v49 * v80;
+    let v91 = v51 * v79;
+    let v89 = v55 * v78;
+    let v92 = v91 - v89;
+    let v93 = v88 + v92;
+    let v94 = v47 * v80;
+    let v96 = v51 * v78;
+    let v98 = v55 * v79;
+    let v100 = v96 + v98;
+    let v102 = v94 + v100;
+    let v103 = -v102;
+    let v104 = v51 * v80;
+    tau[0] = v185;
+    tau[1] = v165;
+    out[0] = 0.0;
+    out[1] = v81;
+    out[2] = v83;
+    out[3] = 0.0;
+    out[4] = 0.0;
+    out[5] = 0.0;
+    out[6] = 0.0;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[9] = v84;
+    out[10] = v87;
+    out[11] = v93;
+    out[12] = v103;
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = 0.0;
+    out[17] = 0.0;
+    out[18] = 0.0;
+    out[19] = v104;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 

@@ -59,6 +59,10 @@ macro_rules! every_generated_function {
         black_box((&y, &out, &tau, &g));
         m::slotine_li_regressor(&q, &qd, &qd, &qdd, &mut y);
         black_box(&y);
+        let mut compact = [0.0; m::NNZ];
+        m::regressor_nonzero(&q, &qd, &qdd, &mut compact);
+        m::inverse_dynamics_and_transpose_times(&q, &qd, &qdd, &theta, &qdd, &mut tau, &mut out);
+        black_box((&compact, &tau, &out));
         let (mut p, mut r, mut j, mut a) = ([0.0; 3], [[0.0; 3]; 3], [[0.0; m::DOF]; 6], [0.0; 6]);
         m::tool_pose(&q, &mut p, &mut r);
         m::tool_jacobian(&q, &mut j);

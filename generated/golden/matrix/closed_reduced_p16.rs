@@ -6,6 +6,8 @@
 // slotine_li_regressor: 37 adds, 43 muls, 0 negs, 4 trig
 // inverse_dynamics: 90 adds, 94 muls, 0 negs, 4 trig
 // gravity:          5 adds, 10 muls, 0 negs, 2 trig
+// regressor_nonzero: 82 adds, 83 muls, 1 negs, 4 trig
+// inverse_dynamics_and_transpose_times: 111 adds, 116 muls, 0 negs, 4 trig
 // mass_matrix:      34 adds, 35 muls, 0 negs, 4 trig
 // coriolis_matrix:  35 adds, 35 muls, 1 negs, 4 trig
 // tool_pose:        2 adds, 6 muls, 1 negs, 4 trig
@@ -262,6 +264,21 @@ pub const DROPPED_COLUMNS: [(&str, &str); 43] = [
         "payload.Icyz",
         "structurally zero: the parameter cannot act on any joint of this model",
     ),
+];
+/// Number of structurally nonzero entries of `Y`.
+pub const NNZ: usize = 10;
+/// `(row, column)` of each entry of [`regressor_nonzero`], row-major.
+pub const NONZERO_INDEX: [(usize, usize); NNZ] = [
+    (0, 0),
+    (0, 1),
+    (0, 2),
+    (0, 3),
+    (0, 4),
+    (1, 0),
+    (1, 1),
+    (1, 2),
+    (1, 3),
+    (1, 4),
 ];
 /// The frame of the `tool_*` functions (a link or frame of the model).
 pub const TOOL_FRAME: &str = "tool";
@@ -982,6 +999,448 @@ pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
     let v388 = v384 + v387;
     g[0] = v385;
     g[1] = v388;
+}
+/** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
+ [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
+ entries of `Y` are zero at every state.
+
+ Operation count: 82 adds, 83 muls, 1 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn regressor_nonzero(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [f64; NNZ],
+) {
+    let v27 = q[0] + q[1];
+    let (v28, v29) = libm::sincos(v27);
+    let (v14, v15) = libm::sincos(q[0]);
+    let v31 = 0.5 * v15;
+    let v94 = v28 * v31;
+    let v32 = 0.5 * v14;
+    let v95 = v29 * v32;
+    let v96 = v94 - v95;
+    let v116 = v96 * v96;
+    let v117 = v116 + v116;
+    let v99 = v28 * v32;
+    let v100 = v29 * v31;
+    let v101 = v99 + v100;
+    let v118 = v101 * v101;
+    let v119 = v118 + v118;
+    let v120 = v117 + v119;
+    let v121 = 0.5 * v120;
+    let v122 = qdd[0] * v121;
+    let v35 = qd[0] * v32;
+    let v40 = v28 * v35;
+    let v37 = qd[0] * v31;
+    let v44 = v29 * v37;
+    let v45 = v40 + v44;
+    let v123 = v45 * v96;
+    let v42 = v28 * v37;
+    let v38 = v29 * v35;
+    let v43 = v42 - v38;
+    let v124 = v43 * v101;
+    let v125 = v123 + v124;
+    let v126 = v125 + v125;
+    let v127 = v38 - v42;
+    let v129 = v101 * v127;
+    let v128 = v95 - v94;
+    let v130 = v45 * v128;
+    let v131 = v129 + v130;
+    let v132 = v131 + v131;
+    let v133 = v126 + v132;
+    let v134 = 0.5 * v133;
+    let v135 = qd[1] * v134;
+    let v136 = v122 + v135;
+    let v137 = 9.81 * v31;
+    let v139 = v136 + v137;
+    let v62 = v29 * 0.4;
+    let v64 = v31 + v62;
+    let v190 = v28 * v64;
+    let v63 = v28 * 0.4;
+    let v65 = v32 + v63;
+    let v191 = v29 * v65;
+    let v192 = v190 - v191;
+    let v214 = v192 * v192;
+    let v215 = v214 + v214;
+    let v195 = v28 * v65;
+    let v196 = v29 * v64;
+    let v197 = v195 + v196;
+    let v216 = v197 * v197;
+    let v217 = v216 + v216;
+    let v218 = v215 + v217;
+    let v219 = 0.5 * v218;
+    let v220 = qdd[0] * v219;
+    let v33 = qd[0] + qd[1];
+    let v68 = v33 * v62;
+    let v71 = v37 + v68;
+    let v78 = v29 * v71;
+    let v66 = v33 * v63;
+    let v221 = v28 * v66;
+    let v223 = v78 - v221;
+    let v224 = v29 * v68;
+    let v69 = v35 + v66;
+    let v74 = v28 * v69;
+    let v225 = v224 - v74;
+    let v226 = v223 - v225;
+    let v233 = v192 * v226;
+    let v76 = v28 * v71;
+    let v72 = v29 * v69;
+    let v77 = v76 - v72;
+    let v227 = v28 * v63;
+    let v229 = v196 - v227;
+    let v230 = v29 * v62;
+    let v231 = v230 - v195;
+    let v232 = v229 - v231;
+    let v234 = v77 * v232;
+    let v235 = v233 + v234;
+    let v236 = v235 + v235;
+    let v237 = v28 * v68;
+    let v238 = v72 + v237;
+    let v239 = v29 * v66;
+    let v241 = v76 + v239;
+    let v243 = v238 - v241;
+    let v251 = v197 * v243;
+    let v79 = v74 + v78;
+    let v244 = v28 * v62;
+    let v245 = v191 + v244;
+    let v246 = v29 * v63;
+    let v248 = v190 + v246;
+    let v250 = v245 - v248;
+    let v252 = v79 * v250;
+    let v253 = v251 + v252;
+    let v254 = v253 + v253;
+    let v255 = v236 + v254;
+    let v256 = 0.5 * v255;
+    let v257 = qd[1] * v256;
+    let v258 = v220 + v257;
+    let v259 = v244 - v246;
+    let v260 = v192 * v259;
+    let v261 = v260 + v260;
+    let v262 = v227 + v230;
+    let v263 = v197 * v262;
+    let v264 = v263 + v263;
+    let v265 = v261 + v264;
+    let v266 = 0.5 * v265;
+    let v267 = qdd[1] * v266;
+    let v268 = v258 + v267;
+    let v269 = 9.81 * v64;
+    let v271 = v268 + v269;
+    let v48 = 9.81 * v29;
+    let v311 = v197 + v197;
+    let v312 = qdd[0] * v311;
+    let v313 = v33 * v250;
+    let v314 = v243 + v313;
+    let v315 = qd[1] * v314;
+    let v316 = v312 + v315;
+    let v317 = v197 + v262;
+    let v318 = qdd[1] * v317;
+    let v319 = v316 + v318;
+    let v320 = v48 + v319;
+    let v189 = qdd[0] + qdd[1];
+    let v140 = v43 * v45;
+    let v141 = v140 + v140;
+    let v142 = v45 * v127;
+    let v143 = v142 + v142;
+    let v144 = v141 + v143;
+    let v145 = 0.5 * v144;
+    let v146 = -v145;
+    let v305 = 9.81 * v62;
+    let v282 = qdd[0] * v266;
+    let v283 = v226 * v259;
+    let v284 = v283 + v283;
+    let v285 = v243 * v262;
+    let v286 = v285 + v285;
+    let v287 = v284 + v286;
+    let v288 = 0.5 * v287;
+    let v289 = qd[1] * v288;
+    let v290 = v282 + v289;
+    let v291 = v259 * v259;
+    let v292 = v291 + v291;
+    let v293 = v262 * v262;
+    let v294 = v293 + v293;
+    let v295 = v292 + v294;
+    let v296 = 0.5 * v295;
+    let v297 = qdd[1] * v296;
+    let v298 = v290 + v297;
+    let v299 = v77 * v226;
+    let v300 = v299 + v299;
+    let v301 = v79 * v243;
+    let v302 = v301 + v301;
+    let v303 = v300 + v302;
+    let v304 = 0.5 * v303;
+    let v307 = v298 - v304;
+    let v308 = v305 + v307;
+    let v323 = qdd[0] * v317;
+    let v324 = qd[1] * v243;
+    let v325 = v323 + v324;
+    let v326 = v262 + v262;
+    let v327 = qdd[1] * v326;
+    let v328 = v325 + v327;
+    let v329 = v33 * v243;
+    let v330 = v328 - v329;
+    let v331 = v48 + v330;
+    y[0] = v139;
+    y[1] = v271;
+    y[2] = v320;
+    y[3] = v189;
+    y[4] = v189;
+    y[5] = v146;
+    y[6] = v308;
+    y[7] = v331;
+    y[8] = v189;
+    y[9] = v189;
+}
+/** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
+ control step needs (torque and adaptation product) at the cost of about one.
+
+ Operation count: 111 adds, 116 muls, 0 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn inverse_dynamics_and_transpose_times(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let (v14, v15) = libm::sincos(q[0]);
+    let v31 = 0.5 * v15;
+    let v137 = 9.81 * v31;
+    let v381 = theta[0] * v137;
+    let v27 = q[0] + q[1];
+    let (v28, v29) = libm::sincos(v27);
+    let v62 = v29 * 0.4;
+    let v64 = v31 + v62;
+    let v269 = 9.81 * v64;
+    let v382 = theta[1] * v269;
+    let v383 = v381 + v382;
+    let v48 = 9.81 * v29;
+    let v384 = theta[2] * v48;
+    let v385 = v383 + v384;
+    let v94 = v28 * v31;
+    let v32 = 0.5 * v14;
+    let v95 = v29 * v32;
+    let v96 = v94 - v95;
+    let v116 = v96 * v96;
+    let v117 = v116 + v116;
+    let v99 = v28 * v32;
+    let v100 = v29 * v31;
+    let v101 = v99 + v100;
+    let v118 = v101 * v101;
+    let v119 = v118 + v118;
+    let v120 = v117 + v119;
+    let v121 = 0.5 * v120;
+    let v408 = theta[0] * v121;
+    let v190 = v28 * v64;
+    let v63 = v28 * 0.4;
+    let v65 = v32 + v63;
+    let v191 = v29 * v65;
+    let v192 = v190 - v191;
+    let v214 = v192 * v192;
+    let v215 = v214 + v214;
+    let v195 = v28 * v65;
+    let v196 = v29 * v64;
+    let v197 = v195 + v196;
+    let v216 = v197 * v197;
+    let v217 = v216 + v216;
+    let v218 = v215 + v217;
+    let v219 = 0.5 * v218;
+    let v409 = theta[1] * v219;
+    let v410 = v408 + v409;
+    let v311 = v197 + v197;
+    let v411 = theta[2] * v311;
+    let v412 = v410 + v411;
+    let v413 = theta[3] + v412;
+    let v414 = theta[4] + v413;
+    let v415 = qdd[0] * v414;
+    let v35 = qd[0] * v32;
+    let v40 = v28 * v35;
+    let v37 = qd[0] * v31;
+    let v44 = v29 * v37;
+    let v45 = v40 + v44;
+    let v123 = v45 * v96;
+    let v42 = v28 * v37;
+    let v38 = v29 * v35;
+    let v43 = v42 - v38;
+    let v124 = v43 * v101;
+    let v125 = v123 + v124;
+    let v126 = v125 + v125;
+    let v127 = v38 - v42;
+    let v129 = v101 * v127;
+    let v128 = v95 - v94;
+    let v130 = v45 * v128;
+    let v131 = v129 + v130;
+    let v132 = v131 + v131;
+    let v133 = v126 + v132;
+    let v134 = 0.5 * v133;
+    let v416 = theta[0] * v134;
+    let v33 = qd[0] + qd[1];
+    let v68 = v33 * v62;
+    let v71 = v37 + v68;
+    let v78 = v29 * v71;
+    let v66 = v33 * v63;
+    let v221 = v28 * v66;
+    let v223 = v78 - v221;
+    let v224 = v29 * v68;
+    let v69 = v35 + v66;
+    let v74 = v28 * v69;
+    let v225 = v224 - v74;
+    let v226 = v223 - v225;
+    let v233 = v192 * v226;
+    let v76 = v28 * v71;
+    let v72 = v29 * v69;
+    let v77 = v76 - v72;
+    let v227 = v28 * v63;
+    let v229 = v196 - v227;
+    let v230 = v29 * v62;
+    let v231 = v230 - v195;
+    let v232 = v229 - v231;
+    let v234 = v77 * v232;
+    let v235 = v233 + v234;
+    let v236 = v235 + v235;
+    let v237 = v28 * v68;
+    let v238 = v72 + v237;
+    let v239 = v29 * v66;
+    let v241 = v76 + v239;
+    let v243 = v238 - v241;
+    let v251 = v197 * v243;
+    let v79 = v74 + v78;
+    let v244 = v28 * v62;
+    let v245 = v191 + v244;
+    let v246 = v29 * v63;
+    let v248 = v190 + v246;
+    let v250 = v245 - v248;
+    let v252 = v79 * v250;
+    let v253 = v251 + v252;
+    let v254 = v253 + v253;
+    let v255 = v236 + v254;
+    let v256 = 0.5 * v255;
+    let v417 = theta[1] * v256;
+    let v418 = v416 + v417;
+    let v313 = v33 * v250;
+    let v314 = v243 + v313;
+    let v419 = theta[2] * v314;
+    let v420 = v418 + v419;
+    let v421 = qd[1] * v420;
+    let v422 = v415 + v421;
+    let v259 = v244 - v246;
+    let v260 = v192 * v259;
+    let v261 = v260 + v260;
+    let v262 = v227 + v230;
+    let v263 = v197 * v262;
+    let v264 = v263 + v263;
+    let v265 = v261 + v264;
+    let v266 = 0.5 * v265;
+    let v423 = theta[1] * v266;
+    let v317 = v197 + v262;
+    let v424 = theta[2] * v317;
+    let v425 = v423 + v424;
+    let v426 = theta[3] + v425;
+    let v427 = theta[4] + v426;
+    let v428 = qdd[1] * v427;
+    let v429 = v422 + v428;
+    let v430 = v385 + v429;
+    let v305 = 9.81 * v62;
+    let v387 = theta[1] * v305;
+    let v388 = v384 + v387;
+    let v436 = qdd[0] * v427;
+    let v283 = v226 * v259;
+    let v284 = v283 + v283;
+    let v285 = v243 * v262;
+    let v286 = v285 + v285;
+    let v287 = v284 + v286;
+    let v288 = 0.5 * v287;
+    let v437 = theta[1] * v288;
+    let v438 = theta[2] * v243;
+    let v439 = v437 + v438;
+    let v440 = qd[1] * v439;
+    let v441 = v436 + v440;
+    let v291 = v259 * v259;
+    let v292 = v291 + v291;
+    let v293 = v262 * v262;
+    let v294 = v293 + v293;
+    let v295 = v292 + v294;
+    let v296 = 0.5 * v295;
+    let v442 = theta[1] * v296;
+    let v326 = v262 + v262;
+    let v443 = theta[2] * v326;
+    let v444 = v442 + v443;
+    let v445 = theta[3] + v444;
+    let v446 = theta[4] + v445;
+    let v447 = qdd[1] * v446;
+    let v448 = v441 + v447;
+    let v140 = v43 * v45;
+    let v141 = v140 + v140;
+    let v142 = v45 * v127;
+    let v143 = v142 + v142;
+    let v144 = v141 + v143;
+    let v145 = 0.5 * v144;
+    let v449 = theta[0] * v145;
+    let v299 = v77 * v226;
+    let v300 = v299 + v299;
+    let v301 = v79 * v243;
+    let v302 = v301 + v301;
+    let v303 = v300 + v302;
+    let v304 = 0.5 * v303;
+    let v450 = theta[1] * v304;
+    let v451 = v449 + v450;
+    let v329 = v33 * v243;
+    let v452 = theta[2] * v329;
+    let v453 = v451 + v452;
+    let v454 = v448 - v453;
+    let v455 = v388 + v454;
+    let v122 = qdd[0] * v121;
+    let v135 = qd[1] * v134;
+    let v136 = v122 + v135;
+    let v139 = v136 + v137;
+    let v498 = v139 * s[0];
+    let v500 = v145 * s[1];
+    let v502 = v498 - v500;
+    let v220 = qdd[0] * v219;
+    let v257 = qd[1] * v256;
+    let v258 = v220 + v257;
+    let v267 = qdd[1] * v266;
+    let v268 = v258 + v267;
+    let v271 = v268 + v269;
+    let v503 = v271 * s[0];
+    let v282 = qdd[0] * v266;
+    let v289 = qd[1] * v288;
+    let v290 = v282 + v289;
+    let v297 = qdd[1] * v296;
+    let v298 = v290 + v297;
+    let v307 = v298 - v304;
+    let v308 = v305 + v307;
+    let v504 = v308 * s[1];
+    let v505 = v503 + v504;
+    let v312 = qdd[0] * v311;
+    let v315 = qd[1] * v314;
+    let v316 = v312 + v315;
+    let v318 = qdd[1] * v317;
+    let v319 = v316 + v318;
+    let v320 = v48 + v319;
+    let v506 = v320 * s[0];
+    let v323 = qdd[0] * v317;
+    let v324 = qd[1] * v243;
+    let v325 = v323 + v324;
+    let v327 = qdd[1] * v326;
+    let v328 = v325 + v327;
+    let v330 = v328 - v329;
+    let v331 = v48 + v330;
+    let v507 = v331 * s[1];
+    let v508 = v506 + v507;
+    let v189 = qdd[0] + qdd[1];
+    let v509 = v189 * s[0];
+    let v510 = v189 * s[1];
+    let v511 = v509 + v510;
+    tau[0] = v430;
+    tau[1] = v455;
+    out[0] = v502;
+    out[1] = v505;
+    out[2] = v508;
+    out[3] = v511;
+    out[4] = v511;
 }
 /** The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).
 

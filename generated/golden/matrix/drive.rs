@@ -6,6 +6,8 @@
 // slotine_li_regressor: 51 adds, 50 muls, 1 negs, 4 trig, 2 sign
 // inverse_dynamics: 38 adds, 46 muls, 0 negs, 4 trig, 2 sign
 // gravity:          12 adds, 21 muls, 0 negs, 4 trig
+// regressor_nonzero: 20 adds, 25 muls, 3 negs, 4 trig, 2 sign
+// inverse_dynamics_and_transpose_times: 48 adds, 71 muls, 2 negs, 4 trig, 2 sign
 // tool_pose:        2 adds, 6 muls, 1 negs, 4 trig
 // tool_jacobian:    0 adds, 2 muls, 1 negs, 2 trig
 // tool_bias_acceleration: 0 adds, 6 muls, 2 negs, 2 trig
@@ -122,6 +124,35 @@ pub const SPARSITY: [[bool; NUM_PARAMS]; DOF] = [
 ];
 /// Columns of the full layout left out of this module, and why.
 pub const DROPPED_COLUMNS: [(&str, &str); 0] = [];
+/// Number of structurally nonzero entries of `Y`.
+pub const NNZ: usize = 24;
+/// `(row, column)` of each entry of [`regressor_nonzero`], row-major.
+pub const NONZERO_INDEX: [(usize, usize); NNZ] = [
+    (0, 1),
+    (0, 2),
+    (0, 9),
+    (0, 10),
+    (0, 11),
+    (0, 12),
+    (0, 19),
+    (0, 20),
+    (0, 21),
+    (0, 22),
+    (0, 29),
+    (0, 30),
+    (0, 31),
+    (0, 32),
+    (1, 11),
+    (1, 12),
+    (1, 19),
+    (1, 20),
+    (1, 21),
+    (1, 22),
+    (1, 29),
+    (1, 33),
+    (1, 34),
+    (1, 35),
+];
 /// The frame of the `tool_*` functions (a link or frame of the model).
 pub const TOOL_FRAME: &str = "tool";
 /** The regressor `Y(q, q̇, q̈)` (thesis Algorithm 2.1): `τ = Y θ` for any θ in the layout of
@@ -712,6 +743,273 @@ pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
     let v349 = v181 + v344;
     g[0] = v349;
     g[1] = v324;
+}
+/** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
+ [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
+ entries of `Y` are zero at every state.
+
+ Operation count: 20 adds, 25 muls, 3 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn regressor_nonzero(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [f64; NNZ],
+) {
+    let (v46, v47) = libm::sincos(q[0]);
+    let v51 = v47 * 9.81;
+    let v50 = v46 * 9.81;
+    let v74 = -v50;
+    let (v52, v53) = libm::sincos(q[1]);
+    let v57 = qd[0] * 0.5;
+    let v58 = qd[0] * v57;
+    let v60 = v50 - v58;
+    let v62 = v53 * v60;
+    let v56 = qdd[0] * 0.5;
+    let v61 = v51 + v56;
+    let v65 = v52 * v61;
+    let v66 = v62 + v65;
+    let v95 = v52 * 0.5;
+    let v97 = v66 * v95;
+    let v67 = v53 * v61;
+    let v63 = v52 * v60;
+    let v68 = v67 - v63;
+    let v96 = v53 * 0.5;
+    let v98 = v68 * v96;
+    let v99 = v97 + v98;
+    let v70 = qdd[0] + qdd[1];
+    let v102 = v70 * v96;
+    let v69 = qd[0] + qd[1];
+    let v76 = v69 * v69;
+    let v100 = v76 * v95;
+    let v103 = v102 - v100;
+    let v104 = v68 + v103;
+    let v105 = v70 * v95;
+    let v107 = v76 * v96;
+    let v109 = v105 + v107;
+    let v111 = v66 + v109;
+    let v112 = -v111;
+    let v82 = v70 * 0.4;
+    let v87 = v68 + v82;
+    let v90 = 0.4 * v87;
+    let v83 = v69 * 0.4;
+    let v84 = v69 * v83;
+    let v86 = v66 - v84;
+    let v113 = v86 * v95;
+    let v114 = v87 * v96;
+    let v115 = v113 + v114;
+    let v116 = v90 + v115;
+    let v91 = v82 + v87;
+    let v117 = v91 + v103;
+    let v88 = v84 - v66;
+    let v92 = v76 * 0.4;
+    let v94 = v88 - v92;
+    let v118 = v94 - v109;
+    let v119 = sign(qd[0]);
+    let v79 = -v66;
+    let v120 = sign(qd[1]);
+    y[0] = v51;
+    y[1] = v74;
+    y[2] = qdd[0];
+    y[3] = v99;
+    y[4] = v104;
+    y[5] = v112;
+    y[6] = v70;
+    y[7] = v116;
+    y[8] = v117;
+    y[9] = v118;
+    y[10] = v70;
+    y[11] = qdd[0];
+    y[12] = qd[0];
+    y[13] = v119;
+    y[14] = v68;
+    y[15] = v79;
+    y[16] = v70;
+    y[17] = v90;
+    y[18] = v91;
+    y[19] = v94;
+    y[20] = v70;
+    y[21] = qdd[1];
+    y[22] = qd[1];
+    y[23] = v120;
+}
+/** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
+ control step needs (torque and adaptation product) at the cost of about one.
+
+ Operation count: 48 adds, 71 muls, 2 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn inverse_dynamics_and_transpose_times(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let (v46, v47) = libm::sincos(q[0]);
+    let v51 = v47 * 9.81;
+    let v172 = theta[1] * v51;
+    let v50 = v46 * 9.81;
+    let v179 = theta[2] * v50;
+    let v181 = v172 - v179;
+    let v194 = qdd[0] * theta[9];
+    let v195 = v181 + v194;
+    let (v52, v53) = libm::sincos(q[1]);
+    let v56 = qdd[0] * 0.5;
+    let v61 = v51 + v56;
+    let v67 = v53 * v61;
+    let v57 = qd[0] * 0.5;
+    let v58 = qd[0] * v57;
+    let v60 = v50 - v58;
+    let v63 = v52 * v60;
+    let v68 = v67 - v63;
+    let v203 = theta[11] * v68;
+    let v62 = v53 * v60;
+    let v65 = v52 * v61;
+    let v66 = v62 + v65;
+    let v210 = theta[12] * v66;
+    let v212 = v203 - v210;
+    let v70 = qdd[0] + qdd[1];
+    let v224 = theta[19] * v70;
+    let v225 = v212 + v224;
+    let v82 = v70 * 0.4;
+    let v87 = v68 + v82;
+    let v90 = 0.4 * v87;
+    let v230 = theta[20] * v90;
+    let v231 = v225 + v230;
+    let v91 = v82 + v87;
+    let v237 = theta[21] * v91;
+    let v238 = v231 + v237;
+    let v69 = qd[0] + qd[1];
+    let v83 = v69 * 0.4;
+    let v84 = v69 * v83;
+    let v88 = v84 - v66;
+    let v76 = v69 * v69;
+    let v92 = v76 * 0.4;
+    let v94 = v88 - v92;
+    let v245 = theta[22] * v94;
+    let v246 = v238 + v245;
+    let v261 = theta[29] * v70;
+    let v262 = v246 + v261;
+    let v196 = theta[10] * v66;
+    let v198 = theta[11] * v76;
+    let v201 = v196 - v198;
+    let v204 = theta[12] * v70;
+    let v208 = v201 - v204;
+    let v86 = v66 - v84;
+    let v226 = theta[20] * v86;
+    let v228 = v208 + v226;
+    let v232 = theta[21] * v76;
+    let v235 = v228 - v232;
+    let v239 = theta[22] * v70;
+    let v243 = v235 - v239;
+    let v270 = v52 * v243;
+    let v197 = theta[10] * v68;
+    let v200 = theta[11] * v70;
+    let v202 = v197 + v200;
+    let v206 = theta[12] * v76;
+    let v209 = v202 - v206;
+    let v227 = theta[20] * v87;
+    let v229 = v209 + v227;
+    let v234 = theta[21] * v70;
+    let v236 = v229 + v234;
+    let v241 = theta[22] * v76;
+    let v244 = v236 - v241;
+    let v274 = v53 * v244;
+    let v275 = v270 + v274;
+    let v283 = 0.5 * v275;
+    let v284 = v262 + v283;
+    let v289 = v195 + v284;
+    let v290 = qdd[0] * theta[30];
+    let v291 = qd[0] * theta[31];
+    let v292 = v290 + v291;
+    let v119 = sign(qd[0]);
+    let v293 = theta[32] * v119;
+    let v294 = v292 + v293;
+    let v295 = v289 + v294;
+    let v263 = qdd[1] * theta[33];
+    let v264 = qd[1] * theta[34];
+    let v265 = v263 + v264;
+    let v120 = sign(qd[1]);
+    let v266 = theta[35] * v120;
+    let v267 = v265 + v266;
+    let v268 = v262 + v267;
+    let v127 = v51 * s[0];
+    let v128 = v50 * s[0];
+    let v129 = -v128;
+    let v130 = qdd[0] * s[0];
+    let v123 = 0.5 * s[0];
+    let v124 = v52 * v123;
+    let v131 = v66 * v124;
+    let v125 = v53 * v123;
+    let v132 = v68 * v125;
+    let v133 = v131 + v132;
+    let v126 = s[0] + s[1];
+    let v134 = v68 * v126;
+    let v137 = v70 * v125;
+    let v135 = v76 * v124;
+    let v138 = v137 - v135;
+    let v139 = v134 + v138;
+    let v140 = v66 * v126;
+    let v142 = v70 * v124;
+    let v144 = v76 * v125;
+    let v146 = v142 + v144;
+    let v148 = v140 + v146;
+    let v149 = -v148;
+    let v150 = v70 * v126;
+    let v151 = v90 * v126;
+    let v152 = v86 * v124;
+    let v153 = v87 * v125;
+    let v154 = v152 + v153;
+    let v155 = v151 + v154;
+    let v156 = v91 * v126;
+    let v157 = v138 + v156;
+    let v158 = v94 * v126;
+    let v159 = v158 - v146;
+    let v160 = qd[0] * s[0];
+    let v161 = v119 * s[0];
+    let v162 = qdd[1] * s[1];
+    let v163 = qd[1] * s[1];
+    let v164 = v120 * s[1];
+    tau[0] = v295;
+    tau[1] = v268;
+    out[0] = 0.0;
+    out[1] = v127;
+    out[2] = v129;
+    out[3] = 0.0;
+    out[4] = 0.0;
+    out[5] = 0.0;
+    out[6] = 0.0;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[9] = v130;
+    out[10] = v133;
+    out[11] = v139;
+    out[12] = v149;
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = 0.0;
+    out[17] = 0.0;
+    out[18] = 0.0;
+    out[19] = v150;
+    out[20] = v155;
+    out[21] = v157;
+    out[22] = v159;
+    out[23] = 0.0;
+    out[24] = 0.0;
+    out[25] = 0.0;
+    out[26] = 0.0;
+    out[27] = 0.0;
+    out[28] = 0.0;
+    out[29] = v150;
+    out[30] = v130;
+    out[31] = v160;
+    out[32] = v161;
+    out[33] = v162;
+    out[34] = v163;
+    out[35] = v164;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 

@@ -6,6 +6,8 @@
 // slotine_li_regressor: 51 adds, 50 muls, 1 negs, 4 trig
 // inverse_dynamics: 32 adds, 40 muls, 0 negs, 4 trig
 // gravity:          12 adds, 21 muls, 0 negs, 4 trig
+// regressor_nonzero: 20 adds, 25 muls, 3 negs, 4 trig
+// inverse_dynamics_and_transpose_times: 42 adds, 60 muls, 2 negs, 4 trig
 // tool_pose:        2 adds, 6 muls, 1 negs, 4 trig
 // tool_jacobian:    0 adds, 2 muls, 1 negs, 2 trig
 // tool_bias_acceleration: 0 adds, 6 muls, 2 negs, 2 trig
@@ -109,6 +111,29 @@ pub const SPARSITY: [[bool; NUM_PARAMS]; DOF] = [
 ];
 /// Columns of the full layout left out of this module, and why.
 pub const DROPPED_COLUMNS: [(&str, &str); 0] = [];
+/// Number of structurally nonzero entries of `Y`.
+pub const NNZ: usize = 18;
+/// `(row, column)` of each entry of [`regressor_nonzero`], row-major.
+pub const NONZERO_INDEX: [(usize, usize); NNZ] = [
+    (0, 1),
+    (0, 2),
+    (0, 9),
+    (0, 10),
+    (0, 11),
+    (0, 12),
+    (0, 19),
+    (0, 20),
+    (0, 21),
+    (0, 22),
+    (0, 29),
+    (1, 11),
+    (1, 12),
+    (1, 19),
+    (1, 20),
+    (1, 21),
+    (1, 22),
+    (1, 29),
+];
 /// The frame of the `tool_*` functions (a link or frame of the model).
 pub const TOOL_FRAME: &str = "tool";
 /** The regressor `Y(q, q̇, q̈)` (thesis Algorithm 2.1): `τ = Y θ` for any θ in the layout of
@@ -644,6 +669,240 @@ pub fn gravity(q: &[f32; DOF], theta: &[f32; NUM_PARAMS], g: &mut [f32; DOF]) {
     let v324 = v168 + v319;
     g[0] = v324;
     g[1] = v299;
+}
+/** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
+ [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
+ entries of `Y` are zero at every state.
+
+ Operation count: 20 adds, 25 muls, 3 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn regressor_nonzero(
+    q: &[f32; DOF],
+    qd: &[f32; DOF],
+    qdd: &[f32; DOF],
+    y: &mut [f32; NNZ],
+) {
+    let (v40, v41) = libm::sincosf(q[0]);
+    let v45 = v41 * 9.81;
+    let v44 = v40 * 9.81;
+    let v68 = -v44;
+    let (v46, v47) = libm::sincosf(q[1]);
+    let v51 = qd[0] * 0.5;
+    let v52 = qd[0] * v51;
+    let v54 = v44 - v52;
+    let v56 = v47 * v54;
+    let v50 = qdd[0] * 0.5;
+    let v55 = v45 + v50;
+    let v59 = v46 * v55;
+    let v60 = v56 + v59;
+    let v89 = v46 * 0.5;
+    let v91 = v60 * v89;
+    let v61 = v47 * v55;
+    let v57 = v46 * v54;
+    let v62 = v61 - v57;
+    let v90 = v47 * 0.5;
+    let v92 = v62 * v90;
+    let v93 = v91 + v92;
+    let v64 = qdd[0] + qdd[1];
+    let v96 = v64 * v90;
+    let v63 = qd[0] + qd[1];
+    let v70 = v63 * v63;
+    let v94 = v70 * v89;
+    let v97 = v96 - v94;
+    let v98 = v62 + v97;
+    let v99 = v64 * v89;
+    let v101 = v70 * v90;
+    let v103 = v99 + v101;
+    let v105 = v60 + v103;
+    let v106 = -v105;
+    let v76 = v64 * 0.4;
+    let v81 = v62 + v76;
+    let v84 = 0.4 * v81;
+    let v77 = v63 * 0.4;
+    let v78 = v63 * v77;
+    let v80 = v60 - v78;
+    let v107 = v80 * v89;
+    let v108 = v81 * v90;
+    let v109 = v107 + v108;
+    let v110 = v84 + v109;
+    let v85 = v76 + v81;
+    let v111 = v85 + v97;
+    let v82 = v78 - v60;
+    let v86 = v70 * 0.4;
+    let v88 = v82 - v86;
+    let v112 = v88 - v103;
+    let v73 = -v60;
+    y[0] = v45;
+    y[1] = v68;
+    y[2] = qdd[0];
+    y[3] = v93;
+    y[4] = v98;
+    y[5] = v106;
+    y[6] = v64;
+    y[7] = v110;
+    y[8] = v111;
+    y[9] = v112;
+    y[10] = v64;
+    y[11] = v62;
+    y[12] = v73;
+    y[13] = v64;
+    y[14] = v84;
+    y[15] = v85;
+    y[16] = v88;
+    y[17] = v64;
+}
+/** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
+ control step needs (torque and adaptation product) at the cost of about one.
+
+ Operation count: 42 adds, 60 muls, 2 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn inverse_dynamics_and_transpose_times(
+    q: &[f32; DOF],
+    qd: &[f32; DOF],
+    qdd: &[f32; DOF],
+    theta: &[f32; NUM_PARAMS],
+    s: &[f32; DOF],
+    tau: &mut [f32; DOF],
+    out: &mut [f32; NUM_PARAMS],
+) {
+    let (v40, v41) = libm::sincosf(q[0]);
+    let v45 = v41 * 9.81;
+    let v159 = theta[1] * v45;
+    let v44 = v40 * 9.81;
+    let v166 = theta[2] * v44;
+    let v168 = v159 - v166;
+    let v181 = qdd[0] * theta[9];
+    let v182 = v168 + v181;
+    let (v46, v47) = libm::sincosf(q[1]);
+    let v50 = qdd[0] * 0.5;
+    let v55 = v45 + v50;
+    let v61 = v47 * v55;
+    let v51 = qd[0] * 0.5;
+    let v52 = qd[0] * v51;
+    let v54 = v44 - v52;
+    let v57 = v46 * v54;
+    let v62 = v61 - v57;
+    let v190 = theta[11] * v62;
+    let v56 = v47 * v54;
+    let v59 = v46 * v55;
+    let v60 = v56 + v59;
+    let v197 = theta[12] * v60;
+    let v199 = v190 - v197;
+    let v64 = qdd[0] + qdd[1];
+    let v211 = theta[19] * v64;
+    let v212 = v199 + v211;
+    let v76 = v64 * 0.4;
+    let v81 = v62 + v76;
+    let v84 = 0.4 * v81;
+    let v217 = theta[20] * v84;
+    let v218 = v212 + v217;
+    let v85 = v76 + v81;
+    let v224 = theta[21] * v85;
+    let v225 = v218 + v224;
+    let v63 = qd[0] + qd[1];
+    let v77 = v63 * 0.4;
+    let v78 = v63 * v77;
+    let v82 = v78 - v60;
+    let v70 = v63 * v63;
+    let v86 = v70 * 0.4;
+    let v88 = v82 - v86;
+    let v232 = theta[22] * v88;
+    let v233 = v225 + v232;
+    let v248 = theta[29] * v64;
+    let v249 = v233 + v248;
+    let v183 = theta[10] * v60;
+    let v185 = theta[11] * v70;
+    let v188 = v183 - v185;
+    let v191 = theta[12] * v64;
+    let v195 = v188 - v191;
+    let v80 = v60 - v78;
+    let v213 = theta[20] * v80;
+    let v215 = v195 + v213;
+    let v219 = theta[21] * v70;
+    let v222 = v215 - v219;
+    let v226 = theta[22] * v64;
+    let v230 = v222 - v226;
+    let v251 = v46 * v230;
+    let v184 = theta[10] * v62;
+    let v187 = theta[11] * v64;
+    let v189 = v184 + v187;
+    let v193 = theta[12] * v70;
+    let v196 = v189 - v193;
+    let v214 = theta[20] * v81;
+    let v216 = v196 + v214;
+    let v221 = theta[21] * v64;
+    let v223 = v216 + v221;
+    let v228 = theta[22] * v70;
+    let v231 = v223 - v228;
+    let v255 = v47 * v231;
+    let v256 = v251 + v255;
+    let v264 = 0.5 * v256;
+    let v265 = v249 + v264;
+    let v270 = v182 + v265;
+    let v119 = v45 * s[0];
+    let v120 = v44 * s[0];
+    let v121 = -v120;
+    let v122 = qdd[0] * s[0];
+    let v115 = 0.5 * s[0];
+    let v116 = v46 * v115;
+    let v123 = v60 * v116;
+    let v117 = v47 * v115;
+    let v124 = v62 * v117;
+    let v125 = v123 + v124;
+    let v118 = s[0] + s[1];
+    let v126 = v62 * v118;
+    let v129 = v64 * v117;
+    let v127 = v70 * v116;
+    let v130 = v129 - v127;
+    let v131 = v126 + v130;
+    let v132 = v60 * v118;
+    let v134 = v64 * v116;
+    let v136 = v70 * v117;
+    let v138 = v134 + v136;
+    let v140 = v132 + v138;
+    let v141 = -v140;
+    let v142 = v64 * v118;
+    let v143 = v84 * v118;
+    let v144 = v80 * v116;
+    let v145 = v81 * v117;
+    let v146 = v144 + v145;
+    let v147 = v143 + v146;
+    let v148 = v85 * v118;
+    let v149 = v130 + v148;
+    let v150 = v88 * v118;
+    let v151 = v150 - v138;
+    tau[0] = v270;
+    tau[1] = v249;
+    out[0] = 0.0;
+    out[1] = v119;
+    out[2] = v121;
+    out[3] = 0.0;
+    out[4] = 0.0;
+    out[5] = 0.0;
+    out[6] = 0.0;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[9] = v122;
+    out[10] = v125;
+    out[11] = v131;
+    out[12] = v141;
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = 0.0;
+    out[17] = 0.0;
+    out[18] = 0.0;
+    out[19] = v142;
+    out[20] = v147;
+    out[21] = v149;
+    out[22] = v151;
+    out[23] = 0.0;
+    out[24] = 0.0;
+    out[25] = 0.0;
+    out[26] = 0.0;
+    out[27] = 0.0;
+    out[28] = 0.0;
+    out[29] = v142;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 

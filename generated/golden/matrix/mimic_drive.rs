@@ -6,6 +6,8 @@
 // slotine_li_regressor: 529 adds, 423 muls, 8 negs, 6 trig, 5 sign
 // inverse_dynamics: 213 adds, 221 muls, 2 negs, 6 trig, 5 sign
 // gravity:          54 adds, 70 muls, 0 negs, 6 trig
+// regressor_nonzero: 195 adds, 206 muls, 10 negs, 6 trig, 5 sign
+// inverse_dynamics_and_transpose_times: 286 adds, 333 muls, 7 negs, 6 trig, 5 sign
 
 /// Name of the model this code was generated from.
 pub const MODEL_NAME: &str = "gripper_mimic";
@@ -189,6 +191,104 @@ pub const SPARSITY: [[bool; NUM_PARAMS]; DOF] = [
 ];
 /// Columns of the full layout left out of this module, and why.
 pub const DROPPED_COLUMNS: [(&str, &str); 0] = [];
+/// Number of structurally nonzero entries of `Y`.
+pub const NNZ: usize = 93;
+/// `(row, column)` of each entry of [`regressor_nonzero`], row-major.
+pub const NONZERO_INDEX: [(usize, usize); NNZ] = [
+    (0, 1),
+    (0, 3),
+    (0, 6),
+    (0, 10),
+    (0, 11),
+    (0, 13),
+    (0, 16),
+    (0, 20),
+    (0, 21),
+    (0, 22),
+    (0, 23),
+    (0, 24),
+    (0, 25),
+    (0, 26),
+    (0, 27),
+    (0, 28),
+    (0, 29),
+    (0, 30),
+    (0, 31),
+    (0, 32),
+    (0, 33),
+    (0, 34),
+    (0, 35),
+    (0, 36),
+    (0, 37),
+    (0, 38),
+    (0, 39),
+    (0, 40),
+    (0, 41),
+    (0, 42),
+    (0, 43),
+    (0, 44),
+    (0, 45),
+    (0, 46),
+    (0, 47),
+    (0, 48),
+    (0, 49),
+    (0, 50),
+    (0, 51),
+    (0, 52),
+    (1, 11),
+    (1, 13),
+    (1, 16),
+    (1, 20),
+    (1, 21),
+    (1, 22),
+    (1, 23),
+    (1, 24),
+    (1, 25),
+    (1, 26),
+    (1, 27),
+    (1, 28),
+    (1, 29),
+    (1, 30),
+    (1, 31),
+    (1, 32),
+    (1, 33),
+    (1, 34),
+    (1, 35),
+    (1, 36),
+    (1, 37),
+    (1, 38),
+    (1, 39),
+    (1, 40),
+    (1, 41),
+    (1, 42),
+    (1, 43),
+    (1, 44),
+    (1, 45),
+    (1, 46),
+    (1, 47),
+    (1, 48),
+    (1, 49),
+    (1, 53),
+    (1, 54),
+    (1, 55),
+    (1, 56),
+    (1, 57),
+    (1, 58),
+    (2, 30),
+    (2, 31),
+    (2, 32),
+    (2, 33),
+    (2, 40),
+    (2, 41),
+    (2, 42),
+    (2, 43),
+    (2, 59),
+    (2, 60),
+    (2, 61),
+    (2, 62),
+    (2, 63),
+    (2, 64),
+];
 /** The regressor `Y(q, q̇, q̈)` (thesis Algorithm 2.1): `τ = Y θ` for any θ in the layout of
  [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included).
 
@@ -2995,6 +3095,1248 @@ pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
     g[0] = v1531;
     g[1] = v1535;
     g[2] = v1537;
+}
+/** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
+ [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
+ entries of `Y` are zero at every state.
+
+ Operation count: 195 adds, 206 muls, 10 negs, 6 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn regressor_nonzero(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [f64; NNZ],
+) {
+    let (v91, v92) = libm::sincos(q[0]);
+    let v98 = v92 * 9.81;
+    let v257 = -v98;
+    let v96 = v91 * 9.81;
+    let v97 = -v96;
+    let (v99, v100) = libm::sincos(q[1]);
+    let v105 = qd[0] * 0.45;
+    let v107 = qd[0] * v105;
+    let v109 = v96 + v107;
+    let v112 = v100 * v109;
+    let v103 = qdd[0] * 0.45;
+    let v111 = v98 - v103;
+    let v116 = v99 * v111;
+    let v118 = v112 + v116;
+    let v301 = v99 * 0.45;
+    let v305 = v118 * v301;
+    let v120 = v100 * v111;
+    let v114 = v99 * v109;
+    let v121 = v120 - v114;
+    let v303 = v100 * 0.45;
+    let v307 = v121 * v303;
+    let v309 = v305 + v307;
+    let v310 = -v309;
+    let v261 = v114 - v120;
+    let v123 = qdd[0] + qdd[1];
+    let v313 = v123 * v303;
+    let v122 = qd[0] + qd[1];
+    let v258 = v122 * v122;
+    let v311 = v258 * v301;
+    let v315 = v313 - v311;
+    let v316 = v261 + v315;
+    let v317 = v123 * v301;
+    let v318 = v258 * v303;
+    let v320 = v317 + v318;
+    let v321 = v320 - v118;
+    let v7 = q[1] * 0.5;
+    let v10 = 0.1 - v7;
+    let (v128, v129) = libm::sincos(v10);
+    let v132 = 0.9553364891256059 * v129;
+    let v141 = v123 * 0.35;
+    let v149 = v121 - v141;
+    let v159 = v132 * v149;
+    let v143 = v122 * 0.35;
+    let v145 = v122 * v143;
+    let v147 = v118 + v145;
+    let v152 = v128 * v147;
+    let v160 = v159 - v152;
+    let v325 = v128 * v301;
+    let v323 = (-0.35) - v303;
+    let v330 = v132 * v323;
+    let v331 = v325 + v330;
+    let v335 = v160 * v331;
+    let v158 = 0.29552020666133955 * v149;
+    let v329 = 0.29552020666133955 * v323;
+    let v334 = v158 * v329;
+    let v150 = v129 * v147;
+    let v134 = 0.9553364891256059 * v128;
+    let v154 = v134 * v149;
+    let v156 = v150 + v154;
+    let v324 = v129 * v301;
+    let v326 = v134 * v323;
+    let v328 = v324 - v326;
+    let v332 = v156 * v328;
+    let v336 = v334 - v332;
+    let v337 = v335 + v336;
+    let v285 = v152 - v159;
+    let v338 = 0.9553364891256059 * v285;
+    let v130 = 0.29552020666133955 * v129;
+    let v339 = v130 * v158;
+    let v341 = v338 - v339;
+    let v22 = 0.5 * qdd[1];
+    let v163 = v123 * 0.9553364891256059;
+    let v269 = v22 - v163;
+    let v133 = 0.29552020666133955 * v128;
+    let v137 = v122 * v133;
+    let v139 = v122 * v130;
+    let v270 = v137 * v139;
+    let v272 = v269 - v270;
+    let v345 = v272 * v331;
+    let v138 = v122 * 0.9553364891256059;
+    let v16 = 0.5 * qd[1];
+    let v161 = v138 - v16;
+    let v267 = v137 * v161;
+    let v164 = v123 * v130;
+    let v168 = v16 * v137;
+    let v171 = v164 + v168;
+    let v268 = v267 - v171;
+    let v344 = v268 * v329;
+    let v262 = v161 * v161;
+    let v263 = v139 * v139;
+    let v265 = v262 + v263;
+    let v342 = v265 * v328;
+    let v346 = v344 - v342;
+    let v347 = v345 + v346;
+    let v348 = v341 + v347;
+    let v349 = v133 * v160;
+    let v350 = v130 * v156;
+    let v352 = v349 - v350;
+    let v162 = v123 * v133;
+    let v166 = v16 * v139;
+    let v170 = v162 - v166;
+    let v277 = v139 * v161;
+    let v279 = v170 - v277;
+    let v356 = v279 * v331;
+    let v273 = v171 + v267;
+    let v353 = v273 * v328;
+    let v274 = v137 * v137;
+    let v275 = v263 + v274;
+    let v354 = v275 * v329;
+    let v357 = v353 - v354;
+    let v358 = v356 + v357;
+    let v359 = v352 + v358;
+    let v173 = v163 - v22;
+    let v280 = v173 - v270;
+    let v366 = v280 * v328;
+    let v281 = v166 - v162;
+    let v282 = v281 - v277;
+    let v367 = v282 * v329;
+    let v370 = v366 + v367;
+    let v283 = v262 + v274;
+    let v368 = v283 * v331;
+    let v371 = v370 - v368;
+    let v360 = v133 * v158;
+    let v362 = 0.9553364891256059 * v156;
+    let v364 = v360 + v362;
+    let v372 = v371 - v364;
+    let v376 = v130 * v267;
+    let v373 = v133 * v170;
+    let v374 = 0.9553364891256059 * v270;
+    let v378 = v373 - v374;
+    let v379 = v376 + v378;
+    let v289 = v173 + v270;
+    let v380 = v133 * v289;
+    let v381 = 0.9553364891256059 * v279;
+    let v384 = v380 + v381;
+    let v288 = v274 - v262;
+    let v382 = v130 * v288;
+    let v385 = v384 - v382;
+    let v386 = v133 * v277;
+    let v387 = 0.9553364891256059 * v173;
+    let v388 = v386 + v387;
+    let v389 = v388 - v376;
+    let v390 = v133 * v268;
+    let v290 = v263 - v274;
+    let v391 = 0.9553364891256059 * v290;
+    let v394 = v390 + v391;
+    let v291 = v170 + v277;
+    let v392 = v130 * v291;
+    let v395 = v394 - v392;
+    let v292 = v262 - v263;
+    let v396 = v133 * v292;
+    let v397 = 0.9553364891256059 * v273;
+    let v401 = v396 - v397;
+    let v399 = v130 * v280;
+    let v402 = v401 - v399;
+    let v404 = v130 * v171;
+    let v406 = v374 - v386;
+    let v407 = v404 + v406;
+    let v176 = q[2] + 0.01;
+    let v181 = v170 * v176;
+    let v182 = v173 * 0.08;
+    let v183 = v181 - v182;
+    let v186 = v139 * 0.08;
+    let v200 = v137 * v186;
+    let v184 = v139 * v176;
+    let v202 = v161 * v184;
+    let v203 = v200 + v202;
+    let v208 = v183 - v203;
+    let v211 = v160 + v208;
+    let v215 = qd[2] * v137;
+    let v217 = 2.0 * v215;
+    let v219 = v211 + v217;
+    let v412 = v133 * v176;
+    let v414 = v412 - 0.07642691913004847;
+    let v417 = v331 + v414;
+    let v420 = v219 * v417;
+    let v177 = v171 * v176;
+    let v188 = v137 * v176;
+    let v189 = v161 * 0.08;
+    let v190 = v188 - v189;
+    let v191 = v161 * v190;
+    let v192 = v139 * v186;
+    let v194 = v191 - v192;
+    let v205 = v177 + v194;
+    let v209 = v205 - v156;
+    let v213 = qd[2] * v139;
+    let v216 = 2.0 * v213;
+    let v218 = v209 + v216;
+    let v408 = v130 * v176;
+    let v415 = v328 + v408;
+    let v418 = v218 * v415;
+    let v179 = v171 * 0.08;
+    let v195 = v139 * v184;
+    let v197 = v137 * v190;
+    let v198 = v195 + v197;
+    let v206 = v179 + v198;
+    let v210 = v158 - v206;
+    let v220 = qdd[2] + v210;
+    let v410 = v130 * 0.08;
+    let v416 = v329 - v410;
+    let v419 = v220 * v416;
+    let v421 = v418 + v419;
+    let v422 = v420 + v421;
+    let v432 = v272 * v417;
+    let v431 = v268 * v416;
+    let v429 = v265 * v415;
+    let v433 = v431 - v429;
+    let v434 = v432 + v433;
+    let v423 = 0.9553364891256059 * v219;
+    let v425 = v130 * v220;
+    let v427 = v423 + v425;
+    let v435 = v434 - v427;
+    let v436 = v133 * v219;
+    let v437 = v130 * v218;
+    let v439 = v436 + v437;
+    let v443 = v279 * v417;
+    let v440 = v273 * v415;
+    let v441 = v275 * v416;
+    let v444 = v440 - v441;
+    let v445 = v443 + v444;
+    let v446 = v439 + v445;
+    let v449 = 0.9553364891256059 * v218;
+    let v447 = v133 * v220;
+    let v450 = v449 - v447;
+    let v451 = v280 * v415;
+    let v452 = v282 * v416;
+    let v455 = v451 + v452;
+    let v453 = v283 * v417;
+    let v456 = v455 - v453;
+    let v457 = v450 + v456;
+    let v222 = (-0.01) - q[2];
+    let v225 = v170 * v222;
+    let v226 = v225 - v182;
+    let v227 = v139 * v222;
+    let v238 = v161 * v227;
+    let v239 = v200 + v238;
+    let v244 = v226 - v239;
+    let v247 = v160 + v244;
+    let v252 = v247 - v217;
+    let v460 = v133 * v222;
+    let v461 = v460 - 0.07642691913004847;
+    let v463 = v331 + v461;
+    let v466 = v252 * v463;
+    let v223 = v171 * v222;
+    let v229 = v137 * v222;
+    let v230 = v229 - v189;
+    let v231 = v161 * v230;
+    let v232 = v231 - v192;
+    let v241 = v223 + v232;
+    let v245 = v241 - v156;
+    let v251 = v245 - v216;
+    let v458 = v130 * v222;
+    let v462 = v328 + v458;
+    let v464 = v251 * v462;
+    let v233 = v139 * v227;
+    let v235 = v137 * v230;
+    let v236 = v233 + v235;
+    let v242 = v179 + v236;
+    let v246 = v158 - v242;
+    let v253 = v246 - qdd[2];
+    let v465 = v253 * v416;
+    let v467 = v464 + v465;
+    let v468 = v466 + v467;
+    let v297 = v217 - v247;
+    let v469 = 0.9553364891256059 * v297;
+    let v470 = v130 * v253;
+    let v472 = v469 - v470;
+    let v475 = v272 * v463;
+    let v473 = v265 * v462;
+    let v476 = v431 - v473;
+    let v477 = v475 + v476;
+    let v478 = v472 + v477;
+    let v479 = v133 * v252;
+    let v298 = v216 - v245;
+    let v480 = v130 * v298;
+    let v482 = v479 - v480;
+    let v484 = v279 * v463;
+    let v483 = v273 * v462;
+    let v485 = v483 - v441;
+    let v486 = v484 + v485;
+    let v487 = v482 + v486;
+    let v299 = qdd[2] - v246;
+    let v488 = v133 * v299;
+    let v489 = 0.9553364891256059 * v251;
+    let v490 = v488 + v489;
+    let v491 = v280 * v462;
+    let v494 = v452 + v491;
+    let v492 = v283 * v463;
+    let v495 = v494 - v492;
+    let v496 = v490 + v495;
+    let v609 = sign(qd[0]);
+    let v119 = -v118;
+    let v500 = v132 * 0.35;
+    let v507 = v160 * v500;
+    let v497 = v134 * 0.35;
+    let v502 = v156 * v497;
+    let v505 = v158 * 0.10343207233146884;
+    let v509 = v502 + v505;
+    let v511 = v507 + v509;
+    let v512 = -v511;
+    let v517 = v272 * v500;
+    let v513 = v265 * v497;
+    let v515 = v268 * 0.10343207233146884;
+    let v519 = v513 + v515;
+    let v521 = v517 + v519;
+    let v523 = v341 - v521;
+    let v614 = 0.5 * v285;
+    let v616 = v523 - v614;
+    let v524 = v273 * v497;
+    let v525 = v275 * 0.10343207233146884;
+    let v529 = v524 + v525;
+    let v527 = v279 * v500;
+    let v530 = v529 - v527;
+    let v531 = v352 + v530;
+    let v535 = v283 * v500;
+    let v532 = v280 * v497;
+    let v533 = v282 * 0.10343207233146884;
+    let v537 = v532 - v533;
+    let v538 = v535 + v537;
+    let v539 = v538 - v364;
+    let v617 = 0.5 * v156;
+    let v619 = v539 + v617;
+    let v620 = 0.5 * v270;
+    let v622 = v379 + v620;
+    let v623 = 0.5 * v279;
+    let v625 = v385 - v623;
+    let v626 = 0.5 * v173;
+    let v628 = v389 - v626;
+    let v629 = 0.5 * v290;
+    let v631 = v395 - v629;
+    let v632 = 0.5 * v273;
+    let v634 = v402 + v632;
+    let v635 = v407 - v620;
+    let v542 = v414 - v500;
+    let v545 = v219 * v542;
+    let v540 = v408 + v497;
+    let v543 = v218 * v540;
+    let v541 = (-0.10343207233146884) - v410;
+    let v544 = v220 * v541;
+    let v546 = v543 + v544;
+    let v547 = v545 + v546;
+    let v594 = 0.08 * v219;
+    let v636 = 0.5 * v594;
+    let v638 = v547 + v636;
+    let v551 = v272 * v542;
+    let v550 = v268 * v541;
+    let v548 = v265 * v540;
+    let v552 = v550 - v548;
+    let v553 = v551 + v552;
+    let v554 = v553 - v427;
+    let v596 = 0.08 * v272;
+    let v598 = v219 + v596;
+    let v639 = 0.5 * v598;
+    let v641 = v554 + v639;
+    let v558 = v279 * v542;
+    let v555 = v273 * v540;
+    let v556 = v275 * v541;
+    let v559 = v555 - v556;
+    let v560 = v558 + v559;
+    let v561 = v439 + v560;
+    let v600 = 0.08 * v279;
+    let v642 = 0.5 * v600;
+    let v644 = v561 + v642;
+    let v562 = v280 * v540;
+    let v563 = v282 * v541;
+    let v566 = v562 + v563;
+    let v564 = v283 * v542;
+    let v567 = v566 - v564;
+    let v568 = v450 + v567;
+    let v602 = 0.08 * v283;
+    let v604 = v218 + v602;
+    let v645 = 0.5 * v604;
+    let v647 = v568 - v645;
+    let v570 = v461 - v500;
+    let v573 = v252 * v570;
+    let v569 = v458 + v497;
+    let v571 = v251 * v569;
+    let v572 = v253 * v541;
+    let v574 = v571 + v572;
+    let v575 = v573 + v574;
+    let v605 = 0.08 * v252;
+    let v648 = 0.5 * v605;
+    let v650 = v575 + v648;
+    let v578 = v272 * v570;
+    let v576 = v265 * v569;
+    let v579 = v550 - v576;
+    let v580 = v578 + v579;
+    let v581 = v472 + v580;
+    let v607 = v297 - v596;
+    let v651 = 0.5 * v607;
+    let v653 = v581 - v651;
+    let v583 = v279 * v570;
+    let v582 = v273 * v569;
+    let v584 = v582 - v556;
+    let v585 = v583 + v584;
+    let v586 = v482 + v585;
+    let v654 = v586 + v642;
+    let v587 = v280 * v569;
+    let v590 = v563 + v587;
+    let v588 = v283 * v570;
+    let v591 = v590 - v588;
+    let v592 = v490 + v591;
+    let v608 = v251 + v602;
+    let v655 = 0.5 * v608;
+    let v657 = v592 - v655;
+    let v610 = sign(qd[1]);
+    let v658 = 0.5 * v22;
+    let v660 = 0.5 * v16;
+    let v17 = -v16;
+    let v611 = sign(v17);
+    let v662 = 0.5 * v611;
+    let v663 = -v662;
+    let v276 = -v275;
+    let v664 = v171 - v267;
+    let v665 = v277 - v281;
+    let v612 = sign(qd[2]);
+    let v18 = -qd[2];
+    let v613 = sign(v18);
+    let v666 = -v613;
+    y[0] = v257;
+    y[1] = v97;
+    y[2] = qdd[0];
+    y[3] = v310;
+    y[4] = v316;
+    y[5] = v321;
+    y[6] = v123;
+    y[7] = v337;
+    y[8] = v348;
+    y[9] = v359;
+    y[10] = v372;
+    y[11] = v379;
+    y[12] = v385;
+    y[13] = v389;
+    y[14] = v395;
+    y[15] = v402;
+    y[16] = v407;
+    y[17] = v422;
+    y[18] = v435;
+    y[19] = v446;
+    y[20] = v457;
+    y[21] = v379;
+    y[22] = v385;
+    y[23] = v389;
+    y[24] = v395;
+    y[25] = v402;
+    y[26] = v407;
+    y[27] = v468;
+    y[28] = v478;
+    y[29] = v487;
+    y[30] = v496;
+    y[31] = v379;
+    y[32] = v385;
+    y[33] = v389;
+    y[34] = v395;
+    y[35] = v402;
+    y[36] = v407;
+    y[37] = qdd[0];
+    y[38] = qd[0];
+    y[39] = v609;
+    y[40] = v261;
+    y[41] = v119;
+    y[42] = v123;
+    y[43] = v512;
+    y[44] = v616;
+    y[45] = v531;
+    y[46] = v619;
+    y[47] = v622;
+    y[48] = v625;
+    y[49] = v628;
+    y[50] = v631;
+    y[51] = v634;
+    y[52] = v635;
+    y[53] = v638;
+    y[54] = v641;
+    y[55] = v644;
+    y[56] = v647;
+    y[57] = v622;
+    y[58] = v625;
+    y[59] = v628;
+    y[60] = v631;
+    y[61] = v634;
+    y[62] = v635;
+    y[63] = v650;
+    y[64] = v653;
+    y[65] = v654;
+    y[66] = v657;
+    y[67] = v622;
+    y[68] = v625;
+    y[69] = v628;
+    y[70] = v631;
+    y[71] = v634;
+    y[72] = v635;
+    y[73] = qdd[1];
+    y[74] = qd[1];
+    y[75] = v610;
+    y[76] = v658;
+    y[77] = v660;
+    y[78] = v663;
+    y[79] = v220;
+    y[80] = v268;
+    y[81] = v276;
+    y[82] = v282;
+    y[83] = v299;
+    y[84] = v664;
+    y[85] = v275;
+    y[86] = v665;
+    y[87] = qdd[2];
+    y[88] = qd[2];
+    y[89] = v612;
+    y[90] = qdd[2];
+    y[91] = qd[2];
+    y[92] = v666;
+}
+/** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
+ control step needs (torque and adaptation product) at the cost of about one.
+
+ Operation count: 286 adds, 333 muls, 7 negs, 6 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn inverse_dynamics_and_transpose_times(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let v953 = qdd[0] * theta[6];
+    let (v91, v92) = libm::sincos(q[0]);
+    let v98 = v92 * 9.81;
+    let v935 = theta[1] * v98;
+    let v96 = v91 * 9.81;
+    let v944 = theta[3] * v96;
+    let v946 = v935 + v944;
+    let v954 = v953 - v946;
+    let (v99, v100) = libm::sincos(q[1]);
+    let v105 = qd[0] * 0.45;
+    let v107 = qd[0] * v105;
+    let v109 = v96 + v107;
+    let v114 = v99 * v109;
+    let v103 = qdd[0] * 0.45;
+    let v111 = v98 - v103;
+    let v120 = v100 * v111;
+    let v261 = v114 - v120;
+    let v969 = theta[11] * v261;
+    let v112 = v100 * v109;
+    let v116 = v99 * v111;
+    let v118 = v112 + v116;
+    let v977 = theta[13] * v118;
+    let v979 = v969 - v977;
+    let v123 = qdd[0] + qdd[1];
+    let v985 = theta[16] * v123;
+    let v986 = v979 + v985;
+    let v7 = q[1] * 0.5;
+    let v10 = 0.1 - v7;
+    let (v128, v129) = libm::sincos(v10);
+    let v133 = 0.29552020666133955 * v128;
+    let v132 = 0.9553364891256059 * v129;
+    let v121 = v120 - v114;
+    let v141 = v123 * 0.35;
+    let v149 = v121 - v141;
+    let v159 = v132 * v149;
+    let v122 = qd[0] + qd[1];
+    let v143 = v122 * 0.35;
+    let v145 = v122 * v143;
+    let v147 = v118 + v145;
+    let v152 = v128 * v147;
+    let v160 = v159 - v152;
+    let v1012 = theta[22] * v160;
+    let v158 = 0.29552020666133955 * v149;
+    let v1022 = theta[23] * v158;
+    let v1026 = v1012 - v1022;
+    let v162 = v123 * v133;
+    let v16 = 0.5 * qd[1];
+    let v130 = 0.29552020666133955 * v129;
+    let v139 = v122 * v130;
+    let v166 = v16 * v139;
+    let v170 = v162 - v166;
+    let v1028 = theta[24] * v170;
+    let v1033 = v1026 + v1028;
+    let v163 = v123 * 0.9553364891256059;
+    let v22 = 0.5 * qdd[1];
+    let v173 = v163 - v22;
+    let v137 = v122 * v133;
+    let v270 = v137 * v139;
+    let v289 = v173 + v270;
+    let v1036 = theta[25] * v289;
+    let v1039 = v1033 + v1036;
+    let v138 = v122 * 0.9553364891256059;
+    let v161 = v138 - v16;
+    let v277 = v139 * v161;
+    let v1042 = theta[26] * v277;
+    let v1045 = v1039 + v1042;
+    let v267 = v137 * v161;
+    let v164 = v123 * v130;
+    let v168 = v16 * v137;
+    let v171 = v164 + v168;
+    let v268 = v267 - v171;
+    let v1048 = theta[27] * v268;
+    let v1051 = v1045 + v1048;
+    let v262 = v161 * v161;
+    let v263 = v139 * v139;
+    let v292 = v262 - v263;
+    let v1054 = theta[28] * v292;
+    let v1058 = v1051 + v1054;
+    let v1061 = theta[29] * v277;
+    let v1066 = v1058 - v1061;
+    let v222 = (-0.01) - q[2];
+    let v225 = v170 * v222;
+    let v182 = v173 * 0.08;
+    let v226 = v225 - v182;
+    let v186 = v139 * 0.08;
+    let v200 = v137 * v186;
+    let v227 = v139 * v222;
+    let v238 = v161 * v227;
+    let v239 = v200 + v238;
+    let v244 = v226 - v239;
+    let v247 = v160 + v244;
+    let v215 = qd[2] * v137;
+    let v217 = 2.0 * v215;
+    let v252 = v247 - v217;
+    let v1165 = theta[42] * v252;
+    let v179 = v171 * 0.08;
+    let v233 = v139 * v227;
+    let v229 = v137 * v222;
+    let v189 = v161 * 0.08;
+    let v230 = v229 - v189;
+    let v235 = v137 * v230;
+    let v236 = v233 + v235;
+    let v242 = v179 + v236;
+    let v246 = v158 - v242;
+    let v299 = qdd[2] - v246;
+    let v1175 = theta[43] * v299;
+    let v1177 = v1165 + v1175;
+    let v1179 = theta[44] * v170;
+    let v1184 = v1177 + v1179;
+    let v1187 = theta[45] * v289;
+    let v1190 = v1184 + v1187;
+    let v1193 = theta[46] * v277;
+    let v1196 = v1190 + v1193;
+    let v1199 = theta[47] * v268;
+    let v1202 = v1196 + v1199;
+    let v1205 = theta[48] * v292;
+    let v1209 = v1202 + v1205;
+    let v1212 = theta[49] * v277;
+    let v1217 = v1209 - v1212;
+    let v1148 = theta[40] * v252;
+    let v269 = v22 - v163;
+    let v272 = v269 - v270;
+    let v1152 = theta[41] * v272;
+    let v1155 = v1148 + v1152;
+    let v279 = v170 - v277;
+    let v1161 = theta[42] * v279;
+    let v1164 = v1155 + v1161;
+    let v274 = v137 * v137;
+    let v283 = v262 + v274;
+    let v1170 = theta[43] * v283;
+    let v1174 = v1164 - v1170;
+    let v1229 = v222 * v1174;
+    let v1235 = v1217 + v1229;
+    let v1241 = v1066 + v1235;
+    let v176 = q[2] + 0.01;
+    let v181 = v170 * v176;
+    let v183 = v181 - v182;
+    let v184 = v139 * v176;
+    let v202 = v161 * v184;
+    let v203 = v200 + v202;
+    let v208 = v183 - v203;
+    let v211 = v160 + v208;
+    let v219 = v211 + v217;
+    let v1089 = theta[32] * v219;
+    let v195 = v139 * v184;
+    let v188 = v137 * v176;
+    let v190 = v188 - v189;
+    let v197 = v137 * v190;
+    let v198 = v195 + v197;
+    let v206 = v179 + v198;
+    let v210 = v158 - v206;
+    let v220 = qdd[2] + v210;
+    let v1100 = theta[33] * v220;
+    let v1103 = v1089 - v1100;
+    let v1105 = theta[34] * v170;
+    let v1110 = v1103 + v1105;
+    let v1113 = theta[35] * v289;
+    let v1116 = v1110 + v1113;
+    let v1119 = theta[36] * v277;
+    let v1122 = v1116 + v1119;
+    let v1125 = theta[37] * v268;
+    let v1128 = v1122 + v1125;
+    let v1131 = theta[38] * v292;
+    let v1135 = v1128 + v1131;
+    let v1138 = theta[39] * v277;
+    let v1143 = v1135 - v1138;
+    let v1071 = theta[30] * v219;
+    let v1075 = theta[31] * v272;
+    let v1078 = v1071 + v1075;
+    let v1085 = theta[32] * v279;
+    let v1088 = v1078 + v1085;
+    let v1095 = theta[33] * v283;
+    let v1099 = v1088 - v1095;
+    let v1250 = v176 * v1099;
+    let v1256 = v1143 + v1250;
+    let v1262 = v1241 + v1256;
+    let v1290 = v133 * v1262;
+    let v285 = v152 - v159;
+    let v1003 = theta[21] * v285;
+    let v150 = v129 * v147;
+    let v134 = 0.9553364891256059 * v128;
+    let v154 = v134 * v149;
+    let v156 = v150 + v154;
+    let v1024 = theta[23] * v156;
+    let v1027 = v1003 - v1024;
+    let v1029 = theta[24] * v270;
+    let v1034 = v1027 - v1029;
+    let v1037 = theta[25] * v279;
+    let v1040 = v1034 + v1037;
+    let v1043 = theta[26] * v173;
+    let v1046 = v1040 + v1043;
+    let v290 = v263 - v274;
+    let v1049 = theta[27] * v290;
+    let v1052 = v1046 + v1049;
+    let v273 = v171 + v267;
+    let v1055 = theta[28] * v273;
+    let v1059 = v1052 - v1055;
+    let v1063 = theta[29] * v270;
+    let v1067 = v1059 + v1063;
+    let v297 = v217 - v247;
+    let v1156 = theta[41] * v297;
+    let v223 = v171 * v222;
+    let v231 = v161 * v230;
+    let v192 = v139 * v186;
+    let v232 = v231 - v192;
+    let v241 = v223 + v232;
+    let v245 = v241 - v156;
+    let v213 = qd[2] * v139;
+    let v216 = 2.0 * v213;
+    let v251 = v245 - v216;
+    let v1176 = theta[43] * v251;
+    let v1178 = v1156 + v1176;
+    let v1180 = theta[44] * v270;
+    let v1185 = v1178 - v1180;
+    let v1188 = theta[45] * v279;
+    let v1191 = v1185 + v1188;
+    let v1194 = theta[46] * v173;
+    let v1197 = v1191 + v1194;
+    let v1200 = theta[47] * v290;
+    let v1203 = v1197 + v1200;
+    let v1206 = theta[48] * v273;
+    let v1210 = v1203 - v1206;
+    let v1214 = theta[49] * v270;
+    let v1218 = v1210 + v1214;
+    let v1230 = 0.08 * v1174;
+    let v1236 = v1218 - v1230;
+    let v1242 = v1067 + v1236;
+    let v177 = v171 * v176;
+    let v191 = v161 * v190;
+    let v194 = v191 - v192;
+    let v205 = v177 + v194;
+    let v209 = v205 - v156;
+    let v218 = v209 + v216;
+    let v1102 = theta[33] * v218;
+    let v1079 = theta[31] * v219;
+    let v1104 = v1102 - v1079;
+    let v1106 = theta[34] * v270;
+    let v1111 = v1104 - v1106;
+    let v1114 = theta[35] * v279;
+    let v1117 = v1111 + v1114;
+    let v1120 = theta[36] * v173;
+    let v1123 = v1117 + v1120;
+    let v1126 = theta[37] * v290;
+    let v1129 = v1123 + v1126;
+    let v1132 = theta[38] * v273;
+    let v1136 = v1129 - v1132;
+    let v1140 = theta[39] * v270;
+    let v1144 = v1136 + v1140;
+    let v1251 = 0.08 * v1099;
+    let v1257 = v1144 - v1251;
+    let v1263 = v1242 + v1257;
+    let v1293 = 0.9553364891256059 * v1263;
+    let v1294 = v1290 + v1293;
+    let v1004 = theta[21] * v158;
+    let v1013 = theta[22] * v156;
+    let v1014 = v1004 + v1013;
+    let v1031 = theta[24] * v267;
+    let v1035 = v1014 - v1031;
+    let v288 = v274 - v262;
+    let v1038 = theta[25] * v288;
+    let v1041 = v1035 + v1038;
+    let v1044 = theta[26] * v267;
+    let v1047 = v1041 + v1044;
+    let v291 = v170 + v277;
+    let v1050 = theta[27] * v291;
+    let v1053 = v1047 + v1050;
+    let v280 = v173 - v270;
+    let v1057 = theta[28] * v280;
+    let v1060 = v1053 + v1057;
+    let v1064 = theta[29] * v171;
+    let v1068 = v1060 - v1064;
+    let v253 = v246 - qdd[2];
+    let v1157 = theta[41] * v253;
+    let v298 = v216 - v245;
+    let v1166 = theta[42] * v298;
+    let v1167 = v1157 + v1166;
+    let v1182 = theta[44] * v267;
+    let v1186 = v1167 - v1182;
+    let v1189 = theta[45] * v288;
+    let v1192 = v1186 + v1189;
+    let v1195 = theta[46] * v267;
+    let v1198 = v1192 + v1195;
+    let v1201 = theta[47] * v291;
+    let v1204 = v1198 + v1201;
+    let v1208 = theta[48] * v280;
+    let v1211 = v1204 + v1208;
+    let v1215 = theta[49] * v171;
+    let v1219 = v1211 - v1215;
+    let v1147 = theta[40] * v253;
+    let v1151 = theta[41] * v268;
+    let v1154 = v1147 + v1151;
+    let v275 = v263 + v274;
+    let v1159 = theta[42] * v275;
+    let v1163 = v1154 - v1159;
+    let v281 = v166 - v162;
+    let v282 = v281 - v277;
+    let v1169 = theta[43] * v282;
+    let v1173 = v1163 + v1169;
+    let v1232 = 0.08 * v1173;
+    let v1146 = theta[40] * v251;
+    let v265 = v262 + v263;
+    let v1149 = theta[41] * v265;
+    let v1153 = v1146 - v1149;
+    let v1158 = theta[42] * v273;
+    let v1162 = v1153 + v1158;
+    let v1168 = theta[43] * v280;
+    let v1172 = v1162 + v1168;
+    let v1233 = v222 * v1172;
+    let v1234 = v1232 - v1233;
+    let v1237 = v1219 + v1234;
+    let v1243 = v1068 + v1237;
+    let v1081 = theta[31] * v220;
+    let v1090 = theta[32] * v218;
+    let v1092 = v1081 - v1090;
+    let v1108 = theta[34] * v267;
+    let v1112 = v1092 - v1108;
+    let v1115 = theta[35] * v288;
+    let v1118 = v1112 + v1115;
+    let v1121 = theta[36] * v267;
+    let v1124 = v1118 + v1121;
+    let v1127 = theta[37] * v291;
+    let v1130 = v1124 + v1127;
+    let v1134 = theta[38] * v280;
+    let v1137 = v1130 + v1134;
+    let v1141 = theta[39] * v171;
+    let v1145 = v1137 - v1141;
+    let v1070 = theta[30] * v220;
+    let v1074 = theta[31] * v268;
+    let v1077 = v1070 + v1074;
+    let v1083 = theta[32] * v275;
+    let v1087 = v1077 - v1083;
+    let v1094 = theta[33] * v282;
+    let v1098 = v1087 + v1094;
+    let v1253 = 0.08 * v1098;
+    let v1069 = theta[30] * v218;
+    let v1072 = theta[31] * v265;
+    let v1076 = v1069 - v1072;
+    let v1082 = theta[32] * v273;
+    let v1086 = v1076 + v1082;
+    let v1093 = theta[33] * v280;
+    let v1097 = v1086 + v1093;
+    let v1254 = v176 * v1097;
+    let v1255 = v1253 - v1254;
+    let v1258 = v1145 + v1255;
+    let v1264 = v1243 + v1258;
+    let v1299 = v130 * v1264;
+    let v1301 = v1294 - v1299;
+    let v993 = theta[20] * v158;
+    let v997 = theta[21] * v268;
+    let v1001 = v993 + v997;
+    let v1006 = theta[22] * v275;
+    let v1010 = v1001 - v1006;
+    let v1016 = theta[23] * v282;
+    let v1020 = v1010 + v1016;
+    let v1239 = v1020 + v1173;
+    let v1260 = v1098 + v1239;
+    let v1280 = 0.29552020666133955 * v1260;
+    let v1005 = theta[22] * v273;
+    let v991 = theta[20] * v156;
+    let v995 = theta[21] * v265;
+    let v999 = v991 + v995;
+    let v1009 = v1005 - v999;
+    let v1015 = theta[23] * v280;
+    let v1019 = v1009 + v1015;
+    let v1238 = v1019 + v1172;
+    let v1259 = v1097 + v1238;
+    let v1276 = v134 * v1259;
+    let v1281 = v1280 - v1276;
+    let v994 = theta[20] * v160;
+    let v998 = theta[21] * v272;
+    let v1002 = v994 + v998;
+    let v1008 = theta[22] * v279;
+    let v1011 = v1002 + v1008;
+    let v1017 = theta[23] * v283;
+    let v1021 = v1011 - v1017;
+    let v1240 = v1021 + v1174;
+    let v1261 = v1099 + v1240;
+    let v1287 = v132 * v1261;
+    let v1288 = v1281 + v1287;
+    let v1304 = 0.35 * v1288;
+    let v1307 = v1301 - v1304;
+    let v1312 = v986 + v1307;
+    let v961 = theta[10] * v121;
+    let v964 = theta[11] * v123;
+    let v968 = v961 - v964;
+    let v258 = v122 * v122;
+    let v973 = theta[13] * v258;
+    let v976 = v968 - v973;
+    let v1310 = v976 + v1288;
+    let v1325 = v100 * v1310;
+    let v972 = theta[13] * v123;
+    let v959 = theta[10] * v118;
+    let v962 = theta[11] * v258;
+    let v966 = v959 + v962;
+    let v975 = v972 - v966;
+    let v1274 = v129 * v1259;
+    let v1282 = v128 * v1261;
+    let v1283 = v1274 + v1282;
+    let v1309 = v975 + v1283;
+    let v1321 = v99 * v1309;
+    let v1326 = v1325 - v1321;
+    let v1334 = 0.45 * v1326;
+    let v1337 = v1312 - v1334;
+    let v1342 = v954 + v1337;
+    let v1344 = qdd[0] * theta[50];
+    let v1345 = qd[0] * theta[51];
+    let v1346 = v1344 + v1345;
+    let v609 = sign(qd[0]);
+    let v1347 = theta[52] * v609;
+    let v1348 = v1346 + v1347;
+    let v1349 = v1342 + v1348;
+    let v1314 = qdd[1] * theta[53];
+    let v1315 = qd[1] * theta[54];
+    let v1316 = v1314 + v1315;
+    let v610 = sign(qd[1]);
+    let v1317 = theta[55] * v610;
+    let v1318 = v1316 + v1317;
+    let v1319 = v1312 + v1318;
+    let v17 = -v16;
+    let v611 = sign(v17);
+    let v1271 = theta[58] * v611;
+    let v1265 = v22 * theta[56];
+    let v1267 = v16 * theta[57];
+    let v1269 = v1265 + v1267;
+    let v1272 = v1271 - v1269;
+    let v1273 = v1263 + v1272;
+    let v1350 = 0.5 * v1273;
+    let v1352 = v1319 - v1350;
+    let v1244 = qdd[2] * theta[59];
+    let v1245 = qd[2] * theta[60];
+    let v1246 = v1244 + v1245;
+    let v612 = sign(qd[2]);
+    let v1247 = theta[61] * v612;
+    let v1248 = v1246 + v1247;
+    let v1249 = v1098 + v1248;
+    let v18 = -qd[2];
+    let v613 = sign(v18);
+    let v1226 = theta[64] * v613;
+    let v1220 = qdd[2] * theta[62];
+    let v1222 = qd[2] * theta[63];
+    let v1224 = v1220 + v1222;
+    let v1227 = v1226 - v1224;
+    let v1228 = v1173 + v1227;
+    let v1354 = v1249 - v1228;
+    let v719 = v98 * s[0];
+    let v720 = -v719;
+    let v721 = v96 * s[0];
+    let v722 = -v721;
+    let v723 = qdd[0] * s[0];
+    let v673 = 0.45 * s[0];
+    let v675 = v99 * v673;
+    let v724 = v118 * v675;
+    let v677 = v100 * v673;
+    let v726 = v121 * v677;
+    let v728 = v724 + v726;
+    let v729 = -v728;
+    let v679 = s[0] + s[1];
+    let v730 = v261 * v679;
+    let v733 = v123 * v677;
+    let v731 = v258 * v675;
+    let v735 = v733 - v731;
+    let v736 = v730 + v735;
+    let v739 = v123 * v675;
+    let v740 = v258 * v677;
+    let v742 = v739 + v740;
+    let v737 = v118 * v679;
+    let v743 = v742 - v737;
+    let v744 = v123 * v679;
+    let v689 = v128 * v675;
+    let v684 = 0.35 * v679;
+    let v686 = v677 + v684;
+    let v695 = v132 * v686;
+    let v697 = v689 - v695;
+    let v749 = v160 * v697;
+    let v688 = v129 * v675;
+    let v690 = v134 * v686;
+    let v692 = v688 + v690;
+    let v745 = v156 * v692;
+    let v693 = 0.29552020666133955 * v686;
+    let v747 = v158 * v693;
+    let v750 = v745 + v747;
+    let v752 = v749 - v750;
+    let v681 = 0.9553364891256059 * v679;
+    let v670 = 0.5 * s[1];
+    let v698 = v681 - v670;
+    let v753 = v285 * v698;
+    let v682 = v130 * v679;
+    let v754 = v158 * v682;
+    let v756 = v753 - v754;
+    let v761 = v272 * v697;
+    let v757 = v265 * v692;
+    let v759 = v268 * v693;
+    let v762 = v757 + v759;
+    let v764 = v761 - v762;
+    let v765 = v756 + v764;
+    let v680 = v133 * v679;
+    let v766 = v160 * v680;
+    let v767 = v156 * v682;
+    let v769 = v766 - v767;
+    let v773 = v279 * v697;
+    let v770 = v273 * v692;
+    let v771 = v275 * v693;
+    let v774 = v770 + v771;
+    let v775 = v773 + v774;
+    let v776 = v769 + v775;
+    let v783 = v280 * v692;
+    let v784 = v282 * v693;
+    let v788 = v783 - v784;
+    let v786 = v283 * v697;
+    let v789 = v788 - v786;
+    let v777 = v158 * v680;
+    let v779 = v156 * v698;
+    let v781 = v777 + v779;
+    let v790 = v789 - v781;
+    let v794 = v267 * v682;
+    let v791 = v170 * v680;
+    let v792 = v270 * v698;
+    let v796 = v791 - v792;
+    let v797 = v794 + v796;
+    let v798 = v289 * v680;
+    let v799 = v279 * v698;
+    let v802 = v798 + v799;
+    let v800 = v288 * v682;
+    let v803 = v802 - v800;
+    let v804 = v277 * v680;
+    let v805 = v173 * v698;
+    let v806 = v804 + v805;
+    let v807 = v806 - v794;
+    let v808 = v268 * v680;
+    let v809 = v290 * v698;
+    let v812 = v808 + v809;
+    let v810 = v291 * v682;
+    let v813 = v812 - v810;
+    let v814 = v292 * v680;
+    let v815 = v273 * v698;
+    let v819 = v814 - v815;
+    let v817 = v280 * v682;
+    let v820 = v819 - v817;
+    let v822 = v171 * v682;
+    let v824 = v792 - v804;
+    let v825 = v822 + v824;
+    let v703 = v176 * v680;
+    let v704 = 0.08 * v698;
+    let v705 = v703 - v704;
+    let v709 = v697 + v705;
+    let v828 = v219 * v709;
+    let v699 = v176 * v682;
+    let v706 = v692 + v699;
+    let v826 = v218 * v706;
+    let v701 = 0.08 * v682;
+    let v707 = v693 + v701;
+    let v710 = s[2] - v707;
+    let v827 = v220 * v710;
+    let v829 = v826 + v827;
+    let v830 = v828 + v829;
+    let v840 = v272 * v709;
+    let v839 = v268 * v710;
+    let v837 = v265 * v706;
+    let v841 = v839 - v837;
+    let v842 = v840 + v841;
+    let v831 = v219 * v698;
+    let v833 = v220 * v682;
+    let v835 = v831 + v833;
+    let v843 = v842 - v835;
+    let v844 = v219 * v680;
+    let v845 = v218 * v682;
+    let v847 = v844 + v845;
+    let v851 = v279 * v709;
+    let v848 = v273 * v706;
+    let v849 = v275 * v710;
+    let v852 = v848 - v849;
+    let v853 = v851 + v852;
+    let v854 = v847 + v853;
+    let v857 = v218 * v698;
+    let v855 = v220 * v680;
+    let v858 = v857 - v855;
+    let v859 = v280 * v706;
+    let v860 = v282 * v710;
+    let v863 = v859 + v860;
+    let v861 = v283 * v709;
+    let v864 = v863 - v861;
+    let v865 = v858 + v864;
+    let v713 = v222 * v680;
+    let v714 = v713 - v704;
+    let v716 = v697 + v714;
+    let v869 = v252 * v716;
+    let v711 = v222 * v682;
+    let v715 = v692 + v711;
+    let v866 = v251 * v715;
+    let v717 = s[2] + v707;
+    let v867 = v253 * v717;
+    let v870 = v866 - v867;
+    let v871 = v869 + v870;
+    let v872 = v297 * v698;
+    let v873 = v253 * v682;
+    let v875 = v872 - v873;
+    let v880 = v272 * v716;
+    let v876 = v265 * v715;
+    let v878 = v268 * v717;
+    let v881 = v876 + v878;
+    let v883 = v880 - v881;
+    let v884 = v875 + v883;
+    let v885 = v252 * v680;
+    let v886 = v298 * v682;
+    let v888 = v885 - v886;
+    let v892 = v279 * v716;
+    let v889 = v273 * v715;
+    let v890 = v275 * v717;
+    let v893 = v889 + v890;
+    let v894 = v892 + v893;
+    let v895 = v888 + v894;
+    let v896 = v299 * v680;
+    let v897 = v251 * v698;
+    let v898 = v896 + v897;
+    let v899 = v280 * v715;
+    let v900 = v282 * v717;
+    let v904 = v899 - v900;
+    let v902 = v283 * v716;
+    let v905 = v904 - v902;
+    let v906 = v898 + v905;
+    let v907 = qd[0] * s[0];
+    let v908 = v609 * s[0];
+    let v909 = qdd[1] * s[1];
+    let v910 = qd[1] * s[1];
+    let v911 = v610 * s[1];
+    let v912 = v22 * v670;
+    let v914 = v16 * v670;
+    let v916 = v611 * v670;
+    let v917 = -v916;
+    let v918 = qdd[2] * s[2];
+    let v919 = qd[2] * s[2];
+    let v920 = v612 * s[2];
+    let v923 = v613 * s[2];
+    let v924 = -v923;
+    tau[0] = v1349;
+    tau[1] = v1352;
+    tau[2] = v1354;
+    out[0] = 0.0;
+    out[1] = v720;
+    out[2] = 0.0;
+    out[3] = v722;
+    out[4] = 0.0;
+    out[5] = 0.0;
+    out[6] = v723;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[9] = 0.0;
+    out[10] = v729;
+    out[11] = v736;
+    out[12] = 0.0;
+    out[13] = v743;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = v744;
+    out[17] = 0.0;
+    out[18] = 0.0;
+    out[19] = 0.0;
+    out[20] = v752;
+    out[21] = v765;
+    out[22] = v776;
+    out[23] = v790;
+    out[24] = v797;
+    out[25] = v803;
+    out[26] = v807;
+    out[27] = v813;
+    out[28] = v820;
+    out[29] = v825;
+    out[30] = v830;
+    out[31] = v843;
+    out[32] = v854;
+    out[33] = v865;
+    out[34] = v797;
+    out[35] = v803;
+    out[36] = v807;
+    out[37] = v813;
+    out[38] = v820;
+    out[39] = v825;
+    out[40] = v871;
+    out[41] = v884;
+    out[42] = v895;
+    out[43] = v906;
+    out[44] = v797;
+    out[45] = v803;
+    out[46] = v807;
+    out[47] = v813;
+    out[48] = v820;
+    out[49] = v825;
+    out[50] = v723;
+    out[51] = v907;
+    out[52] = v908;
+    out[53] = v909;
+    out[54] = v910;
+    out[55] = v911;
+    out[56] = v912;
+    out[57] = v914;
+    out[58] = v917;
+    out[59] = v918;
+    out[60] = v919;
+    out[61] = v920;
+    out[62] = v918;
+    out[63] = v919;
+    out[64] = v924;
 }
 /// `sign(x)` with `sign(0) = 0` (and 0 for NaN), branch-free.
 #[inline(always)]

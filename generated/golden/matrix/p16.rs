@@ -6,6 +6,8 @@
 // slotine_li_regressor: 51 adds, 50 muls, 1 negs, 4 trig
 // inverse_dynamics: 38 adds, 46 muls, 0 negs, 4 trig
 // gravity:          12 adds, 21 muls, 0 negs, 4 trig
+// regressor_nonzero: 20 adds, 25 muls, 3 negs, 4 trig
+// inverse_dynamics_and_transpose_times: 48 adds, 66 muls, 2 negs, 4 trig
 // tool_pose:        2 adds, 6 muls, 1 negs, 4 trig
 // tool_jacobian:    0 adds, 2 muls, 1 negs, 2 trig
 // tool_bias_acceleration: 0 adds, 6 muls, 2 negs, 2 trig
@@ -148,6 +150,39 @@ pub const SPARSITY: [[bool; NUM_PARAMS]; DOF] = [
 ];
 /// Columns of the full layout left out of this module, and why.
 pub const DROPPED_COLUMNS: [(&str, &str); 0] = [];
+/// Number of structurally nonzero entries of `Y`.
+pub const NNZ: usize = 28;
+/// `(row, column)` of each entry of [`regressor_nonzero`], row-major.
+pub const NONZERO_INDEX: [(usize, usize); NNZ] = [
+    (0, 1),
+    (0, 2),
+    (0, 4),
+    (0, 5),
+    (0, 12),
+    (0, 16),
+    (0, 17),
+    (0, 18),
+    (0, 20),
+    (0, 21),
+    (0, 28),
+    (0, 32),
+    (0, 33),
+    (0, 34),
+    (0, 36),
+    (0, 37),
+    (0, 44),
+    (1, 17),
+    (1, 18),
+    (1, 20),
+    (1, 21),
+    (1, 28),
+    (1, 32),
+    (1, 33),
+    (1, 34),
+    (1, 36),
+    (1, 37),
+    (1, 44),
+];
 /// The frame of the `tool_*` functions (a link or frame of the model).
 pub const TOOL_FRAME: &str = "tool";
 /** The regressor `Y(q, q̇, q̈)` (thesis Algorithm 2.1): `τ = Y θ` for any θ in the layout of
@@ -785,6 +820,280 @@ pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
     let v394 = v186 + v389;
     g[0] = v394;
     g[1] = v369;
+}
+/** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
+ [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
+ entries of `Y` are zero at every state.
+
+ Operation count: 20 adds, 25 muls, 3 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn regressor_nonzero(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [f64; NNZ],
+) {
+    let (v58, v59) = libm::sincos(q[0]);
+    let v63 = v59 * 9.81;
+    let v62 = v58 * 9.81;
+    let v86 = -v62;
+    let (v64, v65) = libm::sincos(q[1]);
+    let v69 = qd[0] * 0.5;
+    let v70 = qd[0] * v69;
+    let v72 = v62 - v70;
+    let v74 = v65 * v72;
+    let v68 = qdd[0] * 0.5;
+    let v73 = v63 + v68;
+    let v77 = v64 * v73;
+    let v78 = v74 + v77;
+    let v107 = v64 * 0.5;
+    let v109 = v78 * v107;
+    let v79 = v65 * v73;
+    let v75 = v64 * v72;
+    let v80 = v79 - v75;
+    let v108 = v65 * 0.5;
+    let v110 = v80 * v108;
+    let v111 = v109 + v110;
+    let v82 = qdd[0] + qdd[1];
+    let v114 = v82 * v108;
+    let v81 = qd[0] + qd[1];
+    let v88 = v81 * v81;
+    let v112 = v88 * v107;
+    let v115 = v114 - v112;
+    let v116 = v80 + v115;
+    let v117 = v82 * v107;
+    let v119 = v88 * v108;
+    let v121 = v117 + v119;
+    let v123 = v78 + v121;
+    let v124 = -v123;
+    let v94 = v82 * 0.4;
+    let v99 = v80 + v94;
+    let v102 = 0.4 * v99;
+    let v95 = v81 * 0.4;
+    let v96 = v81 * v95;
+    let v98 = v78 - v96;
+    let v125 = v98 * v107;
+    let v126 = v99 * v108;
+    let v127 = v125 + v126;
+    let v128 = v102 + v127;
+    let v103 = v94 + v99;
+    let v129 = v103 + v115;
+    let v100 = v96 - v78;
+    let v104 = v88 * 0.4;
+    let v106 = v100 - v104;
+    let v130 = v106 - v121;
+    let v91 = -v78;
+    y[0] = v63;
+    y[1] = v86;
+    y[2] = qdd[0];
+    y[3] = qdd[0];
+    y[4] = qdd[0];
+    y[5] = v111;
+    y[6] = v116;
+    y[7] = v124;
+    y[8] = v82;
+    y[9] = v82;
+    y[10] = v82;
+    y[11] = v128;
+    y[12] = v129;
+    y[13] = v130;
+    y[14] = v82;
+    y[15] = v82;
+    y[16] = v82;
+    y[17] = v80;
+    y[18] = v91;
+    y[19] = v82;
+    y[20] = v82;
+    y[21] = v82;
+    y[22] = v102;
+    y[23] = v103;
+    y[24] = v106;
+    y[25] = v82;
+    y[26] = v82;
+    y[27] = v82;
+}
+/** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
+ control step needs (torque and adaptation product) at the cost of about one.
+
+ Operation count: 48 adds, 66 muls, 2 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn inverse_dynamics_and_transpose_times(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let (v58, v59) = libm::sincos(q[0]);
+    let v63 = v59 * 9.81;
+    let v177 = theta[1] * v63;
+    let v62 = v58 * 9.81;
+    let v184 = theta[2] * v62;
+    let v186 = v177 - v184;
+    let v190 = qdd[0] * theta[4];
+    let v191 = v186 + v190;
+    let v192 = qdd[0] * theta[5];
+    let v193 = v191 + v192;
+    let v206 = qdd[0] * theta[12];
+    let v207 = v193 + v206;
+    let (v64, v65) = libm::sincos(q[1]);
+    let v68 = qdd[0] * 0.5;
+    let v73 = v63 + v68;
+    let v79 = v65 * v73;
+    let v69 = qd[0] * 0.5;
+    let v70 = qd[0] * v69;
+    let v72 = v62 - v70;
+    let v75 = v64 * v72;
+    let v80 = v79 - v75;
+    let v226 = theta[17] * v80;
+    let v74 = v65 * v72;
+    let v77 = v64 * v73;
+    let v78 = v74 + v77;
+    let v233 = theta[18] * v78;
+    let v235 = v226 - v233;
+    let v82 = qdd[0] + qdd[1];
+    let v238 = theta[20] * v82;
+    let v239 = v235 + v238;
+    let v240 = theta[21] * v82;
+    let v241 = v239 + v240;
+    let v253 = theta[28] * v82;
+    let v254 = v241 + v253;
+    let v94 = v82 * 0.4;
+    let v99 = v80 + v94;
+    let v102 = 0.4 * v99;
+    let v270 = theta[32] * v102;
+    let v271 = v254 + v270;
+    let v103 = v94 + v99;
+    let v277 = theta[33] * v103;
+    let v278 = v271 + v277;
+    let v81 = qd[0] + qd[1];
+    let v95 = v81 * 0.4;
+    let v96 = v81 * v95;
+    let v100 = v96 - v78;
+    let v88 = v81 * v81;
+    let v104 = v88 * 0.4;
+    let v106 = v100 - v104;
+    let v285 = theta[34] * v106;
+    let v286 = v278 + v285;
+    let v292 = theta[36] * v82;
+    let v293 = v286 + v292;
+    let v294 = theta[37] * v82;
+    let v295 = v293 + v294;
+    let v307 = theta[44] * v82;
+    let v308 = v295 + v307;
+    let v219 = theta[16] * v78;
+    let v221 = theta[17] * v88;
+    let v224 = v219 - v221;
+    let v227 = theta[18] * v82;
+    let v231 = v224 - v227;
+    let v98 = v78 - v96;
+    let v266 = theta[32] * v98;
+    let v268 = v231 + v266;
+    let v272 = theta[33] * v88;
+    let v275 = v268 - v272;
+    let v279 = theta[34] * v82;
+    let v283 = v275 - v279;
+    let v321 = v64 * v283;
+    let v220 = theta[16] * v80;
+    let v223 = theta[17] * v82;
+    let v225 = v220 + v223;
+    let v229 = theta[18] * v88;
+    let v232 = v225 - v229;
+    let v267 = theta[32] * v99;
+    let v269 = v232 + v267;
+    let v274 = theta[33] * v82;
+    let v276 = v269 + v274;
+    let v281 = theta[34] * v88;
+    let v284 = v276 - v281;
+    let v325 = v65 * v284;
+    let v326 = v321 + v325;
+    let v334 = 0.5 * v326;
+    let v335 = v308 + v334;
+    let v340 = v207 + v335;
+    let v137 = v63 * s[0];
+    let v138 = v62 * s[0];
+    let v139 = -v138;
+    let v140 = qdd[0] * s[0];
+    let v133 = 0.5 * s[0];
+    let v134 = v64 * v133;
+    let v141 = v78 * v134;
+    let v135 = v65 * v133;
+    let v142 = v80 * v135;
+    let v143 = v141 + v142;
+    let v136 = s[0] + s[1];
+    let v144 = v80 * v136;
+    let v147 = v82 * v135;
+    let v145 = v88 * v134;
+    let v148 = v147 - v145;
+    let v149 = v144 + v148;
+    let v150 = v78 * v136;
+    let v152 = v82 * v134;
+    let v154 = v88 * v135;
+    let v156 = v152 + v154;
+    let v158 = v150 + v156;
+    let v159 = -v158;
+    let v160 = v82 * v136;
+    let v161 = v102 * v136;
+    let v162 = v98 * v134;
+    let v163 = v99 * v135;
+    let v164 = v162 + v163;
+    let v165 = v161 + v164;
+    let v166 = v103 * v136;
+    let v167 = v148 + v166;
+    let v168 = v106 * v136;
+    let v169 = v168 - v156;
+    tau[0] = v340;
+    tau[1] = v308;
+    out[0] = 0.0;
+    out[1] = v137;
+    out[2] = v139;
+    out[3] = 0.0;
+    out[4] = v140;
+    out[5] = v140;
+    out[6] = 0.0;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[9] = 0.0;
+    out[10] = 0.0;
+    out[11] = 0.0;
+    out[12] = v140;
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = v143;
+    out[17] = v149;
+    out[18] = v159;
+    out[19] = 0.0;
+    out[20] = v160;
+    out[21] = v160;
+    out[22] = 0.0;
+    out[23] = 0.0;
+    out[24] = 0.0;
+    out[25] = 0.0;
+    out[26] = 0.0;
+    out[27] = 0.0;
+    out[28] = v160;
+    out[29] = 0.0;
+    out[30] = 0.0;
+    out[31] = 0.0;
+    out[32] = v165;
+    out[33] = v167;
+    out[34] = v169;
+    out[35] = 0.0;
+    out[36] = v160;
+    out[37] = v160;
+    out[38] = 0.0;
+    out[39] = 0.0;
+    out[40] = 0.0;
+    out[41] = 0.0;
+    out[42] = 0.0;
+    out[43] = 0.0;
+    out[44] = v160;
+    out[45] = 0.0;
+    out[46] = 0.0;
+    out[47] = 0.0;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 

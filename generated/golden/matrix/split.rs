@@ -6,6 +6,8 @@
 // slotine_li_regressor: 51 adds, 50 muls, 1 negs, 4 trig
 // inverse_dynamics: 32 adds, 40 muls, 0 negs, 4 trig
 // gravity:          12 adds, 21 muls, 0 negs, 4 trig
+// regressor_nonzero: 20 adds, 25 muls, 3 negs, 4 trig
+// inverse_dynamics_and_transpose_times: 42 adds, 60 muls, 2 negs, 4 trig
 // tool_pose:        2 adds, 6 muls, 1 negs, 4 trig
 // tool_jacobian:    0 adds, 2 muls, 1 negs, 2 trig
 // tool_bias_acceleration: 0 adds, 6 muls, 2 negs, 2 trig
@@ -109,6 +111,29 @@ pub const SPARSITY: [[bool; NUM_PARAMS]; DOF] = [
 ];
 /// Columns of the full layout left out of this module, and why.
 pub const DROPPED_COLUMNS: [(&str, &str); 0] = [];
+/// Number of structurally nonzero entries of `Y`.
+pub const NNZ: usize = 18;
+/// `(row, column)` of each entry of [`regressor_nonzero`], row-major.
+pub const NONZERO_INDEX: [(usize, usize); NNZ] = [
+    (0, 1),
+    (0, 2),
+    (0, 9),
+    (0, 10),
+    (0, 11),
+    (0, 12),
+    (0, 19),
+    (0, 20),
+    (0, 21),
+    (0, 22),
+    (0, 29),
+    (1, 11),
+    (1, 12),
+    (1, 19),
+    (1, 20),
+    (1, 21),
+    (1, 22),
+    (1, 29),
+];
 /// The frame of the `tool_*` functions (a link or frame of the model).
 pub const TOOL_FRAME: &str = "tool";
 /** The regressor `Y(q, q̇, q̈)` (thesis Algorithm 2.1): `τ = Y θ` for any θ in the layout of
@@ -849,6 +874,356 @@ pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
     let v324 = v168 + v319;
     g[0] = v324;
     g[1] = v299;
+}
+/** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
+ [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
+ entries of `Y` are zero at every state.
+
+ Operation count: 20 adds, 25 muls, 3 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn regressor_nonzero(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [f64; NNZ],
+) {
+    let mut scratch = [0.0; 23];
+    regressor_nonzero_part0(q, qd, qdd, &mut scratch);
+    regressor_nonzero_part1(q, qd, qdd, &mut scratch);
+    y[0] = scratch[10];
+    y[1] = scratch[11];
+    y[2] = qdd[0];
+    y[3] = scratch[12];
+    y[4] = scratch[13];
+    y[5] = scratch[14];
+    y[6] = scratch[15];
+    y[7] = scratch[16];
+    y[8] = scratch[17];
+    y[9] = scratch[18];
+    y[10] = scratch[15];
+    y[11] = scratch[19];
+    y[12] = scratch[20];
+    y[13] = scratch[15];
+    y[14] = scratch[5];
+    y[15] = scratch[21];
+    y[16] = scratch[22];
+    y[17] = scratch[15];
+}
+///Part 1 of 2 of [`regressor_nonzero`].
+#[allow(unused_variables, clippy::all)]
+#[inline(never)]
+fn regressor_nonzero_part0(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    scratch: &mut [f64; 23],
+) {
+    let (v40, v41) = libm::sincos(q[0]);
+    let v45 = v41 * 9.81;
+    scratch[10] = v45;
+    let v44 = v40 * 9.81;
+    let v68 = -v44;
+    scratch[11] = v68;
+    let (v46, v47) = libm::sincos(q[1]);
+    let v51 = qd[0] * 0.5;
+    let v52 = qd[0] * v51;
+    let v54 = v44 - v52;
+    let v56 = v47 * v54;
+    let v50 = qdd[0] * 0.5;
+    let v55 = v45 + v50;
+    let v59 = v46 * v55;
+    let v60 = v56 + v59;
+    scratch[0] = v60;
+    let v89 = v46 * 0.5;
+    scratch[2] = v89;
+    let v91 = v60 * v89;
+    let v61 = v47 * v55;
+    let v57 = v46 * v54;
+    let v62 = v61 - v57;
+    scratch[19] = v62;
+    let v90 = v47 * 0.5;
+    scratch[4] = v90;
+    let v92 = v62 * v90;
+    let v93 = v91 + v92;
+    scratch[12] = v93;
+    let v64 = qdd[0] + qdd[1];
+    scratch[15] = v64;
+    let v96 = v64 * v90;
+    let v63 = qd[0] + qd[1];
+    let v70 = v63 * v63;
+    scratch[8] = v70;
+    let v94 = v70 * v89;
+    let v97 = v96 - v94;
+    scratch[7] = v97;
+    let v98 = v62 + v97;
+    scratch[13] = v98;
+    let v99 = v64 * v89;
+    let v101 = v70 * v90;
+    let v103 = v99 + v101;
+    scratch[9] = v103;
+    let v105 = v60 + v103;
+    let v106 = -v105;
+    scratch[14] = v106;
+    let v76 = v64 * 0.4;
+    scratch[6] = v76;
+    let v81 = v62 + v76;
+    scratch[3] = v81;
+    let v84 = 0.4 * v81;
+    scratch[5] = v84;
+    let v77 = v63 * 0.4;
+    let v78 = v63 * v77;
+    scratch[1] = v78;
+}
+///Part 2 of 2 of [`regressor_nonzero`].
+#[allow(unused_variables, clippy::all)]
+#[inline(never)]
+fn regressor_nonzero_part1(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    scratch: &mut [f64; 23],
+) {
+    let v80 = scratch[0] - scratch[1];
+    let v107 = v80 * scratch[2];
+    let v108 = scratch[3] * scratch[4];
+    let v109 = v107 + v108;
+    let v110 = scratch[5] + v109;
+    scratch[16] = v110;
+    let v85 = scratch[6] + scratch[3];
+    scratch[21] = v85;
+    let v111 = v85 + scratch[7];
+    scratch[17] = v111;
+    let v82 = scratch[1] - scratch[0];
+    let v86 = scratch[8] * 0.4;
+    let v88 = v82 - v86;
+    scratch[22] = v88;
+    let v112 = v88 - scratch[9];
+    scratch[18] = v112;
+    let v73 = -scratch[0];
+    scratch[20] = v73;
+}
+/** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
+ control step needs (torque and adaptation product) at the cost of about one.
+
+ Operation count: 42 adds, 60 muls, 2 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn inverse_dynamics_and_transpose_times(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let mut scratch = [0.0; 30];
+    inverse_dynamics_and_transpose_times_part0(q, qd, qdd, theta, s, &mut scratch);
+    inverse_dynamics_and_transpose_times_part1(q, qd, qdd, theta, s, &mut scratch);
+    inverse_dynamics_and_transpose_times_part2(q, qd, qdd, theta, s, &mut scratch);
+    tau[0] = scratch[18];
+    tau[1] = scratch[19];
+    out[0] = 0.0;
+    out[1] = scratch[20];
+    out[2] = scratch[21];
+    out[3] = 0.0;
+    out[4] = 0.0;
+    out[5] = 0.0;
+    out[6] = 0.0;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[9] = scratch[22];
+    out[10] = scratch[23];
+    out[11] = scratch[24];
+    out[12] = scratch[25];
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = 0.0;
+    out[17] = 0.0;
+    out[18] = 0.0;
+    out[19] = scratch[26];
+    out[20] = scratch[27];
+    out[21] = scratch[28];
+    out[22] = scratch[29];
+    out[23] = 0.0;
+    out[24] = 0.0;
+    out[25] = 0.0;
+    out[26] = 0.0;
+    out[27] = 0.0;
+    out[28] = 0.0;
+    out[29] = scratch[26];
+}
+///Part 1 of 3 of [`inverse_dynamics_and_transpose_times`].
+#[allow(unused_variables, clippy::all)]
+#[inline(never)]
+fn inverse_dynamics_and_transpose_times_part0(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    scratch: &mut [f64; 30],
+) {
+    let (v40, v41) = libm::sincos(q[0]);
+    let v45 = v41 * 9.81;
+    scratch[11] = v45;
+    let v159 = theta[1] * v45;
+    let v44 = v40 * 9.81;
+    scratch[12] = v44;
+    let v166 = theta[2] * v44;
+    let v168 = v159 - v166;
+    let v181 = qdd[0] * theta[9];
+    let v182 = v168 + v181;
+    scratch[10] = v182;
+    let (v46, v47) = libm::sincos(q[1]);
+    scratch[9] = v47;
+    let v50 = qdd[0] * 0.5;
+    let v55 = v45 + v50;
+    let v61 = v47 * v55;
+    scratch[6] = v46;
+    let v51 = qd[0] * 0.5;
+    let v52 = qd[0] * v51;
+    let v54 = v44 - v52;
+    let v57 = v46 * v54;
+    let v62 = v61 - v57;
+    scratch[7] = v62;
+    let v190 = theta[11] * v62;
+    let v56 = v47 * v54;
+    let v59 = v46 * v55;
+    let v60 = v56 + v59;
+    scratch[4] = v60;
+    let v197 = theta[12] * v60;
+    let v199 = v190 - v197;
+    let v64 = qdd[0] + qdd[1];
+    scratch[3] = v64;
+    let v211 = theta[19] * v64;
+    let v212 = v199 + v211;
+    let v76 = v64 * 0.4;
+    let v81 = v62 + v76;
+    scratch[8] = v81;
+    let v84 = 0.4 * v81;
+    scratch[14] = v84;
+    let v217 = theta[20] * v84;
+    let v218 = v212 + v217;
+    let v85 = v76 + v81;
+    scratch[16] = v85;
+    let v224 = theta[21] * v85;
+    let v225 = v218 + v224;
+    scratch[2] = v225;
+    let v63 = qd[0] + qd[1];
+    scratch[0] = v63;
+    let v77 = v63 * 0.4;
+    let v78 = v63 * v77;
+    scratch[5] = v78;
+    let v82 = v78 - v60;
+    scratch[1] = v82;
+}
+///Part 2 of 3 of [`inverse_dynamics_and_transpose_times`].
+#[allow(unused_variables, clippy::all)]
+#[inline(never)]
+fn inverse_dynamics_and_transpose_times_part1(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    scratch: &mut [f64; 30],
+) {
+    let v70 = scratch[0] * scratch[0];
+    scratch[13] = v70;
+    let v86 = v70 * 0.4;
+    let v88 = scratch[1] - v86;
+    scratch[17] = v88;
+    let v232 = theta[22] * v88;
+    let v233 = scratch[2] + v232;
+    let v248 = theta[29] * scratch[3];
+    let v249 = v233 + v248;
+    scratch[19] = v249;
+    let v183 = theta[10] * scratch[4];
+    let v185 = theta[11] * v70;
+    let v188 = v183 - v185;
+    let v191 = theta[12] * scratch[3];
+    let v195 = v188 - v191;
+    let v80 = scratch[4] - scratch[5];
+    scratch[15] = v80;
+    let v213 = theta[20] * v80;
+    let v215 = v195 + v213;
+    let v219 = theta[21] * v70;
+    let v222 = v215 - v219;
+    let v226 = theta[22] * scratch[3];
+    let v230 = v222 - v226;
+    let v251 = scratch[6] * v230;
+    let v184 = theta[10] * scratch[7];
+    let v187 = theta[11] * scratch[3];
+    let v189 = v184 + v187;
+    let v193 = theta[12] * v70;
+    let v196 = v189 - v193;
+    let v214 = theta[20] * scratch[8];
+    let v216 = v196 + v214;
+    let v221 = theta[21] * scratch[3];
+    let v223 = v216 + v221;
+    let v228 = theta[22] * v70;
+    let v231 = v223 - v228;
+    let v255 = scratch[9] * v231;
+    let v256 = v251 + v255;
+    let v264 = 0.5 * v256;
+    let v265 = v249 + v264;
+    let v270 = scratch[10] + v265;
+    scratch[18] = v270;
+    let v119 = scratch[11] * s[0];
+    scratch[20] = v119;
+    let v120 = scratch[12] * s[0];
+    let v121 = -v120;
+    scratch[21] = v121;
+    let v122 = qdd[0] * s[0];
+    scratch[22] = v122;
+}
+///Part 3 of 3 of [`inverse_dynamics_and_transpose_times`].
+#[allow(unused_variables, clippy::all)]
+#[inline(never)]
+fn inverse_dynamics_and_transpose_times_part2(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    scratch: &mut [f64; 30],
+) {
+    let v115 = 0.5 * s[0];
+    let v116 = scratch[6] * v115;
+    let v123 = scratch[4] * v116;
+    let v117 = scratch[9] * v115;
+    let v124 = scratch[7] * v117;
+    let v125 = v123 + v124;
+    scratch[23] = v125;
+    let v118 = s[0] + s[1];
+    let v126 = scratch[7] * v118;
+    let v129 = scratch[3] * v117;
+    let v127 = scratch[13] * v116;
+    let v130 = v129 - v127;
+    let v131 = v126 + v130;
+    scratch[24] = v131;
+    let v132 = scratch[4] * v118;
+    let v134 = scratch[3] * v116;
+    let v136 = scratch[13] * v117;
+    let v138 = v134 + v136;
+    let v140 = v132 + v138;
+    let v141 = -v140;
+    scratch[25] = v141;
+    let v142 = scratch[3] * v118;
+    scratch[26] = v142;
+    let v143 = scratch[14] * v118;
+    let v144 = scratch[15] * v116;
+    let v145 = scratch[8] * v117;
+    let v146 = v144 + v145;
+    let v147 = v143 + v146;
+    scratch[27] = v147;
+    let v148 = scratch[16] * v118;
+    let v149 = v130 + v148;
+    scratch[28] = v149;
+    let v150 = scratch[17] * v118;
+    let v151 = v150 - v138;
+    scratch[29] = v151;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
