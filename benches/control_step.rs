@@ -1,6 +1,8 @@
 //! One full control step (regressor, torque, adaptation) of the modified
 //! Slotine–Li law on the PUMA 560: the runtime on generated code versus the
-//! same step on the generic (run-time) regressor. `cargo bench --bench control_step`.
+//! same step on the generic (run-time) regressor; and the torque plus the
+//! adaptation product as two generated functions against the fused kernel.
+//! `cargo bench --bench control_step`.
 //! (The thesis's 486/33 took 2.8 ms for a control step.)
 
 use std::hint::black_box;
@@ -80,5 +82,42 @@ fn step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(control, step);
+/// The torque and the adaptation product of one step: two generated
+/// functions against the fused kernel that shares their kinematics.
+fn fused(c: &mut Criterion) {
+    use dynreg::puma560 as m;
+    let q = [0.1, -1.4, 0.3, 0.05, -0.2, 0.1];
+    let qd = [0.3, -0.2, 0.4, 0.1, 0.0, -0.1];
+    let qdd = [0.5, 0.2, -0.3, 0.1, -0.1, 0.2];
+    let s = [0.01, -0.02, 0.03, 0.0, 0.01, -0.01];
+    let mut group = c.benchmark_group("puma560_torque_and_y_transpose_s");
+    group.bench_function("separate", |b| {
+        b.iter(|| {
+            let (mut tau, mut out) = ([0.0; m::DOF], [0.0; m::NUM_PARAMS]);
+            let (q, qd, qdd) = (black_box(&q), black_box(&qd), black_box(&qdd));
+            m::inverse_dynamics(q, qd, qdd, &m::THETA_NOMINAL, &mut tau);
+            m::regressor_transpose_times(q, qd, qdd, black_box(&s), &mut out);
+            black_box((tau, out))
+        })
+    });
+    group.bench_function("fused", |b| {
+        b.iter(|| {
+            let (mut tau, mut out) = ([0.0; m::DOF], [0.0; m::NUM_PARAMS]);
+            let (q, qd, qdd) = (black_box(&q), black_box(&qd), black_box(&qdd));
+            m::inverse_dynamics_and_transpose_times(
+                q,
+                qd,
+                qdd,
+                &m::THETA_NOMINAL,
+                black_box(&s),
+                &mut tau,
+                &mut out,
+            );
+            black_box((tau, out))
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(control, step, fused);
 criterion_main!(control);
