@@ -8,11 +8,13 @@
 mod common;
 
 use common::*;
+use dynreg_codegen::Model;
 use dynreg_codegen::expr::Input;
-use dynreg_codegen::kinematics::{frame_pose, geometric_jacobian, tool_kinematics};
+use dynreg_codegen::kinematics::{
+    frame_pose, geometric_jacobian, tool_kinematics, tool_kinematics_in_coordinates,
+};
 use dynreg_codegen::model::Frame;
 use dynreg_codegen::symbolic::symbolic_tool;
-use dynreg_codegen::{Model, mimic};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use proptest::prelude::*;
 
@@ -87,28 +89,19 @@ proptest! {
     }
 }
 
-/// The generic tool kinematics in coordinates (mimic columns folded).
+/// The generic tool kinematics in coordinates (mimic columns folded), as
+/// `(position, rotation row-major, J, J̇ q̇)`.
 fn in_coordinates(
     model: &Model,
     frame: &Frame,
     q: &[f64],
     qd: &[f64],
 ) -> (Vec<f64>, Vec<f64>, DMatrix<f64>, Vec<f64>) {
-    let k = tool_kinematics(
-        model,
-        frame,
-        &mimic::positions(model, q),
-        &mimic::rates(model, qd),
-    );
-    let mut j = DMatrix::zeros(6, model.nq());
-    for (column, c) in k.columns.iter().zip(model.coupling()) {
-        for r in 0..6 {
-            j[(r, c.coordinate)] += c.multiplier * column[r];
-        }
-    }
+    let k = tool_kinematics_in_coordinates(model, frame, q, qd);
+    let j = DMatrix::from_fn(6, model.nq(), |r, c| k.columns[c][r]);
     (
         k.position.as_slice().to_vec(),
-        k.rotation.transpose().as_slice().to_vec(), // row-major
+        k.rotation.transpose().as_slice().to_vec(),
         j,
         k.bias.to_vec(),
     )

@@ -10,7 +10,6 @@ pub use crate::inputs::{position_velocity_inputs, state_inputs, theta_inputs};
 pub use crate::stats::{FunctionStats, Stats};
 pub use crate::symbolic::{
     Symbolic, build_symbolic, estimated_operations, symbolic_inverse_dynamics, symbolic_regressor,
-    symbolic_slotine_li,
 };
 
 use crate::emit::ScalarType;

@@ -44,13 +44,20 @@ pub fn comment(text: &str) -> String {
         }
         if c == '\\' {
             out.push_str("\\\\");
-        } else if c.is_control() || is_invisible_or_bidi(c) {
-            let _ = write!(out, "\\u{{{:x}}}", c as u32);
         } else {
-            out.push(c);
+            push_escaped(&mut out, c);
         }
     }
     out
+}
+
+/// `c`, or `\u{…}` for a control, bidi, separator or zero-width character.
+fn push_escaped(out: &mut String, c: char) {
+    if c.is_control() || is_invisible_or_bidi(c) {
+        let _ = write!(out, "\\u{{{:x}}}", c as u32);
+    } else {
+        out.push(c);
+    }
 }
 
 /// Terminal text (names, warnings, errors): control, bidi, separator and
@@ -60,11 +67,7 @@ pub fn comment(text: &str) -> String {
 pub fn display(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
-        if c.is_control() || is_invisible_or_bidi(c) {
-            let _ = write!(out, "\\u{{{:x}}}", c as u32);
-        } else {
-            out.push(c);
-        }
+        push_escaped(&mut out, c);
     }
     out
 }

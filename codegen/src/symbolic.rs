@@ -280,16 +280,8 @@ pub(crate) fn check_representable(
     }
 }
 
-/// The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)` for the kept columns, in
-/// a graph of its own.
-pub fn symbolic_slotine_li(
-    model: &Model,
-    layout: ParamLayout,
-    kept: &[usize],
-) -> (Graph, Vec<Vec<Id>>) {
-    Graph::build(|| slotine_li_roots(model, layout, kept))
-}
-
+/// The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)` for the kept columns
+/// (built by the caller in a graph of its own).
 pub(crate) fn slotine_li_roots(model: &Model, layout: ParamLayout, kept: &[usize]) -> Vec<Vec<Id>> {
     let n = model.nq();
     {
