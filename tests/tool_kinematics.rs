@@ -65,6 +65,13 @@ fn check(model: &Model, frame: &Frame, q: &[f64], qd: &[f64]) -> Result<(), Stri
     if (&bias - &fd).amax() > 1e-5 * fd.amax().max(1.0) {
         return Err(format!("J̇ q̇ {bias} vs finite differences {fd}"));
     }
+    let jd_fd = (jacobian(model, frame, &shifted(qd, h))
+        - jacobian(model, frame, &shifted(qd, -h)))
+        / (2.0 * h);
+    let jd = DMatrix::from_fn(6, n, |r, c| k.column_rates[c][r]);
+    if (&jd - &jd_fd).amax() > 1e-5 * jd_fd.amax().max(1.0) {
+        return Err(format!("J̇ {jd} vs finite differences {jd_fd}"));
+    }
     Ok(())
 }
 
@@ -107,6 +114,14 @@ fn in_coordinates(
     )
 }
 
+/// The generic `J̇` in coordinates, row-major.
+fn jacobian_rate_rows(model: &Model, frame: &Frame, q: &[f64], qd: &[f64]) -> Vec<f64> {
+    let k = tool_kinematics_in_coordinates(model, frame, q, qd);
+    (0..6)
+        .flat_map(|r| k.column_rates.iter().map(move |c| c[r]))
+        .collect()
+}
+
 fn interpret(model: &Model, frame: &Frame, q: &[f64], qd: &[f64]) -> Result<(), String> {
     let sym = symbolic_tool(model, frame, usize::MAX).map_err(|n| format!("{n} nodes"))?;
     let w = [0.3, -1.2, 0.7, 0.05, -0.4, 0.9];
@@ -129,6 +144,11 @@ fn interpret(model: &Model, frame: &Frame, q: &[f64], qd: &[f64]) -> Result<(), 
         ("rotation", flat(&sym.rotation), r),
         ("jacobian", flat(&sym.jacobian), j_rows),
         ("bias", get(&sym.bias), bias),
+        (
+            "J̇",
+            flat(&sym.jacobian_rate),
+            jacobian_rate_rows(model, frame, q, qd),
+        ),
         (
             "Jᵀw",
             get(&sym.jacobian_transpose_w),
@@ -201,6 +221,18 @@ macro_rules! check_generated_tool {
                     .map(|c| (0..6).map(|row| j[row][c] * w[row]).sum())
                     .collect();
                 worst = worst.max(rel_err_slice(&tau, &jtw));
+                let mut jd = [[0.0; N]; 6];
+                generated::tool_jacobian_derivative(&qa, &qda, &mut jd);
+                let jd_rows: Vec<f64> = jd.iter().flatten().copied().collect();
+                worst = worst.max(rel_err_slice(
+                    &jd_rows,
+                    &jacobian_rate_rows(&model, &frame, &q, &qd),
+                ));
+                let jd_qd: Vec<f64> = jd
+                    .iter()
+                    .map(|row| (0..N).map(|c| row[c] * qda[c]).sum())
+                    .collect();
+                worst = worst.max(rel_err_slice(&jd_qd, &a));
                 // The generated Jacobian against finite differences of the generated pose.
                 let h = 1e-6;
                 for c in 0..N {

@@ -156,9 +156,12 @@ fn evaluate(
     });
     if let Some(frame) = model.tool.as_ref().and_then(|t| model.frame(t)) {
         let k = tool_kinematics_in_coordinates(model, frame, &s.q, &s.qd);
-        let jacobian: Vec<Vec<f64>> = (0..6)
-            .map(|r| k.columns.iter().map(|c| c[r]).collect())
-            .collect();
+        let by_rows = |columns: &[[f64; 6]]| -> Vec<Vec<f64>> {
+            (0..6)
+                .map(|r| columns.iter().map(|c| c[r]).collect())
+                .collect()
+        };
+        let (jacobian, jacobian_rate) = (by_rows(&k.columns), by_rows(&k.column_rates));
         let rotation: Vec<Vec<f64>> = (0..3)
             .map(|r| (0..3).map(|c| k.rotation[(r, c)]).collect())
             .collect();
@@ -166,7 +169,8 @@ fn evaluate(
             .position
             .iter()
             .chain(&k.bias)
-            .chain(jacobian.iter().flatten());
+            .chain(jacobian.iter().flatten())
+            .chain(jacobian_rate.iter().flatten());
         if values.copied().any(|x: f64| !x.is_finite()) {
             return Err(format!(
                 "state {k_index}: the tool kinematics are not finite"
@@ -178,6 +182,7 @@ fn evaluate(
             "rotation": rotation,
             "J": jacobian,
             "Jdot_qd": k.bias,
+            "Jdot": jacobian_rate,
         });
     }
     Ok(result)

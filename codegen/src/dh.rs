@@ -187,7 +187,7 @@ impl Source<'_> {
                 self.file,
                 format!("TOML{}", line.unwrap_or_default()),
                 e.message().to_string(),
-                "a DH table as documented in dynreg_codegen::dh (keys name, convention, angle_unit, products_of_inertia, gravity, [[link]], [payload])",
+                "a DH table as documented in dynreg_codegen::dh (keys name, convention, angle_unit, products_of_inertia, gravity, [[link]], [payload], [tool])",
             )
         })
     }

@@ -378,6 +378,20 @@ fn tool_functions(tool: &ToolSymbolic) -> Vec<GeneratedFunction<'_>> {
             outputs: vec![OutputArray::Vector { name: "a", len: Len::Fixed(6), values: &tool.bias }],
         },
         GeneratedFunction {
+            name: "tool_jacobian_derivative",
+            doc: " `J̇(q, q̇)`, the time derivative of `tool_jacobian` along `q̇` (same rows and columns):\n \
+                  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`."
+                .into(),
+            inputs: &[Q, Qd],
+            graph,
+            outputs: vec![OutputArray::Matrix {
+                name: "jd",
+                rows: Len::Fixed(6),
+                cols: Len::Dof,
+                values: &tool.jacobian_rate,
+            }],
+        },
+        GeneratedFunction {
             name: "tool_jacobian_transpose_times",
             doc: " `Jᵀ w` for a tool wrench `w = [f; n]` (force, moment about the tool origin, base axes):\n \
                   the joint torques that balance it."

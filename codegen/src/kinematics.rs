@@ -64,6 +64,10 @@ pub struct ToolKinematics<T: Real> {
     /// axes, Pinocchio's `LOCAL_WORLD_ALIGNED`); zero for joints that do
     /// not move the frame.
     pub columns: Vec<[T; 6]>,
+    /// Per joint, the time derivative of its column along `q̇`: `J̇`
+    /// column by column (the Slotine–Li-type task-space laws need `J̇ q̇_ref`,
+    /// not only `J̇ q̇`).
+    pub column_rates: Vec<[T; 6]>,
     /// `J̇ q̇ = [a; α]` at `q̈ = 0`: the classical acceleration of the frame
     /// origin and the angular acceleration, so that `ẍ = J q̈ + J̇ q̇`.
     pub bias: [T; 6],
@@ -129,8 +133,8 @@ pub fn tool_kinematics<T: Real>(
         None => (r_off, p_off, zero),
     };
     let mut columns = vec![[T::zero(); 6]; n];
-    let mut bias_linear = zero;
-    let mut bias_angular = zero;
+    let mut column_rates = vec![[T::zero(); 6]; n];
+    let mut bias = [T::zero(); 6];
     let ancestors = frame.body.map_or(Vec::new(), |b| model.ancestors(b));
     for &j in ancestors.iter().rev() {
         let (a, r) = (axis[j], position - pos[j]);
@@ -139,20 +143,23 @@ pub fn tool_kinematics<T: Real>(
         match model.joints[j].kind {
             JointKind::Revolute => {
                 columns[j] = stack(a.cross(&r), a);
-                bias_linear += (a_dot.cross(&r) + a.cross(&(v_t - vel[j]))) * qd[j];
-                bias_angular += a_dot * qd[j];
+                column_rates[j] = stack(a_dot.cross(&r) + a.cross(&(v_t - vel[j])), a_dot);
             }
             JointKind::Prismatic => {
                 columns[j] = stack(a, zero);
-                bias_linear += a_dot * qd[j];
+                column_rates[j] = stack(a_dot, zero);
             }
+        }
+        for (b, rate) in bias.iter_mut().zip(&column_rates[j]) {
+            *b += *rate * qd[j];
         }
     }
     ToolKinematics {
         position,
         rotation,
         columns,
-        bias: stack(bias_linear, bias_angular),
+        column_rates,
+        bias,
     }
 }
 
@@ -171,11 +178,18 @@ pub fn tool_kinematics_in_coordinates(
         &crate::mimic::positions(model, q),
         &crate::mimic::rates(model, qd),
     );
-    let mut columns = vec![[0.0; 6]; model.nq()];
-    for (column, c) in joints.columns.iter().zip(model.coupling()) {
-        for (out, x) in columns[c.coordinate].iter_mut().zip(column) {
-            *out += c.multiplier * x;
+    let fold = |per_joint: &[[f64; 6]]| {
+        let mut folded = vec![[0.0; 6]; model.nq()];
+        for (column, c) in per_joint.iter().zip(model.coupling()) {
+            for (out, x) in folded[c.coordinate].iter_mut().zip(column) {
+                *out += c.multiplier * x;
+            }
         }
+        folded
+    };
+    ToolKinematics {
+        columns: fold(&joints.columns),
+        column_rates: fold(&joints.column_rates),
+        ..joints
     }
-    ToolKinematics { columns, ..joints }
 }

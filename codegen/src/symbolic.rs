@@ -166,6 +166,8 @@ pub struct ToolSymbolic {
     pub jacobian: Vec<Vec<Id>>,
     /// `J̇ q̇` (6).
     pub bias: Vec<Id>,
+    /// `J̇` (6 × coordinates).
+    pub jacobian_rate: Vec<Vec<Id>>,
     /// `Jᵀ w` (coordinates).
     pub jacobian_transpose_w: Vec<Id>,
 }
@@ -184,12 +186,17 @@ pub fn symbolic_tool(
     let built = Graph::build_limited(node_limit, || {
         let (q, qd) = inputs::position_velocity_inputs(model);
         let k = crate::kinematics::tool_kinematics(model, frame, &q, &qd);
-        let mut jacobian = vec![vec![Sym::constant(0.0); nq]; 6];
-        for (column, c) in k.columns.iter().zip(model.coupling()) {
-            for (r, row) in jacobian.iter_mut().enumerate() {
-                row[c.coordinate] += Sym::constant(c.multiplier) * column[r];
+        let fold = |per_joint: &[[Sym; 6]]| {
+            let mut matrix = vec![vec![Sym::constant(0.0); nq]; 6];
+            for (column, c) in per_joint.iter().zip(model.coupling()) {
+                for (r, row) in matrix.iter_mut().enumerate() {
+                    row[c.coordinate] += Sym::constant(c.multiplier) * column[r];
+                }
             }
-        }
+            matrix
+        };
+        let jacobian = fold(&k.columns);
+        let jacobian_rate = fold(&k.column_rates);
         let w = Sym::inputs(Input::W, 6);
         let jtw: Vec<Sym> = (0..nq)
             .map(|c| (0..6).fold(Sym::constant(0.0), |acc, r| acc + jacobian[r][c] * w[r]))
@@ -202,16 +209,18 @@ pub fn symbolic_tool(
                 .collect(),
             jacobian.iter().map(|row| ids(row)).collect(),
             ids(&k.bias),
+            jacobian_rate.iter().map(|row| ids(row)).collect(),
             ids(&jtw),
         )
     });
-    let (graph, (position, rotation, jacobian, bias, jacobian_transpose_w)) = built?;
+    let (graph, (position, rotation, jacobian, bias, jacobian_rate, jacobian_transpose_w)) = built?;
     Ok(ToolSymbolic {
         graph,
         position,
         rotation,
         jacobian,
         bias,
+        jacobian_rate,
         jacobian_transpose_w,
     })
 }

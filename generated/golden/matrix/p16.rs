@@ -11,6 +11,7 @@
 // tool_pose:        2 adds, 6 muls, 1 negs, 4 trig
 // tool_jacobian:    0 adds, 2 muls, 1 negs, 2 trig
 // tool_bias_acceleration: 0 adds, 6 muls, 2 negs, 2 trig
+// tool_jacobian_derivative: 0 adds, 4 muls, 2 negs, 2 trig
 // tool_jacobian_transpose_times: 2 adds, 4 muls, 0 negs, 2 trig
 
 /// Name of the model this code was generated from.
@@ -1168,6 +1169,36 @@ pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6])
     a[3] = 0.0;
     a[4] = 0.0;
     a[5] = 0.0;
+}
+/** `J̇(q, q̇)`, the time derivative of `tool_jacobian` along `q̇` (same rows and columns):
+ the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
+
+ Operation count: 0 adds, 4 muls, 2 negs, 2 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn tool_jacobian_derivative(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    jd: &mut [[f64; DOF]; 6],
+) {
+    let (v7, v8) = libm::sincos(q[0]);
+    let v24 = v8 * 0.5;
+    let v28 = qd[0] * v24;
+    let v31 = -v28;
+    let v25 = v7 * 0.5;
+    let v26 = qd[0] * v25;
+    let v27 = -v26;
+    jd[0][0] = v31;
+    jd[0][1] = 0.0;
+    jd[1][0] = v27;
+    jd[1][1] = 0.0;
+    jd[2][0] = 0.0;
+    jd[2][1] = 0.0;
+    jd[3][0] = 0.0;
+    jd[3][1] = 0.0;
+    jd[4][0] = 0.0;
+    jd[4][1] = 0.0;
+    jd[5][0] = 0.0;
+    jd[5][1] = 0.0;
 }
 /** `Jᵀ w` for a tool wrench `w = [f; n]` (force, moment about the tool origin, base axes):
  the joint torques that balance it.
