@@ -1,5 +1,6 @@
-//! dynreg's `no_std` runtime: the thesis's position controllers on top of
-//! generated dynamics code (thesis Chapters 1 and 2). No allocation, no panics; `f32` and
+//! dynreg's `no_std` runtime: the thesis's position controllers (Chapters 1
+//! and 2) and impedance controllers (Chapter 3) on top of generated dynamics
+//! code. No allocation, no panics; `f32` and
 //! `f64`; every controller is a plain struct with explicit state and a
 //! `step` that takes the measurement, the desired trajectory and the sample
 //! time and returns the torque, or an error value (never NaN torques; the
@@ -12,16 +13,22 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod adaptation;
+pub mod adaptive_impedance_craig;
+pub mod adaptive_impedance_slotine_li;
 pub mod computed_torque;
 pub mod craig;
+pub mod force_filter;
+pub mod impedance;
 pub mod linalg;
 pub mod model;
 pub mod pd;
 pub mod scalar;
 pub mod slotine_li;
 pub mod slotine_li_modified;
+pub mod task_space;
+pub mod tirt;
 
-pub use model::RobotModel;
+pub use model::{RobotModel, ToolModel};
 pub use scalar::Float;
 
 /// Why a control step produced no torque.
@@ -36,6 +43,12 @@ pub enum ControlError {
     SingularMassMatrix,
     /// The computation produced a non-finite value (e.g. diverged estimates).
     NonFiniteOutput,
+    /// The task Jacobian is singular or below the conditioning threshold
+    /// (`task_space`); nothing was changed.
+    NearSingular,
+    /// The orientation error left the range of its form (the thesis's
+    /// [4.7] beyond 90°, `task_space`).
+    OrientationOutOfRange,
 }
 
 /// Joint measurement: positions, velocities and, where available,
@@ -79,6 +92,25 @@ pub(crate) fn check_inputs<S: Float, const N: usize>(
         && all_finite(&d.qdd)
         && dt.is_finite())
     {
+        return Err(ControlError::NonFiniteInput);
+    }
+    if dt <= S::zero() {
+        return Err(ControlError::BadSampleTime);
+    }
+    Ok(())
+}
+
+pub(crate) fn check_task_inputs<S: Float, const N: usize>(
+    m: &Measurement<S, N>,
+    v: &task_space::TaskSample<S>,
+    dt: S,
+) -> Result<(), ControlError> {
+    let acc_ok = m.qdd.as_ref().is_none_or(|a| all_finite(a));
+    let target_ok = all_finite(&v.pose.position)
+        && v.pose.rotation.iter().all(|row| all_finite(row))
+        && all_finite(&v.velocity)
+        && all_finite(&v.acceleration);
+    if !(all_finite(&m.q) && all_finite(&m.qd) && acc_ok && target_ok && dt.is_finite()) {
         return Err(ControlError::NonFiniteInput);
     }
     if dt <= S::zero() {

@@ -123,3 +123,74 @@ macro_rules! impl_robot_model {
         }
     };
 }
+
+/// The task-space functions of a generated module with a tool frame
+/// (`tool_*`): what the impedance controllers of Chapter 3 need.
+pub trait ToolModel<const N: usize, const P: usize>: RobotModel<N, P> {
+    /// Tool origin `p` and rotation `r` (base frame).
+    fn tool_pose(q: &[Self::Scalar; N], p: &mut [Self::Scalar; 3], r: &mut [[Self::Scalar; 3]; 3]);
+    /// Geometric Jacobian, rows `[v; ω]` in base axes.
+    fn tool_jacobian(q: &[Self::Scalar; N], j: &mut [[Self::Scalar; N]; 6]);
+    /// `J̇(q, q̇)` (same layout as the Jacobian).
+    fn tool_jacobian_derivative(
+        q: &[Self::Scalar; N],
+        qd: &[Self::Scalar; N],
+        jd: &mut [[Self::Scalar; N]; 6],
+    );
+    /// `J̇ q̇`: classical acceleration of the tool origin at `q̈ = 0`.
+    fn tool_bias_acceleration(
+        q: &[Self::Scalar; N],
+        qd: &[Self::Scalar; N],
+        a: &mut [Self::Scalar; 6],
+    );
+    /// `Jᵀ w` for a tool wrench `w = [f; n]` (base axes).
+    fn tool_jacobian_transpose_times(
+        q: &[Self::Scalar; N],
+        w: &[Self::Scalar; 6],
+        tau: &mut [Self::Scalar; N],
+    );
+}
+
+/// Implements [`ToolModel`] for a struct that [`impl_robot_model!`] made:
+/// `impl_tool_model!(Puma, dynreg::puma560);`
+#[macro_export]
+macro_rules! impl_tool_model {
+    ($name:ident, $($module:ident)::+) => {
+        impl $crate::model::ToolModel<{ $($module)::+::DOF }, { $($module)::+::NUM_PARAMS }> for $name {
+            fn tool_pose(
+                q: &[Self::Scalar; $($module)::+::DOF],
+                p: &mut [Self::Scalar; 3],
+                r: &mut [[Self::Scalar; 3]; 3],
+            ) {
+                $($module)::+::tool_pose(q, p, r)
+            }
+            fn tool_jacobian(
+                q: &[Self::Scalar; $($module)::+::DOF],
+                j: &mut [[Self::Scalar; $($module)::+::DOF]; 6],
+            ) {
+                $($module)::+::tool_jacobian(q, j)
+            }
+            fn tool_jacobian_derivative(
+                q: &[Self::Scalar; $($module)::+::DOF],
+                qd: &[Self::Scalar; $($module)::+::DOF],
+                jd: &mut [[Self::Scalar; $($module)::+::DOF]; 6],
+            ) {
+                $($module)::+::tool_jacobian_derivative(q, qd, jd)
+            }
+            fn tool_bias_acceleration(
+                q: &[Self::Scalar; $($module)::+::DOF],
+                qd: &[Self::Scalar; $($module)::+::DOF],
+                a: &mut [Self::Scalar; 6],
+            ) {
+                $($module)::+::tool_bias_acceleration(q, qd, a)
+            }
+            fn tool_jacobian_transpose_times(
+                q: &[Self::Scalar; $($module)::+::DOF],
+                w: &[Self::Scalar; 6],
+                tau: &mut [Self::Scalar; $($module)::+::DOF],
+            ) {
+                $($module)::+::tool_jacobian_transpose_times(q, w, tau)
+            }
+        }
+    };
+}

@@ -24,8 +24,16 @@ pub trait Float:
     fn from_f64(x: f64) -> Self;
     /// `√x` (`libm`).
     fn sqrt(self) -> Self;
+    /// `eˣ` (`libm`).
+    fn exp(self) -> Self;
+    /// `atan2(self, x)` (`libm`).
+    fn atan2(self, x: Self) -> Self;
     /// Neither NaN nor infinite.
     fn is_finite(self) -> bool;
+    /// `|x|`.
+    fn abs(self) -> Self {
+        if self < Self::zero() { -self } else { self }
+    }
     /// `min(max(self, lo), hi)`.
     fn clamp_to(self, lo: Self, hi: Self) -> Self {
         if self < lo {
@@ -51,6 +59,12 @@ impl Float for f64 {
     fn sqrt(self) -> Self {
         libm::sqrt(self)
     }
+    fn atan2(self, x: Self) -> Self {
+        libm::atan2(self, x)
+    }
+    fn exp(self) -> Self {
+        libm::exp(self)
+    }
     fn is_finite(self) -> bool {
         f64::is_finite(self)
     }
@@ -68,6 +82,12 @@ impl Float for f32 {
     }
     fn sqrt(self) -> Self {
         libm::sqrtf(self)
+    }
+    fn atan2(self, x: Self) -> Self {
+        libm::atan2f(self, x)
+    }
+    fn exp(self) -> Self {
+        libm::expf(self)
     }
     fn is_finite(self) -> bool {
         f32::is_finite(self)
