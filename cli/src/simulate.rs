@@ -1,11 +1,14 @@
 //! `dynreg simulate`: a thin front end to `dynreg-sim`'s experiments (the
-//! thesis's Chapter 2: case study 2.3.10 and §2.4): CSV, SVG plots and
-//! `summary.json`, whose `"choices"` are the experiment's own fields.
+//! thesis's Chapter 2: case study 2.3.10 and §2.4; Chapter 3: §3.7, §3.8
+//! and the 6-DOF PUMA impedance task): CSV, SVG plots and `summary.json`,
+//! whose `"choices"` are the experiment's own fields.
 
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
+use dynreg_sim::contact_report;
 use dynreg_sim::experiments::case_study::CaseStudy;
+use dynreg_sim::experiments::impedance_wall::ImpedanceWall;
 use dynreg_sim::experiments::puma_payload::PumaPayload;
 use dynreg_sim::report;
 
@@ -16,6 +19,8 @@ pub enum Experiment {
     CaseStudy4dof,
     /// §2.4: PUMA 560 joints 1–3, payload 6 → 6.42 → 6.93 kg; PD, computed torque, adaptive, rate sweep.
     PumaPayload,
+    /// §3.7: 2-DOF arm, ellipse cut by a stiff wall; conventional impedance, Algorithms 3.1 and 3.2 adapting m2.
+    ImpedanceWall,
 }
 
 #[derive(Args)]
@@ -42,22 +47,43 @@ fn parse_noise(text: &str) -> Result<f64, String> {
     }
 }
 
+/// What an experiment produced: joint-space traces or contact traces.
+enum Ran {
+    Joint(dynreg_sim::experiments::Outcome),
+    Contact(dynreg_sim::experiments::task::ContactOutcome),
+}
+
 pub fn run_experiment(args: &SimulateArgs) -> Result<(), String> {
-    let outcome = match args.experiment {
-        Experiment::CaseStudy4dof => CaseStudy {
-            noise_rad: args.noise,
-            seed: args.seed,
-            ..CaseStudy::default()
-        }
-        .run()?,
-        Experiment::PumaPayload => PumaPayload {
-            noise_rad: args.noise,
-            seed: args.seed,
-            ..PumaPayload::default()
-        }
-        .run()?,
+    let ran = match args.experiment {
+        Experiment::CaseStudy4dof => Ran::Joint(
+            CaseStudy {
+                noise_rad: args.noise,
+                seed: args.seed,
+                ..CaseStudy::default()
+            }
+            .run()?,
+        ),
+        Experiment::PumaPayload => Ran::Joint(
+            PumaPayload {
+                noise_rad: args.noise,
+                seed: args.seed,
+                ..PumaPayload::default()
+            }
+            .run()?,
+        ),
+        Experiment::ImpedanceWall => Ran::Contact(
+            ImpedanceWall {
+                seed: args.seed,
+                ..ImpedanceWall::default()
+            }
+            .run()?,
+        ),
     };
-    for line in report::write(&args.out, &outcome)? {
+    let lines = match &ran {
+        Ran::Joint(outcome) => report::write(&args.out, outcome)?,
+        Ran::Contact(outcome) => contact_report::write(&args.out, outcome)?,
+    };
+    for line in lines {
         say!("{line}");
     }
     Ok(())

@@ -159,6 +159,11 @@ impl<S: Float, const M: usize> Tirt<S, M> {
         *self = next;
     }
 
+    /// The committed offset `δ = x_r − x_v` (at the next sample).
+    pub fn offset(&self) -> [S; M] {
+        self.offset
+    }
+
     /// Whether the last committed sample was in contact.
     pub fn in_contact(&self) -> bool {
         self.in_contact

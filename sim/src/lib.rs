@@ -8,17 +8,21 @@
 //! the thesis leaves open, serialised into `summary.json` from the values
 //! the run actually used; [`report`] writes CSV, SVG plots and the summary.
 //!
-//! Designed to grow with the later chapters: several robots, contact
-//! environments and objects carried by several arms add plant types and
-//! experiments beside these, on the same [`run::Trace`] and [`report`].
+//! Chapter 3 adds contact: walls ([`contact`]) acting on the tool point, a
+//! noisy force sensor and the task-space loop ([`contact_run`]) with its
+//! own trace and report.
 
 #![warn(missing_docs)]
 
+pub mod contact;
+pub mod contact_report;
+pub mod contact_run;
 pub mod experiments;
 pub mod models;
 pub mod plant;
 pub mod report;
 pub mod run;
+pub mod task_trajectory;
 pub mod trajectory;
 
 pub use run::{Controller, FnController, Setup, Trace, run};

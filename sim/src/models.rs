@@ -3,8 +3,16 @@
 
 use dynreg_codegen::{LoadOptions, Model, dh};
 
-const SHIPPED: [(&str, &str); 2] = [
+const SHIPPED: [(&str, &str); 4] = [
     ("puma560.toml", include_str!("../../models/puma560.toml")),
+    (
+        "impedance_2dof.toml",
+        include_str!("../../models/impedance_2dof.toml"),
+    ),
+    (
+        "puma_planar_235.toml",
+        include_str!("../../models/puma_planar_235.toml"),
+    ),
     (
         "case_study_4dof.toml",
         include_str!("../../models/case_study_4dof.toml"),

@@ -64,17 +64,33 @@ pub fn rk4(
     tau: &[f64],
     h: f64,
 ) -> Result<(), String> {
+    rk4_with(model, q, qd, h, &|_, _| tau.to_vec())
+}
+
+/// One RK4 step of length `h` under a state-dependent joint torque
+/// `torque(q, q̇)` (actuators plus, e.g., contact forces through `Jᵀ`).
+///
+/// # Errors
+/// As [`acceleration`].
+pub fn rk4_with(
+    model: &Model,
+    q: &mut [f64],
+    qd: &mut [f64],
+    h: f64,
+    torque: &dyn Fn(&[f64], &[f64]) -> Vec<f64>,
+) -> Result<(), String> {
     let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
         a.iter().zip(b).map(|(x, y)| x + s * y).collect()
     };
+    let accel = |q: &[f64], qd: &[f64]| acceleration(model, q, qd, &torque(q, qd));
     let k1v = qd.to_vec();
-    let k1a = acceleration(model, q, qd, tau)?;
+    let k1a = accel(q, qd)?;
     let k2v = add(qd, &k1a, h / 2.0);
-    let k2a = acceleration(model, &add(q, &k1v, h / 2.0), &k2v, tau)?;
+    let k2a = accel(&add(q, &k1v, h / 2.0), &k2v)?;
     let k3v = add(qd, &k2a, h / 2.0);
-    let k3a = acceleration(model, &add(q, &k2v, h / 2.0), &k3v, tau)?;
+    let k3a = accel(&add(q, &k2v, h / 2.0), &k3v)?;
     let k4v = add(qd, &k3a, h);
-    let k4a = acceleration(model, &add(q, &k3v, h), &k4v, tau)?;
+    let k4a = accel(&add(q, &k3v, h), &k4v)?;
     for i in 0..q.len() {
         q[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
         qd[i] += h / 6.0 * (k1a[i] + 2.0 * k2a[i] + 2.0 * k3a[i] + k4a[i]);

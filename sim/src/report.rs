@@ -60,20 +60,35 @@ fn write_csv(path: &Path, traces: &BTreeMap<String, Trace>) -> Result<(), String
     std::fs::write(path, out).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// Line plot of one quantity per controller.
+/// Line plot of one quantity per controller against time.
 fn plot(
     path: &Path,
     title: &str,
     y_label: &str,
     series: &[(String, Vec<(f64, f64)>)],
 ) -> Result<(), String> {
+    plot_xy(path, title, ("t (s)", y_label), series)
+}
+
+/// Line plot of `(x, y)` series with axis labels `(x, y)`.
+pub(crate) fn plot_xy(
+    path: &Path,
+    title: &str,
+    labels: (&str, &str),
+    series: &[(String, Vec<(f64, f64)>)],
+) -> Result<(), String> {
     let root = SVGBackend::new(path, (960, 540)).into_drawing_area();
     let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
     root.fill(&WHITE).map_err(|e| fail(&e))?;
     let points = series.iter().flat_map(|(_, s)| s.iter());
-    let (t_max, y_min, y_max) = points.fold(
-        (0.0f64, f64::INFINITY, f64::NEG_INFINITY),
-        |(t, lo, hi), &(x, y)| (t.max(x), lo.min(y), hi.max(y)),
+    let (x_min, x_max, y_min, y_max) = points.fold(
+        (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ),
+        |(a, b, lo, hi), &(x, y)| (a.min(x), b.max(x), lo.min(y), hi.max(y)),
     );
     let pad = ((y_max - y_min) * 0.05).max(1e-9);
     let mut chart = ChartBuilder::on(&root)
@@ -81,12 +96,12 @@ fn plot(
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(70)
-        .build_cartesian_2d(0.0..t_max.max(1e-9), (y_min - pad)..(y_max + pad))
+        .build_cartesian_2d(x_min..x_max.max(x_min + 1e-9), (y_min - pad)..(y_max + pad))
         .map_err(|e| fail(&e))?;
     chart
         .configure_mesh()
-        .x_desc("t (s)")
-        .y_desc(y_label)
+        .x_desc(labels.0)
+        .y_desc(labels.1)
         .draw()
         .map_err(|e| fail(&e))?;
     for (k, (name, data)) in series.iter().enumerate() {

@@ -1,10 +1,13 @@
-//! The thesis's Chapter 2 experiments (§2.3.10 and §2.4). Each is a struct
+//! The thesis's Chapter 2 experiments (§2.3.10 and §2.4) and Chapter 3
+//! contact experiments (§3.7, §3.8, and the 6-DOF PUMA beyond the thesis). Each is a struct
 //! whose fields are the choices the thesis leaves open; `run` uses those
 //! fields and nothing else, and the [`Outcome`] carries them serialised, so
 //! `summary.json` records exactly what was simulated.
 
 pub mod case_study;
+pub mod impedance_wall;
 pub mod puma_payload;
+pub mod task;
 
 use std::collections::BTreeMap;
 
@@ -17,6 +20,8 @@ use crate::run::{Controller, Trace};
 
 dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560_drive);
 dynreg_runtime::impl_robot_model!(CaseStudy, dynreg::case_study_4dof);
+dynreg_runtime::impl_robot_model!(Impedance2, dynreg::impedance_2dof);
+dynreg_runtime::impl_tool_model!(Impedance2, dynreg::impedance_2dof);
 
 /// What an experiment produced: one trace per controller, the choices it
 /// ran with, and which traces to plot together.
