@@ -21,6 +21,9 @@ registry! {
     case_study_4dof: "case_study_4dof.toml", Ten, F64, Recursive, drive = false, columns = Default;
     /// PUMA 560 joints 2, 3, 5 as a planar arm (Tables 3.1, 3.2).
     puma_planar_235: "puma_planar_235.toml", Ten, F64, Recursive, drive = false, columns = Default;
+    /// The planar PUMA with rotor inertia and viscous friction (Table 3.2),
+    /// the model of the §3.8 experiment.
+    puma_planar_235_drive: "puma_planar_235.toml", Ten, F64, Recursive, drive = true, columns = Default;
     /// A 7-DOF arm with KUKA LBR iiwa-like geometry (benchmarks, tests).
     kuka_like_7dof: "kuka_like_7dof.urdf", Ten, F64, Recursive, drive = false, columns = Default;
     /// A 3-DOF arm with a mimic wrist and a mimic gripper finger (folded:

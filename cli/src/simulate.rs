@@ -9,6 +9,7 @@ use clap::{Args, ValueEnum};
 use dynreg_sim::contact_report;
 use dynreg_sim::experiments::case_study::CaseStudy;
 use dynreg_sim::experiments::impedance_wall::ImpedanceWall;
+use dynreg_sim::experiments::puma_235_contact::Puma235Contact;
 use dynreg_sim::experiments::puma_payload::PumaPayload;
 use dynreg_sim::report;
 
@@ -21,6 +22,9 @@ pub enum Experiment {
     PumaPayload,
     /// §3.7: 2-DOF arm, ellipse cut by a stiff wall; conventional impedance, Algorithms 3.1 and 3.2 adapting m2.
     ImpedanceWall,
+    /// §3.8: PUMA joints 2, 3, 5 as a planar arm, a hard floor on the way back; Algorithm 3.2 estimates the last link's mass from 3 kg.
+    #[value(name = "puma-235-contact")]
+    Puma235Contact,
 }
 
 #[derive(Args)]
@@ -75,6 +79,13 @@ pub fn run_experiment(args: &SimulateArgs) -> Result<(), String> {
             ImpedanceWall {
                 seed: args.seed,
                 ..ImpedanceWall::default()
+            }
+            .run()?,
+        ),
+        Experiment::Puma235Contact => Ran::Contact(
+            Puma235Contact {
+                seed: args.seed,
+                ..Puma235Contact::default()
             }
             .run()?,
         ),

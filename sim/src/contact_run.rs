@@ -11,7 +11,6 @@ use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
 use crate::contact::{Environment, ForceSensor, ToolContact, contact_step};
-use crate::plant;
 
 /// A task-space controller under test.
 pub trait TaskController<const N: usize> {
@@ -36,11 +35,13 @@ pub trait TaskController<const N: usize> {
 }
 
 /// The target impedance of one base axis, for the force the target
-/// prescribes (`F_target = −[m(ẍ − ẍ_v) + b(ẋ − ẋ_v) + k(x − x_v)]`).
+/// prescribes: its spring–damper part `F_target = k(x_v − x) + b(ẋ_v − ẋ)`.
+/// The inertial part `m(ẍ_v − ẍ)` is left out: it is the instantaneous
+/// tool acceleration, which on a light tool is dominated by sensor noise
+/// fed through `Jᵀ F̂` (a 3 N noise moves the planar PUMA's tip by the
+/// equivalent of hundreds of newtons), not by the contact.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct AxisImpedance {
-    /// Target inertia (kg).
-    pub mass: f64,
     /// Target damping (N·s/m).
     pub damping: f64,
     /// Target stiffness (N/m).
@@ -75,8 +76,6 @@ pub struct ContactSetup<'a, const N: usize> {
     pub moment_noise_nm: f64,
     /// Seed of the noise.
     pub seed: u64,
-    /// Smallest effective tool mass (kg), for the integration step.
-    pub min_tool_mass_kg: f64,
 }
 
 /// What a contact run recorded, one entry per control sample.
@@ -94,7 +93,8 @@ pub struct ContactTrace {
     pub force: Vec<[f64; 3]>,
     /// The sensor's force reading (N).
     pub measured_force: Vec<[f64; 3]>,
-    /// The force the target impedance prescribes for the actual motion.
+    /// The force the target impedance's spring and damper prescribe for
+    /// the actual motion ([`AxisImpedance`]).
     pub target_force: Vec<[f64; 3]>,
     /// Whether the tool is inside a wall.
     pub in_contact: Vec<bool>,
@@ -146,11 +146,8 @@ pub fn run_contact<const N: usize>(
     };
     let mut sensor = ForceSensor::new(setup.force_noise_n, setup.moment_noise_nm, setup.seed)?;
     let dt = 1.0 / setup.rate_hz;
-    let max_step = contact_step(
-        setup.environment.max_stiffness(),
-        setup.min_tool_mass_kg,
-        5e-4,
-    );
+    let tool_mass = 0.5 * min_effective_mass(setup.plant, frame, &setup.q0);
+    let max_step = contact_step(setup.environment.max_stiffness(), tool_mass, 5e-4);
     let substeps = (dt / max_step).ceil().max(1.0) as usize;
     let h = dt / substeps as f64;
     let (mut q, mut qd) = (setup.q0.to_vec(), setup.qd0.to_vec());
@@ -177,7 +174,7 @@ pub fn run_contact<const N: usize>(
                 *t = t.clamp(-l, *l);
             }
         }
-        let target_force = prescribed_force(setup, &contact, &q, &qd, &tau, &target)?;
+        let target_force = prescribed_force(setup, frame, &q, &qd, &target);
         record(
             &mut trace,
             t,
@@ -232,34 +229,46 @@ fn record<const N: usize>(
     trace.estimate.push(controller.estimate());
 }
 
-/// `F_target = −[M(ẍ − ẍ_v) + B(ẋ − ẋ_v) + K(x − x_v)]` per target axis,
-/// with `ẍ` the plant's tool acceleration under `tau` and the contact.
+/// `F_target = K(x_v − x) + B(ẋ_v − ẋ)` per target axis ([`AxisImpedance`]).
 fn prescribed_force<const N: usize>(
     setup: &ContactSetup<'_, N>,
-    contact: &ToolContact<'_>,
+    frame: &dynreg_codegen::model::Frame,
     q: &[f64],
     qd: &[f64],
-    tau: &[f64; N],
     target: &TaskSample<f64>,
-) -> Result<[f64; 3], String> {
-    let total: Vec<f64> = tau
-        .iter()
-        .zip(contact.torque(q, qd))
-        .map(|(a, b)| a + b)
-        .collect();
-    let qdd = plant::acceleration(setup.plant, q, qd, &total)?;
-    let k = tool_kinematics_in_coordinates(setup.plant, contact.frame, q, qd);
-    let row = |r: usize, v: &[f64]| k.columns.iter().zip(v).map(|(c, x)| c[r] * x).sum::<f64>();
+) -> [f64; 3] {
+    let k = tool_kinematics_in_coordinates(setup.plant, frame, q, qd);
     let mut force = [0.0; 3];
     for (axis, impedance) in setup.target.iter().enumerate() {
         if let Some(z) = impedance {
             let x = k.position[axis] - target.pose.position[axis];
-            let xd = row(axis, qd) - target.velocity[axis];
-            let xdd = row(axis, &qdd) + k.bias[axis] - target.acceleration[axis];
-            force[axis] = -(z.mass * xdd + z.damping * xd + z.stiffness * x);
+            let xd = k
+                .columns
+                .iter()
+                .zip(qd)
+                .map(|(c, v)| c[axis] * v)
+                .sum::<f64>()
+                - target.velocity[axis];
+            force[axis] = -(z.damping * xd + z.stiffness * x);
         }
     }
-    Ok(force)
+    force
+}
+
+/// The smallest effective mass of the tool point at `q`, `1 / λ_max(J_v H⁻¹ J_vᵀ)`
+/// (kg): it sets the contact's stiffest frequency.
+fn min_effective_mass(plant: &Model, frame: &dynreg_codegen::model::Frame, q: &[f64]) -> f64 {
+    let h = dynreg_codegen::dynamics::mass_matrix(plant, q);
+    let k = tool_kinematics_in_coordinates(plant, frame, q, &vec![0.0; q.len()]);
+    let j = nalgebra::DMatrix::from_fn(3, q.len(), |r, c| k.columns[c][r]);
+    let mobility = h
+        .cholesky()
+        .map(|c| &j * c.inverse() * j.transpose())
+        .map(|m| m.symmetric_eigenvalues().max());
+    match mobility {
+        Some(largest) if largest > 0.0 => 1.0 / largest,
+        _ => 1.0,
+    }
 }
 
 /// `|v|` of a 3-vector.

@@ -61,70 +61,87 @@ impl EllipseWithWall {
     }
 }
 
-/// A joint path by piecewise cubic Hermite interpolation through knots
-/// `(t, q, q̇)`, mapped to the tool: `x_v = L(q)`, `ẋ_v = J q̇`,
-/// `ẍ_v = J q̈ + J̇ q̇` (reachable and away from singularities by design).
-#[derive(Clone, Debug, Serialize)]
-pub struct JointPath {
-    /// Knot times (s), increasing.
-    pub times: Vec<f64>,
-    /// Knot positions.
-    pub positions: Vec<Vec<f64>>,
-    /// Knot velocities.
-    pub velocities: Vec<Vec<f64>>,
+/// Minimum-jerk time scaling `s(τ) = 10τ³ − 15τ⁴ + 6τ⁵` on `[t0, t1]`:
+/// `(s, ṡ, s̈)`, at rest outside.
+pub fn minimum_jerk(t: f64, t0: f64, t1: f64) -> (f64, f64, f64) {
+    let d = t1 - t0;
+    let tau = ((t - t0) / d).clamp(0.0, 1.0);
+    if tau <= 0.0 || tau >= 1.0 {
+        return (tau, 0.0, 0.0);
+    }
+    let (t2, t3) = (tau * tau, tau * tau * tau);
+    (
+        10.0 * t3 - 15.0 * t3 * tau + 6.0 * t3 * t2,
+        (30.0 * t2 - 60.0 * t3 + 30.0 * t2 * t2) / d,
+        (60.0 * tau - 180.0 * t2 + 120.0 * t3) / (d * d),
+    )
 }
 
-impl JointPath {
-    /// `q`, `q̇`, `q̈` at `t` (held at the ends).
-    pub fn joints(&self, t: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-        let last = self.times.len() - 1;
-        let t = t.clamp(self.times[0], self.times[last]);
-        let k = (0..last)
-            .find(|&k| t <= self.times[k + 1])
-            .unwrap_or(last - 1);
-        let h = self.times[k + 1] - self.times[k];
-        let s = (t - self.times[k]) / h;
-        let (p0, p1, v0, v1) = (
-            &self.positions[k],
-            &self.positions[k + 1],
-            &self.velocities[k],
-            &self.velocities[k + 1],
-        );
-        let basis = [
-            (
-                2.0 * s.powi(3) - 3.0 * s * s + 1.0,
-                6.0 * s * s - 6.0 * s,
-                12.0 * s - 6.0,
-            ),
-            (
-                s.powi(3) - 2.0 * s * s + s,
-                3.0 * s * s - 4.0 * s + 1.0,
-                6.0 * s - 4.0,
-            ),
-            (
-                -2.0 * s.powi(3) + 3.0 * s * s,
-                -6.0 * s * s + 6.0 * s,
-                -12.0 * s + 6.0,
-            ),
-            (s.powi(3) - s * s, 3.0 * s * s - 2.0 * s, 6.0 * s - 2.0),
-        ];
-        let n = p0.len();
-        let mut out = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        for i in 0..n {
-            let values = [p0[i], h * v0[i], p1[i], h * v1[i]];
-            for (b, v) in basis.iter().zip(values) {
-                out.0[i] += b.0 * v;
-                out.1[i] += b.1 * v / h;
-                out.2[i] += b.2 * v / (h * h);
-            }
-        }
-        out
-    }
+/// One leg of a planar tool path: a quadratic Bézier curve from `from`
+/// through the pull of `control` to `to`, the tool angle (about z)
+/// interpolated from `angle_from` to `angle_to`, both on a minimum-jerk
+/// time scaling over `[t0, t1]`.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct BezierLeg {
+    /// Start and end time (s).
+    pub time_s: [f64; 2],
+    /// Start point (m).
+    pub from: [f64; 2],
+    /// Control point (m).
+    pub control: [f64; 2],
+    /// End point (m).
+    pub to: [f64; 2],
+    /// Tool angle at the start and the end (rad).
+    pub angle_rad: [f64; 2],
+}
 
-    /// The tool sample of the path at `t`.
-    pub fn at(&self, model: &Model, frame: &Frame, t: f64) -> TaskSample<f64> {
-        let (q, qd, qdd) = self.joints(t);
-        tool_sample(model, frame, &q, &qd, &qdd)
+/// A planar tool path in the x–y plane at height `z`: legs one after the
+/// other, at rest between them.
+#[derive(Clone, Debug, Serialize)]
+pub struct PlanarPath {
+    /// The legs, in time order.
+    pub legs: Vec<BezierLeg>,
+    /// The plane's z (m).
+    pub z_m: f64,
+}
+
+impl PlanarPath {
+    /// `x_v(t)`: position, rotation about z, and their rates.
+    pub fn at(&self, t: f64) -> TaskSample<f64> {
+        let leg = self
+            .legs
+            .iter()
+            .rev()
+            .find(|l| t >= l.time_s[0])
+            .or(self.legs.first())
+            .copied()
+            .unwrap_or(BezierLeg {
+                time_s: [0.0, 1.0],
+                from: [0.0; 2],
+                control: [0.0; 2],
+                to: [0.0; 2],
+                angle_rad: [0.0; 2],
+            });
+        let (s, sd, sdd) = minimum_jerk(t, leg.time_s[0], leg.time_s[1]);
+        let curve = |k: usize| {
+            let (a, b, c) = (leg.from[k], leg.control[k], leg.to[k]);
+            let value = (1.0 - s) * (1.0 - s) * a + 2.0 * s * (1.0 - s) * b + s * s * c;
+            let slope = 2.0 * (1.0 - s) * (b - a) + 2.0 * s * (c - b);
+            let curvature = 2.0 * (a - 2.0 * b + c);
+            (value, slope * sd, curvature * sd * sd + slope * sdd)
+        };
+        let ((x, xd, xdd), (y, yd, ydd)) = (curve(0), curve(1));
+        let [a0, a1] = leg.angle_rad;
+        let angle = a0 + (a1 - a0) * s;
+        let (sin, cos) = angle.sin_cos();
+        TaskSample {
+            pose: Pose {
+                position: [x, y, self.z_m],
+                rotation: [[cos, -sin, 0.0], [sin, cos, 0.0], [0.0, 0.0, 1.0]],
+            },
+            velocity: [xd, yd, 0.0, 0.0, 0.0, (a1 - a0) * sd],
+            acceleration: [xdd, ydd, 0.0, 0.0, 0.0, (a1 - a0) * sdd],
+        }
     }
 }
 
@@ -173,6 +190,7 @@ pub fn inverse_kinematics(
             .collect();
         let e = DVector::from_iterator(rows.len(), rows.iter().map(|&r| full[r]));
         if e.amax() < 1e-10 {
+            wrap_revolute(model, &mut q);
             return Ok(q);
         }
         let j = DMatrix::from_fn(rows.len(), q.len(), |r, c| k.columns[c][rows[r]]);
@@ -185,6 +203,19 @@ pub fn inverse_kinematics(
     Err(format!(
         "inverse kinematics did not converge for {target:?}"
     ))
+}
+
+/// Revolute coordinates into `(−π, π]` (the solution nearest the
+/// interpolation's natural range; the pose is unchanged).
+fn wrap_revolute(model: &Model, q: &mut [f64]) {
+    use std::f64::consts::{PI, TAU};
+    for (joint, c) in model.joints.iter().zip(model.coupling()) {
+        let independent = c.multiplier == 1.0 && c.offset == 0.0;
+        if independent && joint.kind == dynreg_codegen::model::JointKind::Revolute {
+            let x = q[c.coordinate];
+            q[c.coordinate] = x - TAU * ((x + PI) / TAU).ceil() + TAU;
+        }
+    }
 }
 
 /// The joint velocity that gives the tool velocity `velocity` in the task

@@ -203,7 +203,6 @@ impl ImpedanceWall {
             force_noise_n: noise,
             moment_noise_nm: 0.0,
             seed: self.seed,
-            min_tool_mass_kg: 0.5,
         };
         let mut traces = BTreeMap::new();
         let exact = run_contact(
@@ -374,7 +373,6 @@ impl ImpedanceWall {
 
 fn axis(t: &Target) -> AxisImpedance {
     AxisImpedance {
-        mass: t.mass,
         damping: t.damping,
         stiffness: t.stiffness,
     }

@@ -6,6 +6,7 @@
 
 pub mod case_study;
 pub mod impedance_wall;
+pub mod puma_235_contact;
 pub mod puma_payload;
 pub mod task;
 
@@ -22,6 +23,8 @@ dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560_drive);
 dynreg_runtime::impl_robot_model!(CaseStudy, dynreg::case_study_4dof);
 dynreg_runtime::impl_robot_model!(Impedance2, dynreg::impedance_2dof);
 dynreg_runtime::impl_tool_model!(Impedance2, dynreg::impedance_2dof);
+dynreg_runtime::impl_robot_model!(PumaPlanar, dynreg::puma_planar_235_drive);
+dynreg_runtime::impl_tool_model!(PumaPlanar, dynreg::puma_planar_235_drive);
 
 /// What an experiment produced: one trace per controller, the choices it
 /// ran with, and which traces to plot together.
