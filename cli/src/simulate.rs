@@ -10,6 +10,7 @@ use dynreg_sim::contact_report;
 use dynreg_sim::experiments::case_study::CaseStudy;
 use dynreg_sim::experiments::impedance_wall::ImpedanceWall;
 use dynreg_sim::experiments::puma_235_contact::Puma235Contact;
+use dynreg_sim::experiments::puma_impedance::PumaImpedance;
 use dynreg_sim::experiments::puma_payload::PumaPayload;
 use dynreg_sim::report;
 
@@ -25,6 +26,8 @@ pub enum Experiment {
     /// §3.8: PUMA joints 2, 3, 5 as a planar arm, a hard floor on the way back; Algorithm 3.2 estimates the last link's mass from 3 kg.
     #[value(name = "puma-235-contact")]
     Puma235Contact,
+    /// Beyond the thesis: the 6-DOF PUMA 560, 6-D impedance against a tilted plane with friction, unknown payload; Algorithm 3.2 vs conventional.
+    PumaImpedance,
 }
 
 #[derive(Args)]
@@ -86,6 +89,13 @@ pub fn run_experiment(args: &SimulateArgs) -> Result<(), String> {
             Puma235Contact {
                 seed: args.seed,
                 ..Puma235Contact::default()
+            }
+            .run()?,
+        ),
+        Experiment::PumaImpedance => Ran::Contact(
+            PumaImpedance {
+                seed: args.seed,
+                ..PumaImpedance::default()
             }
             .run()?,
         ),

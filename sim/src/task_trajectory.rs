@@ -77,6 +77,15 @@ pub fn minimum_jerk(t: f64, t0: f64, t1: f64) -> (f64, f64, f64) {
     )
 }
 
+/// The leg that has started last at `t` (the first before any has).
+fn active_leg<L: Copy>(legs: &[L], t: f64, start: fn(&L) -> f64) -> Option<L> {
+    legs.iter()
+        .rev()
+        .find(|l| t >= start(l))
+        .or(legs.first())
+        .copied()
+}
+
 /// One leg of a planar tool path: a quadratic Bézier curve from `from`
 /// through the pull of `control` to `to`, the tool angle (about z)
 /// interpolated from `angle_from` to `angle_to`, both on a minimum-jerk
@@ -108,20 +117,13 @@ pub struct PlanarPath {
 impl PlanarPath {
     /// `x_v(t)`: position, rotation about z, and their rates.
     pub fn at(&self, t: f64) -> TaskSample<f64> {
-        let leg = self
-            .legs
-            .iter()
-            .rev()
-            .find(|l| t >= l.time_s[0])
-            .or(self.legs.first())
-            .copied()
-            .unwrap_or(BezierLeg {
-                time_s: [0.0, 1.0],
-                from: [0.0; 2],
-                control: [0.0; 2],
-                to: [0.0; 2],
-                angle_rad: [0.0; 2],
-            });
+        let leg = active_leg(&self.legs, t, |l| l.time_s[0]).unwrap_or(BezierLeg {
+            time_s: [0.0, 1.0],
+            from: [0.0; 2],
+            control: [0.0; 2],
+            to: [0.0; 2],
+            angle_rad: [0.0; 2],
+        });
         let (s, sd, sdd) = minimum_jerk(t, leg.time_s[0], leg.time_s[1]);
         let curve = |k: usize| {
             let (a, b, c) = (leg.from[k], leg.control[k], leg.to[k]);
@@ -145,23 +147,56 @@ impl PlanarPath {
     }
 }
 
-/// The tool's pose, velocity and acceleration for a joint motion.
-pub fn tool_sample(
-    model: &Model,
-    frame: &Frame,
-    q: &[f64],
-    qd: &[f64],
-    qdd: &[f64],
-) -> TaskSample<f64> {
-    let k = tool_kinematics_in_coordinates(model, frame, q, qd);
-    let row = |r: usize, v: &[f64]| k.columns.iter().zip(v).map(|(c, x)| c[r] * x).sum::<f64>();
-    TaskSample {
-        pose: Pose {
-            position: k.position.into(),
-            rotation: std::array::from_fn(|i| std::array::from_fn(|j| k.rotation[(i, j)])),
-        },
-        velocity: std::array::from_fn(|r| row(r, qd)),
-        acceleration: std::array::from_fn(|r| row(r, qdd) + k.bias[r]),
+/// One straight leg of a tool path in space, on a minimum-jerk time
+/// scaling over `[t0, t1]`.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct StraightLeg {
+    /// Start and end time (s).
+    pub time_s: [f64; 2],
+    /// Start point (m).
+    pub from: [f64; 3],
+    /// End point (m).
+    pub to: [f64; 3],
+}
+
+/// A tool path of straight legs at a constant orientation, at rest
+/// between the legs.
+#[derive(Clone, Debug, Serialize)]
+pub struct CartesianPath {
+    /// The legs, in time order.
+    pub legs: Vec<StraightLeg>,
+    /// The tool orientation (row-major).
+    pub rotation: [[f64; 3]; 3],
+}
+
+impl CartesianPath {
+    /// `x_v(t)`.
+    pub fn at(&self, t: f64) -> TaskSample<f64> {
+        let rest = StraightLeg {
+            time_s: [0.0, 1.0],
+            from: [0.0; 3],
+            to: [0.0; 3],
+        };
+        let leg = active_leg(&self.legs, t, |l| l.time_s[0]).unwrap_or(rest);
+        let (s, sd, sdd) = minimum_jerk(t, leg.time_s[0], leg.time_s[1]);
+        let d: [f64; 3] = std::array::from_fn(|k| leg.to[k] - leg.from[k]);
+        TaskSample {
+            pose: Pose {
+                position: std::array::from_fn(|k| leg.from[k] + s * d[k]),
+                rotation: self.rotation,
+            },
+            velocity: [d[0] * sd, d[1] * sd, d[2] * sd, 0.0, 0.0, 0.0],
+            acceleration: [d[0] * sdd, d[1] * sdd, d[2] * sdd, 0.0, 0.0, 0.0],
+        }
+    }
+}
+
+/// The tool's pose at `q`.
+pub fn tool_pose(model: &Model, frame: &Frame, q: &[f64]) -> Pose<f64> {
+    let k = tool_kinematics_in_coordinates(model, frame, q, &vec![0.0; q.len()]);
+    Pose {
+        position: k.position.into(),
+        rotation: std::array::from_fn(|i| std::array::from_fn(|j| k.rotation[(i, j)])),
     }
 }
 

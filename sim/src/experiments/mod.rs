@@ -7,6 +7,7 @@
 pub mod case_study;
 pub mod impedance_wall;
 pub mod puma_235_contact;
+pub mod puma_impedance;
 pub mod puma_payload;
 pub mod task;
 
@@ -20,6 +21,7 @@ use dynreg_runtime::{ControlError, Desired, Measurement, RobotModel};
 use crate::run::{Controller, Trace};
 
 dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560_drive);
+dynreg_runtime::impl_tool_model!(Puma, dynreg::puma560_drive);
 dynreg_runtime::impl_robot_model!(CaseStudy, dynreg::case_study_4dof);
 dynreg_runtime::impl_robot_model!(Impedance2, dynreg::impedance_2dof);
 dynreg_runtime::impl_tool_model!(Impedance2, dynreg::impedance_2dof);
