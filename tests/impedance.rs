@@ -399,7 +399,9 @@ fn tirt6() -> Tirt<f64, 6> {
 fn reference_acceleration(target: &TaskSample<f64>, force: &[f64; 6]) -> DVector<f64> {
     let mass = [5.0, 5.0, 5.0, 0.2, 0.2, 0.2];
     let contact = force.iter().map(|f| f * f).sum::<f64>().sqrt() > 8.0;
-    DVector::from_fn(6, |r, _| target.acceleration[r] - if contact { force[r] / mass[r] } else { 0.0 })
+    DVector::from_fn(6, |r, _| {
+        target.acceleration[r] - if contact { force[r] / mass[r] } else { 0.0 }
+    })
 }
 
 /// Algorithm 3.2's torque and update, written with the generic dynamics and

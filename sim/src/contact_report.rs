@@ -60,6 +60,7 @@ pub fn summary_entry(
         "sustained_contact_force_rms_error_N": rms(sustained.iter().map(|&k| distance(&trace.force[k], &trace.target_force[k]))),
         "max_contact_force_N": trace.force.iter().map(norm3).fold(0.0, f64::max),
         "max_abs_torque_Nm": trace.tau.iter().flatten().fold(0.0f64, |m, t| m.max(t.abs())),
+        "rms_torque_Nm": rms(trace.tau.iter().map(|tau| tau.iter().map(|t| t * t).sum::<f64>().sqrt())),
         "saturated_fraction": saturated as f64 / trace.t.len().max(1) as f64,
         "final_estimates": estimates,
         "estimate_max_deviation_in_contact_pct": max_deviation(trace, &contact, outcome.true_value),
