@@ -6,7 +6,8 @@
 //! left in anything called here: every function of the generated PUMA 560
 //! module (f64 and f32, recursive and closed form, with drive columns, the
 //! tool kinematics) and
-//! the `step` of every `dynreg-runtime` controller, on inputs the
+//! the `step` of every `dynreg-runtime` controller (the task-space ones
+//! with square and damped-least-squares Jacobians), on inputs the
 //! optimiser cannot see (`black_box`). A failed proof is a link error
 //! naming `dynreg_panic_path_reachable`.
 #![no_std]
@@ -16,15 +17,23 @@ use core::hint::black_box;
 use core::panic::PanicInfo;
 
 use dynreg_runtime::adaptation::{Adaptation, unit_point_mass};
+use dynreg_runtime::adaptive_impedance_craig::AdaptiveImpedanceCraig;
+use dynreg_runtime::adaptive_impedance_slotine_li::AdaptiveImpedanceSlotineLi;
 use dynreg_runtime::computed_torque::ComputedTorque;
 use dynreg_runtime::craig::Craig;
+use dynreg_runtime::force_filter::ForceFilter;
+use dynreg_runtime::impedance::{Impedance, TargetImpedance};
 use dynreg_runtime::pd::Pd;
 use dynreg_runtime::slotine_li::SlotineLi;
 use dynreg_runtime::slotine_li_modified::{Law, ModifiedSlotineLi};
-use dynreg_runtime::{Desired, Measurement};
+use dynreg_runtime::task_space::{OrientationError, Pose, TaskSample, TaskSpace};
+use dynreg_runtime::tirt::{DiagonalImpedance, Tirt};
+use dynreg_runtime::{Desired, Float, Measurement};
 
 dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560);
+dynreg_runtime::impl_tool_model!(Puma, dynreg::puma560);
 dynreg_runtime::impl_robot_model!(Puma32, dynreg::puma560_f32);
+dynreg_runtime::impl_tool_model!(Puma32, dynreg::puma560_f32);
 
 unsafe extern "C" {
     /// Defined nowhere: any call that survives optimisation fails the link.
@@ -70,6 +79,8 @@ macro_rules! every_generated_function {
         let w: [$t; 6] = black_box([0.5; 6]);
         m::tool_jacobian_transpose_times(&q, &w, &mut g);
         black_box((&p, &r, &j, &a, &g));
+        m::tool_jacobian_derivative(&q, &qd, &mut j);
+        black_box(&j);
         f64::from(tau[1]) + f64::from(y[1][3]) + f64::from(g[2]) + f64::from(out[5])
     }};
 }
@@ -179,6 +190,93 @@ fn f32_controller_step() -> f32 {
         .map_or(1.0, |t| t[1])
 }
 
+/// Hogan's impedance and Algorithms 3.1 and 3.2 on the PUMA in `S`, with
+/// the task rows `ROWS` (6: LU; fewer: damped least squares) and both
+/// orientation-error forms.
+fn impedance_steps<S: Float, R, const P: usize, const M: usize>(
+    rows: [usize; M],
+    theta: [S; P],
+) -> S
+where
+    R: dynreg_runtime::ToolModel<6, P, Scalar = S>,
+{
+    let v = |x: f64| black_box(S::from_f64(x));
+    let measurement = black_box(Measurement {
+        q: [v(0.1); 6],
+        qd: [v(0.2); 6],
+        qdd: Some([v(0.3); 6]),
+    });
+    let eye = [
+        [v(1.0), v(0.0), v(0.0)],
+        [v(0.0), v(1.0), v(0.0)],
+        [v(0.0), v(0.0), v(1.0)],
+    ];
+    let target = black_box(TaskSample {
+        pose: Pose {
+            position: [v(0.5), v(0.1), v(0.3)],
+            rotation: eye,
+        },
+        velocity: [v(0.1); 6],
+        acceleration: [v(0.2); 6],
+    });
+    let (force, dt) = (black_box([v(5.0); M]), v(0.002));
+    let (Ok(task), Ok(diagonal), Ok(target_impedance), Ok(adaptation)) = (
+        TaskSpace::new(black_box(rows)),
+        DiagonalImpedance::new([v(2.0); M], [v(200.0); M], [v(2000.0); M]),
+        TargetImpedance::diagonal([v(2.0); M], [v(200.0); M], [v(2000.0); M]),
+        Adaptation::new(
+            theta,
+            [[v(0.0)]; P],
+            [v(1.0)],
+            [v(0.5)],
+            [v(0.0)],
+            [v(10.0)],
+        ),
+    ) else {
+        return v(1.0);
+    };
+    let mut task = task;
+    task.orientation = black_box(OrientationError::AxisAngle);
+    let Ok(tirt) = Tirt::new(diagonal, v(8.0), v(4.0)) else {
+        return v(1.0);
+    };
+    let filter = ForceFilter::new(v(0.01)).unwrap_or(ForceFilter::none());
+    let mut sum = v(0.0);
+    let mut add = |r: Result<[S; 6], dynreg_runtime::ControlError>| {
+        sum += r.map_or(v(1.0), |t| t[1]);
+    };
+    let mut hogan = Impedance {
+        target: target_impedance,
+        task,
+        theta,
+        filter,
+        torque_limit: Some([v(50.0); 6]),
+    };
+    add(hogan.step::<R>(&measurement, &force, &target, dt));
+    if let Ok(mut craig) =
+        AdaptiveImpedanceCraig::new(task, tirt, [v(10.0); M], v(2.0), black_box(2), adaptation)
+    {
+        add(craig.step::<R>(&measurement, &force, &target, dt));
+        add(craig.step::<R>(
+            &black_box(Measurement {
+                qdd: None,
+                ..measurement
+            }),
+            &force,
+            &target,
+            dt,
+        ));
+    }
+    task.orientation = black_box(OrientationError::CrossProduct);
+    if let Ok(mut slotine) =
+        AdaptiveImpedanceSlotineLi::new(task, tirt, [v(10.0); M], [v(50.0); M], adaptation)
+    {
+        slotine.filter = filter;
+        add(slotine.step::<R>(&measurement, &force, &target, dt));
+    }
+    sum
+}
+
 extern "C" fn check() -> ! {
     let sum = every_generated_function!(dynreg::puma560, f64)
         + every_generated_function!(dynreg::puma560_f32, f32)
@@ -186,6 +284,12 @@ extern "C" fn check() -> ! {
         + every_generated_function!(dynreg::puma560_closed, f64)
         + closed_form_matrices!(dynreg::puma560_closed)
         + every_controller_step()
-        + f64::from(f32_controller_step());
+        + f64::from(f32_controller_step())
+        + impedance_steps::<f64, Puma, 60, 6>([0, 1, 2, 3, 4, 5], dynreg::puma560::THETA_NOMINAL)
+        + impedance_steps::<f64, Puma, 60, 3>([0, 1, 2], dynreg::puma560::THETA_NOMINAL)
+        + f64::from(impedance_steps::<f32, Puma32, 60, 6>(
+            [0, 1, 2, 3, 4, 5],
+            dynreg::puma560_f32::THETA_NOMINAL,
+        ));
     rt::exit(i32::from(!sum.is_finite()))
 }

@@ -129,23 +129,27 @@ impl<S: Float, const M: usize> TaskSpace<S, M> {
         self.rows
     }
 
-    /// The task rows of a 6-vector.
+    /// The task rows of a 6-vector. (`get` instead of indexing: the rows
+    /// were checked at construction, and this keeps the step panic-free
+    /// without the optimiser having to know it.)
     pub fn select(&self, full: &[S; 6]) -> [S; M] {
-        core::array::from_fn(|k| full[self.rows[k]])
+        core::array::from_fn(|k| full.get(self.rows[k]).copied().unwrap_or(S::zero()))
     }
 
     /// A task vector as a 6-vector (zero in the other rows).
     pub fn expand(&self, task: &[S; M]) -> [S; 6] {
         let mut full = [S::zero(); 6];
-        for (k, &r) in self.rows.iter().enumerate() {
-            full[r] = task[k];
+        for (&r, &value) in self.rows.iter().zip(task) {
+            if let Some(slot) = full.get_mut(r) {
+                *slot = value;
+            }
         }
         full
     }
 
     /// The task rows of a 6 × N matrix.
     pub fn select_rows<const N: usize>(&self, full: &[[S; N]; 6]) -> [[S; N]; M] {
-        core::array::from_fn(|k| full[self.rows[k]])
+        core::array::from_fn(|k| full.get(self.rows[k]).copied().unwrap_or([S::zero(); N]))
     }
 
     /// Pose, task Jacobian and task velocity of the tool of `R` at `q`, `q̇`.
@@ -181,7 +185,7 @@ impl<S: Float, const M: usize> TaskSpace<S, M> {
         };
         Ok(core::array::from_fn(|k| match self.rows[k] {
             r @ 0..3 => actual.position[r] - target.position[r],
-            r => angular[r - 3],
+            r => angular.get(r - 3).copied().unwrap_or(S::zero()),
         }))
     }
 
@@ -197,7 +201,10 @@ impl<S: Float, const M: usize> TaskSpace<S, M> {
         let x = if M == N {
             let square: [[S; M]; M] = core::array::from_fn(|r| core::array::from_fn(|c| j[r][c]));
             let (x, ratio) = lu_solve(&square, b).ok_or(ControlError::NearSingular)?;
-            if !(ratio >= self.min_pivot_ratio) {
+            // A NaN ratio counts as singular.
+            if ratio.partial_cmp(&self.min_pivot_ratio) == Some(core::cmp::Ordering::Less)
+                || !ratio.is_finite()
+            {
                 return Err(ControlError::NearSingular);
             }
             core::array::from_fn(|c| if c < M { x[c] } else { S::zero() })

@@ -180,7 +180,7 @@ impl ToolContact<'_> {
     /// # Errors
     /// As [`plant::acceleration`].
     pub fn step(&self, q: &mut [f64], qd: &mut [f64], tau: &[f64], h: f64) -> Result<(), String> {
-        plant::rk4_with(self.model, q, qd, h, &|q, qd| {
+        plant::rk4_with(self.model, q, qd, h, |q, qd| {
             let contact = self.torque(q, qd);
             tau.iter().zip(&contact).map(|(a, b)| a + b).collect()
         })

@@ -64,7 +64,7 @@ pub fn rk4(
     tau: &[f64],
     h: f64,
 ) -> Result<(), String> {
-    rk4_with(model, q, qd, h, &|_, _| tau.to_vec())
+    rk4_with(model, q, qd, h, |_, _| tau.to_vec())
 }
 
 /// One RK4 step of length `h` under a state-dependent joint torque
@@ -77,7 +77,7 @@ pub fn rk4_with(
     q: &mut [f64],
     qd: &mut [f64],
     h: f64,
-    torque: &dyn Fn(&[f64], &[f64]) -> Vec<f64>,
+    torque: impl Fn(&[f64], &[f64]) -> Vec<f64>,
 ) -> Result<(), String> {
     let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
         a.iter().zip(b).map(|(x, y)| x + s * y).collect()
