@@ -114,24 +114,18 @@ fn write_csv(path: &Path, outcome: &ContactOutcome) -> Result<(), String> {
 }
 
 fn path_series(outcome: &ContactOutcome, names: &[String]) -> Series {
-    let [a, b] = outcome.path_axes;
+    let view = &outcome.path_view;
+    let project = |p: &[f64; 3]| view.project(p);
     let mut series: Series = Vec::new();
     if let Some((first, _)) = names.first().and_then(|n| outcome.traces.get(n)) {
         series.push((
             "virtual x_v".into(),
-            first
-                .virtual_position
-                .iter()
-                .map(|p| (p[a], p[b]))
-                .collect(),
+            first.virtual_position.iter().map(project).collect(),
         ));
     }
     for name in names {
         if let Some((trace, _)) = outcome.traces.get(name) {
-            series.push((
-                name.clone(),
-                trace.position.iter().map(|p| (p[a], p[b])).collect(),
-            ));
+            series.push((name.clone(), trace.position.iter().map(project).collect()));
         }
     }
     let (lo, hi) = series
@@ -140,18 +134,11 @@ fn path_series(outcome: &ContactOutcome, names: &[String]) -> Series {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &(x, y)| {
             (lo.min(x).min(y), hi.max(x).max(y))
         });
+    let reach = (hi - lo).max(1e-3);
     for (k, wall) in outcome.walls.iter().enumerate() {
-        let (n0, n1) = (wall.normal[a], wall.normal[b]);
-        let (p0, p1) = (wall.point[a], wall.point[b]);
-        let reach = (hi - lo).max(1e-3) * 0.25;
-        let (d0, d1) = (-n1, n0);
-        let segment = (0..=20)
-            .map(|i| {
-                let s = reach * (i as f64 / 10.0 - 1.0);
-                (p0 + s * d0, p1 + s * d1)
-            })
-            .collect();
-        series.push((format!("wall {}", k + 1), segment));
+        if let Some(segment) = view.wall_line(wall, reach) {
+            series.push((format!("wall {}", k + 1), segment));
+        }
     }
     series
 }
@@ -183,12 +170,11 @@ fn plots(
     names: &[String],
 ) -> Result<(), String> {
     let name = outcome.name;
-    let [a, b] = outcome.path_axes;
-    let axis = |i: usize| ["x (m)", "y (m)", "z (m)"][i];
+    let labels = &outcome.path_view.labels;
     plot_xy(
         &out.join(format!("{label}_path.svg")),
         &format!("{name}: tool path ({label})"),
-        (axis(a), axis(b)),
+        (labels[0], labels[1]),
         &path_series(outcome, names),
     )?;
     let mut forces = time_series(outcome, names, &|t, k| Some(norm3(&t.force[k])));

@@ -16,7 +16,7 @@ use dynreg_runtime::task_space::TaskSpace;
 use dynreg_runtime::tirt::{DiagonalImpedance, Tirt};
 use serde::Serialize;
 
-use super::task::{ContactOutcome, Task};
+use super::task::{ContactOutcome, PathView, Task};
 use super::{Impedance2 as Arm, choices_json};
 use crate::contact::{Environment, Plane};
 use crate::contact_run::{AxisImpedance, ContactSetup, ContactTrace, run_contact};
@@ -283,7 +283,7 @@ impl ImpedanceWall {
                 ),
             ],
             walls: vec![self.wall.clone()],
-            path_axes: [0, 1],
+            path_view: PathView::xy(),
             orientation_task: false,
             impact_transient_s: self.impact_transient_s,
         })

@@ -16,7 +16,7 @@ use dynreg_runtime::task_space::TaskSpace;
 use dynreg_runtime::tirt::{DiagonalImpedance, Tirt};
 use serde::Serialize;
 
-use super::task::{ContactOutcome, Task};
+use super::task::{ContactOutcome, PathView, Task};
 use super::{PumaPlanar as Arm, choices_json};
 use crate::contact::{Environment, Plane};
 use crate::contact_run::{AxisImpedance, ContactSetup, run_contact};
@@ -234,7 +234,7 @@ impl Puma235Contact {
                 ],
             )],
             walls: environment.planes.clone(),
-            path_axes: [0, 1],
+            path_view: PathView::xy(),
             orientation_task: true,
             impact_transient_s: 0.05,
         })

@@ -16,7 +16,7 @@ use dynreg_runtime::task_space::TaskSpace;
 use dynreg_runtime::tirt::{DiagonalImpedance, Tirt};
 use serde::Serialize;
 
-use super::task::{ContactOutcome, Task};
+use super::task::{ContactOutcome, PathView, Task};
 use super::{Puma, choices_json};
 use crate::contact::{Environment, Plane};
 use crate::contact_run::{AxisImpedance, ContactSetup, run_contact};
@@ -232,8 +232,12 @@ impl PumaImpedance {
                     "conventional_exact_payload".into(),
                 ],
             )],
-            walls: vec![plane],
-            path_axes: [0, 2],
+            walls: vec![plane.clone()],
+            path_view: PathView {
+                origin: plane.point,
+                axes: [slide, normal],
+                labels: ["along the slide (m)", "height above the plane (m)"],
+            },
             orientation_task: true,
             impact_transient_s: 0.05,
         })

@@ -102,11 +102,76 @@ pub struct ContactOutcome {
     pub plots: Vec<(&'static str, Vec<String>)>,
     /// The walls, for the path plot.
     pub walls: Vec<Plane>,
-    /// The two base axes of the path plot (e.g. x, y).
-    pub path_axes: [usize; 2],
+    /// The plane the path plot shows.
+    pub path_view: PathView,
     /// Whether the task has angular rows (orientation error reported).
     pub orientation_task: bool,
     /// Length of the impact transient after each contact onset (s),
     /// excluded from the "sustained contact" figures.
     pub impact_transient_s: f64,
+}
+
+/// The plane of a path plot: an origin and two orthonormal axes (base
+/// frame), with their labels.
+pub struct PathView {
+    /// Origin of the plot plane (m).
+    pub origin: [f64; 3],
+    /// The plot's horizontal and vertical axes (unit, orthogonal).
+    pub axes: [[f64; 3]; 2],
+    /// Axis labels.
+    pub labels: [&'static str; 2],
+}
+
+fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+impl PathView {
+    /// The base x–y plane.
+    pub fn xy() -> Self {
+        PathView {
+            origin: [0.0; 3],
+            axes: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            labels: ["x (m)", "y (m)"],
+        }
+    }
+
+    /// Plot coordinates of a point.
+    pub fn project(&self, p: &[f64; 3]) -> (f64, f64) {
+        let d = [
+            p[0] - self.origin[0],
+            p[1] - self.origin[1],
+            p[2] - self.origin[2],
+        ];
+        (dot(&d, &self.axes[0]), dot(&d, &self.axes[1]))
+    }
+
+    /// Where `wall` cuts the plot plane: a segment of half-length `reach`
+    /// around the point nearest the origin; `None` if the wall is parallel
+    /// to the plot plane.
+    pub fn wall_line(&self, wall: &Plane, reach: f64) -> Option<Vec<(f64, f64)>> {
+        let (nu, nv) = (
+            dot(&self.axes[0], &wall.normal),
+            dot(&self.axes[1], &wall.normal),
+        );
+        let norm2 = nu * nu + nv * nv;
+        if norm2 < 1e-12 {
+            return None;
+        }
+        let offset = [
+            wall.point[0] - self.origin[0],
+            wall.point[1] - self.origin[1],
+            wall.point[2] - self.origin[2],
+        ];
+        let c = dot(&offset, &wall.normal) / norm2;
+        let (u0, v0) = (c * nu, c * nv);
+        let length = norm2.sqrt();
+        let (du, dv) = (-nv / length, nu / length);
+        Some(
+            (0..=20)
+                .map(|i| reach * (f64::from(i) / 10.0 - 1.0))
+                .map(|s| (u0 + s * du, v0 + s * dv))
+                .collect(),
+        )
+    }
 }
