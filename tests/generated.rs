@@ -114,6 +114,30 @@ macro_rules! check_module {
                     .map(|(i, k)| y_sl[i][k])
                     .collect();
                 worst = worst.max(rel_err_slice(&flat_sl, generic_sl.as_slice()));
+                // The fused Slotine–Li kernel against the regressor it sums.
+                let (mut tau_sl, mut yts_sl) = ([0.0; N], [0.0; generated::NUM_PARAMS]);
+                generated::slotine_li_torque_and_transpose_times(
+                    &qa,
+                    &qda,
+                    &qd_ref,
+                    &qdda,
+                    &theta_fused,
+                    &qd_ref,
+                    &mut tau_sl,
+                    &mut yts_sl,
+                );
+                let sl_theta: Vec<f64> = (0..N)
+                    .map(|i| {
+                        (0..generated::NUM_PARAMS)
+                            .map(|k| y_sl[i][k] * theta_fused[k])
+                            .sum()
+                    })
+                    .collect();
+                let sl_t_s: Vec<f64> = (0..generated::NUM_PARAMS)
+                    .map(|k| (0..N).map(|i| y_sl[i][k] * qd_ref[i]).sum())
+                    .collect();
+                worst = worst.max(rel_err_slice(&tau_sl, &sl_theta));
+                worst = worst.max(rel_err_slice(&yts_sl, &sl_t_s));
                 let flat: Vec<f64> = (0..generated::NUM_PARAMS)
                     .flat_map(|k| (0..N).map(move |i| (i, k)))
                     .map(|(i, k)| y[i][k])

@@ -172,7 +172,7 @@ impl Compact {
 /// The Slotine–Li regressor's graph, built apart from the others.
 struct SlotineLi {
     graph: Graph,
-    y: Vec<Vec<Id>>,
+    roots: symbolic::SlotineLiRoots,
 }
 
 /// Every generated function of a module, in emission order.
@@ -231,8 +231,29 @@ fn function_table<'g>(
                 name: "y",
                 rows: Len::Dof,
                 cols: Len::Params,
-                values: &slotine_li.y,
+                values: &slotine_li.roots.y,
             }],
+        },
+        GeneratedFunction {
+            name: "slotine_li_torque_and_transpose_times",
+            doc: " `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the\n \
+                  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of\n \
+                  the Slotine–Li-type laws (Algorithm 3.2)."
+                .into(),
+            inputs: &[Q, Qd, QdRef, QddRef, Theta, S],
+            graph: &slotine_li.graph,
+            outputs: vec![
+                OutputArray::Vector {
+                    name: "tau",
+                    len: Len::Dof,
+                    values: &slotine_li.roots.tau,
+                },
+                OutputArray::Vector {
+                    name: "out",
+                    len: Len::Params,
+                    values: &slotine_li.roots.y_transpose_s,
+                },
+            ],
         },
         GeneratedFunction {
             name: "inverse_dynamics",
@@ -485,11 +506,11 @@ fn module_source_exact(
     let node_limit = options
         .size_budget
         .saturating_mul(symbolic::NODES_PER_OPERATION);
-    let (graph, y) = Graph::build_limited(node_limit, || {
+    let (graph, roots) = Graph::build_limited(node_limit, || {
         symbolic::slotine_li_roots(model, layout, kept)
     })
     .map_err(|nodes| symbolic::over_budget(model, options.form, nodes, options.size_budget))?;
-    let slotine_li = SlotineLi { graph, y };
+    let slotine_li = SlotineLi { graph, roots };
     let tool_frame = model.tool.as_ref().and_then(|name| model.frame(name));
     let tool = tool_frame
         .map(|frame| symbolic::symbolic_tool(model, frame, node_limit))

@@ -290,19 +290,49 @@ pub(crate) fn check_representable(
 }
 
 /// The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)` for the kept columns
-/// (built by the caller in a graph of its own).
-pub(crate) fn slotine_li_roots(model: &Model, layout: ParamLayout, kept: &[usize]) -> Vec<Vec<Id>> {
+/// (built by the caller in a graph of its own), with `Y θ` and `Yᵀ s` from
+/// the same entries (`θ`, `s` inputs): the fused kernel of Algorithm 3.2.
+pub(crate) struct SlotineLiRoots {
+    /// `Y`, row-major, kept columns.
+    pub y: Vec<Vec<Id>>,
+    /// `Y θ`.
+    pub tau: Vec<Id>,
+    /// `Yᵀ s` for the kept columns.
+    pub y_transpose_s: Vec<Id>,
+}
+
+pub(crate) fn slotine_li_roots(
+    model: &Model,
+    layout: ParamLayout,
+    kept: &[usize],
+) -> SlotineLiRoots {
     let n = model.nq();
-    {
-        let (q, qd) = inputs::position_velocity_inputs(model);
-        let qd_ref = mimic::rates(model, &Sym::inputs(Input::QdRef, n));
-        let qdd_ref = mimic::rates(model, &Sym::inputs(Input::QddRef, n));
-        let y = crate::regressor_slotine_li::regressor_slotine_li(
-            model, layout, &q, &qd, &qd_ref, &qdd_ref,
-        );
-        let y = mimic::reduce_rows(model, &y);
-        (0..n)
+    let (q, qd) = inputs::position_velocity_inputs(model);
+    let qd_ref = mimic::rates(model, &Sym::inputs(Input::QdRef, n));
+    let qdd_ref = mimic::rates(model, &Sym::inputs(Input::QddRef, n));
+    let y = crate::regressor_slotine_li::regressor_slotine_li(
+        model, layout, &q, &qd, &qd_ref, &qdd_ref,
+    );
+    let y = mimic::reduce_rows(model, &y);
+    let theta = inputs::theta_inputs(layout.count(model), kept);
+    let s = Sym::inputs(Input::S, n);
+    let zero = || Sym::constant(0.0);
+    let tau = (0..n)
+        .map(|i| {
+            kept.iter()
+                .fold(zero(), |acc, &k| acc + y[(i, k)] * theta[k])
+                .0
+        })
+        .collect();
+    let y_transpose_s = kept
+        .iter()
+        .map(|&k| (0..n).fold(zero(), |acc, i| acc + y[(i, k)] * s[i]).0)
+        .collect();
+    SlotineLiRoots {
+        y: (0..n)
             .map(|i| kept.iter().map(|&k| y[(i, k)].0).collect())
-            .collect()
+            .collect(),
+        tau,
+        y_transpose_s,
     }
 }

@@ -4,6 +4,7 @@
 // regressor:        11 adds, 14 muls, 3 negs, 4 trig
 // regressor_transpose_times: 12 adds, 22 muls, 2 negs, 4 trig
 // slotine_li_regressor: 30 adds, 31 muls, 1 negs, 4 trig
+// slotine_li_torque_and_transpose_times: 43 adds, 52 muls, 1 negs, 4 trig
 // inverse_dynamics: 17 adds, 22 muls, 0 negs, 4 trig
 // gravity:          7 adds, 14 muls, 0 negs, 4 trig
 // regressor_nonzero: 11 adds, 14 muls, 3 negs, 4 trig
@@ -377,6 +378,143 @@ pub fn slotine_li_regressor(
     y[1][17] = 0.0;
     y[1][18] = 0.0;
     y[1][19] = v35;
+}
+/** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
+ Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
+ the Slotine–Li-type laws (Algorithm 3.2).
+
+ Operation count: 43 adds, 52 muls, 1 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn slotine_li_torque_and_transpose_times(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let (v12, v13) = libm::sincos(q[0]);
+    let v17 = v13 * 9.81;
+    let v143 = v17 * theta[1];
+    let v16 = v12 * 9.81;
+    let v144 = v16 * theta[2];
+    let v146 = v143 - v144;
+    let v147 = qdd_ref[0] * theta[9];
+    let v148 = v146 + v147;
+    let (v18, v19) = libm::sincos(q[1]);
+    let v21 = qd[0] * v18;
+    let v25 = qd_ref[0] * v19;
+    let v61 = v21 * v25;
+    let v22 = qd[0] * v19;
+    let v24 = qd_ref[0] * v18;
+    let v62 = v22 * v24;
+    let v63 = v61 - v62;
+    let v64 = v62 - v61;
+    let v66 = v63 + v64;
+    let v70 = 0.5 * v66;
+    let v28 = v16 * v19;
+    let v27 = qdd_ref[0] + v17;
+    let v31 = v18 * v27;
+    let v32 = v28 + v31;
+    let v36 = qd_ref[1] * v22;
+    let v39 = v32 + v36;
+    let v26 = qd_ref[0] + qd_ref[1];
+    let v56 = v22 * v26;
+    let v67 = v56 + v56;
+    let v71 = 0.5 * v67;
+    let v74 = v39 - v71;
+    let v105 = v18 * v74;
+    let v33 = v19 * v27;
+    let v29 = v16 * v18;
+    let v34 = v33 - v29;
+    let v37 = qd_ref[1] * v21;
+    let v40 = v34 - v37;
+    let v57 = v21 * v26;
+    let v69 = v57 + v57;
+    let v73 = 0.5 * v69;
+    let v75 = v40 + v73;
+    let v106 = v19 * v75;
+    let v107 = v105 + v106;
+    let v108 = v70 + v107;
+    let v149 = v108 * theta[10];
+    let v150 = v148 + v149;
+    let v23 = qd[0] + qd[1];
+    let v55 = v23 * v24;
+    let v60 = v55 - v57;
+    let v80 = v57 - v60;
+    let v81 = v55 + v80;
+    let v85 = 0.5 * v81;
+    let v88 = v40 + v85;
+    let v35 = qdd_ref[0] + qdd_ref[1];
+    let v111 = v19 * v35;
+    let v77 = v23 * v26;
+    let v82 = v77 + v77;
+    let v86 = 0.5 * v82;
+    let v109 = v18 * v86;
+    let v112 = v111 - v109;
+    let v113 = v88 + v112;
+    let v151 = v113 * theta[11];
+    let v152 = v150 + v151;
+    let v53 = v23 * v25;
+    let v90 = v53 - v56;
+    let v92 = v56 - v90;
+    let v93 = v53 + v92;
+    let v95 = 0.5 * v93;
+    let v96 = v95 - v39;
+    let v114 = v18 * v35;
+    let v116 = v19 * v86;
+    let v118 = v114 + v116;
+    let v120 = v96 - v118;
+    let v153 = v120 * theta[12];
+    let v154 = v152 + v153;
+    let v155 = v35 * theta[19];
+    let v156 = v154 + v155;
+    let v157 = v70 * theta[10];
+    let v158 = v88 * theta[11];
+    let v159 = v157 + v158;
+    let v160 = v96 * theta[12];
+    let v161 = v159 + v160;
+    let v162 = v155 + v161;
+    let v163 = v17 * s[0];
+    let v164 = v16 * s[0];
+    let v165 = -v164;
+    let v166 = qdd_ref[0] * s[0];
+    let v167 = v108 * s[0];
+    let v168 = v70 * s[1];
+    let v169 = v167 + v168;
+    let v170 = v113 * s[0];
+    let v171 = v88 * s[1];
+    let v172 = v170 + v171;
+    let v173 = v120 * s[0];
+    let v174 = v96 * s[1];
+    let v175 = v173 + v174;
+    let v176 = v35 * s[0];
+    let v177 = v35 * s[1];
+    let v178 = v176 + v177;
+    tau[0] = v156;
+    tau[1] = v162;
+    out[0] = 0.0;
+    out[1] = v163;
+    out[2] = v165;
+    out[3] = 0.0;
+    out[4] = 0.0;
+    out[5] = 0.0;
+    out[6] = 0.0;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[9] = v166;
+    out[10] = v169;
+    out[11] = v172;
+    out[12] = v175;
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = 0.0;
+    out[17] = 0.0;
+    out[18] = 0.0;
+    out[19] = v178;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 

@@ -68,6 +68,10 @@ macro_rules! every_generated_function {
         black_box((&y, &out, &tau, &g));
         m::slotine_li_regressor(&q, &qd, &qd, &qdd, &mut y);
         black_box(&y);
+        m::slotine_li_torque_and_transpose_times(
+            &q, &qd, &qd, &qdd, &theta, &qdd, &mut tau, &mut out,
+        );
+        black_box((&tau, &out));
         let mut compact = [0.0; m::NNZ];
         m::regressor_nonzero(&q, &qd, &qdd, &mut compact);
         m::inverse_dynamics_and_transpose_times(&q, &qd, &qdd, &theta, &qdd, &mut tau, &mut out);

@@ -13,8 +13,9 @@
 //! `V̇ ≤ −(k_d − c)|s|² + δ|s|` [3.35]: `s` is ultimately bounded by
 //! `δ / (k_d − c)`.
 //!
-//! The regressor is formed once (`N × P`) and serves both the torque and
-//! `Yᵀ J⁻¹ s`.
+//! The generated `slotine_li_torque_and_transpose_times` gives `Y θ̂` and
+//! `Yᵀ J⁻¹ s` from one evaluation of the regressor's entries; `Y` is never
+//! written.
 
 use crate::adaptation::Adaptation;
 use crate::force_filter::ForceFilter;
@@ -112,18 +113,16 @@ impl<S: Float, const N: usize, const P: usize, const U: usize, const M: usize>
             core::array::from_fn(|k| xdd_r[k] - self.psi[k] * ed[k] - jd_qd_ref[k]);
         let qdd_ref = self.task.solve(&tool.jacobian, &task_acceleration)?;
         let joint_s = self.task.solve(&tool.jacobian, &s)?;
-        let mut y = [[S::zero(); P]; N];
-        R::slotine_li_regressor(&m.q, &m.qd, &qd_ref, &qdd_ref, &mut y);
         let theta = self.adaptation.theta();
+        let (mut tau, mut yts) = ([S::zero(); N], [S::zero(); P]);
+        R::slotine_li_torque_and_transpose_times(
+            &m.q, &m.qd, &qd_ref, &qdd_ref, &theta, &joint_s, &mut tau, &mut yts,
+        );
         let wrench: [S; M] = core::array::from_fn(|k| force[k] - self.kd[k] * s[k]);
-        let mut tau = [S::zero(); N];
-        R::tool_jacobian_transpose_times(&m.q, &self.task.expand(&wrench), &mut tau);
-        let mut yts = [S::zero(); P];
+        let mut jt_w = [S::zero(); N];
+        R::tool_jacobian_transpose_times(&m.q, &self.task.expand(&wrench), &mut jt_w);
         for i in 0..N {
-            tau[i] += (0..P).fold(S::zero(), |acc, p| acc + y[i][p] * theta[p]);
-            for p in 0..P {
-                yts[p] += y[i][p] * joint_s[i];
-            }
+            tau[i] += jt_w[i];
         }
         let tau = self.adaptation.descend(&yts, dt, tau, &self.torque_limit)?;
         self.tirt.commit(next_tirt);

@@ -30,6 +30,30 @@ pub trait RobotModel<const N: usize, const P: usize> {
         qdd_ref: &[Self::Scalar; N],
         y: &mut [[Self::Scalar; P]; N],
     );
+    /// `τ = Y_SL(q, q̇, q̇_r, q̈_r) θ` and `Y_SLᵀ s` in one evaluation (the
+    /// generated fused kernel; by default from [`RobotModel::slotine_li_regressor`]).
+    #[allow(clippy::too_many_arguments)]
+    fn slotine_li_torque_and_transpose_times(
+        q: &[Self::Scalar; N],
+        qd: &[Self::Scalar; N],
+        qd_ref: &[Self::Scalar; N],
+        qdd_ref: &[Self::Scalar; N],
+        theta: &[Self::Scalar; P],
+        s: &[Self::Scalar; N],
+        tau: &mut [Self::Scalar; N],
+        out: &mut [Self::Scalar; P],
+    ) {
+        let mut y = [[Self::Scalar::zero(); P]; N];
+        Self::slotine_li_regressor(q, qd, qd_ref, qdd_ref, &mut y);
+        *out = [Self::Scalar::zero(); P];
+        for i in 0..N {
+            tau[i] = Self::Scalar::zero();
+            for p in 0..P {
+                tau[i] += y[i][p] * theta[p];
+                out[p] += y[i][p] * s[i];
+            }
+        }
+    }
     /// `τ = Y(q, q̇, q̈) θ`.
     fn inverse_dynamics(
         q: &[Self::Scalar; N],
@@ -100,6 +124,18 @@ macro_rules! impl_robot_model {
                 y: &mut [[Self::Scalar; $($module)::+::NUM_PARAMS]; $($module)::+::DOF],
             ) {
                 $($module)::+::slotine_li_regressor(q, qd, qd_ref, qdd_ref, y)
+            }
+            fn slotine_li_torque_and_transpose_times(
+                q: &[Self::Scalar; $($module)::+::DOF],
+                qd: &[Self::Scalar; $($module)::+::DOF],
+                qd_ref: &[Self::Scalar; $($module)::+::DOF],
+                qdd_ref: &[Self::Scalar; $($module)::+::DOF],
+                theta: &[Self::Scalar; $($module)::+::NUM_PARAMS],
+                s: &[Self::Scalar; $($module)::+::DOF],
+                tau: &mut [Self::Scalar; $($module)::+::DOF],
+                out: &mut [Self::Scalar; $($module)::+::NUM_PARAMS],
+            ) {
+                $($module)::+::slotine_li_torque_and_transpose_times(q, qd, qd_ref, qdd_ref, theta, s, tau, out)
             }
             fn inverse_dynamics(
                 q: &[Self::Scalar; $($module)::+::DOF],

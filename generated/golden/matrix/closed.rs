@@ -4,6 +4,7 @@
 // regressor:        110 adds, 108 muls, 3 negs, 4 trig
 // regressor_transpose_times: 117 adds, 125 muls, 1 negs, 4 trig
 // slotine_li_regressor: 51 adds, 50 muls, 1 negs, 4 trig
+// slotine_li_torque_and_transpose_times: 75 adds, 84 muls, 1 negs, 4 trig
 // inverse_dynamics: 123 adds, 124 muls, 0 negs, 4 trig
 // gravity:          13 adds, 18 muls, 0 negs, 4 trig
 // regressor_nonzero: 110 adds, 108 muls, 3 negs, 4 trig
@@ -855,6 +856,198 @@ pub fn slotine_li_regressor(
     y[1][8] = v144;
     y[1][9] = v147;
     y[1][10] = v39;
+}
+/** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
+ Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
+ the Slotine–Li-type laws (Algorithm 3.2).
+
+ Operation count: 75 adds, 84 muls, 1 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn slotine_li_torque_and_transpose_times(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let (v12, v13) = libm::sincos(q[0]);
+    let v17 = v13 * 9.81;
+    let v185 = v17 * theta[0];
+    let v16 = v12 * 9.81;
+    let v186 = v16 * theta[1];
+    let v188 = v185 - v186;
+    let v189 = qdd_ref[0] * theta[2];
+    let v190 = v188 + v189;
+    let (v18, v19) = libm::sincos(q[1]);
+    let v22 = qd[0] * 0.5;
+    let v23 = v18 * v22;
+    let v26 = qd_ref[0] * 0.5;
+    let v28 = v19 * v26;
+    let v64 = v23 * v28;
+    let v24 = v19 * v22;
+    let v27 = v18 * v26;
+    let v65 = v24 * v27;
+    let v66 = v64 - v65;
+    let v67 = v65 - v64;
+    let v69 = v66 + v67;
+    let v73 = 0.5 * v69;
+    let v32 = v16 * v19;
+    let v30 = qdd_ref[0] * 0.5;
+    let v31 = v17 + v30;
+    let v35 = v18 * v31;
+    let v36 = v32 + v35;
+    let v40 = qd_ref[1] * v24;
+    let v43 = v36 + v40;
+    let v29 = qd_ref[0] + qd_ref[1];
+    let v59 = v24 * v29;
+    let v70 = v59 + v59;
+    let v74 = 0.5 * v70;
+    let v77 = v43 - v74;
+    let v148 = v18 * 0.5;
+    let v150 = v77 * v148;
+    let v37 = v19 * v31;
+    let v33 = v16 * v18;
+    let v38 = v37 - v33;
+    let v41 = qd_ref[1] * v23;
+    let v44 = v38 - v41;
+    let v60 = v23 * v29;
+    let v72 = v60 + v60;
+    let v76 = 0.5 * v72;
+    let v78 = v44 + v76;
+    let v149 = v19 * 0.5;
+    let v151 = v78 * v149;
+    let v152 = v150 + v151;
+    let v153 = v73 + v152;
+    let v191 = v153 * theta[3];
+    let v192 = v190 + v191;
+    let v25 = qd[0] + qd[1];
+    let v58 = v25 * v27;
+    let v63 = v58 - v60;
+    let v83 = v60 - v63;
+    let v84 = v58 + v83;
+    let v88 = 0.5 * v84;
+    let v91 = v44 + v88;
+    let v39 = qdd_ref[0] + qdd_ref[1];
+    let v156 = v39 * v149;
+    let v80 = v25 * v29;
+    let v85 = v80 + v80;
+    let v89 = 0.5 * v85;
+    let v154 = v89 * v148;
+    let v157 = v156 - v154;
+    let v158 = v91 + v157;
+    let v193 = v158 * theta[4];
+    let v194 = v192 + v193;
+    let v56 = v25 * v28;
+    let v93 = v56 - v59;
+    let v95 = v59 - v93;
+    let v96 = v56 + v95;
+    let v98 = 0.5 * v96;
+    let v99 = v98 - v43;
+    let v159 = v39 * v148;
+    let v161 = v89 * v149;
+    let v163 = v159 + v161;
+    let v165 = v99 - v163;
+    let v195 = v165 * theta[5];
+    let v196 = v194 + v195;
+    let v197 = v39 * theta[6];
+    let v198 = v196 + v197;
+    let v111 = v29 * 0.4;
+    let v112 = v28 + v111;
+    let v119 = v23 * v112;
+    let v109 = v25 * 0.4;
+    let v110 = v24 + v109;
+    let v120 = v27 * v110;
+    let v121 = v119 - v120;
+    let v122 = v120 - v119;
+    let v124 = v121 + v122;
+    let v127 = 0.5 * v124;
+    let v113 = v39 * 0.4;
+    let v114 = v44 + v113;
+    let v131 = v76 + v114;
+    let v142 = 0.4 * v131;
+    let v143 = v127 + v142;
+    let v117 = v29 * v110;
+    let v125 = v117 + v117;
+    let v128 = 0.5 * v125;
+    let v130 = v43 - v128;
+    let v166 = v130 * v148;
+    let v167 = v131 * v149;
+    let v168 = v166 + v167;
+    let v169 = v143 + v168;
+    let v199 = v169 * theta[7];
+    let v200 = v198 + v199;
+    let v132 = v88 + v114;
+    let v144 = v113 + v132;
+    let v170 = v144 + v157;
+    let v201 = v170 * theta[8];
+    let v202 = v200 + v201;
+    let v115 = v25 * v112;
+    let v133 = v115 - v117;
+    let v134 = v117 - v133;
+    let v135 = v115 + v134;
+    let v136 = 0.5 * v135;
+    let v137 = v136 - v43;
+    let v145 = v89 * 0.4;
+    let v147 = v137 - v145;
+    let v171 = v147 - v163;
+    let v203 = v171 * theta[9];
+    let v204 = v202 + v203;
+    let v205 = v39 * theta[10];
+    let v206 = v204 + v205;
+    let v207 = v73 * theta[3];
+    let v208 = v91 * theta[4];
+    let v209 = v207 + v208;
+    let v210 = v99 * theta[5];
+    let v211 = v209 + v210;
+    let v212 = v197 + v211;
+    let v213 = v143 * theta[7];
+    let v214 = v212 + v213;
+    let v215 = v144 * theta[8];
+    let v216 = v214 + v215;
+    let v217 = v147 * theta[9];
+    let v218 = v216 + v217;
+    let v219 = v205 + v218;
+    let v220 = v17 * s[0];
+    let v221 = v16 * s[0];
+    let v222 = -v221;
+    let v223 = qdd_ref[0] * s[0];
+    let v224 = v153 * s[0];
+    let v225 = v73 * s[1];
+    let v226 = v224 + v225;
+    let v227 = v158 * s[0];
+    let v228 = v91 * s[1];
+    let v229 = v227 + v228;
+    let v230 = v165 * s[0];
+    let v231 = v99 * s[1];
+    let v232 = v230 + v231;
+    let v233 = v39 * s[0];
+    let v234 = v39 * s[1];
+    let v235 = v233 + v234;
+    let v236 = v169 * s[0];
+    let v237 = v143 * s[1];
+    let v238 = v236 + v237;
+    let v239 = v170 * s[0];
+    let v240 = v144 * s[1];
+    let v241 = v239 + v240;
+    let v242 = v171 * s[0];
+    let v243 = v147 * s[1];
+    let v244 = v242 + v243;
+    tau[0] = v206;
+    tau[1] = v219;
+    out[0] = v220;
+    out[1] = v222;
+    out[2] = v223;
+    out[3] = v226;
+    out[4] = v229;
+    out[5] = v232;
+    out[6] = v235;
+    out[7] = v238;
+    out[8] = v241;
+    out[9] = v244;
+    out[10] = v235;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`.
 

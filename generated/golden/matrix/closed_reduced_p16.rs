@@ -4,6 +4,7 @@
 // regressor:        82 adds, 83 muls, 1 negs, 4 trig
 // regressor_transpose_times: 86 adds, 91 muls, 0 negs, 4 trig
 // slotine_li_regressor: 37 adds, 43 muls, 0 negs, 4 trig
+// slotine_li_torque_and_transpose_times: 49 adds, 59 muls, 0 negs, 4 trig
 // inverse_dynamics: 90 adds, 94 muls, 0 negs, 4 trig
 // gravity:          5 adds, 10 muls, 0 negs, 2 trig
 // regressor_nonzero: 82 adds, 83 muls, 1 negs, 4 trig
@@ -775,6 +776,140 @@ pub fn slotine_li_regressor(
     y[1][2] = v144;
     y[1][3] = v39;
     y[1][4] = v39;
+}
+/** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
+ Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
+ the Slotine–Li-type laws (Algorithm 3.2).
+
+ Operation count: 49 adds, 59 muls, 0 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn slotine_li_torque_and_transpose_times(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let (v18, v19) = libm::sincos(q[1]);
+    let v22 = qd[0] * 0.5;
+    let v23 = v18 * v22;
+    let v26 = qd_ref[0] * 0.5;
+    let v28 = v19 * v26;
+    let v64 = v23 * v28;
+    let v24 = v19 * v22;
+    let v27 = v18 * v26;
+    let v65 = v24 * v27;
+    let v66 = v64 - v65;
+    let v67 = v65 - v64;
+    let v69 = v66 + v67;
+    let v73 = 0.5 * v69;
+    let (v12, v13) = libm::sincos(q[0]);
+    let v16 = v12 * 9.81;
+    let v32 = v16 * v19;
+    let v17 = v13 * 9.81;
+    let v30 = qdd_ref[0] * 0.5;
+    let v31 = v17 + v30;
+    let v35 = v18 * v31;
+    let v36 = v32 + v35;
+    let v40 = qd_ref[1] * v24;
+    let v43 = v36 + v40;
+    let v29 = qd_ref[0] + qd_ref[1];
+    let v59 = v24 * v29;
+    let v70 = v59 + v59;
+    let v74 = 0.5 * v70;
+    let v77 = v43 - v74;
+    let v148 = v18 * 0.5;
+    let v150 = v77 * v148;
+    let v37 = v19 * v31;
+    let v33 = v16 * v18;
+    let v38 = v37 - v33;
+    let v41 = qd_ref[1] * v23;
+    let v44 = v38 - v41;
+    let v60 = v23 * v29;
+    let v72 = v60 + v60;
+    let v76 = 0.5 * v72;
+    let v78 = v44 + v76;
+    let v149 = v19 * 0.5;
+    let v151 = v78 * v149;
+    let v152 = v150 + v151;
+    let v153 = v73 + v152;
+    let v179 = v153 * theta[0];
+    let v111 = v29 * 0.4;
+    let v112 = v28 + v111;
+    let v119 = v23 * v112;
+    let v25 = qd[0] + qd[1];
+    let v109 = v25 * 0.4;
+    let v110 = v24 + v109;
+    let v120 = v27 * v110;
+    let v121 = v119 - v120;
+    let v122 = v120 - v119;
+    let v124 = v121 + v122;
+    let v127 = 0.5 * v124;
+    let v39 = qdd_ref[0] + qdd_ref[1];
+    let v113 = v39 * 0.4;
+    let v114 = v44 + v113;
+    let v131 = v76 + v114;
+    let v142 = 0.4 * v131;
+    let v143 = v127 + v142;
+    let v117 = v29 * v110;
+    let v125 = v117 + v117;
+    let v128 = 0.5 * v125;
+    let v130 = v43 - v128;
+    let v166 = v130 * v148;
+    let v167 = v131 * v149;
+    let v168 = v166 + v167;
+    let v169 = v143 + v168;
+    let v180 = v169 * theta[1];
+    let v181 = v179 + v180;
+    let v58 = v25 * v27;
+    let v63 = v58 - v60;
+    let v83 = v60 - v63;
+    let v84 = v58 + v83;
+    let v88 = 0.5 * v84;
+    let v132 = v88 + v114;
+    let v144 = v113 + v132;
+    let v156 = v39 * v149;
+    let v80 = v25 * v29;
+    let v85 = v80 + v80;
+    let v89 = 0.5 * v85;
+    let v154 = v89 * v148;
+    let v157 = v156 - v154;
+    let v170 = v144 + v157;
+    let v182 = v170 * theta[2];
+    let v183 = v181 + v182;
+    let v184 = v39 * theta[3];
+    let v185 = v183 + v184;
+    let v186 = v39 * theta[4];
+    let v187 = v185 + v186;
+    let v188 = v73 * theta[0];
+    let v189 = v143 * theta[1];
+    let v190 = v188 + v189;
+    let v191 = v144 * theta[2];
+    let v192 = v190 + v191;
+    let v193 = v184 + v192;
+    let v194 = v186 + v193;
+    let v195 = v153 * s[0];
+    let v196 = v73 * s[1];
+    let v197 = v195 + v196;
+    let v198 = v169 * s[0];
+    let v199 = v143 * s[1];
+    let v200 = v198 + v199;
+    let v201 = v170 * s[0];
+    let v202 = v144 * s[1];
+    let v203 = v201 + v202;
+    let v204 = v39 * s[0];
+    let v205 = v39 * s[1];
+    let v206 = v204 + v205;
+    tau[0] = v187;
+    tau[1] = v194;
+    out[0] = v197;
+    out[1] = v200;
+    out[2] = v203;
+    out[3] = v206;
+    out[4] = v206;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`.
 

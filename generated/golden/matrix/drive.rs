@@ -4,6 +4,7 @@
 // regressor:        20 adds, 25 muls, 3 negs, 4 trig, 2 sign
 // regressor_transpose_times: 21 adds, 40 muls, 2 negs, 4 trig, 2 sign
 // slotine_li_regressor: 51 adds, 50 muls, 1 negs, 4 trig, 2 sign
+// slotine_li_torque_and_transpose_times: 81 adds, 95 muls, 1 negs, 4 trig, 2 sign
 // inverse_dynamics: 38 adds, 46 muls, 0 negs, 4 trig, 2 sign
 // gravity:          12 adds, 21 muls, 0 negs, 4 trig
 // regressor_nonzero: 20 adds, 25 muls, 3 negs, 4 trig, 2 sign
@@ -599,6 +600,242 @@ pub fn slotine_li_regressor(
     y[1][33] = qdd_ref[1];
     y[1][34] = qd[1];
     y[1][35] = v173;
+}
+/** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
+ Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
+ the Slotine–Li-type laws (Algorithm 3.2).
+
+ Operation count: 81 adds, 95 muls, 1 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn slotine_li_torque_and_transpose_times(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let (v12, v13) = libm::sincos(q[0]);
+    let v17 = v13 * 9.81;
+    let v212 = v17 * theta[1];
+    let v16 = v12 * 9.81;
+    let v213 = v16 * theta[2];
+    let v215 = v212 - v213;
+    let v216 = qdd_ref[0] * theta[9];
+    let v217 = v215 + v216;
+    let (v18, v19) = libm::sincos(q[1]);
+    let v22 = qd[0] * 0.5;
+    let v23 = v18 * v22;
+    let v26 = qd_ref[0] * 0.5;
+    let v28 = v19 * v26;
+    let v64 = v23 * v28;
+    let v24 = v19 * v22;
+    let v27 = v18 * v26;
+    let v65 = v24 * v27;
+    let v66 = v64 - v65;
+    let v67 = v65 - v64;
+    let v69 = v66 + v67;
+    let v73 = 0.5 * v69;
+    let v32 = v16 * v19;
+    let v30 = qdd_ref[0] * 0.5;
+    let v31 = v17 + v30;
+    let v35 = v18 * v31;
+    let v36 = v32 + v35;
+    let v40 = qd_ref[1] * v24;
+    let v43 = v36 + v40;
+    let v29 = qd_ref[0] + qd_ref[1];
+    let v59 = v24 * v29;
+    let v70 = v59 + v59;
+    let v74 = 0.5 * v70;
+    let v77 = v43 - v74;
+    let v148 = v18 * 0.5;
+    let v150 = v77 * v148;
+    let v37 = v19 * v31;
+    let v33 = v16 * v18;
+    let v38 = v37 - v33;
+    let v41 = qd_ref[1] * v23;
+    let v44 = v38 - v41;
+    let v60 = v23 * v29;
+    let v72 = v60 + v60;
+    let v76 = 0.5 * v72;
+    let v78 = v44 + v76;
+    let v149 = v19 * 0.5;
+    let v151 = v78 * v149;
+    let v152 = v150 + v151;
+    let v153 = v73 + v152;
+    let v218 = v153 * theta[10];
+    let v219 = v217 + v218;
+    let v25 = qd[0] + qd[1];
+    let v58 = v25 * v27;
+    let v63 = v58 - v60;
+    let v83 = v60 - v63;
+    let v84 = v58 + v83;
+    let v88 = 0.5 * v84;
+    let v91 = v44 + v88;
+    let v39 = qdd_ref[0] + qdd_ref[1];
+    let v156 = v39 * v149;
+    let v80 = v25 * v29;
+    let v85 = v80 + v80;
+    let v89 = 0.5 * v85;
+    let v154 = v89 * v148;
+    let v157 = v156 - v154;
+    let v158 = v91 + v157;
+    let v220 = v158 * theta[11];
+    let v221 = v219 + v220;
+    let v56 = v25 * v28;
+    let v93 = v56 - v59;
+    let v95 = v59 - v93;
+    let v96 = v56 + v95;
+    let v98 = 0.5 * v96;
+    let v99 = v98 - v43;
+    let v159 = v39 * v148;
+    let v161 = v89 * v149;
+    let v163 = v159 + v161;
+    let v165 = v99 - v163;
+    let v222 = v165 * theta[12];
+    let v223 = v221 + v222;
+    let v224 = v39 * theta[19];
+    let v225 = v223 + v224;
+    let v111 = v29 * 0.4;
+    let v112 = v28 + v111;
+    let v119 = v23 * v112;
+    let v109 = v25 * 0.4;
+    let v110 = v24 + v109;
+    let v120 = v27 * v110;
+    let v121 = v119 - v120;
+    let v122 = v120 - v119;
+    let v124 = v121 + v122;
+    let v127 = 0.5 * v124;
+    let v113 = v39 * 0.4;
+    let v114 = v44 + v113;
+    let v131 = v76 + v114;
+    let v142 = 0.4 * v131;
+    let v143 = v127 + v142;
+    let v117 = v29 * v110;
+    let v125 = v117 + v117;
+    let v128 = 0.5 * v125;
+    let v130 = v43 - v128;
+    let v166 = v130 * v148;
+    let v167 = v131 * v149;
+    let v168 = v166 + v167;
+    let v169 = v143 + v168;
+    let v226 = v169 * theta[20];
+    let v227 = v225 + v226;
+    let v132 = v88 + v114;
+    let v144 = v113 + v132;
+    let v170 = v144 + v157;
+    let v228 = v170 * theta[21];
+    let v229 = v227 + v228;
+    let v115 = v25 * v112;
+    let v133 = v115 - v117;
+    let v134 = v117 - v133;
+    let v135 = v115 + v134;
+    let v136 = 0.5 * v135;
+    let v137 = v136 - v43;
+    let v145 = v89 * 0.4;
+    let v147 = v137 - v145;
+    let v171 = v147 - v163;
+    let v230 = v171 * theta[22];
+    let v231 = v229 + v230;
+    let v232 = v39 * theta[29];
+    let v233 = v231 + v232;
+    let v234 = qdd_ref[0] * theta[30];
+    let v235 = v233 + v234;
+    let v236 = qd[0] * theta[31];
+    let v237 = v235 + v236;
+    let v172 = sign(qd[0]);
+    let v238 = v172 * theta[32];
+    let v239 = v237 + v238;
+    let v240 = v73 * theta[10];
+    let v241 = v91 * theta[11];
+    let v242 = v240 + v241;
+    let v243 = v99 * theta[12];
+    let v244 = v242 + v243;
+    let v245 = v224 + v244;
+    let v246 = v143 * theta[20];
+    let v247 = v245 + v246;
+    let v248 = v144 * theta[21];
+    let v249 = v247 + v248;
+    let v250 = v147 * theta[22];
+    let v251 = v249 + v250;
+    let v252 = v232 + v251;
+    let v253 = qdd_ref[1] * theta[33];
+    let v254 = v252 + v253;
+    let v255 = qd[1] * theta[34];
+    let v256 = v254 + v255;
+    let v173 = sign(qd[1]);
+    let v257 = v173 * theta[35];
+    let v258 = v256 + v257;
+    let v259 = v17 * s[0];
+    let v260 = v16 * s[0];
+    let v261 = -v260;
+    let v262 = qdd_ref[0] * s[0];
+    let v263 = v153 * s[0];
+    let v264 = v73 * s[1];
+    let v265 = v263 + v264;
+    let v266 = v158 * s[0];
+    let v267 = v91 * s[1];
+    let v268 = v266 + v267;
+    let v269 = v165 * s[0];
+    let v270 = v99 * s[1];
+    let v271 = v269 + v270;
+    let v272 = v39 * s[0];
+    let v273 = v39 * s[1];
+    let v274 = v272 + v273;
+    let v275 = v169 * s[0];
+    let v276 = v143 * s[1];
+    let v277 = v275 + v276;
+    let v278 = v170 * s[0];
+    let v279 = v144 * s[1];
+    let v280 = v278 + v279;
+    let v281 = v171 * s[0];
+    let v282 = v147 * s[1];
+    let v283 = v281 + v282;
+    let v284 = qd[0] * s[0];
+    let v285 = v172 * s[0];
+    let v286 = qdd_ref[1] * s[1];
+    let v287 = qd[1] * s[1];
+    let v288 = v173 * s[1];
+    tau[0] = v239;
+    tau[1] = v258;
+    out[0] = 0.0;
+    out[1] = v259;
+    out[2] = v261;
+    out[3] = 0.0;
+    out[4] = 0.0;
+    out[5] = 0.0;
+    out[6] = 0.0;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[9] = v262;
+    out[10] = v265;
+    out[11] = v268;
+    out[12] = v271;
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = 0.0;
+    out[17] = 0.0;
+    out[18] = 0.0;
+    out[19] = v274;
+    out[20] = v277;
+    out[21] = v280;
+    out[22] = v283;
+    out[23] = 0.0;
+    out[24] = 0.0;
+    out[25] = 0.0;
+    out[26] = 0.0;
+    out[27] = 0.0;
+    out[28] = 0.0;
+    out[29] = v274;
+    out[30] = v262;
+    out[31] = v284;
+    out[32] = v285;
+    out[33] = v286;
+    out[34] = v287;
+    out[35] = v288;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 

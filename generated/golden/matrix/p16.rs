@@ -4,6 +4,7 @@
 // regressor:        20 adds, 25 muls, 3 negs, 4 trig
 // regressor_transpose_times: 21 adds, 35 muls, 2 negs, 4 trig
 // slotine_li_regressor: 51 adds, 50 muls, 1 negs, 4 trig
+// slotine_li_torque_and_transpose_times: 85 adds, 90 muls, 1 negs, 4 trig
 // inverse_dynamics: 38 adds, 46 muls, 0 negs, 4 trig
 // gravity:          12 adds, 21 muls, 0 negs, 4 trig
 // regressor_nonzero: 20 adds, 25 muls, 3 negs, 4 trig
@@ -678,6 +679,251 @@ pub fn slotine_li_regressor(
     y[1][45] = 0.0;
     y[1][46] = 0.0;
     y[1][47] = 0.0;
+}
+/** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
+ Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
+ the Slotine–Li-type laws (Algorithm 3.2).
+
+ Operation count: 85 adds, 90 muls, 1 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn slotine_li_torque_and_transpose_times(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let (v12, v13) = libm::sincos(q[0]);
+    let v17 = v13 * 9.81;
+    let v222 = v17 * theta[1];
+    let v16 = v12 * 9.81;
+    let v223 = v16 * theta[2];
+    let v225 = v222 - v223;
+    let v226 = qdd_ref[0] * theta[4];
+    let v227 = v225 + v226;
+    let v228 = qdd_ref[0] * theta[5];
+    let v229 = v227 + v228;
+    let v230 = qdd_ref[0] * theta[12];
+    let v231 = v229 + v230;
+    let (v18, v19) = libm::sincos(q[1]);
+    let v22 = qd[0] * 0.5;
+    let v23 = v18 * v22;
+    let v26 = qd_ref[0] * 0.5;
+    let v28 = v19 * v26;
+    let v64 = v23 * v28;
+    let v24 = v19 * v22;
+    let v27 = v18 * v26;
+    let v65 = v24 * v27;
+    let v66 = v64 - v65;
+    let v67 = v65 - v64;
+    let v69 = v66 + v67;
+    let v73 = 0.5 * v69;
+    let v32 = v16 * v19;
+    let v30 = qdd_ref[0] * 0.5;
+    let v31 = v17 + v30;
+    let v35 = v18 * v31;
+    let v36 = v32 + v35;
+    let v40 = qd_ref[1] * v24;
+    let v43 = v36 + v40;
+    let v29 = qd_ref[0] + qd_ref[1];
+    let v59 = v24 * v29;
+    let v70 = v59 + v59;
+    let v74 = 0.5 * v70;
+    let v77 = v43 - v74;
+    let v148 = v18 * 0.5;
+    let v150 = v77 * v148;
+    let v37 = v19 * v31;
+    let v33 = v16 * v18;
+    let v38 = v37 - v33;
+    let v41 = qd_ref[1] * v23;
+    let v44 = v38 - v41;
+    let v60 = v23 * v29;
+    let v72 = v60 + v60;
+    let v76 = 0.5 * v72;
+    let v78 = v44 + v76;
+    let v149 = v19 * 0.5;
+    let v151 = v78 * v149;
+    let v152 = v150 + v151;
+    let v153 = v73 + v152;
+    let v232 = v153 * theta[16];
+    let v233 = v231 + v232;
+    let v25 = qd[0] + qd[1];
+    let v58 = v25 * v27;
+    let v63 = v58 - v60;
+    let v83 = v60 - v63;
+    let v84 = v58 + v83;
+    let v88 = 0.5 * v84;
+    let v91 = v44 + v88;
+    let v39 = qdd_ref[0] + qdd_ref[1];
+    let v156 = v39 * v149;
+    let v80 = v25 * v29;
+    let v85 = v80 + v80;
+    let v89 = 0.5 * v85;
+    let v154 = v89 * v148;
+    let v157 = v156 - v154;
+    let v158 = v91 + v157;
+    let v234 = v158 * theta[17];
+    let v235 = v233 + v234;
+    let v56 = v25 * v28;
+    let v93 = v56 - v59;
+    let v95 = v59 - v93;
+    let v96 = v56 + v95;
+    let v98 = 0.5 * v96;
+    let v99 = v98 - v43;
+    let v159 = v39 * v148;
+    let v161 = v89 * v149;
+    let v163 = v159 + v161;
+    let v165 = v99 - v163;
+    let v236 = v165 * theta[18];
+    let v237 = v235 + v236;
+    let v238 = v39 * theta[20];
+    let v239 = v237 + v238;
+    let v240 = v39 * theta[21];
+    let v241 = v239 + v240;
+    let v242 = v39 * theta[28];
+    let v243 = v241 + v242;
+    let v111 = v29 * 0.4;
+    let v112 = v28 + v111;
+    let v119 = v23 * v112;
+    let v109 = v25 * 0.4;
+    let v110 = v24 + v109;
+    let v120 = v27 * v110;
+    let v121 = v119 - v120;
+    let v122 = v120 - v119;
+    let v124 = v121 + v122;
+    let v127 = 0.5 * v124;
+    let v113 = v39 * 0.4;
+    let v114 = v44 + v113;
+    let v131 = v76 + v114;
+    let v142 = 0.4 * v131;
+    let v143 = v127 + v142;
+    let v117 = v29 * v110;
+    let v125 = v117 + v117;
+    let v128 = 0.5 * v125;
+    let v130 = v43 - v128;
+    let v166 = v130 * v148;
+    let v167 = v131 * v149;
+    let v168 = v166 + v167;
+    let v169 = v143 + v168;
+    let v244 = v169 * theta[32];
+    let v245 = v243 + v244;
+    let v132 = v88 + v114;
+    let v144 = v113 + v132;
+    let v170 = v144 + v157;
+    let v246 = v170 * theta[33];
+    let v247 = v245 + v246;
+    let v115 = v25 * v112;
+    let v133 = v115 - v117;
+    let v134 = v117 - v133;
+    let v135 = v115 + v134;
+    let v136 = 0.5 * v135;
+    let v137 = v136 - v43;
+    let v145 = v89 * 0.4;
+    let v147 = v137 - v145;
+    let v171 = v147 - v163;
+    let v248 = v171 * theta[34];
+    let v249 = v247 + v248;
+    let v250 = v39 * theta[36];
+    let v251 = v249 + v250;
+    let v252 = v39 * theta[37];
+    let v253 = v251 + v252;
+    let v254 = v39 * theta[44];
+    let v255 = v253 + v254;
+    let v256 = v73 * theta[16];
+    let v257 = v91 * theta[17];
+    let v258 = v256 + v257;
+    let v259 = v99 * theta[18];
+    let v260 = v258 + v259;
+    let v261 = v238 + v260;
+    let v262 = v240 + v261;
+    let v263 = v242 + v262;
+    let v264 = v143 * theta[32];
+    let v265 = v263 + v264;
+    let v266 = v144 * theta[33];
+    let v267 = v265 + v266;
+    let v268 = v147 * theta[34];
+    let v269 = v267 + v268;
+    let v270 = v250 + v269;
+    let v271 = v252 + v270;
+    let v272 = v254 + v271;
+    let v273 = v17 * s[0];
+    let v274 = v16 * s[0];
+    let v275 = -v274;
+    let v276 = qdd_ref[0] * s[0];
+    let v277 = v153 * s[0];
+    let v278 = v73 * s[1];
+    let v279 = v277 + v278;
+    let v280 = v158 * s[0];
+    let v281 = v91 * s[1];
+    let v282 = v280 + v281;
+    let v283 = v165 * s[0];
+    let v284 = v99 * s[1];
+    let v285 = v283 + v284;
+    let v286 = v39 * s[0];
+    let v287 = v39 * s[1];
+    let v288 = v286 + v287;
+    let v289 = v169 * s[0];
+    let v290 = v143 * s[1];
+    let v291 = v289 + v290;
+    let v292 = v170 * s[0];
+    let v293 = v144 * s[1];
+    let v294 = v292 + v293;
+    let v295 = v171 * s[0];
+    let v296 = v147 * s[1];
+    let v297 = v295 + v296;
+    tau[0] = v255;
+    tau[1] = v272;
+    out[0] = 0.0;
+    out[1] = v273;
+    out[2] = v275;
+    out[3] = 0.0;
+    out[4] = v276;
+    out[5] = v276;
+    out[6] = 0.0;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[9] = 0.0;
+    out[10] = 0.0;
+    out[11] = 0.0;
+    out[12] = v276;
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = v279;
+    out[17] = v282;
+    out[18] = v285;
+    out[19] = 0.0;
+    out[20] = v288;
+    out[21] = v288;
+    out[22] = 0.0;
+    out[23] = 0.0;
+    out[24] = 0.0;
+    out[25] = 0.0;
+    out[26] = 0.0;
+    out[27] = 0.0;
+    out[28] = v288;
+    out[29] = 0.0;
+    out[30] = 0.0;
+    out[31] = 0.0;
+    out[32] = v291;
+    out[33] = v294;
+    out[34] = v297;
+    out[35] = 0.0;
+    out[36] = v288;
+    out[37] = v288;
+    out[38] = 0.0;
+    out[39] = 0.0;
+    out[40] = 0.0;
+    out[41] = 0.0;
+    out[42] = 0.0;
+    out[43] = 0.0;
+    out[44] = v288;
+    out[45] = 0.0;
+    out[46] = 0.0;
+    out[47] = 0.0;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 

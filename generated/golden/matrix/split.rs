@@ -4,6 +4,7 @@
 // regressor:        20 adds, 25 muls, 3 negs, 4 trig
 // regressor_transpose_times: 21 adds, 35 muls, 2 negs, 4 trig
 // slotine_li_regressor: 51 adds, 50 muls, 1 negs, 4 trig
+// slotine_li_torque_and_transpose_times: 75 adds, 84 muls, 1 negs, 4 trig
 // inverse_dynamics: 32 adds, 40 muls, 0 negs, 4 trig
 // gravity:          12 adds, 21 muls, 0 negs, 4 trig
 // regressor_nonzero: 20 adds, 25 muls, 3 negs, 4 trig
@@ -706,6 +707,383 @@ fn slotine_li_regressor_part2(
     scratch[37] = v147;
     let v171 = v147 - scratch[24];
     scratch[32] = v171;
+}
+/** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
+ Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
+ the Slotine–Li-type laws (Algorithm 3.2).
+
+ Operation count: 75 adds, 84 muls, 1 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn slotine_li_torque_and_transpose_times(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let mut scratch = [0.0; 55];
+    slotine_li_torque_and_transpose_times_part0(
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        theta,
+        s,
+        &mut scratch,
+    );
+    slotine_li_torque_and_transpose_times_part1(
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        theta,
+        s,
+        &mut scratch,
+    );
+    slotine_li_torque_and_transpose_times_part2(
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        theta,
+        s,
+        &mut scratch,
+    );
+    slotine_li_torque_and_transpose_times_part3(
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        theta,
+        s,
+        &mut scratch,
+    );
+    slotine_li_torque_and_transpose_times_part4(
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        theta,
+        s,
+        &mut scratch,
+    );
+    tau[0] = scratch[43];
+    tau[1] = scratch[44];
+    out[0] = 0.0;
+    out[1] = scratch[45];
+    out[2] = scratch[46];
+    out[3] = 0.0;
+    out[4] = 0.0;
+    out[5] = 0.0;
+    out[6] = 0.0;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[9] = scratch[47];
+    out[10] = scratch[48];
+    out[11] = scratch[49];
+    out[12] = scratch[50];
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = 0.0;
+    out[17] = 0.0;
+    out[18] = 0.0;
+    out[19] = scratch[51];
+    out[20] = scratch[52];
+    out[21] = scratch[53];
+    out[22] = scratch[54];
+    out[23] = 0.0;
+    out[24] = 0.0;
+    out[25] = 0.0;
+    out[26] = 0.0;
+    out[27] = 0.0;
+    out[28] = 0.0;
+    out[29] = scratch[51];
+}
+///Part 1 of 5 of [`slotine_li_torque_and_transpose_times`].
+#[allow(unused_variables, clippy::all)]
+#[inline(never)]
+fn slotine_li_torque_and_transpose_times_part0(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    scratch: &mut [f64; 55],
+) {
+    let (v12, v13) = libm::sincos(q[0]);
+    let v17 = v13 * 9.81;
+    scratch[32] = v17;
+    let v204 = v17 * theta[1];
+    let v16 = v12 * 9.81;
+    scratch[33] = v16;
+    let v205 = v16 * theta[2];
+    let v207 = v204 - v205;
+    let v208 = qdd_ref[0] * theta[9];
+    let v209 = v207 + v208;
+    scratch[6] = v209;
+    let (v18, v19) = libm::sincos(q[1]);
+    let v22 = qd[0] * 0.5;
+    let v23 = v18 * v22;
+    scratch[0] = v23;
+    scratch[3] = v19;
+    let v26 = qd_ref[0] * 0.5;
+    let v28 = v19 * v26;
+    scratch[9] = v28;
+    let v64 = v23 * v28;
+    let v24 = v19 * v22;
+    scratch[16] = v24;
+    let v27 = v18 * v26;
+    scratch[7] = v27;
+    let v65 = v24 * v27;
+    let v66 = v64 - v65;
+    let v67 = v65 - v64;
+    let v69 = v66 + v67;
+    let v73 = 0.5 * v69;
+    scratch[5] = v73;
+    let v32 = v16 * v19;
+    let v30 = qdd_ref[0] * 0.5;
+    let v31 = v17 + v30;
+    let v35 = v18 * v31;
+    let v36 = v32 + v35;
+    let v40 = qd_ref[1] * v24;
+    let v43 = v36 + v40;
+    scratch[11] = v43;
+    let v29 = qd_ref[0] + qd_ref[1];
+    scratch[2] = v29;
+    let v59 = v24 * v29;
+    scratch[10] = v59;
+    let v70 = v59 + v59;
+    let v74 = 0.5 * v70;
+    let v77 = v43 - v74;
+    let v148 = v18 * 0.5;
+    scratch[8] = v148;
+    let v150 = v77 * v148;
+    scratch[4] = v150;
+    let v37 = v19 * v31;
+    let v33 = v16 * v18;
+    let v38 = v37 - v33;
+    scratch[1] = v38;
+}
+///Part 2 of 5 of [`slotine_li_torque_and_transpose_times`].
+#[allow(unused_variables, clippy::all)]
+#[inline(never)]
+fn slotine_li_torque_and_transpose_times_part1(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    scratch: &mut [f64; 55],
+) {
+    let v41 = qd_ref[1] * scratch[0];
+    let v44 = scratch[1] - v41;
+    scratch[17] = v44;
+    let v60 = scratch[0] * scratch[2];
+    let v72 = v60 + v60;
+    let v76 = 0.5 * v72;
+    scratch[18] = v76;
+    let v78 = v44 + v76;
+    let v149 = scratch[3] * 0.5;
+    scratch[19] = v149;
+    let v151 = v78 * v149;
+    let v152 = scratch[4] + v151;
+    let v153 = scratch[5] + v152;
+    scratch[34] = v153;
+    let v210 = v153 * theta[10];
+    let v211 = scratch[6] + v210;
+    let v25 = qd[0] + qd[1];
+    scratch[15] = v25;
+    let v58 = v25 * scratch[7];
+    let v63 = v58 - v60;
+    let v83 = v60 - v63;
+    let v84 = v58 + v83;
+    let v88 = 0.5 * v84;
+    scratch[20] = v88;
+    let v91 = v44 + v88;
+    scratch[27] = v91;
+    let v39 = qdd_ref[0] + qdd_ref[1];
+    scratch[14] = v39;
+    let v156 = v39 * v149;
+    let v80 = v25 * scratch[2];
+    let v85 = v80 + v80;
+    let v89 = 0.5 * v85;
+    scratch[22] = v89;
+    let v154 = v89 * scratch[8];
+    let v157 = v156 - v154;
+    scratch[21] = v157;
+    let v158 = v91 + v157;
+    scratch[35] = v158;
+    let v212 = v158 * theta[11];
+    let v213 = v211 + v212;
+    scratch[12] = v213;
+    let v56 = v25 * scratch[9];
+    let v93 = v56 - scratch[10];
+    let v95 = scratch[10] - v93;
+    let v96 = v56 + v95;
+    let v98 = 0.5 * v96;
+    let v99 = v98 - scratch[11];
+    scratch[28] = v99;
+    let v159 = v39 * scratch[8];
+    let v161 = v89 * v149;
+    let v163 = v159 + v161;
+    scratch[25] = v163;
+    let v165 = v99 - v163;
+    scratch[36] = v165;
+    let v214 = v165 * theta[12];
+    scratch[13] = v214;
+}
+///Part 3 of 5 of [`slotine_li_torque_and_transpose_times`].
+#[allow(unused_variables, clippy::all)]
+#[inline(never)]
+fn slotine_li_torque_and_transpose_times_part2(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    scratch: &mut [f64; 55],
+) {
+    let v215 = scratch[12] + scratch[13];
+    let v216 = scratch[14] * theta[19];
+    scratch[29] = v216;
+    let v217 = v215 + v216;
+    let v111 = scratch[2] * 0.4;
+    let v112 = scratch[9] + v111;
+    let v119 = scratch[0] * v112;
+    let v109 = scratch[15] * 0.4;
+    let v110 = scratch[16] + v109;
+    let v120 = scratch[7] * v110;
+    let v121 = v119 - v120;
+    let v122 = v120 - v119;
+    let v124 = v121 + v122;
+    let v127 = 0.5 * v124;
+    let v113 = scratch[14] * 0.4;
+    let v114 = scratch[17] + v113;
+    let v131 = scratch[18] + v114;
+    let v142 = 0.4 * v131;
+    let v143 = v127 + v142;
+    scratch[30] = v143;
+    let v117 = scratch[2] * v110;
+    let v125 = v117 + v117;
+    let v128 = 0.5 * v125;
+    let v130 = scratch[11] - v128;
+    let v166 = v130 * scratch[8];
+    let v167 = v131 * scratch[19];
+    let v168 = v166 + v167;
+    let v169 = v143 + v168;
+    scratch[37] = v169;
+    let v218 = v169 * theta[20];
+    let v219 = v217 + v218;
+    let v132 = scratch[20] + v114;
+    let v144 = v113 + v132;
+    scratch[31] = v144;
+    let v170 = v144 + scratch[21];
+    scratch[38] = v170;
+    let v220 = v170 * theta[21];
+    let v221 = v219 + v220;
+    scratch[26] = v221;
+    let v115 = scratch[15] * v112;
+    let v133 = v115 - v117;
+    let v134 = v117 - v133;
+    let v135 = v115 + v134;
+    let v136 = 0.5 * v135;
+    let v137 = v136 - scratch[11];
+    scratch[23] = v137;
+    let v145 = scratch[22] * 0.4;
+    scratch[24] = v145;
+}
+///Part 4 of 5 of [`slotine_li_torque_and_transpose_times`].
+#[allow(unused_variables, clippy::all)]
+#[inline(never)]
+fn slotine_li_torque_and_transpose_times_part3(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    scratch: &mut [f64; 55],
+) {
+    let v147 = scratch[23] - scratch[24];
+    scratch[42] = v147;
+    let v171 = v147 - scratch[25];
+    scratch[41] = v171;
+    let v222 = v171 * theta[22];
+    let v223 = scratch[26] + v222;
+    let v224 = scratch[14] * theta[29];
+    let v225 = v223 + v224;
+    scratch[43] = v225;
+    let v226 = scratch[5] * theta[10];
+    let v227 = scratch[27] * theta[11];
+    let v228 = v226 + v227;
+    let v229 = scratch[28] * theta[12];
+    let v230 = v228 + v229;
+    let v231 = scratch[29] + v230;
+    let v232 = scratch[30] * theta[20];
+    let v233 = v231 + v232;
+    let v234 = scratch[31] * theta[21];
+    let v235 = v233 + v234;
+    let v236 = v147 * theta[22];
+    let v237 = v235 + v236;
+    let v238 = v224 + v237;
+    scratch[44] = v238;
+    let v239 = scratch[32] * s[0];
+    scratch[45] = v239;
+    let v240 = scratch[33] * s[0];
+    let v241 = -v240;
+    scratch[46] = v241;
+    let v242 = qdd_ref[0] * s[0];
+    scratch[47] = v242;
+    let v243 = scratch[34] * s[0];
+    let v244 = scratch[5] * s[1];
+    let v245 = v243 + v244;
+    scratch[48] = v245;
+    let v246 = scratch[35] * s[0];
+    let v247 = scratch[27] * s[1];
+    let v248 = v246 + v247;
+    scratch[49] = v248;
+    let v249 = scratch[36] * s[0];
+    let v250 = scratch[28] * s[1];
+    let v251 = v249 + v250;
+    scratch[50] = v251;
+    let v252 = scratch[14] * s[0];
+    let v253 = scratch[14] * s[1];
+    let v254 = v252 + v253;
+    scratch[51] = v254;
+    let v255 = scratch[37] * s[0];
+    let v256 = scratch[30] * s[1];
+    let v257 = v255 + v256;
+    scratch[52] = v257;
+    let v258 = scratch[38] * s[0];
+    scratch[39] = v258;
+    let v259 = scratch[31] * s[1];
+    scratch[40] = v259;
+}
+///Part 5 of 5 of [`slotine_li_torque_and_transpose_times`].
+#[allow(unused_variables, clippy::all)]
+#[inline(never)]
+fn slotine_li_torque_and_transpose_times_part4(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    scratch: &mut [f64; 55],
+) {
+    let v260 = scratch[39] + scratch[40];
+    scratch[53] = v260;
+    let v261 = scratch[41] * s[0];
+    let v262 = scratch[42] * s[1];
+    let v263 = v261 + v262;
+    scratch[54] = v263;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
