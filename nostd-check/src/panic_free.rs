@@ -281,6 +281,46 @@ where
     sum
 }
 
+/// Algorithms 4.1 (K = 2 and 3) and 4.2 and the baselines on opaque inputs.
+fn load_distribution_steps() -> f64 {
+    use dynreg_runtime::load_distribution::{Problem, Settings};
+    let problem = |k: usize| -> Problem<f64, 3, 6, 6> {
+        Problem {
+            jacobians: black_box([[[0.3 + k as f64; 6]; 6]; 3]),
+            torques: black_box([[1.0; 6]; 3]),
+            bounds: black_box([[50.0; 6]; 3]),
+            load: black_box([20.0; 6]),
+        }
+    };
+    let settings = black_box(Settings {
+        p: 6,
+        epsilon: 1.0,
+        mu: 0.0,
+        tolerance: 1e-9,
+        max_iterations: 30,
+    });
+    let mut sum = 0.0;
+    let mut add = |s: Result<Solution3, dynreg_runtime::load_distribution::DistributionError>| {
+        sum += s.map_or(1.0, |s| s.normalized_max);
+    };
+    type Solution3 = dynreg_runtime::load_distribution::Solution<f64, 3, 6, 6>;
+    add(problem(0).newton(&settings, None));
+    add(problem(1).least_squares());
+    add(problem(2).equal_split());
+    let two = Problem::<f64, 2, 3, 3> {
+        jacobians: black_box([[[0.5; 3]; 3]; 2]),
+        torques: black_box([[1.0; 3]; 2]),
+        bounds: black_box([[50.0; 3]; 2]),
+        load: black_box([20.0; 3]),
+    };
+    let warm = two.newton(&settings, Some(&black_box([[0.5; 3]; 2])));
+    sum += warm.map_or(1.0, |s| s.normalized_max);
+    sum += two
+        .scalar(black_box(6), black_box(Some(0.4)), 1e-9, 40)
+        .map_or(1.0, |s| s.normalized_max);
+    sum
+}
+
 extern "C" fn check() -> ! {
     let sum = every_generated_function!(dynreg::puma560, f64)
         + every_generated_function!(dynreg::puma560_f32, f32)
@@ -288,6 +328,7 @@ extern "C" fn check() -> ! {
         + every_generated_function!(dynreg::puma560_closed, f64)
         + closed_form_matrices!(dynreg::puma560_closed)
         + every_controller_step()
+        + load_distribution_steps()
         + f64::from(f32_controller_step())
         + impedance_steps::<f64, Puma, 60, 6>([0, 1, 2, 3, 4, 5], dynreg::puma560::THETA_NOMINAL)
         + impedance_steps::<f64, Puma, 60, 3>([0, 1, 2], dynreg::puma560::THETA_NOMINAL)

@@ -24,6 +24,8 @@ pub trait Float:
     fn from_f64(x: f64) -> Self;
     /// `√x` (`libm`).
     fn sqrt(self) -> Self;
+    /// The machine epsilon.
+    fn epsilon() -> Self;
     /// `eˣ` (`libm`).
     fn exp(self) -> Self;
     /// `atan2(self, x)` (`libm`).
@@ -65,6 +67,9 @@ impl Float for f64 {
     fn exp(self) -> Self {
         libm::exp(self)
     }
+    fn epsilon() -> Self {
+        f64::EPSILON
+    }
     fn is_finite(self) -> bool {
         f64::is_finite(self)
     }
@@ -88,6 +93,9 @@ impl Float for f32 {
     }
     fn exp(self) -> Self {
         libm::expf(self)
+    }
+    fn epsilon() -> Self {
+        f32::EPSILON
     }
     fn is_finite(self) -> bool {
         f32::is_finite(self)
