@@ -22,6 +22,7 @@ macro_rules! say_inline {
     }};
 }
 
+mod distribute;
 mod eval;
 mod generate;
 mod info;
@@ -62,8 +63,10 @@ enum Command {
     Generate(generate::GenerateArgs),
     /// Generation time, size and operation counts versus DOF (random-like chains and a tree).
     Scale(scale::ScaleArgs),
-    /// The thesis's Chapter 2 experiments in simulation: CSV, SVG plots, summary.json.
+    /// The thesis's experiments in simulation (Chapters 2 and 3): CSV, SVG plots, summary.json.
     Simulate(simulate::SimulateArgs),
+    /// Distribute a load among robots (Algorithms 4.1, 4.2, least squares) for a problem in JSON.
+    Distribute(distribute::DistributeArgs),
 }
 
 /// How to load a model, shared by every subcommand.
@@ -148,6 +151,7 @@ fn main() -> ExitCode {
         Command::Generate(args) => generate::run(&args),
         Command::Scale(args) => scale::run(&args),
         Command::Simulate(args) => simulate::run_experiment(&args),
+        Command::Distribute(args) => distribute::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -322,3 +322,95 @@ fn deep_and_huge_inputs_fail_fast() {
         "{err}"
     );
 }
+
+fn problem_file(dir: &tempfile::TempDir, name: &str, json: &serde_json::Value) -> String {
+    let path = dir.path().join(name);
+    std::fs::write(&path, json.to_string()).unwrap();
+    path.display().to_string()
+}
+
+/// `distribute`: the documented output keys, Σλ = e, τ = p + Jᵀ diag(f) λ
+/// recomputed here from the output, the 2p-norm solution no worse in
+/// |τ̄|∞ than least squares' by more than [4.29]'s factor, and clear errors.
+#[test]
+fn distribute_solves_and_checks_its_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let robots = serde_json::json!([
+        {"jacobian": [[1.0, 0.5, 0.2], [0.3, 1.0, 0.4]], "torque": [10.0, -5.0, 2.0], "bounds": [80.0, 60.0, 30.0]},
+        {"jacobian": [[0.8, 0.2], [0.1, 0.9]], "torque": [3.0, 4.0], "bounds": [70.0, 50.0]},
+        {"jacobian": [[0.5, 0.5], [0.5, -0.5]], "torque": [0.0, 1.0], "bounds": [40.0, 40.0]}
+    ]);
+    let load = [60.0, -45.0];
+    let mut results = Vec::new();
+    for method in ["newton", "least-squares"] {
+        let input = serde_json::json!({"p": 6, "method": method, "load": load, "robots": robots});
+        let (ok, out, err) = dynreg(&[
+            "distribute",
+            &problem_file(&dir, "p.json", &input),
+            "--json",
+        ]);
+        assert!(ok, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        for key in [
+            "lambda",
+            "tau",
+            "normalized_tau_inf",
+            "objective",
+            "iterations",
+            "admissible",
+        ] {
+            assert!(v.get(key).is_some(), "{key} missing: {v}");
+        }
+        for j in 0..2 {
+            let total: f64 = (0..3).map(|k| v["lambda"][k][j].as_f64().unwrap()).sum();
+            assert!((total - 1.0).abs() < 1e-12);
+        }
+        for k in 0..3 {
+            let n = robots[k]["torque"].as_array().unwrap().len();
+            for i in 0..n {
+                let push: f64 = (0..2)
+                    .map(|j| {
+                        robots[k]["jacobian"][j][i].as_f64().unwrap()
+                            * load[j]
+                            * v["lambda"][k][j].as_f64().unwrap()
+                    })
+                    .sum();
+                let tau = robots[k]["torque"][i].as_f64().unwrap() + push;
+                assert!((tau - v["tau"][k][i].as_f64().unwrap()).abs() < 1e-9);
+            }
+        }
+        results.push(v["normalized_tau_inf"].as_f64().unwrap());
+    }
+    assert!(
+        results[0] <= results[1] * 7f64.powf(1.0 / 12.0) * (1.0 + 1e-9),
+        "{results:?}"
+    );
+    for (input, expected) in [
+        (
+            serde_json::json!({"load": [1.0], "robots": [robots[0]]}),
+            "robots: 1",
+        ),
+        (
+            serde_json::json!({"load": load, "robots": [robots[0], {"jacobian": [[1.0]], "torque": [0.0, 1.0], "bounds": [1.0, 1.0]}]}),
+            "robots[1].jacobian",
+        ),
+        (
+            serde_json::json!({"load": load, "robots": [robots[0], {"jacobian": [[1.0, 0.0], [0.0, 1.0]], "torque": [0.0, 1.0], "bounds": [1.0, -2.0]}]}),
+            "not a positive bound",
+        ),
+        (
+            serde_json::json!({"method": "scalar", "load": load, "robots": robots}),
+            "for 2 robots",
+        ),
+        (
+            serde_json::json!({"method": "simplex", "load": load, "robots": robots}),
+            "unknown variant",
+        ),
+    ] {
+        let (ok, _, err) = dynreg(&["distribute", &problem_file(&dir, "bad.json", &input)]);
+        assert!(
+            !ok && err.contains(expected) && err.contains("bad.json"),
+            "{expected}: {err}"
+        );
+    }
+}
