@@ -9,6 +9,7 @@ use clap::{Args, ValueEnum};
 use dynreg_sim::contact_report;
 use dynreg_sim::experiments::case_study::CaseStudy;
 use dynreg_sim::experiments::impedance_wall::ImpedanceWall;
+use dynreg_sim::experiments::load_distribution::LoadDistribution;
 use dynreg_sim::experiments::puma_235_contact::Puma235Contact;
 use dynreg_sim::experiments::puma_impedance::PumaImpedance;
 use dynreg_sim::experiments::puma_payload::PumaPayload;
@@ -28,6 +29,8 @@ pub enum Experiment {
     Puma235Contact,
     /// Beyond the thesis: the 6-DOF PUMA 560, 6-D impedance against a tilted plane with friction, unknown payload; Algorithm 3.2 vs conventional.
     PumaImpedance,
+    /// §4.3.4: two 3-DOF planar arms carry a plate on a half circle; Algorithm 4.1, least squares, Algorithm 4.2, LP optimum, a heavier plate, three arms.
+    LoadDistribution,
 }
 
 #[derive(Args)]
@@ -58,6 +61,8 @@ fn parse_noise(text: &str) -> Result<f64, String> {
 enum Ran {
     Joint(dynreg_sim::experiments::Outcome),
     Contact(dynreg_sim::experiments::task::ContactOutcome),
+    /// Experiments that write their own outputs (load distribution).
+    Written(Vec<String>),
 }
 
 pub fn run_experiment(args: &SimulateArgs) -> Result<(), String> {
@@ -92,6 +97,7 @@ pub fn run_experiment(args: &SimulateArgs) -> Result<(), String> {
             }
             .run()?,
         ),
+        Experiment::LoadDistribution => Ran::Written(LoadDistribution::default().run(&args.out)?),
         Experiment::PumaImpedance => Ran::Contact(
             PumaImpedance {
                 seed: args.seed,
@@ -103,6 +109,7 @@ pub fn run_experiment(args: &SimulateArgs) -> Result<(), String> {
     let lines = match &ran {
         Ran::Joint(outcome) => report::write(&args.out, outcome)?,
         Ran::Contact(outcome) => contact_report::write(&args.out, outcome)?,
+        Ran::Written(lines) => lines.clone(),
     };
     for line in lines {
         say!("{line}");

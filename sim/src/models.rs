@@ -3,7 +3,11 @@
 
 use dynreg_codegen::{LoadOptions, Model, dh};
 
-const SHIPPED: [(&str, &str); 4] = [
+const SHIPPED: [(&str, &str); 5] = [
+    (
+        "planar_3dof.toml",
+        include_str!("../../models/planar_3dof.toml"),
+    ),
     ("puma560.toml", include_str!("../../models/puma560.toml")),
     (
         "impedance_2dof.toml",
