@@ -227,8 +227,11 @@ impl LoadDistribution {
     }
 }
 
-/// The grasp Jacobian (joints → object twist, rows x, y, ω), the arm's own
-/// computed-torque term and its joint positions at one sample.
+/// One arm at one sample: the grasp Jacobian (joints → object twist, rows
+/// x, y, ω), its own computed-torque term and its joint positions.
+type ArmTerms = ([[f64; N]; M], [f64; N], Vec<f64>);
+
+/// [`ArmTerms`] of `arm` holding the plate at `grasp` (relative to its base).
 #[allow(clippy::too_many_arguments)]
 fn arm_terms(
     model: &Model,
@@ -238,7 +241,7 @@ fn arm_terms(
     velocity: [f64; 2],
     acceleration: [f64; 2],
     guess: &[f64],
-) -> Result<([[f64; N]; M], [f64; N], Vec<f64>), String> {
+) -> Result<ArmTerms, String> {
     let (sin, cos) = arm.link3_angle_rad.sin_cos();
     let target = Pose {
         position: [grasp[0], grasp[1], 0.0],
@@ -338,21 +341,21 @@ pub fn lp_optimum<const K: usize>(problem: &Problem<f64, K, N, M>) -> f64 {
         })
         .collect();
     for j in 0..M {
-        let sum: Vec<_> = (0..K).map(|k| (lambda[k][j], 1.0)).collect();
+        let sum: Vec<_> = lambda.iter().map(|robot| (robot[j], 1.0)).collect();
         lp.add_constraint(&sum, ComparisonOp::Eq, 1.0);
     }
-    for k in 0..K {
+    for (k, robot) in lambda.iter().enumerate() {
         for i in 0..N {
             let b = problem.bounds[k][i];
             let coefficient = |j: usize| problem.jacobians[k][j][i] * problem.load[j] / b;
             let c = problem.torques[k][i] / b;
             let upper: Vec<_> = (0..M)
-                .map(|j| (lambda[k][j], coefficient(j)))
+                .map(|j| (robot[j], coefficient(j)))
                 .chain([(t, -1.0)])
                 .collect();
             lp.add_constraint(&upper, ComparisonOp::Le, -c);
             let lower: Vec<_> = (0..M)
-                .map(|j| (lambda[k][j], -coefficient(j)))
+                .map(|j| (robot[j], -coefficient(j)))
                 .chain([(t, -1.0)])
                 .collect();
             lp.add_constraint(&lower, ComparisonOp::Le, c);
