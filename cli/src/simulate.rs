@@ -10,6 +10,7 @@ use dynreg_sim::contact_report;
 use dynreg_sim::experiments::case_study::CaseStudy;
 use dynreg_sim::experiments::impedance_wall::ImpedanceWall;
 use dynreg_sim::experiments::load_distribution::LoadDistribution;
+use dynreg_sim::experiments::load_distribution_3d::LoadDistribution3d;
 use dynreg_sim::experiments::puma_235_contact::Puma235Contact;
 use dynreg_sim::experiments::puma_impedance::PumaImpedance;
 use dynreg_sim::experiments::puma_payload::PumaPayload;
@@ -31,6 +32,9 @@ pub enum Experiment {
     PumaImpedance,
     /// §4.3.4: two 3-DOF planar arms carry a plate on a half circle; Algorithm 4.1, least squares, Algorithm 4.2, LP optimum, a heavier plate, three arms.
     LoadDistribution,
+    /// §4.3.4 non-planar: two 3-DOF PUMA-like arms carry 5 kg along a 3-D path; Algorithm 4.1 with H + 0.02·1.
+    #[value(name = "load-distribution-3d")]
+    LoadDistribution3d,
 }
 
 #[derive(Args)]
@@ -98,6 +102,9 @@ pub fn run_experiment(args: &SimulateArgs) -> Result<(), String> {
             .run()?,
         ),
         Experiment::LoadDistribution => Ran::Written(LoadDistribution::default().run(&args.out)?),
+        Experiment::LoadDistribution3d => {
+            Ran::Written(LoadDistribution3d::default().run(&args.out)?)
+        }
         Experiment::PumaImpedance => Ran::Contact(
             PumaImpedance {
                 seed: args.seed,

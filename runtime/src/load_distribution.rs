@@ -20,7 +20,8 @@
 //! nor underflows in f32 or f64. The threshold ε of Algorithm 4.1: load
 //! components with `|f_j| ≤ ε` are split equally (`1/K`) and removed from
 //! the variables (a zero component always is: it has no effect). The
-//! alternative `H + μ·1` adds `μ` to the diagonal of the scaled Hessian.
+//! alternative `H + μ·1` adds `μ` times the mean diagonal of the Hessian to
+//! its diagonal (relative, because the objective is scaled).
 //! Initial `x = e/K` (the thesis's 0.5 for two robots), or the previous
 //! sample's solution (warm start).
 
@@ -59,7 +60,7 @@ pub struct Settings<S> {
     pub p: u32,
     /// Load components with `|f_j| ≤ ε` are split equally.
     pub epsilon: S,
-    /// `μ` of `H + μ·1` (scaled Hessian; 0: none).
+    /// `μ` of `H + μ·1`, relative to the Hessian's mean diagonal (0: none).
     pub mu: S,
     /// Stop when `|∇v|` (scaled) is below this.
     pub tolerance: S,
@@ -399,9 +400,23 @@ fn derivatives<S: Float, const K: usize, const N: usize, const M: usize>(
             }
         }
     }
+    // H + μ·1 with μ relative to the mean diagonal (the thesis's absolute
+    // 0.02 is in its own units; the objective here is scaled by σ^{2p}).
+    let (mut trace, mut count) = (S::zero(), S::zero());
     for k in 0..last {
         for j in (0..M).filter(|&j| free.free[j]) {
-            hessian[k][j][k][j] += settings.mu;
+            trace += hessian[k][j][k][j];
+            count += S::one();
+        }
+    }
+    let ridge = if count > S::zero() {
+        settings.mu * trace / count
+    } else {
+        S::zero()
+    };
+    for k in 0..last {
+        for j in (0..M).filter(|&j| free.free[j]) {
+            hessian[k][j][k][j] += ridge;
         }
     }
     (gradient, hessian)

@@ -3,7 +3,11 @@
 
 use dynreg_codegen::{LoadOptions, Model, dh};
 
-const SHIPPED: [(&str, &str); 5] = [
+const SHIPPED: [(&str, &str); 6] = [
+    (
+        "puma_like_3dof.toml",
+        include_str!("../../models/puma_like_3dof.toml"),
+    ),
     (
         "planar_3dof.toml",
         include_str!("../../models/planar_3dof.toml"),

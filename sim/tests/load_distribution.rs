@@ -39,3 +39,34 @@ fn load_distribution_reproduces_the_thesis() {
         assert!(dir.path().join(name).exists(), "{name}");
     }
 }
+
+/// The non-planar case: Newton needs two or three iterations per sample
+/// (its first sample included), the 2p-norm optimum is within [4.29]'s
+/// factor of the LP optimum; `H + μ·1` converges more slowly.
+#[test]
+fn load_distribution_3d_converges_in_a_few_iterations() {
+    use dynreg_sim::experiments::load_distribution_3d::LoadDistribution3d;
+    let dir = tempfile::tempdir().unwrap();
+    LoadDistribution3d::default().run(dir.path()).unwrap();
+    let text = std::fs::read_to_string(dir.path().join("summary.json")).unwrap();
+    let summary: Value = serde_json::from_str(&text).unwrap();
+    let newton = &summary["methods"]["algorithm_4_1"];
+    assert_eq!(newton["admissible_fraction"].as_f64(), Some(1.0));
+    assert!(
+        newton["iterations"]["mean"].as_f64().unwrap() < 4.0,
+        "{newton}"
+    );
+    assert!(newton["iterations"]["first"].as_u64().unwrap() <= 6);
+    let bound = 6f64.powf(1.0 / 12.0);
+    assert!(
+        newton["optimality_gap_vs_lp"]["max_where_loaded"]
+            .as_f64()
+            .unwrap()
+            <= bound * (1.0 + 1e-6)
+    );
+    let damped = &summary["methods"]["algorithm_4_1_mu"];
+    assert!(
+        damped["iterations"]["mean"].as_f64().unwrap()
+            > newton["iterations"]["mean"].as_f64().unwrap()
+    );
+}

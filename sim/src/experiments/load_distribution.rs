@@ -26,8 +26,8 @@ use crate::models::shipped;
 use crate::report::plot_xy;
 use crate::task_trajectory::{inverse_kinematics, minimum_jerk};
 
-const N: usize = 3;
-const M: usize = 3;
+pub(crate) const N: usize = 3;
+pub(crate) const M: usize = 3;
 /// Task rows of each arm: x, y and the rotation about z.
 const ROWS: [usize; 3] = [0, 1, 5];
 
@@ -109,14 +109,14 @@ impl Default for LoadDistribution {
 }
 
 /// One sample of a K-arm problem.
-struct Sample<const K: usize> {
-    t: f64,
-    problem: Problem<f64, K, N, M>,
+pub(crate) struct Sample<const K: usize> {
+    pub(crate) t: f64,
+    pub(crate) problem: Problem<f64, K, N, M>,
 }
 
 /// A method's results over the trajectory.
 #[derive(Default)]
-struct Series {
+pub(crate) struct Series {
     t: Vec<f64>,
     normalized_max: Vec<f64>,
     lambda_y: Vec<Vec<f64>>,
@@ -229,7 +229,7 @@ impl LoadDistribution {
 
 /// One arm at one sample: the grasp Jacobian (joints → object twist, rows
 /// x, y, ω), its own computed-torque term and its joint positions.
-type ArmTerms = ([[f64; N]; M], [f64; N], Vec<f64>);
+pub(crate) type ArmTerms = ([[f64; N]; M], [f64; N], Vec<f64>);
 
 /// [`ArmTerms`] of `arm` holding the plate at `grasp` (relative to its base).
 #[allow(clippy::too_many_arguments)]
@@ -291,7 +291,7 @@ fn record<const K: usize>(
     series.lp.push(lp_optimum(&sample.problem));
 }
 
-fn run_method<const K: usize>(
+pub(crate) fn run_method<const K: usize>(
     samples: &[Sample<K>],
     method: impl Fn(
         &Sample<K>,
@@ -312,7 +312,7 @@ fn run_method<const K: usize>(
     Ok(series)
 }
 
-fn run_newton<const K: usize>(
+pub(crate) fn run_newton<const K: usize>(
     samples: &[Sample<K>],
     settings: &Settings<f64>,
 ) -> Result<Series, String> {
@@ -414,7 +414,7 @@ fn summary(series: &Series) -> Value {
 }
 
 /// Plots and summary of the methods.
-fn write_outputs(
+pub(crate) fn write_outputs(
     out: &Path,
     name: &str,
     methods: &BTreeMap<&'static str, Series>,

@@ -7,6 +7,7 @@
 pub mod case_study;
 pub mod impedance_wall;
 pub mod load_distribution;
+pub mod load_distribution_3d;
 pub mod puma_235_contact;
 pub mod puma_impedance;
 pub mod puma_payload;
