@@ -728,3 +728,49 @@ fn algorithm_3_2_in_f32_agrees_with_f64() {
         }
     }
 }
+
+/// [4.10]: the twist by finite difference of two poses reproduces a
+/// constant twist exactly (angular part by the rotation logarithm).
+#[test]
+fn twist_by_difference_recovers_a_constant_twist() {
+    use dynreg_runtime::task_space::twist_by_difference;
+    let mut rng = StdRng::seed_from_u64(61);
+    for _ in 0..100 {
+        let start = random_rotation(&mut rng, std::f64::consts::PI);
+        let omega = Vector3::new(
+            rng.random_range(-2.0..2.0),
+            rng.random_range(-2.0..2.0),
+            rng.random_range(-2.0..2.0),
+        );
+        let v = [
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        ];
+        let dt = 0.005;
+        let p0 = [0.1, 0.2, 0.3];
+        let previous = Pose {
+            position: p0,
+            rotation: rows(start.matrix()),
+        };
+        let turned = Rotation3::from_scaled_axis(omega * dt) * start;
+        let current = Pose {
+            position: std::array::from_fn(|k| p0[k] + v[k] * dt),
+            rotation: rows(turned.matrix()),
+        };
+        let twist = twist_by_difference(&previous, &current, dt).unwrap();
+        let expected = [v[0], v[1], v[2], omega.x, omega.y, omega.z];
+        assert!(
+            rel_err_slice(&twist, &expected) < 1e-9,
+            "{twist:?} vs {expected:?}"
+        );
+    }
+    let pose = Pose {
+        position: [0.0; 3],
+        rotation: rows(&Matrix3::identity()),
+    };
+    assert_eq!(
+        twist_by_difference(&pose, &pose, 0.0),
+        Err(ControlError::BadSampleTime)
+    );
+}

@@ -325,3 +325,32 @@ fn axis_angle<S: Float>(
     }
     axis
 }
+
+/// The desired twist `[v; ω]` between two poses one sample apart, by
+/// finite difference [4.10]: `v = (p₁ − p₀)/dt`, `ω = log(R₁ R₀ᵀ)/dt` (the
+/// axis-angle form, exact for a constant angular velocity over the
+/// sample).
+///
+/// # Errors
+/// [`ControlError::BadSampleTime`] for `dt ≤ 0` or not finite.
+pub fn twist_by_difference<S: Float>(
+    previous: &Pose<S>,
+    current: &Pose<S>,
+    dt: S,
+) -> Result<[S; 6], ControlError> {
+    if !(dt.is_finite() && dt > S::zero()) {
+        return Err(ControlError::BadSampleTime);
+    }
+    let w = orientation_error(
+        &current.rotation,
+        &previous.rotation,
+        OrientationError::AxisAngle,
+    )?;
+    Ok(core::array::from_fn(|k| {
+        if k < 3 {
+            (current.position[k] - previous.position[k]) / dt
+        } else {
+            w[k - 3] / dt
+        }
+    }))
+}
