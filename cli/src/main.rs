@@ -63,7 +63,7 @@ enum Command {
     Generate(generate::GenerateArgs),
     /// Generation time, size and operation counts versus DOF (random-like chains and a tree).
     Scale(scale::ScaleArgs),
-    /// The thesis's experiments in simulation (Chapters 2 and 3): CSV, SVG plots, summary.json.
+    /// The thesis's experiments in simulation (Chapters 2–4): CSV, SVG plots, summary.json.
     Simulate(simulate::SimulateArgs),
     /// Distribute a load among robots (Algorithms 4.1, 4.2, least squares) for a problem in JSON.
     Distribute(distribute::DistributeArgs),

@@ -1,7 +1,8 @@
 //! `dynreg simulate`: a thin front end to `dynreg-sim`'s experiments (the
 //! thesis's Chapter 2: case study 2.3.10 and §2.4; Chapter 3: §3.7, §3.8
-//! and the 6-DOF PUMA impedance task): CSV, SVG plots and `summary.json`,
-//! whose `"choices"` are the experiment's own fields.
+//! and the 6-DOF PUMA impedance task; Chapter 4: §4.3.4, planar and 3-D):
+//! CSV, SVG plots and `summary.json`, whose `"choices"` are the
+//! experiment's own fields.
 
 use std::path::PathBuf;
 

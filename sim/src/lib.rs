@@ -10,7 +10,8 @@
 //!
 //! Chapter 3 adds contact: walls ([`contact`]) acting on the tool point, a
 //! noisy force sensor and the task-space loop ([`contact_run`]) with its
-//! own trace and report.
+//! own trace and report. Chapter 4's load-distribution experiments evaluate
+//! the distribution along a trajectory (no closed loop yet).
 
 #![warn(missing_docs)]
 
