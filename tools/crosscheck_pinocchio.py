@@ -117,8 +117,17 @@ def check(path, rng, count, tool=None):
             J = np.atleast_2d(pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)).reshape(6, nv)
             acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED).vector
             pos = data.oMf[fid].translation
+            # J̇ itself: the time variation of the LOCAL_WORLD_ALIGNED frame Jacobian
+            # (without mimic joints: Pinocchio 4.1's time variation does not apply
+            # their couplings; there J̇ q̇ above is the check).
+            jdot = 0.0
+            if not any(is_mimic):
+                pin.computeJointJacobiansTimeVariation(model, data, q, qd)
+                Jd = np.atleast_2d(pin.getFrameJacobianTimeVariation(model, data, fid, pin.LOCAL_WORLD_ALIGNED)).reshape(6, nv)
+                jdot = rel(np.array(s["tool"]["Jdot"]), Jd)
             worst["tool"] = max(worst["tool"], rel(np.array(s["tool"]["J"]), J @ P),
-                                rel(np.array(s["tool"]["Jdot_qd"]), acc), rel(np.array(s["tool"]["position"]), pos))
+                                rel(np.array(s["tool"]["Jdot_qd"]), acc), rel(np.array(s["tool"]["position"]), pos),
+                                jdot)
     os.unlink(f.name)
     return worst
 
