@@ -37,7 +37,7 @@ use crate::linalg::{cholesky_solve, mat_t_vec};
 use crate::model::ToolModel;
 use crate::scalar::Float;
 use crate::task_space::{TaskSample, TaskSpace};
-use crate::tirt::{Tirt, reference_error};
+use crate::tirt::{Tirt, Tracked, track};
 use crate::{ControlError, Measurement, all_finite, saturate};
 
 /// Why Algorithm 3.1 could not be built.
@@ -127,11 +127,22 @@ impl<S: Float, const N: usize, const P: usize, const U: usize, const M: usize>
         virtual_sample: &TaskSample<S>,
         dt: S,
     ) -> Result<[S; N], ControlError> {
-        crate::check_task_inputs(m, virtual_sample, dt)?;
-        let force = self.filter.peek(force, dt)?;
-        let (reference, next_tirt) = self.tirt.sample(&force, dt);
-        let tool = self.task.tool_state::<N, P, R>(&m.q, &m.qd);
-        let [e, ed, xdd_r] = reference_error(&self.task, &tool, virtual_sample, &reference)?;
+        let Tracked {
+            force,
+            next_tirt,
+            tool,
+            e,
+            ed,
+            xdd_r,
+        } = track::<S, N, P, M, R>(
+            &self.task,
+            &self.tirt,
+            &self.filter,
+            m,
+            force,
+            virtual_sample,
+            dt,
+        )?;
         let target = &self.tirt.impedance;
         let mut bias = [S::zero(); 6];
         R::tool_bias_acceleration(&m.q, &m.qd, &mut bias);

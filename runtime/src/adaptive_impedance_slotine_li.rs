@@ -22,7 +22,7 @@ use crate::force_filter::ForceFilter;
 use crate::model::ToolModel;
 use crate::scalar::Float;
 use crate::task_space::{TaskSample, TaskSpace};
-use crate::tirt::{Tirt, reference_error};
+use crate::tirt::{Tirt, Tracked, track};
 use crate::{ControlError, Measurement};
 
 /// Why Algorithm 3.2 could not be built.
@@ -98,11 +98,22 @@ impl<S: Float, const N: usize, const P: usize, const U: usize, const M: usize>
         virtual_sample: &TaskSample<S>,
         dt: S,
     ) -> Result<[S; N], ControlError> {
-        crate::check_task_inputs(m, virtual_sample, dt)?;
-        let force = self.filter.peek(force, dt)?;
-        let (reference, next_tirt) = self.tirt.sample(&force, dt);
-        let tool = self.task.tool_state::<N, P, R>(&m.q, &m.qd);
-        let [e, ed, xdd_r] = reference_error(&self.task, &tool, virtual_sample, &reference)?;
+        let Tracked {
+            force,
+            next_tirt,
+            tool,
+            e,
+            ed,
+            xdd_r,
+        } = track::<S, N, P, M, R>(
+            &self.task,
+            &self.tirt,
+            &self.filter,
+            m,
+            force,
+            virtual_sample,
+            dt,
+        )?;
         let s: [S; M] = core::array::from_fn(|k| ed[k] + self.psi[k] * e[k]);
         let xd_ref: [S; M] = core::array::from_fn(|k| tool.velocity[k] - s[k]);
         let qd_ref = self.task.solve(&tool.jacobian, &xd_ref)?;

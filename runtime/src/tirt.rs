@@ -243,3 +243,52 @@ pub fn reference_error<S: Float, const N: usize, const M: usize>(
         core::array::from_fn(|k| acceleration[k] + reference.acceleration[k]),
     ])
 }
+
+/// What Algorithms 3.1 and 3.2 compute first at every sample: inputs
+/// checked, the force filtered, the TIRT sampled, the tool read and the
+/// tracking error against the reference. Nothing is stored yet.
+pub(crate) struct Tracked<S, const N: usize, const M: usize> {
+    /// The filtered force (to commit to the filter).
+    pub force: [S; M],
+    /// The TIRT state for the next sample (to commit).
+    pub next_tirt: Tirt<S, M>,
+    /// The tool at this sample.
+    pub tool: ToolState<S, N, M>,
+    /// `e = x − x_r`.
+    pub e: [S; M],
+    /// `ė = ẋ − ẋ_r`.
+    pub ed: [S; M],
+    /// `ẍ_r`.
+    pub xdd_r: [S; M],
+}
+
+/// [`Tracked`] for one sample.
+///
+/// # Errors
+/// Non-finite inputs, a bad sample time, the orientation error's range.
+pub(crate) fn track<S: Float, const N: usize, const P: usize, const M: usize, R>(
+    task: &TaskSpace<S, M>,
+    tirt: &Tirt<S, M>,
+    filter: &crate::force_filter::ForceFilter<S, M>,
+    m: &crate::Measurement<S, N>,
+    force: &[S; M],
+    virtual_sample: &TaskSample<S>,
+    dt: S,
+) -> Result<Tracked<S, N, M>, ControlError>
+where
+    R: crate::model::ToolModel<N, P, Scalar = S>,
+{
+    crate::check_task_inputs(m, virtual_sample, dt)?;
+    let force = filter.peek(force, dt)?;
+    let (reference, next_tirt) = tirt.sample(&force, dt);
+    let tool = task.tool_state::<N, P, R>(&m.q, &m.qd);
+    let [e, ed, xdd_r] = reference_error(task, &tool, virtual_sample, &reference)?;
+    Ok(Tracked {
+        force,
+        next_tirt,
+        tool,
+        e,
+        ed,
+        xdd_r,
+    })
+}

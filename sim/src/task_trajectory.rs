@@ -274,3 +274,37 @@ pub fn joint_velocity(
         .map_err(|e| format!("joint velocity: {e}"))?;
     Ok(qd.as_slice().to_vec())
 }
+
+/// `(J, q̇, τ)` of [`joint_motion`].
+pub type JointMotion = (DMatrix<f64>, DVector<f64>, DVector<f64>);
+
+/// The joint motion that gives the tool the task-row velocity and
+/// acceleration `velocity`, `acceleration` at `q` (`q̇ = J⁻¹ẋ`,
+/// `q̈ = J⁻¹(ẍ − J̇q̇)`, square `J`), with the task-row Jacobian and the
+/// generic inverse dynamics of that motion: `(J, q̇, τ)`.
+///
+/// # Errors
+/// A singular task Jacobian.
+pub fn joint_motion(
+    model: &Model,
+    frame: &Frame,
+    q: &[f64],
+    rows: &[usize],
+    velocity: &[f64],
+    acceleration: &[f64],
+) -> Result<JointMotion, String> {
+    let n = q.len();
+    let k0 = tool_kinematics_in_coordinates(model, frame, q, &vec![0.0; n]);
+    let j = DMatrix::from_fn(rows.len(), n, |r, c| k0.columns[c][rows[r]]);
+    let lu = j.clone().lu();
+    let qd = lu
+        .solve(&DVector::from_column_slice(velocity))
+        .ok_or("singular arm Jacobian")?;
+    let k1 = tool_kinematics_in_coordinates(model, frame, q, qd.as_slice());
+    let bias = DVector::from_iterator(rows.len(), rows.iter().map(|&r| k1.bias[r]));
+    let qdd = lu
+        .solve(&(DVector::from_column_slice(acceleration) - bias))
+        .ok_or("singular arm Jacobian")?;
+    let torque = dynreg_codegen::rnea::inverse_dynamics(model, q, qd.as_slice(), qdd.as_slice());
+    Ok((j, qd, torque))
+}

@@ -13,18 +13,16 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use dynreg_codegen::Model;
-use dynreg_codegen::kinematics::tool_kinematics_in_coordinates;
 use dynreg_codegen::model::Frame;
 use dynreg_runtime::load_distribution::{Problem, Settings, Solution};
 use dynreg_runtime::task_space::Pose;
-use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 use serde_json::{Value, json};
 
 use super::choices_json;
 use crate::models::shipped;
 use crate::report::plot_xy;
-use crate::task_trajectory::{inverse_kinematics, minimum_jerk};
+use crate::task_trajectory::{inverse_kinematics, joint_motion, minimum_jerk};
 
 pub(crate) const N: usize = 3;
 pub(crate) const M: usize = 3;
@@ -248,25 +246,14 @@ fn arm_terms(
         rotation: [[cos, -sin, 0.0], [sin, cos, 0.0], [0.0, 0.0, 1.0]],
     };
     let q = inverse_kinematics(model, frame, &target, &ROWS, guess)?;
-    let rows_of = |k: &dynreg_codegen::kinematics::ToolKinematics<f64>| {
-        DMatrix::from_fn(3, N, |r, c| k.columns[c][ROWS[r]])
-    };
-    let k0 = tool_kinematics_in_coordinates(model, frame, &q, &[0.0; N]);
-    let j = rows_of(&k0);
-    let lu = j.clone().lu();
-    let qd = lu
-        .solve(&DVector::from_column_slice(&[
-            velocity[0],
-            velocity[1],
-            0.0,
-        ]))
-        .ok_or("singular arm Jacobian")?;
-    let k1 = tool_kinematics_in_coordinates(model, frame, &q, qd.as_slice());
-    let bias = DVector::from_column_slice(&[k1.bias[0], k1.bias[1], k1.bias[5]]);
-    let qdd = lu
-        .solve(&(DVector::from_column_slice(&[acceleration[0], acceleration[1], 0.0]) - bias))
-        .ok_or("singular arm Jacobian")?;
-    let torque = dynreg_codegen::rnea::inverse_dynamics(model, &q, qd.as_slice(), qdd.as_slice());
+    let (j, _, torque) = joint_motion(
+        model,
+        frame,
+        &q,
+        &ROWS,
+        &[velocity[0], velocity[1], 0.0],
+        &[acceleration[0], acceleration[1], 0.0],
+    )?;
     // The object's twist from the tip's: v_o = v_tip − ω × r, r = tip − centre.
     let r = arm.grasp_m;
     let jacobian = [

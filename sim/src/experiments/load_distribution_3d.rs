@@ -9,17 +9,15 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use dynreg_codegen::Model;
-use dynreg_codegen::kinematics::tool_kinematics_in_coordinates;
 use dynreg_codegen::model::Frame;
 use dynreg_runtime::load_distribution::{Problem, Settings};
 use dynreg_runtime::task_space::Pose;
-use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::choices_json;
 use super::load_distribution::{M, N, Sample, run_method, run_newton, write_outputs};
 use crate::models::shipped;
-use crate::task_trajectory::inverse_kinematics;
+use crate::task_trajectory::{inverse_kinematics, joint_motion};
 
 /// One arm: base and grasp offset from the object's centre.
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -175,18 +173,7 @@ fn arm_terms(
         &[0, 1, 2],
         guess,
     )?;
-    let k0 = tool_kinematics_in_coordinates(model, frame, &q, &[0.0; N]);
-    let j = DMatrix::from_fn(3, N, |r, c| k0.columns[c][r]);
-    let lu = j.clone().lu();
-    let qd = lu
-        .solve(&DVector::from_column_slice(&velocity))
-        .ok_or("singular arm Jacobian")?;
-    let k1 = tool_kinematics_in_coordinates(model, frame, &q, qd.as_slice());
-    let bias = DVector::from_column_slice(&k1.bias[..3]);
-    let qdd = lu
-        .solve(&(DVector::from_column_slice(&acceleration) - bias))
-        .ok_or("singular arm Jacobian")?;
-    let torque = dynreg_codegen::rnea::inverse_dynamics(model, &q, qd.as_slice(), qdd.as_slice());
+    let (j, _, torque) = joint_motion(model, frame, &q, &[0, 1, 2], &velocity, &acceleration)?;
     let jacobian = std::array::from_fn(|r| std::array::from_fn(|c| j[(r, c)]));
     Ok((jacobian, std::array::from_fn(|i| torque[i]), q))
 }
