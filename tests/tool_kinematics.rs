@@ -233,6 +233,11 @@ macro_rules! check_generated_tool {
                     .map(|row| (0..N).map(|c| row[c] * qda[c]).sum())
                     .collect();
                 worst = worst.max(rel_err_slice(&jd_qd, &a));
+                // The fused kernel evaluates the same expressions: equal to the bit.
+                let (mut fp, mut fr, mut fj, mut fjd) =
+                    ([0.0; 3], [[0.0; 3]; 3], [[0.0; N]; 6], [[0.0; N]; 6]);
+                generated::tool_kinematics(&qa, &qda, &mut fp, &mut fr, &mut fj, &mut fjd);
+                assert_eq!((fp, fr, fj, fjd), (p, r, j, jd), "tool_kinematics");
                 // The generated Jacobian against finite differences of the generated pose.
                 let h = 1e-6;
                 for c in 0..N {

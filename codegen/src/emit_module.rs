@@ -425,6 +425,36 @@ fn tool_functions(tool: &ToolSymbolic) -> Vec<GeneratedFunction<'_>> {
                 values: &tool.jacobian_transpose_w,
             }],
         },
+        GeneratedFunction {
+            name: "tool_kinematics",
+            doc: " `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the\n \
+                  shared kinematics and joint trigonometry: what a task-space control step needs (`J̇ q̇`\n \
+                  and `J̇ q̇_ref` are then products with `jd`)."
+                .into(),
+            inputs: &[Q, Qd],
+            graph,
+            outputs: vec![
+                OutputArray::Vector { name: "p", len: Len::Fixed(3), values: &tool.position },
+                OutputArray::Matrix {
+                    name: "r",
+                    rows: Len::Fixed(3),
+                    cols: Len::Fixed(3),
+                    values: &tool.rotation,
+                },
+                OutputArray::Matrix {
+                    name: "j",
+                    rows: Len::Fixed(6),
+                    cols: Len::Dof,
+                    values: &tool.jacobian,
+                },
+                OutputArray::Matrix {
+                    name: "jd",
+                    rows: Len::Fixed(6),
+                    cols: Len::Dof,
+                    values: &tool.jacobian_rate,
+                },
+            ],
+        },
     ]
 }
 

@@ -102,6 +102,7 @@ fn every_module_and_function_is_generated() {
         "tool_jacobian",
         "tool_jacobian_derivative",
         "tool_bias_acceleration",
+        "tool_kinematics",
     ] {
         assert!(functions("puma560").contains(&f), "no C {f}");
     }

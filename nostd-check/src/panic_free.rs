@@ -85,6 +85,9 @@ macro_rules! every_generated_function {
         black_box((&p, &r, &j, &a, &g));
         m::tool_jacobian_derivative(&q, &qd, &mut j);
         black_box(&j);
+        let mut jd = j;
+        m::tool_kinematics(&q, &qd, &mut p, &mut r, &mut j, &mut jd);
+        black_box((&p, &r, &j, &jd));
         f64::from(tau[1]) + f64::from(y[1][3]) + f64::from(g[2]) + f64::from(out[5])
     }};
 }

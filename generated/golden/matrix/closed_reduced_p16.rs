@@ -16,6 +16,7 @@
 // tool_bias_acceleration: 0 adds, 6 muls, 2 negs, 2 trig; critical path 4 operations + 1 trig, >= 52 cycles
 // tool_jacobian_derivative: 0 adds, 4 muls, 2 negs, 2 trig; critical path 3 operations + 1 trig, >= 49 cycles
 // tool_jacobian_transpose_times: 2 adds, 4 muls, 0 negs, 2 trig; critical path 4 operations + 1 trig, >= 52 cycles
+// tool_kinematics:  2 adds, 8 muls, 4 negs, 4 trig; critical path 3 operations + 1 trig, >= 84 cycles
 // dropped link1.m: structurally zero: the parameter cannot act on any joint of this model
 // dropped link1.mpx: nominal value 0 in the model (point mass [2.70], COM on an axis or principal axes [2.71]-[2.80])
 // dropped link1.mpy: nominal value 0 in the model (point mass [2.70], COM on an axis or principal axes [2.71]-[2.80])
@@ -1875,4 +1876,71 @@ pub fn tool_jacobian_transpose_times(
     let v46 = w[5] + v45;
     tau[0] = v46;
     tau[1] = w[5];
+}
+/** `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the
+ shared kinematics and joint trigonometry: what a task-space control step needs (`J̇ q̇`
+ and `J̇ q̇_ref` are then products with `jd`).
+
+ Operation count: 2 adds, 8 muls, 4 negs, 4 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn tool_kinematics(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    p: &mut [f64; 3],
+    r: &mut [[f64; 3]; 3],
+    j: &mut [[f64; DOF]; 6],
+    jd: &mut [[f64; DOF]; 6],
+) {
+    let (v7, v8) = libm::sincos(q[0]);
+    let v24 = v8 * 0.5;
+    let v25 = v7 * 0.5;
+    let (v10, v11) = libm::sincos(q[1]);
+    let v14 = v8 * v11;
+    let v16 = v7 * v10;
+    let v18 = v14 - v16;
+    let v15 = v7 * v11;
+    let v19 = v8 * v10;
+    let v20 = v15 + v19;
+    let v23 = -v20;
+    let v30 = -v25;
+    let v28 = qd[0] * v24;
+    let v31 = -v28;
+    let v26 = qd[0] * v25;
+    let v27 = -v26;
+    p[0] = v24;
+    p[1] = v25;
+    p[2] = 0.0;
+    r[0][0] = v18;
+    r[0][1] = v23;
+    r[0][2] = 0.0;
+    r[1][0] = v20;
+    r[1][1] = v18;
+    r[1][2] = 0.0;
+    r[2][0] = 0.0;
+    r[2][1] = 0.0;
+    r[2][2] = 1.0;
+    j[0][0] = v30;
+    j[0][1] = 0.0;
+    j[1][0] = v24;
+    j[1][1] = 0.0;
+    j[2][0] = 0.0;
+    j[2][1] = 0.0;
+    j[3][0] = 0.0;
+    j[3][1] = 0.0;
+    j[4][0] = 0.0;
+    j[4][1] = 0.0;
+    j[5][0] = 1.0;
+    j[5][1] = 1.0;
+    jd[0][0] = v31;
+    jd[0][1] = 0.0;
+    jd[1][0] = v27;
+    jd[1][1] = 0.0;
+    jd[2][0] = 0.0;
+    jd[2][1] = 0.0;
+    jd[3][0] = 0.0;
+    jd[3][1] = 0.0;
+    jd[4][0] = 0.0;
+    jd[4][1] = 0.0;
+    jd[5][0] = 0.0;
+    jd[5][1] = 0.0;
 }
