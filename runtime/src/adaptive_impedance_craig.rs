@@ -33,7 +33,7 @@
 
 use crate::adaptation::Adaptation;
 use crate::force_filter::ForceFilter;
-use crate::linalg::{cholesky_solve, mat_t_vec};
+use crate::linalg::{cholesky_solve, mat_t_vec, mat_vec};
 use crate::model::ToolModel;
 use crate::scalar::Float;
 use crate::task_space::{TaskSample, TaskSpace};
@@ -144,24 +144,22 @@ impl<S: Float, const N: usize, const P: usize, const U: usize, const M: usize>
             dt,
         )?;
         let target = &self.tirt.impedance;
-        let mut bias = [S::zero(); 6];
-        R::tool_bias_acceleration(&m.q, &m.qd, &mut bias);
-        let bias = self.task.select(&bias);
+        let bias = mat_vec(&tool.jacobian_rate, &m.qd);
         let task_acceleration: [S; M] = core::array::from_fn(|k| {
             xdd_r[k]
                 - (target.damping[k] * ed[k] + target.stiffness[k] * e[k]) / target.mass[k]
                 - bias[k]
         });
         let e_star: [S; M] = core::array::from_fn(|k| ed[k] + self.psi[k] * e[k]);
-        let qdd_star = self.task.solve(&tool.jacobian, &task_acceleration)?;
+        let inverse = self.task.factor(&tool.jacobian)?;
+        let qdd_star = inverse.solve(&task_acceleration)?;
         let theta = self.adaptation.theta();
         let mut tau = [S::zero(); N];
         R::inverse_dynamics(&m.q, &m.qd, &qdd_star, &theta, &mut tau);
-        let mut jt_f = [S::zero(); N];
-        R::tool_jacobian_transpose_times(&m.q, &self.task.expand(&force), &mut jt_f);
+        let jt_f = mat_t_vec(&tool.jacobian, &force);
         let mut h = [[S::zero(); N]; N];
         R::mass_matrix(&m.q, &theta, &mut h);
-        let robust = self.task.solve(&tool.jacobian, &e_star)?;
+        let robust = inverse.solve(&e_star)?;
         for i in 0..N {
             let h_row = (0..N).fold(S::zero(), |acc, j| acc + h[i][j] * robust[j]);
             tau[i] += jt_f[i] - self.gamma * h_row;

@@ -4,7 +4,7 @@
 //! With the TIRT reference `x_r` ([`crate::tirt`]) and `e = x − x_r`:
 //! `s = ė + Ψ_s e`, `ẋ_ref = ẋ − s = ẋ_r − Ψ_s e` [3.31],
 //! `ẍ_ref = ẍ_r − Ψ_s ė`, `q̇_ref = J⁻¹ ẋ_ref`,
-//! `q̈_ref = J⁻¹(ẍ_ref − J̇ q̇_ref)` (the generated `tool_jacobian_derivative`
+//! `q̈_ref = J⁻¹(ẍ_ref − J̇ q̇_ref)` (the generated `tool_kinematics`
 //! gives `J̇`, exact);
 //! `τ = Y(q, q̇, q̇_ref, q̈_ref) θ̂ − Jᵀ K_d s + Jᵀ F̂` [3.36] with the
 //! generated Slotine–Li regressor (`Ḣ − 2C` skew, so the Lyapunov argument
@@ -19,6 +19,7 @@
 
 use crate::adaptation::Adaptation;
 use crate::force_filter::ForceFilter;
+use crate::linalg::{mat_t_vec, mat_vec};
 use crate::model::ToolModel;
 use crate::scalar::Float;
 use crate::task_space::{TaskSample, TaskSpace};
@@ -116,22 +117,20 @@ impl<S: Float, const N: usize, const P: usize, const U: usize, const M: usize>
         )?;
         let s: [S; M] = core::array::from_fn(|k| ed[k] + self.psi[k] * e[k]);
         let xd_ref: [S; M] = core::array::from_fn(|k| tool.velocity[k] - s[k]);
-        let qd_ref = self.task.solve(&tool.jacobian, &xd_ref)?;
-        let mut jd = [[S::zero(); N]; 6];
-        R::tool_jacobian_derivative(&m.q, &m.qd, &mut jd);
-        let jd_qd_ref = crate::linalg::mat_vec(&self.task.select_rows(&jd), &qd_ref);
+        let inverse = self.task.factor(&tool.jacobian)?;
+        let qd_ref = inverse.solve(&xd_ref)?;
+        let jd_qd_ref = mat_vec(&tool.jacobian_rate, &qd_ref);
         let task_acceleration: [S; M] =
             core::array::from_fn(|k| xdd_r[k] - self.psi[k] * ed[k] - jd_qd_ref[k]);
-        let qdd_ref = self.task.solve(&tool.jacobian, &task_acceleration)?;
-        let joint_s = self.task.solve(&tool.jacobian, &s)?;
+        let qdd_ref = inverse.solve(&task_acceleration)?;
+        let joint_s = inverse.solve(&s)?;
         let theta = self.adaptation.theta();
         let (mut tau, mut yts) = ([S::zero(); N], [S::zero(); P]);
         R::slotine_li_torque_and_transpose_times(
             &m.q, &m.qd, &qd_ref, &qdd_ref, &theta, &joint_s, &mut tau, &mut yts,
         );
         let wrench: [S; M] = core::array::from_fn(|k| force[k] - self.kd[k] * s[k]);
-        let mut jt_w = [S::zero(); N];
-        R::tool_jacobian_transpose_times(&m.q, &self.task.expand(&wrench), &mut jt_w);
+        let jt_w = mat_t_vec(&tool.jacobian, &wrench);
         for i in 0..N {
             tau[i] += jt_w[i];
         }

@@ -12,7 +12,7 @@
 //! is exactly [3.3]; the model is not adapted (Algorithms 3.1 and 3.2 do).
 
 use crate::force_filter::ForceFilter;
-use crate::linalg::{cholesky_solve, is_symmetric_positive_definite, mat_vec};
+use crate::linalg::{cholesky_solve, is_symmetric_positive_definite, mat_t_vec, mat_vec};
 use crate::model::ToolModel;
 use crate::scalar::Float;
 use crate::task_space::{TaskSample, TaskSpace};
@@ -115,10 +115,8 @@ impl<S: Float, const N: usize, const P: usize, const M: usize> Impedance<S, N, P
             .target
             .acceleration(&e, &ed, &force)
             .ok_or(ControlError::NonFiniteOutput)?;
-        let mut bias = [S::zero(); 6];
-        R::tool_bias_acceleration(&m.q, &m.qd, &mut bias);
         let (bias, xdd_v) = (
-            self.task.select(&bias),
+            mat_vec(&tool.jacobian_rate, &m.qd),
             self.task.select(&virtual_sample.acceleration),
         );
         let task_acceleration: [S; M] =
@@ -126,8 +124,7 @@ impl<S: Float, const N: usize, const P: usize, const M: usize> Impedance<S, N, P
         let qdd_star = self.task.solve(&tool.jacobian, &task_acceleration)?;
         let mut tau = [S::zero(); N];
         R::inverse_dynamics(&m.q, &m.qd, &qdd_star, &self.theta, &mut tau);
-        let mut jt_f = [S::zero(); N];
-        R::tool_jacobian_transpose_times(&m.q, &self.task.expand(&force), &mut jt_f);
+        let jt_f = mat_t_vec(&tool.jacobian, &force);
         for i in 0..N {
             tau[i] += jt_f[i];
         }

@@ -210,6 +210,20 @@ pub trait ToolModel<const N: usize, const P: usize>: RobotModel<N, P> {
         w: &[Self::Scalar; 6],
         tau: &mut [Self::Scalar; N],
     );
+    /// Pose, `J` and `J̇` together; generated modules share one evaluation
+    /// of the kinematics and trigonometry (`tool_kinematics`), the default
+    /// calls the three functions.
+    fn tool_kinematics(
+        q: &[Self::Scalar; N],
+        qd: &[Self::Scalar; N],
+        pose: (&mut [Self::Scalar; 3], &mut [[Self::Scalar; 3]; 3]),
+        j: &mut [[Self::Scalar; N]; 6],
+        jd: &mut [[Self::Scalar; N]; 6],
+    ) {
+        Self::tool_pose(q, pose.0, pose.1);
+        Self::tool_jacobian(q, j);
+        Self::tool_jacobian_derivative(q, qd, jd);
+    }
 }
 
 /// Implements [`ToolModel`] for a struct that [`impl_robot_model!`] made:
@@ -251,6 +265,15 @@ macro_rules! impl_tool_model {
                 tau: &mut [Self::Scalar; $($module)::+::DOF],
             ) {
                 $($module)::+::tool_jacobian_transpose_times(q, w, tau)
+            }
+            fn tool_kinematics(
+                q: &[Self::Scalar; $($module)::+::DOF],
+                qd: &[Self::Scalar; $($module)::+::DOF],
+                pose: (&mut [Self::Scalar; 3], &mut [[Self::Scalar; 3]; 3]),
+                j: &mut [[Self::Scalar; $($module)::+::DOF]; 6],
+                jd: &mut [[Self::Scalar; $($module)::+::DOF]; 6],
+            ) {
+                $($module)::+::tool_kinematics(q, qd, pose.0, pose.1, j, jd)
             }
         }
     };

@@ -26,7 +26,7 @@
 //! (`M < N`; the minimum-norm joint motion, no null-space control), or
 //! `(JᵀJ + λ² 1)⁻¹ Jᵀ b` (`M > N`, least squares).
 
-use crate::linalg::{cholesky_solve, lu_solve, mat_t_vec, mat_vec};
+use crate::linalg::{Cholesky, Lu, mat_t_vec, mat_vec};
 use crate::model::ToolModel;
 use crate::scalar::Float;
 use crate::{ControlError, all_finite};
@@ -91,6 +91,8 @@ pub struct ToolState<S, const N: usize, const M: usize> {
     pub jacobian: [[S; N]; M],
     /// `ẋ = J q̇` (task rows).
     pub velocity: [S; M],
+    /// The task rows of `J̇`.
+    pub jacobian_rate: [[S; N]; M],
 }
 
 impl<S: Float, const M: usize> TaskSpace<S, M> {
@@ -162,14 +164,20 @@ impl<S: Float, const M: usize> TaskSpace<S, M> {
             position: [S::zero(); 3],
             rotation: [[S::zero(); 3]; 3],
         };
-        R::tool_pose(q, &mut pose.position, &mut pose.rotation);
-        let mut full = [[S::zero(); N]; 6];
-        R::tool_jacobian(q, &mut full);
+        let (mut full, mut rate) = ([[S::zero(); N]; 6], [[S::zero(); N]; 6]);
+        R::tool_kinematics(
+            q,
+            qd,
+            (&mut pose.position, &mut pose.rotation),
+            &mut full,
+            &mut rate,
+        );
         let jacobian = self.select_rows(&full);
         ToolState {
             pose,
             jacobian,
             velocity: mat_vec(&jacobian, qd),
+            jacobian_rate: self.select_rows(&rate),
         }
     }
 
@@ -198,41 +206,54 @@ impl<S: Float, const M: usize> TaskSpace<S, M> {
         j: &[[S; N]; M],
         b: &[S; M],
     ) -> Result<[S; N], ControlError> {
-        let x = if M == N {
-            let square: [[S; M]; M] = core::array::from_fn(|r| core::array::from_fn(|c| j[r][c]));
-            let (x, ratio) = lu_solve(&square, b).ok_or(ControlError::NearSingular)?;
+        self.factor(j)?.solve(b)
+    }
+
+    /// `J` factored once for several `J⁻¹ b` with the same Jacobian (a
+    /// control step solves for the reference velocity, the reference
+    /// acceleration and the sliding variable).
+    ///
+    /// # Errors
+    /// [`ControlError::NearSingular`].
+    pub fn factor<const N: usize>(
+        &self,
+        j: &[[S; N]; M],
+    ) -> Result<TaskSolver<S, N, M>, ControlError> {
+        let damping = self.damping * self.damping;
+        let factors = if M == N {
+            let square: [[S; M]; M] = core::array::from_fn(|r| {
+                core::array::from_fn(|c| j[r].get(c).copied().unwrap_or(S::zero()))
+            });
+            let lu = Lu::factor(&square).ok_or(ControlError::NearSingular)?;
             // A NaN ratio counts as singular.
+            let ratio = lu.pivot_ratio();
             if ratio.partial_cmp(&self.min_pivot_ratio) == Some(core::cmp::Ordering::Less)
                 || !ratio.is_finite()
             {
                 return Err(ControlError::NearSingular);
             }
-            core::array::from_fn(|c| if c < M { x[c] } else { S::zero() })
+            Factors::Square(lu)
         } else if M < N {
-            let damping = self.damping * self.damping;
             let jjt: [[S; M]; M] = core::array::from_fn(|r| {
                 core::array::from_fn(|c| {
                     let dot = (0..N).fold(S::zero(), |acc, k| acc + j[r][k] * j[c][k]);
                     if r == c { dot + damping } else { dot }
                 })
             });
-            let y = cholesky_solve(&jjt, b).ok_or(ControlError::NearSingular)?;
-            mat_t_vec(j, &y)
+            Factors::Wide(Cholesky::factor(&jjt).ok_or(ControlError::NearSingular)?)
         } else {
-            let damping = self.damping * self.damping;
             let jtj: [[S; N]; N] = core::array::from_fn(|r| {
                 core::array::from_fn(|c| {
                     let dot = (0..M).fold(S::zero(), |acc, k| acc + j[k][r] * j[k][c]);
                     if r == c { dot + damping } else { dot }
                 })
             });
-            cholesky_solve(&jtj, &mat_t_vec(j, b)).ok_or(ControlError::NearSingular)?
+            Factors::Tall(Cholesky::factor(&jtj).ok_or(ControlError::NearSingular)?)
         };
-        if all_finite(&x) {
-            Ok(x)
-        } else {
-            Err(ControlError::NearSingular)
-        }
+        Ok(TaskSolver {
+            jacobian: *j,
+            factors,
+        })
     }
 }
 
@@ -353,4 +374,44 @@ pub fn twist_by_difference<S: Float>(
             w[k - 3] / dt
         }
     }))
+}
+
+/// A task Jacobian factored by [`TaskSpace::factor`]: `J⁻¹ b` for any
+/// number of right-hand sides at the cost of the substitutions.
+#[derive(Clone, Copy, Debug)]
+pub struct TaskSolver<S, const N: usize, const M: usize> {
+    jacobian: [[S; N]; M],
+    factors: Factors<S, N, M>,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Factors<S, const N: usize, const M: usize> {
+    /// `M = N`: `P J = L U`.
+    Square(Lu<S, M>),
+    /// `M < N`: Cholesky of `J Jᵀ + λ² 1`.
+    Wide(Cholesky<S, M>),
+    /// `M > N`: Cholesky of `JᵀJ + λ² 1`.
+    Tall(Cholesky<S, N>),
+}
+
+impl<S: Float, const N: usize, const M: usize> TaskSolver<S, N, M> {
+    /// `J⁻¹ b` (module documentation).
+    ///
+    /// # Errors
+    /// [`ControlError::NearSingular`] when the solution is not finite.
+    pub fn solve(&self, b: &[S; M]) -> Result<[S; N], ControlError> {
+        let x = match &self.factors {
+            Factors::Square(lu) => {
+                let x = lu.solve(b).ok_or(ControlError::NearSingular)?;
+                core::array::from_fn(|c| x.get(c).copied().unwrap_or(S::zero()))
+            }
+            Factors::Wide(cholesky) => mat_t_vec(&self.jacobian, &cholesky.solve(b)),
+            Factors::Tall(cholesky) => cholesky.solve(&mat_t_vec(&self.jacobian, b)),
+        };
+        if all_finite(&x) {
+            Ok(x)
+        } else {
+            Err(ControlError::NearSingular)
+        }
+    }
 }
