@@ -220,6 +220,34 @@ fn check_slotine_li(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result
                 "Slotine–Li regressor at q̇_r = q̇ vs Y ({kind:?}): {e:e}"
             ));
         }
+        check_slotine_li_products(model, ParamLayout::new(kind, true), [q, qd, &qd_ref, qdd])?;
+    }
+    Ok(())
+}
+
+/// The O(n) Slotine–Li torque and `Yᵀ s` against `Y θ` and `Yᵀ s` of the
+/// formed regressor, for an arbitrary θ and `s`, drive columns included.
+fn check_slotine_li_products(
+    model: &Model,
+    layout: ParamLayout,
+    state: [&[f64]; 4],
+) -> Result<(), String> {
+    use dynreg_codegen::regressor_slotine_li::{regressor_slotine_li, torque, transpose_times};
+    let [q, qd, qd_ref, qdd_ref] = state;
+    let y = regressor_slotine_li(model, layout, q, qd, qd_ref, qdd_ref);
+    let theta: Vec<f64> = (0..y.ncols()).map(|k| (k as f64 * 0.37).sin()).collect();
+    let s: Vec<f64> = (0..y.nrows()).map(|i| (i as f64 * 1.3).cos()).collect();
+    let tau = DVector::from_vec(torque(model, layout, state, &theta));
+    let e = rel_err(&tau, &(&y * DVector::from_column_slice(&theta)));
+    if e > TOL {
+        return Err(format!("O(n) Slotine–Li torque vs Y θ ({layout:?}): {e:e}"));
+    }
+    let yts = DVector::from_vec(transpose_times(model, layout, state, &s));
+    let e = rel_err(&yts, &(y.transpose() * DVector::from_column_slice(&s)));
+    if e > TOL {
+        return Err(format!(
+            "O(n) Slotine–Li Yᵀ s vs the formed Y ({layout:?}): {e:e}"
+        ));
     }
     Ok(())
 }

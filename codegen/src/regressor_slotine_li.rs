@@ -12,7 +12,7 @@
 //! generated recursive regressor. With `q̇_r = q̇` it is the ordinary
 //! regressor.
 
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use crate::Model;
 use crate::model::JointKind;
@@ -66,45 +66,61 @@ fn columns10<T: Real>(v: &Motion<T>, vr: &Motion<T>, ar: &Motion<T>) -> Vec<Forc
         .collect()
 }
 
-/// The Slotine–Li regressor (DOF × layout.count).
-pub fn regressor_slotine_li<T: Real>(
-    model: &Model,
-    layout: ParamLayout,
-    q: &[T],
-    qd: &[T],
-    qd_ref: &[T],
-    qdd_ref: &[T],
-) -> DMatrix<T> {
+/// The outward pass: per body its placement, velocity `v`, reference
+/// velocity `v_r` and reference acceleration `a_r` (own frame).
+struct Outward<T: Real> {
+    rot: Vec<Matrix3<T>>,
+    pos: Vec<Vector3<T>>,
+    v: Vec<Motion<T>>,
+    vr: Vec<Motion<T>>,
+    ar: Vec<Motion<T>>,
+}
+
+fn axis_motion<T: Real>(model: &Model, i: usize) -> Motion<T> {
+    let a = model.joints[i]
+        .axis
+        .into_inner()
+        .map(|x| T::constant(snap(x)));
+    Motion::joint_axis(a, model.joints[i].kind == JointKind::Revolute)
+}
+
+fn outward<T: Real>(model: &Model, q: &[T], qd: &[T], qd_ref: &[T], qdd_ref: &[T]) -> Outward<T> {
     let n = model.dof();
     let zero = Vector3::zeros();
     let gravity = model.gravity.map(|x| T::constant(snap(x)));
-    let mut rot = Vec::with_capacity(n);
-    let mut pos = Vec::with_capacity(n);
-    let mut v: Vec<Motion<T>> = Vec::with_capacity(n);
-    let mut vr: Vec<Motion<T>> = Vec::with_capacity(n);
-    let mut ar: Vec<Motion<T>> = Vec::with_capacity(n);
+    let mut out = Outward {
+        rot: Vec::with_capacity(n),
+        pos: Vec::with_capacity(n),
+        v: Vec::with_capacity(n),
+        vr: Vec::with_capacity(n),
+        ar: Vec::with_capacity(n),
+    };
     for i in 0..n {
-        let joint = &model.joints[i];
         let (r, p) = joint_placement(model, i, q[i]);
-        let (v_p, vr_p, ar_p) = match joint.parent {
-            Some(k) => (v[k], vr[k], ar[k]),
+        let (v_p, vr_p, ar_p) = match model.joints[i].parent {
+            Some(k) => (out.v[k], out.vr[k], out.ar[k]),
             // The base accelerates upward by −g: every body then feels gravity.
             None => (Motion::zero(), Motion::zero(), Motion::new(zero, -gravity)),
         };
-        let a = joint.axis.into_inner().map(|x| T::constant(snap(x)));
-        let s = Motion::joint_axis(a, joint.kind == JointKind::Revolute);
+        let s = axis_motion(model, i);
         let vi = v_p.to_child(&r, &p) + s.scaled(qd[i]);
         let vri = vr_p.to_child(&r, &p) + s.scaled(qd_ref[i]);
         let ari = (ar_p.to_child(&r, &p) + s.scaled(qdd_ref[i])) + vi.cross(&s.scaled(qd_ref[i]));
-        rot.push(r);
-        pos.push(p);
-        v.push(vi);
-        vr.push(vri);
-        ar.push(ari);
+        out.rot.push(r);
+        out.pos.push(p);
+        out.v.push(vi);
+        out.vr.push(vri);
+        out.ar.push(ari);
     }
-    // Every 10-parameter block as force columns in its carrying body's frame.
+    out
+}
+
+/// Every 10-parameter block as force columns in its carrying body's
+/// frame: `(block, body, columns)`.
+fn blocks<T: Real>(model: &Model, kin: &Outward<T>) -> Vec<(usize, usize, Vec<Force<T>>)> {
+    let n = model.dof();
     let mut blocks: Vec<(usize, usize, Vec<Force<T>>)> = (0..n)
-        .map(|d| (d, d, columns10(&v[d], &vr[d], &ar[d])))
+        .map(|d| (d, d, columns10(&kin.v[d], &kin.vr[d], &kin.ar[d])))
         .collect();
     for (a, attachment) in model.attachments.iter().enumerate() {
         let d = attachment.body;
@@ -120,22 +136,34 @@ pub fn regressor_slotine_li<T: Real>(
             .vector
             .map(|x| T::constant(snap(x)));
         let cols = columns10(
-            &v[d].to_child(&r, &p),
-            &vr[d].to_child(&r, &p),
-            &ar[d].to_child(&r, &p),
+            &kin.v[d].to_child(&r, &p),
+            &kin.vr[d].to_child(&r, &p),
+            &kin.ar[d].to_child(&r, &p),
         );
         let to_body = |f: &Force<T>| f.to_parent(&r, &p);
         blocks.push((n + a, d, cols.iter().map(to_body).collect()));
     }
+    blocks
+}
+
+/// The Slotine–Li regressor (DOF × layout.count).
+pub fn regressor_slotine_li<T: Real>(
+    model: &Model,
+    layout: ParamLayout,
+    q: &[T],
+    qd: &[T],
+    qd_ref: &[T],
+    qdd_ref: &[T],
+) -> DMatrix<T> {
+    let n = model.dof();
+    let kin = outward(model, q, qd, qd_ref, qdd_ref);
+    let (rot, pos) = (&kin.rot, &kin.pos);
+    let blocks = blocks(model, &kin);
     let per = layout.kind.per_body();
     let l = l_block();
     let mut y = DMatrix::zeros(n, layout.count(model));
     for i in 0..n {
-        let a = model.joints[i]
-            .axis
-            .into_inner()
-            .map(|x| T::constant(snap(x)));
-        let own = Motion::joint_axis(a, model.joints[i].kind == JointKind::Revolute);
+        let own = axis_motion(model, i);
         let mut axis: Vec<Option<Motion<T>>> = vec![None; n];
         axis[i] = Some(own);
         for d in i..n {
@@ -181,4 +209,104 @@ pub fn regressor_slotine_li<T: Real>(
         }
     }
     y
+}
+
+/// The 10 columns of a block contracted with its parameters (`θ16`
+/// through `L`: `Y16 θ16 = Y10 (L θ16)`).
+fn block_theta<T: Real>(layout: ParamLayout, theta: &[T], block: usize) -> Vec<T> {
+    let per = layout.kind.per_body();
+    let own = &theta[block * per..(block + 1) * per];
+    match layout.kind {
+        ParamKind::Ten => own.to_vec(),
+        ParamKind::Sixteen => {
+            let l = l_block();
+            (0..10)
+                .map(|r| {
+                    (0..16)
+                        .filter(|&c| l[(r, c)] != 0.0)
+                        .fold(T::zero(), |acc, c| acc + own[c] * T::constant(l[(r, c)]))
+                })
+                .collect()
+        }
+    }
+}
+
+/// `τ = Y(q, q̇, q̇_r, q̈_r) θ` without forming `Y`: each body's wrench is
+/// its columns contracted with θ, then one inward pass (O(n)).
+pub fn torque<T: Real>(
+    model: &Model,
+    layout: ParamLayout,
+    state: [&[T]; 4],
+    theta: &[T],
+) -> Vec<T> {
+    let [q, qd, qd_ref, qdd_ref] = state;
+    let n = model.dof();
+    let kin = outward(model, q, qd, qd_ref, qdd_ref);
+    let mut wrenches: Vec<Force<T>> = vec![Force::zero(); n];
+    for (block, d, columns) in blocks(model, &kin) {
+        for (column, t) in columns.iter().zip(block_theta(layout, theta, block)) {
+            wrenches[d] = wrenches[d] + column.scaled(t);
+        }
+    }
+    let mut tau = vec![T::zero(); n];
+    for i in (0..n).rev() {
+        tau[i] = axis_motion(model, i).dot(&wrenches[i]);
+        if layout.drive {
+            let c = layout.drive_offset(model, i);
+            let [a, v, s] = ParamLayout::drive_columns(qdd_ref[i], qd[i]);
+            tau[i] += theta[c] * a + theta[c + 1] * v + theta[c + 2] * s;
+        }
+        if let Some(p) = model.joints[i].parent {
+            let up = wrenches[i].to_parent(&kin.rot[i], &kin.pos[i]);
+            wrenches[p] = wrenches[p] + up;
+        }
+    }
+    tau
+}
+
+/// `Y(q, q̇, q̇_r, q̈_r)ᵀ s` without forming `Y` (O(n)): `s` moves outward
+/// like a joint velocity, `u_d = X u_parent + S_d s_d`, and the block of
+/// body `d` reads `u_d · f_k` (`Lᵀ` of that for 16 parameters).
+pub fn transpose_times<T: Real>(
+    model: &Model,
+    layout: ParamLayout,
+    state: [&[T]; 4],
+    s: &[T],
+) -> Vec<T> {
+    let [q, qd, qd_ref, qdd_ref] = state;
+    let n = model.dof();
+    let kin = outward(model, q, qd, qd_ref, qdd_ref);
+    let mut u: Vec<Motion<T>> = Vec::with_capacity(n);
+    for (d, &s_d) in s.iter().enumerate().take(n) {
+        let parent = model.joints[d].parent.map_or(Motion::zero(), |p| u[p]);
+        u.push(parent.to_child(&kin.rot[d], &kin.pos[d]) + axis_motion(model, d).scaled(s_d));
+    }
+    let per = layout.kind.per_body();
+    let mut out = vec![T::zero(); layout.count(model)];
+    for (block, d, columns) in blocks(model, &kin) {
+        let row10: Vec<T> = columns.iter().map(|f| u[d].dot(f)).collect();
+        match layout.kind {
+            ParamKind::Ten => out[block * per..(block + 1) * per].copy_from_slice(&row10),
+            ParamKind::Sixteen => {
+                let l = l_block();
+                for c in 0..16 {
+                    out[block * per + c] = (0..10)
+                        .filter(|&r| l[(r, c)] != 0.0)
+                        .fold(T::zero(), |acc, r| acc + row10[r] * T::constant(l[(r, c)]));
+                }
+            }
+        }
+    }
+    if layout.drive {
+        for i in 0..n {
+            let c = layout.drive_offset(model, i);
+            for (k, value) in ParamLayout::drive_columns(qdd_ref[i], qd[i])
+                .into_iter()
+                .enumerate()
+            {
+                out[c + k] = value * s[i];
+            }
+        }
+    }
+    out
 }

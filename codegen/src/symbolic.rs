@@ -315,19 +315,17 @@ pub(crate) fn slotine_li_roots(
     );
     let y = mimic::reduce_rows(model, &y);
     let theta = inputs::theta_inputs(layout.count(model), kept);
-    let s = Sym::inputs(Input::S, n);
-    let zero = || Sym::constant(0.0);
-    let tau = (0..n)
-        .map(|i| {
-            kept.iter()
-                .fold(zero(), |acc, &k| acc + y[(i, k)] * theta[k])
-                .0
-        })
-        .collect();
-    let y_transpose_s = kept
-        .iter()
-        .map(|&k| (0..n).fold(zero(), |acc, i| acc + y[(i, k)] * s[i]).0)
-        .collect();
+    let s = mimic::rates(model, &Sym::inputs(Input::S, n));
+    let state = [&q[..], &qd[..], &qd_ref[..], &qdd_ref[..]];
+    let tau = mimic::reduce(
+        model,
+        &crate::regressor_slotine_li::torque(model, layout, state, &theta),
+    )
+    .into_iter()
+    .map(|t| t.0)
+    .collect();
+    let yts = crate::regressor_slotine_li::transpose_times(model, layout, state, &s);
+    let y_transpose_s = kept.iter().map(|&k| yts[k].0).collect();
     SlotineLiRoots {
         y: (0..n)
             .map(|i| kept.iter().map(|&k| y[(i, k)].0).collect())

@@ -4,7 +4,7 @@
 // regressor:        17 adds, 23 muls, 3 negs, 4 trig; critical path 8 operations + 1 trig, >= 91 cycles
 // regressor_transpose_times: 18 adds, 32 muls, 2 negs, 4 trig; critical path 8 operations + 1 trig, >= 93 cycles
 // slotine_li_regressor: 51 adds, 50 muls, 1 negs, 4 trig; critical path 10 operations + 1 trig, >= 106 cycles
-// slotine_li_torque_and_transpose_times: 75 adds, 84 muls, 1 negs, 4 trig; critical path 18 operations + 1 trig, >= 120 cycles
+// slotine_li_torque_and_transpose_times: 74 adds, 87 muls, 1 negs, 4 trig; critical path 17 operations + 1 trig, >= 121 cycles
 // inverse_dynamics: 30 adds, 38 muls, 0 negs, 4 trig; critical path 15 operations + 1 trig, >= 97 cycles
 // gravity:          12 adds, 21 muls, 0 negs, 4 trig; critical path 10 operations + 1 trig, >= 89 cycles
 // regressor_nonzero: 17 adds, 23 muls, 3 negs, 4 trig; critical path 8 operations + 1 trig, >= 91 cycles
@@ -696,7 +696,7 @@ fn slotine_li_regressor_part2(
  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
  the Slotine–Li-type laws (Algorithm 3.2).
 
- Operation count: 75 adds, 84 muls, 1 negs, 4 trig.*/
+ Operation count: 74 adds, 87 muls, 1 negs, 4 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f64; DOF],
@@ -708,7 +708,7 @@ pub fn slotine_li_torque_and_transpose_times(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let mut scratch = [0.0; 55];
+    let mut scratch = [0.0; 54];
     slotine_li_torque_and_transpose_times_part0(
         q,
         qd,
@@ -755,37 +755,37 @@ pub fn slotine_li_torque_and_transpose_times(
         &mut scratch,
     );
     tau[0] = scratch[43];
-    tau[1] = scratch[44];
+    tau[1] = scratch[27];
     out[0] = 0.0;
-    out[1] = scratch[45];
-    out[2] = scratch[46];
+    out[1] = scratch[44];
+    out[2] = scratch[45];
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = scratch[47];
-    out[10] = scratch[48];
-    out[11] = scratch[49];
-    out[12] = scratch[50];
+    out[9] = scratch[46];
+    out[10] = scratch[47];
+    out[11] = scratch[48];
+    out[12] = scratch[49];
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = scratch[51];
-    out[20] = scratch[52];
-    out[21] = scratch[53];
-    out[22] = scratch[54];
+    out[19] = scratch[50];
+    out[20] = scratch[51];
+    out[21] = scratch[52];
+    out[22] = scratch[53];
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    out[29] = scratch[51];
+    out[29] = scratch[50];
 }
 ///Part 1 of 5 of [`slotine_li_torque_and_transpose_times`].
 #[allow(unused_variables, clippy::all)]
@@ -797,61 +797,64 @@ fn slotine_li_torque_and_transpose_times_part0(
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 55],
+    scratch: &mut [f64; 54],
 ) {
     let (v12, v13) = libm::sincos(q[0]);
     let v17 = v13 * 9.81;
-    scratch[32] = v17;
-    let v204 = v17 * theta[1];
+    scratch[29] = v17;
+    let v206 = v17 * theta[1];
     let v16 = v12 * 9.81;
-    scratch[33] = v16;
-    let v205 = v16 * theta[2];
-    let v207 = v204 - v205;
-    let v208 = qdd_ref[0] * theta[9];
-    let v209 = v207 + v208;
-    scratch[6] = v209;
+    scratch[6] = v16;
+    let v212 = v16 * theta[2];
+    let v218 = v206 - v212;
+    let v233 = qdd_ref[0] * theta[9];
+    let v234 = v218 + v233;
+    scratch[28] = v234;
     let (v18, v19) = libm::sincos(q[1]);
+    scratch[8] = v18;
     let v22 = qd[0] * 0.5;
     let v23 = v18 * v22;
-    scratch[0] = v23;
-    scratch[3] = v19;
+    scratch[10] = v23;
+    scratch[7] = v19;
     let v26 = qd_ref[0] * 0.5;
     let v28 = v19 * v26;
-    scratch[9] = v28;
+    scratch[3] = v28;
     let v64 = v23 * v28;
     let v24 = v19 * v22;
-    scratch[16] = v24;
+    scratch[4] = v24;
     let v27 = v18 * v26;
-    scratch[7] = v27;
+    scratch[11] = v27;
     let v65 = v24 * v27;
     let v66 = v64 - v65;
     let v67 = v65 - v64;
     let v69 = v66 + v67;
     let v73 = 0.5 * v69;
-    scratch[5] = v73;
-    let v32 = v16 * v19;
+    scratch[30] = v73;
+    let v235 = v73 * theta[10];
+    scratch[1] = v235;
     let v30 = qdd_ref[0] * 0.5;
     let v31 = v17 + v30;
-    let v35 = v18 * v31;
-    let v36 = v32 + v35;
-    let v40 = qd_ref[1] * v24;
-    let v43 = v36 + v40;
-    scratch[11] = v43;
-    let v29 = qd_ref[0] + qd_ref[1];
-    scratch[2] = v29;
-    let v59 = v24 * v29;
-    scratch[10] = v59;
-    let v70 = v59 + v59;
-    let v74 = 0.5 * v70;
-    let v77 = v43 - v74;
-    let v148 = v18 * 0.5;
-    scratch[8] = v148;
-    let v150 = v77 * v148;
-    scratch[4] = v150;
+    scratch[9] = v31;
     let v37 = v19 * v31;
     let v33 = v16 * v18;
     let v38 = v37 - v33;
-    scratch[1] = v38;
+    let v41 = qd_ref[1] * v23;
+    let v44 = v38 - v41;
+    scratch[13] = v44;
+    let v25 = qd[0] + qd[1];
+    scratch[2] = v25;
+    let v58 = v25 * v27;
+    let v29 = qd_ref[0] + qd_ref[1];
+    scratch[5] = v29;
+    let v60 = v23 * v29;
+    scratch[12] = v60;
+    let v63 = v58 - v60;
+    let v83 = v60 - v63;
+    let v84 = v58 + v83;
+    let v88 = 0.5 * v84;
+    scratch[14] = v88;
+    let v91 = v44 + v88;
+    scratch[0] = v91;
 }
 ///Part 2 of 5 of [`slotine_li_torque_and_transpose_times`].
 #[allow(unused_variables, clippy::all)]
@@ -863,64 +866,59 @@ fn slotine_li_torque_and_transpose_times_part1(
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 55],
+    scratch: &mut [f64; 54],
 ) {
-    let v41 = qd_ref[1] * scratch[0];
-    let v44 = scratch[1] - v41;
-    scratch[17] = v44;
-    let v60 = scratch[0] * scratch[2];
-    let v72 = v60 + v60;
-    let v76 = 0.5 * v72;
-    scratch[18] = v76;
-    let v78 = v44 + v76;
-    let v149 = scratch[3] * 0.5;
-    scratch[19] = v149;
-    let v151 = v78 * v149;
-    let v152 = scratch[4] + v151;
-    let v153 = scratch[5] + v152;
-    scratch[34] = v153;
-    let v210 = v153 * theta[10];
-    let v211 = scratch[6] + v210;
-    let v25 = qd[0] + qd[1];
-    scratch[15] = v25;
-    let v58 = v25 * scratch[7];
-    let v63 = v58 - v60;
-    let v83 = v60 - v63;
-    let v84 = v58 + v83;
-    let v88 = 0.5 * v84;
-    scratch[20] = v88;
-    let v91 = v44 + v88;
-    scratch[27] = v91;
-    let v39 = qdd_ref[0] + qdd_ref[1];
-    scratch[14] = v39;
-    let v156 = v39 * v149;
-    let v80 = v25 * scratch[2];
-    let v85 = v80 + v80;
-    let v89 = 0.5 * v85;
-    scratch[22] = v89;
-    let v154 = v89 * scratch[8];
-    let v157 = v156 - v154;
-    scratch[21] = v157;
-    let v158 = v91 + v157;
-    scratch[35] = v158;
-    let v212 = v158 * theta[11];
-    let v213 = v211 + v212;
-    scratch[12] = v213;
-    let v56 = v25 * scratch[9];
-    let v93 = v56 - scratch[10];
-    let v95 = scratch[10] - v93;
+    let v238 = scratch[0] * theta[11];
+    let v242 = scratch[1] + v238;
+    let v56 = scratch[2] * scratch[3];
+    let v59 = scratch[4] * scratch[5];
+    scratch[21] = v59;
+    let v93 = v56 - v59;
+    let v95 = v59 - v93;
     let v96 = v56 + v95;
     let v98 = 0.5 * v96;
-    let v99 = v98 - scratch[11];
-    scratch[28] = v99;
-    let v159 = v39 * scratch[8];
-    let v161 = v89 * v149;
-    let v163 = v159 + v161;
-    scratch[25] = v163;
-    let v165 = v99 - v163;
-    scratch[36] = v165;
-    let v214 = v165 * theta[12];
-    scratch[13] = v214;
+    let v32 = scratch[6] * scratch[7];
+    let v35 = scratch[8] * scratch[9];
+    let v36 = v32 + v35;
+    let v40 = qd_ref[1] * scratch[4];
+    let v43 = v36 + v40;
+    scratch[19] = v43;
+    let v99 = v98 - v43;
+    scratch[33] = v99;
+    let v245 = v99 * theta[12];
+    let v250 = v242 + v245;
+    let v39 = qdd_ref[0] + qdd_ref[1];
+    scratch[20] = v39;
+    let v264 = v39 * theta[19];
+    let v265 = v250 + v264;
+    let v111 = scratch[5] * 0.4;
+    let v112 = scratch[3] + v111;
+    scratch[17] = v112;
+    let v119 = scratch[10] * v112;
+    let v109 = scratch[2] * 0.4;
+    let v110 = scratch[4] + v109;
+    scratch[18] = v110;
+    let v120 = scratch[11] * v110;
+    let v121 = v119 - v120;
+    let v122 = v120 - v119;
+    let v124 = v121 + v122;
+    let v127 = 0.5 * v124;
+    let v72 = scratch[12] + scratch[12];
+    let v76 = 0.5 * v72;
+    scratch[22] = v76;
+    let v113 = v39 * 0.4;
+    let v114 = scratch[13] + v113;
+    let v131 = v76 + v114;
+    scratch[25] = v131;
+    let v142 = 0.4 * v131;
+    let v143 = v127 + v142;
+    scratch[34] = v143;
+    let v266 = v143 * theta[20];
+    let v269 = v265 + v266;
+    scratch[16] = v269;
+    let v132 = scratch[14] + v114;
+    let v144 = v113 + v132;
+    scratch[15] = v144;
 }
 ///Part 3 of 5 of [`slotine_li_torque_and_transpose_times`].
 #[allow(unused_variables, clippy::all)]
@@ -932,56 +930,56 @@ fn slotine_li_torque_and_transpose_times_part2(
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 55],
+    scratch: &mut [f64; 54],
 ) {
-    let v215 = scratch[12] + scratch[13];
-    let v216 = scratch[14] * theta[19];
-    scratch[29] = v216;
-    let v217 = v215 + v216;
-    let v111 = scratch[2] * 0.4;
-    let v112 = scratch[9] + v111;
-    let v119 = scratch[0] * v112;
-    let v109 = scratch[15] * 0.4;
-    let v110 = scratch[16] + v109;
-    let v120 = scratch[7] * v110;
-    let v121 = v119 - v120;
-    let v122 = v120 - v119;
-    let v124 = v121 + v122;
-    let v127 = 0.5 * v124;
-    let v113 = scratch[14] * 0.4;
-    let v114 = scratch[17] + v113;
-    let v131 = scratch[18] + v114;
-    let v142 = 0.4 * v131;
-    let v143 = v127 + v142;
-    scratch[30] = v143;
-    let v117 = scratch[2] * v110;
-    let v125 = v117 + v117;
-    let v128 = 0.5 * v125;
-    let v130 = scratch[11] - v128;
-    let v166 = v130 * scratch[8];
-    let v167 = v131 * scratch[19];
-    let v168 = v166 + v167;
-    let v169 = v143 + v168;
-    scratch[37] = v169;
-    let v218 = v169 * theta[20];
-    let v219 = v217 + v218;
-    let v132 = scratch[20] + v114;
-    let v144 = v113 + v132;
-    scratch[31] = v144;
-    let v170 = v144 + scratch[21];
-    scratch[38] = v170;
-    let v220 = v170 * theta[21];
-    let v221 = v219 + v220;
-    scratch[26] = v221;
-    let v115 = scratch[15] * v112;
+    let v272 = scratch[15] * theta[21];
+    let v276 = scratch[16] + v272;
+    let v115 = scratch[2] * scratch[17];
+    let v117 = scratch[5] * scratch[18];
     let v133 = v115 - v117;
     let v134 = v117 - v133;
     let v135 = v115 + v134;
     let v136 = 0.5 * v135;
-    let v137 = v136 - scratch[11];
-    scratch[23] = v137;
-    let v145 = scratch[22] * 0.4;
-    scratch[24] = v145;
+    let v137 = v136 - scratch[19];
+    let v80 = scratch[2] * scratch[5];
+    let v85 = v80 + v80;
+    let v89 = 0.5 * v85;
+    scratch[23] = v89;
+    let v145 = v89 * 0.4;
+    let v147 = v137 - v145;
+    scratch[41] = v147;
+    let v279 = v147 * theta[22];
+    let v284 = v276 + v279;
+    let v301 = scratch[20] * theta[29];
+    let v302 = v284 + v301;
+    scratch[27] = v302;
+    let v70 = scratch[21] + scratch[21];
+    let v74 = 0.5 * v70;
+    let v77 = scratch[19] - v74;
+    scratch[31] = v77;
+    let v236 = v77 * theta[10];
+    let v239 = v89 * theta[11];
+    let v243 = v236 - v239;
+    let v246 = scratch[20] * theta[12];
+    let v251 = v243 - v246;
+    let v125 = v117 + v117;
+    let v128 = 0.5 * v125;
+    let v130 = scratch[19] - v128;
+    scratch[35] = v130;
+    let v267 = v130 * theta[20];
+    let v270 = v251 + v267;
+    let v273 = v89 * theta[21];
+    let v277 = v270 - v273;
+    let v280 = scratch[20] * theta[22];
+    let v285 = v277 - v280;
+    let v304 = scratch[8] * v285;
+    scratch[26] = v304;
+    let v78 = scratch[13] + scratch[22];
+    scratch[32] = v78;
+    let v237 = v78 * theta[10];
+    let v241 = scratch[20] * theta[11];
+    let v244 = v237 + v241;
+    scratch[24] = v244;
 }
 ///Part 4 of 5 of [`slotine_li_torque_and_transpose_times`].
 #[allow(unused_variables, clippy::all)]
@@ -993,62 +991,62 @@ fn slotine_li_torque_and_transpose_times_part3(
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 55],
+    scratch: &mut [f64; 54],
 ) {
-    let v147 = scratch[23] - scratch[24];
-    scratch[42] = v147;
-    let v171 = v147 - scratch[25];
-    scratch[41] = v171;
-    let v222 = v171 * theta[22];
-    let v223 = scratch[26] + v222;
-    let v224 = scratch[14] * theta[29];
-    let v225 = v223 + v224;
-    scratch[43] = v225;
-    let v226 = scratch[5] * theta[10];
-    let v227 = scratch[27] * theta[11];
-    let v228 = v226 + v227;
-    let v229 = scratch[28] * theta[12];
-    let v230 = v228 + v229;
-    let v231 = scratch[29] + v230;
-    let v232 = scratch[30] * theta[20];
-    let v233 = v231 + v232;
-    let v234 = scratch[31] * theta[21];
-    let v235 = v233 + v234;
-    let v236 = v147 * theta[22];
-    let v237 = v235 + v236;
-    let v238 = v224 + v237;
-    scratch[44] = v238;
-    let v239 = scratch[32] * s[0];
-    scratch[45] = v239;
-    let v240 = scratch[33] * s[0];
-    let v241 = -v240;
-    scratch[46] = v241;
-    let v242 = qdd_ref[0] * s[0];
-    scratch[47] = v242;
-    let v243 = scratch[34] * s[0];
-    let v244 = scratch[5] * s[1];
-    let v245 = v243 + v244;
-    scratch[48] = v245;
-    let v246 = scratch[35] * s[0];
-    let v247 = scratch[27] * s[1];
-    let v248 = v246 + v247;
-    scratch[49] = v248;
-    let v249 = scratch[36] * s[0];
-    let v250 = scratch[28] * s[1];
-    let v251 = v249 + v250;
-    scratch[50] = v251;
-    let v252 = scratch[14] * s[0];
-    let v253 = scratch[14] * s[1];
-    let v254 = v252 + v253;
-    scratch[51] = v254;
-    let v255 = scratch[37] * s[0];
-    let v256 = scratch[30] * s[1];
-    let v257 = v255 + v256;
-    scratch[52] = v257;
-    let v258 = scratch[38] * s[0];
-    scratch[39] = v258;
-    let v259 = scratch[31] * s[1];
-    scratch[40] = v259;
+    let v248 = scratch[23] * theta[12];
+    let v252 = scratch[24] - v248;
+    let v268 = scratch[25] * theta[20];
+    let v271 = v252 + v268;
+    let v275 = scratch[20] * theta[21];
+    let v278 = v271 + v275;
+    let v282 = scratch[23] * theta[22];
+    let v286 = v278 - v282;
+    let v308 = scratch[7] * v286;
+    let v309 = scratch[26] + v308;
+    let v317 = 0.5 * v309;
+    let v318 = scratch[27] + v317;
+    let v321 = scratch[28] + v318;
+    scratch[43] = v321;
+    let v328 = scratch[29] * s[0];
+    scratch[44] = v328;
+    let v329 = scratch[6] * s[0];
+    let v330 = -v329;
+    scratch[45] = v330;
+    let v331 = qdd_ref[0] * s[0];
+    scratch[46] = v331;
+    let v327 = s[0] + s[1];
+    scratch[39] = v327;
+    let v332 = scratch[30] * v327;
+    let v324 = 0.5 * s[0];
+    let v325 = scratch[8] * v324;
+    let v333 = scratch[31] * v325;
+    let v326 = scratch[7] * v324;
+    let v334 = scratch[32] * v326;
+    let v335 = v333 + v334;
+    let v336 = v332 + v335;
+    scratch[47] = v336;
+    let v337 = scratch[0] * v327;
+    let v340 = scratch[20] * v326;
+    let v338 = scratch[23] * v325;
+    let v341 = v340 - v338;
+    scratch[40] = v341;
+    let v342 = v337 + v341;
+    scratch[48] = v342;
+    let v343 = scratch[33] * v327;
+    let v344 = scratch[20] * v325;
+    let v346 = scratch[23] * v326;
+    let v348 = v344 + v346;
+    scratch[42] = v348;
+    let v350 = v343 - v348;
+    scratch[49] = v350;
+    let v351 = scratch[20] * v327;
+    scratch[50] = v351;
+    let v352 = scratch[34] * v327;
+    scratch[38] = v352;
+    let v353 = scratch[35] * v325;
+    scratch[36] = v353;
+    let v354 = scratch[25] * v326;
+    scratch[37] = v354;
 }
 ///Part 5 of 5 of [`slotine_li_torque_and_transpose_times`].
 #[allow(unused_variables, clippy::all)]
@@ -1060,14 +1058,17 @@ fn slotine_li_torque_and_transpose_times_part4(
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 55],
+    scratch: &mut [f64; 54],
 ) {
-    let v260 = scratch[39] + scratch[40];
-    scratch[53] = v260;
-    let v261 = scratch[41] * s[0];
-    let v262 = scratch[42] * s[1];
-    let v263 = v261 + v262;
-    scratch[54] = v263;
+    let v355 = scratch[36] + scratch[37];
+    let v356 = scratch[38] + v355;
+    scratch[51] = v356;
+    let v357 = scratch[15] * scratch[39];
+    let v358 = scratch[40] + v357;
+    scratch[52] = v358;
+    let v359 = scratch[41] * scratch[39];
+    let v360 = v359 - scratch[42];
+    scratch[53] = v360;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
