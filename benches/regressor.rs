@@ -1,5 +1,5 @@
 //! Generated versus generic (run-time) regressor and inverse dynamics on the
-//! PUMA 560 and a 7-DOF arm. `cargo bench --bench regressor`.
+//! PUMA 560 and a 7-DOF arm, f64 and f32. `cargo bench --bench regressor`.
 
 use std::hint::black_box;
 
@@ -99,9 +99,44 @@ macro_rules! bench_forms {
     }};
 }
 
+/// A generated f32 module (firmware's scalar): regressor and inverse
+/// dynamics at the f64 benchmarks' state, rounded.
+macro_rules! bench_f32 {
+    ($c:expr, $label:literal, $module:ident) => {{
+        use dynreg::$module as g;
+        let q: [f32; g::DOF] = core::array::from_fn(|i| 0.3 + 0.1 * i as f32);
+        let qd: [f32; g::DOF] = core::array::from_fn(|i| -0.2 + 0.05 * i as f32);
+        let qdd: [f32; g::DOF] = core::array::from_fn(|i| 0.5 - 0.07 * i as f32);
+        let mut group = $c.benchmark_group(concat!("f32/", $label));
+        group.bench_function("regressor/generated", |b| {
+            let mut y = [[0.0; g::NUM_PARAMS]; g::DOF];
+            b.iter(|| {
+                g::regressor(black_box(&q), black_box(&qd), black_box(&qdd), &mut y);
+                black_box(&y);
+            })
+        });
+        group.bench_function("inverse_dynamics/generated", |b| {
+            let mut tau = [0.0; g::DOF];
+            b.iter(|| {
+                g::inverse_dynamics(
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&qdd),
+                    black_box(&g::THETA_NOMINAL),
+                    &mut tau,
+                );
+                black_box(&tau);
+            })
+        });
+        group.finish();
+    }};
+}
+
 fn benches(c: &mut Criterion) {
     bench_model!(c, "puma560", puma560, "puma560.toml");
     bench_model!(c, "kuka_like_7dof", kuka_like_7dof, "kuka_like_7dof.urdf");
+    bench_f32!(c, "puma560", puma560_f32);
+    bench_f32!(c, "kuka_like_7dof", kuka_like_7dof_f32);
 }
 
 fn forms(c: &mut Criterion) {

@@ -28,6 +28,8 @@ registry! {
     planar_3dof: "planar_3dof.toml", Ten, F64, Recursive, drive = false, columns = Default;
     /// A 7-DOF arm with KUKA LBR iiwa-like geometry (benchmarks, tests).
     kuka_like_7dof: "kuka_like_7dof.urdf", Ten, F64, Recursive, drive = false, columns = Default;
+    /// The 7-DOF arm in f32 (firmware benchmarks, the f32 error bound).
+    kuka_like_7dof_f32: "kuka_like_7dof.urdf", Ten, F32, Recursive, drive = false, columns = Default;
     /// A 3-DOF arm with a mimic wrist and a mimic gripper finger (folded:
     /// 3 coordinates), with drive columns.
     gripper_mimic: "gripper_mimic.urdf", Ten, F64, Recursive, drive = true, columns = Default;

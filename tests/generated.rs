@@ -162,41 +162,54 @@ macro_rules! check_module {
 
 /// f32 code against f64 code: the bound is relative to the largest
 /// torque-scale quantity, `|Y|_∞ · (1 + |θ|_∞)`, and stated in the README.
-#[test]
-fn puma560_f32_error_bound() {
-    use dynreg::{puma560 as f64m, puma560_f32 as f32m};
-    let mut worst_y = 0.0f64;
-    let mut worst_tau = 0.0f64;
-    let theta32: [f32; 60] = f32m::THETA_NOMINAL;
-    for (q, qd, qdd) in states(6, STATES, 5) {
-        let to32 = |v: &[f64]| -> [f32; 6] { std::array::from_fn(|i| v[i] as f32) };
-        let to64 = |v: &[f64]| -> [f64; 6] { std::array::from_fn(|i| v[i] as f32 as f64) };
-        let mut y32 = [[0.0f32; 60]; 6];
-        let mut y64 = [[0.0f64; 60]; 6];
-        f32m::regressor(&to32(&q), &to32(&qd), &to32(&qdd), &mut y32);
-        f64m::regressor(&to64(&q), &to64(&qd), &to64(&qdd), &mut y64);
-        let scale = y64.iter().flatten().fold(1.0f64, |m, x| m.max(x.abs()));
-        for (a, b) in y32.iter().flatten().zip(y64.iter().flatten()) {
-            worst_y = worst_y.max((*a as f64 - b).abs() / scale);
+macro_rules! check_f32_error_bound {
+    ($test:ident, $f64m:ident, $f32m:ident) => {
+        #[test]
+        fn $test() {
+            use dynreg::{$f32m as f32m, $f64m as f64m};
+            const N: usize = f64m::DOF;
+            const P: usize = f64m::NUM_PARAMS;
+            let mut worst_y = 0.0f64;
+            let mut worst_tau = 0.0f64;
+            let theta32: [f32; P] = f32m::THETA_NOMINAL;
+            for (q, qd, qdd) in states(N, STATES, 5) {
+                let to32 = |v: &[f64]| -> [f32; N] { std::array::from_fn(|i| v[i] as f32) };
+                let to64 = |v: &[f64]| -> [f64; N] { std::array::from_fn(|i| v[i] as f32 as f64) };
+                let mut y32 = [[0.0f32; P]; N];
+                let mut y64 = [[0.0f64; P]; N];
+                f32m::regressor(&to32(&q), &to32(&qd), &to32(&qdd), &mut y32);
+                f64m::regressor(&to64(&q), &to64(&qd), &to64(&qdd), &mut y64);
+                let scale = y64.iter().flatten().fold(1.0f64, |m, x| m.max(x.abs()));
+                for (a, b) in y32.iter().flatten().zip(y64.iter().flatten()) {
+                    worst_y = worst_y.max((*a as f64 - b).abs() / scale);
+                }
+                let mut t32 = [0.0f32; N];
+                let mut t64 = [0.0f64; N];
+                f32m::inverse_dynamics(&to32(&q), &to32(&qd), &to32(&qdd), &theta32, &mut t32);
+                f64m::inverse_dynamics(
+                    &to64(&q),
+                    &to64(&qd),
+                    &to64(&qdd),
+                    &f64m::THETA_NOMINAL,
+                    &mut t64,
+                );
+                let scale = t64.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+                for (a, b) in t32.iter().zip(&t64) {
+                    worst_tau = worst_tau.max((*a as f64 - b).abs() / scale);
+                }
+            }
+            assert!(worst_y < 2e-5, "f32 regressor error {worst_y:e}");
+            assert!(worst_tau < 2e-5, "f32 torque error {worst_tau:e}");
         }
-        let mut t32 = [0.0f32; 6];
-        let mut t64 = [0.0f64; 6];
-        f32m::inverse_dynamics(&to32(&q), &to32(&qd), &to32(&qdd), &theta32, &mut t32);
-        f64m::inverse_dynamics(
-            &to64(&q),
-            &to64(&qd),
-            &to64(&qdd),
-            &f64m::THETA_NOMINAL,
-            &mut t64,
-        );
-        let scale = t64.iter().fold(1.0f64, |m, x| m.max(x.abs()));
-        for (a, b) in t32.iter().zip(&t64) {
-            worst_tau = worst_tau.max((*a as f64 - b).abs() / scale);
-        }
-    }
-    assert!(worst_y < 2e-5, "f32 regressor error {worst_y:e}");
-    assert!(worst_tau < 2e-5, "f32 torque error {worst_tau:e}");
+    };
 }
+
+check_f32_error_bound!(puma560_f32_error_bound, puma560, puma560_f32);
+check_f32_error_bound!(
+    kuka_like_7dof_f32_error_bound,
+    kuka_like_7dof,
+    kuka_like_7dof_f32
+);
 
 fn interpret(
     model: &Model,

@@ -130,6 +130,12 @@ generated!(
     f32
 );
 generated!(arm7_regressor, arm7_inverse_dynamics, kuka_like_7dof, f64);
+generated!(
+    arm7_f32_regressor,
+    arm7_f32_inverse_dynamics,
+    kuka_like_7dof_f32,
+    f32
+);
 
 #[library_benchmark]
 fn puma_torque_and_yts_separate() -> ([f64; 6], [f64; 60]) {
@@ -251,6 +257,8 @@ library_benchmark_group!(
         puma_f32_inverse_dynamics,
         arm7_regressor,
         arm7_inverse_dynamics,
+        arm7_f32_regressor,
+        arm7_f32_inverse_dynamics,
         regressor_generic,
         inverse_dynamics_generic
     ]
