@@ -282,7 +282,7 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
         });
         return quote! {
             #[doc = #doc]
-            #[allow(unused_variables, clippy::all)]
+            #[allow(unused_variables, unused_parens, clippy::all)]
             pub fn #name(#params) {
                 #(#lets)*
                 #(#writes)*
@@ -344,7 +344,7 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
         let part_doc = format!("Part {} of {} of [`{}`].", p + 1, parts, spec.name);
         part_fns.push(quote! {
             #[doc = #part_doc]
-            #[allow(unused_variables, clippy::all)]
+            #[allow(unused_variables, unused_parens, clippy::all)]
             #[inline(never)]
             fn #part_name(#(#inputs: #input_types,)* scratch: &mut [#t; #scratch_len]) {
                 #(#lets)*
@@ -360,7 +360,7 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
     let zero = scalar.literal(0.0);
     quote! {
         #[doc = #doc]
-        #[allow(unused_variables, clippy::all)]
+        #[allow(unused_variables, unused_parens, clippy::all)]
         pub fn #name(#params) {
             let mut scratch = [#zero; #scratch_len];
             #(#calls)*

@@ -414,7 +414,7 @@ pub const TOOL_FRAME: &str = "tool";
  [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included).
 
  Operation count: 418 adds, 505 muls, 24 negs, 10 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1738,7 +1738,7 @@ pub fn regressor(
  joint velocity, no `Y` formed), written to every entry of `out`.
 
  Operation count: 290 adds, 315 muls, 2 negs, 10 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn regressor_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -2424,7 +2424,7 @@ pub fn regressor_transpose_times(
  [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.
 
  Operation count: 1086 adds, 1004 muls, 17 negs, 10 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn slotine_li_regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -2797,7 +2797,7 @@ pub fn slotine_li_regressor(
     y[5][59] = scratch[51];
 }
 ///Part 1 of 2 of [`slotine_li_regressor`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_regressor_part0(
     q: &[f64; DOF],
@@ -4987,7 +4987,7 @@ fn slotine_li_regressor_part0(
     scratch[1] = v2759;
 }
 ///Part 2 of 2 of [`slotine_li_regressor`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_regressor_part1(
     q: &[f64; DOF],
@@ -5153,7 +5153,7 @@ fn slotine_li_regressor_part1(
  the Slotine–Li-type laws (Algorithm 3.2).
 
  Operation count: 1157 adds, 1036 muls, 0 negs, 10 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -5251,7 +5251,7 @@ pub fn slotine_li_torque_and_transpose_times(
     out[59] = scratch[165];
 }
 ///Part 1 of 2 of [`slotine_li_torque_and_transpose_times`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_torque_and_transpose_times_part0(
     q: &[f64; DOF],
@@ -7398,7 +7398,7 @@ fn slotine_li_torque_and_transpose_times_part0(
     scratch[1] = v3886;
 }
 ///Part 2 of 2 of [`slotine_li_torque_and_transpose_times`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_torque_and_transpose_times_part1(
     q: &[f64; DOF],
@@ -7643,7 +7643,7 @@ fn slotine_li_torque_and_transpose_times_part1(
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
  Operation count: 335 adds, 331 muls, 0 negs, 10 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn inverse_dynamics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -8332,7 +8332,7 @@ pub fn inverse_dynamics(
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
  Operation count: 69 adds, 100 muls, 1 negs, 10 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
     let (v86, v87) = libm::sincos(q[1]);
     let v110 = 9.81 * v87;
@@ -8521,7 +8521,7 @@ pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
  entries of `Y` are zero at every state.
 
  Operation count: 418 adds, 505 muls, 24 negs, 10 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn regressor_nonzero(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -9673,7 +9673,7 @@ pub fn regressor_nonzero(
  control step needs (torque and adaptation product) at the cost of about one.
 
  Operation count: 489 adds, 537 muls, 2 negs, 10 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -10786,7 +10786,7 @@ pub fn inverse_dynamics_and_transpose_times(
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
  Operation count: 36 adds, 66 muls, 1 negs, 12 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
     let (v15, v16) = libm::sincos(q[0]);
     let (v18, v19) = libm::sincos(q[1]);
@@ -10914,7 +10914,7 @@ pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
 
  Operation count: 43 adds, 74 muls, 6 negs, 10 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
     let (v15, v16) = libm::sincos(q[0]);
     let v31 = v16 * 0.234;
@@ -11085,7 +11085,7 @@ pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
 
  Operation count: 143 adds, 193 muls, 0 negs, 10 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6]) {
     let (v15, v16) = libm::sincos(q[0]);
     let (v18, v19) = libm::sincos(q[1]);
@@ -11439,7 +11439,7 @@ pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6])
  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
 
  Operation count: 117 adds, 161 muls, 4 negs, 10 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_jacobian_derivative(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -11773,7 +11773,7 @@ pub fn tool_jacobian_derivative(
  the joint torques that balance it.
 
  Operation count: 68 adds, 102 muls, 0 negs, 10 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_jacobian_transpose_times(
     q: &[f64; DOF],
     w: &[f64; 6],
@@ -11966,7 +11966,7 @@ pub fn tool_jacobian_transpose_times(
  and `J̇ q̇_ref` are then products with `jd`).
 
  Operation count: 137 adds, 205 muls, 11 negs, 12 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_kinematics(
     q: &[f64; DOF],
     qd: &[f64; DOF],

@@ -289,7 +289,7 @@ pub const TOOL_FRAME: &str = "tool";
  [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included).
 
  Operation count: 82 adds, 83 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -479,7 +479,7 @@ pub fn regressor(
  joint velocity, no `Y` formed), written to every entry of `out`.
 
  Operation count: 86 adds, 91 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn regressor_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -677,7 +677,7 @@ pub fn regressor_transpose_times(
  [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.
 
  Operation count: 37 adds, 43 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn slotine_li_regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -783,7 +783,7 @@ pub fn slotine_li_regressor(
  the Slotine–Li-type laws (Algorithm 3.2).
 
  Operation count: 48 adds, 61 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -916,7 +916,7 @@ pub fn slotine_li_torque_and_transpose_times(
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`.
 
  Operation count: 90 adds, 94 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn inverse_dynamics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1116,7 +1116,7 @@ pub fn inverse_dynamics(
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
  Operation count: 5 adds, 10 muls, 0 negs, 2 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
     let v15 = libm::cos(q[0]);
     let v31 = 0.5 * v15;
@@ -1143,7 +1143,7 @@ pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
  entries of `Y` are zero at every state.
 
  Operation count: 82 adds, 83 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn regressor_nonzero(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1333,7 +1333,7 @@ pub fn regressor_nonzero(
  control step needs (torque and adaptation product) at the cost of about one.
 
  Operation count: 111 adds, 116 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1583,7 +1583,7 @@ pub fn inverse_dynamics_and_transpose_times(
 /** The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).
 
  Operation count: 34 adds, 35 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn mass_matrix(
     q: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
@@ -1669,7 +1669,7 @@ pub fn mass_matrix(
  velocity terms and `Ḣ − 2C` is skew-symmetric.
 
  Operation count: 35 adds, 35 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn coriolis_matrix(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1757,7 +1757,7 @@ pub fn coriolis_matrix(
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
  Operation count: 2 adds, 6 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
     let (v7, v8) = libm::sincos(q[0]);
     let v24 = v8 * 0.5;
@@ -1787,7 +1787,7 @@ pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
 
  Operation count: 0 adds, 2 muls, 1 negs, 2 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
     let (v7, v8) = libm::sincos(q[0]);
     let v25 = v7 * 0.5;
@@ -1810,7 +1810,7 @@ pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
 
  Operation count: 0 adds, 6 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6]) {
     let (v7, v8) = libm::sincos(q[0]);
     let v24 = v8 * 0.5;
@@ -1832,7 +1832,7 @@ pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6])
  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
 
  Operation count: 0 adds, 4 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_jacobian_derivative(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1862,7 +1862,7 @@ pub fn tool_jacobian_derivative(
  the joint torques that balance it.
 
  Operation count: 2 adds, 4 muls, 0 negs, 2 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_jacobian_transpose_times(
     q: &[f64; DOF],
     w: &[f64; 6],
@@ -1883,7 +1883,7 @@ pub fn tool_jacobian_transpose_times(
  and `J̇ q̇_ref` are then products with `jd`).
 
  Operation count: 2 adds, 8 muls, 4 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_kinematics(
     q: &[f64; DOF],
     qd: &[f64; DOF],

@@ -162,7 +162,7 @@ pub const TOOL_FRAME: &str = "tool";
  [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included).
 
  Operation count: 17 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -293,7 +293,7 @@ pub fn regressor(
  joint velocity, no `Y` formed), written to every entry of `out`.
 
  Operation count: 18 adds, 37 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn regressor_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -404,7 +404,7 @@ pub fn regressor_transpose_times(
  [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.
 
  Operation count: 51 adds, 50 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn slotine_li_regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -596,7 +596,7 @@ pub fn slotine_li_regressor(
  the Slotine–Li-type laws (Algorithm 3.2).
 
  Operation count: 80 adds, 98 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -832,7 +832,7 @@ pub fn slotine_li_torque_and_transpose_times(
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
  Operation count: 36 adds, 44 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn inverse_dynamics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -930,7 +930,7 @@ pub fn inverse_dynamics(
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
  Operation count: 12 adds, 21 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
     let (v46, v47) = libm::sincos(q[0]);
     let v51 = v47 * 9.81;
@@ -975,7 +975,7 @@ pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
  entries of `Y` are zero at every state.
 
  Operation count: 17 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn regressor_nonzero(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1058,7 +1058,7 @@ pub fn regressor_nonzero(
  control step needs (torque and adaptation product) at the cost of about one.
 
  Operation count: 45 adds, 68 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1229,7 +1229,7 @@ pub fn inverse_dynamics_and_transpose_times(
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
  Operation count: 2 adds, 6 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
     let (v7, v8) = libm::sincos(q[0]);
     let v24 = v8 * 0.5;
@@ -1259,7 +1259,7 @@ pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
 
  Operation count: 0 adds, 2 muls, 1 negs, 2 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
     let (v7, v8) = libm::sincos(q[0]);
     let v25 = v7 * 0.5;
@@ -1282,7 +1282,7 @@ pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
 
  Operation count: 0 adds, 6 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6]) {
     let (v7, v8) = libm::sincos(q[0]);
     let v24 = v8 * 0.5;
@@ -1304,7 +1304,7 @@ pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6])
  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
 
  Operation count: 0 adds, 4 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_jacobian_derivative(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1334,7 +1334,7 @@ pub fn tool_jacobian_derivative(
  the joint torques that balance it.
 
  Operation count: 2 adds, 4 muls, 0 negs, 2 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_jacobian_transpose_times(
     q: &[f64; DOF],
     w: &[f64; 6],
@@ -1355,7 +1355,7 @@ pub fn tool_jacobian_transpose_times(
  and `J̇ q̇_ref` are then products with `jd`).
 
  Operation count: 2 adds, 8 muls, 4 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_kinematics(
     q: &[f64; DOF],
     qd: &[f64; DOF],

@@ -294,7 +294,7 @@ pub const NONZERO_INDEX: [(usize, usize); NNZ] = [
  [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included).
 
  Operation count: 185 adds, 191 muls, 10 negs, 6 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -895,7 +895,7 @@ pub fn regressor(
  joint velocity, no `Y` formed), written to every entry of `out`.
 
  Operation count: 129 adds, 163 muls, 7 negs, 6 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn regressor_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1281,7 +1281,7 @@ pub fn regressor_transpose_times(
  [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.
 
  Operation count: 529 adds, 423 muls, 8 negs, 6 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn slotine_li_regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -2458,7 +2458,7 @@ pub fn slotine_li_regressor(
  the Slotine–Li-type laws (Algorithm 3.2).
 
  Operation count: 630 adds, 567 muls, 6 negs, 6 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -3752,7 +3752,7 @@ pub fn slotine_li_torque_and_transpose_times(
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
  Operation count: 203 adds, 207 muls, 2 negs, 6 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn inverse_dynamics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -4187,7 +4187,7 @@ pub fn inverse_dynamics(
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
  Operation count: 54 adds, 70 muls, 0 negs, 6 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
     let (v91, v92) = libm::sincos(q[0]);
     let v96 = v91 * 9.81;
@@ -4325,7 +4325,7 @@ pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
  entries of `Y` are zero at every state.
 
  Operation count: 185 adds, 191 muls, 10 negs, 6 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn regressor_nonzero(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -4824,7 +4824,7 @@ pub fn regressor_nonzero(
  control step needs (torque and adaptation product) at the cost of about one.
 
  Operation count: 276 adds, 319 muls, 7 negs, 6 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],

@@ -143,7 +143,7 @@ pub const TOOL_FRAME: &str = "tool";
  [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included).
 
  Operation count: 17 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -215,7 +215,7 @@ pub fn regressor(
     y[1][29] = scratch[13];
 }
 ///Part 1 of 2 of [`regressor`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn regressor_part0(
     q: &[f64; DOF],
@@ -278,7 +278,7 @@ fn regressor_part0(
     scratch[0] = v78;
 }
 ///Part 2 of 2 of [`regressor`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn regressor_part1(
     q: &[f64; DOF],
@@ -302,7 +302,7 @@ fn regressor_part1(
  joint velocity, no `Y` formed), written to every entry of `out`.
 
  Operation count: 18 adds, 32 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn regressor_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -345,7 +345,7 @@ pub fn regressor_transpose_times(
     out[29] = scratch[16];
 }
 ///Part 1 of 2 of [`regressor_transpose_times`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn regressor_transpose_times_part0(
     q: &[f64; DOF],
@@ -409,7 +409,7 @@ fn regressor_transpose_times_part0(
     scratch[1] = v132;
 }
 ///Part 2 of 2 of [`regressor_transpose_times`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn regressor_transpose_times_part1(
     q: &[f64; DOF],
@@ -444,7 +444,7 @@ fn regressor_transpose_times_part1(
  [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.
 
  Operation count: 51 adds, 50 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn slotine_li_regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -518,7 +518,7 @@ pub fn slotine_li_regressor(
     y[1][29] = scratch[15];
 }
 ///Part 1 of 3 of [`slotine_li_regressor`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_regressor_part0(
     q: &[f64; DOF],
@@ -583,7 +583,7 @@ fn slotine_li_regressor_part0(
     scratch[0] = v72;
 }
 ///Part 2 of 3 of [`slotine_li_regressor`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_regressor_part1(
     q: &[f64; DOF],
@@ -650,7 +650,7 @@ fn slotine_li_regressor_part1(
     scratch[14] = v124;
 }
 ///Part 3 of 3 of [`slotine_li_regressor`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_regressor_part2(
     q: &[f64; DOF],
@@ -697,7 +697,7 @@ fn slotine_li_regressor_part2(
  the Slotine–Li-type laws (Algorithm 3.2).
 
  Operation count: 74 adds, 87 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -788,7 +788,7 @@ pub fn slotine_li_torque_and_transpose_times(
     out[29] = scratch[50];
 }
 ///Part 1 of 5 of [`slotine_li_torque_and_transpose_times`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_torque_and_transpose_times_part0(
     q: &[f64; DOF],
@@ -857,7 +857,7 @@ fn slotine_li_torque_and_transpose_times_part0(
     scratch[0] = v91;
 }
 ///Part 2 of 5 of [`slotine_li_torque_and_transpose_times`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_torque_and_transpose_times_part1(
     q: &[f64; DOF],
@@ -921,7 +921,7 @@ fn slotine_li_torque_and_transpose_times_part1(
     scratch[15] = v144;
 }
 ///Part 3 of 5 of [`slotine_li_torque_and_transpose_times`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_torque_and_transpose_times_part2(
     q: &[f64; DOF],
@@ -982,7 +982,7 @@ fn slotine_li_torque_and_transpose_times_part2(
     scratch[24] = v244;
 }
 ///Part 4 of 5 of [`slotine_li_torque_and_transpose_times`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_torque_and_transpose_times_part3(
     q: &[f64; DOF],
@@ -1049,7 +1049,7 @@ fn slotine_li_torque_and_transpose_times_part3(
     scratch[37] = v354;
 }
 ///Part 5 of 5 of [`slotine_li_torque_and_transpose_times`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_torque_and_transpose_times_part4(
     q: &[f64; DOF],
@@ -1073,7 +1073,7 @@ fn slotine_li_torque_and_transpose_times_part4(
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
  Operation count: 30 adds, 38 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn inverse_dynamics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1088,7 +1088,7 @@ pub fn inverse_dynamics(
     tau[1] = scratch[6];
 }
 ///Part 1 of 2 of [`inverse_dynamics`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn inverse_dynamics_part0(
     q: &[f64; DOF],
@@ -1145,7 +1145,7 @@ fn inverse_dynamics_part0(
     scratch[6] = v242;
 }
 ///Part 2 of 2 of [`inverse_dynamics`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn inverse_dynamics_part1(
     q: &[f64; DOF],
@@ -1191,7 +1191,7 @@ fn inverse_dynamics_part1(
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
  Operation count: 12 adds, 21 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
     let (v40, v41) = libm::sincos(q[0]);
     let v45 = v41 * 9.81;
@@ -1236,7 +1236,7 @@ pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
  entries of `Y` are zero at every state.
 
  Operation count: 17 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn regressor_nonzero(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1266,7 +1266,7 @@ pub fn regressor_nonzero(
     y[17] = scratch[13];
 }
 ///Part 1 of 2 of [`regressor_nonzero`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn regressor_nonzero_part0(
     q: &[f64; DOF],
@@ -1329,7 +1329,7 @@ fn regressor_nonzero_part0(
     scratch[0] = v78;
 }
 ///Part 2 of 2 of [`regressor_nonzero`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn regressor_nonzero_part1(
     q: &[f64; DOF],
@@ -1353,7 +1353,7 @@ fn regressor_nonzero_part1(
  control step needs (torque and adaptation product) at the cost of about one.
 
  Operation count: 39 adds, 57 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1401,7 +1401,7 @@ pub fn inverse_dynamics_and_transpose_times(
     out[29] = scratch[24];
 }
 ///Part 1 of 3 of [`inverse_dynamics_and_transpose_times`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn inverse_dynamics_and_transpose_times_part0(
     q: &[f64; DOF],
@@ -1463,7 +1463,7 @@ fn inverse_dynamics_and_transpose_times_part0(
     scratch[6] = v242;
 }
 ///Part 2 of 3 of [`inverse_dynamics_and_transpose_times`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn inverse_dynamics_and_transpose_times_part1(
     q: &[f64; DOF],
@@ -1524,7 +1524,7 @@ fn inverse_dynamics_and_transpose_times_part1(
     scratch[10] = v111;
 }
 ///Part 3 of 3 of [`inverse_dynamics_and_transpose_times`].
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn inverse_dynamics_and_transpose_times_part2(
     q: &[f64; DOF],
@@ -1566,7 +1566,7 @@ fn inverse_dynamics_and_transpose_times_part2(
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
  Operation count: 2 adds, 6 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
     let (v7, v8) = libm::sincos(q[0]);
     let v24 = v8 * 0.5;
@@ -1596,7 +1596,7 @@ pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
 
  Operation count: 0 adds, 2 muls, 1 negs, 2 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
     let (v7, v8) = libm::sincos(q[0]);
     let v25 = v7 * 0.5;
@@ -1619,7 +1619,7 @@ pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
 
  Operation count: 0 adds, 6 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6]) {
     let (v7, v8) = libm::sincos(q[0]);
     let v24 = v8 * 0.5;
@@ -1641,7 +1641,7 @@ pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6])
  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
 
  Operation count: 0 adds, 4 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_jacobian_derivative(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1671,7 +1671,7 @@ pub fn tool_jacobian_derivative(
  the joint torques that balance it.
 
  Operation count: 2 adds, 4 muls, 0 negs, 2 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_jacobian_transpose_times(
     q: &[f64; DOF],
     w: &[f64; 6],
@@ -1692,7 +1692,7 @@ pub fn tool_jacobian_transpose_times(
  and `J̇ q̇_ref` are then products with `jd`).
 
  Operation count: 2 adds, 8 muls, 4 negs, 4 trig.*/
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_parens, clippy::all)]
 pub fn tool_kinematics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
