@@ -102,14 +102,11 @@ fn measure(name: &str, model: &Model, args: &ScaleArgs, out: &mut String) -> Res
             };
             write_crate(model, &options, target).map_err(|e| e.to_string())?;
             let start = Instant::now();
+            let profile: &[&str] = if args.debug { &[] } else { &["--release"] };
             let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
-                .args([
-                    "build",
-                    "--release",
-                    "--offline",
-                    "--quiet",
-                    "--manifest-path",
-                ])
+                .arg("build")
+                .args(profile)
+                .args(["--offline", "--quiet", "--manifest-path"])
                 .arg(crate_dir.join("Cargo.toml"))
                 .env("CARGO_TARGET_DIR", dir.join("target"))
                 .status()
