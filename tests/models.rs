@@ -391,6 +391,17 @@ fn closed_form_size_budget_and_fallback() {
         e.contains("kuka_like_7dof") && e.contains("size budget") && e.contains("recursive"),
         "{e}"
     );
+    // The recursive form over budget is not told to use the recursive form.
+    let recursive = GenerateOptions {
+        form: Form::Recursive,
+        size_budget: 2_000,
+        ..options
+    };
+    let e = module_source(&model, &recursive).unwrap_err().to_string();
+    assert!(
+        e.contains("size budget") && e.contains("lock joints") && !e.contains("--form"),
+        "{e}"
+    );
     let (text, stats) = module_source(
         &model,
         &GenerateOptions {

@@ -90,7 +90,18 @@ fn measure(name: &str, model: &Model, args: &ScaleArgs, out: &mut String) -> Res
         ..GenerateOptions::default()
     };
     let start = Instant::now();
-    let (text, stats) = module_source(model, &options).map_err(|e| e.to_string())?;
+    // A model past the size budget is a row of the table, not the end of it.
+    let (text, stats) = match module_source(model, &options) {
+        Ok(generated) => generated,
+        Err(e) => {
+            let _ = writeln!(
+                out,
+                "| {name} | {} | refused: {e} | – | – | – | – | – | – |",
+                model.dof()
+            );
+            return Ok(());
+        }
+    };
     let generation = start.elapsed();
     let compile = match &args.compile {
         Some(dir) => {

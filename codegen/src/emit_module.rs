@@ -705,9 +705,13 @@ fn within_budget(
     if operations <= options.size_budget {
         return Ok(());
     }
+    let other_form = match options.form {
+        Form::Closed => "use the recursive form (--form recursive), ",
+        Form::Recursive => "",
+    };
     Err(GenerateError(format!(
         "model '{}' ({} DOF, {:?} form) needs {qualifier}{operations} operations{source}, over the size budget of {}: \
-         lock joints to reduce it, use the recursive form, or raise the budget (Config::size_budget, --size-budget)",
+         lock joints to reduce it, {other_form}or raise the budget (Config::size_budget, --size-budget)",
         crate::sanitize::comment(&model.name),
         model.nq(),
         options.form,

@@ -236,9 +236,13 @@ pub(crate) fn over_budget(
     nodes: usize,
     size_budget: usize,
 ) -> GenerateError {
+    let other_form = match form {
+        Form::Closed => "use the recursive form (--form recursive), ",
+        Form::Recursive => "",
+    };
     GenerateError(format!(
         "{form:?} form of '{}' ({} DOF) stopped at {nodes} graph nodes, past the size budget of {size_budget} operations: \
-         lock joints to reduce it, use the recursive form (--form recursive), or raise the budget (Config::size_budget, --size-budget)",
+         lock joints to reduce it, {other_form}or raise the budget (Config::size_budget, --size-budget)",
         crate::sanitize::comment(&model.name),
         model.dof()
     ))
