@@ -193,8 +193,9 @@ fn algorithm_3_2(c: &mut Criterion) {
     group.finish();
 }
 
-/// Pose, Jacobian, `J̇` and `J̇ q̇` of the tool: the generated functions
-/// against one call of the generic tool kinematics (which computes all).
+/// Pose, Jacobian, `J̇` and `J̇ q̇` of the tool: the four generated
+/// functions, the fused `tool_kinematics` (with `J̇ q̇` from `J̇`), and one
+/// call of the generic tool kinematics (which computes all).
 fn tool_functions(c: &mut Criterion) {
     use dynreg::puma560 as g;
     let (m, _, _) = inputs();
@@ -213,6 +214,16 @@ fn tool_functions(c: &mut Criterion) {
             g::tool_jacobian(q, &mut j);
             g::tool_jacobian_derivative(q, qd, &mut jd);
             g::tool_bias_acceleration(q, qd, &mut a);
+            black_box((p, r, j, jd, a))
+        })
+    });
+    group.bench_function("generated_fused", |b| {
+        b.iter(|| {
+            let (q, qd) = (black_box(&m.q), black_box(&m.qd));
+            let (mut p, mut r, mut j, mut jd) =
+                ([0.0; 3], [[0.0; 3]; 3], [[0.0; N]; 6], [[0.0; N]; 6]);
+            g::tool_kinematics(q, qd, &mut p, &mut r, &mut j, &mut jd);
+            let a: [f64; 6] = core::array::from_fn(|row| (0..N).map(|c| jd[row][c] * qd[c]).sum());
             black_box((p, r, j, jd, a))
         })
     });
