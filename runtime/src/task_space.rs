@@ -24,7 +24,9 @@
 //! rows, metres against radians). A non-square `J` (beyond the thesis) by
 //! damped least squares: `Jᵀ (J Jᵀ + λ² 1)⁻¹ b` for a redundant arm
 //! (`M < N`; the minimum-norm joint motion, no null-space control), or
-//! `(JᵀJ + λ² 1)⁻¹ Jᵀ b` (`M > N`, least squares).
+//! `(JᵀJ + λ² 1)⁻¹ Jᵀ b` (`M > N`, least squares). [`TaskSpace::factor`]
+//! keeps the factorisation ([`TaskSolver`]) for the several right-hand sides
+//! of one control step.
 
 use crate::linalg::{Cholesky, Lu, mat_t_vec, mat_vec};
 use crate::model::ToolModel;
