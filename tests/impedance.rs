@@ -177,6 +177,33 @@ fn damped_least_squares_matches_its_formula() {
     }
 }
 
+/// One factorisation serves every right-hand side of a step: `factor(J)`
+/// then `solve(b)` is `solve(J, b)` to the bit, square, wide and tall.
+#[test]
+fn one_factorisation_serves_several_right_hand_sides() {
+    fn check<const N: usize, const M: usize>(task: &TaskSpace<f64, M>, rng: &mut StdRng) {
+        let j: [[f64; N]; M] =
+            std::array::from_fn(|_| std::array::from_fn(|_| rng.random_range(-1.0..1.0)));
+        let Ok(inverse) = task.factor(&j) else {
+            assert!(task.solve(&j, &[1.0; M]).is_err());
+            return;
+        };
+        for _ in 0..3 {
+            let b: [f64; M] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+            assert_eq!(inverse.solve(&b).unwrap(), task.solve(&j, &b).unwrap());
+        }
+    }
+    let mut rng = StdRng::seed_from_u64(7);
+    let square = TaskSpace::<f64, 6>::new([0, 1, 2, 3, 4, 5]).unwrap();
+    let wide = TaskSpace::<f64, 2>::new([0, 2]).unwrap();
+    let tall = TaskSpace::<f64, 4>::new([0, 1, 2, 5]).unwrap();
+    for _ in 0..100 {
+        check::<6, 6>(&square, &mut rng);
+        check::<3, 2>(&wide, &mut rng);
+        check::<3, 4>(&tall, &mut rng);
+    }
+}
+
 #[test]
 fn tirt_is_the_exact_discretisation_of_the_target_impedance() {
     let mut rng = StdRng::seed_from_u64(7);
