@@ -160,7 +160,6 @@ pub fn regressor_slotine_li<T: Real>(
     let (rot, pos) = (&kin.rot, &kin.pos);
     let blocks = blocks(model, &kin);
     let per = layout.kind.per_body();
-    let l = l_block();
     let mut y = DMatrix::zeros(n, layout.count(model));
     for i in 0..n {
         let own = axis_motion(model, i);
@@ -176,25 +175,8 @@ pub fn regressor_slotine_li<T: Real>(
             let s = axis[d].expect("set above");
             for (block, _, cols) in blocks.iter().filter(|b| b.1 == d) {
                 let row10: Vec<T> = cols.iter().map(|f| s.dot(f)).collect();
-                match layout.kind {
-                    ParamKind::Ten => {
-                        for (k, x) in row10.into_iter().enumerate() {
-                            y[(i, block * per + k)] = x;
-                        }
-                    }
-                    // Y16 = Y10 L, block by block.
-                    ParamKind::Sixteen => {
-                        for c in 0..16 {
-                            let mut x = T::zero();
-                            for (r10, value) in row10.iter().enumerate() {
-                                let coefficient = l[(r10, c)];
-                                if coefficient != 0.0 {
-                                    x += *value * T::constant(coefficient);
-                                }
-                            }
-                            y[(i, block * per + c)] = x;
-                        }
-                    }
+                for (k, x) in in_layout(layout, &row10).into_iter().enumerate() {
+                    y[(i, block * per + k)] = x;
                 }
             }
         }
@@ -209,6 +191,24 @@ pub fn regressor_slotine_li<T: Real>(
         }
     }
     y
+}
+
+/// One block's 10-parameter row in the layout's parameters: itself, or
+/// `Y16 = Y10 L` for the thesis's 16.
+fn in_layout<T: Real>(layout: ParamLayout, row10: &[T]) -> Vec<T> {
+    match layout.kind {
+        ParamKind::Ten => row10.to_vec(),
+        ParamKind::Sixteen => {
+            let l = l_block();
+            (0..16)
+                .map(|c| {
+                    (0..10)
+                        .filter(|&r| l[(r, c)] != 0.0)
+                        .fold(T::zero(), |acc, r| acc + row10[r] * T::constant(l[(r, c)]))
+                })
+                .collect()
+        }
+    }
 }
 
 /// The 10 columns of a block contracted with its parameters (`θ16`
@@ -285,17 +285,7 @@ pub fn transpose_times<T: Real>(
     let mut out = vec![T::zero(); layout.count(model)];
     for (block, d, columns) in blocks(model, &kin) {
         let row10: Vec<T> = columns.iter().map(|f| u[d].dot(f)).collect();
-        match layout.kind {
-            ParamKind::Ten => out[block * per..(block + 1) * per].copy_from_slice(&row10),
-            ParamKind::Sixteen => {
-                let l = l_block();
-                for c in 0..16 {
-                    out[block * per + c] = (0..10)
-                        .filter(|&r| l[(r, c)] != 0.0)
-                        .fold(T::zero(), |acc, r| acc + row10[r] * T::constant(l[(r, c)]));
-                }
-            }
-        }
+        out[block * per..(block + 1) * per].copy_from_slice(&in_layout(layout, &row10));
     }
     if layout.drive {
         for i in 0..n {
