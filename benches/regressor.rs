@@ -60,62 +60,23 @@ macro_rules! bench_model {
     }};
 }
 
-/// Generated recursive versus generated closed form (same API; the closed
-/// modules drop identically zero columns).
-macro_rules! bench_forms {
-    ($c:expr, $label:literal, $recursive:ident, $closed:ident) => {{
-        let mut group = $c.benchmark_group(concat!("forms/", $label));
-        macro_rules! one {
-            ($m:ident, $name:literal) => {{
-                use dynreg::$m as g;
-                let q: [f64; g::DOF] = core::array::from_fn(|i| 0.3 + 0.1 * i as f64);
-                let qd: [f64; g::DOF] = core::array::from_fn(|i| -0.2 + 0.05 * i as f64);
-                let qdd: [f64; g::DOF] = core::array::from_fn(|i| 0.5 - 0.07 * i as f64);
-                group.bench_function(concat!("regressor/", $name), |b| {
-                    let mut y = [[0.0; g::NUM_PARAMS]; g::DOF];
-                    b.iter(|| {
-                        g::regressor(black_box(&q), black_box(&qd), black_box(&qdd), &mut y);
-                        black_box(&y);
-                    })
-                });
-                group.bench_function(concat!("inverse_dynamics/", $name), |b| {
-                    let mut tau = [0.0; g::DOF];
-                    b.iter(|| {
-                        g::inverse_dynamics(
-                            black_box(&q),
-                            black_box(&qd),
-                            black_box(&qdd),
-                            black_box(&g::THETA_NOMINAL),
-                            &mut tau,
-                        );
-                        black_box(&tau);
-                    })
-                });
-            }};
-        }
-        one!($recursive, "recursive");
-        one!($closed, "closed");
-        group.finish();
-    }};
-}
-
-/// A generated f32 module (firmware's scalar): regressor and inverse
-/// dynamics at the f64 benchmarks' state, rounded.
-macro_rules! bench_f32 {
-    ($c:expr, $label:literal, $module:ident) => {{
-        use dynreg::$module as g;
-        let q: [f32; g::DOF] = core::array::from_fn(|i| 0.3 + 0.1 * i as f32);
-        let qd: [f32; g::DOF] = core::array::from_fn(|i| -0.2 + 0.05 * i as f32);
-        let qdd: [f32; g::DOF] = core::array::from_fn(|i| 0.5 - 0.07 * i as f32);
-        let mut group = $c.benchmark_group(concat!("f32/", $label));
-        group.bench_function("regressor/generated", |b| {
+/// The generated `regressor` and `inverse_dynamics` of module `$m` in
+/// `$group`, named `regressor/$name` and `inverse_dynamics/$name`, at the
+/// same state for every module (rounded to `$t`).
+macro_rules! bench_generated {
+    ($group:expr, $m:ident, $name:literal, $t:ty) => {{
+        use dynreg::$m as g;
+        let q: [$t; g::DOF] = core::array::from_fn(|i| 0.3 + 0.1 * i as $t);
+        let qd: [$t; g::DOF] = core::array::from_fn(|i| -0.2 + 0.05 * i as $t);
+        let qdd: [$t; g::DOF] = core::array::from_fn(|i| 0.5 - 0.07 * i as $t);
+        $group.bench_function(concat!("regressor/", $name), |b| {
             let mut y = [[0.0; g::NUM_PARAMS]; g::DOF];
             b.iter(|| {
                 g::regressor(black_box(&q), black_box(&qd), black_box(&qdd), &mut y);
                 black_box(&y);
             })
         });
-        group.bench_function("inverse_dynamics/generated", |b| {
+        $group.bench_function(concat!("inverse_dynamics/", $name), |b| {
             let mut tau = [0.0; g::DOF];
             b.iter(|| {
                 g::inverse_dynamics(
@@ -128,6 +89,25 @@ macro_rules! bench_f32 {
                 black_box(&tau);
             })
         });
+    }};
+}
+
+/// Generated recursive versus generated closed form (same API; the closed
+/// modules drop identically zero columns).
+macro_rules! bench_forms {
+    ($c:expr, $label:literal, $recursive:ident, $closed:ident) => {{
+        let mut group = $c.benchmark_group(concat!("forms/", $label));
+        bench_generated!(group, $recursive, "recursive", f64);
+        bench_generated!(group, $closed, "closed", f64);
+        group.finish();
+    }};
+}
+
+/// A generated f32 module (firmware's scalar).
+macro_rules! bench_f32 {
+    ($c:expr, $label:literal, $module:ident) => {{
+        let mut group = $c.benchmark_group(concat!("f32/", $label));
+        bench_generated!(group, $module, "generated", f32);
         group.finish();
     }};
 }
