@@ -6,7 +6,7 @@ Not part of CI (the product's build and tests are Rust only). Usage:
 Random URDF trees (arbitrary axes, rpy origins, fixed joints, rotated
 inertials, prismatic joints; with --mimic N also N trees with mimic joints,
 compared with Pinocchio's mimic-aware model) are generated with a fixed seed. Reports the
-worst relative error of tau, Y10, H and g over all models and states.
+worst relative error of tau, Y10, H, C (Coriolis matrix), g over all models and states.
 """
 import argparse, json, os, subprocess, sys, tempfile
 import numpy as np
@@ -72,7 +72,7 @@ def check(path, rng, count, tool=None):
     with open(f.name, "w") as g:
         json.dump(states, g)
     out = json.loads(subprocess.run([DYNREG, "eval", path, "--states", f.name, "--json"] + extra, check=True, capture_output=True, text=True).stdout)
-    worst = {"tau": 0.0, "Y10": 0.0, "H": 0.0, "g": 0.0, "tool": 0.0}
+    worst = {"tau": 0.0, "Y10": 0.0, "H": 0.0, "C": 0.0, "g": 0.0, "tool": 0.0}
     P = np.zeros((nv, nv))
     for i, j in enumerate(order):
         P[j, i] = 1.0  # pin vector = P @ dynreg vector
@@ -108,6 +108,12 @@ def check(path, rng, count, tool=None):
             worst["Y10"] = max(worst["Y10"], rel(np.array(s["Y10"]), (P.T @ Y)[:, cols]))
         worst["H"] = max(worst["H"], rel(np.array(s["H"]), P.T @ H @ P))
         worst["g"] = max(worst["g"], rel(np.array(s["g"]), P.T @ g))
+        if not any(is_mimic):
+            # Pinocchio's C is the Christoffel-consistent one; so must ours be
+            # (the Slotine-Li regressor's, Hdot - 2C skew). Pinocchio 4.1's
+            # computeCoriolisMatrix does not apply mimic couplings.
+            C = np.atleast_2d(pin.computeCoriolisMatrix(model, data, q, qd)).reshape(nv, nv)
+            worst["C"] = max(worst["C"], rel(np.array(s["C"]), P.T @ C @ P))
         if "tool" in s:
             # Frame Jacobian and classical acceleration at qdd = 0, base axes.
             fid = model.getFrameId(s["tool"]["name"])
@@ -140,7 +146,7 @@ def main():
     ap.add_argument("--mimic", type=int, default=0, help="random trees with mimic joints")
     args = ap.parse_args()
     rng = np.random.default_rng(2026)
-    total = {"tau": 0.0, "Y10": 0.0, "H": 0.0, "g": 0.0, "tool": 0.0}
+    total = {"tau": 0.0, "Y10": 0.0, "H": 0.0, "C": 0.0, "g": 0.0, "tool": 0.0}
     paths = list(args.urdf)
     tmp = tempfile.mkdtemp()
     for k in range(args.random):

@@ -1,10 +1,10 @@
-//! `dynreg eval`: Newton–Euler torque, regressors, mass matrix and gravity
+//! `dynreg eval`: Newton–Euler torque, regressors, mass and Coriolis matrices and gravity
 //! at given states, as text or JSON.
 
 use std::path::PathBuf;
 
 use clap::Args;
-use dynreg_codegen::dynamics::{gravity_torque, mass_matrix};
+use dynreg_codegen::dynamics::{coriolis_matrix, gravity_torque, mass_matrix};
 use dynreg_codegen::kinematics::tool_kinematics_in_coordinates;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::regressor;
@@ -132,12 +132,16 @@ fn evaluate(
     let y10 = mimic::reduce_rows(model, &regressor(model, l10, &q, &qd, &qdd));
     let y16 = mimic::reduce_rows(model, &regressor(model, l16, &q, &qd, &qdd));
     let h = mimic::congruence(model, &mass_matrix(model, &q));
+    // The Christoffel-consistent C (`Ḣ − 2C` skew), which the Slotine–Li
+    // regressor uses; in the coordinates `Gᵀ C G` like H (q̇ = G q̇_c).
+    let c = mimic::congruence(model, &coriolis_matrix(model, &q, &qd));
     let g = mimic::reduce(model, gravity_torque(model, &q).as_slice());
     for (name, values) in [
         ("tau", &tau[..]),
         ("Y10", y10.as_slice()),
         ("Y16", y16.as_slice()),
         ("H", h.as_slice()),
+        ("C", c.as_slice()),
         ("g", &g[..]),
     ] {
         if values.iter().any(|x| !x.is_finite()) {
@@ -152,6 +156,7 @@ fn evaluate(
         "Y10": rows(&y10),
         "Y16": rows(&y16),
         "H": rows(&h),
+        "C": rows(&c),
         "g": g,
     });
     if let Some(frame) = model.tool.as_ref().and_then(|t| model.frame(t)) {
@@ -257,6 +262,10 @@ fn print_state(k: usize, r: &serde_json::Value, names: &[String], params: usize,
     say!("  g   = {}", r["g"]);
     say!("  H   =");
     for row in r["H"].as_array().into_iter().flatten() {
+        say!("    {row}");
+    }
+    say!("  C   =");
+    for row in r["C"].as_array().into_iter().flatten() {
         say!("    {row}");
     }
     say!("  Y10 ({dof} × {params}), nonzero entries:");

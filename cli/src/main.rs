@@ -59,7 +59,7 @@ enum Command {
         #[arg(long)]
         base: bool,
     },
-    /// Torques, regressors, mass matrix and gravity at given states.
+    /// Torques, regressors, mass and Coriolis matrices and gravity at given states.
     Eval(eval::EvalArgs),
     /// Generate unrolled no_std Rust: a standalone crate (--crate) or a module.
     Generate(generate::GenerateArgs),

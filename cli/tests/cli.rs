@@ -58,6 +58,22 @@ fn eval_json_has_the_documented_shape() {
         let yt: f64 = (0..60).map(|k| y[i][k].as_f64().unwrap() * theta[k]).sum();
         assert!((yt - t).abs() < 1e-9 * t.abs().max(1.0));
     }
+    // τ = H q̈ + C q̇ + g with the printed C.
+    let entry = |name: &str, i: usize, j: usize| state[name][i][j].as_f64().unwrap();
+    let (qd, qdd) = (
+        [0.1, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0, 0.0, 0.0, -1.0],
+    );
+    for (i, t) in tau.iter().enumerate() {
+        let sum: f64 = (0..6)
+            .map(|j| entry("H", i, j) * qdd[j] + entry("C", i, j) * qd[j])
+            .sum::<f64>()
+            + state["g"][i].as_f64().unwrap();
+        assert!(
+            (sum - t).abs() < 1e-9 * t.abs().max(1.0),
+            "row {i}: {sum} vs {t}"
+        );
+    }
 }
 
 #[test]
