@@ -140,18 +140,34 @@ pub fn outward<T: Real>(model: &Model, q: &[T], qd: &[T], qdd: &[T]) -> Kinemati
 /// first-moment columns are its columns, so both share one set of
 /// products (Khalil's `U` matrix): 23 fewer operations in the PUMA 560's
 /// inverse dynamics than forming the cross products separately.
-/// The diagonal is formed as −(ω_b² + ω_c²), which is what remains of
-/// ω_a² − |ω|², so no cancellation is left in the expression graph.
 fn acceleration_matrix<T: Real>(w: &Vector3<T>, wd: &Vector3<T>) -> Matrix3<T> {
+    reference_acceleration_matrix(w, w, wd)
+}
+
+/// `U_r = Ω(α) + ω ω_rᵀ − (ω_r · ω) 1`: `α × p + ω_r × (ω × p) = U_r p`,
+/// the Slotine–Li counterpart of [`acceleration_matrix`] (which is `U_r`
+/// with `ω_r = ω`, `α = ω̇`).
+/// The diagonal is formed as −(ω_b ω_r,b + ω_c ω_r,c), which is what
+/// remains of ω_a ω_r,a − ω_r · ω, so no cancellation is left in the
+/// expression graph.
+pub(crate) fn reference_acceleration_matrix<T: Real>(
+    w: &Vector3<T>,
+    wr: &Vector3<T>,
+    alpha: &Vector3<T>,
+) -> Matrix3<T> {
     Matrix3::from_fn(|j, k| {
         if j == k {
             let (b, c) = ((j + 1) % 3, (j + 2) % 3);
-            -(w[b] * w[b] + w[c] * w[c])
+            -(w[b] * wr[b] + w[c] * wr[c])
         } else {
-            // Ω(ω̇)[j][k] = −ε_jkl ω̇_l
+            // Ω(α)[j][k] = −ε_jkl α_l
             let l = 3 - j - k;
-            let skew = if (j + 1) % 3 == k { -wd[l] } else { wd[l] };
-            skew + w[j] * w[k]
+            let skew = if (j + 1) % 3 == k {
+                -alpha[l]
+            } else {
+                alpha[l]
+            };
+            skew + w[j] * wr[k]
         }
     })
 }
@@ -161,7 +177,7 @@ fn acceleration_matrix<T: Real>(w: &Vector3<T>, wd: &Vector3<T>) -> Matrix3<T> {
 // body frame.
 
 /// `E w` for the symmetric unit matrix of tensor entry `(j, k)`.
-fn unit_sym<T: Real>(j: usize, k: usize, w: &Vector3<T>) -> Vector3<T> {
+pub(crate) fn unit_sym<T: Real>(j: usize, k: usize, w: &Vector3<T>) -> Vector3<T> {
     let mut out = Vector3::zeros();
     out[j] = w[k];
     if j != k {
@@ -171,7 +187,7 @@ fn unit_sym<T: Real>(j: usize, k: usize, w: &Vector3<T>) -> Vector3<T> {
 }
 
 /// Index pairs of the six inertia-like entries, in each parameter order.
-const PAIRS10: [(usize, usize); 6] = [(0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2)];
+pub(crate) const PAIRS10: [(usize, usize); 6] = [(0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2)];
 const PAIRS16_MPP: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
 
 /// The body regressor of body `i` (6 × k, as columns): [2.87]–[2.94] for

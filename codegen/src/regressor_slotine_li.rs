@@ -17,100 +17,122 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 use crate::Model;
 use crate::model::JointKind;
 use crate::params::{ParamKind, ParamLayout, l_block};
-use crate::regressor_recursive::{joint_placement, snap};
+use crate::regressor_recursive::{
+    PAIRS10, joint_placement, reference_acceleration_matrix, snap, unit_sym,
+};
 use crate::scalar::Real;
 use crate::spatial::{Force, Motion};
 
-/// The 10 unit spatial inertias (about the frame origin) applied to a
-/// motion vector: parameter order `[m, mcx, mcy, mcz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`.
-fn unit_inertia<T: Real>(k: usize, m: &Motion<T>) -> Force<T> {
-    let (w, v) = (&m.angular, &m.linear);
+/// The 10 force columns `(n, f)` of a rigid body, parameter order
+/// `[m, mcx, mcy, mcz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`, from its angular
+/// velocity `w`, reference angular velocity `wr`, reference angular
+/// acceleration `alpha` and reference origin acceleration `fm` (own frame).
+///
+/// They are the unit-inertia columns of `I a_r + ½[v ×* (I v_r) −
+/// I(v × v_r) + v_r ×* (I v)]` with the spatial products worked out (the
+/// Jacobi identity cancels every term in the linear velocity): mass
+/// `(0, f_m)`, first moment `e_a` `(e_a × f_m, U_r e_a)`, inertia entry `E`
+/// `E α + ½[ω × E ω_r + ω_r × E ω − E(ω × ω_r)]`, with
+/// `f_m = a_r,lin + ω_r × v` and `U_r` of
+/// [`reference_acceleration_matrix`] — the Slotine–Li counterparts of the
+/// recursive regressor's `v̇` and `U` [2.88]–[2.93].
+fn columns10<T: Real>(
+    w: &Vector3<T>,
+    wr: &Vector3<T>,
+    alpha: &Vector3<T>,
+    fm: &Vector3<T>,
+) -> Vec<Force<T>> {
     let zero = Vector3::zeros();
-    let e = |a: usize| {
-        let mut u = Vector3::zeros();
-        u[a] = T::one();
-        u
-    };
-    match k {
-        0 => Force::new(zero, *v),
-        1..=3 => {
-            let c = e(k - 1);
-            Force::new(c.cross(v), -c.cross(w))
-        }
-        _ => {
-            const PAIRS: [(usize, usize); 6] = [(0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2)];
-            let (j, l) = PAIRS[k - 4];
-            let mut n = Vector3::zeros();
-            n[j] = w[l];
-            if j != l {
-                n[l] = w[j];
-            }
-            Force::new(n, zero)
-        }
-    }
-}
-
-/// The 10 force columns `(n, f)` of a rigid body with velocity `v`,
-/// reference velocity `vr` and reference acceleration `ar` (own frame).
-fn columns10<T: Real>(v: &Motion<T>, vr: &Motion<T>, ar: &Motion<T>) -> Vec<Force<T>> {
+    let ur = reference_acceleration_matrix(w, wr, alpha);
     let half = T::constant(0.5);
-    let v_vr = v.cross(vr);
-    (0..10)
-        .map(|k| {
-            let a = v.cross_force(&unit_inertia(k, vr));
-            let b = unit_inertia(k, &v_vr);
-            let c = vr.cross_force(&unit_inertia(k, v));
-            let gyro = Force::new(a.moment - b.moment + c.moment, a.force - b.force + c.force);
-            unit_inertia(k, ar) + gyro.scaled(half)
-        })
-        .collect()
+    let w_wr = w.cross(wr);
+    let mut cols = Vec::with_capacity(10);
+    cols.push(Force::new(zero, *fm));
+    for a in 0..3 {
+        let mut e = Vector3::zeros();
+        e[a] = T::one();
+        cols.push(Force::new(e.cross(fm), ur.column(a).into_owned()));
+    }
+    for &(j, k) in &PAIRS10 {
+        let gyro =
+            w.cross(&unit_sym(j, k, wr)) + wr.cross(&unit_sym(j, k, w)) - unit_sym(j, k, &w_wr);
+        cols.push(Force::new(unit_sym(j, k, alpha) + gyro * half, zero));
+    }
+    cols
 }
 
-/// The outward pass: per body its placement, velocity `v`, reference
-/// velocity `v_r` and reference acceleration `a_r` (own frame).
+/// The outward pass: per body its placement, angular velocity `w`,
+/// reference angular velocity `wr`, reference angular acceleration `alpha`
+/// and reference origin acceleration `fm` (own frame).
 struct Outward<T: Real> {
     rot: Vec<Matrix3<T>>,
     pos: Vec<Vector3<T>>,
-    v: Vec<Motion<T>>,
-    vr: Vec<Motion<T>>,
-    ar: Vec<Motion<T>>,
+    w: Vec<Vector3<T>>,
+    wr: Vec<Vector3<T>>,
+    alpha: Vec<Vector3<T>>,
+    fm: Vec<Vector3<T>>,
 }
 
 fn axis_motion<T: Real>(model: &Model, i: usize) -> Motion<T> {
-    let a = model.joints[i]
-        .axis
-        .into_inner()
-        .map(|x| T::constant(snap(x)));
-    Motion::joint_axis(a, model.joints[i].kind == JointKind::Revolute)
+    Motion::joint_axis(axis(model, i), model.joints[i].kind == JointKind::Revolute)
 }
 
+fn axis<T: Real>(model: &Model, i: usize) -> Vector3<T> {
+    model.joints[i]
+        .axis
+        .into_inner()
+        .map(|x| T::constant(snap(x)))
+}
+
+/// Of the spatial recursion `v_i = X v_p + S q̇_i`, `v_r,i = X v_r,p + S q̇_r,i`,
+/// `a_r,i = X a_r,p + S q̈_r,i + v_i × S q̇_r,i` (`a_r,0 = −g`) this keeps
+/// the angular parts and `f_m = a_r,lin + ω_r × v_lin`, which moves from
+/// parent to child as `f_m,i = Rᵀ(f_m,p + U_r,p P)` (plus, for a prismatic
+/// joint, `z q̈_r + ω × z q̇_r + ω_r × z q̇`): no linear velocity is formed.
 fn outward<T: Real>(model: &Model, q: &[T], qd: &[T], qd_ref: &[T], qdd_ref: &[T]) -> Outward<T> {
     let n = model.dof();
-    let zero = Vector3::zeros();
     let gravity = model.gravity.map(|x| T::constant(snap(x)));
     let mut out = Outward {
         rot: Vec::with_capacity(n),
         pos: Vec::with_capacity(n),
-        v: Vec::with_capacity(n),
-        vr: Vec::with_capacity(n),
-        ar: Vec::with_capacity(n),
+        w: Vec::with_capacity(n),
+        wr: Vec::with_capacity(n),
+        alpha: Vec::with_capacity(n),
+        fm: Vec::with_capacity(n),
     };
     for i in 0..n {
         let (r, p) = joint_placement(model, i, q[i]);
-        let (v_p, vr_p, ar_p) = match model.joints[i].parent {
-            Some(k) => (out.v[k], out.vr[k], out.ar[k]),
+        let zero = Vector3::zeros();
+        let (w_p, wr_p, alpha_p, fm_p) = match model.joints[i].parent {
+            Some(k) => (out.w[k], out.wr[k], out.alpha[k], out.fm[k]),
             // The base accelerates upward by −g: every body then feels gravity.
-            None => (Motion::zero(), Motion::zero(), Motion::new(zero, -gravity)),
+            None => (zero, zero, zero, -gravity),
         };
-        let s = axis_motion(model, i);
-        let vi = v_p.to_child(&r, &p) + s.scaled(qd[i]);
-        let vri = vr_p.to_child(&r, &p) + s.scaled(qd_ref[i]);
-        let ari = (ar_p.to_child(&r, &p) + s.scaled(qdd_ref[i])) + vi.cross(&s.scaled(qd_ref[i]));
+        let rt = r.transpose();
+        let z = axis::<T>(model, i);
+        let (w_in, wr_in) = (rt * w_p, rt * wr_p);
+        let fm_origin = rt * (reference_acceleration_matrix(&w_p, &wr_p, &alpha_p) * p + fm_p);
+        let (zqd, zqr) = (z * qd[i], z * qd_ref[i]);
+        let (w, wr, alpha, fm) = match model.joints[i].kind {
+            JointKind::Revolute => (
+                w_in + zqd,
+                wr_in + zqr,
+                rt * alpha_p + w_in.cross(&zqr) + z * qdd_ref[i],
+                fm_origin,
+            ),
+            JointKind::Prismatic => (
+                w_in,
+                wr_in,
+                rt * alpha_p,
+                fm_origin + z * qdd_ref[i] + w_in.cross(&zqr) + wr_in.cross(&zqd),
+            ),
+        };
         out.rot.push(r);
         out.pos.push(p);
-        out.v.push(vi);
-        out.vr.push(vri);
-        out.ar.push(ari);
+        out.w.push(w);
+        out.wr.push(wr);
+        out.alpha.push(alpha);
+        out.fm.push(fm);
     }
     out
 }
@@ -120,7 +142,13 @@ fn outward<T: Real>(model: &Model, q: &[T], qd: &[T], qd_ref: &[T], qdd_ref: &[T
 fn blocks<T: Real>(model: &Model, kin: &Outward<T>) -> Vec<(usize, usize, Vec<Force<T>>)> {
     let n = model.dof();
     let mut blocks: Vec<(usize, usize, Vec<Force<T>>)> = (0..n)
-        .map(|d| (d, d, columns10(&kin.v[d], &kin.vr[d], &kin.ar[d])))
+        .map(|d| {
+            (
+                d,
+                d,
+                columns10(&kin.w[d], &kin.wr[d], &kin.alpha[d], &kin.fm[d]),
+            )
+        })
         .collect();
     for (a, attachment) in model.attachments.iter().enumerate() {
         let d = attachment.body;
@@ -135,10 +163,14 @@ fn blocks<T: Real>(model: &Model, kin: &Outward<T>) -> Vec<(usize, usize, Vec<Fo
             .translation
             .vector
             .map(|x| T::constant(snap(x)));
+        // A rigid attachment moves like a child on a fixed joint.
+        let rt = r.transpose();
+        let ur = reference_acceleration_matrix(&kin.w[d], &kin.wr[d], &kin.alpha[d]);
         let cols = columns10(
-            &kin.v[d].to_child(&r, &p),
-            &kin.vr[d].to_child(&r, &p),
-            &kin.ar[d].to_child(&r, &p),
+            &(rt * kin.w[d]),
+            &(rt * kin.wr[d]),
+            &(rt * kin.alpha[d]),
+            &(rt * (ur * p + kin.fm[d])),
         );
         let to_body = |f: &Force<T>| f.to_parent(&r, &p);
         blocks.push((n + a, d, cols.iter().map(to_body).collect()));

@@ -3,8 +3,8 @@
 // Recursive form, DOF 2, 30 parameters (0 dropped), 18 of 60 regressor entries structurally nonzero
 // regressor:        17 adds, 23 muls, 3 negs, 4 trig; critical path 8 operations + 1 trig, >= 91 cycles
 // regressor_transpose_times: 18 adds, 32 muls, 2 negs, 4 trig; critical path 8 operations + 1 trig, >= 93 cycles
-// slotine_li_regressor: 51 adds, 50 muls, 1 negs, 4 trig; critical path 10 operations + 1 trig, >= 106 cycles
-// slotine_li_torque_and_transpose_times: 74 adds, 87 muls, 1 negs, 4 trig; critical path 17 operations + 1 trig, >= 121 cycles
+// slotine_li_regressor: 18 adds, 23 muls, 3 negs, 4 trig; critical path 8 operations + 1 trig, >= 91 cycles
+// slotine_li_torque_and_transpose_times: 40 adds, 57 muls, 2 negs, 4 trig; critical path 15 operations + 1 trig, >= 105 cycles
 // inverse_dynamics: 30 adds, 38 muls, 0 negs, 4 trig; critical path 15 operations + 1 trig, >= 97 cycles
 // gravity:          12 adds, 21 muls, 0 negs, 4 trig; critical path 10 operations + 1 trig, >= 89 cycles
 // regressor_nonzero: 17 adds, 23 muls, 3 negs, 4 trig; critical path 8 operations + 1 trig, >= 91 cycles
@@ -443,7 +443,7 @@ fn regressor_transpose_times_part1(
  with `Ḣ − 2C` skew-symmetric (Niemeyer–Slotine construction), as the original Slotine–Li law
  [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.
 
- Operation count: 51 adds, 50 muls, 1 negs, 4 trig.*/
+ Operation count: 18 adds, 23 muls, 3 negs, 4 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn slotine_li_regressor(
     q: &[f64; DOF],
@@ -452,13 +452,12 @@ pub fn slotine_li_regressor(
     qdd_ref: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
-    let mut scratch = [0.0; 38];
+    let mut scratch = [0.0; 19];
     slotine_li_regressor_part0(q, qd, qd_ref, qdd_ref, &mut scratch);
     slotine_li_regressor_part1(q, qd, qd_ref, qdd_ref, &mut scratch);
-    slotine_li_regressor_part2(q, qd, qd_ref, qdd_ref, &mut scratch);
     y[0][0] = 0.0;
-    y[0][1] = scratch[25];
-    y[0][2] = scratch[26];
+    y[0][1] = scratch[8];
+    y[0][2] = scratch[9];
     y[0][3] = 0.0;
     y[0][4] = 0.0;
     y[0][5] = 0.0;
@@ -466,26 +465,26 @@ pub fn slotine_li_regressor(
     y[0][7] = 0.0;
     y[0][8] = 0.0;
     y[0][9] = qdd_ref[0];
-    y[0][10] = scratch[27];
-    y[0][11] = scratch[28];
-    y[0][12] = scratch[29];
+    y[0][10] = scratch[10];
+    y[0][11] = scratch[11];
+    y[0][12] = scratch[12];
     y[0][13] = 0.0;
     y[0][14] = 0.0;
     y[0][15] = 0.0;
     y[0][16] = 0.0;
     y[0][17] = 0.0;
     y[0][18] = 0.0;
-    y[0][19] = scratch[15];
-    y[0][20] = scratch[30];
-    y[0][21] = scratch[31];
-    y[0][22] = scratch[32];
+    y[0][19] = scratch[13];
+    y[0][20] = scratch[14];
+    y[0][21] = scratch[15];
+    y[0][22] = scratch[12];
     y[0][23] = 0.0;
     y[0][24] = 0.0;
     y[0][25] = 0.0;
     y[0][26] = 0.0;
     y[0][27] = 0.0;
     y[0][28] = 0.0;
-    y[0][29] = scratch[15];
+    y[0][29] = scratch[13];
     y[1][0] = 0.0;
     y[1][1] = 0.0;
     y[1][2] = 0.0;
@@ -496,28 +495,28 @@ pub fn slotine_li_regressor(
     y[1][7] = 0.0;
     y[1][8] = 0.0;
     y[1][9] = 0.0;
-    y[1][10] = scratch[4];
-    y[1][11] = scratch[33];
-    y[1][12] = scratch[34];
+    y[1][10] = 0.0;
+    y[1][11] = scratch[16];
+    y[1][12] = scratch[17];
     y[1][13] = 0.0;
     y[1][14] = 0.0;
     y[1][15] = 0.0;
     y[1][16] = 0.0;
     y[1][17] = 0.0;
     y[1][18] = 0.0;
-    y[1][19] = scratch[15];
-    y[1][20] = scratch[35];
-    y[1][21] = scratch[36];
-    y[1][22] = scratch[37];
+    y[1][19] = scratch[13];
+    y[1][20] = scratch[5];
+    y[1][21] = scratch[18];
+    y[1][22] = scratch[17];
     y[1][23] = 0.0;
     y[1][24] = 0.0;
     y[1][25] = 0.0;
     y[1][26] = 0.0;
     y[1][27] = 0.0;
     y[1][28] = 0.0;
-    y[1][29] = scratch[15];
+    y[1][29] = scratch[13];
 }
-///Part 1 of 3 of [`slotine_li_regressor`].
+///Part 1 of 2 of [`slotine_li_regressor`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_regressor_part0(
@@ -525,64 +524,63 @@ fn slotine_li_regressor_part0(
     qd: &[f64; DOF],
     qd_ref: &[f64; DOF],
     qdd_ref: &[f64; DOF],
-    scratch: &mut [f64; 38],
+    scratch: &mut [f64; 19],
 ) {
     let (v12, v13) = libm::sincos(q[0]);
     let v17 = v13 * 9.81;
-    scratch[25] = v17;
+    scratch[8] = v17;
     let v16 = v12 * 9.81;
-    let v54 = -v16;
-    scratch[26] = v54;
+    let v40 = -v16;
+    scratch[9] = v40;
     let (v18, v19) = libm::sincos(q[1]);
-    let v22 = qd[0] * 0.5;
-    let v23 = v18 * v22;
-    scratch[12] = v23;
-    scratch[2] = v19;
-    let v26 = qd_ref[0] * 0.5;
-    let v28 = v19 * v26;
-    scratch[9] = v28;
-    let v64 = v23 * v28;
-    let v24 = v19 * v22;
-    scratch[13] = v24;
-    let v27 = v18 * v26;
-    scratch[5] = v27;
-    let v65 = v24 * v27;
-    let v66 = v64 - v65;
-    let v67 = v65 - v64;
-    let v69 = v66 + v67;
-    let v73 = 0.5 * v69;
-    scratch[4] = v73;
-    let v32 = v16 * v19;
-    let v30 = qdd_ref[0] * 0.5;
-    let v31 = v17 + v30;
-    let v35 = v18 * v31;
-    let v36 = v32 + v35;
-    let v40 = qd_ref[1] * v24;
-    let v43 = v36 + v40;
-    scratch[11] = v43;
-    let v29 = qd_ref[0] + qd_ref[1];
-    scratch[7] = v29;
-    let v59 = v24 * v29;
-    scratch[10] = v59;
-    let v70 = v59 + v59;
-    let v74 = 0.5 * v70;
-    let v77 = v43 - v74;
-    let v148 = v18 * 0.5;
-    scratch[8] = v148;
-    let v150 = v77 * v148;
-    scratch[3] = v150;
-    let v37 = v19 * v31;
-    let v33 = v16 * v18;
-    let v38 = v37 - v33;
-    let v41 = qd_ref[1] * v23;
-    let v44 = v38 - v41;
-    scratch[1] = v44;
-    let v60 = v23 * v29;
-    scratch[6] = v60;
-    let v72 = v60 + v60;
-    scratch[0] = v72;
+    let v22 = qd[0] * qd_ref[0];
+    let v25 = 0.5 * v22;
+    let v28 = v16 - v25;
+    let v30 = v19 * v28;
+    let v27 = qdd_ref[0] * 0.5;
+    let v29 = v17 + v27;
+    let v33 = v18 * v29;
+    let v34 = v30 + v33;
+    scratch[0] = v34;
+    let v65 = v18 * 0.5;
+    scratch[2] = v65;
+    let v67 = v34 * v65;
+    let v35 = v19 * v29;
+    let v31 = v18 * v28;
+    let v36 = v35 - v31;
+    scratch[16] = v36;
+    let v66 = v19 * 0.5;
+    scratch[4] = v66;
+    let v68 = v36 * v66;
+    let v69 = v67 + v68;
+    scratch[10] = v69;
+    let v39 = qdd_ref[0] + qdd_ref[1];
+    scratch[13] = v39;
+    let v72 = v39 * v66;
+    let v37 = qd[0] + qd[1];
+    let v38 = qd_ref[0] + qd_ref[1];
+    let v46 = v37 * v38;
+    let v70 = v46 * v65;
+    let v73 = v72 - v70;
+    scratch[7] = v73;
+    let v74 = v36 + v73;
+    scratch[11] = v74;
+    let v75 = v39 * v65;
+    let v77 = v46 * v66;
+    let v79 = v75 + v77;
+    let v81 = v34 + v79;
+    let v82 = -v81;
+    scratch[12] = v82;
+    let v58 = v39 * 0.4;
+    scratch[6] = v58;
+    let v60 = v36 + v58;
+    scratch[3] = v60;
+    let v63 = 0.4 * v60;
+    scratch[5] = v63;
+    let v56 = v46 * 0.4;
+    scratch[1] = v56;
 }
-///Part 2 of 3 of [`slotine_li_regressor`].
+///Part 2 of 2 of [`slotine_li_regressor`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_regressor_part1(
@@ -590,113 +588,26 @@ fn slotine_li_regressor_part1(
     qd: &[f64; DOF],
     qd_ref: &[f64; DOF],
     qdd_ref: &[f64; DOF],
-    scratch: &mut [f64; 38],
+    scratch: &mut [f64; 19],
 ) {
-    let v76 = 0.5 * scratch[0];
-    scratch[16] = v76;
-    let v78 = scratch[1] + v76;
-    let v149 = scratch[2] * 0.5;
-    scratch[18] = v149;
-    let v151 = v78 * v149;
-    let v152 = scratch[3] + v151;
-    let v153 = scratch[4] + v152;
-    scratch[27] = v153;
-    let v25 = qd[0] + qd[1];
-    scratch[21] = v25;
-    let v58 = v25 * scratch[5];
-    let v63 = v58 - scratch[6];
-    let v83 = scratch[6] - v63;
-    let v84 = v58 + v83;
-    let v88 = 0.5 * v84;
-    scratch[19] = v88;
-    let v91 = scratch[1] + v88;
-    scratch[33] = v91;
-    let v39 = qdd_ref[0] + qdd_ref[1];
-    scratch[15] = v39;
-    let v156 = v39 * v149;
-    let v80 = v25 * scratch[7];
-    let v85 = v80 + v80;
-    let v89 = 0.5 * v85;
-    scratch[23] = v89;
-    let v154 = v89 * scratch[8];
-    let v157 = v156 - v154;
-    scratch[20] = v157;
-    let v158 = v91 + v157;
-    scratch[28] = v158;
-    let v56 = v25 * scratch[9];
-    let v93 = v56 - scratch[10];
-    let v95 = scratch[10] - v93;
-    let v96 = v56 + v95;
-    let v98 = 0.5 * v96;
-    let v99 = v98 - scratch[11];
-    scratch[34] = v99;
-    let v159 = v39 * scratch[8];
-    let v161 = v89 * v149;
-    let v163 = v159 + v161;
-    scratch[24] = v163;
-    let v165 = v99 - v163;
-    scratch[29] = v165;
-    let v111 = scratch[7] * 0.4;
-    let v112 = scratch[9] + v111;
-    scratch[22] = v112;
-    let v119 = scratch[12] * v112;
-    let v109 = v25 * 0.4;
-    let v110 = scratch[13] + v109;
-    scratch[17] = v110;
-    let v120 = scratch[5] * v110;
-    let v121 = v119 - v120;
-    let v122 = v120 - v119;
-    let v124 = v121 + v122;
-    scratch[14] = v124;
-}
-///Part 3 of 3 of [`slotine_li_regressor`].
-#[allow(unused_variables, unused_parens, clippy::all)]
-#[inline(never)]
-fn slotine_li_regressor_part2(
-    q: &[f64; DOF],
-    qd: &[f64; DOF],
-    qd_ref: &[f64; DOF],
-    qdd_ref: &[f64; DOF],
-    scratch: &mut [f64; 38],
-) {
-    let v127 = 0.5 * scratch[14];
-    let v113 = scratch[15] * 0.4;
-    let v114 = scratch[1] + v113;
-    let v131 = scratch[16] + v114;
-    let v142 = 0.4 * v131;
-    let v143 = v127 + v142;
-    scratch[35] = v143;
-    let v117 = scratch[7] * scratch[17];
-    let v125 = v117 + v117;
-    let v128 = 0.5 * v125;
-    let v130 = scratch[11] - v128;
-    let v166 = v130 * scratch[8];
-    let v167 = v131 * scratch[18];
-    let v168 = v166 + v167;
-    let v169 = v143 + v168;
-    scratch[30] = v169;
-    let v132 = scratch[19] + v114;
-    let v144 = v113 + v132;
-    scratch[36] = v144;
-    let v170 = v144 + scratch[20];
-    scratch[31] = v170;
-    let v115 = scratch[21] * scratch[22];
-    let v133 = v115 - v117;
-    let v134 = v117 - v133;
-    let v135 = v115 + v134;
-    let v136 = 0.5 * v135;
-    let v137 = v136 - scratch[11];
-    let v145 = scratch[23] * 0.4;
-    let v147 = v137 - v145;
-    scratch[37] = v147;
-    let v171 = v147 - scratch[24];
-    scratch[32] = v171;
+    let v59 = scratch[0] - scratch[1];
+    let v83 = v59 * scratch[2];
+    let v84 = scratch[3] * scratch[4];
+    let v85 = v83 + v84;
+    let v86 = scratch[5] + v85;
+    scratch[14] = v86;
+    let v64 = scratch[6] + scratch[3];
+    scratch[18] = v64;
+    let v87 = v64 + scratch[7];
+    scratch[15] = v87;
+    let v49 = -scratch[0];
+    scratch[17] = v49;
 }
 /** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
  the Slotine–Li-type laws (Algorithm 3.2).
 
- Operation count: 74 adds, 87 muls, 1 negs, 4 trig.*/
+ Operation count: 40 adds, 57 muls, 2 negs, 4 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f64; DOF],
@@ -708,7 +619,7 @@ pub fn slotine_li_torque_and_transpose_times(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let mut scratch = [0.0; 54];
+    let mut scratch = [0.0; 27];
     slotine_li_torque_and_transpose_times_part0(
         q,
         qd,
@@ -736,58 +647,40 @@ pub fn slotine_li_torque_and_transpose_times(
         s,
         &mut scratch,
     );
-    slotine_li_torque_and_transpose_times_part3(
-        q,
-        qd,
-        qd_ref,
-        qdd_ref,
-        theta,
-        s,
-        &mut scratch,
-    );
-    slotine_li_torque_and_transpose_times_part4(
-        q,
-        qd,
-        qd_ref,
-        qdd_ref,
-        theta,
-        s,
-        &mut scratch,
-    );
-    tau[0] = scratch[43];
-    tau[1] = scratch[27];
+    tau[0] = scratch[17];
+    tau[1] = scratch[6];
     out[0] = 0.0;
-    out[1] = scratch[44];
-    out[2] = scratch[45];
+    out[1] = scratch[18];
+    out[2] = scratch[19];
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = scratch[46];
-    out[10] = scratch[47];
-    out[11] = scratch[48];
-    out[12] = scratch[49];
+    out[9] = scratch[20];
+    out[10] = scratch[21];
+    out[11] = scratch[22];
+    out[12] = scratch[23];
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = scratch[50];
-    out[20] = scratch[51];
-    out[21] = scratch[52];
-    out[22] = scratch[53];
+    out[19] = scratch[24];
+    out[20] = scratch[25];
+    out[21] = scratch[26];
+    out[22] = scratch[23];
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    out[29] = scratch[50];
+    out[29] = scratch[24];
 }
-///Part 1 of 5 of [`slotine_li_torque_and_transpose_times`].
+///Part 1 of 3 of [`slotine_li_torque_and_transpose_times`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_torque_and_transpose_times_part0(
@@ -797,66 +690,60 @@ fn slotine_li_torque_and_transpose_times_part0(
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 54],
+    scratch: &mut [f64; 27],
 ) {
     let (v12, v13) = libm::sincos(q[0]);
     let v17 = v13 * 9.81;
-    scratch[29] = v17;
-    let v206 = v17 * theta[1];
+    scratch[8] = v17;
+    let v122 = v17 * theta[1];
     let v16 = v12 * 9.81;
-    scratch[6] = v16;
-    let v212 = v16 * theta[2];
-    let v218 = v206 - v212;
-    let v233 = qdd_ref[0] * theta[9];
-    let v234 = v218 + v233;
-    scratch[28] = v234;
+    scratch[9] = v16;
+    let v128 = v16 * theta[2];
+    let v134 = v122 - v128;
+    let v149 = qdd_ref[0] * theta[9];
+    let v150 = v134 + v149;
+    scratch[7] = v150;
     let (v18, v19) = libm::sincos(q[1]);
-    scratch[8] = v18;
-    let v22 = qd[0] * 0.5;
-    let v23 = v18 * v22;
-    scratch[10] = v23;
-    scratch[7] = v19;
-    let v26 = qd_ref[0] * 0.5;
-    let v28 = v19 * v26;
-    scratch[3] = v28;
-    let v64 = v23 * v28;
-    let v24 = v19 * v22;
-    scratch[4] = v24;
-    let v27 = v18 * v26;
-    scratch[11] = v27;
-    let v65 = v24 * v27;
-    let v66 = v64 - v65;
-    let v67 = v65 - v64;
-    let v69 = v66 + v67;
-    let v73 = 0.5 * v69;
-    scratch[30] = v73;
-    let v235 = v73 * theta[10];
-    scratch[1] = v235;
-    let v30 = qdd_ref[0] * 0.5;
-    let v31 = v17 + v30;
-    scratch[9] = v31;
-    let v37 = v19 * v31;
-    let v33 = v16 * v18;
-    let v38 = v37 - v33;
-    let v41 = qd_ref[1] * v23;
-    let v44 = v38 - v41;
-    scratch[13] = v44;
-    let v25 = qd[0] + qd[1];
-    scratch[2] = v25;
-    let v58 = v25 * v27;
-    let v29 = qd_ref[0] + qd_ref[1];
-    scratch[5] = v29;
-    let v60 = v23 * v29;
-    scratch[12] = v60;
-    let v63 = v58 - v60;
-    let v83 = v60 - v63;
-    let v84 = v58 + v83;
-    let v88 = 0.5 * v84;
-    scratch[14] = v88;
-    let v91 = v44 + v88;
-    scratch[0] = v91;
+    scratch[5] = v19;
+    let v27 = qdd_ref[0] * 0.5;
+    let v29 = v17 + v27;
+    let v35 = v19 * v29;
+    scratch[2] = v18;
+    let v22 = qd[0] * qd_ref[0];
+    let v25 = 0.5 * v22;
+    let v28 = v16 - v25;
+    let v31 = v18 * v28;
+    let v36 = v35 - v31;
+    scratch[3] = v36;
+    let v153 = v36 * theta[11];
+    let v30 = v19 * v28;
+    let v33 = v18 * v29;
+    let v34 = v30 + v33;
+    scratch[0] = v34;
+    let v159 = v34 * theta[12];
+    let v165 = v153 - v159;
+    let v39 = qdd_ref[0] + qdd_ref[1];
+    scratch[1] = v39;
+    let v179 = v39 * theta[19];
+    let v180 = v165 + v179;
+    let v58 = v39 * 0.4;
+    let v60 = v36 + v58;
+    scratch[4] = v60;
+    let v63 = 0.4 * v60;
+    scratch[14] = v63;
+    let v181 = v63 * theta[20];
+    let v184 = v180 + v181;
+    let v64 = v58 + v60;
+    scratch[16] = v64;
+    let v187 = v64 * theta[21];
+    let v191 = v184 + v187;
+    let v194 = v34 * theta[22];
+    let v200 = v191 - v194;
+    let v217 = v39 * theta[29];
+    let v218 = v200 + v217;
+    scratch[6] = v218;
 }
-///Part 2 of 5 of [`slotine_li_torque_and_transpose_times`].
+///Part 2 of 3 of [`slotine_li_torque_and_transpose_times`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_torque_and_transpose_times_part1(
@@ -866,61 +753,59 @@ fn slotine_li_torque_and_transpose_times_part1(
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 54],
+    scratch: &mut [f64; 27],
 ) {
-    let v238 = scratch[0] * theta[11];
-    let v242 = scratch[1] + v238;
-    let v56 = scratch[2] * scratch[3];
-    let v59 = scratch[4] * scratch[5];
-    scratch[21] = v59;
-    let v93 = v56 - v59;
-    let v95 = v59 - v93;
-    let v96 = v56 + v95;
-    let v98 = 0.5 * v96;
-    let v32 = scratch[6] * scratch[7];
-    let v35 = scratch[8] * scratch[9];
-    let v36 = v32 + v35;
-    let v40 = qd_ref[1] * scratch[4];
-    let v43 = v36 + v40;
-    scratch[19] = v43;
-    let v99 = v98 - v43;
-    scratch[33] = v99;
-    let v245 = v99 * theta[12];
-    let v250 = v242 + v245;
-    let v39 = qdd_ref[0] + qdd_ref[1];
-    scratch[20] = v39;
-    let v264 = v39 * theta[19];
-    let v265 = v250 + v264;
-    let v111 = scratch[5] * 0.4;
-    let v112 = scratch[3] + v111;
-    scratch[17] = v112;
-    let v119 = scratch[10] * v112;
-    let v109 = scratch[2] * 0.4;
-    let v110 = scratch[4] + v109;
-    scratch[18] = v110;
-    let v120 = scratch[11] * v110;
-    let v121 = v119 - v120;
-    let v122 = v120 - v119;
-    let v124 = v121 + v122;
-    let v127 = 0.5 * v124;
-    let v72 = scratch[12] + scratch[12];
-    let v76 = 0.5 * v72;
-    scratch[22] = v76;
-    let v113 = v39 * 0.4;
-    let v114 = scratch[13] + v113;
-    let v131 = v76 + v114;
-    scratch[25] = v131;
-    let v142 = 0.4 * v131;
-    let v143 = v127 + v142;
-    scratch[34] = v143;
-    let v266 = v143 * theta[20];
-    let v269 = v265 + v266;
-    scratch[16] = v269;
-    let v132 = scratch[14] + v114;
-    let v144 = v113 + v132;
-    scratch[15] = v144;
+    let v151 = scratch[0] * theta[10];
+    let v37 = qd[0] + qd[1];
+    let v38 = qd_ref[0] + qd_ref[1];
+    let v46 = v37 * v38;
+    scratch[12] = v46;
+    let v154 = v46 * theta[11];
+    let v157 = v151 - v154;
+    let v161 = scratch[1] * theta[12];
+    let v166 = v157 - v161;
+    let v56 = v46 * 0.4;
+    let v59 = scratch[0] - v56;
+    scratch[15] = v59;
+    let v182 = v59 * theta[20];
+    let v185 = v166 + v182;
+    let v188 = v46 * theta[21];
+    let v192 = v185 - v188;
+    let v196 = scratch[1] * theta[22];
+    let v201 = v192 - v196;
+    let v220 = scratch[2] * v201;
+    let v152 = scratch[3] * theta[10];
+    let v156 = scratch[1] * theta[11];
+    let v158 = v152 + v156;
+    let v163 = v46 * theta[12];
+    let v167 = v158 - v163;
+    let v183 = scratch[4] * theta[20];
+    let v186 = v167 + v183;
+    let v190 = scratch[1] * theta[21];
+    let v193 = v186 + v190;
+    let v198 = v46 * theta[22];
+    let v202 = v193 - v198;
+    let v224 = scratch[5] * v202;
+    let v225 = v220 + v224;
+    let v233 = 0.5 * v225;
+    let v234 = scratch[6] + v233;
+    let v237 = scratch[7] + v234;
+    scratch[17] = v237;
+    let v244 = scratch[8] * s[0];
+    scratch[18] = v244;
+    let v245 = scratch[9] * s[0];
+    let v246 = -v245;
+    scratch[19] = v246;
+    let v247 = qdd_ref[0] * s[0];
+    scratch[20] = v247;
+    let v240 = 0.5 * s[0];
+    scratch[10] = v240;
+    let v241 = scratch[2] * v240;
+    scratch[13] = v241;
+    let v248 = scratch[0] * v241;
+    scratch[11] = v248;
 }
-///Part 3 of 5 of [`slotine_li_torque_and_transpose_times`].
+///Part 3 of 3 of [`slotine_li_torque_and_transpose_times`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
 fn slotine_li_torque_and_transpose_times_part2(
@@ -930,145 +815,37 @@ fn slotine_li_torque_and_transpose_times_part2(
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 54],
+    scratch: &mut [f64; 27],
 ) {
-    let v272 = scratch[15] * theta[21];
-    let v276 = scratch[16] + v272;
-    let v115 = scratch[2] * scratch[17];
-    let v117 = scratch[5] * scratch[18];
-    let v133 = v115 - v117;
-    let v134 = v117 - v133;
-    let v135 = v115 + v134;
-    let v136 = 0.5 * v135;
-    let v137 = v136 - scratch[19];
-    let v80 = scratch[2] * scratch[5];
-    let v85 = v80 + v80;
-    let v89 = 0.5 * v85;
-    scratch[23] = v89;
-    let v145 = v89 * 0.4;
-    let v147 = v137 - v145;
-    scratch[41] = v147;
-    let v279 = v147 * theta[22];
-    let v284 = v276 + v279;
-    let v301 = scratch[20] * theta[29];
-    let v302 = v284 + v301;
-    scratch[27] = v302;
-    let v70 = scratch[21] + scratch[21];
-    let v74 = 0.5 * v70;
-    let v77 = scratch[19] - v74;
-    scratch[31] = v77;
-    let v236 = v77 * theta[10];
-    let v239 = v89 * theta[11];
-    let v243 = v236 - v239;
-    let v246 = scratch[20] * theta[12];
-    let v251 = v243 - v246;
-    let v125 = v117 + v117;
-    let v128 = 0.5 * v125;
-    let v130 = scratch[19] - v128;
-    scratch[35] = v130;
-    let v267 = v130 * theta[20];
-    let v270 = v251 + v267;
-    let v273 = v89 * theta[21];
-    let v277 = v270 - v273;
-    let v280 = scratch[20] * theta[22];
-    let v285 = v277 - v280;
-    let v304 = scratch[8] * v285;
-    scratch[26] = v304;
-    let v78 = scratch[13] + scratch[22];
-    scratch[32] = v78;
-    let v237 = v78 * theta[10];
-    let v241 = scratch[20] * theta[11];
-    let v244 = v237 + v241;
-    scratch[24] = v244;
-}
-///Part 4 of 5 of [`slotine_li_torque_and_transpose_times`].
-#[allow(unused_variables, unused_parens, clippy::all)]
-#[inline(never)]
-fn slotine_li_torque_and_transpose_times_part3(
-    q: &[f64; DOF],
-    qd: &[f64; DOF],
-    qd_ref: &[f64; DOF],
-    qdd_ref: &[f64; DOF],
-    theta: &[f64; NUM_PARAMS],
-    s: &[f64; DOF],
-    scratch: &mut [f64; 54],
-) {
-    let v248 = scratch[23] * theta[12];
-    let v252 = scratch[24] - v248;
-    let v268 = scratch[25] * theta[20];
-    let v271 = v252 + v268;
-    let v275 = scratch[20] * theta[21];
-    let v278 = v271 + v275;
-    let v282 = scratch[23] * theta[22];
-    let v286 = v278 - v282;
-    let v308 = scratch[7] * v286;
-    let v309 = scratch[26] + v308;
-    let v317 = 0.5 * v309;
-    let v318 = scratch[27] + v317;
-    let v321 = scratch[28] + v318;
-    scratch[43] = v321;
-    let v328 = scratch[29] * s[0];
-    scratch[44] = v328;
-    let v329 = scratch[6] * s[0];
-    let v330 = -v329;
-    scratch[45] = v330;
-    let v331 = qdd_ref[0] * s[0];
-    scratch[46] = v331;
-    let v327 = s[0] + s[1];
-    scratch[39] = v327;
-    let v332 = scratch[30] * v327;
-    let v324 = 0.5 * s[0];
-    let v325 = scratch[8] * v324;
-    let v333 = scratch[31] * v325;
-    let v326 = scratch[7] * v324;
-    let v334 = scratch[32] * v326;
-    let v335 = v333 + v334;
-    let v336 = v332 + v335;
-    scratch[47] = v336;
-    let v337 = scratch[0] * v327;
-    let v340 = scratch[20] * v326;
-    let v338 = scratch[23] * v325;
-    let v341 = v340 - v338;
-    scratch[40] = v341;
-    let v342 = v337 + v341;
-    scratch[48] = v342;
-    let v343 = scratch[33] * v327;
-    let v344 = scratch[20] * v325;
-    let v346 = scratch[23] * v326;
-    let v348 = v344 + v346;
-    scratch[42] = v348;
-    let v350 = v343 - v348;
-    scratch[49] = v350;
-    let v351 = scratch[20] * v327;
-    scratch[50] = v351;
-    let v352 = scratch[34] * v327;
-    scratch[38] = v352;
-    let v353 = scratch[35] * v325;
-    scratch[36] = v353;
-    let v354 = scratch[25] * v326;
-    scratch[37] = v354;
-}
-///Part 5 of 5 of [`slotine_li_torque_and_transpose_times`].
-#[allow(unused_variables, unused_parens, clippy::all)]
-#[inline(never)]
-fn slotine_li_torque_and_transpose_times_part4(
-    q: &[f64; DOF],
-    qd: &[f64; DOF],
-    qd_ref: &[f64; DOF],
-    qdd_ref: &[f64; DOF],
-    theta: &[f64; NUM_PARAMS],
-    s: &[f64; DOF],
-    scratch: &mut [f64; 54],
-) {
-    let v355 = scratch[36] + scratch[37];
-    let v356 = scratch[38] + v355;
-    scratch[51] = v356;
-    let v357 = scratch[15] * scratch[39];
-    let v358 = scratch[40] + v357;
-    scratch[52] = v358;
-    let v359 = scratch[41] * scratch[39];
-    let v360 = v359 - scratch[42];
-    scratch[53] = v360;
+    let v242 = scratch[5] * scratch[10];
+    let v249 = scratch[3] * v242;
+    let v250 = scratch[11] + v249;
+    scratch[21] = v250;
+    let v243 = s[0] + s[1];
+    let v251 = scratch[3] * v243;
+    let v254 = scratch[1] * v242;
+    let v252 = scratch[12] * scratch[13];
+    let v255 = v254 - v252;
+    let v256 = v251 + v255;
+    scratch[22] = v256;
+    let v257 = scratch[0] * v243;
+    let v259 = scratch[1] * scratch[13];
+    let v261 = scratch[12] * v242;
+    let v263 = v259 + v261;
+    let v265 = v257 + v263;
+    let v266 = -v265;
+    scratch[23] = v266;
+    let v267 = scratch[1] * v243;
+    scratch[24] = v267;
+    let v268 = scratch[14] * v243;
+    let v269 = scratch[15] * scratch[13];
+    let v270 = scratch[4] * v242;
+    let v271 = v269 + v270;
+    let v272 = v268 + v271;
+    scratch[25] = v272;
+    let v273 = scratch[16] * v243;
+    let v274 = v255 + v273;
+    scratch[26] = v274;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
