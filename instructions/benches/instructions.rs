@@ -8,7 +8,9 @@
 use std::hint::black_box;
 
 use dynreg_codegen::params::{ParamKind, ParamLayout};
-use dynreg_codegen::{LoadOptions, Model, load_model, regressor_recursive, rnea};
+use dynreg_codegen::{
+    LoadOptions, Model, load_model, regressor_recursive, regressor_slotine_li, rnea,
+};
 use dynreg_runtime::adaptation::{Adaptation, unit_point_mass};
 use dynreg_runtime::slotine_li_modified::{Law, ModifiedSlotineLi};
 use dynreg_runtime::{Desired, Measurement, RobotModel};
@@ -164,6 +166,42 @@ fn puma_torque_and_yts_fused() -> ([f64; 6], [f64; 60]) {
     black_box((tau, out))
 }
 
+const QD_REF: [f64; 6] = [-0.18, -0.12, -0.11, -0.02, 0.03, 0.04];
+
+#[library_benchmark]
+fn puma_slotine_li_kernel_generated() -> ([f64; 6], [f64; 60]) {
+    use dynreg::puma560 as m;
+    let (mut tau, mut out) = ([0.0; 6], [0.0; 60]);
+    m::slotine_li_torque_and_transpose_times(
+        black_box(&Q),
+        black_box(&QD),
+        black_box(&QD_REF),
+        black_box(&QDD),
+        &m::THETA_NOMINAL,
+        black_box(&S),
+        &mut tau,
+        &mut out,
+    );
+    black_box((tau, out))
+}
+
+// The same products from the generic Slotine–Li regressor.
+#[library_benchmark]
+#[bench::puma(setup = puma)]
+fn puma_slotine_li_kernel_generic(model: Model) -> (DVector<f64>, DVector<f64>) {
+    let y = regressor_slotine_li::regressor_slotine_li(
+        &model,
+        layout(),
+        black_box(&Q),
+        black_box(&QD),
+        black_box(&QD_REF),
+        black_box(&QDD),
+    );
+    let theta = DVector::from_column_slice(&Puma::theta_nominal());
+    let s = DVector::from_column_slice(black_box(&S));
+    black_box((&y * theta, y.transpose() * s))
+}
+
 #[library_benchmark]
 fn puma_joint_sincos_x5() -> f64 {
     let mut sum = 0.0;
@@ -269,6 +307,8 @@ library_benchmark_group!(
     benchmarks = [
         puma_torque_and_yts_separate,
         puma_torque_and_yts_fused,
+        puma_slotine_li_kernel_generated,
+        puma_slotine_li_kernel_generic,
         puma_joint_sincos_x5,
         puma_modified_slotine_li_step_generated,
         puma_modified_slotine_li_step_generic
