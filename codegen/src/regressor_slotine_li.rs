@@ -44,19 +44,38 @@ fn columns10<T: Real>(
 ) -> Vec<Force<T>> {
     let zero = Vector3::zeros();
     let ur = reference_acceleration_matrix(w, wr, alpha);
-    let half = T::constant(0.5);
-    let w_wr = w.cross(wr);
+    let unit = |a: usize| {
+        let mut e = Vector3::zeros();
+        e[a] = T::one();
+        e
+    };
     let mut cols = Vec::with_capacity(10);
     cols.push(Force::new(zero, *fm));
     for a in 0..3 {
-        let mut e = Vector3::zeros();
-        e[a] = T::one();
-        cols.push(Force::new(e.cross(fm), ur.column(a).into_owned()));
+        cols.push(Force::new(unit(a).cross(fm), ur.column(a).into_owned()));
     }
+    // ½[ω × E ω_r + ω_r × E ω] = Σ_(c,b): E_cb ≠ 0 S_c × e_b with S the
+    // symmetric part of ω ω_rᵀ, and ½ E(ω × ω_r) = E A: the halves are
+    // taken once per body, on the products U_r already forms.
+    let half = T::constant(0.5);
+    let sym = Matrix3::from_fn(|a, c| {
+        if a == c {
+            w[a] * wr[a]
+        } else {
+            (w[a] * wr[c] + w[c] * wr[a]) * half
+        }
+    });
+    let anti = w.cross(wr) * half;
     for &(j, k) in &PAIRS10 {
-        let gyro =
-            w.cross(&unit_sym(j, k, wr)) + wr.cross(&unit_sym(j, k, w)) - unit_sym(j, k, &w_wr);
-        cols.push(Force::new(unit_sym(j, k, alpha) + gyro * half, zero));
+        let gyro = if j == k {
+            sym.column(j).cross(&unit(j))
+        } else {
+            sym.column(j).cross(&unit(k)) + sym.column(k).cross(&unit(j))
+        };
+        cols.push(Force::new(
+            unit_sym(j, k, alpha) + gyro - unit_sym(j, k, &anti),
+            zero,
+        ));
     }
     cols
 }
