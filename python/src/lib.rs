@@ -9,11 +9,12 @@
 use std::collections::HashMap;
 use std::path::PathBuf;
 
-use dynreg_codegen::dynamics::{gravity_torque, mass_matrix};
+use dynreg_codegen::dynamics::{coriolis_matrix, gravity_torque, mass_matrix};
 use dynreg_codegen::identification::{self, ParamSet, Samples, Weighting};
 use dynreg_codegen::kinematics::tool_kinematics_in_coordinates;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::regressor;
+use dynreg_codegen::regressor_slotine_li::regressor_slotine_li;
 use dynreg_codegen::{LoadOptions, MimicMode, mimic, rnea};
 use nalgebra::{DMatrix, DVector, Vector3};
 use numpy::ndarray::{ArrayD, IxDyn};
@@ -180,6 +181,27 @@ impl Model {
         qdd: &[f64],
     ) -> DVector<f64> {
         self.y(self.layout(false), q, qd, qdd) * theta
+    }
+
+    /// `C(q, q̇)` for a caller's θ (joint-space `q`, `q̇`): column `c` is
+    /// `Y_SL(q, q̇, q̇_r = e_c, 0) θ − Y_SL(q, q̇, 0, 0) θ`, the second term
+    /// the gravity and the friction, which do not depend on `q̇_r`.
+    fn coriolis_with(&self, theta: &DVector<f64>, q: &[f64], qd: &[f64]) -> DMatrix<f64> {
+        let (m, n) = (&self.inner, self.n());
+        let layout = self.layout(false);
+        let zero = vec![0.0; m.dof()];
+        let torque = |qd_ref: &[f64]| {
+            mimic::reduce_rows(m, &regressor_slotine_li(m, layout, q, qd, qd_ref, &zero)) * theta
+        };
+        let rest = torque(&zero);
+        let columns: Vec<DVector<f64>> = (0..n)
+            .map(|c| {
+                let mut e = vec![0.0; n];
+                e[c] = 1.0;
+                torque(&mimic::rates(m, &e)) - &rest
+            })
+            .collect();
+        DMatrix::from_columns(&columns)
     }
 
     fn y(&self, layout: ParamLayout, q: &[f64], qd: &[f64], qdd: &[f64]) -> DMatrix<f64> {
@@ -370,6 +392,28 @@ impl Model {
                 m,
                 &mass_matrix(m, &mimic::positions(m, s[0])),
             )),
+        })
+    }
+
+    /// The Coriolis matrix `C(q, q̇)` with `Ḣ − 2C` skew-symmetric (the
+    /// Christoffel-consistent one, which the Slotine–Li regressor uses),
+    /// shape `(n, n)` or `(S, n, n)` (nominal or `theta`).
+    #[pyo3(signature = (q, qd, theta=None))]
+    fn coriolis_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        q: In<'_>,
+        qd: In<'_>,
+        theta: Option<In<'_>>,
+    ) -> PyResult<Array<'py>> {
+        let theta = self.theta_or_nominal(theta)?;
+        let (m, n) = (&self.inner, self.n());
+        self.map(py, &["q", "qd"], &[q, qd], &[n, n], |s| {
+            let (q, qd) = (mimic::positions(m, s[0]), mimic::rates(m, s[1]));
+            match &theta {
+                Some(t) => row_major(&self.coriolis_with(t, &q, &qd)),
+                None => row_major(&mimic::congruence(m, &coriolis_matrix(m, &q, &qd))),
+            }
         })
     }
 

@@ -95,6 +95,8 @@ def test_matches_the_cli(name):
         close(model.mass_matrix(q), r["H"])
         close(model.mass_matrix(q, theta=model.theta10), r["H"], 1e-10)
         close(model.gravity(q), r["g"])
+        close(model.coriolis_matrix(q, qd), r["C"])
+        close(model.coriolis_matrix(q, qd, theta=model.theta10), r["C"], 1e-10)
         if "tool" in r:
             position, rotation = model.tool_pose(q)
             close(position, r["tool"]["position"])
@@ -111,6 +113,8 @@ def test_random_urdf_matches_the_cli(tmp_path):
         close(model.regressor(q, qd, qdd), r["Y10"])
         close(model.inverse_dynamics(q, qd, qdd), r["tau"])
         close(model.mass_matrix(q), r["H"])
+        close(model.coriolis_matrix(q, qd), r["C"])
+        close(model.coriolis_matrix(q, qd, theta=model.theta10), r["C"], 1e-10)
 
 
 def test_drive_matches_the_cli():
@@ -119,6 +123,7 @@ def test_drive_matches_the_cli():
     for (q, qd, qdd), r in zip(states, evaluate(MODELS / "puma560.toml", states, ["--drive"])["states"]):
         close(model.regressor(q, qd, qdd), r["Y10"])
         close(model.inverse_dynamics(q, qd, qdd), r["tau"])
+        close(model.coriolis_matrix(q, qd, theta=model.theta10), r["C"], 1e-10)
 
 
 def test_batches_equal_single_states():

@@ -47,6 +47,8 @@ class Model:
         """τ, shape (n,) or (S, n): Newton–Euler (nominal) or Y θ."""
     def mass_matrix(self, q: _Array, theta: Optional[_Array] = None) -> npt.NDArray[np.float64]:
         """H(q), shape (n, n) or (S, n, n)."""
+    def coriolis_matrix(self, q: _Array, qd: _Array, theta: Optional[_Array] = None) -> npt.NDArray[np.float64]:
+        """C(q, q̇) with Ḣ − 2C skew (Christoffel-consistent), shape (n, n) or (S, n, n)."""
     def gravity(self, q: _Array, theta: Optional[_Array] = None) -> npt.NDArray[np.float64]:
         """g(q), shape (n,) or (S, n)."""
     def tool_pose(self, q: _Array) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
