@@ -28,7 +28,7 @@ fn check(model: &Model, layout: ParamLayout, count: usize, seed: u8) -> Result<(
                 Input::Qd => qd[i as usize],
                 Input::Qdd => qdd[i as usize],
                 Input::Theta => theta[i as usize],
-                Input::S | Input::QdRef | Input::QddRef | Input::W => 0.0,
+                Input::S | Input::QdRef | Input::QddRef | Input::W | Input::Sin | Input::Cos => 0.0,
             })
         };
         let v = eval(&q, &qd);

@@ -154,6 +154,59 @@ macro_rules! check_module {
                 let zero = vec![0.0; N];
                 let g_oracle = mimic::inverse_dynamics(&model, &q, &zero, &zero);
                 worst = worst.max(rel_err_slice(&g, &g_oracle));
+                // The `_with_trig` forms given `joint_trig(q)`: equal to the bit.
+                let (mut sin, mut cos) = ([f64::NAN; N], [f64::NAN; N]);
+                generated::joint_trig(&qa, &mut sin, &mut cos);
+                for i in 0..N {
+                    assert_eq!((sin[i], cos[i]), libm::sincos(qa[i]), "joint_trig[{i}]");
+                }
+                let mut tau_t = [f64::NAN; N];
+                generated::inverse_dynamics_with_trig(
+                    &sin, &cos, &qa, &qda, &qdda, &theta_arr, &mut tau_t,
+                );
+                assert_eq!(tau_t, tau, "inverse_dynamics_with_trig");
+                let mut g_t = [f64::NAN; N];
+                generated::gravity_with_trig(&sin, &cos, &qa, &theta_arr, &mut g_t);
+                assert_eq!(g_t, g, "gravity_with_trig");
+                let mut yts_t = [f64::NAN; generated::NUM_PARAMS];
+                generated::regressor_transpose_times_with_trig(
+                    &sin, &cos, &qa, &qda, &qdda, &s_vec, &mut yts_t,
+                );
+                assert_eq!(yts_t, yts, "regressor_transpose_times_with_trig");
+                let (mut tau_ft, mut yts_ft) = ([f64::NAN; N], [f64::NAN; generated::NUM_PARAMS]);
+                generated::inverse_dynamics_and_transpose_times_with_trig(
+                    &sin,
+                    &cos,
+                    &qa,
+                    &qda,
+                    &qdda,
+                    &theta_fused,
+                    &s_vec,
+                    &mut tau_ft,
+                    &mut yts_ft,
+                );
+                assert_eq!((tau_ft, yts_ft), (tau_f, yts_f), "fused _with_trig");
+                let (mut tau_slt, mut yts_slt) = ([f64::NAN; N], [f64::NAN; generated::NUM_PARAMS]);
+                generated::slotine_li_torque_and_transpose_times_with_trig(
+                    &sin,
+                    &cos,
+                    &qa,
+                    &qda,
+                    &qd_ref,
+                    &qdda,
+                    &theta_fused,
+                    &qd_ref,
+                    &mut tau_slt,
+                    &mut yts_slt,
+                );
+                assert_eq!(
+                    (tau_slt, yts_slt),
+                    (tau_sl, yts_sl),
+                    "Slotine–Li _with_trig"
+                );
+                let mut y_t = [[f64::NAN; generated::NUM_PARAMS]; N];
+                generated::regressor_with_trig(&sin, &cos, &qa, &qda, &qdda, &mut y_t);
+                assert_eq!(y_t, y, "regressor_with_trig");
             }
             assert!(worst < TOL, "worst relative error {worst:e}");
         }
@@ -224,7 +277,7 @@ fn interpret(
         Input::Qd => qd[i as usize],
         Input::Qdd => qdd[i as usize],
         Input::Theta => theta[i as usize],
-        Input::S | Input::QdRef | Input::QddRef | Input::W => 0.0,
+        Input::S | Input::QdRef | Input::QddRef | Input::W | Input::Sin | Input::Cos => 0.0,
     };
     let (graph, ids) = symbolic_regressor(model, layout);
     let values = graph.evaluate(inputs);

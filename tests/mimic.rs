@@ -349,7 +349,7 @@ fn generated_graphs_in_coordinates() {
                 Input::Qdd => qdd[i as usize],
                 Input::Theta => theta[i as usize],
                 Input::S => s[i as usize],
-                Input::QdRef | Input::QddRef | Input::W => 0.0,
+                Input::QdRef | Input::QddRef | Input::W | Input::Sin | Input::Cos => 0.0,
             };
             let oracle = mimic::inverse_dynamics(model, &q, &qd, &qdd);
             let values = graph.evaluate(inputs);

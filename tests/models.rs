@@ -364,7 +364,13 @@ fn worked_example_closed_form_matches_the_thesis_expression() {
             Input::Q => q[i as usize],
             Input::Qd => qd[i as usize],
             Input::Qdd => qdd[i as usize],
-            Input::Theta | Input::S | Input::QdRef | Input::QddRef | Input::W => 0.0,
+            Input::Theta
+            | Input::S
+            | Input::QdRef
+            | Input::QddRef
+            | Input::W
+            | Input::Sin
+            | Input::Cos => 0.0,
         });
         let y = DMatrix::from_fn(2, 5, |i, k| values[sym.y[i][k] as usize]);
         let thesis = thesis_worked_example(&q, &qd, &qdd);

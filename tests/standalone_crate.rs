@@ -55,7 +55,7 @@ fn standalone_crate_builds_offline_and_matches_generic() {
     let lib_rs = std::fs::read_to_string(crate_dir.join("src/lib.rs")).unwrap();
     assert!(lib_rs.contains("#![no_std]"));
     assert!(
-        lib_rs.contains("fn regressor_part1("),
+        lib_rs.contains("fn regressor_with_trig_part1("),
         "the regressor was not split"
     );
 

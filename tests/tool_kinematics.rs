@@ -238,6 +238,22 @@ macro_rules! check_generated_tool {
                     ([0.0; 3], [[0.0; 3]; 3], [[0.0; N]; 6], [[0.0; N]; 6]);
                 generated::tool_kinematics(&qa, &qda, &mut fp, &mut fr, &mut fj, &mut fjd);
                 assert_eq!((fp, fr, fj, fjd), (p, r, j, jd), "tool_kinematics");
+                // With the step's shared trigonometry: equal to the bit.
+                let (mut sin, mut cos) = ([f64::NAN; N], [f64::NAN; N]);
+                generated::joint_trig(&qa, &mut sin, &mut cos);
+                let (mut tp, mut tr, mut tj, mut tjd) =
+                    ([0.0; 3], [[0.0; 3]; 3], [[0.0; N]; 6], [[0.0; N]; 6]);
+                generated::tool_kinematics_with_trig(
+                    &sin, &cos, &qa, &qda, &mut tp, &mut tr, &mut tj, &mut tjd,
+                );
+                assert_eq!(
+                    (tp, tr, tj, tjd),
+                    (p, r, j, jd),
+                    "tool_kinematics_with_trig"
+                );
+                let mut tau_t = [f64::NAN; N];
+                generated::tool_jacobian_transpose_times_with_trig(&sin, &cos, &qa, &w, &mut tau_t);
+                assert_eq!(tau_t, tau, "tool_jacobian_transpose_times_with_trig");
                 // The generated Jacobian against finite differences of the generated pose.
                 let h = 1e-6;
                 for c in 0..N {

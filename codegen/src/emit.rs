@@ -55,7 +55,8 @@ impl ScalarType {
         }
     }
 
-    fn libm(self, name: &str) -> Ident {
+    /// The `libm` function `name` of this type (`sin` or `sinf`).
+    pub(crate) fn libm(self, name: &str) -> Ident {
         match self {
             ScalarType::F64 => Ident::new(name, Span::call_site()),
             ScalarType::F32 => format_ident!("{}f", name),

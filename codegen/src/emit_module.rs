@@ -91,6 +91,46 @@ impl OutputArray<'_> {
         }
     }
 
+    fn name(&self) -> &'static str {
+        match self {
+            OutputArray::Vector { name, .. } | OutputArray::Matrix { name, .. } => name,
+        }
+    }
+
+    /// The next values of `roots` (in the order of [`Self::roots`]) in
+    /// this array's shape, as rows (one row for a vector).
+    fn regrouped(&self, roots: &mut impl Iterator<Item = Id>) -> Vec<Vec<Id>> {
+        let mut take = |n: usize| roots.by_ref().take(n).collect::<Vec<Id>>();
+        match self {
+            OutputArray::Vector { values, .. } => vec![take(values.len())],
+            OutputArray::Matrix { values, .. } => {
+                values.iter().map(|row| take(row.len())).collect()
+            }
+        }
+    }
+
+    /// This array with `rows` (from [`Self::regrouped`]) as its values.
+    fn with_values<'h>(&self, rows: &'h [Vec<Id>]) -> OutputArray<'h> {
+        match *self {
+            OutputArray::Vector { name, len, .. } => OutputArray::Vector {
+                name,
+                len,
+                values: &rows[0],
+            },
+            OutputArray::Matrix {
+                name,
+                rows: r,
+                cols,
+                ..
+            } => OutputArray::Matrix {
+                name,
+                rows: r,
+                cols,
+                values: rows,
+            },
+        }
+    }
+
     /// One assignment per entry (structural zeros as literal zeros).
     fn outputs(&self) -> Vec<Output> {
         let index = Literal::usize_unsuffixed;
@@ -458,39 +498,202 @@ fn tool_functions(tool: &ToolSymbolic) -> Vec<GeneratedFunction<'_>> {
     ]
 }
 
-/// The emitted function of one table entry.
-fn emit_function(
+/// The emitted functions of one table entry: `name` and `name_with_trig`,
+/// which takes `sin q_i` and `cos q_i` as inputs, so that a control step
+/// calling several functions at one `q` evaluates them once
+/// ([`joint_trig_function`]). When the function uses the joint
+/// trigonometry, `name` evaluates the sines and cosines it needs and calls
+/// `name_with_trig`, so the code is not emitted twice; otherwise
+/// `name_with_trig` calls `name`.
+fn emit_entry(
     f: &GeneratedFunction<'_>,
     counts: &OpCounts,
+    dof: usize,
     options: &EmitOptions,
 ) -> TokenStream {
-    let t = options.scalar.ident();
-    let input_types: Vec<TokenStream> = f
+    let roots = f.roots();
+    let coordinates = f.graph.trig_coordinates(&roots);
+    let doc = with_counts(&f.doc, counts);
+    let name = format!("{}_with_trig", f.name);
+    let trig_doc = format!(
+        " `{}` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from\n \
+         [`joint_trig`]), so that the functions one control step calls at the same `q` share\n \
+         one evaluation of the joint trigonometry. They must be those of `q`.",
+        f.name
+    );
+    if coordinates.is_empty() {
+        let plain = emit_function(f.name, doc, f.inputs, f.graph, &f.outputs, options);
+        let forward = trig_forward(f, &trig_doc, &name, options.scalar);
+        return quote!(#plain #forward);
+    }
+    let (graph, mapped) = f.graph.with_trig_inputs(&roots);
+    let mut mapped = mapped.into_iter();
+    let values: Vec<Vec<Vec<Id>>> = f.outputs.iter().map(|o| o.regrouped(&mut mapped)).collect();
+    let outputs: Vec<OutputArray<'_>> = f
+        .outputs
+        .iter()
+        .zip(&values)
+        .map(|(o, v)| o.with_values(v))
+        .collect();
+    let inputs: Vec<Input> = [Input::Sin, Input::Cos]
+        .iter()
+        .chain(f.inputs)
+        .copied()
+        .collect();
+    let trig_doc = with_counts(&trig_doc, &graph.op_counts(&graph_roots(&outputs)));
+    let body = emit_function(&name, trig_doc, &inputs, &graph, &outputs, options);
+    let wrapper = trig_wrapper(f, doc, &name, &coordinates, dof, options.scalar);
+    quote!(#wrapper #body)
+}
+
+/// `name_with_trig` of a function without joint trigonometry: `name`.
+fn trig_forward(
+    f: &GeneratedFunction<'_>,
+    doc: &str,
+    with_trig: &str,
+    scalar: ScalarType,
+) -> TokenStream {
+    let t = scalar.ident();
+    let name = format_ident!("{}", f.name);
+    let with_trig = format_ident!("{with_trig}");
+    let input_types = input_types(f.inputs, &t);
+    let names: Vec<Ident> = f
         .inputs
+        .iter()
+        .map(|i| format_ident!("{}", i.name()))
+        .collect();
+    let outputs = f.outputs.iter().map(|o| o.parameter(&t));
+    let output_names = f.outputs.iter().map(|o| format_ident!("{}", o.name()));
+    let doc = format!("{doc}\n\n This function uses no joint trigonometry.");
+    quote! {
+        #[doc = #doc]
+        #[allow(unused_variables, clippy::all)]
+        pub fn #with_trig(
+            sin: &[#t; DOF],
+            cos: &[#t; DOF],
+            #(#names: #input_types,)* #(#outputs),*
+        ) {
+            #name(#(#names,)* #(#output_names),*)
+        }
+    }
+}
+
+fn graph_roots(outputs: &[OutputArray<'_>]) -> Vec<Id> {
+    outputs.iter().flat_map(OutputArray::roots).collect()
+}
+
+fn with_counts(doc: &str, counts: &OpCounts) -> String {
+    format!(
+        "{doc}\n\n Operation count: {} adds, {} muls, {} negs, {} trig.",
+        counts.adds, counts.muls, counts.negs, counts.trig
+    )
+}
+
+/// `name`: the sines and cosines of `coordinates`, then `name_with_trig`.
+fn trig_wrapper(
+    f: &GeneratedFunction<'_>,
+    doc: String,
+    with_trig: &str,
+    coordinates: &[u32],
+    dof: usize,
+    scalar: ScalarType,
+) -> TokenStream {
+    let t = scalar.ident();
+    let name = format_ident!("{}", f.name);
+    let with_trig = format_ident!("{with_trig}");
+    let input_types = input_types(f.inputs, &t);
+    let names: Vec<Ident> = f
+        .inputs
+        .iter()
+        .map(|i| format_ident!("{}", i.name()))
+        .collect();
+    let outputs = f.outputs.iter().map(|o| o.parameter(&t));
+    let output_names = f.outputs.iter().map(|o| format_ident!("{}", o.name()));
+    let sincos = scalar.libm("sincos");
+    let evaluations = coordinates.iter().map(|&i| {
+        let (s, c) = (format_ident!("sin{i}"), format_ident!("cos{i}"));
+        let i = Literal::usize_unsuffixed(i as usize);
+        quote!(let (#s, #c) = libm::#sincos(q[#i]);)
+    });
+    // Coordinates without trigonometry (prismatic, or not moving the
+    // outputs) are never read: 0.
+    let zero = scalar.literal(0.0);
+    let entries = |prefix: &str| -> Vec<TokenStream> {
+        (0..dof)
+            .map(|i| match coordinates.contains(&(i as u32)) {
+                true => {
+                    let v = format_ident!("{prefix}{i}");
+                    quote!(#v)
+                }
+                false => zero.clone(),
+            })
+            .collect()
+    };
+    let (sin, cos) = (entries("sin"), entries("cos"));
+    quote! {
+        #[doc = #doc]
+        #[allow(unused_variables, clippy::all)]
+        pub fn #name(#(#names: #input_types,)* #(#outputs),*) {
+            #(#evaluations)*
+            #with_trig(&[#(#sin),*], &[#(#cos),*], #(#names,)* #(#output_names),*)
+        }
+    }
+}
+
+fn input_types(inputs: &[Input], t: &Ident) -> Vec<TokenStream> {
+    inputs
         .iter()
         .map(|&i| {
             let len = Len::of(i).tokens();
             quote!(&[#t; #len])
         })
-        .collect();
-    let names = f.inputs.iter().map(|i| format_ident!("{}", i.name()));
-    let outputs = f.outputs.iter().map(|o| o.parameter(&t));
-    let doc = format!(
-        "{}\n\n Operation count: {} adds, {} muls, {} negs, {} trig.",
-        f.doc, counts.adds, counts.muls, counts.negs, counts.trig
-    );
+        .collect()
+}
+
+/// One emitted function from its parts.
+fn emit_function(
+    name: &str,
+    doc: String,
+    inputs: &[Input],
+    graph: &Graph,
+    outputs: &[OutputArray<'_>],
+    options: &EmitOptions,
+) -> TokenStream {
+    let t = options.scalar.ident();
+    let input_types = input_types(inputs, &t);
+    let names = inputs.iter().map(|i| format_ident!("{}", i.name()));
+    let parameters = outputs.iter().map(|o| o.parameter(&t));
     emit::function(
-        f.graph,
+        graph,
         &FunctionSpec {
-            name: f.name,
+            name,
             doc,
-            params: quote!(#(#names: #input_types,)* #(#outputs),*),
-            inputs: f.inputs,
+            params: quote!(#(#names: #input_types,)* #(#parameters),*),
+            inputs,
             input_types: &input_types,
-            outputs: f.outputs.iter().flat_map(OutputArray::outputs).collect(),
+            outputs: outputs.iter().flat_map(OutputArray::outputs).collect(),
         },
         options,
     )
+}
+
+/// `joint_trig`, the sines and cosines the `_with_trig` functions take, of
+/// every coordinate.
+fn joint_trig_function(dof: usize, scalar: ScalarType) -> TokenStream {
+    let t = scalar.ident();
+    let sincos = scalar.libm("sincos");
+    let evaluations = (0..dof).map(|i| {
+        let i = Literal::usize_unsuffixed(i);
+        quote!((sin[#i], cos[#i]) = libm::#sincos(q[#i]);)
+    });
+    quote! {
+        /// `sin[i] = sin q[i]` and `cos[i] = cos q[i]` of every coordinate, for the
+        /// `_with_trig` functions: a control step that calls several generated functions at
+        /// one `q` evaluates the joint trigonometry once.
+        pub fn joint_trig(q: &[#t; DOF], sin: &mut [#t; DOF], cos: &mut [#t; DOF]) {
+            #(#evaluations)*
+        }
+    }
 }
 
 /// The generated module's source text (items only, no inner attributes, so
@@ -642,7 +845,8 @@ fn module_source_exact(
     let functions = table
         .iter()
         .zip(&stats.functions)
-        .map(|(f, s)| emit_function(f, &s.counts, &emit_options));
+        .map(|(f, s)| emit_entry(f, &s.counts, model.nq(), &emit_options));
+    let joint_trig = joint_trig_function(model.nq(), options.scalar);
     let constants = constants(
         model,
         parts.layout,
@@ -655,6 +859,7 @@ fn module_source_exact(
     let items = quote! {
         #constants
         #(#functions)*
+        #joint_trig
         #sign
     };
     let file: syn::File = syn::parse2(items)

@@ -40,6 +40,10 @@ pub enum Input {
     QddRef,
     /// A task-space 6-vector `[f; n]` (e.g. of `Jᵀ w`).
     W,
+    /// `sin q_i`, given to a `_with_trig` function ([`Graph::with_trig_inputs`]).
+    Sin,
+    /// `cos q_i`, given to a `_with_trig` function.
+    Cos,
 }
 
 impl Input {
@@ -54,6 +58,8 @@ impl Input {
             Input::QdRef => "qd_ref",
             Input::QddRef => "qdd_ref",
             Input::W => "w",
+            Input::Sin => "sin",
+            Input::Cos => "cos",
         }
     }
 }
@@ -82,6 +88,20 @@ pub enum Node {
 }
 
 impl Node {
+    /// The same operation on the operands `f` maps to.
+    fn map_operands(self, f: impl Fn(Id) -> Id) -> Node {
+        match self {
+            Node::Add(a, b) => Node::Add(f(a), f(b)),
+            Node::Sub(a, b) => Node::Sub(f(a), f(b)),
+            Node::Mul(a, b) => Node::Mul(f(a), f(b)),
+            Node::Neg(a) => Node::Neg(f(a)),
+            Node::Sin(a) => Node::Sin(f(a)),
+            Node::Cos(a) => Node::Cos(f(a)),
+            Node::Sign(a) => Node::Sign(f(a)),
+            Node::Const(_) | Node::Input(..) => self,
+        }
+    }
+
     /// The nodes this one reads, in operand order.
     pub fn operands(self) -> impl DoubleEndedIterator<Item = Id> {
         let (ids, count) = match self {
@@ -497,6 +517,58 @@ impl Graph {
             Node::Const(bits) if !ok(f64::from_bits(*bits)) => Some(f64::from_bits(*bits)),
             _ => None,
         })
+    }
+
+    /// The coordinates `i` whose `sin q_i` or `cos q_i` the nodes reachable
+    /// from `roots` use, in increasing order.
+    pub fn trig_coordinates(&self, roots: &[Id]) -> Vec<u32> {
+        let mut used: Vec<u32> = self
+            .live(roots)
+            .into_iter()
+            .enumerate()
+            .filter(|&(_, live)| live)
+            .filter_map(|(id, _)| self.trig_of_coordinate(id as Id).map(|(_, i)| i))
+            .collect();
+        used.sort_unstable();
+        used.dedup();
+        used
+    }
+
+    /// `(Input::Sin, i)` for `sin q_i`, `(Input::Cos, i)` for `cos q_i`.
+    fn trig_of_coordinate(&self, id: Id) -> Option<(Input, u32)> {
+        let (kind, x) = match self.node(id) {
+            Node::Sin(x) => (Input::Sin, x),
+            Node::Cos(x) => (Input::Cos, x),
+            _ => return None,
+        };
+        match self.node(x) {
+            Node::Input(Input::Q, i) => Some((kind, i)),
+            _ => None,
+        }
+    }
+
+    /// A copy of the nodes reachable from `roots` in which `sin q_i` and
+    /// `cos q_i` of a coordinate are the inputs `sin[i]` and `cos[i]`, with
+    /// the copied roots: the `_with_trig` form of a function, so that the
+    /// calls of one control step share one evaluation of the joint
+    /// trigonometry. Nodes are copied as they are (no simplification runs
+    /// again), so the arithmetic is the original's operation for operation;
+    /// trigonometry of other arguments (mimic joints) stays.
+    pub fn with_trig_inputs(&self, roots: &[Id]) -> (Graph, Vec<Id>) {
+        let mut copy = Graph::default();
+        let mut map: Vec<Id> = vec![0; self.nodes.len()];
+        for (id, live) in self.live(roots).into_iter().enumerate() {
+            if !live {
+                continue;
+            }
+            let node = match self.trig_of_coordinate(id as Id) {
+                Some((kind, i)) => Node::Input(kind, i),
+                None => self.nodes[id].map_operands(|o| map[o as usize]),
+            };
+            map[id] = copy.intern(node);
+        }
+        let roots = roots.iter().map(|&r| map[r as usize]).collect();
+        (copy, roots)
     }
 
     /// Operation counts of the nodes reachable from `roots`.

@@ -113,46 +113,62 @@ pub const TOOL_FRAME: &str = "tool";
  [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included).
 
  Operation count: 11 adds, 14 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
-    let (v30, v31) = libm::sincos(q[0]);
-    let v35 = v31 * 9.81;
-    let v34 = v30 * 9.81;
-    let v53 = -v34;
-    let (v36, v37) = libm::sincos(q[1]);
-    let v39 = qd[0] * qd[0];
-    let v42 = v34 - v39;
-    let v44 = v37 * v42;
-    let v43 = qdd[0] + v35;
-    let v47 = v36 * v43;
-    let v48 = v44 + v47;
-    let v60 = v36 * v48;
-    let v49 = v37 * v43;
-    let v45 = v36 * v42;
-    let v50 = v49 - v45;
-    let v61 = v37 * v50;
-    let v62 = v60 + v61;
-    let v52 = qdd[0] + qdd[1];
-    let v65 = v37 * v52;
-    let v51 = qd[0] + qd[1];
-    let v55 = v51 * v51;
-    let v63 = v36 * v55;
-    let v66 = v65 - v63;
-    let v67 = v50 + v66;
-    let v68 = v36 * v52;
-    let v70 = v37 * v55;
-    let v72 = v68 + v70;
-    let v74 = v48 + v72;
-    let v75 = -v74;
-    let v58 = -v48;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    regressor_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, y)
+}
+/** `regressor` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 11 adds, 14 muls, 3 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [[f64; NUM_PARAMS]; DOF],
+) {
+    let v11 = cos[0] * 9.81;
+    let v10 = sin[0] * 9.81;
+    let v25 = -v10;
+    let v14 = qd[0] * qd[0];
+    let v15 = v10 - v14;
+    let v17 = cos[1] * v15;
+    let v16 = qdd[0] + v11;
+    let v19 = sin[1] * v16;
+    let v20 = v17 + v19;
+    let v28 = sin[1] * v20;
+    let v21 = cos[1] * v16;
+    let v18 = sin[1] * v15;
+    let v22 = v21 - v18;
+    let v29 = cos[1] * v22;
+    let v30 = v28 + v29;
+    let v24 = qdd[0] + qdd[1];
+    let v32 = cos[1] * v24;
+    let v23 = qd[0] + qd[1];
+    let v26 = v23 * v23;
+    let v31 = sin[1] * v26;
+    let v33 = v32 - v31;
+    let v34 = v22 + v33;
+    let v35 = sin[1] * v24;
+    let v36 = cos[1] * v26;
+    let v37 = v35 + v36;
+    let v38 = v20 + v37;
+    let v39 = -v38;
+    let v27 = -v20;
     y[0][0] = 0.0;
-    y[0][1] = v35;
-    y[0][2] = v53;
+    y[0][1] = v11;
+    y[0][2] = v25;
     y[0][3] = 0.0;
     y[0][4] = 0.0;
     y[0][5] = 0.0;
@@ -160,16 +176,16 @@ pub fn regressor(
     y[0][7] = 0.0;
     y[0][8] = 0.0;
     y[0][9] = qdd[0];
-    y[0][10] = v62;
-    y[0][11] = v67;
-    y[0][12] = v75;
+    y[0][10] = v30;
+    y[0][11] = v34;
+    y[0][12] = v39;
     y[0][13] = 0.0;
     y[0][14] = 0.0;
     y[0][15] = 0.0;
     y[0][16] = 0.0;
     y[0][17] = 0.0;
     y[0][18] = 0.0;
-    y[0][19] = v52;
+    y[0][19] = v24;
     y[1][0] = 0.0;
     y[1][1] = 0.0;
     y[1][2] = 0.0;
@@ -181,21 +197,21 @@ pub fn regressor(
     y[1][8] = 0.0;
     y[1][9] = 0.0;
     y[1][10] = 0.0;
-    y[1][11] = v50;
-    y[1][12] = v58;
+    y[1][11] = v22;
+    y[1][12] = v27;
     y[1][13] = 0.0;
     y[1][14] = 0.0;
     y[1][15] = 0.0;
     y[1][16] = 0.0;
     y[1][17] = 0.0;
     y[1][18] = 0.0;
-    y[1][19] = v52;
+    y[1][19] = v24;
 }
 /** The adaptation product `Y(q, q̇, q̈)ᵀ s` (O(n): `s` propagated outward like a
  joint velocity, no `Y` formed), written to every entry of `out`.
 
  Operation count: 12 adds, 22 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -203,71 +219,88 @@ pub fn regressor_transpose_times(
     s: &[f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let (v30, v31) = libm::sincos(q[0]);
-    let v35 = v31 * 9.81;
-    let v81 = v35 * s[0];
-    let v34 = v30 * 9.81;
-    let v82 = v34 * s[0];
-    let v83 = -v82;
-    let v84 = qdd[0] * s[0];
-    let (v36, v37) = libm::sincos(q[1]);
-    let v39 = qd[0] * qd[0];
-    let v42 = v34 - v39;
-    let v44 = v37 * v42;
-    let v43 = qdd[0] + v35;
-    let v47 = v36 * v43;
-    let v48 = v44 + v47;
-    let v78 = v36 * s[0];
-    let v85 = v48 * v78;
-    let v49 = v37 * v43;
-    let v45 = v36 * v42;
-    let v50 = v49 - v45;
-    let v79 = v37 * s[0];
-    let v86 = v50 * v79;
-    let v87 = v85 + v86;
-    let v80 = s[0] + s[1];
-    let v88 = v50 * v80;
-    let v52 = qdd[0] + qdd[1];
-    let v91 = v52 * v79;
-    let v51 = qd[0] + qd[1];
-    let v55 = v51 * v51;
-    let v89 = v55 * v78;
-    let v92 = v91 - v89;
-    let v93 = v88 + v92;
-    let v94 = v48 * v80;
-    let v96 = v52 * v78;
-    let v98 = v55 * v79;
-    let v100 = v96 + v98;
-    let v102 = v94 + v100;
-    let v103 = -v102;
-    let v104 = v52 * v80;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    regressor_transpose_times_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, s, out)
+}
+/** `regressor_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 12 adds, 22 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    s: &[f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let v11 = cos[0] * 9.81;
+    let v31 = v11 * s[0];
+    let v10 = sin[0] * 9.81;
+    let v32 = v10 * s[0];
+    let v33 = -v32;
+    let v34 = qdd[0] * s[0];
+    let v14 = qd[0] * qd[0];
+    let v15 = v10 - v14;
+    let v17 = cos[1] * v15;
+    let v16 = qdd[0] + v11;
+    let v19 = sin[1] * v16;
+    let v20 = v17 + v19;
+    let v28 = sin[1] * s[0];
+    let v35 = v20 * v28;
+    let v21 = cos[1] * v16;
+    let v18 = sin[1] * v15;
+    let v22 = v21 - v18;
+    let v29 = cos[1] * s[0];
+    let v36 = v22 * v29;
+    let v37 = v35 + v36;
+    let v30 = s[0] + s[1];
+    let v38 = v22 * v30;
+    let v24 = qdd[0] + qdd[1];
+    let v40 = v24 * v29;
+    let v23 = qd[0] + qd[1];
+    let v25 = v23 * v23;
+    let v39 = v25 * v28;
+    let v41 = v40 - v39;
+    let v42 = v38 + v41;
+    let v43 = v20 * v30;
+    let v44 = v24 * v28;
+    let v45 = v25 * v29;
+    let v46 = v44 + v45;
+    let v47 = v43 + v46;
+    let v48 = -v47;
+    let v49 = v24 * v30;
     out[0] = 0.0;
-    out[1] = v81;
-    out[2] = v83;
+    out[1] = v31;
+    out[2] = v33;
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = v84;
-    out[10] = v87;
-    out[11] = v93;
-    out[12] = v103;
+    out[9] = v34;
+    out[10] = v37;
+    out[11] = v42;
+    out[12] = v48;
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = v104;
+    out[19] = v49;
 }
 /** The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`
  with `Ḣ − 2C` skew-symmetric (Niemeyer–Slotine construction), as the original Slotine–Li law
  [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.
 
  Operation count: 12 adds, 14 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn slotine_li_regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -275,40 +308,65 @@ pub fn slotine_li_regressor(
     qdd_ref: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
-    let (v12, v13) = libm::sincos(q[0]);
-    let v17 = v13 * 9.81;
-    let v16 = v12 * 9.81;
-    let v36 = -v16;
-    let (v18, v19) = libm::sincos(q[1]);
-    let v21 = qd[0] * qd_ref[0];
-    let v24 = v16 - v21;
-    let v26 = v19 * v24;
-    let v25 = qdd_ref[0] + v17;
-    let v29 = v18 * v25;
-    let v30 = v26 + v29;
-    let v44 = v18 * v30;
-    let v31 = v19 * v25;
-    let v27 = v18 * v24;
-    let v32 = v31 - v27;
-    let v45 = v19 * v32;
-    let v46 = v44 + v45;
-    let v35 = qdd_ref[0] + qdd_ref[1];
-    let v49 = v19 * v35;
-    let v33 = qd[0] + qd[1];
-    let v34 = qd_ref[0] + qd_ref[1];
-    let v39 = v33 * v34;
-    let v47 = v18 * v39;
-    let v50 = v49 - v47;
-    let v51 = v32 + v50;
-    let v52 = v18 * v35;
-    let v54 = v19 * v39;
-    let v56 = v52 + v54;
-    let v58 = v30 + v56;
-    let v59 = -v58;
-    let v42 = -v30;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    slotine_li_regressor_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        y,
+    )
+}
+/** `slotine_li_regressor` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 12 adds, 14 muls, 3 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn slotine_li_regressor_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    y: &mut [[f64; NUM_PARAMS]; DOF],
+) {
+    let v13 = cos[0] * 9.81;
+    let v12 = sin[0] * 9.81;
+    let v28 = -v12;
+    let v16 = qd[0] * qd_ref[0];
+    let v17 = v12 - v16;
+    let v19 = cos[1] * v17;
+    let v18 = qdd_ref[0] + v13;
+    let v21 = sin[1] * v18;
+    let v22 = v19 + v21;
+    let v31 = sin[1] * v22;
+    let v23 = cos[1] * v18;
+    let v20 = sin[1] * v17;
+    let v24 = v23 - v20;
+    let v32 = cos[1] * v24;
+    let v33 = v31 + v32;
+    let v27 = qdd_ref[0] + qdd_ref[1];
+    let v35 = cos[1] * v27;
+    let v25 = qd[0] + qd[1];
+    let v26 = qd_ref[0] + qd_ref[1];
+    let v29 = v25 * v26;
+    let v34 = sin[1] * v29;
+    let v36 = v35 - v34;
+    let v37 = v24 + v36;
+    let v38 = sin[1] * v27;
+    let v39 = cos[1] * v29;
+    let v40 = v38 + v39;
+    let v41 = v22 + v40;
+    let v42 = -v41;
+    let v30 = -v22;
     y[0][0] = 0.0;
-    y[0][1] = v17;
-    y[0][2] = v36;
+    y[0][1] = v13;
+    y[0][2] = v28;
     y[0][3] = 0.0;
     y[0][4] = 0.0;
     y[0][5] = 0.0;
@@ -316,16 +374,16 @@ pub fn slotine_li_regressor(
     y[0][7] = 0.0;
     y[0][8] = 0.0;
     y[0][9] = qdd_ref[0];
-    y[0][10] = v46;
-    y[0][11] = v51;
-    y[0][12] = v59;
+    y[0][10] = v33;
+    y[0][11] = v37;
+    y[0][12] = v42;
     y[0][13] = 0.0;
     y[0][14] = 0.0;
     y[0][15] = 0.0;
     y[0][16] = 0.0;
     y[0][17] = 0.0;
     y[0][18] = 0.0;
-    y[0][19] = v35;
+    y[0][19] = v27;
     y[1][0] = 0.0;
     y[1][1] = 0.0;
     y[1][2] = 0.0;
@@ -337,22 +395,22 @@ pub fn slotine_li_regressor(
     y[1][8] = 0.0;
     y[1][9] = 0.0;
     y[1][10] = 0.0;
-    y[1][11] = v32;
-    y[1][12] = v42;
+    y[1][11] = v24;
+    y[1][12] = v30;
     y[1][13] = 0.0;
     y[1][14] = 0.0;
     y[1][15] = 0.0;
     y[1][16] = 0.0;
     y[1][17] = 0.0;
     y[1][18] = 0.0;
-    y[1][19] = v35;
+    y[1][19] = v27;
 }
 /** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
  the Slotine–Li-type laws (Algorithm 3.2).
 
  Operation count: 24 adds, 36 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -363,97 +421,128 @@ pub fn slotine_li_torque_and_transpose_times(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let (v12, v13) = libm::sincos(q[0]);
-    let v17 = v13 * 9.81;
-    let v84 = v17 * theta[1];
-    let v16 = v12 * 9.81;
-    let v90 = v16 * theta[2];
-    let v96 = v84 - v90;
-    let v111 = qdd_ref[0] * theta[9];
-    let v112 = v96 + v111;
-    let (v18, v19) = libm::sincos(q[1]);
-    let v25 = qdd_ref[0] + v17;
-    let v31 = v19 * v25;
-    let v21 = qd[0] * qd_ref[0];
-    let v24 = v16 - v21;
-    let v27 = v18 * v24;
-    let v32 = v31 - v27;
-    let v115 = v32 * theta[11];
-    let v26 = v19 * v24;
-    let v29 = v18 * v25;
-    let v30 = v26 + v29;
-    let v121 = v30 * theta[12];
-    let v127 = v115 - v121;
-    let v35 = qdd_ref[0] + qdd_ref[1];
-    let v141 = v35 * theta[19];
-    let v142 = v127 + v141;
-    let v113 = v30 * theta[10];
-    let v33 = qd[0] + qd[1];
-    let v34 = qd_ref[0] + qd_ref[1];
-    let v39 = v33 * v34;
-    let v116 = v39 * theta[11];
-    let v119 = v113 - v116;
-    let v123 = v35 * theta[12];
-    let v128 = v119 - v123;
-    let v144 = v18 * v128;
-    let v114 = v32 * theta[10];
-    let v118 = v35 * theta[11];
-    let v120 = v114 + v118;
-    let v125 = v39 * theta[12];
-    let v129 = v120 - v125;
-    let v148 = v19 * v129;
-    let v149 = v144 + v148;
-    let v157 = v142 + v149;
-    let v160 = v112 + v157;
-    let v166 = v17 * s[0];
-    let v167 = v16 * s[0];
-    let v168 = -v167;
-    let v169 = qdd_ref[0] * s[0];
-    let v163 = v18 * s[0];
-    let v170 = v30 * v163;
-    let v164 = v19 * s[0];
-    let v171 = v32 * v164;
-    let v172 = v170 + v171;
-    let v165 = s[0] + s[1];
-    let v173 = v32 * v165;
-    let v176 = v35 * v164;
-    let v174 = v39 * v163;
-    let v177 = v176 - v174;
-    let v178 = v173 + v177;
-    let v179 = v30 * v165;
-    let v181 = v35 * v163;
-    let v183 = v39 * v164;
-    let v185 = v181 + v183;
-    let v187 = v179 + v185;
-    let v188 = -v187;
-    let v189 = v35 * v165;
-    tau[0] = v160;
-    tau[1] = v142;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    slotine_li_torque_and_transpose_times_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        theta,
+        s,
+        tau,
+        out,
+    )
+}
+/** `slotine_li_torque_and_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 24 adds, 36 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn slotine_li_torque_and_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let v13 = cos[0] * 9.81;
+    let v38 = v13 * theta[1];
+    let v12 = sin[0] * 9.81;
+    let v39 = v12 * theta[2];
+    let v40 = v38 - v39;
+    let v41 = qdd_ref[0] * theta[9];
+    let v42 = v40 + v41;
+    let v18 = qdd_ref[0] + v13;
+    let v23 = cos[1] * v18;
+    let v16 = qd[0] * qd_ref[0];
+    let v17 = v12 - v16;
+    let v20 = sin[1] * v17;
+    let v24 = v23 - v20;
+    let v45 = v24 * theta[11];
+    let v19 = cos[1] * v17;
+    let v21 = sin[1] * v18;
+    let v22 = v19 + v21;
+    let v50 = v22 * theta[12];
+    let v53 = v45 - v50;
+    let v27 = qdd_ref[0] + qdd_ref[1];
+    let v56 = v27 * theta[19];
+    let v57 = v53 + v56;
+    let v43 = v22 * theta[10];
+    let v25 = qd[0] + qd[1];
+    let v26 = qd_ref[0] + qd_ref[1];
+    let v28 = v25 * v26;
+    let v46 = v28 * theta[11];
+    let v48 = v43 - v46;
+    let v51 = v27 * theta[12];
+    let v54 = v48 - v51;
+    let v58 = sin[1] * v54;
+    let v44 = v24 * theta[10];
+    let v47 = v27 * theta[11];
+    let v49 = v44 + v47;
+    let v52 = v28 * theta[12];
+    let v55 = v49 - v52;
+    let v59 = cos[1] * v55;
+    let v60 = v58 + v59;
+    let v61 = v57 + v60;
+    let v62 = v42 + v61;
+    let v66 = v13 * s[0];
+    let v67 = v12 * s[0];
+    let v68 = -v67;
+    let v69 = qdd_ref[0] * s[0];
+    let v63 = sin[1] * s[0];
+    let v70 = v22 * v63;
+    let v64 = cos[1] * s[0];
+    let v71 = v24 * v64;
+    let v72 = v70 + v71;
+    let v65 = s[0] + s[1];
+    let v73 = v24 * v65;
+    let v75 = v27 * v64;
+    let v74 = v28 * v63;
+    let v76 = v75 - v74;
+    let v77 = v73 + v76;
+    let v78 = v22 * v65;
+    let v79 = v27 * v63;
+    let v80 = v28 * v64;
+    let v81 = v79 + v80;
+    let v82 = v78 + v81;
+    let v83 = -v82;
+    let v84 = v27 * v65;
+    tau[0] = v62;
+    tau[1] = v57;
     out[0] = 0.0;
-    out[1] = v166;
-    out[2] = v168;
+    out[1] = v66;
+    out[2] = v68;
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = v169;
-    out[10] = v172;
-    out[11] = v178;
-    out[12] = v188;
+    out[9] = v69;
+    out[10] = v72;
+    out[11] = v77;
+    out[12] = v83;
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = v189;
+    out[19] = v84;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
  Operation count: 17 adds, 22 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -461,139 +550,187 @@ pub fn inverse_dynamics(
     theta: &[f64; NUM_PARAMS],
     tau: &mut [f64; DOF],
 ) {
-    let (v30, v31) = libm::sincos(q[0]);
-    let v35 = v31 * 9.81;
-    let v112 = theta[1] * v35;
-    let v34 = v30 * 9.81;
-    let v119 = theta[2] * v34;
-    let v121 = v112 - v119;
-    let v134 = qdd[0] * theta[9];
-    let v135 = v121 + v134;
-    let (v36, v37) = libm::sincos(q[1]);
-    let v43 = qdd[0] + v35;
-    let v49 = v37 * v43;
-    let v39 = qd[0] * qd[0];
-    let v42 = v34 - v39;
-    let v45 = v36 * v42;
-    let v50 = v49 - v45;
-    let v143 = theta[11] * v50;
-    let v44 = v37 * v42;
-    let v47 = v36 * v43;
-    let v48 = v44 + v47;
-    let v150 = theta[12] * v48;
-    let v152 = v143 - v150;
-    let v52 = qdd[0] + qdd[1];
-    let v164 = theta[19] * v52;
-    let v165 = v152 + v164;
-    let v136 = theta[10] * v48;
-    let v51 = qd[0] + qd[1];
-    let v55 = v51 * v51;
-    let v138 = theta[11] * v55;
-    let v141 = v136 - v138;
-    let v144 = theta[12] * v52;
-    let v148 = v141 - v144;
-    let v167 = v36 * v148;
-    let v137 = theta[10] * v50;
-    let v140 = theta[11] * v52;
-    let v142 = v137 + v140;
-    let v146 = theta[12] * v55;
-    let v149 = v142 - v146;
-    let v171 = v37 * v149;
-    let v172 = v167 + v171;
-    let v180 = v165 + v172;
-    let v185 = v135 + v180;
-    tau[0] = v185;
-    tau[1] = v165;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    inverse_dynamics_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, theta, tau)
+}
+/** `inverse_dynamics` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 17 adds, 22 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn inverse_dynamics_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    tau: &mut [f64; DOF],
+) {
+    let v17 = cos[0] * 9.81;
+    let v32 = theta[1] * v17;
+    let v16 = sin[0] * 9.81;
+    let v33 = theta[2] * v16;
+    let v34 = v32 - v33;
+    let v35 = qdd[0] * theta[9];
+    let v36 = v34 + v35;
+    let v22 = qdd[0] + v17;
+    let v27 = cos[1] * v22;
+    let v20 = qd[0] * qd[0];
+    let v21 = v16 - v20;
+    let v24 = sin[1] * v21;
+    let v28 = v27 - v24;
+    let v43 = theta[11] * v28;
+    let v23 = cos[1] * v21;
+    let v25 = sin[1] * v22;
+    let v26 = v23 + v25;
+    let v48 = theta[12] * v26;
+    let v49 = v43 - v48;
+    let v30 = qdd[0] + qdd[1];
+    let v50 = theta[19] * v30;
+    let v51 = v49 + v50;
+    let v37 = theta[10] * v26;
+    let v29 = qd[0] + qd[1];
+    let v31 = v29 * v29;
+    let v39 = theta[11] * v31;
+    let v41 = v37 - v39;
+    let v44 = theta[12] * v30;
+    let v46 = v41 - v44;
+    let v52 = sin[1] * v46;
+    let v38 = theta[10] * v28;
+    let v40 = theta[11] * v30;
+    let v42 = v38 + v40;
+    let v45 = theta[12] * v31;
+    let v47 = v42 - v45;
+    let v53 = cos[1] * v47;
+    let v54 = v52 + v53;
+    let v55 = v51 + v54;
+    let v56 = v36 + v55;
+    tau[0] = v56;
+    tau[1] = v51;
 }
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
  Operation count: 7 adds, 14 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
-    let (v30, v31) = libm::sincos(q[0]);
-    let v35 = v31 * 9.81;
-    let v112 = theta[1] * v35;
-    let v34 = v30 * 9.81;
-    let v119 = theta[2] * v34;
-    let v121 = v112 - v119;
-    let (v36, v37) = libm::sincos(q[1]);
-    let v191 = v35 * v37;
-    let v187 = v34 * v36;
-    let v192 = v191 - v187;
-    let v197 = theta[11] * v192;
-    let v186 = v34 * v37;
-    let v189 = v35 * v36;
-    let v190 = v186 + v189;
-    let v198 = theta[12] * v190;
-    let v200 = v197 - v198;
-    let v195 = theta[10] * v190;
-    let v204 = v36 * v195;
-    let v196 = theta[10] * v192;
-    let v208 = v37 * v196;
-    let v209 = v204 + v208;
-    let v217 = v200 + v209;
-    let v222 = v121 + v217;
-    g[0] = v222;
-    g[1] = v200;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    gravity_with_trig(&[sin0, sin1], &[cos0, cos1], q, theta, g)
+}
+/** `gravity` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 7 adds, 14 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn gravity_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    g: &mut [f64; DOF],
+) {
+    let v11 = cos[0] * 9.81;
+    let v14 = theta[1] * v11;
+    let v10 = sin[0] * 9.81;
+    let v15 = theta[2] * v10;
+    let v16 = v14 - v15;
+    let v21 = v11 * cos[1];
+    let v18 = v10 * sin[1];
+    let v22 = v21 - v18;
+    let v25 = theta[11] * v22;
+    let v17 = v10 * cos[1];
+    let v19 = v11 * sin[1];
+    let v20 = v17 + v19;
+    let v26 = theta[12] * v20;
+    let v27 = v25 - v26;
+    let v23 = theta[10] * v20;
+    let v28 = sin[1] * v23;
+    let v24 = theta[10] * v22;
+    let v29 = cos[1] * v24;
+    let v30 = v28 + v29;
+    let v31 = v27 + v30;
+    let v32 = v16 + v31;
+    g[0] = v32;
+    g[1] = v27;
 }
 /** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
  [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
  entries of `Y` are zero at every state.
 
  Operation count: 11 adds, 14 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor_nonzero(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     y: &mut [f64; NNZ],
 ) {
-    let (v30, v31) = libm::sincos(q[0]);
-    let v35 = v31 * 9.81;
-    let v34 = v30 * 9.81;
-    let v53 = -v34;
-    let (v36, v37) = libm::sincos(q[1]);
-    let v39 = qd[0] * qd[0];
-    let v42 = v34 - v39;
-    let v44 = v37 * v42;
-    let v43 = qdd[0] + v35;
-    let v47 = v36 * v43;
-    let v48 = v44 + v47;
-    let v60 = v36 * v48;
-    let v49 = v37 * v43;
-    let v45 = v36 * v42;
-    let v50 = v49 - v45;
-    let v61 = v37 * v50;
-    let v62 = v60 + v61;
-    let v52 = qdd[0] + qdd[1];
-    let v65 = v37 * v52;
-    let v51 = qd[0] + qd[1];
-    let v55 = v51 * v51;
-    let v63 = v36 * v55;
-    let v66 = v65 - v63;
-    let v67 = v50 + v66;
-    let v68 = v36 * v52;
-    let v70 = v37 * v55;
-    let v72 = v68 + v70;
-    let v74 = v48 + v72;
-    let v75 = -v74;
-    let v58 = -v48;
-    y[0] = v35;
-    y[1] = v53;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    regressor_nonzero_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, y)
+}
+/** `regressor_nonzero` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 11 adds, 14 muls, 3 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_nonzero_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [f64; NNZ],
+) {
+    let v10 = cos[0] * 9.81;
+    let v9 = sin[0] * 9.81;
+    let v24 = -v9;
+    let v13 = qd[0] * qd[0];
+    let v14 = v9 - v13;
+    let v16 = cos[1] * v14;
+    let v15 = qdd[0] + v10;
+    let v18 = sin[1] * v15;
+    let v19 = v16 + v18;
+    let v27 = sin[1] * v19;
+    let v20 = cos[1] * v15;
+    let v17 = sin[1] * v14;
+    let v21 = v20 - v17;
+    let v28 = cos[1] * v21;
+    let v29 = v27 + v28;
+    let v23 = qdd[0] + qdd[1];
+    let v31 = cos[1] * v23;
+    let v22 = qd[0] + qd[1];
+    let v25 = v22 * v22;
+    let v30 = sin[1] * v25;
+    let v32 = v31 - v30;
+    let v33 = v21 + v32;
+    let v34 = sin[1] * v23;
+    let v35 = cos[1] * v25;
+    let v36 = v34 + v35;
+    let v37 = v19 + v36;
+    let v38 = -v37;
+    let v26 = -v19;
+    y[0] = v10;
+    y[1] = v24;
     y[2] = qdd[0];
-    y[3] = v62;
-    y[4] = v67;
-    y[5] = v75;
-    y[6] = v52;
-    y[7] = v50;
-    y[8] = v58;
-    y[9] = v52;
+    y[3] = v29;
+    y[4] = v33;
+    y[5] = v38;
+    y[6] = v23;
+    y[7] = v21;
+    y[8] = v26;
+    y[9] = v23;
 }
 /** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
  control step needs (torque and adaptation product) at the cost of about one.
 
  Operation count: 23 adds, 36 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -603,116 +740,160 @@ pub fn inverse_dynamics_and_transpose_times(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let (v30, v31) = libm::sincos(q[0]);
-    let v35 = v31 * 9.81;
-    let v112 = theta[1] * v35;
-    let v34 = v30 * 9.81;
-    let v119 = theta[2] * v34;
-    let v121 = v112 - v119;
-    let v134 = qdd[0] * theta[9];
-    let v135 = v121 + v134;
-    let (v36, v37) = libm::sincos(q[1]);
-    let v43 = qdd[0] + v35;
-    let v49 = v37 * v43;
-    let v39 = qd[0] * qd[0];
-    let v42 = v34 - v39;
-    let v45 = v36 * v42;
-    let v50 = v49 - v45;
-    let v143 = theta[11] * v50;
-    let v44 = v37 * v42;
-    let v47 = v36 * v43;
-    let v48 = v44 + v47;
-    let v150 = theta[12] * v48;
-    let v152 = v143 - v150;
-    let v52 = qdd[0] + qdd[1];
-    let v164 = theta[19] * v52;
-    let v165 = v152 + v164;
-    let v136 = theta[10] * v48;
-    let v51 = qd[0] + qd[1];
-    let v55 = v51 * v51;
-    let v138 = theta[11] * v55;
-    let v141 = v136 - v138;
-    let v144 = theta[12] * v52;
-    let v148 = v141 - v144;
-    let v167 = v36 * v148;
-    let v137 = theta[10] * v50;
-    let v140 = theta[11] * v52;
-    let v142 = v137 + v140;
-    let v146 = theta[12] * v55;
-    let v149 = v142 - v146;
-    let v171 = v37 * v149;
-    let v172 = v167 + v171;
-    let v180 = v165 + v172;
-    let v185 = v135 + v180;
-    let v81 = v35 * s[0];
-    let v82 = v34 * s[0];
-    let v83 = -v82;
-    let v84 = qdd[0] * s[0];
-    let v78 = v36 * s[0];
-    let v85 = v48 * v78;
-    let v79 = v37 * s[0];
-    let v86 = v50 * v79;
-    let v87 = v85 + v86;
-    let v80 = s[0] + s[1];
-    let v88 = v50 * v80;
-    let v91 = v52 * v79;
-    let v89 = v55 * v78;
-    let v92 = v91 - v89;
-    let v93 = v88 + v92;
-    let v94 = v48 * v80;
-    let v96 = v52 * v78;
-    let v98 = v55 * v79;
-    let v100 = v96 + v98;
-    let v102 = v94 + v100;
-    let v103 = -v102;
-    let v104 = v52 * v80;
-    tau[0] = v185;
-    tau[1] = v165;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    inverse_dynamics_and_transpose_times_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qdd,
+        theta,
+        s,
+        tau,
+        out,
+    )
+}
+/** `inverse_dynamics_and_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 23 adds, 36 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn inverse_dynamics_and_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let v18 = cos[0] * 9.81;
+    let v57 = theta[1] * v18;
+    let v17 = sin[0] * 9.81;
+    let v58 = theta[2] * v17;
+    let v59 = v57 - v58;
+    let v60 = qdd[0] * theta[9];
+    let v61 = v59 + v60;
+    let v23 = qdd[0] + v18;
+    let v28 = cos[1] * v23;
+    let v21 = qd[0] * qd[0];
+    let v22 = v17 - v21;
+    let v25 = sin[1] * v22;
+    let v29 = v28 - v25;
+    let v68 = theta[11] * v29;
+    let v24 = cos[1] * v22;
+    let v26 = sin[1] * v23;
+    let v27 = v24 + v26;
+    let v73 = theta[12] * v27;
+    let v74 = v68 - v73;
+    let v31 = qdd[0] + qdd[1];
+    let v75 = theta[19] * v31;
+    let v76 = v74 + v75;
+    let v62 = theta[10] * v27;
+    let v30 = qd[0] + qd[1];
+    let v32 = v30 * v30;
+    let v64 = theta[11] * v32;
+    let v66 = v62 - v64;
+    let v69 = theta[12] * v31;
+    let v71 = v66 - v69;
+    let v77 = sin[1] * v71;
+    let v63 = theta[10] * v29;
+    let v65 = theta[11] * v31;
+    let v67 = v63 + v65;
+    let v70 = theta[12] * v32;
+    let v72 = v67 - v70;
+    let v78 = cos[1] * v72;
+    let v79 = v77 + v78;
+    let v80 = v76 + v79;
+    let v81 = v61 + v80;
+    let v38 = v18 * s[0];
+    let v39 = v17 * s[0];
+    let v40 = -v39;
+    let v41 = qdd[0] * s[0];
+    let v35 = sin[1] * s[0];
+    let v42 = v27 * v35;
+    let v36 = cos[1] * s[0];
+    let v43 = v29 * v36;
+    let v44 = v42 + v43;
+    let v37 = s[0] + s[1];
+    let v45 = v29 * v37;
+    let v47 = v31 * v36;
+    let v46 = v32 * v35;
+    let v48 = v47 - v46;
+    let v49 = v45 + v48;
+    let v50 = v27 * v37;
+    let v51 = v31 * v35;
+    let v52 = v32 * v36;
+    let v53 = v51 + v52;
+    let v54 = v50 + v53;
+    let v55 = -v54;
+    let v56 = v31 * v37;
+    tau[0] = v81;
+    tau[1] = v76;
     out[0] = 0.0;
-    out[1] = v81;
-    out[2] = v83;
+    out[1] = v38;
+    out[2] = v40;
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = v84;
-    out[10] = v87;
-    out[11] = v93;
-    out[12] = v103;
+    out[9] = v41;
+    out[10] = v44;
+    out[11] = v49;
+    out[12] = v55;
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = v104;
+    out[19] = v56;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
  Operation count: 4 adds, 4 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let (v10, v11) = libm::sincos(q[1]);
-    let v13 = v8 * v11;
-    let v15 = v7 * v10;
-    let v17 = v13 - v15;
-    let v27 = v8 + v17;
-    let v14 = v7 * v11;
-    let v18 = v8 * v10;
-    let v19 = v14 + v18;
-    let v28 = v7 + v19;
-    let v22 = -v19;
-    p[0] = v27;
-    p[1] = v28;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    tool_pose_with_trig(&[sin0, sin1], &[cos0, cos1], q, p, r)
+}
+/** `tool_pose` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 4 adds, 4 muls, 1 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_pose_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    p: &mut [f64; 3],
+    r: &mut [[f64; 3]; 3],
+) {
+    let v8 = cos[0] * cos[1];
+    let v10 = sin[0] * sin[1];
+    let v11 = v8 - v10;
+    let v15 = cos[0] + v11;
+    let v9 = sin[0] * cos[1];
+    let v12 = cos[0] * sin[1];
+    let v13 = v9 + v12;
+    let v16 = sin[0] + v13;
+    let v14 = -v13;
+    p[0] = v15;
+    p[1] = v16;
     p[2] = 0.0;
-    r[0][0] = v17;
-    r[0][1] = v22;
+    r[0][0] = v11;
+    r[0][1] = v14;
     r[0][2] = 0.0;
-    r[1][0] = v19;
-    r[1][1] = v17;
+    r[1][0] = v13;
+    r[1][1] = v11;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
@@ -722,24 +903,38 @@ pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
 
  Operation count: 4 adds, 4 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let (v10, v11) = libm::sincos(q[1]);
-    let v14 = v7 * v11;
-    let v18 = v8 * v10;
-    let v19 = v14 + v18;
-    let v28 = v7 + v19;
-    let v35 = -v28;
-    let v22 = -v19;
-    let v13 = v8 * v11;
-    let v15 = v7 * v10;
-    let v17 = v13 - v15;
-    let v27 = v8 + v17;
-    j[0][0] = v35;
-    j[0][1] = v22;
-    j[1][0] = v27;
-    j[1][1] = v17;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    tool_jacobian_with_trig(&[sin0, sin1], &[cos0, cos1], q, j)
+}
+/** `tool_jacobian` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 4 adds, 4 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    j: &mut [[f64; DOF]; 6],
+) {
+    let v9 = sin[0] * cos[1];
+    let v12 = cos[0] * sin[1];
+    let v13 = v9 + v12;
+    let v16 = sin[0] + v13;
+    let v17 = -v16;
+    let v14 = -v13;
+    let v8 = cos[0] * cos[1];
+    let v10 = sin[0] * sin[1];
+    let v11 = v8 - v10;
+    let v15 = cos[0] + v11;
+    j[0][0] = v17;
+    j[0][1] = v14;
+    j[1][0] = v15;
+    j[1][1] = v11;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
     j[3][0] = 0.0;
@@ -753,33 +948,48 @@ pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
 
  Operation count: 7 adds, 12 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v25 = qd[0] * v8;
-    let (v10, v11) = libm::sincos(q[1]);
-    let v13 = v8 * v11;
-    let v15 = v7 * v10;
-    let v17 = v13 - v15;
-    let v26 = qd[0] + qd[1];
-    let v31 = v17 * v26;
-    let v34 = v25 + v31;
-    let v37 = qd[0] * v34;
-    let v42 = qd[1] * v31;
-    let v44 = v37 + v42;
-    let v45 = -v44;
-    let v23 = qd[0] * v7;
-    let v14 = v7 * v11;
-    let v18 = v8 * v10;
-    let v19 = v14 + v18;
-    let v29 = v19 * v26;
-    let v32 = v23 + v29;
-    let v39 = qd[0] * v32;
-    let v46 = qd[1] * v29;
-    let v48 = v39 + v46;
-    let v49 = -v48;
-    a[0] = v45;
-    a[1] = v49;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    tool_bias_acceleration_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, a)
+}
+/** `tool_bias_acceleration` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 7 adds, 12 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_bias_acceleration_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    a: &mut [f64; 6],
+) {
+    let v16 = qd[0] * cos[0];
+    let v9 = cos[0] * cos[1];
+    let v11 = sin[0] * sin[1];
+    let v12 = v9 - v11;
+    let v17 = qd[0] + qd[1];
+    let v19 = v12 * v17;
+    let v21 = v16 + v19;
+    let v22 = qd[0] * v21;
+    let v24 = qd[1] * v19;
+    let v25 = v22 + v24;
+    let v26 = -v25;
+    let v15 = qd[0] * sin[0];
+    let v10 = sin[0] * cos[1];
+    let v13 = cos[0] * sin[1];
+    let v14 = v10 + v13;
+    let v18 = v14 * v17;
+    let v20 = v15 + v18;
+    let v23 = qd[0] * v20;
+    let v27 = qd[1] * v18;
+    let v28 = v23 + v27;
+    let v29 = -v28;
+    a[0] = v26;
+    a[1] = v29;
     a[2] = 0.0;
     a[3] = 0.0;
     a[4] = 0.0;
@@ -789,35 +999,50 @@ pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6])
  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
 
  Operation count: 5 adds, 8 muls, 4 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian_derivative(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v25 = qd[0] * v8;
-    let (v10, v11) = libm::sincos(q[1]);
-    let v13 = v8 * v11;
-    let v15 = v7 * v10;
-    let v17 = v13 - v15;
-    let v26 = qd[0] + qd[1];
-    let v31 = v17 * v26;
-    let v34 = v25 + v31;
-    let v36 = -v34;
-    let v41 = -v31;
-    let v23 = qd[0] * v7;
-    let v14 = v7 * v11;
-    let v18 = v8 * v10;
-    let v19 = v14 + v18;
-    let v29 = v19 * v26;
-    let v32 = v23 + v29;
-    let v33 = -v32;
-    let v30 = -v29;
-    jd[0][0] = v36;
-    jd[0][1] = v41;
-    jd[1][0] = v33;
-    jd[1][1] = v30;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    tool_jacobian_derivative_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, jd)
+}
+/** `tool_jacobian_derivative` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 5 adds, 8 muls, 4 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_derivative_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    jd: &mut [[f64; DOF]; 6],
+) {
+    let v16 = qd[0] * cos[0];
+    let v9 = cos[0] * cos[1];
+    let v11 = sin[0] * sin[1];
+    let v12 = v9 - v11;
+    let v17 = qd[0] + qd[1];
+    let v20 = v12 * v17;
+    let v23 = v16 + v20;
+    let v24 = -v23;
+    let v25 = -v20;
+    let v15 = qd[0] * sin[0];
+    let v10 = sin[0] * cos[1];
+    let v13 = cos[0] * sin[1];
+    let v14 = v10 + v13;
+    let v18 = v14 * v17;
+    let v21 = v15 + v18;
+    let v22 = -v21;
+    let v19 = -v18;
+    jd[0][0] = v24;
+    jd[0][1] = v25;
+    jd[1][0] = v22;
+    jd[1][1] = v19;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
     jd[3][0] = 0.0;
@@ -831,39 +1056,54 @@ pub fn tool_jacobian_derivative(
  the joint torques that balance it.
 
  Operation count: 8 adds, 8 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian_transpose_times(
     q: &[f64; DOF],
     w: &[f64; 6],
     tau: &mut [f64; DOF],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let (v10, v11) = libm::sincos(q[1]);
-    let v13 = v8 * v11;
-    let v15 = v7 * v10;
-    let v17 = v13 - v15;
-    let v27 = v8 + v17;
-    let v58 = v27 * w[1];
-    let v14 = v7 * v11;
-    let v18 = v8 * v10;
-    let v19 = v14 + v18;
-    let v28 = v7 + v19;
-    let v56 = v28 * w[0];
-    let v59 = v58 - v56;
-    let v60 = w[5] + v59;
-    let v63 = v17 * w[1];
-    let v61 = v19 * w[0];
-    let v64 = v63 - v61;
-    let v65 = w[5] + v64;
-    tau[0] = v60;
-    tau[1] = v65;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    tool_jacobian_transpose_times_with_trig(&[sin0, sin1], &[cos0, cos1], q, w, tau)
+}
+/** `tool_jacobian_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 8 adds, 8 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    w: &[f64; 6],
+    tau: &mut [f64; DOF],
+) {
+    let v6 = cos[0] * cos[1];
+    let v8 = sin[0] * sin[1];
+    let v9 = v6 - v8;
+    let v12 = cos[0] + v9;
+    let v18 = v12 * w[1];
+    let v7 = sin[0] * cos[1];
+    let v10 = cos[0] * sin[1];
+    let v11 = v7 + v10;
+    let v13 = sin[0] + v11;
+    let v17 = v13 * w[0];
+    let v19 = v18 - v17;
+    let v20 = w[5] + v19;
+    let v22 = v9 * w[1];
+    let v21 = v11 * w[0];
+    let v23 = v22 - v21;
+    let v24 = w[5] + v23;
+    tau[0] = v20;
+    tau[1] = v24;
 }
 /** `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the
  shared kinematics and joint trigonometry: what a task-space control step needs (`J̇ q̇`
  and `J̇ q̇_ref` are then products with `jd`).
 
  Operation count: 7 adds, 8 muls, 6 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_kinematics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -872,45 +1112,63 @@ pub fn tool_kinematics(
     j: &mut [[f64; DOF]; 6],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let (v10, v11) = libm::sincos(q[1]);
-    let v13 = v8 * v11;
-    let v15 = v7 * v10;
-    let v17 = v13 - v15;
-    let v27 = v8 + v17;
-    let v14 = v7 * v11;
-    let v18 = v8 * v10;
-    let v19 = v14 + v18;
-    let v28 = v7 + v19;
-    let v22 = -v19;
-    let v35 = -v28;
-    let v25 = qd[0] * v8;
-    let v26 = qd[0] + qd[1];
-    let v31 = v17 * v26;
-    let v34 = v25 + v31;
-    let v36 = -v34;
-    let v41 = -v31;
-    let v23 = qd[0] * v7;
-    let v29 = v19 * v26;
-    let v32 = v23 + v29;
-    let v33 = -v32;
-    let v30 = -v29;
-    p[0] = v27;
-    p[1] = v28;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    tool_kinematics_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, p, r, j, jd)
+}
+/** `tool_kinematics` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 7 adds, 8 muls, 6 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_kinematics_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    p: &mut [f64; 3],
+    r: &mut [[f64; 3]; 3],
+    j: &mut [[f64; DOF]; 6],
+    jd: &mut [[f64; DOF]; 6],
+) {
+    let v10 = cos[0] * cos[1];
+    let v12 = sin[0] * sin[1];
+    let v13 = v10 - v12;
+    let v20 = cos[0] + v13;
+    let v11 = sin[0] * cos[1];
+    let v14 = cos[0] * sin[1];
+    let v15 = v11 + v14;
+    let v21 = sin[0] + v15;
+    let v16 = -v15;
+    let v28 = -v21;
+    let v18 = qd[0] * cos[0];
+    let v19 = qd[0] + qd[1];
+    let v24 = v13 * v19;
+    let v27 = v18 + v24;
+    let v29 = -v27;
+    let v30 = -v24;
+    let v17 = qd[0] * sin[0];
+    let v22 = v15 * v19;
+    let v25 = v17 + v22;
+    let v26 = -v25;
+    let v23 = -v22;
+    p[0] = v20;
+    p[1] = v21;
     p[2] = 0.0;
-    r[0][0] = v17;
-    r[0][1] = v22;
+    r[0][0] = v13;
+    r[0][1] = v16;
     r[0][2] = 0.0;
-    r[1][0] = v19;
-    r[1][1] = v17;
+    r[1][0] = v15;
+    r[1][1] = v13;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
-    j[0][0] = v35;
-    j[0][1] = v22;
-    j[1][0] = v27;
-    j[1][1] = v17;
+    j[0][0] = v28;
+    j[0][1] = v16;
+    j[1][0] = v20;
+    j[1][1] = v13;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
     j[3][0] = 0.0;
@@ -919,10 +1177,10 @@ pub fn tool_kinematics(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
-    jd[0][0] = v36;
-    jd[0][1] = v41;
-    jd[1][0] = v33;
-    jd[1][1] = v30;
+    jd[0][0] = v29;
+    jd[0][1] = v30;
+    jd[1][0] = v26;
+    jd[1][1] = v23;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
     jd[3][0] = 0.0;
@@ -931,4 +1189,11 @@ pub fn tool_kinematics(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+}
+/// `sin[i] = sin q[i]` and `cos[i] = cos q[i]` of every coordinate, for the
+/// `_with_trig` functions: a control step that calls several generated functions at
+/// one `q` evaluates the joint trigonometry once.
+pub fn joint_trig(q: &[f64; DOF], sin: &mut [f64; DOF], cos: &mut [f64; DOF]) {
+    (sin[0], cos[0]) = libm::sincos(q[0]);
+    (sin[1], cos[1]) = libm::sincos(q[1]);
 }

@@ -196,264 +196,280 @@ pub const TOOL_FRAME: &str = "tool";
  [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included).
 
  Operation count: 110 adds, 108 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
-    let (v20, v21) = libm::sincos(q[0]);
-    let v26 = v21 * 9.81;
-    let v24 = v20 * 9.81;
-    let v25 = -v24;
-    let v33 = q[0] + q[1];
-    let (v34, v35) = libm::sincos(v33);
-    let v37 = 0.5 * v21;
-    let v100 = v34 * v37;
-    let v38 = 0.5 * v20;
-    let v101 = v35 * v38;
-    let v102 = v100 - v101;
-    let v122 = v102 * v102;
-    let v123 = v122 + v122;
-    let v105 = v34 * v38;
-    let v106 = v35 * v37;
-    let v107 = v105 + v106;
-    let v124 = v107 * v107;
-    let v125 = v124 + v124;
-    let v126 = v123 + v125;
-    let v127 = 0.5 * v126;
-    let v128 = qdd[0] * v127;
-    let v41 = qd[0] * v38;
-    let v46 = v34 * v41;
-    let v43 = qd[0] * v37;
-    let v50 = v35 * v43;
-    let v51 = v46 + v50;
-    let v129 = v51 * v102;
-    let v48 = v34 * v43;
-    let v44 = v35 * v41;
-    let v49 = v48 - v44;
-    let v130 = v49 * v107;
-    let v131 = v129 + v130;
-    let v132 = v131 + v131;
-    let v133 = v44 - v48;
-    let v135 = v107 * v133;
-    let v134 = v101 - v100;
-    let v136 = v51 * v134;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    regressor_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, qdd, y)
+}
+/** `regressor` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 110 adds, 108 muls, 3 negs, 2 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [[f64; NUM_PARAMS]; DOF],
+) {
+    let v11 = cos[0] * 9.81;
+    let v9 = sin[0] * 9.81;
+    let v10 = -v9;
+    let v12 = q[0] + q[1];
+    let (v13, v14) = libm::sincos(v12);
+    let v15 = 0.5 * cos[0];
+    let v46 = v13 * v15;
+    let v16 = 0.5 * sin[0];
+    let v47 = v14 * v16;
+    let v48 = v46 - v47;
+    let v52 = v48 * v48;
+    let v53 = v52 + v52;
+    let v49 = v13 * v16;
+    let v50 = v14 * v15;
+    let v51 = v49 + v50;
+    let v54 = v51 * v51;
+    let v55 = v54 + v54;
+    let v56 = v53 + v55;
+    let v57 = 0.5 * v56;
+    let v58 = qdd[0] * v57;
+    let v18 = qd[0] * v16;
+    let v21 = v13 * v18;
+    let v19 = qd[0] * v15;
+    let v24 = v14 * v19;
+    let v25 = v21 + v24;
+    let v59 = v25 * v48;
+    let v22 = v13 * v19;
+    let v20 = v14 * v18;
+    let v23 = v22 - v20;
+    let v60 = v23 * v51;
+    let v61 = v59 + v60;
+    let v62 = v61 + v61;
+    let v63 = v20 - v22;
+    let v65 = v51 * v63;
+    let v64 = v47 - v46;
+    let v66 = v25 * v64;
+    let v67 = v65 + v66;
+    let v68 = v67 + v67;
+    let v69 = v62 + v68;
+    let v70 = 0.5 * v69;
+    let v71 = qd[1] * v70;
+    let v72 = v58 + v71;
+    let v73 = 9.81 * v15;
+    let v74 = v72 + v73;
+    let v27 = 9.81 * v14;
+    let v84 = v51 + v51;
+    let v85 = qdd[0] * v84;
+    let v17 = qd[0] + qd[1];
+    let v86 = v17 * v64;
+    let v87 = v63 + v86;
+    let v88 = qd[1] * v87;
+    let v89 = v85 + v88;
+    let v90 = qdd[1] * v51;
+    let v91 = v89 + v90;
+    let v92 = v27 + v91;
+    let v103 = qdd[1] * v64;
+    let v99 = v48 + v48;
+    let v100 = qdd[0] * v99;
+    let v82 = v17 * v51;
+    let v83 = v25 + v82;
+    let v101 = qd[1] * v83;
+    let v102 = v100 + v101;
+    let v104 = v103 - v102;
+    let v26 = 9.81 * v13;
+    let v105 = v104 - v26;
+    let v111 = qdd[0] + qdd[1];
+    let v30 = v14 * 0.4;
+    let v32 = v15 + v30;
+    let v112 = v13 * v32;
+    let v31 = v13 * 0.4;
+    let v33 = v16 + v31;
+    let v113 = v14 * v33;
+    let v114 = v112 - v113;
+    let v118 = v114 * v114;
+    let v119 = v118 + v118;
+    let v115 = v13 * v33;
+    let v116 = v14 * v32;
+    let v117 = v115 + v116;
+    let v120 = v117 * v117;
+    let v121 = v120 + v120;
+    let v122 = v119 + v121;
+    let v123 = 0.5 * v122;
+    let v124 = qdd[0] * v123;
+    let v35 = v17 * v30;
+    let v37 = v19 + v35;
+    let v42 = v14 * v37;
+    let v34 = v17 * v31;
+    let v125 = v13 * v34;
+    let v126 = v42 - v125;
+    let v127 = v14 * v35;
+    let v36 = v18 + v34;
+    let v39 = v13 * v36;
+    let v128 = v127 - v39;
+    let v129 = v126 - v128;
+    let v135 = v114 * v129;
+    let v40 = v13 * v37;
+    let v38 = v14 * v36;
+    let v41 = v40 - v38;
+    let v130 = v13 * v31;
+    let v131 = v116 - v130;
+    let v132 = v14 * v30;
+    let v133 = v132 - v115;
+    let v134 = v131 - v133;
+    let v136 = v41 * v134;
     let v137 = v135 + v136;
     let v138 = v137 + v137;
-    let v139 = v132 + v138;
-    let v140 = 0.5 * v139;
-    let v141 = qd[1] * v140;
-    let v142 = v128 + v141;
-    let v143 = 9.81 * v37;
-    let v145 = v142 + v143;
-    let v54 = 9.81 * v35;
-    let v155 = v107 + v107;
-    let v156 = qdd[0] * v155;
-    let v39 = qd[0] + qd[1];
-    let v157 = v39 * v134;
-    let v158 = v133 + v157;
-    let v159 = qd[1] * v158;
-    let v160 = v156 + v159;
-    let v161 = qdd[1] * v107;
-    let v162 = v160 + v161;
-    let v163 = v54 + v162;
-    let v182 = qdd[1] * v134;
-    let v173 = v102 + v102;
-    let v175 = qdd[0] * v173;
-    let v153 = v39 * v107;
-    let v154 = v51 + v153;
-    let v178 = qd[1] * v154;
-    let v180 = v175 + v178;
-    let v183 = v182 - v180;
-    let v52 = 9.81 * v34;
-    let v184 = v183 - v52;
-    let v195 = qdd[0] + qdd[1];
-    let v68 = v35 * 0.4;
-    let v70 = v37 + v68;
-    let v196 = v34 * v70;
-    let v69 = v34 * 0.4;
-    let v71 = v38 + v69;
-    let v197 = v35 * v71;
-    let v198 = v196 - v197;
-    let v220 = v198 * v198;
-    let v221 = v220 + v220;
-    let v201 = v34 * v71;
-    let v202 = v35 * v70;
-    let v203 = v201 + v202;
-    let v222 = v203 * v203;
-    let v223 = v222 + v222;
-    let v224 = v221 + v223;
-    let v225 = 0.5 * v224;
-    let v226 = qdd[0] * v225;
-    let v74 = v39 * v68;
-    let v77 = v43 + v74;
-    let v84 = v35 * v77;
-    let v72 = v39 * v69;
-    let v227 = v34 * v72;
-    let v229 = v84 - v227;
-    let v230 = v35 * v74;
-    let v75 = v41 + v72;
-    let v80 = v34 * v75;
-    let v231 = v230 - v80;
-    let v232 = v229 - v231;
-    let v239 = v198 * v232;
-    let v82 = v34 * v77;
-    let v78 = v35 * v75;
-    let v83 = v82 - v78;
-    let v233 = v34 * v69;
-    let v235 = v202 - v233;
-    let v236 = v35 * v68;
-    let v237 = v236 - v201;
-    let v238 = v235 - v237;
-    let v240 = v83 * v238;
-    let v241 = v239 + v240;
-    let v242 = v241 + v241;
-    let v243 = v34 * v74;
-    let v244 = v78 + v243;
-    let v245 = v35 * v72;
-    let v247 = v82 + v245;
-    let v249 = v244 - v247;
-    let v257 = v203 * v249;
-    let v85 = v80 + v84;
-    let v250 = v34 * v68;
-    let v251 = v197 + v250;
-    let v252 = v35 * v69;
-    let v254 = v196 + v252;
-    let v256 = v251 - v254;
-    let v258 = v85 * v256;
-    let v259 = v257 + v258;
-    let v260 = v259 + v259;
-    let v261 = v242 + v260;
-    let v262 = 0.5 * v261;
-    let v263 = qd[1] * v262;
-    let v264 = v226 + v263;
-    let v265 = v250 - v252;
-    let v266 = v198 * v265;
-    let v267 = v266 + v266;
-    let v268 = v233 + v236;
-    let v269 = v203 * v268;
-    let v270 = v269 + v269;
-    let v271 = v267 + v270;
-    let v272 = 0.5 * v271;
-    let v273 = qdd[1] * v272;
-    let v274 = v264 + v273;
-    let v275 = 9.81 * v70;
-    let v277 = v274 + v275;
-    let v317 = v203 + v203;
-    let v318 = qdd[0] * v317;
-    let v319 = v39 * v256;
-    let v320 = v249 + v319;
-    let v321 = qd[1] * v320;
-    let v322 = v318 + v321;
-    let v323 = v203 + v268;
-    let v324 = qdd[1] * v323;
-    let v325 = v322 + v324;
-    let v326 = v54 + v325;
-    let v341 = v198 + v198;
-    let v343 = qdd[0] * v341;
-    let v345 = v39 * v238;
-    let v346 = v232 + v345;
-    let v348 = qd[1] * v346;
-    let v350 = v343 + v348;
-    let v352 = v198 + v265;
-    let v354 = qdd[1] * v352;
-    let v356 = v350 + v354;
-    let v358 = v52 + v356;
-    let v359 = -v358;
-    let v146 = v49 * v51;
-    let v147 = v146 + v146;
-    let v148 = v51 * v133;
-    let v149 = v148 + v148;
-    let v150 = v147 + v149;
-    let v151 = 0.5 * v150;
-    let v152 = -v151;
-    let v164 = qdd[0] * v107;
-    let v165 = qd[1] * v133;
-    let v166 = v164 + v165;
-    let v167 = v39 * v133;
-    let v168 = v166 - v167;
-    let v169 = v54 + v168;
-    let v56 = v39 * v51;
-    let v185 = qdd[0] * v134;
-    let v187 = qd[1] * v51;
-    let v189 = v185 - v187;
-    let v191 = v56 + v189;
-    let v192 = v191 - v52;
-    let v311 = 9.81 * v68;
-    let v288 = qdd[0] * v272;
-    let v289 = v232 * v265;
-    let v290 = v289 + v289;
-    let v291 = v249 * v268;
-    let v292 = v291 + v291;
-    let v293 = v290 + v292;
-    let v294 = 0.5 * v293;
-    let v295 = qd[1] * v294;
-    let v296 = v288 + v295;
-    let v297 = v265 * v265;
-    let v298 = v297 + v297;
-    let v299 = v268 * v268;
-    let v300 = v299 + v299;
-    let v301 = v298 + v300;
-    let v302 = 0.5 * v301;
-    let v303 = qdd[1] * v302;
-    let v304 = v296 + v303;
-    let v305 = v83 * v232;
-    let v306 = v305 + v305;
-    let v307 = v85 * v249;
-    let v308 = v307 + v307;
-    let v309 = v306 + v308;
-    let v310 = 0.5 * v309;
-    let v313 = v304 - v310;
-    let v314 = v311 + v313;
-    let v329 = qdd[0] * v323;
-    let v330 = qd[1] * v249;
-    let v331 = v329 + v330;
-    let v332 = v268 + v268;
-    let v333 = qdd[1] * v332;
-    let v334 = v331 + v333;
-    let v335 = v39 * v249;
-    let v336 = v334 - v335;
-    let v337 = v54 + v336;
-    let v365 = v231 - v229;
-    let v366 = qd[1] * v365;
-    let v363 = qdd[0] * v352;
-    let v367 = v366 - v363;
-    let v368 = v265 + v265;
-    let v370 = qdd[1] * v368;
-    let v372 = v367 - v370;
-    let v373 = v39 * v232;
-    let v375 = v372 + v373;
-    let v376 = v375 - v52;
-    y[0][0] = v26;
-    y[0][1] = v25;
+    let v139 = v13 * v35;
+    let v140 = v38 + v139;
+    let v141 = v14 * v34;
+    let v142 = v40 + v141;
+    let v143 = v140 - v142;
+    let v149 = v117 * v143;
+    let v43 = v39 + v42;
+    let v144 = v13 * v30;
+    let v145 = v113 + v144;
+    let v146 = v14 * v31;
+    let v147 = v112 + v146;
+    let v148 = v145 - v147;
+    let v150 = v43 * v148;
+    let v151 = v149 + v150;
+    let v152 = v151 + v151;
+    let v153 = v138 + v152;
+    let v154 = 0.5 * v153;
+    let v155 = qd[1] * v154;
+    let v156 = v124 + v155;
+    let v157 = v144 - v146;
+    let v158 = v114 * v157;
+    let v159 = v158 + v158;
+    let v160 = v130 + v132;
+    let v161 = v117 * v160;
+    let v162 = v161 + v161;
+    let v163 = v159 + v162;
+    let v164 = 0.5 * v163;
+    let v165 = qdd[1] * v164;
+    let v166 = v156 + v165;
+    let v167 = 9.81 * v32;
+    let v168 = v166 + v167;
+    let v195 = v117 + v117;
+    let v196 = qdd[0] * v195;
+    let v197 = v17 * v148;
+    let v198 = v143 + v197;
+    let v199 = qd[1] * v198;
+    let v200 = v196 + v199;
+    let v201 = v117 + v160;
+    let v202 = qdd[1] * v201;
+    let v203 = v200 + v202;
+    let v204 = v27 + v203;
+    let v214 = v114 + v114;
+    let v215 = qdd[0] * v214;
+    let v216 = v17 * v134;
+    let v217 = v129 + v216;
+    let v218 = qd[1] * v217;
+    let v219 = v215 + v218;
+    let v220 = v114 + v157;
+    let v221 = qdd[1] * v220;
+    let v222 = v219 + v221;
+    let v223 = v26 + v222;
+    let v224 = -v223;
+    let v75 = v23 * v25;
+    let v76 = v75 + v75;
+    let v77 = v25 * v63;
+    let v78 = v77 + v77;
+    let v79 = v76 + v78;
+    let v80 = 0.5 * v79;
+    let v81 = -v80;
+    let v93 = qdd[0] * v51;
+    let v94 = qd[1] * v63;
+    let v95 = v93 + v94;
+    let v96 = v17 * v63;
+    let v97 = v95 - v96;
+    let v98 = v27 + v97;
+    let v28 = v17 * v25;
+    let v106 = qdd[0] * v64;
+    let v107 = qd[1] * v25;
+    let v108 = v106 - v107;
+    let v109 = v28 + v108;
+    let v110 = v109 - v26;
+    let v192 = 9.81 * v30;
+    let v169 = qdd[0] * v164;
+    let v170 = v129 * v157;
+    let v171 = v170 + v170;
+    let v172 = v143 * v160;
+    let v173 = v172 + v172;
+    let v174 = v171 + v173;
+    let v175 = 0.5 * v174;
+    let v176 = qd[1] * v175;
+    let v177 = v169 + v176;
+    let v178 = v157 * v157;
+    let v179 = v178 + v178;
+    let v180 = v160 * v160;
+    let v181 = v180 + v180;
+    let v182 = v179 + v181;
+    let v183 = 0.5 * v182;
+    let v184 = qdd[1] * v183;
+    let v185 = v177 + v184;
+    let v186 = v41 * v129;
+    let v187 = v186 + v186;
+    let v188 = v43 * v143;
+    let v189 = v188 + v188;
+    let v190 = v187 + v189;
+    let v191 = 0.5 * v190;
+    let v193 = v185 - v191;
+    let v194 = v192 + v193;
+    let v205 = qdd[0] * v201;
+    let v206 = qd[1] * v143;
+    let v207 = v205 + v206;
+    let v208 = v160 + v160;
+    let v209 = qdd[1] * v208;
+    let v210 = v207 + v209;
+    let v211 = v17 * v143;
+    let v212 = v210 - v211;
+    let v213 = v27 + v212;
+    let v226 = v128 - v126;
+    let v227 = qd[1] * v226;
+    let v225 = qdd[0] * v220;
+    let v228 = v227 - v225;
+    let v229 = v157 + v157;
+    let v230 = qdd[1] * v229;
+    let v231 = v228 - v230;
+    let v232 = v17 * v129;
+    let v233 = v231 + v232;
+    let v234 = v233 - v26;
+    y[0][0] = v11;
+    y[0][1] = v10;
     y[0][2] = qdd[0];
-    y[0][3] = v145;
-    y[0][4] = v163;
-    y[0][5] = v184;
-    y[0][6] = v195;
-    y[0][7] = v277;
-    y[0][8] = v326;
-    y[0][9] = v359;
-    y[0][10] = v195;
+    y[0][3] = v74;
+    y[0][4] = v92;
+    y[0][5] = v105;
+    y[0][6] = v111;
+    y[0][7] = v168;
+    y[0][8] = v204;
+    y[0][9] = v224;
+    y[0][10] = v111;
     y[1][0] = 0.0;
     y[1][1] = 0.0;
     y[1][2] = 0.0;
-    y[1][3] = v152;
-    y[1][4] = v169;
-    y[1][5] = v192;
-    y[1][6] = v195;
-    y[1][7] = v314;
-    y[1][8] = v337;
-    y[1][9] = v376;
-    y[1][10] = v195;
+    y[1][3] = v81;
+    y[1][4] = v98;
+    y[1][5] = v110;
+    y[1][6] = v111;
+    y[1][7] = v194;
+    y[1][8] = v213;
+    y[1][9] = v234;
+    y[1][10] = v111;
 }
 /** The adaptation product `Y(q, q̇, q̈)ᵀ s` (O(n): `s` propagated outward like a
  joint velocity, no `Y` formed), written to every entry of `out`.
 
  Operation count: 117 adds, 125 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -461,269 +477,286 @@ pub fn regressor_transpose_times(
     s: &[f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let (v20, v21) = libm::sincos(q[0]);
-    let v26 = v21 * 9.81;
-    let v611 = v26 * s[0];
-    let v24 = v20 * 9.81;
-    let v613 = v24 * s[0];
-    let v614 = -v613;
-    let v615 = qdd[0] * s[0];
-    let v33 = q[0] + q[1];
-    let (v34, v35) = libm::sincos(v33);
-    let v37 = 0.5 * v21;
-    let v100 = v34 * v37;
-    let v38 = 0.5 * v20;
-    let v101 = v35 * v38;
-    let v102 = v100 - v101;
-    let v122 = v102 * v102;
-    let v123 = v122 + v122;
-    let v105 = v34 * v38;
-    let v106 = v35 * v37;
-    let v107 = v105 + v106;
-    let v124 = v107 * v107;
-    let v125 = v124 + v124;
-    let v126 = v123 + v125;
-    let v127 = 0.5 * v126;
-    let v128 = qdd[0] * v127;
-    let v41 = qd[0] * v38;
-    let v46 = v34 * v41;
-    let v43 = qd[0] * v37;
-    let v50 = v35 * v43;
-    let v51 = v46 + v50;
-    let v129 = v51 * v102;
-    let v48 = v34 * v43;
-    let v44 = v35 * v41;
-    let v49 = v48 - v44;
-    let v130 = v49 * v107;
-    let v131 = v129 + v130;
-    let v132 = v131 + v131;
-    let v133 = v44 - v48;
-    let v135 = v107 * v133;
-    let v134 = v101 - v100;
-    let v136 = v51 * v134;
-    let v137 = v135 + v136;
-    let v138 = v137 + v137;
-    let v139 = v132 + v138;
-    let v140 = 0.5 * v139;
-    let v141 = qd[1] * v140;
-    let v142 = v128 + v141;
-    let v143 = 9.81 * v37;
-    let v145 = v142 + v143;
-    let v616 = v145 * s[0];
-    let v146 = v49 * v51;
-    let v147 = v146 + v146;
-    let v148 = v51 * v133;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    regressor_transpose_times_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, qdd, s, out)
+}
+/** `regressor_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 117 adds, 125 muls, 1 negs, 2 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    s: &[f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let v9 = cos[0] * 9.81;
+    let v232 = v9 * s[0];
+    let v8 = sin[0] * 9.81;
+    let v234 = v8 * s[0];
+    let v235 = -v234;
+    let v236 = qdd[0] * s[0];
+    let v10 = q[0] + q[1];
+    let (v11, v12) = libm::sincos(v10);
+    let v13 = 0.5 * cos[0];
+    let v44 = v11 * v13;
+    let v14 = 0.5 * sin[0];
+    let v45 = v12 * v14;
+    let v46 = v44 - v45;
+    let v50 = v46 * v46;
+    let v51 = v50 + v50;
+    let v47 = v11 * v14;
+    let v48 = v12 * v13;
+    let v49 = v47 + v48;
+    let v52 = v49 * v49;
+    let v53 = v52 + v52;
+    let v54 = v51 + v53;
+    let v55 = 0.5 * v54;
+    let v56 = qdd[0] * v55;
+    let v16 = qd[0] * v14;
+    let v19 = v11 * v16;
+    let v17 = qd[0] * v13;
+    let v22 = v12 * v17;
+    let v23 = v19 + v22;
+    let v57 = v23 * v46;
+    let v20 = v11 * v17;
+    let v18 = v12 * v16;
+    let v21 = v20 - v18;
+    let v58 = v21 * v49;
+    let v59 = v57 + v58;
+    let v60 = v59 + v59;
+    let v61 = v18 - v20;
+    let v63 = v49 * v61;
+    let v62 = v45 - v44;
+    let v64 = v23 * v62;
+    let v65 = v63 + v64;
+    let v66 = v65 + v65;
+    let v67 = v60 + v66;
+    let v68 = 0.5 * v67;
+    let v69 = qd[1] * v68;
+    let v70 = v56 + v69;
+    let v71 = 9.81 * v13;
+    let v72 = v70 + v71;
+    let v237 = v72 * s[0];
+    let v73 = v21 * v23;
+    let v74 = v73 + v73;
+    let v75 = v23 * v61;
+    let v76 = v75 + v75;
+    let v77 = v74 + v76;
+    let v78 = 0.5 * v77;
+    let v238 = v78 * s[1];
+    let v239 = v237 - v238;
+    let v25 = 9.81 * v12;
+    let v81 = v49 + v49;
+    let v82 = qdd[0] * v81;
+    let v15 = qd[0] + qd[1];
+    let v83 = v15 * v62;
+    let v84 = v61 + v83;
+    let v85 = qd[1] * v84;
+    let v86 = v82 + v85;
+    let v87 = qdd[1] * v49;
+    let v88 = v86 + v87;
+    let v89 = v25 + v88;
+    let v240 = v89 * s[0];
+    let v90 = qdd[0] * v49;
+    let v91 = qd[1] * v61;
+    let v92 = v90 + v91;
+    let v93 = v15 * v61;
+    let v94 = v92 - v93;
+    let v95 = v25 + v94;
+    let v241 = v95 * s[1];
+    let v242 = v240 + v241;
+    let v100 = qdd[1] * v62;
+    let v96 = v46 + v46;
+    let v97 = qdd[0] * v96;
+    let v79 = v15 * v49;
+    let v80 = v23 + v79;
+    let v98 = qd[1] * v80;
+    let v99 = v97 + v98;
+    let v101 = v100 - v99;
+    let v24 = 9.81 * v11;
+    let v102 = v101 - v24;
+    let v243 = v102 * s[0];
+    let v26 = v15 * v23;
+    let v103 = qdd[0] * v62;
+    let v104 = qd[1] * v23;
+    let v105 = v103 - v104;
+    let v106 = v26 + v105;
+    let v107 = v106 - v24;
+    let v244 = v107 * s[1];
+    let v245 = v243 + v244;
+    let v108 = qdd[0] + qdd[1];
+    let v246 = v108 * s[0];
+    let v247 = v108 * s[1];
+    let v248 = v246 + v247;
+    let v28 = v12 * 0.4;
+    let v30 = v13 + v28;
+    let v109 = v11 * v30;
+    let v29 = v11 * 0.4;
+    let v31 = v14 + v29;
+    let v110 = v12 * v31;
+    let v111 = v109 - v110;
+    let v115 = v111 * v111;
+    let v116 = v115 + v115;
+    let v112 = v11 * v31;
+    let v113 = v12 * v30;
+    let v114 = v112 + v113;
+    let v117 = v114 * v114;
+    let v118 = v117 + v117;
+    let v119 = v116 + v118;
+    let v120 = 0.5 * v119;
+    let v121 = qdd[0] * v120;
+    let v33 = v15 * v28;
+    let v35 = v17 + v33;
+    let v40 = v12 * v35;
+    let v32 = v15 * v29;
+    let v122 = v11 * v32;
+    let v123 = v40 - v122;
+    let v124 = v12 * v33;
+    let v34 = v16 + v32;
+    let v37 = v11 * v34;
+    let v125 = v124 - v37;
+    let v126 = v123 - v125;
+    let v132 = v111 * v126;
+    let v38 = v11 * v35;
+    let v36 = v12 * v34;
+    let v39 = v38 - v36;
+    let v127 = v11 * v29;
+    let v128 = v113 - v127;
+    let v129 = v12 * v28;
+    let v130 = v129 - v112;
+    let v131 = v128 - v130;
+    let v133 = v39 * v131;
+    let v134 = v132 + v133;
+    let v135 = v134 + v134;
+    let v136 = v11 * v33;
+    let v137 = v36 + v136;
+    let v138 = v12 * v32;
+    let v139 = v38 + v138;
+    let v140 = v137 - v139;
+    let v146 = v114 * v140;
+    let v41 = v37 + v40;
+    let v141 = v11 * v28;
+    let v142 = v110 + v141;
+    let v143 = v12 * v29;
+    let v144 = v109 + v143;
+    let v145 = v142 - v144;
+    let v147 = v41 * v145;
+    let v148 = v146 + v147;
     let v149 = v148 + v148;
-    let v150 = v147 + v149;
+    let v150 = v135 + v149;
     let v151 = 0.5 * v150;
-    let v617 = v151 * s[1];
-    let v619 = v616 - v617;
-    let v54 = 9.81 * v35;
-    let v155 = v107 + v107;
-    let v156 = qdd[0] * v155;
-    let v39 = qd[0] + qd[1];
-    let v157 = v39 * v134;
-    let v158 = v133 + v157;
-    let v159 = qd[1] * v158;
+    let v152 = qd[1] * v151;
+    let v153 = v121 + v152;
+    let v154 = v141 - v143;
+    let v155 = v111 * v154;
+    let v156 = v155 + v155;
+    let v157 = v127 + v129;
+    let v158 = v114 * v157;
+    let v159 = v158 + v158;
     let v160 = v156 + v159;
-    let v161 = qdd[1] * v107;
-    let v162 = v160 + v161;
-    let v163 = v54 + v162;
-    let v620 = v163 * s[0];
-    let v164 = qdd[0] * v107;
-    let v165 = qd[1] * v133;
-    let v166 = v164 + v165;
-    let v167 = v39 * v133;
-    let v168 = v166 - v167;
-    let v169 = v54 + v168;
-    let v621 = v169 * s[1];
-    let v622 = v620 + v621;
-    let v182 = qdd[1] * v134;
-    let v173 = v102 + v102;
-    let v175 = qdd[0] * v173;
-    let v153 = v39 * v107;
-    let v154 = v51 + v153;
-    let v178 = qd[1] * v154;
-    let v180 = v175 + v178;
-    let v183 = v182 - v180;
-    let v52 = 9.81 * v34;
-    let v184 = v183 - v52;
-    let v623 = v184 * s[0];
-    let v56 = v39 * v51;
-    let v185 = qdd[0] * v134;
-    let v187 = qd[1] * v51;
-    let v189 = v185 - v187;
-    let v191 = v56 + v189;
-    let v192 = v191 - v52;
-    let v624 = v192 * s[1];
-    let v625 = v623 + v624;
-    let v195 = qdd[0] + qdd[1];
-    let v626 = v195 * s[0];
-    let v627 = v195 * s[1];
-    let v628 = v626 + v627;
-    let v68 = v35 * 0.4;
-    let v70 = v37 + v68;
-    let v196 = v34 * v70;
-    let v69 = v34 * 0.4;
-    let v71 = v38 + v69;
-    let v197 = v35 * v71;
-    let v198 = v196 - v197;
-    let v220 = v198 * v198;
-    let v221 = v220 + v220;
-    let v201 = v34 * v71;
-    let v202 = v35 * v70;
-    let v203 = v201 + v202;
-    let v222 = v203 * v203;
-    let v223 = v222 + v222;
-    let v224 = v221 + v223;
-    let v225 = 0.5 * v224;
-    let v226 = qdd[0] * v225;
-    let v74 = v39 * v68;
-    let v77 = v43 + v74;
-    let v84 = v35 * v77;
-    let v72 = v39 * v69;
-    let v227 = v34 * v72;
-    let v229 = v84 - v227;
-    let v230 = v35 * v74;
-    let v75 = v41 + v72;
-    let v80 = v34 * v75;
-    let v231 = v230 - v80;
-    let v232 = v229 - v231;
-    let v239 = v198 * v232;
-    let v82 = v34 * v77;
-    let v78 = v35 * v75;
-    let v83 = v82 - v78;
-    let v233 = v34 * v69;
-    let v235 = v202 - v233;
-    let v236 = v35 * v68;
-    let v237 = v236 - v201;
-    let v238 = v235 - v237;
-    let v240 = v83 * v238;
-    let v241 = v239 + v240;
-    let v242 = v241 + v241;
-    let v243 = v34 * v74;
-    let v244 = v78 + v243;
-    let v245 = v35 * v72;
-    let v247 = v82 + v245;
-    let v249 = v244 - v247;
-    let v257 = v203 * v249;
-    let v85 = v80 + v84;
-    let v250 = v34 * v68;
-    let v251 = v197 + v250;
-    let v252 = v35 * v69;
-    let v254 = v196 + v252;
-    let v256 = v251 - v254;
-    let v258 = v85 * v256;
-    let v259 = v257 + v258;
-    let v260 = v259 + v259;
-    let v261 = v242 + v260;
-    let v262 = 0.5 * v261;
-    let v263 = qd[1] * v262;
-    let v264 = v226 + v263;
-    let v265 = v250 - v252;
-    let v266 = v198 * v265;
-    let v267 = v266 + v266;
-    let v268 = v233 + v236;
-    let v269 = v203 * v268;
-    let v270 = v269 + v269;
-    let v271 = v267 + v270;
-    let v272 = 0.5 * v271;
-    let v273 = qdd[1] * v272;
-    let v274 = v264 + v273;
-    let v275 = 9.81 * v70;
-    let v277 = v274 + v275;
-    let v629 = v277 * s[0];
-    let v311 = 9.81 * v68;
-    let v288 = qdd[0] * v272;
-    let v289 = v232 * v265;
-    let v290 = v289 + v289;
-    let v291 = v249 * v268;
-    let v292 = v291 + v291;
-    let v293 = v290 + v292;
-    let v294 = 0.5 * v293;
-    let v295 = qd[1] * v294;
-    let v296 = v288 + v295;
-    let v297 = v265 * v265;
-    let v298 = v297 + v297;
-    let v299 = v268 * v268;
-    let v300 = v299 + v299;
-    let v301 = v298 + v300;
-    let v302 = 0.5 * v301;
-    let v303 = qdd[1] * v302;
-    let v304 = v296 + v303;
-    let v305 = v83 * v232;
-    let v306 = v305 + v305;
-    let v307 = v85 * v249;
-    let v308 = v307 + v307;
-    let v309 = v306 + v308;
-    let v310 = 0.5 * v309;
-    let v313 = v304 - v310;
-    let v314 = v311 + v313;
-    let v630 = v314 * s[1];
-    let v631 = v629 + v630;
-    let v317 = v203 + v203;
-    let v318 = qdd[0] * v317;
-    let v319 = v39 * v256;
-    let v320 = v249 + v319;
-    let v321 = qd[1] * v320;
-    let v322 = v318 + v321;
-    let v323 = v203 + v268;
-    let v324 = qdd[1] * v323;
-    let v325 = v322 + v324;
-    let v326 = v54 + v325;
-    let v632 = v326 * s[0];
-    let v329 = qdd[0] * v323;
-    let v330 = qd[1] * v249;
-    let v331 = v329 + v330;
-    let v332 = v268 + v268;
-    let v333 = qdd[1] * v332;
-    let v334 = v331 + v333;
-    let v335 = v39 * v249;
-    let v336 = v334 - v335;
-    let v337 = v54 + v336;
-    let v633 = v337 * s[1];
-    let v634 = v632 + v633;
-    let v365 = v231 - v229;
-    let v366 = qd[1] * v365;
-    let v352 = v198 + v265;
-    let v363 = qdd[0] * v352;
-    let v367 = v366 - v363;
-    let v368 = v265 + v265;
-    let v370 = qdd[1] * v368;
-    let v372 = v367 - v370;
-    let v373 = v39 * v232;
-    let v375 = v372 + v373;
-    let v376 = v375 - v52;
-    let v637 = v376 * s[1];
-    let v341 = v198 + v198;
-    let v343 = qdd[0] * v341;
-    let v345 = v39 * v238;
-    let v346 = v232 + v345;
-    let v348 = qd[1] * v346;
-    let v350 = v343 + v348;
-    let v354 = qdd[1] * v352;
-    let v356 = v350 + v354;
-    let v358 = v52 + v356;
-    let v635 = v358 * s[0];
-    let v638 = v637 - v635;
-    out[0] = v611;
-    out[1] = v614;
-    out[2] = v615;
-    out[3] = v619;
-    out[4] = v622;
-    out[5] = v625;
-    out[6] = v628;
-    out[7] = v631;
-    out[8] = v634;
-    out[9] = v638;
-    out[10] = v628;
+    let v161 = 0.5 * v160;
+    let v162 = qdd[1] * v161;
+    let v163 = v153 + v162;
+    let v164 = 9.81 * v30;
+    let v165 = v163 + v164;
+    let v249 = v165 * s[0];
+    let v189 = 9.81 * v28;
+    let v166 = qdd[0] * v161;
+    let v167 = v126 * v154;
+    let v168 = v167 + v167;
+    let v169 = v140 * v157;
+    let v170 = v169 + v169;
+    let v171 = v168 + v170;
+    let v172 = 0.5 * v171;
+    let v173 = qd[1] * v172;
+    let v174 = v166 + v173;
+    let v175 = v154 * v154;
+    let v176 = v175 + v175;
+    let v177 = v157 * v157;
+    let v178 = v177 + v177;
+    let v179 = v176 + v178;
+    let v180 = 0.5 * v179;
+    let v181 = qdd[1] * v180;
+    let v182 = v174 + v181;
+    let v183 = v39 * v126;
+    let v184 = v183 + v183;
+    let v185 = v41 * v140;
+    let v186 = v185 + v185;
+    let v187 = v184 + v186;
+    let v188 = 0.5 * v187;
+    let v190 = v182 - v188;
+    let v191 = v189 + v190;
+    let v250 = v191 * s[1];
+    let v251 = v249 + v250;
+    let v192 = v114 + v114;
+    let v193 = qdd[0] * v192;
+    let v194 = v15 * v145;
+    let v195 = v140 + v194;
+    let v196 = qd[1] * v195;
+    let v197 = v193 + v196;
+    let v198 = v114 + v157;
+    let v199 = qdd[1] * v198;
+    let v200 = v197 + v199;
+    let v201 = v25 + v200;
+    let v252 = v201 * s[0];
+    let v202 = qdd[0] * v198;
+    let v203 = qd[1] * v140;
+    let v204 = v202 + v203;
+    let v205 = v157 + v157;
+    let v206 = qdd[1] * v205;
+    let v207 = v204 + v206;
+    let v208 = v15 * v140;
+    let v209 = v207 - v208;
+    let v210 = v25 + v209;
+    let v253 = v210 * s[1];
+    let v254 = v252 + v253;
+    let v222 = v125 - v123;
+    let v223 = qd[1] * v222;
+    let v217 = v111 + v154;
+    let v221 = qdd[0] * v217;
+    let v224 = v223 - v221;
+    let v225 = v154 + v154;
+    let v226 = qdd[1] * v225;
+    let v227 = v224 - v226;
+    let v228 = v15 * v126;
+    let v229 = v227 + v228;
+    let v230 = v229 - v24;
+    let v256 = v230 * s[1];
+    let v211 = v111 + v111;
+    let v212 = qdd[0] * v211;
+    let v213 = v15 * v131;
+    let v214 = v126 + v213;
+    let v215 = qd[1] * v214;
+    let v216 = v212 + v215;
+    let v218 = qdd[1] * v217;
+    let v219 = v216 + v218;
+    let v220 = v24 + v219;
+    let v255 = v220 * s[0];
+    let v257 = v256 - v255;
+    out[0] = v232;
+    out[1] = v235;
+    out[2] = v236;
+    out[3] = v239;
+    out[4] = v242;
+    out[5] = v245;
+    out[6] = v248;
+    out[7] = v251;
+    out[8] = v254;
+    out[9] = v257;
+    out[10] = v248;
 }
 /** The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`
  with `Ḣ − 2C` skew-symmetric (Niemeyer–Slotine construction), as the original Slotine–Li law
  [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.
 
  Operation count: 18 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn slotine_li_regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -731,81 +764,106 @@ pub fn slotine_li_regressor(
     qdd_ref: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
-    let (v12, v13) = libm::sincos(q[0]);
-    let v17 = v13 * 9.81;
-    let v16 = v12 * 9.81;
-    let v40 = -v16;
-    let (v18, v19) = libm::sincos(q[1]);
-    let v22 = qd[0] * qd_ref[0];
-    let v25 = 0.5 * v22;
-    let v28 = v16 - v25;
-    let v30 = v19 * v28;
-    let v27 = qdd_ref[0] * 0.5;
-    let v29 = v17 + v27;
-    let v33 = v18 * v29;
-    let v34 = v30 + v33;
-    let v57 = v18 * 0.5;
-    let v59 = v34 * v57;
-    let v35 = v19 * v29;
-    let v31 = v18 * v28;
-    let v36 = v35 - v31;
-    let v58 = v19 * 0.5;
-    let v60 = v36 * v58;
-    let v61 = v59 + v60;
-    let v39 = qdd_ref[0] + qdd_ref[1];
-    let v64 = v39 * v58;
-    let v37 = qd[0] + qd[1];
-    let v38 = qd_ref[0] + qd_ref[1];
-    let v42 = v37 * v38;
-    let v62 = v42 * v57;
-    let v65 = v64 - v62;
-    let v66 = v36 + v65;
-    let v67 = v39 * v57;
-    let v69 = v42 * v58;
-    let v71 = v67 + v69;
-    let v73 = v34 + v71;
-    let v74 = -v73;
-    let v50 = v39 * 0.4;
-    let v52 = v36 + v50;
-    let v55 = 0.4 * v52;
-    let v48 = v42 * 0.4;
-    let v51 = v34 - v48;
-    let v75 = v51 * v57;
-    let v76 = v52 * v58;
-    let v77 = v75 + v76;
-    let v78 = v55 + v77;
-    let v56 = v50 + v52;
-    let v79 = v56 + v65;
-    let v45 = -v34;
-    y[0][0] = v17;
-    y[0][1] = v40;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    slotine_li_regressor_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        y,
+    )
+}
+/** `slotine_li_regressor` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 18 adds, 23 muls, 3 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn slotine_li_regressor_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    y: &mut [[f64; NUM_PARAMS]; DOF],
+) {
+    let v13 = cos[0] * 9.81;
+    let v12 = sin[0] * 9.81;
+    let v31 = -v12;
+    let v17 = qd[0] * qd_ref[0];
+    let v18 = 0.5 * v17;
+    let v20 = v12 - v18;
+    let v22 = cos[1] * v20;
+    let v19 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v19;
+    let v24 = sin[1] * v21;
+    let v25 = v22 + v24;
+    let v41 = sin[1] * 0.5;
+    let v43 = v25 * v41;
+    let v26 = cos[1] * v21;
+    let v23 = sin[1] * v20;
+    let v27 = v26 - v23;
+    let v42 = cos[1] * 0.5;
+    let v44 = v27 * v42;
+    let v45 = v43 + v44;
+    let v30 = qdd_ref[0] + qdd_ref[1];
+    let v47 = v30 * v42;
+    let v28 = qd[0] + qd[1];
+    let v29 = qd_ref[0] + qd_ref[1];
+    let v32 = v28 * v29;
+    let v46 = v32 * v41;
+    let v48 = v47 - v46;
+    let v49 = v27 + v48;
+    let v50 = v30 * v41;
+    let v51 = v32 * v42;
+    let v52 = v50 + v51;
+    let v53 = v25 + v52;
+    let v54 = -v53;
+    let v36 = v30 * 0.4;
+    let v38 = v27 + v36;
+    let v39 = 0.4 * v38;
+    let v35 = v32 * 0.4;
+    let v37 = v25 - v35;
+    let v55 = v37 * v41;
+    let v56 = v38 * v42;
+    let v57 = v55 + v56;
+    let v58 = v39 + v57;
+    let v40 = v36 + v38;
+    let v59 = v40 + v48;
+    let v33 = -v25;
+    y[0][0] = v13;
+    y[0][1] = v31;
     y[0][2] = qdd_ref[0];
-    y[0][3] = v61;
-    y[0][4] = v66;
-    y[0][5] = v74;
-    y[0][6] = v39;
-    y[0][7] = v78;
-    y[0][8] = v79;
-    y[0][9] = v74;
-    y[0][10] = v39;
+    y[0][3] = v45;
+    y[0][4] = v49;
+    y[0][5] = v54;
+    y[0][6] = v30;
+    y[0][7] = v58;
+    y[0][8] = v59;
+    y[0][9] = v54;
+    y[0][10] = v30;
     y[1][0] = 0.0;
     y[1][1] = 0.0;
     y[1][2] = 0.0;
     y[1][3] = 0.0;
-    y[1][4] = v36;
-    y[1][5] = v45;
-    y[1][6] = v39;
-    y[1][7] = v55;
-    y[1][8] = v56;
-    y[1][9] = v45;
-    y[1][10] = v39;
+    y[1][4] = v27;
+    y[1][5] = v33;
+    y[1][6] = v30;
+    y[1][7] = v39;
+    y[1][8] = v40;
+    y[1][9] = v33;
+    y[1][10] = v30;
 }
 /** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
  the Slotine–Li-type laws (Algorithm 3.2).
 
  Operation count: 40 adds, 57 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -816,125 +874,156 @@ pub fn slotine_li_torque_and_transpose_times(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let (v12, v13) = libm::sincos(q[0]);
-    let v17 = v13 * 9.81;
-    let v93 = v17 * theta[0];
-    let v16 = v12 * 9.81;
-    let v97 = v16 * theta[1];
-    let v103 = v93 - v97;
-    let v107 = qdd_ref[0] * theta[2];
-    let v108 = v103 + v107;
-    let (v18, v19) = libm::sincos(q[1]);
-    let v27 = qdd_ref[0] * 0.5;
-    let v29 = v17 + v27;
-    let v35 = v19 * v29;
-    let v22 = qd[0] * qd_ref[0];
-    let v25 = 0.5 * v22;
-    let v28 = v16 - v25;
-    let v31 = v18 * v28;
-    let v36 = v35 - v31;
-    let v111 = v36 * theta[4];
-    let v30 = v19 * v28;
-    let v33 = v18 * v29;
-    let v34 = v30 + v33;
-    let v117 = v34 * theta[5];
-    let v123 = v111 - v117;
-    let v39 = qdd_ref[0] + qdd_ref[1];
-    let v126 = v39 * theta[6];
-    let v127 = v123 + v126;
-    let v50 = v39 * 0.4;
-    let v52 = v36 + v50;
-    let v55 = 0.4 * v52;
-    let v128 = v55 * theta[7];
-    let v131 = v127 + v128;
-    let v56 = v50 + v52;
-    let v134 = v56 * theta[8];
-    let v138 = v131 + v134;
-    let v141 = v34 * theta[9];
-    let v147 = v138 - v141;
-    let v150 = v39 * theta[10];
-    let v151 = v147 + v150;
-    let v109 = v34 * theta[3];
-    let v37 = qd[0] + qd[1];
-    let v38 = qd_ref[0] + qd_ref[1];
-    let v42 = v37 * v38;
-    let v112 = v42 * theta[4];
-    let v115 = v109 - v112;
-    let v119 = v39 * theta[5];
-    let v124 = v115 - v119;
-    let v48 = v42 * 0.4;
-    let v51 = v34 - v48;
-    let v129 = v51 * theta[7];
-    let v132 = v124 + v129;
-    let v135 = v42 * theta[8];
-    let v139 = v132 - v135;
-    let v143 = v39 * theta[9];
-    let v148 = v139 - v143;
-    let v153 = v18 * v148;
-    let v110 = v36 * theta[3];
-    let v114 = v39 * theta[4];
-    let v116 = v110 + v114;
-    let v121 = v42 * theta[5];
-    let v125 = v116 - v121;
-    let v130 = v52 * theta[7];
-    let v133 = v125 + v130;
-    let v137 = v39 * theta[8];
-    let v140 = v133 + v137;
-    let v145 = v42 * theta[9];
-    let v149 = v140 - v145;
-    let v157 = v19 * v149;
-    let v158 = v153 + v157;
-    let v159 = 0.5 * v158;
-    let v160 = v151 + v159;
-    let v161 = v108 + v160;
-    let v168 = v17 * s[0];
-    let v169 = v16 * s[0];
-    let v170 = -v169;
-    let v171 = qdd_ref[0] * s[0];
-    let v164 = 0.5 * s[0];
-    let v165 = v18 * v164;
-    let v172 = v34 * v165;
-    let v166 = v19 * v164;
-    let v173 = v36 * v166;
-    let v174 = v172 + v173;
-    let v167 = s[0] + s[1];
-    let v175 = v36 * v167;
-    let v178 = v39 * v166;
-    let v176 = v42 * v165;
-    let v179 = v178 - v176;
-    let v180 = v175 + v179;
-    let v181 = v34 * v167;
-    let v183 = v39 * v165;
-    let v185 = v42 * v166;
-    let v187 = v183 + v185;
-    let v189 = v181 + v187;
-    let v190 = -v189;
-    let v191 = v39 * v167;
-    let v192 = v55 * v167;
-    let v193 = v51 * v165;
-    let v194 = v52 * v166;
-    let v195 = v193 + v194;
-    let v196 = v192 + v195;
-    let v197 = v56 * v167;
-    let v198 = v179 + v197;
-    tau[0] = v161;
-    tau[1] = v151;
-    out[0] = v168;
-    out[1] = v170;
-    out[2] = v171;
-    out[3] = v174;
-    out[4] = v180;
-    out[5] = v190;
-    out[6] = v191;
-    out[7] = v196;
-    out[8] = v198;
-    out[9] = v190;
-    out[10] = v191;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    slotine_li_torque_and_transpose_times_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        theta,
+        s,
+        tau,
+        out,
+    )
+}
+/** `slotine_li_torque_and_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 40 adds, 57 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn slotine_li_torque_and_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let v12 = cos[0] * 9.81;
+    let v51 = v12 * theta[0];
+    let v11 = sin[0] * 9.81;
+    let v52 = v11 * theta[1];
+    let v53 = v51 - v52;
+    let v54 = qdd_ref[0] * theta[2];
+    let v55 = v53 + v54;
+    let v18 = qdd_ref[0] * 0.5;
+    let v20 = v12 + v18;
+    let v25 = cos[1] * v20;
+    let v16 = qd[0] * qd_ref[0];
+    let v17 = 0.5 * v16;
+    let v19 = v11 - v17;
+    let v22 = sin[1] * v19;
+    let v26 = v25 - v22;
+    let v58 = v26 * theta[4];
+    let v21 = cos[1] * v19;
+    let v23 = sin[1] * v20;
+    let v24 = v21 + v23;
+    let v63 = v24 * theta[5];
+    let v66 = v58 - v63;
+    let v29 = qdd_ref[0] + qdd_ref[1];
+    let v69 = v29 * theta[6];
+    let v70 = v66 + v69;
+    let v33 = v29 * 0.4;
+    let v35 = v26 + v33;
+    let v36 = 0.4 * v35;
+    let v71 = v36 * theta[7];
+    let v74 = v70 + v71;
+    let v37 = v33 + v35;
+    let v77 = v37 * theta[8];
+    let v80 = v74 + v77;
+    let v83 = v24 * theta[9];
+    let v86 = v80 - v83;
+    let v89 = v29 * theta[10];
+    let v90 = v86 + v89;
+    let v56 = v24 * theta[3];
+    let v27 = qd[0] + qd[1];
+    let v28 = qd_ref[0] + qd_ref[1];
+    let v30 = v27 * v28;
+    let v59 = v30 * theta[4];
+    let v61 = v56 - v59;
+    let v64 = v29 * theta[5];
+    let v67 = v61 - v64;
+    let v32 = v30 * 0.4;
+    let v34 = v24 - v32;
+    let v72 = v34 * theta[7];
+    let v75 = v67 + v72;
+    let v78 = v30 * theta[8];
+    let v81 = v75 - v78;
+    let v84 = v29 * theta[9];
+    let v87 = v81 - v84;
+    let v91 = sin[1] * v87;
+    let v57 = v26 * theta[3];
+    let v60 = v29 * theta[4];
+    let v62 = v57 + v60;
+    let v65 = v30 * theta[5];
+    let v68 = v62 - v65;
+    let v73 = v35 * theta[7];
+    let v76 = v68 + v73;
+    let v79 = v29 * theta[8];
+    let v82 = v76 + v79;
+    let v85 = v30 * theta[9];
+    let v88 = v82 - v85;
+    let v92 = cos[1] * v88;
+    let v93 = v91 + v92;
+    let v94 = 0.5 * v93;
+    let v95 = v90 + v94;
+    let v96 = v55 + v95;
+    let v101 = v12 * s[0];
+    let v102 = v11 * s[0];
+    let v103 = -v102;
+    let v104 = qdd_ref[0] * s[0];
+    let v97 = 0.5 * s[0];
+    let v98 = sin[1] * v97;
+    let v105 = v24 * v98;
+    let v99 = cos[1] * v97;
+    let v106 = v26 * v99;
+    let v107 = v105 + v106;
+    let v100 = s[0] + s[1];
+    let v108 = v26 * v100;
+    let v110 = v29 * v99;
+    let v109 = v30 * v98;
+    let v111 = v110 - v109;
+    let v112 = v108 + v111;
+    let v113 = v24 * v100;
+    let v114 = v29 * v98;
+    let v115 = v30 * v99;
+    let v116 = v114 + v115;
+    let v117 = v113 + v116;
+    let v118 = -v117;
+    let v119 = v29 * v100;
+    let v120 = v36 * v100;
+    let v121 = v34 * v98;
+    let v122 = v35 * v99;
+    let v123 = v121 + v122;
+    let v124 = v120 + v123;
+    let v125 = v37 * v100;
+    let v126 = v111 + v125;
+    tau[0] = v96;
+    tau[1] = v90;
+    out[0] = v101;
+    out[1] = v103;
+    out[2] = v104;
+    out[3] = v107;
+    out[4] = v112;
+    out[5] = v118;
+    out[6] = v119;
+    out[7] = v124;
+    out[8] = v126;
+    out[9] = v118;
+    out[10] = v119;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`.
 
  Operation count: 123 adds, 124 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -942,559 +1031,607 @@ pub fn inverse_dynamics(
     theta: &[f64; NUM_PARAMS],
     tau: &mut [f64; DOF],
 ) {
-    let (v20, v21) = libm::sincos(q[0]);
-    let v26 = v21 * 9.81;
-    let v407 = theta[0] * v26;
-    let v24 = v20 * 9.81;
-    let v408 = theta[1] * v24;
-    let v410 = v407 - v408;
-    let v37 = 0.5 * v21;
-    let v143 = 9.81 * v37;
-    let v411 = theta[3] * v143;
-    let v412 = v410 + v411;
-    let v33 = q[0] + q[1];
-    let (v34, v35) = libm::sincos(v33);
-    let v54 = 9.81 * v35;
-    let v413 = theta[4] * v54;
-    let v414 = v412 + v413;
-    let v52 = 9.81 * v34;
-    let v415 = theta[5] * v52;
-    let v417 = v414 - v415;
-    let v68 = v35 * 0.4;
-    let v70 = v37 + v68;
-    let v275 = 9.81 * v70;
-    let v418 = theta[7] * v275;
-    let v419 = v417 + v418;
-    let v420 = theta[8] * v54;
-    let v421 = v419 + v420;
-    let v422 = theta[9] * v52;
-    let v424 = v421 - v422;
-    let v100 = v34 * v37;
-    let v38 = 0.5 * v20;
-    let v101 = v35 * v38;
-    let v102 = v100 - v101;
-    let v122 = v102 * v102;
-    let v123 = v122 + v122;
-    let v105 = v34 * v38;
-    let v106 = v35 * v37;
-    let v107 = v105 + v106;
-    let v124 = v107 * v107;
-    let v125 = v124 + v124;
-    let v126 = v123 + v125;
-    let v127 = 0.5 * v126;
-    let v468 = theta[3] * v127;
-    let v469 = theta[2] + v468;
-    let v155 = v107 + v107;
-    let v470 = theta[4] * v155;
-    let v471 = v469 + v470;
-    let v173 = v102 + v102;
-    let v472 = theta[5] * v173;
-    let v473 = v471 - v472;
-    let v474 = theta[6] + v473;
-    let v196 = v34 * v70;
-    let v69 = v34 * 0.4;
-    let v71 = v38 + v69;
-    let v197 = v35 * v71;
-    let v198 = v196 - v197;
-    let v220 = v198 * v198;
-    let v221 = v220 + v220;
-    let v201 = v34 * v71;
-    let v202 = v35 * v70;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    inverse_dynamics_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, qdd, theta, tau)
+}
+/** `inverse_dynamics` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 123 adds, 124 muls, 0 negs, 2 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn inverse_dynamics_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    tau: &mut [f64; DOF],
+) {
+    let v20 = cos[0] * 9.81;
+    let v175 = theta[0] * v20;
+    let v19 = sin[0] * 9.81;
+    let v176 = theta[1] * v19;
+    let v177 = v175 - v176;
+    let v24 = 0.5 * cos[0];
+    let v79 = 9.81 * v24;
+    let v178 = theta[3] * v79;
+    let v179 = v177 + v178;
+    let v21 = q[0] + q[1];
+    let (v22, v23) = libm::sincos(v21);
+    let v36 = 9.81 * v23;
+    let v180 = theta[4] * v36;
+    let v181 = v179 + v180;
+    let v35 = 9.81 * v22;
+    let v182 = theta[5] * v35;
+    let v183 = v181 - v182;
+    let v39 = v23 * 0.4;
+    let v41 = v24 + v39;
+    let v143 = 9.81 * v41;
+    let v184 = theta[7] * v143;
+    let v185 = v183 + v184;
+    let v186 = theta[8] * v36;
+    let v187 = v185 + v186;
+    let v188 = theta[9] * v35;
+    let v189 = v187 - v188;
+    let v55 = v22 * v24;
+    let v25 = 0.5 * sin[0];
+    let v56 = v23 * v25;
+    let v57 = v55 - v56;
+    let v61 = v57 * v57;
+    let v62 = v61 + v61;
+    let v58 = v22 * v25;
+    let v59 = v23 * v24;
+    let v60 = v58 + v59;
+    let v63 = v60 * v60;
+    let v64 = v63 + v63;
+    let v65 = v62 + v64;
+    let v66 = 0.5 * v65;
+    let v195 = theta[3] * v66;
+    let v196 = theta[2] + v195;
+    let v88 = v60 + v60;
+    let v197 = theta[4] * v88;
+    let v198 = v196 + v197;
+    let v92 = v57 + v57;
+    let v199 = theta[5] * v92;
+    let v200 = v198 - v199;
+    let v201 = theta[6] + v200;
+    let v93 = v22 * v41;
+    let v40 = v22 * 0.4;
+    let v42 = v25 + v40;
+    let v94 = v23 * v42;
+    let v95 = v93 - v94;
+    let v99 = v95 * v95;
+    let v100 = v99 + v99;
+    let v96 = v22 * v42;
+    let v97 = v23 * v41;
+    let v98 = v96 + v97;
+    let v101 = v98 * v98;
+    let v102 = v101 + v101;
+    let v103 = v100 + v102;
+    let v104 = 0.5 * v103;
+    let v202 = theta[7] * v104;
     let v203 = v201 + v202;
-    let v222 = v203 * v203;
-    let v223 = v222 + v222;
-    let v224 = v221 + v223;
-    let v225 = 0.5 * v224;
-    let v475 = theta[7] * v225;
-    let v476 = v474 + v475;
-    let v317 = v203 + v203;
-    let v477 = theta[8] * v317;
-    let v478 = v476 + v477;
-    let v341 = v198 + v198;
-    let v479 = theta[9] * v341;
-    let v480 = v478 - v479;
-    let v481 = theta[10] + v480;
-    let v482 = qdd[0] * v481;
-    let v41 = qd[0] * v38;
-    let v46 = v34 * v41;
-    let v43 = qd[0] * v37;
-    let v50 = v35 * v43;
-    let v51 = v46 + v50;
-    let v129 = v51 * v102;
-    let v48 = v34 * v43;
-    let v44 = v35 * v41;
-    let v49 = v48 - v44;
-    let v130 = v49 * v107;
+    let v163 = v98 + v98;
+    let v204 = theta[8] * v163;
+    let v205 = v203 + v204;
+    let v169 = v95 + v95;
+    let v206 = theta[9] * v169;
+    let v207 = v205 - v206;
+    let v208 = theta[10] + v207;
+    let v209 = qdd[0] * v208;
+    let v27 = qd[0] * v25;
+    let v30 = v22 * v27;
+    let v28 = qd[0] * v24;
+    let v33 = v23 * v28;
+    let v34 = v30 + v33;
+    let v67 = v34 * v57;
+    let v31 = v22 * v28;
+    let v29 = v23 * v27;
+    let v32 = v31 - v29;
+    let v68 = v32 * v60;
+    let v69 = v67 + v68;
+    let v70 = v69 + v69;
+    let v71 = v29 - v31;
+    let v73 = v60 * v71;
+    let v72 = v56 - v55;
+    let v74 = v34 * v72;
+    let v75 = v73 + v74;
+    let v76 = v75 + v75;
+    let v77 = v70 + v76;
+    let v78 = 0.5 * v77;
+    let v210 = theta[3] * v78;
+    let v26 = qd[0] + qd[1];
+    let v89 = v26 * v72;
+    let v90 = v71 + v89;
+    let v211 = theta[4] * v90;
+    let v212 = v210 + v211;
+    let v86 = v26 * v60;
+    let v87 = v34 + v86;
+    let v213 = theta[5] * v87;
+    let v214 = v212 - v213;
+    let v44 = v26 * v39;
+    let v46 = v28 + v44;
+    let v51 = v23 * v46;
+    let v43 = v26 * v40;
+    let v105 = v22 * v43;
+    let v106 = v51 - v105;
+    let v107 = v23 * v44;
+    let v45 = v27 + v43;
+    let v48 = v22 * v45;
+    let v108 = v107 - v48;
+    let v109 = v106 - v108;
+    let v115 = v95 * v109;
+    let v49 = v22 * v46;
+    let v47 = v23 * v45;
+    let v50 = v49 - v47;
+    let v110 = v22 * v40;
+    let v111 = v97 - v110;
+    let v112 = v23 * v39;
+    let v113 = v112 - v96;
+    let v114 = v111 - v113;
+    let v116 = v50 * v114;
+    let v117 = v115 + v116;
+    let v118 = v117 + v117;
+    let v119 = v22 * v44;
+    let v120 = v47 + v119;
+    let v121 = v23 * v43;
+    let v122 = v49 + v121;
+    let v123 = v120 - v122;
+    let v129 = v98 * v123;
+    let v52 = v48 + v51;
+    let v124 = v22 * v39;
+    let v125 = v94 + v124;
+    let v126 = v23 * v40;
+    let v127 = v93 + v126;
+    let v128 = v125 - v127;
+    let v130 = v52 * v128;
     let v131 = v129 + v130;
     let v132 = v131 + v131;
-    let v133 = v44 - v48;
-    let v135 = v107 * v133;
-    let v134 = v101 - v100;
-    let v136 = v51 * v134;
-    let v137 = v135 + v136;
-    let v138 = v137 + v137;
-    let v139 = v132 + v138;
-    let v140 = 0.5 * v139;
-    let v483 = theta[3] * v140;
-    let v39 = qd[0] + qd[1];
-    let v157 = v39 * v134;
-    let v158 = v133 + v157;
-    let v484 = theta[4] * v158;
-    let v485 = v483 + v484;
-    let v153 = v39 * v107;
-    let v154 = v51 + v153;
-    let v486 = theta[5] * v154;
-    let v487 = v485 - v486;
-    let v74 = v39 * v68;
-    let v77 = v43 + v74;
-    let v84 = v35 * v77;
-    let v72 = v39 * v69;
-    let v227 = v34 * v72;
-    let v229 = v84 - v227;
-    let v230 = v35 * v74;
-    let v75 = v41 + v72;
-    let v80 = v34 * v75;
-    let v231 = v230 - v80;
-    let v232 = v229 - v231;
-    let v239 = v198 * v232;
-    let v82 = v34 * v77;
-    let v78 = v35 * v75;
-    let v83 = v82 - v78;
-    let v233 = v34 * v69;
-    let v235 = v202 - v233;
-    let v236 = v35 * v68;
-    let v237 = v236 - v201;
-    let v238 = v235 - v237;
-    let v240 = v83 * v238;
-    let v241 = v239 + v240;
-    let v242 = v241 + v241;
-    let v243 = v34 * v74;
-    let v244 = v78 + v243;
-    let v245 = v35 * v72;
-    let v247 = v82 + v245;
-    let v249 = v244 - v247;
-    let v257 = v203 * v249;
-    let v85 = v80 + v84;
-    let v250 = v34 * v68;
-    let v251 = v197 + v250;
-    let v252 = v35 * v69;
-    let v254 = v196 + v252;
-    let v256 = v251 - v254;
-    let v258 = v85 * v256;
-    let v259 = v257 + v258;
-    let v260 = v259 + v259;
-    let v261 = v242 + v260;
-    let v262 = 0.5 * v261;
-    let v488 = theta[7] * v262;
-    let v489 = v487 + v488;
-    let v319 = v39 * v256;
-    let v320 = v249 + v319;
-    let v490 = theta[8] * v320;
-    let v491 = v489 + v490;
-    let v345 = v39 * v238;
-    let v346 = v232 + v345;
-    let v492 = theta[9] * v346;
-    let v493 = v491 - v492;
-    let v494 = qd[1] * v493;
-    let v495 = v482 + v494;
-    let v496 = theta[4] * v107;
-    let v497 = theta[5] * v102;
-    let v498 = v496 - v497;
-    let v499 = theta[6] + v498;
-    let v265 = v250 - v252;
-    let v266 = v198 * v265;
-    let v267 = v266 + v266;
-    let v268 = v233 + v236;
-    let v269 = v203 * v268;
-    let v270 = v269 + v269;
-    let v271 = v267 + v270;
-    let v272 = 0.5 * v271;
-    let v500 = theta[7] * v272;
-    let v501 = v499 + v500;
-    let v323 = v203 + v268;
-    let v502 = theta[8] * v323;
-    let v503 = v501 + v502;
-    let v352 = v198 + v265;
-    let v504 = theta[9] * v352;
-    let v505 = v503 - v504;
-    let v506 = theta[10] + v505;
-    let v507 = qdd[1] * v506;
-    let v508 = v495 + v507;
-    let v509 = v424 + v508;
-    let v426 = v413 - v415;
-    let v311 = 9.81 * v68;
-    let v427 = theta[7] * v311;
-    let v428 = v426 + v427;
-    let v429 = v420 + v428;
-    let v430 = v429 - v422;
-    let v521 = qdd[0] * v506;
-    let v522 = theta[4] * v133;
-    let v523 = theta[5] * v51;
-    let v524 = v522 - v523;
-    let v289 = v232 * v265;
-    let v290 = v289 + v289;
-    let v291 = v249 * v268;
-    let v292 = v291 + v291;
-    let v293 = v290 + v292;
-    let v294 = 0.5 * v293;
-    let v525 = theta[7] * v294;
-    let v526 = v524 + v525;
-    let v527 = theta[8] * v249;
-    let v528 = v526 + v527;
-    let v529 = theta[9] * v232;
-    let v530 = v528 - v529;
-    let v531 = qd[1] * v530;
-    let v532 = v521 + v531;
-    let v297 = v265 * v265;
-    let v298 = v297 + v297;
-    let v299 = v268 * v268;
-    let v300 = v299 + v299;
-    let v301 = v298 + v300;
-    let v302 = 0.5 * v301;
-    let v533 = theta[7] * v302;
-    let v534 = theta[6] + v533;
-    let v332 = v268 + v268;
-    let v535 = theta[8] * v332;
-    let v536 = v534 + v535;
-    let v368 = v265 + v265;
-    let v537 = theta[9] * v368;
-    let v538 = v536 - v537;
-    let v539 = theta[10] + v538;
-    let v540 = qdd[1] * v539;
-    let v541 = v532 + v540;
-    let v146 = v49 * v51;
+    let v133 = v118 + v132;
+    let v134 = 0.5 * v133;
+    let v215 = theta[7] * v134;
+    let v216 = v214 + v215;
+    let v164 = v26 * v128;
+    let v165 = v123 + v164;
+    let v217 = theta[8] * v165;
+    let v218 = v216 + v217;
+    let v170 = v26 * v114;
+    let v171 = v109 + v170;
+    let v219 = theta[9] * v171;
+    let v220 = v218 - v219;
+    let v221 = qd[1] * v220;
+    let v222 = v209 + v221;
+    let v223 = theta[4] * v60;
+    let v224 = theta[5] * v57;
+    let v225 = v223 - v224;
+    let v226 = theta[6] + v225;
+    let v135 = v124 - v126;
+    let v136 = v95 * v135;
+    let v137 = v136 + v136;
+    let v138 = v110 + v112;
+    let v139 = v98 * v138;
+    let v140 = v139 + v139;
+    let v141 = v137 + v140;
+    let v142 = 0.5 * v141;
+    let v227 = theta[7] * v142;
+    let v228 = v226 + v227;
+    let v166 = v98 + v138;
+    let v229 = theta[8] * v166;
+    let v230 = v228 + v229;
+    let v172 = v95 + v135;
+    let v231 = theta[9] * v172;
+    let v232 = v230 - v231;
+    let v233 = theta[10] + v232;
+    let v234 = qdd[1] * v233;
+    let v235 = v222 + v234;
+    let v236 = v189 + v235;
+    let v190 = v180 - v182;
+    let v162 = 9.81 * v39;
+    let v191 = theta[7] * v162;
+    let v192 = v190 + v191;
+    let v193 = v186 + v192;
+    let v194 = v193 - v188;
+    let v237 = qdd[0] * v233;
+    let v238 = theta[4] * v71;
+    let v239 = theta[5] * v34;
+    let v240 = v238 - v239;
+    let v144 = v109 * v135;
+    let v145 = v144 + v144;
+    let v146 = v123 * v138;
     let v147 = v146 + v146;
-    let v148 = v51 * v133;
-    let v149 = v148 + v148;
-    let v150 = v147 + v149;
-    let v151 = 0.5 * v150;
-    let v542 = theta[3] * v151;
-    let v167 = v39 * v133;
-    let v543 = theta[4] * v167;
-    let v544 = v542 + v543;
-    let v56 = v39 * v51;
-    let v545 = theta[5] * v56;
-    let v546 = v544 - v545;
-    let v305 = v83 * v232;
-    let v306 = v305 + v305;
-    let v307 = v85 * v249;
-    let v308 = v307 + v307;
-    let v309 = v306 + v308;
-    let v310 = 0.5 * v309;
-    let v547 = theta[7] * v310;
-    let v548 = v546 + v547;
-    let v335 = v39 * v249;
-    let v549 = theta[8] * v335;
-    let v550 = v548 + v549;
-    let v373 = v39 * v232;
-    let v551 = theta[9] * v373;
-    let v552 = v550 - v551;
-    let v553 = v541 - v552;
-    let v554 = v430 + v553;
-    tau[0] = v509;
-    tau[1] = v554;
+    let v148 = v145 + v147;
+    let v149 = 0.5 * v148;
+    let v241 = theta[7] * v149;
+    let v242 = v240 + v241;
+    let v243 = theta[8] * v123;
+    let v244 = v242 + v243;
+    let v245 = theta[9] * v109;
+    let v246 = v244 - v245;
+    let v247 = qd[1] * v246;
+    let v248 = v237 + v247;
+    let v150 = v135 * v135;
+    let v151 = v150 + v150;
+    let v152 = v138 * v138;
+    let v153 = v152 + v152;
+    let v154 = v151 + v153;
+    let v155 = 0.5 * v154;
+    let v249 = theta[7] * v155;
+    let v250 = theta[6] + v249;
+    let v167 = v138 + v138;
+    let v251 = theta[8] * v167;
+    let v252 = v250 + v251;
+    let v173 = v135 + v135;
+    let v253 = theta[9] * v173;
+    let v254 = v252 - v253;
+    let v255 = theta[10] + v254;
+    let v256 = qdd[1] * v255;
+    let v257 = v248 + v256;
+    let v80 = v32 * v34;
+    let v81 = v80 + v80;
+    let v82 = v34 * v71;
+    let v83 = v82 + v82;
+    let v84 = v81 + v83;
+    let v85 = 0.5 * v84;
+    let v258 = theta[3] * v85;
+    let v91 = v26 * v71;
+    let v259 = theta[4] * v91;
+    let v260 = v258 + v259;
+    let v37 = v26 * v34;
+    let v261 = theta[5] * v37;
+    let v262 = v260 - v261;
+    let v156 = v50 * v109;
+    let v157 = v156 + v156;
+    let v158 = v52 * v123;
+    let v159 = v158 + v158;
+    let v160 = v157 + v159;
+    let v161 = 0.5 * v160;
+    let v263 = theta[7] * v161;
+    let v264 = v262 + v263;
+    let v168 = v26 * v123;
+    let v265 = theta[8] * v168;
+    let v266 = v264 + v265;
+    let v174 = v26 * v109;
+    let v267 = theta[9] * v174;
+    let v268 = v266 - v267;
+    let v269 = v257 - v268;
+    let v270 = v194 + v269;
+    tau[0] = v236;
+    tau[1] = v270;
 }
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
  Operation count: 13 adds, 18 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
-    let (v20, v21) = libm::sincos(q[0]);
-    let v26 = v21 * 9.81;
-    let v407 = theta[0] * v26;
-    let v24 = v20 * 9.81;
-    let v408 = theta[1] * v24;
-    let v410 = v407 - v408;
-    let v37 = 0.5 * v21;
-    let v143 = 9.81 * v37;
-    let v411 = theta[3] * v143;
-    let v412 = v410 + v411;
-    let v33 = q[0] + q[1];
-    let (v34, v35) = libm::sincos(v33);
-    let v54 = 9.81 * v35;
-    let v413 = theta[4] * v54;
-    let v414 = v412 + v413;
-    let v52 = 9.81 * v34;
-    let v415 = theta[5] * v52;
-    let v417 = v414 - v415;
-    let v68 = v35 * 0.4;
-    let v70 = v37 + v68;
-    let v275 = 9.81 * v70;
-    let v418 = theta[7] * v275;
-    let v419 = v417 + v418;
-    let v420 = theta[8] * v54;
-    let v421 = v419 + v420;
-    let v422 = theta[9] * v52;
-    let v424 = v421 - v422;
-    let v426 = v413 - v415;
-    let v311 = 9.81 * v68;
-    let v427 = theta[7] * v311;
-    let v428 = v426 + v427;
-    let v429 = v420 + v428;
-    let v430 = v429 - v422;
-    g[0] = v424;
-    g[1] = v430;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    gravity_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, theta, g)
+}
+/** `gravity` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 13 adds, 18 muls, 0 negs, 2 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn gravity_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    g: &mut [f64; DOF],
+) {
+    let v15 = cos[0] * 9.81;
+    let v28 = theta[0] * v15;
+    let v14 = sin[0] * 9.81;
+    let v29 = theta[1] * v14;
+    let v30 = v28 - v29;
+    let v19 = 0.5 * cos[0];
+    let v25 = 9.81 * v19;
+    let v31 = theta[3] * v25;
+    let v32 = v30 + v31;
+    let v16 = q[0] + q[1];
+    let (v17, v18) = libm::sincos(v16);
+    let v21 = 9.81 * v18;
+    let v33 = theta[4] * v21;
+    let v34 = v32 + v33;
+    let v20 = 9.81 * v17;
+    let v35 = theta[5] * v20;
+    let v36 = v34 - v35;
+    let v23 = v18 * 0.4;
+    let v24 = v19 + v23;
+    let v26 = 9.81 * v24;
+    let v37 = theta[7] * v26;
+    let v38 = v36 + v37;
+    let v39 = theta[8] * v21;
+    let v40 = v38 + v39;
+    let v41 = theta[9] * v20;
+    let v42 = v40 - v41;
+    let v43 = v33 - v35;
+    let v27 = 9.81 * v23;
+    let v44 = theta[7] * v27;
+    let v45 = v43 + v44;
+    let v46 = v39 + v45;
+    let v47 = v46 - v41;
+    g[0] = v42;
+    g[1] = v47;
 }
 /** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
  [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
  entries of `Y` are zero at every state.
 
  Operation count: 110 adds, 108 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor_nonzero(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     y: &mut [f64; NNZ],
 ) {
-    let (v20, v21) = libm::sincos(q[0]);
-    let v26 = v21 * 9.81;
-    let v24 = v20 * 9.81;
-    let v25 = -v24;
-    let v33 = q[0] + q[1];
-    let (v34, v35) = libm::sincos(v33);
-    let v37 = 0.5 * v21;
-    let v100 = v34 * v37;
-    let v38 = 0.5 * v20;
-    let v101 = v35 * v38;
-    let v102 = v100 - v101;
-    let v122 = v102 * v102;
-    let v123 = v122 + v122;
-    let v105 = v34 * v38;
-    let v106 = v35 * v37;
-    let v107 = v105 + v106;
-    let v124 = v107 * v107;
-    let v125 = v124 + v124;
-    let v126 = v123 + v125;
-    let v127 = 0.5 * v126;
-    let v128 = qdd[0] * v127;
-    let v41 = qd[0] * v38;
-    let v46 = v34 * v41;
-    let v43 = qd[0] * v37;
-    let v50 = v35 * v43;
-    let v51 = v46 + v50;
-    let v129 = v51 * v102;
-    let v48 = v34 * v43;
-    let v44 = v35 * v41;
-    let v49 = v48 - v44;
-    let v130 = v49 * v107;
-    let v131 = v129 + v130;
-    let v132 = v131 + v131;
-    let v133 = v44 - v48;
-    let v135 = v107 * v133;
-    let v134 = v101 - v100;
-    let v136 = v51 * v134;
-    let v137 = v135 + v136;
-    let v138 = v137 + v137;
-    let v139 = v132 + v138;
-    let v140 = 0.5 * v139;
-    let v141 = qd[1] * v140;
-    let v142 = v128 + v141;
-    let v143 = 9.81 * v37;
-    let v145 = v142 + v143;
-    let v54 = 9.81 * v35;
-    let v155 = v107 + v107;
-    let v156 = qdd[0] * v155;
-    let v39 = qd[0] + qd[1];
-    let v157 = v39 * v134;
-    let v158 = v133 + v157;
-    let v159 = qd[1] * v158;
-    let v160 = v156 + v159;
-    let v161 = qdd[1] * v107;
-    let v162 = v160 + v161;
-    let v163 = v54 + v162;
-    let v182 = qdd[1] * v134;
-    let v173 = v102 + v102;
-    let v175 = qdd[0] * v173;
-    let v153 = v39 * v107;
-    let v154 = v51 + v153;
-    let v178 = qd[1] * v154;
-    let v180 = v175 + v178;
-    let v183 = v182 - v180;
-    let v52 = 9.81 * v34;
-    let v184 = v183 - v52;
-    let v195 = qdd[0] + qdd[1];
-    let v68 = v35 * 0.4;
-    let v70 = v37 + v68;
-    let v196 = v34 * v70;
-    let v69 = v34 * 0.4;
-    let v71 = v38 + v69;
-    let v197 = v35 * v71;
-    let v198 = v196 - v197;
-    let v220 = v198 * v198;
-    let v221 = v220 + v220;
-    let v201 = v34 * v71;
-    let v202 = v35 * v70;
-    let v203 = v201 + v202;
-    let v222 = v203 * v203;
-    let v223 = v222 + v222;
-    let v224 = v221 + v223;
-    let v225 = 0.5 * v224;
-    let v226 = qdd[0] * v225;
-    let v74 = v39 * v68;
-    let v77 = v43 + v74;
-    let v84 = v35 * v77;
-    let v72 = v39 * v69;
-    let v227 = v34 * v72;
-    let v229 = v84 - v227;
-    let v230 = v35 * v74;
-    let v75 = v41 + v72;
-    let v80 = v34 * v75;
-    let v231 = v230 - v80;
-    let v232 = v229 - v231;
-    let v239 = v198 * v232;
-    let v82 = v34 * v77;
-    let v78 = v35 * v75;
-    let v83 = v82 - v78;
-    let v233 = v34 * v69;
-    let v235 = v202 - v233;
-    let v236 = v35 * v68;
-    let v237 = v236 - v201;
-    let v238 = v235 - v237;
-    let v240 = v83 * v238;
-    let v241 = v239 + v240;
-    let v242 = v241 + v241;
-    let v243 = v34 * v74;
-    let v244 = v78 + v243;
-    let v245 = v35 * v72;
-    let v247 = v82 + v245;
-    let v249 = v244 - v247;
-    let v257 = v203 * v249;
-    let v85 = v80 + v84;
-    let v250 = v34 * v68;
-    let v251 = v197 + v250;
-    let v252 = v35 * v69;
-    let v254 = v196 + v252;
-    let v256 = v251 - v254;
-    let v258 = v85 * v256;
-    let v259 = v257 + v258;
-    let v260 = v259 + v259;
-    let v261 = v242 + v260;
-    let v262 = 0.5 * v261;
-    let v263 = qd[1] * v262;
-    let v264 = v226 + v263;
-    let v265 = v250 - v252;
-    let v266 = v198 * v265;
-    let v267 = v266 + v266;
-    let v268 = v233 + v236;
-    let v269 = v203 * v268;
-    let v270 = v269 + v269;
-    let v271 = v267 + v270;
-    let v272 = 0.5 * v271;
-    let v273 = qdd[1] * v272;
-    let v274 = v264 + v273;
-    let v275 = 9.81 * v70;
-    let v277 = v274 + v275;
-    let v317 = v203 + v203;
-    let v318 = qdd[0] * v317;
-    let v319 = v39 * v256;
-    let v320 = v249 + v319;
-    let v321 = qd[1] * v320;
-    let v322 = v318 + v321;
-    let v323 = v203 + v268;
-    let v324 = qdd[1] * v323;
-    let v325 = v322 + v324;
-    let v326 = v54 + v325;
-    let v341 = v198 + v198;
-    let v343 = qdd[0] * v341;
-    let v345 = v39 * v238;
-    let v346 = v232 + v345;
-    let v348 = qd[1] * v346;
-    let v350 = v343 + v348;
-    let v352 = v198 + v265;
-    let v354 = qdd[1] * v352;
-    let v356 = v350 + v354;
-    let v358 = v52 + v356;
-    let v359 = -v358;
-    let v146 = v49 * v51;
-    let v147 = v146 + v146;
-    let v148 = v51 * v133;
-    let v149 = v148 + v148;
-    let v150 = v147 + v149;
-    let v151 = 0.5 * v150;
-    let v152 = -v151;
-    let v164 = qdd[0] * v107;
-    let v165 = qd[1] * v133;
-    let v166 = v164 + v165;
-    let v167 = v39 * v133;
-    let v168 = v166 - v167;
-    let v169 = v54 + v168;
-    let v56 = v39 * v51;
-    let v185 = qdd[0] * v134;
-    let v187 = qd[1] * v51;
-    let v189 = v185 - v187;
-    let v191 = v56 + v189;
-    let v192 = v191 - v52;
-    let v311 = 9.81 * v68;
-    let v288 = qdd[0] * v272;
-    let v289 = v232 * v265;
-    let v290 = v289 + v289;
-    let v291 = v249 * v268;
-    let v292 = v291 + v291;
-    let v293 = v290 + v292;
-    let v294 = 0.5 * v293;
-    let v295 = qd[1] * v294;
-    let v296 = v288 + v295;
-    let v297 = v265 * v265;
-    let v298 = v297 + v297;
-    let v299 = v268 * v268;
-    let v300 = v299 + v299;
-    let v301 = v298 + v300;
-    let v302 = 0.5 * v301;
-    let v303 = qdd[1] * v302;
-    let v304 = v296 + v303;
-    let v305 = v83 * v232;
-    let v306 = v305 + v305;
-    let v307 = v85 * v249;
-    let v308 = v307 + v307;
-    let v309 = v306 + v308;
-    let v310 = 0.5 * v309;
-    let v313 = v304 - v310;
-    let v314 = v311 + v313;
-    let v329 = qdd[0] * v323;
-    let v330 = qd[1] * v249;
-    let v331 = v329 + v330;
-    let v332 = v268 + v268;
-    let v333 = qdd[1] * v332;
-    let v334 = v331 + v333;
-    let v335 = v39 * v249;
-    let v336 = v334 - v335;
-    let v337 = v54 + v336;
-    let v365 = v231 - v229;
-    let v366 = qd[1] * v365;
-    let v363 = qdd[0] * v352;
-    let v367 = v366 - v363;
-    let v368 = v265 + v265;
-    let v370 = qdd[1] * v368;
-    let v372 = v367 - v370;
-    let v373 = v39 * v232;
-    let v375 = v372 + v373;
-    let v376 = v375 - v52;
-    y[0] = v26;
-    y[1] = v25;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    regressor_nonzero_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, qdd, y)
+}
+/** `regressor_nonzero` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 110 adds, 108 muls, 3 negs, 2 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_nonzero_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [f64; NNZ],
+) {
+    let v10 = cos[0] * 9.81;
+    let v8 = sin[0] * 9.81;
+    let v9 = -v8;
+    let v11 = q[0] + q[1];
+    let (v12, v13) = libm::sincos(v11);
+    let v14 = 0.5 * cos[0];
+    let v45 = v12 * v14;
+    let v15 = 0.5 * sin[0];
+    let v46 = v13 * v15;
+    let v47 = v45 - v46;
+    let v51 = v47 * v47;
+    let v52 = v51 + v51;
+    let v48 = v12 * v15;
+    let v49 = v13 * v14;
+    let v50 = v48 + v49;
+    let v53 = v50 * v50;
+    let v54 = v53 + v53;
+    let v55 = v52 + v54;
+    let v56 = 0.5 * v55;
+    let v57 = qdd[0] * v56;
+    let v17 = qd[0] * v15;
+    let v20 = v12 * v17;
+    let v18 = qd[0] * v14;
+    let v23 = v13 * v18;
+    let v24 = v20 + v23;
+    let v58 = v24 * v47;
+    let v21 = v12 * v18;
+    let v19 = v13 * v17;
+    let v22 = v21 - v19;
+    let v59 = v22 * v50;
+    let v60 = v58 + v59;
+    let v61 = v60 + v60;
+    let v62 = v19 - v21;
+    let v64 = v50 * v62;
+    let v63 = v46 - v45;
+    let v65 = v24 * v63;
+    let v66 = v64 + v65;
+    let v67 = v66 + v66;
+    let v68 = v61 + v67;
+    let v69 = 0.5 * v68;
+    let v70 = qd[1] * v69;
+    let v71 = v57 + v70;
+    let v72 = 9.81 * v14;
+    let v73 = v71 + v72;
+    let v26 = 9.81 * v13;
+    let v83 = v50 + v50;
+    let v84 = qdd[0] * v83;
+    let v16 = qd[0] + qd[1];
+    let v85 = v16 * v63;
+    let v86 = v62 + v85;
+    let v87 = qd[1] * v86;
+    let v88 = v84 + v87;
+    let v89 = qdd[1] * v50;
+    let v90 = v88 + v89;
+    let v91 = v26 + v90;
+    let v102 = qdd[1] * v63;
+    let v98 = v47 + v47;
+    let v99 = qdd[0] * v98;
+    let v81 = v16 * v50;
+    let v82 = v24 + v81;
+    let v100 = qd[1] * v82;
+    let v101 = v99 + v100;
+    let v103 = v102 - v101;
+    let v25 = 9.81 * v12;
+    let v104 = v103 - v25;
+    let v110 = qdd[0] + qdd[1];
+    let v29 = v13 * 0.4;
+    let v31 = v14 + v29;
+    let v111 = v12 * v31;
+    let v30 = v12 * 0.4;
+    let v32 = v15 + v30;
+    let v112 = v13 * v32;
+    let v113 = v111 - v112;
+    let v117 = v113 * v113;
+    let v118 = v117 + v117;
+    let v114 = v12 * v32;
+    let v115 = v13 * v31;
+    let v116 = v114 + v115;
+    let v119 = v116 * v116;
+    let v120 = v119 + v119;
+    let v121 = v118 + v120;
+    let v122 = 0.5 * v121;
+    let v123 = qdd[0] * v122;
+    let v34 = v16 * v29;
+    let v36 = v18 + v34;
+    let v41 = v13 * v36;
+    let v33 = v16 * v30;
+    let v124 = v12 * v33;
+    let v125 = v41 - v124;
+    let v126 = v13 * v34;
+    let v35 = v17 + v33;
+    let v38 = v12 * v35;
+    let v127 = v126 - v38;
+    let v128 = v125 - v127;
+    let v134 = v113 * v128;
+    let v39 = v12 * v36;
+    let v37 = v13 * v35;
+    let v40 = v39 - v37;
+    let v129 = v12 * v30;
+    let v130 = v115 - v129;
+    let v131 = v13 * v29;
+    let v132 = v131 - v114;
+    let v133 = v130 - v132;
+    let v135 = v40 * v133;
+    let v136 = v134 + v135;
+    let v137 = v136 + v136;
+    let v138 = v12 * v34;
+    let v139 = v37 + v138;
+    let v140 = v13 * v33;
+    let v141 = v39 + v140;
+    let v142 = v139 - v141;
+    let v148 = v116 * v142;
+    let v42 = v38 + v41;
+    let v143 = v12 * v29;
+    let v144 = v112 + v143;
+    let v145 = v13 * v30;
+    let v146 = v111 + v145;
+    let v147 = v144 - v146;
+    let v149 = v42 * v147;
+    let v150 = v148 + v149;
+    let v151 = v150 + v150;
+    let v152 = v137 + v151;
+    let v153 = 0.5 * v152;
+    let v154 = qd[1] * v153;
+    let v155 = v123 + v154;
+    let v156 = v143 - v145;
+    let v157 = v113 * v156;
+    let v158 = v157 + v157;
+    let v159 = v129 + v131;
+    let v160 = v116 * v159;
+    let v161 = v160 + v160;
+    let v162 = v158 + v161;
+    let v163 = 0.5 * v162;
+    let v164 = qdd[1] * v163;
+    let v165 = v155 + v164;
+    let v166 = 9.81 * v31;
+    let v167 = v165 + v166;
+    let v194 = v116 + v116;
+    let v195 = qdd[0] * v194;
+    let v196 = v16 * v147;
+    let v197 = v142 + v196;
+    let v198 = qd[1] * v197;
+    let v199 = v195 + v198;
+    let v200 = v116 + v159;
+    let v201 = qdd[1] * v200;
+    let v202 = v199 + v201;
+    let v203 = v26 + v202;
+    let v213 = v113 + v113;
+    let v214 = qdd[0] * v213;
+    let v215 = v16 * v133;
+    let v216 = v128 + v215;
+    let v217 = qd[1] * v216;
+    let v218 = v214 + v217;
+    let v219 = v113 + v156;
+    let v220 = qdd[1] * v219;
+    let v221 = v218 + v220;
+    let v222 = v25 + v221;
+    let v223 = -v222;
+    let v74 = v22 * v24;
+    let v75 = v74 + v74;
+    let v76 = v24 * v62;
+    let v77 = v76 + v76;
+    let v78 = v75 + v77;
+    let v79 = 0.5 * v78;
+    let v80 = -v79;
+    let v92 = qdd[0] * v50;
+    let v93 = qd[1] * v62;
+    let v94 = v92 + v93;
+    let v95 = v16 * v62;
+    let v96 = v94 - v95;
+    let v97 = v26 + v96;
+    let v27 = v16 * v24;
+    let v105 = qdd[0] * v63;
+    let v106 = qd[1] * v24;
+    let v107 = v105 - v106;
+    let v108 = v27 + v107;
+    let v109 = v108 - v25;
+    let v191 = 9.81 * v29;
+    let v168 = qdd[0] * v163;
+    let v169 = v128 * v156;
+    let v170 = v169 + v169;
+    let v171 = v142 * v159;
+    let v172 = v171 + v171;
+    let v173 = v170 + v172;
+    let v174 = 0.5 * v173;
+    let v175 = qd[1] * v174;
+    let v176 = v168 + v175;
+    let v177 = v156 * v156;
+    let v178 = v177 + v177;
+    let v179 = v159 * v159;
+    let v180 = v179 + v179;
+    let v181 = v178 + v180;
+    let v182 = 0.5 * v181;
+    let v183 = qdd[1] * v182;
+    let v184 = v176 + v183;
+    let v185 = v40 * v128;
+    let v186 = v185 + v185;
+    let v187 = v42 * v142;
+    let v188 = v187 + v187;
+    let v189 = v186 + v188;
+    let v190 = 0.5 * v189;
+    let v192 = v184 - v190;
+    let v193 = v191 + v192;
+    let v204 = qdd[0] * v200;
+    let v205 = qd[1] * v142;
+    let v206 = v204 + v205;
+    let v207 = v159 + v159;
+    let v208 = qdd[1] * v207;
+    let v209 = v206 + v208;
+    let v210 = v16 * v142;
+    let v211 = v209 - v210;
+    let v212 = v26 + v211;
+    let v225 = v127 - v125;
+    let v226 = qd[1] * v225;
+    let v224 = qdd[0] * v219;
+    let v227 = v226 - v224;
+    let v228 = v156 + v156;
+    let v229 = qdd[1] * v228;
+    let v230 = v227 - v229;
+    let v231 = v16 * v128;
+    let v232 = v230 + v231;
+    let v233 = v232 - v25;
+    y[0] = v10;
+    y[1] = v9;
     y[2] = qdd[0];
-    y[3] = v145;
-    y[4] = v163;
-    y[5] = v184;
-    y[6] = v195;
-    y[7] = v277;
-    y[8] = v326;
-    y[9] = v359;
-    y[10] = v195;
-    y[11] = v152;
-    y[12] = v169;
-    y[13] = v192;
-    y[14] = v195;
-    y[15] = v314;
-    y[16] = v337;
-    y[17] = v376;
-    y[18] = v195;
+    y[3] = v73;
+    y[4] = v91;
+    y[5] = v104;
+    y[6] = v110;
+    y[7] = v167;
+    y[8] = v203;
+    y[9] = v223;
+    y[10] = v110;
+    y[11] = v80;
+    y[12] = v97;
+    y[13] = v109;
+    y[14] = v110;
+    y[15] = v193;
+    y[16] = v212;
+    y[17] = v233;
+    y[18] = v110;
 }
 /** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
  control step needs (torque and adaptation product) at the cost of about one.
 
  Operation count: 167 adds, 171 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1504,596 +1641,671 @@ pub fn inverse_dynamics_and_transpose_times(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let (v20, v21) = libm::sincos(q[0]);
-    let v26 = v21 * 9.81;
-    let v407 = theta[0] * v26;
-    let v24 = v20 * 9.81;
-    let v408 = theta[1] * v24;
-    let v410 = v407 - v408;
-    let v37 = 0.5 * v21;
-    let v143 = 9.81 * v37;
-    let v411 = theta[3] * v143;
-    let v412 = v410 + v411;
-    let v33 = q[0] + q[1];
-    let (v34, v35) = libm::sincos(v33);
-    let v54 = 9.81 * v35;
-    let v413 = theta[4] * v54;
-    let v414 = v412 + v413;
-    let v52 = 9.81 * v34;
-    let v415 = theta[5] * v52;
-    let v417 = v414 - v415;
-    let v68 = v35 * 0.4;
-    let v70 = v37 + v68;
-    let v275 = 9.81 * v70;
-    let v418 = theta[7] * v275;
-    let v419 = v417 + v418;
-    let v420 = theta[8] * v54;
-    let v421 = v419 + v420;
-    let v422 = theta[9] * v52;
-    let v424 = v421 - v422;
-    let v100 = v34 * v37;
-    let v38 = 0.5 * v20;
-    let v101 = v35 * v38;
-    let v102 = v100 - v101;
-    let v122 = v102 * v102;
-    let v123 = v122 + v122;
-    let v105 = v34 * v38;
-    let v106 = v35 * v37;
-    let v107 = v105 + v106;
-    let v124 = v107 * v107;
-    let v125 = v124 + v124;
-    let v126 = v123 + v125;
-    let v127 = 0.5 * v126;
-    let v468 = theta[3] * v127;
-    let v469 = theta[2] + v468;
-    let v155 = v107 + v107;
-    let v470 = theta[4] * v155;
-    let v471 = v469 + v470;
-    let v173 = v102 + v102;
-    let v472 = theta[5] * v173;
-    let v473 = v471 - v472;
-    let v474 = theta[6] + v473;
-    let v196 = v34 * v70;
-    let v69 = v34 * 0.4;
-    let v71 = v38 + v69;
-    let v197 = v35 * v71;
-    let v198 = v196 - v197;
-    let v220 = v198 * v198;
-    let v221 = v220 + v220;
-    let v201 = v34 * v71;
-    let v202 = v35 * v70;
-    let v203 = v201 + v202;
-    let v222 = v203 * v203;
-    let v223 = v222 + v222;
-    let v224 = v221 + v223;
-    let v225 = 0.5 * v224;
-    let v475 = theta[7] * v225;
-    let v476 = v474 + v475;
-    let v317 = v203 + v203;
-    let v477 = theta[8] * v317;
-    let v478 = v476 + v477;
-    let v341 = v198 + v198;
-    let v479 = theta[9] * v341;
-    let v480 = v478 - v479;
-    let v481 = theta[10] + v480;
-    let v482 = qdd[0] * v481;
-    let v41 = qd[0] * v38;
-    let v46 = v34 * v41;
-    let v43 = qd[0] * v37;
-    let v50 = v35 * v43;
-    let v51 = v46 + v50;
-    let v129 = v51 * v102;
-    let v48 = v34 * v43;
-    let v44 = v35 * v41;
-    let v49 = v48 - v44;
-    let v130 = v49 * v107;
-    let v131 = v129 + v130;
-    let v132 = v131 + v131;
-    let v133 = v44 - v48;
-    let v135 = v107 * v133;
-    let v134 = v101 - v100;
-    let v136 = v51 * v134;
-    let v137 = v135 + v136;
-    let v138 = v137 + v137;
-    let v139 = v132 + v138;
-    let v140 = 0.5 * v139;
-    let v483 = theta[3] * v140;
-    let v39 = qd[0] + qd[1];
-    let v157 = v39 * v134;
-    let v158 = v133 + v157;
-    let v484 = theta[4] * v158;
-    let v485 = v483 + v484;
-    let v153 = v39 * v107;
-    let v154 = v51 + v153;
-    let v486 = theta[5] * v154;
-    let v487 = v485 - v486;
-    let v74 = v39 * v68;
-    let v77 = v43 + v74;
-    let v84 = v35 * v77;
-    let v72 = v39 * v69;
-    let v227 = v34 * v72;
-    let v229 = v84 - v227;
-    let v230 = v35 * v74;
-    let v75 = v41 + v72;
-    let v80 = v34 * v75;
-    let v231 = v230 - v80;
-    let v232 = v229 - v231;
-    let v239 = v198 * v232;
-    let v82 = v34 * v77;
-    let v78 = v35 * v75;
-    let v83 = v82 - v78;
-    let v233 = v34 * v69;
-    let v235 = v202 - v233;
-    let v236 = v35 * v68;
-    let v237 = v236 - v201;
-    let v238 = v235 - v237;
-    let v240 = v83 * v238;
-    let v241 = v239 + v240;
-    let v242 = v241 + v241;
-    let v243 = v34 * v74;
-    let v244 = v78 + v243;
-    let v245 = v35 * v72;
-    let v247 = v82 + v245;
-    let v249 = v244 - v247;
-    let v257 = v203 * v249;
-    let v85 = v80 + v84;
-    let v250 = v34 * v68;
-    let v251 = v197 + v250;
-    let v252 = v35 * v69;
-    let v254 = v196 + v252;
-    let v256 = v251 - v254;
-    let v258 = v85 * v256;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    inverse_dynamics_and_transpose_times_with_trig(
+        &[sin0, 0.0],
+        &[cos0, 0.0],
+        q,
+        qd,
+        qdd,
+        theta,
+        s,
+        tau,
+        out,
+    )
+}
+/** `inverse_dynamics_and_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 167 adds, 171 muls, 1 negs, 2 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn inverse_dynamics_and_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let v20 = cos[0] * 9.81;
+    let v242 = theta[0] * v20;
+    let v19 = sin[0] * 9.81;
+    let v243 = theta[1] * v19;
+    let v244 = v242 - v243;
+    let v24 = 0.5 * cos[0];
+    let v82 = 9.81 * v24;
+    let v245 = theta[3] * v82;
+    let v246 = v244 + v245;
+    let v21 = q[0] + q[1];
+    let (v22, v23) = libm::sincos(v21);
+    let v36 = 9.81 * v23;
+    let v247 = theta[4] * v36;
+    let v248 = v246 + v247;
+    let v35 = 9.81 * v22;
+    let v249 = theta[5] * v35;
+    let v250 = v248 - v249;
+    let v39 = v23 * 0.4;
+    let v41 = v24 + v39;
+    let v175 = 9.81 * v41;
+    let v251 = theta[7] * v175;
+    let v252 = v250 + v251;
+    let v253 = theta[8] * v36;
+    let v254 = v252 + v253;
+    let v255 = theta[9] * v35;
+    let v256 = v254 - v255;
+    let v55 = v22 * v24;
+    let v25 = 0.5 * sin[0];
+    let v56 = v23 * v25;
+    let v57 = v55 - v56;
+    let v61 = v57 * v57;
+    let v62 = v61 + v61;
+    let v58 = v22 * v25;
+    let v59 = v23 * v24;
+    let v60 = v58 + v59;
+    let v63 = v60 * v60;
+    let v64 = v63 + v63;
+    let v65 = v62 + v64;
+    let v66 = 0.5 * v65;
+    let v262 = theta[3] * v66;
+    let v263 = theta[2] + v262;
+    let v92 = v60 + v60;
+    let v264 = theta[4] * v92;
+    let v265 = v263 + v264;
+    let v107 = v57 + v57;
+    let v266 = theta[5] * v107;
+    let v267 = v265 - v266;
+    let v268 = theta[6] + v267;
+    let v120 = v22 * v41;
+    let v40 = v22 * 0.4;
+    let v42 = v25 + v40;
+    let v121 = v23 * v42;
+    let v122 = v120 - v121;
+    let v126 = v122 * v122;
+    let v127 = v126 + v126;
+    let v123 = v22 * v42;
+    let v124 = v23 * v41;
+    let v125 = v123 + v124;
+    let v128 = v125 * v125;
+    let v129 = v128 + v128;
+    let v130 = v127 + v129;
+    let v131 = 0.5 * v130;
+    let v269 = theta[7] * v131;
+    let v270 = v268 + v269;
+    let v203 = v125 + v125;
+    let v271 = theta[8] * v203;
+    let v272 = v270 + v271;
+    let v222 = v122 + v122;
+    let v273 = theta[9] * v222;
+    let v274 = v272 - v273;
+    let v275 = theta[10] + v274;
+    let v276 = qdd[0] * v275;
+    let v27 = qd[0] * v25;
+    let v30 = v22 * v27;
+    let v28 = qd[0] * v24;
+    let v33 = v23 * v28;
+    let v34 = v30 + v33;
+    let v68 = v34 * v57;
+    let v31 = v22 * v28;
+    let v29 = v23 * v27;
+    let v32 = v31 - v29;
+    let v69 = v32 * v60;
+    let v70 = v68 + v69;
+    let v71 = v70 + v70;
+    let v72 = v29 - v31;
+    let v74 = v60 * v72;
+    let v73 = v56 - v55;
+    let v75 = v34 * v73;
+    let v76 = v74 + v75;
+    let v77 = v76 + v76;
+    let v78 = v71 + v77;
+    let v79 = 0.5 * v78;
+    let v277 = theta[3] * v79;
+    let v26 = qd[0] + qd[1];
+    let v94 = v26 * v73;
+    let v95 = v72 + v94;
+    let v278 = theta[4] * v95;
+    let v279 = v277 + v278;
+    let v90 = v26 * v60;
+    let v91 = v34 + v90;
+    let v280 = theta[5] * v91;
+    let v281 = v279 - v280;
+    let v44 = v26 * v39;
+    let v46 = v28 + v44;
+    let v51 = v23 * v46;
+    let v43 = v26 * v40;
+    let v133 = v22 * v43;
+    let v134 = v51 - v133;
+    let v135 = v23 * v44;
+    let v45 = v27 + v43;
+    let v48 = v22 * v45;
+    let v136 = v135 - v48;
+    let v137 = v134 - v136;
+    let v143 = v122 * v137;
+    let v49 = v22 * v46;
+    let v47 = v23 * v45;
+    let v50 = v49 - v47;
+    let v138 = v22 * v40;
+    let v139 = v124 - v138;
+    let v140 = v23 * v39;
+    let v141 = v140 - v123;
+    let v142 = v139 - v141;
+    let v144 = v50 * v142;
+    let v145 = v143 + v144;
+    let v146 = v145 + v145;
+    let v147 = v22 * v44;
+    let v148 = v47 + v147;
+    let v149 = v23 * v43;
+    let v150 = v49 + v149;
+    let v151 = v148 - v150;
+    let v157 = v125 * v151;
+    let v52 = v48 + v51;
+    let v152 = v22 * v39;
+    let v153 = v121 + v152;
+    let v154 = v23 * v40;
+    let v155 = v120 + v154;
+    let v156 = v153 - v155;
+    let v158 = v52 * v156;
+    let v159 = v157 + v158;
+    let v160 = v159 + v159;
+    let v161 = v146 + v160;
+    let v162 = 0.5 * v161;
+    let v282 = theta[7] * v162;
+    let v283 = v281 + v282;
+    let v205 = v26 * v156;
+    let v206 = v151 + v205;
+    let v284 = theta[8] * v206;
+    let v285 = v283 + v284;
+    let v224 = v26 * v142;
+    let v225 = v137 + v224;
+    let v286 = theta[9] * v225;
+    let v287 = v285 - v286;
+    let v288 = qd[1] * v287;
+    let v289 = v276 + v288;
+    let v290 = theta[4] * v60;
+    let v291 = theta[5] * v57;
+    let v292 = v290 - v291;
+    let v293 = theta[6] + v292;
+    let v165 = v152 - v154;
+    let v166 = v122 * v165;
+    let v167 = v166 + v166;
+    let v168 = v138 + v140;
+    let v169 = v125 * v168;
+    let v170 = v169 + v169;
+    let v171 = v167 + v170;
+    let v172 = 0.5 * v171;
+    let v294 = theta[7] * v172;
+    let v295 = v293 + v294;
+    let v209 = v125 + v168;
+    let v296 = theta[8] * v209;
+    let v297 = v295 + v296;
+    let v228 = v122 + v165;
+    let v298 = theta[9] * v228;
+    let v299 = v297 - v298;
+    let v300 = theta[10] + v299;
+    let v301 = qdd[1] * v300;
+    let v302 = v289 + v301;
+    let v303 = v256 + v302;
+    let v257 = v247 - v249;
+    let v200 = 9.81 * v39;
+    let v258 = theta[7] * v200;
     let v259 = v257 + v258;
-    let v260 = v259 + v259;
-    let v261 = v242 + v260;
-    let v262 = 0.5 * v261;
-    let v488 = theta[7] * v262;
-    let v489 = v487 + v488;
-    let v319 = v39 * v256;
-    let v320 = v249 + v319;
-    let v490 = theta[8] * v320;
-    let v491 = v489 + v490;
-    let v345 = v39 * v238;
-    let v346 = v232 + v345;
-    let v492 = theta[9] * v346;
-    let v493 = v491 - v492;
-    let v494 = qd[1] * v493;
-    let v495 = v482 + v494;
-    let v496 = theta[4] * v107;
-    let v497 = theta[5] * v102;
-    let v498 = v496 - v497;
-    let v499 = theta[6] + v498;
-    let v265 = v250 - v252;
-    let v266 = v198 * v265;
-    let v267 = v266 + v266;
-    let v268 = v233 + v236;
-    let v269 = v203 * v268;
-    let v270 = v269 + v269;
-    let v271 = v267 + v270;
-    let v272 = 0.5 * v271;
-    let v500 = theta[7] * v272;
-    let v501 = v499 + v500;
-    let v323 = v203 + v268;
-    let v502 = theta[8] * v323;
-    let v503 = v501 + v502;
-    let v352 = v198 + v265;
-    let v504 = theta[9] * v352;
-    let v505 = v503 - v504;
-    let v506 = theta[10] + v505;
-    let v507 = qdd[1] * v506;
-    let v508 = v495 + v507;
-    let v509 = v424 + v508;
-    let v426 = v413 - v415;
-    let v311 = 9.81 * v68;
-    let v427 = theta[7] * v311;
-    let v428 = v426 + v427;
-    let v429 = v420 + v428;
-    let v430 = v429 - v422;
-    let v521 = qdd[0] * v506;
-    let v522 = theta[4] * v133;
-    let v523 = theta[5] * v51;
-    let v524 = v522 - v523;
-    let v289 = v232 * v265;
-    let v290 = v289 + v289;
-    let v291 = v249 * v268;
-    let v292 = v291 + v291;
-    let v293 = v290 + v292;
-    let v294 = 0.5 * v293;
-    let v525 = theta[7] * v294;
-    let v526 = v524 + v525;
-    let v527 = theta[8] * v249;
-    let v528 = v526 + v527;
-    let v529 = theta[9] * v232;
-    let v530 = v528 - v529;
-    let v531 = qd[1] * v530;
-    let v532 = v521 + v531;
-    let v297 = v265 * v265;
-    let v298 = v297 + v297;
-    let v299 = v268 * v268;
-    let v300 = v299 + v299;
-    let v301 = v298 + v300;
-    let v302 = 0.5 * v301;
-    let v533 = theta[7] * v302;
-    let v534 = theta[6] + v533;
-    let v332 = v268 + v268;
-    let v535 = theta[8] * v332;
-    let v536 = v534 + v535;
-    let v368 = v265 + v265;
-    let v537 = theta[9] * v368;
-    let v538 = v536 - v537;
-    let v539 = theta[10] + v538;
-    let v540 = qdd[1] * v539;
-    let v541 = v532 + v540;
-    let v146 = v49 * v51;
-    let v147 = v146 + v146;
-    let v148 = v51 * v133;
-    let v149 = v148 + v148;
-    let v150 = v147 + v149;
-    let v151 = 0.5 * v150;
-    let v542 = theta[3] * v151;
-    let v167 = v39 * v133;
-    let v543 = theta[4] * v167;
-    let v544 = v542 + v543;
-    let v56 = v39 * v51;
-    let v545 = theta[5] * v56;
-    let v546 = v544 - v545;
-    let v305 = v83 * v232;
-    let v306 = v305 + v305;
-    let v307 = v85 * v249;
-    let v308 = v307 + v307;
-    let v309 = v306 + v308;
-    let v310 = 0.5 * v309;
-    let v547 = theta[7] * v310;
-    let v548 = v546 + v547;
-    let v335 = v39 * v249;
-    let v549 = theta[8] * v335;
-    let v550 = v548 + v549;
-    let v373 = v39 * v232;
-    let v551 = theta[9] * v373;
-    let v552 = v550 - v551;
-    let v553 = v541 - v552;
-    let v554 = v430 + v553;
-    let v611 = v26 * s[0];
-    let v613 = v24 * s[0];
-    let v614 = -v613;
-    let v615 = qdd[0] * s[0];
-    let v128 = qdd[0] * v127;
-    let v141 = qd[1] * v140;
-    let v142 = v128 + v141;
-    let v145 = v142 + v143;
-    let v616 = v145 * s[0];
-    let v617 = v151 * s[1];
-    let v619 = v616 - v617;
-    let v156 = qdd[0] * v155;
-    let v159 = qd[1] * v158;
-    let v160 = v156 + v159;
-    let v161 = qdd[1] * v107;
-    let v162 = v160 + v161;
-    let v163 = v54 + v162;
-    let v620 = v163 * s[0];
-    let v164 = qdd[0] * v107;
-    let v165 = qd[1] * v133;
-    let v166 = v164 + v165;
-    let v168 = v166 - v167;
-    let v169 = v54 + v168;
-    let v621 = v169 * s[1];
-    let v622 = v620 + v621;
-    let v182 = qdd[1] * v134;
-    let v175 = qdd[0] * v173;
-    let v178 = qd[1] * v154;
-    let v180 = v175 + v178;
-    let v183 = v182 - v180;
-    let v184 = v183 - v52;
-    let v623 = v184 * s[0];
-    let v185 = qdd[0] * v134;
-    let v187 = qd[1] * v51;
-    let v189 = v185 - v187;
-    let v191 = v56 + v189;
-    let v192 = v191 - v52;
-    let v624 = v192 * s[1];
-    let v625 = v623 + v624;
-    let v195 = qdd[0] + qdd[1];
-    let v626 = v195 * s[0];
-    let v627 = v195 * s[1];
-    let v628 = v626 + v627;
-    let v226 = qdd[0] * v225;
-    let v263 = qd[1] * v262;
-    let v264 = v226 + v263;
-    let v273 = qdd[1] * v272;
-    let v274 = v264 + v273;
-    let v277 = v274 + v275;
-    let v629 = v277 * s[0];
-    let v288 = qdd[0] * v272;
-    let v295 = qd[1] * v294;
-    let v296 = v288 + v295;
-    let v303 = qdd[1] * v302;
-    let v304 = v296 + v303;
-    let v313 = v304 - v310;
-    let v314 = v311 + v313;
-    let v630 = v314 * s[1];
-    let v631 = v629 + v630;
-    let v318 = qdd[0] * v317;
-    let v321 = qd[1] * v320;
-    let v322 = v318 + v321;
-    let v324 = qdd[1] * v323;
-    let v325 = v322 + v324;
-    let v326 = v54 + v325;
-    let v632 = v326 * s[0];
-    let v329 = qdd[0] * v323;
-    let v330 = qd[1] * v249;
+    let v260 = v253 + v259;
+    let v261 = v260 - v255;
+    let v304 = qdd[0] * v300;
+    let v305 = theta[4] * v72;
+    let v306 = theta[5] * v34;
+    let v307 = v305 - v306;
+    let v178 = v137 * v165;
+    let v179 = v178 + v178;
+    let v180 = v151 * v168;
+    let v181 = v180 + v180;
+    let v182 = v179 + v181;
+    let v183 = 0.5 * v182;
+    let v308 = theta[7] * v183;
+    let v309 = v307 + v308;
+    let v310 = theta[8] * v151;
+    let v311 = v309 + v310;
+    let v312 = theta[9] * v137;
+    let v313 = v311 - v312;
+    let v314 = qd[1] * v313;
+    let v315 = v304 + v314;
+    let v186 = v165 * v165;
+    let v187 = v186 + v186;
+    let v188 = v168 * v168;
+    let v189 = v188 + v188;
+    let v190 = v187 + v189;
+    let v191 = 0.5 * v190;
+    let v316 = theta[7] * v191;
+    let v317 = theta[6] + v316;
+    let v216 = v168 + v168;
+    let v318 = theta[8] * v216;
+    let v319 = v317 + v318;
+    let v236 = v165 + v165;
+    let v320 = theta[9] * v236;
+    let v321 = v319 - v320;
+    let v322 = theta[10] + v321;
+    let v323 = qdd[1] * v322;
+    let v324 = v315 + v323;
+    let v84 = v32 * v34;
+    let v85 = v84 + v84;
+    let v86 = v34 * v72;
+    let v87 = v86 + v86;
+    let v88 = v85 + v87;
+    let v89 = 0.5 * v88;
+    let v325 = theta[3] * v89;
+    let v104 = v26 * v72;
+    let v326 = theta[4] * v104;
+    let v327 = v325 + v326;
+    let v37 = v26 * v34;
+    let v328 = theta[5] * v37;
+    let v329 = v327 - v328;
+    let v194 = v50 * v137;
+    let v195 = v194 + v194;
+    let v196 = v52 * v151;
+    let v197 = v196 + v196;
+    let v198 = v195 + v197;
+    let v199 = 0.5 * v198;
+    let v330 = theta[7] * v199;
     let v331 = v329 + v330;
-    let v333 = qdd[1] * v332;
-    let v334 = v331 + v333;
-    let v336 = v334 - v335;
-    let v337 = v54 + v336;
-    let v633 = v337 * s[1];
-    let v634 = v632 + v633;
-    let v365 = v231 - v229;
-    let v366 = qd[1] * v365;
-    let v363 = qdd[0] * v352;
-    let v367 = v366 - v363;
-    let v370 = qdd[1] * v368;
-    let v372 = v367 - v370;
-    let v375 = v372 + v373;
-    let v376 = v375 - v52;
-    let v637 = v376 * s[1];
-    let v343 = qdd[0] * v341;
-    let v348 = qd[1] * v346;
-    let v350 = v343 + v348;
-    let v354 = qdd[1] * v352;
-    let v356 = v350 + v354;
-    let v358 = v52 + v356;
-    let v635 = v358 * s[0];
-    let v638 = v637 - v635;
-    tau[0] = v509;
-    tau[1] = v554;
-    out[0] = v611;
-    out[1] = v614;
-    out[2] = v615;
-    out[3] = v619;
-    out[4] = v622;
-    out[5] = v625;
-    out[6] = v628;
-    out[7] = v631;
-    out[8] = v634;
-    out[9] = v638;
-    out[10] = v628;
+    let v219 = v26 * v151;
+    let v332 = theta[8] * v219;
+    let v333 = v331 + v332;
+    let v239 = v26 * v137;
+    let v334 = theta[9] * v239;
+    let v335 = v333 - v334;
+    let v336 = v324 - v335;
+    let v337 = v261 + v336;
+    let v339 = v20 * s[0];
+    let v341 = v19 * s[0];
+    let v342 = -v341;
+    let v343 = qdd[0] * s[0];
+    let v67 = qdd[0] * v66;
+    let v80 = qd[1] * v79;
+    let v81 = v67 + v80;
+    let v83 = v81 + v82;
+    let v344 = v83 * s[0];
+    let v345 = v89 * s[1];
+    let v346 = v344 - v345;
+    let v93 = qdd[0] * v92;
+    let v96 = qd[1] * v95;
+    let v97 = v93 + v96;
+    let v98 = qdd[1] * v60;
+    let v99 = v97 + v98;
+    let v100 = v36 + v99;
+    let v347 = v100 * s[0];
+    let v101 = qdd[0] * v60;
+    let v102 = qd[1] * v72;
+    let v103 = v101 + v102;
+    let v105 = v103 - v104;
+    let v106 = v36 + v105;
+    let v348 = v106 * s[1];
+    let v349 = v347 + v348;
+    let v111 = qdd[1] * v73;
+    let v108 = qdd[0] * v107;
+    let v109 = qd[1] * v91;
+    let v110 = v108 + v109;
+    let v112 = v111 - v110;
+    let v113 = v112 - v35;
+    let v350 = v113 * s[0];
+    let v114 = qdd[0] * v73;
+    let v115 = qd[1] * v34;
+    let v116 = v114 - v115;
+    let v117 = v37 + v116;
+    let v118 = v117 - v35;
+    let v351 = v118 * s[1];
+    let v352 = v350 + v351;
+    let v119 = qdd[0] + qdd[1];
+    let v353 = v119 * s[0];
+    let v354 = v119 * s[1];
+    let v355 = v353 + v354;
+    let v132 = qdd[0] * v131;
+    let v163 = qd[1] * v162;
+    let v164 = v132 + v163;
+    let v173 = qdd[1] * v172;
+    let v174 = v164 + v173;
+    let v176 = v174 + v175;
+    let v356 = v176 * s[0];
+    let v177 = qdd[0] * v172;
+    let v184 = qd[1] * v183;
+    let v185 = v177 + v184;
+    let v192 = qdd[1] * v191;
+    let v193 = v185 + v192;
+    let v201 = v193 - v199;
+    let v202 = v200 + v201;
+    let v357 = v202 * s[1];
+    let v358 = v356 + v357;
+    let v204 = qdd[0] * v203;
+    let v207 = qd[1] * v206;
+    let v208 = v204 + v207;
+    let v210 = qdd[1] * v209;
+    let v211 = v208 + v210;
+    let v212 = v36 + v211;
+    let v359 = v212 * s[0];
+    let v213 = qdd[0] * v209;
+    let v214 = qd[1] * v151;
+    let v215 = v213 + v214;
+    let v217 = qdd[1] * v216;
+    let v218 = v215 + v217;
+    let v220 = v218 - v219;
+    let v221 = v36 + v220;
+    let v360 = v221 * s[1];
+    let v361 = v359 + v360;
+    let v233 = v136 - v134;
+    let v234 = qd[1] * v233;
+    let v232 = qdd[0] * v228;
+    let v235 = v234 - v232;
+    let v237 = qdd[1] * v236;
+    let v238 = v235 - v237;
+    let v240 = v238 + v239;
+    let v241 = v240 - v35;
+    let v363 = v241 * s[1];
+    let v223 = qdd[0] * v222;
+    let v226 = qd[1] * v225;
+    let v227 = v223 + v226;
+    let v229 = qdd[1] * v228;
+    let v230 = v227 + v229;
+    let v231 = v35 + v230;
+    let v362 = v231 * s[0];
+    let v364 = v363 - v362;
+    tau[0] = v303;
+    tau[1] = v337;
+    out[0] = v339;
+    out[1] = v342;
+    out[2] = v343;
+    out[3] = v346;
+    out[4] = v349;
+    out[5] = v352;
+    out[6] = v355;
+    out[7] = v358;
+    out[8] = v361;
+    out[9] = v364;
+    out[10] = v355;
 }
 /** The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).
 
  Operation count: 47 adds, 42 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn mass_matrix(
     q: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     h: &mut [[f64; DOF]; DOF],
 ) {
-    let v33 = q[0] + q[1];
-    let (v34, v35) = libm::sincos(v33);
-    let (v20, v21) = libm::sincos(q[0]);
-    let v37 = 0.5 * v21;
-    let v100 = v34 * v37;
-    let v38 = 0.5 * v20;
-    let v101 = v35 * v38;
-    let v102 = v100 - v101;
-    let v122 = v102 * v102;
-    let v123 = v122 + v122;
-    let v105 = v34 * v38;
-    let v106 = v35 * v37;
-    let v107 = v105 + v106;
-    let v124 = v107 * v107;
-    let v125 = v124 + v124;
-    let v126 = v123 + v125;
-    let v127 = 0.5 * v126;
-    let v468 = theta[3] * v127;
-    let v469 = theta[2] + v468;
-    let v155 = v107 + v107;
-    let v470 = theta[4] * v155;
-    let v471 = v469 + v470;
-    let v173 = v102 + v102;
-    let v472 = theta[5] * v173;
-    let v473 = v471 - v472;
-    let v474 = theta[6] + v473;
-    let v68 = v35 * 0.4;
-    let v70 = v37 + v68;
-    let v196 = v34 * v70;
-    let v69 = v34 * 0.4;
-    let v71 = v38 + v69;
-    let v197 = v35 * v71;
-    let v198 = v196 - v197;
-    let v220 = v198 * v198;
-    let v221 = v220 + v220;
-    let v201 = v34 * v71;
-    let v202 = v35 * v70;
-    let v203 = v201 + v202;
-    let v222 = v203 * v203;
-    let v223 = v222 + v222;
-    let v224 = v221 + v223;
-    let v225 = 0.5 * v224;
-    let v475 = theta[7] * v225;
-    let v476 = v474 + v475;
-    let v317 = v203 + v203;
-    let v477 = theta[8] * v317;
-    let v478 = v476 + v477;
-    let v341 = v198 + v198;
-    let v479 = theta[9] * v341;
-    let v480 = v478 - v479;
-    let v481 = theta[10] + v480;
-    let v496 = theta[4] * v107;
-    let v497 = theta[5] * v102;
-    let v498 = v496 - v497;
-    let v499 = theta[6] + v498;
-    let v250 = v34 * v68;
-    let v252 = v35 * v69;
-    let v265 = v250 - v252;
-    let v266 = v198 * v265;
-    let v267 = v266 + v266;
-    let v233 = v34 * v69;
-    let v236 = v35 * v68;
-    let v268 = v233 + v236;
-    let v269 = v203 * v268;
-    let v270 = v269 + v269;
-    let v271 = v267 + v270;
-    let v272 = 0.5 * v271;
-    let v500 = theta[7] * v272;
-    let v501 = v499 + v500;
-    let v323 = v203 + v268;
-    let v502 = theta[8] * v323;
-    let v503 = v501 + v502;
-    let v352 = v198 + v265;
-    let v504 = theta[9] * v352;
-    let v505 = v503 - v504;
-    let v506 = theta[10] + v505;
-    let v297 = v265 * v265;
-    let v298 = v297 + v297;
-    let v299 = v268 * v268;
-    let v300 = v299 + v299;
-    let v301 = v298 + v300;
-    let v302 = 0.5 * v301;
-    let v533 = theta[7] * v302;
-    let v534 = theta[6] + v533;
-    let v332 = v268 + v268;
-    let v535 = theta[8] * v332;
-    let v536 = v534 + v535;
-    let v368 = v265 + v265;
-    let v537 = theta[9] * v368;
-    let v538 = v536 - v537;
-    let v539 = theta[10] + v538;
-    h[0][0] = v481;
-    h[0][1] = v506;
-    h[1][0] = v506;
-    h[1][1] = v539;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    mass_matrix_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, theta, h)
+}
+/** `mass_matrix` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 47 adds, 42 muls, 0 negs, 2 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn mass_matrix_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    h: &mut [[f64; DOF]; DOF],
+) {
+    let v14 = q[0] + q[1];
+    let (v15, v16) = libm::sincos(v14);
+    let v17 = 0.5 * cos[0];
+    let v24 = v15 * v17;
+    let v18 = 0.5 * sin[0];
+    let v25 = v16 * v18;
+    let v26 = v24 - v25;
+    let v30 = v26 * v26;
+    let v31 = v30 + v30;
+    let v27 = v15 * v18;
+    let v28 = v16 * v17;
+    let v29 = v27 + v28;
+    let v32 = v29 * v29;
+    let v33 = v32 + v32;
+    let v34 = v31 + v33;
+    let v35 = 0.5 * v34;
+    let v74 = theta[3] * v35;
+    let v75 = theta[2] + v74;
+    let v36 = v29 + v29;
+    let v76 = theta[4] * v36;
+    let v77 = v75 + v76;
+    let v37 = v26 + v26;
+    let v78 = theta[5] * v37;
+    let v79 = v77 - v78;
+    let v80 = theta[6] + v79;
+    let v20 = v16 * 0.4;
+    let v22 = v17 + v20;
+    let v38 = v15 * v22;
+    let v21 = v15 * 0.4;
+    let v23 = v18 + v21;
+    let v39 = v16 * v23;
+    let v40 = v38 - v39;
+    let v44 = v40 * v40;
+    let v45 = v44 + v44;
+    let v41 = v15 * v23;
+    let v42 = v16 * v22;
+    let v43 = v41 + v42;
+    let v46 = v43 * v43;
+    let v47 = v46 + v46;
+    let v48 = v45 + v47;
+    let v49 = 0.5 * v48;
+    let v81 = theta[7] * v49;
+    let v82 = v80 + v81;
+    let v68 = v43 + v43;
+    let v83 = theta[8] * v68;
+    let v84 = v82 + v83;
+    let v71 = v40 + v40;
+    let v85 = theta[9] * v71;
+    let v86 = v84 - v85;
+    let v87 = theta[10] + v86;
+    let v88 = theta[4] * v29;
+    let v89 = theta[5] * v26;
+    let v90 = v88 - v89;
+    let v91 = theta[6] + v90;
+    let v52 = v15 * v20;
+    let v53 = v16 * v21;
+    let v54 = v52 - v53;
+    let v55 = v40 * v54;
+    let v56 = v55 + v55;
+    let v50 = v15 * v21;
+    let v51 = v16 * v20;
+    let v57 = v50 + v51;
+    let v58 = v43 * v57;
+    let v59 = v58 + v58;
+    let v60 = v56 + v59;
+    let v61 = 0.5 * v60;
+    let v92 = theta[7] * v61;
+    let v93 = v91 + v92;
+    let v69 = v43 + v57;
+    let v94 = theta[8] * v69;
+    let v95 = v93 + v94;
+    let v72 = v40 + v54;
+    let v96 = theta[9] * v72;
+    let v97 = v95 - v96;
+    let v98 = theta[10] + v97;
+    let v62 = v54 * v54;
+    let v63 = v62 + v62;
+    let v64 = v57 * v57;
+    let v65 = v64 + v64;
+    let v66 = v63 + v65;
+    let v67 = 0.5 * v66;
+    let v99 = theta[7] * v67;
+    let v100 = theta[6] + v99;
+    let v70 = v57 + v57;
+    let v101 = theta[8] * v70;
+    let v102 = v100 + v101;
+    let v73 = v54 + v54;
+    let v103 = theta[9] * v73;
+    let v104 = v102 - v103;
+    let v105 = theta[10] + v104;
+    h[0][0] = v87;
+    h[0][1] = v98;
+    h[1][0] = v98;
+    h[1][1] = v105;
 }
 /** The Christoffel Coriolis matrix `C_ij = Σ_k Γ_kij q̇_k`: `C q̇` are the
  velocity terms and `Ḣ − 2C` is skew-symmetric.
 
  Operation count: 45 adds, 43 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn coriolis_matrix(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     c: &mut [[f64; DOF]; DOF],
 ) {
-    let v33 = q[0] + q[1];
-    let (v34, v35) = libm::sincos(v33);
-    let (v20, v21) = libm::sincos(q[0]);
-    let v37 = 0.5 * v21;
-    let v100 = v34 * v37;
-    let v38 = 0.5 * v20;
-    let v101 = v35 * v38;
-    let v102 = v100 - v101;
-    let v105 = v34 * v38;
-    let v106 = v35 * v37;
-    let v107 = v105 + v106;
-    let v555 = v102 * v107;
-    let v556 = v555 + v555;
-    let v557 = v556 + v556;
-    let v134 = v101 - v100;
-    let v558 = v107 * v134;
-    let v559 = v558 + v558;
-    let v560 = v559 + v559;
-    let v561 = v557 + v560;
-    let v562 = 0.5 * v561;
-    let v563 = theta[3] * v562;
-    let v564 = v134 + v134;
-    let v565 = theta[4] * v564;
-    let v566 = v563 + v565;
-    let v155 = v107 + v107;
-    let v567 = theta[5] * v155;
-    let v568 = v566 - v567;
-    let v68 = v35 * 0.4;
-    let v70 = v37 + v68;
-    let v196 = v34 * v70;
-    let v69 = v34 * 0.4;
-    let v71 = v38 + v69;
-    let v197 = v35 * v71;
-    let v198 = v196 - v197;
-    let v202 = v35 * v70;
-    let v233 = v34 * v69;
-    let v235 = v202 - v233;
-    let v236 = v35 * v68;
-    let v201 = v34 * v71;
-    let v237 = v236 - v201;
-    let v238 = v235 - v237;
-    let v569 = v198 * v238;
-    let v570 = v569 + v569;
-    let v571 = v570 + v570;
-    let v203 = v201 + v202;
-    let v250 = v34 * v68;
-    let v251 = v197 + v250;
-    let v252 = v35 * v69;
-    let v254 = v196 + v252;
-    let v256 = v251 - v254;
-    let v572 = v203 * v256;
-    let v573 = v572 + v572;
-    let v574 = v573 + v573;
-    let v575 = v571 + v574;
-    let v576 = 0.5 * v575;
-    let v577 = theta[7] * v576;
-    let v578 = v568 + v577;
-    let v579 = v256 + v256;
-    let v580 = theta[8] * v579;
-    let v581 = v578 + v580;
-    let v582 = v238 + v238;
-    let v583 = theta[9] * v582;
-    let v584 = v581 - v583;
-    let v585 = 0.5 * v584;
-    let v586 = qd[1] * v585;
-    let v587 = qd[0] * v585;
-    let v588 = theta[4] * v134;
-    let v589 = theta[5] * v107;
-    let v590 = v588 - v589;
-    let v265 = v250 - v252;
-    let v591 = v238 * v265;
-    let v592 = v591 + v591;
-    let v268 = v233 + v236;
-    let v593 = v256 * v268;
-    let v594 = v593 + v593;
-    let v595 = v592 + v594;
-    let v596 = 0.5 * v595;
-    let v597 = theta[7] * v596;
-    let v598 = v590 + v597;
-    let v599 = theta[8] * v256;
-    let v600 = v598 + v599;
-    let v601 = theta[9] * v238;
-    let v602 = v600 - v601;
-    let v603 = v602 + v602;
-    let v604 = 0.5 * v603;
-    let v605 = qd[1] * v604;
-    let v606 = v587 + v605;
-    let v607 = v583 - v581;
-    let v608 = 0.5 * v607;
-    let v609 = qd[0] * v608;
-    c[0][0] = v586;
-    c[0][1] = v606;
-    c[1][0] = v609;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    coriolis_matrix_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, theta, c)
+}
+/** `coriolis_matrix` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 45 adds, 43 muls, 0 negs, 2 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn coriolis_matrix_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    c: &mut [[f64; DOF]; DOF],
+) {
+    let v14 = q[0] + q[1];
+    let (v15, v16) = libm::sincos(v14);
+    let v17 = 0.5 * cos[0];
+    let v24 = v15 * v17;
+    let v18 = 0.5 * sin[0];
+    let v25 = v16 * v18;
+    let v26 = v24 - v25;
+    let v27 = v15 * v18;
+    let v28 = v16 * v17;
+    let v29 = v27 + v28;
+    let v50 = v26 * v29;
+    let v51 = v50 + v50;
+    let v52 = v51 + v51;
+    let v30 = v25 - v24;
+    let v53 = v29 * v30;
+    let v54 = v53 + v53;
+    let v55 = v54 + v54;
+    let v56 = v52 + v55;
+    let v57 = 0.5 * v56;
+    let v58 = theta[3] * v57;
+    let v59 = v30 + v30;
+    let v60 = theta[4] * v59;
+    let v61 = v58 + v60;
+    let v31 = v29 + v29;
+    let v62 = theta[5] * v31;
+    let v63 = v61 - v62;
+    let v20 = v16 * 0.4;
+    let v22 = v17 + v20;
+    let v32 = v15 * v22;
+    let v21 = v15 * 0.4;
+    let v23 = v18 + v21;
+    let v33 = v16 * v23;
+    let v34 = v32 - v33;
+    let v36 = v16 * v22;
+    let v38 = v15 * v21;
+    let v39 = v36 - v38;
+    let v40 = v16 * v20;
+    let v35 = v15 * v23;
+    let v41 = v40 - v35;
+    let v42 = v39 - v41;
+    let v64 = v34 * v42;
+    let v65 = v64 + v64;
+    let v66 = v65 + v65;
+    let v37 = v35 + v36;
+    let v43 = v15 * v20;
+    let v44 = v33 + v43;
+    let v45 = v16 * v21;
+    let v46 = v32 + v45;
+    let v47 = v44 - v46;
+    let v67 = v37 * v47;
+    let v68 = v67 + v67;
+    let v69 = v68 + v68;
+    let v70 = v66 + v69;
+    let v71 = 0.5 * v70;
+    let v72 = theta[7] * v71;
+    let v73 = v63 + v72;
+    let v74 = v47 + v47;
+    let v75 = theta[8] * v74;
+    let v76 = v73 + v75;
+    let v77 = v42 + v42;
+    let v78 = theta[9] * v77;
+    let v79 = v76 - v78;
+    let v80 = 0.5 * v79;
+    let v81 = qd[1] * v80;
+    let v82 = qd[0] * v80;
+    let v83 = theta[4] * v30;
+    let v84 = theta[5] * v29;
+    let v85 = v83 - v84;
+    let v48 = v43 - v45;
+    let v86 = v42 * v48;
+    let v87 = v86 + v86;
+    let v49 = v38 + v40;
+    let v88 = v47 * v49;
+    let v89 = v88 + v88;
+    let v90 = v87 + v89;
+    let v91 = 0.5 * v90;
+    let v92 = theta[7] * v91;
+    let v93 = v85 + v92;
+    let v94 = theta[8] * v47;
+    let v95 = v93 + v94;
+    let v96 = theta[9] * v42;
+    let v97 = v95 - v96;
+    let v98 = v97 + v97;
+    let v99 = 0.5 * v98;
+    let v100 = qd[1] * v99;
+    let v101 = v82 + v100;
+    let v102 = v78 - v76;
+    let v103 = 0.5 * v102;
+    let v104 = qd[0] * v103;
+    c[0][0] = v81;
+    c[0][1] = v101;
+    c[1][0] = v104;
     c[1][1] = 0.0;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
  Operation count: 2 adds, 6 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v25 = v7 * 0.5;
-    let (v10, v11) = libm::sincos(q[1]);
-    let v14 = v8 * v11;
-    let v16 = v7 * v10;
-    let v18 = v14 - v16;
-    let v15 = v7 * v11;
-    let v19 = v8 * v10;
-    let v20 = v15 + v19;
-    let v23 = -v20;
-    p[0] = v24;
-    p[1] = v25;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    tool_pose_with_trig(&[sin0, sin1], &[cos0, cos1], q, p, r)
+}
+/** `tool_pose` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 6 muls, 1 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_pose_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    p: &mut [f64; 3],
+    r: &mut [[f64; 3]; 3],
+) {
+    let v16 = cos[0] * 0.5;
+    let v17 = sin[0] * 0.5;
+    let v9 = cos[0] * cos[1];
+    let v11 = sin[0] * sin[1];
+    let v12 = v9 - v11;
+    let v10 = sin[0] * cos[1];
+    let v13 = cos[0] * sin[1];
+    let v14 = v10 + v13;
+    let v15 = -v14;
+    p[0] = v16;
+    p[1] = v17;
     p[2] = 0.0;
-    r[0][0] = v18;
-    r[0][1] = v23;
+    r[0][0] = v12;
+    r[0][1] = v15;
     r[0][2] = 0.0;
-    r[1][0] = v20;
-    r[1][1] = v18;
+    r[1][0] = v14;
+    r[1][1] = v12;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
@@ -2103,15 +2315,29 @@ pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
 
  Operation count: 0 adds, 2 muls, 1 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v25 = v7 * 0.5;
-    let v30 = -v25;
-    let v24 = v8 * 0.5;
-    j[0][0] = v30;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_jacobian_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, j)
+}
+/** `tool_jacobian` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 2 muls, 1 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    j: &mut [[f64; DOF]; 6],
+) {
+    let v7 = sin[0] * 0.5;
+    let v8 = -v7;
+    let v6 = cos[0] * 0.5;
+    j[0][0] = v8;
     j[0][1] = 0.0;
-    j[1][0] = v24;
+    j[1][0] = v6;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -2126,19 +2352,34 @@ pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
 
  Operation count: 0 adds, 6 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v28 = qd[0] * v24;
-    let v32 = qd[0] * v28;
-    let v33 = -v32;
-    let v25 = v7 * 0.5;
-    let v26 = qd[0] * v25;
-    let v34 = qd[0] * v26;
-    let v35 = -v34;
-    a[0] = v33;
-    a[1] = v35;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_bias_acceleration_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, a)
+}
+/** `tool_bias_acceleration` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 6 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_bias_acceleration_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    a: &mut [f64; 6],
+) {
+    let v6 = cos[0] * 0.5;
+    let v9 = qd[0] * v6;
+    let v10 = qd[0] * v9;
+    let v11 = -v10;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v12 = qd[0] * v8;
+    let v13 = -v12;
+    a[0] = v11;
+    a[1] = v13;
     a[2] = 0.0;
     a[3] = 0.0;
     a[4] = 0.0;
@@ -2148,22 +2389,37 @@ pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6])
  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
 
  Operation count: 0 adds, 4 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian_derivative(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v28 = qd[0] * v24;
-    let v31 = -v28;
-    let v25 = v7 * 0.5;
-    let v26 = qd[0] * v25;
-    let v27 = -v26;
-    jd[0][0] = v31;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_jacobian_derivative_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, jd)
+}
+/** `tool_jacobian_derivative` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 4 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_derivative_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    jd: &mut [[f64; DOF]; 6],
+) {
+    let v6 = cos[0] * 0.5;
+    let v10 = qd[0] * v6;
+    let v11 = -v10;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v9 = -v8;
+    jd[0][0] = v11;
     jd[0][1] = 0.0;
-    jd[1][0] = v27;
+    jd[1][0] = v9;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -2178,20 +2434,35 @@ pub fn tool_jacobian_derivative(
  the joint torques that balance it.
 
  Operation count: 2 adds, 4 muls, 0 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian_transpose_times(
     q: &[f64; DOF],
     w: &[f64; 6],
     tau: &mut [f64; DOF],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v44 = v24 * w[1];
-    let v25 = v7 * 0.5;
-    let v42 = v25 * w[0];
-    let v45 = v44 - v42;
-    let v46 = w[5] + v45;
-    tau[0] = v46;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_jacobian_transpose_times_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, w, tau)
+}
+/** `tool_jacobian_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 4 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    w: &[f64; 6],
+    tau: &mut [f64; DOF],
+) {
+    let v4 = cos[0] * 0.5;
+    let v10 = v4 * w[1];
+    let v5 = sin[0] * 0.5;
+    let v9 = v5 * w[0];
+    let v11 = v10 - v9;
+    let v12 = w[5] + v11;
+    tau[0] = v12;
     tau[1] = w[5];
 }
 /** `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the
@@ -2199,7 +2470,7 @@ pub fn tool_jacobian_transpose_times(
  and `J̇ q̇_ref` are then products with `jd`).
 
  Operation count: 2 adds, 8 muls, 4 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_kinematics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -2208,37 +2479,55 @@ pub fn tool_kinematics(
     j: &mut [[f64; DOF]; 6],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v25 = v7 * 0.5;
-    let (v10, v11) = libm::sincos(q[1]);
-    let v14 = v8 * v11;
-    let v16 = v7 * v10;
-    let v18 = v14 - v16;
-    let v15 = v7 * v11;
-    let v19 = v8 * v10;
-    let v20 = v15 + v19;
-    let v23 = -v20;
-    let v30 = -v25;
-    let v28 = qd[0] * v24;
-    let v31 = -v28;
-    let v26 = qd[0] * v25;
-    let v27 = -v26;
-    p[0] = v24;
-    p[1] = v25;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    tool_kinematics_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, p, r, j, jd)
+}
+/** `tool_kinematics` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 8 muls, 4 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_kinematics_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    p: &mut [f64; 3],
+    r: &mut [[f64; 3]; 3],
+    j: &mut [[f64; DOF]; 6],
+    jd: &mut [[f64; DOF]; 6],
+) {
+    let v17 = cos[0] * 0.5;
+    let v18 = sin[0] * 0.5;
+    let v10 = cos[0] * cos[1];
+    let v12 = sin[0] * sin[1];
+    let v13 = v10 - v12;
+    let v11 = sin[0] * cos[1];
+    let v14 = cos[0] * sin[1];
+    let v15 = v11 + v14;
+    let v16 = -v15;
+    let v22 = -v18;
+    let v21 = qd[0] * v17;
+    let v23 = -v21;
+    let v19 = qd[0] * v18;
+    let v20 = -v19;
+    p[0] = v17;
+    p[1] = v18;
     p[2] = 0.0;
-    r[0][0] = v18;
-    r[0][1] = v23;
+    r[0][0] = v13;
+    r[0][1] = v16;
     r[0][2] = 0.0;
-    r[1][0] = v20;
-    r[1][1] = v18;
+    r[1][0] = v15;
+    r[1][1] = v13;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
-    j[0][0] = v30;
+    j[0][0] = v22;
     j[0][1] = 0.0;
-    j[1][0] = v24;
+    j[1][0] = v17;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -2248,9 +2537,9 @@ pub fn tool_kinematics(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
-    jd[0][0] = v31;
+    jd[0][0] = v23;
     jd[0][1] = 0.0;
-    jd[1][0] = v27;
+    jd[1][0] = v20;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -2260,4 +2549,11 @@ pub fn tool_kinematics(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+}
+/// `sin[i] = sin q[i]` and `cos[i] = cos q[i]` of every coordinate, for the
+/// `_with_trig` functions: a control step that calls several generated functions at
+/// one `q` evaluates the joint trigonometry once.
+pub fn joint_trig(q: &[f64; DOF], sin: &mut [f64; DOF], cos: &mut [f64; DOF]) {
+    (sin[0], cos[0]) = libm::sincos(q[0]);
+    (sin[1], cos[1]) = libm::sincos(q[1]);
 }

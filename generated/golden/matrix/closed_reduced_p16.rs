@@ -289,197 +289,213 @@ pub const TOOL_FRAME: &str = "tool";
  [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included).
 
  Operation count: 82 adds, 83 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
-    let v27 = q[0] + q[1];
-    let (v28, v29) = libm::sincos(v27);
-    let (v14, v15) = libm::sincos(q[0]);
-    let v31 = 0.5 * v15;
-    let v94 = v28 * v31;
-    let v32 = 0.5 * v14;
-    let v95 = v29 * v32;
-    let v96 = v94 - v95;
-    let v116 = v96 * v96;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    regressor_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, qdd, y)
+}
+/** `regressor` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 82 adds, 83 muls, 1 negs, 2 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [[f64; NUM_PARAMS]; DOF],
+) {
+    let v8 = q[0] + q[1];
+    let (v9, v10) = libm::sincos(v8);
+    let v11 = 0.5 * cos[0];
+    let v40 = v9 * v11;
+    let v12 = 0.5 * sin[0];
+    let v41 = v10 * v12;
+    let v42 = v40 - v41;
+    let v46 = v42 * v42;
+    let v47 = v46 + v46;
+    let v43 = v9 * v12;
+    let v44 = v10 * v11;
+    let v45 = v43 + v44;
+    let v48 = v45 * v45;
+    let v49 = v48 + v48;
+    let v50 = v47 + v49;
+    let v51 = 0.5 * v50;
+    let v52 = qdd[0] * v51;
+    let v14 = qd[0] * v12;
+    let v17 = v9 * v14;
+    let v15 = qd[0] * v11;
+    let v20 = v10 * v15;
+    let v21 = v17 + v20;
+    let v53 = v21 * v42;
+    let v18 = v9 * v15;
+    let v16 = v10 * v14;
+    let v19 = v18 - v16;
+    let v54 = v19 * v45;
+    let v55 = v53 + v54;
+    let v56 = v55 + v55;
+    let v57 = v16 - v18;
+    let v59 = v45 * v57;
+    let v58 = v41 - v40;
+    let v60 = v21 * v58;
+    let v61 = v59 + v60;
+    let v62 = v61 + v61;
+    let v63 = v56 + v62;
+    let v64 = 0.5 * v63;
+    let v65 = qd[1] * v64;
+    let v66 = v52 + v65;
+    let v67 = 9.81 * v11;
+    let v68 = v66 + v67;
+    let v24 = v10 * 0.4;
+    let v26 = v11 + v24;
+    let v77 = v9 * v26;
+    let v25 = v9 * 0.4;
+    let v27 = v12 + v25;
+    let v78 = v10 * v27;
+    let v79 = v77 - v78;
+    let v83 = v79 * v79;
+    let v84 = v83 + v83;
+    let v80 = v9 * v27;
+    let v81 = v10 * v26;
+    let v82 = v80 + v81;
+    let v85 = v82 * v82;
+    let v86 = v85 + v85;
+    let v87 = v84 + v86;
+    let v88 = 0.5 * v87;
+    let v89 = qdd[0] * v88;
+    let v13 = qd[0] + qd[1];
+    let v29 = v13 * v24;
+    let v31 = v15 + v29;
+    let v36 = v10 * v31;
+    let v28 = v13 * v25;
+    let v90 = v9 * v28;
+    let v91 = v36 - v90;
+    let v92 = v10 * v29;
+    let v30 = v14 + v28;
+    let v33 = v9 * v30;
+    let v93 = v92 - v33;
+    let v94 = v91 - v93;
+    let v100 = v79 * v94;
+    let v34 = v9 * v31;
+    let v32 = v10 * v30;
+    let v35 = v34 - v32;
+    let v95 = v9 * v25;
+    let v96 = v81 - v95;
+    let v97 = v10 * v24;
+    let v98 = v97 - v80;
+    let v99 = v96 - v98;
+    let v101 = v35 * v99;
+    let v102 = v100 + v101;
+    let v103 = v102 + v102;
+    let v104 = v9 * v29;
+    let v105 = v32 + v104;
+    let v106 = v10 * v28;
+    let v107 = v34 + v106;
+    let v108 = v105 - v107;
+    let v114 = v82 * v108;
+    let v37 = v33 + v36;
+    let v109 = v9 * v24;
+    let v110 = v78 + v109;
+    let v111 = v10 * v25;
+    let v112 = v77 + v111;
+    let v113 = v110 - v112;
+    let v115 = v37 * v113;
+    let v116 = v114 + v115;
     let v117 = v116 + v116;
-    let v99 = v28 * v32;
-    let v100 = v29 * v31;
-    let v101 = v99 + v100;
-    let v118 = v101 * v101;
-    let v119 = v118 + v118;
-    let v120 = v117 + v119;
-    let v121 = 0.5 * v120;
-    let v122 = qdd[0] * v121;
-    let v35 = qd[0] * v32;
-    let v40 = v28 * v35;
-    let v37 = qd[0] * v31;
-    let v44 = v29 * v37;
-    let v45 = v40 + v44;
-    let v123 = v45 * v96;
-    let v42 = v28 * v37;
-    let v38 = v29 * v35;
-    let v43 = v42 - v38;
-    let v124 = v43 * v101;
-    let v125 = v123 + v124;
-    let v126 = v125 + v125;
-    let v127 = v38 - v42;
-    let v129 = v101 * v127;
-    let v128 = v95 - v94;
-    let v130 = v45 * v128;
-    let v131 = v129 + v130;
-    let v132 = v131 + v131;
-    let v133 = v126 + v132;
-    let v134 = 0.5 * v133;
-    let v135 = qd[1] * v134;
-    let v136 = v122 + v135;
-    let v137 = 9.81 * v31;
-    let v139 = v136 + v137;
-    let v62 = v29 * 0.4;
-    let v64 = v31 + v62;
-    let v190 = v28 * v64;
-    let v63 = v28 * 0.4;
-    let v65 = v32 + v63;
-    let v191 = v29 * v65;
-    let v192 = v190 - v191;
-    let v214 = v192 * v192;
-    let v215 = v214 + v214;
-    let v195 = v28 * v65;
-    let v196 = v29 * v64;
-    let v197 = v195 + v196;
-    let v216 = v197 * v197;
-    let v217 = v216 + v216;
-    let v218 = v215 + v217;
-    let v219 = 0.5 * v218;
-    let v220 = qdd[0] * v219;
-    let v33 = qd[0] + qd[1];
-    let v68 = v33 * v62;
-    let v71 = v37 + v68;
-    let v78 = v29 * v71;
-    let v66 = v33 * v63;
-    let v221 = v28 * v66;
-    let v223 = v78 - v221;
-    let v224 = v29 * v68;
-    let v69 = v35 + v66;
-    let v74 = v28 * v69;
-    let v225 = v224 - v74;
-    let v226 = v223 - v225;
-    let v233 = v192 * v226;
-    let v76 = v28 * v71;
-    let v72 = v29 * v69;
-    let v77 = v76 - v72;
-    let v227 = v28 * v63;
-    let v229 = v196 - v227;
-    let v230 = v29 * v62;
-    let v231 = v230 - v195;
-    let v232 = v229 - v231;
-    let v234 = v77 * v232;
-    let v235 = v233 + v234;
-    let v236 = v235 + v235;
-    let v237 = v28 * v68;
-    let v238 = v72 + v237;
-    let v239 = v29 * v66;
-    let v241 = v76 + v239;
-    let v243 = v238 - v241;
-    let v251 = v197 * v243;
-    let v79 = v74 + v78;
-    let v244 = v28 * v62;
-    let v245 = v191 + v244;
-    let v246 = v29 * v63;
-    let v248 = v190 + v246;
-    let v250 = v245 - v248;
-    let v252 = v79 * v250;
-    let v253 = v251 + v252;
-    let v254 = v253 + v253;
-    let v255 = v236 + v254;
-    let v256 = 0.5 * v255;
-    let v257 = qd[1] * v256;
-    let v258 = v220 + v257;
-    let v259 = v244 - v246;
-    let v260 = v192 * v259;
-    let v261 = v260 + v260;
-    let v262 = v227 + v230;
-    let v263 = v197 * v262;
-    let v264 = v263 + v263;
-    let v265 = v261 + v264;
-    let v266 = 0.5 * v265;
-    let v267 = qdd[1] * v266;
-    let v268 = v258 + v267;
-    let v269 = 9.81 * v64;
-    let v271 = v268 + v269;
-    let v48 = 9.81 * v29;
-    let v311 = v197 + v197;
-    let v312 = qdd[0] * v311;
-    let v313 = v33 * v250;
-    let v314 = v243 + v313;
-    let v315 = qd[1] * v314;
-    let v316 = v312 + v315;
-    let v317 = v197 + v262;
-    let v318 = qdd[1] * v317;
-    let v319 = v316 + v318;
-    let v320 = v48 + v319;
-    let v189 = qdd[0] + qdd[1];
-    let v140 = v43 * v45;
-    let v141 = v140 + v140;
-    let v142 = v45 * v127;
-    let v143 = v142 + v142;
-    let v144 = v141 + v143;
-    let v145 = 0.5 * v144;
-    let v146 = -v145;
-    let v305 = 9.81 * v62;
-    let v282 = qdd[0] * v266;
-    let v283 = v226 * v259;
-    let v284 = v283 + v283;
-    let v285 = v243 * v262;
-    let v286 = v285 + v285;
-    let v287 = v284 + v286;
-    let v288 = 0.5 * v287;
-    let v289 = qd[1] * v288;
-    let v290 = v282 + v289;
-    let v291 = v259 * v259;
-    let v292 = v291 + v291;
-    let v293 = v262 * v262;
-    let v294 = v293 + v293;
-    let v295 = v292 + v294;
-    let v296 = 0.5 * v295;
-    let v297 = qdd[1] * v296;
-    let v298 = v290 + v297;
-    let v299 = v77 * v226;
-    let v300 = v299 + v299;
-    let v301 = v79 * v243;
-    let v302 = v301 + v301;
-    let v303 = v300 + v302;
-    let v304 = 0.5 * v303;
-    let v307 = v298 - v304;
-    let v308 = v305 + v307;
-    let v323 = qdd[0] * v317;
-    let v324 = qd[1] * v243;
-    let v325 = v323 + v324;
-    let v326 = v262 + v262;
-    let v327 = qdd[1] * v326;
-    let v328 = v325 + v327;
-    let v329 = v33 * v243;
-    let v330 = v328 - v329;
-    let v331 = v48 + v330;
-    y[0][0] = v139;
-    y[0][1] = v271;
-    y[0][2] = v320;
-    y[0][3] = v189;
-    y[0][4] = v189;
-    y[1][0] = v146;
-    y[1][1] = v308;
-    y[1][2] = v331;
-    y[1][3] = v189;
-    y[1][4] = v189;
+    let v118 = v103 + v117;
+    let v119 = 0.5 * v118;
+    let v120 = qd[1] * v119;
+    let v121 = v89 + v120;
+    let v122 = v109 - v111;
+    let v123 = v79 * v122;
+    let v124 = v123 + v123;
+    let v125 = v95 + v97;
+    let v126 = v82 * v125;
+    let v127 = v126 + v126;
+    let v128 = v124 + v127;
+    let v129 = 0.5 * v128;
+    let v130 = qdd[1] * v129;
+    let v131 = v121 + v130;
+    let v132 = 9.81 * v26;
+    let v133 = v131 + v132;
+    let v22 = 9.81 * v10;
+    let v160 = v82 + v82;
+    let v161 = qdd[0] * v160;
+    let v162 = v13 * v113;
+    let v163 = v108 + v162;
+    let v164 = qd[1] * v163;
+    let v165 = v161 + v164;
+    let v166 = v82 + v125;
+    let v167 = qdd[1] * v166;
+    let v168 = v165 + v167;
+    let v169 = v22 + v168;
+    let v76 = qdd[0] + qdd[1];
+    let v69 = v19 * v21;
+    let v70 = v69 + v69;
+    let v71 = v21 * v57;
+    let v72 = v71 + v71;
+    let v73 = v70 + v72;
+    let v74 = 0.5 * v73;
+    let v75 = -v74;
+    let v157 = 9.81 * v24;
+    let v134 = qdd[0] * v129;
+    let v135 = v94 * v122;
+    let v136 = v135 + v135;
+    let v137 = v108 * v125;
+    let v138 = v137 + v137;
+    let v139 = v136 + v138;
+    let v140 = 0.5 * v139;
+    let v141 = qd[1] * v140;
+    let v142 = v134 + v141;
+    let v143 = v122 * v122;
+    let v144 = v143 + v143;
+    let v145 = v125 * v125;
+    let v146 = v145 + v145;
+    let v147 = v144 + v146;
+    let v148 = 0.5 * v147;
+    let v149 = qdd[1] * v148;
+    let v150 = v142 + v149;
+    let v151 = v35 * v94;
+    let v152 = v151 + v151;
+    let v153 = v37 * v108;
+    let v154 = v153 + v153;
+    let v155 = v152 + v154;
+    let v156 = 0.5 * v155;
+    let v158 = v150 - v156;
+    let v159 = v157 + v158;
+    let v170 = qdd[0] * v166;
+    let v171 = qd[1] * v108;
+    let v172 = v170 + v171;
+    let v173 = v125 + v125;
+    let v174 = qdd[1] * v173;
+    let v175 = v172 + v174;
+    let v176 = v13 * v108;
+    let v177 = v175 - v176;
+    let v178 = v22 + v177;
+    y[0][0] = v68;
+    y[0][1] = v133;
+    y[0][2] = v169;
+    y[0][3] = v76;
+    y[0][4] = v76;
+    y[1][0] = v75;
+    y[1][1] = v159;
+    y[1][2] = v178;
+    y[1][3] = v76;
+    y[1][4] = v76;
 }
 /** The adaptation product `Y(q, q̇, q̈)ᵀ s` (O(n): `s` propagated outward like a
  joint velocity, no `Y` formed), written to every entry of `out`.
 
  Operation count: 86 adds, 91 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -487,197 +503,214 @@ pub fn regressor_transpose_times(
     s: &[f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let v27 = q[0] + q[1];
-    let (v28, v29) = libm::sincos(v27);
-    let (v14, v15) = libm::sincos(q[0]);
-    let v31 = 0.5 * v15;
-    let v94 = v28 * v31;
-    let v32 = 0.5 * v14;
-    let v95 = v29 * v32;
-    let v96 = v94 - v95;
-    let v116 = v96 * v96;
-    let v117 = v116 + v116;
-    let v99 = v28 * v32;
-    let v100 = v29 * v31;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    regressor_transpose_times_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, qdd, s, out)
+}
+/** `regressor_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 86 adds, 91 muls, 0 negs, 2 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    s: &[f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let v8 = q[0] + q[1];
+    let (v9, v10) = libm::sincos(v8);
+    let v11 = 0.5 * cos[0];
+    let v40 = v9 * v11;
+    let v12 = 0.5 * sin[0];
+    let v41 = v10 * v12;
+    let v42 = v40 - v41;
+    let v46 = v42 * v42;
+    let v47 = v46 + v46;
+    let v43 = v9 * v12;
+    let v44 = v10 * v11;
+    let v45 = v43 + v44;
+    let v48 = v45 * v45;
+    let v49 = v48 + v48;
+    let v50 = v47 + v49;
+    let v51 = 0.5 * v50;
+    let v52 = qdd[0] * v51;
+    let v14 = qd[0] * v12;
+    let v17 = v9 * v14;
+    let v15 = qd[0] * v11;
+    let v20 = v10 * v15;
+    let v21 = v17 + v20;
+    let v53 = v21 * v42;
+    let v18 = v9 * v15;
+    let v16 = v10 * v14;
+    let v19 = v18 - v16;
+    let v54 = v19 * v45;
+    let v55 = v53 + v54;
+    let v56 = v55 + v55;
+    let v57 = v16 - v18;
+    let v59 = v45 * v57;
+    let v58 = v41 - v40;
+    let v60 = v21 * v58;
+    let v61 = v59 + v60;
+    let v62 = v61 + v61;
+    let v63 = v56 + v62;
+    let v64 = 0.5 * v63;
+    let v65 = qd[1] * v64;
+    let v66 = v52 + v65;
+    let v67 = 9.81 * v11;
+    let v68 = v66 + v67;
+    let v179 = v68 * s[0];
+    let v69 = v19 * v21;
+    let v70 = v69 + v69;
+    let v71 = v21 * v57;
+    let v72 = v71 + v71;
+    let v73 = v70 + v72;
+    let v74 = 0.5 * v73;
+    let v181 = v74 * s[1];
+    let v182 = v179 - v181;
+    let v24 = v10 * 0.4;
+    let v26 = v11 + v24;
+    let v76 = v9 * v26;
+    let v25 = v9 * 0.4;
+    let v27 = v12 + v25;
+    let v77 = v10 * v27;
+    let v78 = v76 - v77;
+    let v82 = v78 * v78;
+    let v83 = v82 + v82;
+    let v79 = v9 * v27;
+    let v80 = v10 * v26;
+    let v81 = v79 + v80;
+    let v84 = v81 * v81;
+    let v85 = v84 + v84;
+    let v86 = v83 + v85;
+    let v87 = 0.5 * v86;
+    let v88 = qdd[0] * v87;
+    let v13 = qd[0] + qd[1];
+    let v29 = v13 * v24;
+    let v31 = v15 + v29;
+    let v36 = v10 * v31;
+    let v28 = v13 * v25;
+    let v89 = v9 * v28;
+    let v90 = v36 - v89;
+    let v91 = v10 * v29;
+    let v30 = v14 + v28;
+    let v33 = v9 * v30;
+    let v92 = v91 - v33;
+    let v93 = v90 - v92;
+    let v99 = v78 * v93;
+    let v34 = v9 * v31;
+    let v32 = v10 * v30;
+    let v35 = v34 - v32;
+    let v94 = v9 * v25;
+    let v95 = v80 - v94;
+    let v96 = v10 * v24;
+    let v97 = v96 - v79;
+    let v98 = v95 - v97;
+    let v100 = v35 * v98;
     let v101 = v99 + v100;
-    let v118 = v101 * v101;
-    let v119 = v118 + v118;
-    let v120 = v117 + v119;
-    let v121 = 0.5 * v120;
-    let v122 = qdd[0] * v121;
-    let v35 = qd[0] * v32;
-    let v40 = v28 * v35;
-    let v37 = qd[0] * v31;
-    let v44 = v29 * v37;
-    let v45 = v40 + v44;
-    let v123 = v45 * v96;
-    let v42 = v28 * v37;
-    let v38 = v29 * v35;
-    let v43 = v42 - v38;
-    let v124 = v43 * v101;
-    let v125 = v123 + v124;
+    let v102 = v101 + v101;
+    let v103 = v9 * v29;
+    let v104 = v32 + v103;
+    let v105 = v10 * v28;
+    let v106 = v34 + v105;
+    let v107 = v104 - v106;
+    let v113 = v81 * v107;
+    let v37 = v33 + v36;
+    let v108 = v9 * v24;
+    let v109 = v77 + v108;
+    let v110 = v10 * v25;
+    let v111 = v76 + v110;
+    let v112 = v109 - v111;
+    let v114 = v37 * v112;
+    let v115 = v113 + v114;
+    let v116 = v115 + v115;
+    let v117 = v102 + v116;
+    let v118 = 0.5 * v117;
+    let v119 = qd[1] * v118;
+    let v120 = v88 + v119;
+    let v121 = v108 - v110;
+    let v122 = v78 * v121;
+    let v123 = v122 + v122;
+    let v124 = v94 + v96;
+    let v125 = v81 * v124;
     let v126 = v125 + v125;
-    let v127 = v38 - v42;
-    let v129 = v101 * v127;
-    let v128 = v95 - v94;
-    let v130 = v45 * v128;
-    let v131 = v129 + v130;
-    let v132 = v131 + v131;
-    let v133 = v126 + v132;
-    let v134 = 0.5 * v133;
-    let v135 = qd[1] * v134;
-    let v136 = v122 + v135;
-    let v137 = 9.81 * v31;
-    let v139 = v136 + v137;
-    let v498 = v139 * s[0];
-    let v140 = v43 * v45;
-    let v141 = v140 + v140;
-    let v142 = v45 * v127;
+    let v127 = v123 + v126;
+    let v128 = 0.5 * v127;
+    let v129 = qdd[1] * v128;
+    let v130 = v120 + v129;
+    let v131 = 9.81 * v26;
+    let v132 = v130 + v131;
+    let v183 = v132 * s[0];
+    let v156 = 9.81 * v24;
+    let v133 = qdd[0] * v128;
+    let v134 = v93 * v121;
+    let v135 = v134 + v134;
+    let v136 = v107 * v124;
+    let v137 = v136 + v136;
+    let v138 = v135 + v137;
+    let v139 = 0.5 * v138;
+    let v140 = qd[1] * v139;
+    let v141 = v133 + v140;
+    let v142 = v121 * v121;
     let v143 = v142 + v142;
-    let v144 = v141 + v143;
-    let v145 = 0.5 * v144;
-    let v500 = v145 * s[1];
-    let v502 = v498 - v500;
-    let v62 = v29 * 0.4;
-    let v64 = v31 + v62;
-    let v190 = v28 * v64;
-    let v63 = v28 * 0.4;
-    let v65 = v32 + v63;
-    let v191 = v29 * v65;
-    let v192 = v190 - v191;
-    let v214 = v192 * v192;
-    let v215 = v214 + v214;
-    let v195 = v28 * v65;
-    let v196 = v29 * v64;
-    let v197 = v195 + v196;
-    let v216 = v197 * v197;
-    let v217 = v216 + v216;
-    let v218 = v215 + v217;
-    let v219 = 0.5 * v218;
-    let v220 = qdd[0] * v219;
-    let v33 = qd[0] + qd[1];
-    let v68 = v33 * v62;
-    let v71 = v37 + v68;
-    let v78 = v29 * v71;
-    let v66 = v33 * v63;
-    let v221 = v28 * v66;
-    let v223 = v78 - v221;
-    let v224 = v29 * v68;
-    let v69 = v35 + v66;
-    let v74 = v28 * v69;
-    let v225 = v224 - v74;
-    let v226 = v223 - v225;
-    let v233 = v192 * v226;
-    let v76 = v28 * v71;
-    let v72 = v29 * v69;
-    let v77 = v76 - v72;
-    let v227 = v28 * v63;
-    let v229 = v196 - v227;
-    let v230 = v29 * v62;
-    let v231 = v230 - v195;
-    let v232 = v229 - v231;
-    let v234 = v77 * v232;
-    let v235 = v233 + v234;
-    let v236 = v235 + v235;
-    let v237 = v28 * v68;
-    let v238 = v72 + v237;
-    let v239 = v29 * v66;
-    let v241 = v76 + v239;
-    let v243 = v238 - v241;
-    let v251 = v197 * v243;
-    let v79 = v74 + v78;
-    let v244 = v28 * v62;
-    let v245 = v191 + v244;
-    let v246 = v29 * v63;
-    let v248 = v190 + v246;
-    let v250 = v245 - v248;
-    let v252 = v79 * v250;
-    let v253 = v251 + v252;
-    let v254 = v253 + v253;
-    let v255 = v236 + v254;
-    let v256 = 0.5 * v255;
-    let v257 = qd[1] * v256;
-    let v258 = v220 + v257;
-    let v259 = v244 - v246;
-    let v260 = v192 * v259;
-    let v261 = v260 + v260;
-    let v262 = v227 + v230;
-    let v263 = v197 * v262;
-    let v264 = v263 + v263;
-    let v265 = v261 + v264;
-    let v266 = 0.5 * v265;
-    let v267 = qdd[1] * v266;
-    let v268 = v258 + v267;
-    let v269 = 9.81 * v64;
-    let v271 = v268 + v269;
-    let v503 = v271 * s[0];
-    let v305 = 9.81 * v62;
-    let v282 = qdd[0] * v266;
-    let v283 = v226 * v259;
-    let v284 = v283 + v283;
-    let v285 = v243 * v262;
-    let v286 = v285 + v285;
-    let v287 = v284 + v286;
-    let v288 = 0.5 * v287;
-    let v289 = qd[1] * v288;
-    let v290 = v282 + v289;
-    let v291 = v259 * v259;
-    let v292 = v291 + v291;
-    let v293 = v262 * v262;
-    let v294 = v293 + v293;
-    let v295 = v292 + v294;
-    let v296 = 0.5 * v295;
-    let v297 = qdd[1] * v296;
-    let v298 = v290 + v297;
-    let v299 = v77 * v226;
-    let v300 = v299 + v299;
-    let v301 = v79 * v243;
-    let v302 = v301 + v301;
-    let v303 = v300 + v302;
-    let v304 = 0.5 * v303;
-    let v307 = v298 - v304;
-    let v308 = v305 + v307;
-    let v504 = v308 * s[1];
-    let v505 = v503 + v504;
-    let v48 = 9.81 * v29;
-    let v311 = v197 + v197;
-    let v312 = qdd[0] * v311;
-    let v313 = v33 * v250;
-    let v314 = v243 + v313;
-    let v315 = qd[1] * v314;
-    let v316 = v312 + v315;
-    let v317 = v197 + v262;
-    let v318 = qdd[1] * v317;
-    let v319 = v316 + v318;
-    let v320 = v48 + v319;
-    let v506 = v320 * s[0];
-    let v323 = qdd[0] * v317;
-    let v324 = qd[1] * v243;
-    let v325 = v323 + v324;
-    let v326 = v262 + v262;
-    let v327 = qdd[1] * v326;
-    let v328 = v325 + v327;
-    let v329 = v33 * v243;
-    let v330 = v328 - v329;
-    let v331 = v48 + v330;
-    let v507 = v331 * s[1];
-    let v508 = v506 + v507;
-    let v189 = qdd[0] + qdd[1];
-    let v509 = v189 * s[0];
-    let v510 = v189 * s[1];
-    let v511 = v509 + v510;
-    out[0] = v502;
-    out[1] = v505;
-    out[2] = v508;
-    out[3] = v511;
-    out[4] = v511;
+    let v144 = v124 * v124;
+    let v145 = v144 + v144;
+    let v146 = v143 + v145;
+    let v147 = 0.5 * v146;
+    let v148 = qdd[1] * v147;
+    let v149 = v141 + v148;
+    let v150 = v35 * v93;
+    let v151 = v150 + v150;
+    let v152 = v37 * v107;
+    let v153 = v152 + v152;
+    let v154 = v151 + v153;
+    let v155 = 0.5 * v154;
+    let v157 = v149 - v155;
+    let v158 = v156 + v157;
+    let v184 = v158 * s[1];
+    let v185 = v183 + v184;
+    let v22 = 9.81 * v10;
+    let v159 = v81 + v81;
+    let v160 = qdd[0] * v159;
+    let v161 = v13 * v112;
+    let v162 = v107 + v161;
+    let v163 = qd[1] * v162;
+    let v164 = v160 + v163;
+    let v165 = v81 + v124;
+    let v166 = qdd[1] * v165;
+    let v167 = v164 + v166;
+    let v168 = v22 + v167;
+    let v186 = v168 * s[0];
+    let v169 = qdd[0] * v165;
+    let v170 = qd[1] * v107;
+    let v171 = v169 + v170;
+    let v172 = v124 + v124;
+    let v173 = qdd[1] * v172;
+    let v174 = v171 + v173;
+    let v175 = v13 * v107;
+    let v176 = v174 - v175;
+    let v177 = v22 + v176;
+    let v187 = v177 * s[1];
+    let v188 = v186 + v187;
+    let v75 = qdd[0] + qdd[1];
+    let v189 = v75 * s[0];
+    let v190 = v75 * s[1];
+    let v191 = v189 + v190;
+    out[0] = v182;
+    out[1] = v185;
+    out[2] = v188;
+    out[3] = v191;
+    out[4] = v191;
 }
 /** The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`
  with `Ḣ − 2C` skew-symmetric (Niemeyer–Slotine construction), as the original Slotine–Li law
  [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.
 
  Operation count: 15 adds, 21 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn slotine_li_regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -685,61 +718,86 @@ pub fn slotine_li_regressor(
     qdd_ref: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
-    let (v18, v19) = libm::sincos(q[1]);
-    let (v12, v13) = libm::sincos(q[0]);
-    let v16 = v12 * 9.81;
-    let v22 = qd[0] * qd_ref[0];
-    let v25 = 0.5 * v22;
-    let v28 = v16 - v25;
-    let v30 = v19 * v28;
-    let v17 = v13 * 9.81;
-    let v27 = qdd_ref[0] * 0.5;
-    let v29 = v17 + v27;
-    let v33 = v18 * v29;
-    let v34 = v30 + v33;
-    let v57 = v18 * 0.5;
-    let v59 = v34 * v57;
-    let v35 = v19 * v29;
-    let v31 = v18 * v28;
-    let v36 = v35 - v31;
-    let v58 = v19 * 0.5;
-    let v60 = v36 * v58;
-    let v61 = v59 + v60;
-    let v39 = qdd_ref[0] + qdd_ref[1];
-    let v50 = v39 * 0.4;
-    let v52 = v36 + v50;
-    let v55 = 0.4 * v52;
-    let v37 = qd[0] + qd[1];
-    let v38 = qd_ref[0] + qd_ref[1];
-    let v42 = v37 * v38;
-    let v48 = v42 * 0.4;
-    let v51 = v34 - v48;
-    let v75 = v51 * v57;
-    let v76 = v52 * v58;
-    let v77 = v75 + v76;
-    let v78 = v55 + v77;
-    let v56 = v50 + v52;
-    let v64 = v39 * v58;
-    let v62 = v42 * v57;
-    let v65 = v64 - v62;
-    let v79 = v56 + v65;
-    y[0][0] = v61;
-    y[0][1] = v78;
-    y[0][2] = v79;
-    y[0][3] = v39;
-    y[0][4] = v39;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    slotine_li_regressor_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        y,
+    )
+}
+/** `slotine_li_regressor` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 15 adds, 21 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn slotine_li_regressor_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    y: &mut [[f64; NUM_PARAMS]; DOF],
+) {
+    let v12 = sin[0] * 9.81;
+    let v17 = qd[0] * qd_ref[0];
+    let v18 = 0.5 * v17;
+    let v20 = v12 - v18;
+    let v22 = cos[1] * v20;
+    let v13 = cos[0] * 9.81;
+    let v19 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v19;
+    let v24 = sin[1] * v21;
+    let v25 = v22 + v24;
+    let v39 = sin[1] * 0.5;
+    let v41 = v25 * v39;
+    let v26 = cos[1] * v21;
+    let v23 = sin[1] * v20;
+    let v27 = v26 - v23;
+    let v40 = cos[1] * 0.5;
+    let v42 = v27 * v40;
+    let v43 = v41 + v42;
+    let v30 = qdd_ref[0] + qdd_ref[1];
+    let v34 = v30 * 0.4;
+    let v36 = v27 + v34;
+    let v37 = 0.4 * v36;
+    let v28 = qd[0] + qd[1];
+    let v29 = qd_ref[0] + qd_ref[1];
+    let v31 = v28 * v29;
+    let v33 = v31 * 0.4;
+    let v35 = v25 - v33;
+    let v47 = v35 * v39;
+    let v48 = v36 * v40;
+    let v49 = v47 + v48;
+    let v50 = v37 + v49;
+    let v38 = v34 + v36;
+    let v45 = v30 * v40;
+    let v44 = v31 * v39;
+    let v46 = v45 - v44;
+    let v51 = v38 + v46;
+    y[0][0] = v43;
+    y[0][1] = v50;
+    y[0][2] = v51;
+    y[0][3] = v30;
+    y[0][4] = v30;
     y[1][0] = 0.0;
-    y[1][1] = v55;
-    y[1][2] = v56;
-    y[1][3] = v39;
-    y[1][4] = v39;
+    y[1][1] = v37;
+    y[1][2] = v38;
+    y[1][3] = v30;
+    y[1][4] = v30;
 }
 /** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
  the Slotine–Li-type laws (Algorithm 3.2).
 
  Operation count: 25 adds, 37 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -750,82 +808,113 @@ pub fn slotine_li_torque_and_transpose_times(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let (v18, v19) = libm::sincos(q[1]);
-    let (v12, v13) = libm::sincos(q[0]);
-    let v17 = v13 * 9.81;
-    let v27 = qdd_ref[0] * 0.5;
-    let v29 = v17 + v27;
-    let v35 = v19 * v29;
-    let v16 = v12 * 9.81;
-    let v22 = qd[0] * qd_ref[0];
-    let v25 = 0.5 * v22;
-    let v28 = v16 - v25;
-    let v31 = v18 * v28;
-    let v36 = v35 - v31;
-    let v39 = qdd_ref[0] + qdd_ref[1];
-    let v50 = v39 * 0.4;
-    let v52 = v36 + v50;
-    let v55 = 0.4 * v52;
-    let v90 = v55 * theta[1];
-    let v56 = v50 + v52;
-    let v95 = v56 * theta[2];
-    let v99 = v90 + v95;
-    let v89 = theta[3] + theta[4];
-    let v102 = v39 * v89;
-    let v103 = v99 + v102;
-    let v30 = v19 * v28;
-    let v33 = v18 * v29;
-    let v34 = v30 + v33;
-    let v87 = v34 * theta[0];
-    let v37 = qd[0] + qd[1];
-    let v38 = qd_ref[0] + qd_ref[1];
-    let v42 = v37 * v38;
-    let v48 = v42 * 0.4;
-    let v51 = v34 - v48;
-    let v91 = v51 * theta[1];
-    let v93 = v87 + v91;
-    let v96 = v42 * theta[2];
-    let v100 = v93 - v96;
-    let v105 = v18 * v100;
-    let v88 = v36 * theta[0];
-    let v92 = v52 * theta[1];
-    let v94 = v88 + v92;
-    let v98 = v39 * theta[2];
-    let v101 = v94 + v98;
-    let v109 = v19 * v101;
-    let v110 = v105 + v109;
-    let v111 = 0.5 * v110;
-    let v112 = v103 + v111;
-    let v113 = 0.5 * s[0];
-    let v114 = v18 * v113;
-    let v121 = v34 * v114;
-    let v115 = v19 * v113;
-    let v122 = v36 * v115;
-    let v123 = v121 + v122;
-    let v116 = s[0] + s[1];
-    let v141 = v55 * v116;
-    let v142 = v51 * v114;
-    let v143 = v52 * v115;
-    let v144 = v142 + v143;
-    let v145 = v141 + v144;
-    let v127 = v39 * v115;
-    let v125 = v42 * v114;
-    let v128 = v127 - v125;
-    let v146 = v56 * v116;
-    let v147 = v128 + v146;
-    let v140 = v39 * v116;
-    tau[0] = v112;
-    tau[1] = v103;
-    out[0] = v123;
-    out[1] = v145;
-    out[2] = v147;
-    out[3] = v140;
-    out[4] = v140;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    slotine_li_torque_and_transpose_times_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        theta,
+        s,
+        tau,
+        out,
+    )
+}
+/** `slotine_li_torque_and_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 25 adds, 37 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn slotine_li_torque_and_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let v12 = cos[0] * 9.81;
+    let v18 = qdd_ref[0] * 0.5;
+    let v20 = v12 + v18;
+    let v25 = cos[1] * v20;
+    let v11 = sin[0] * 9.81;
+    let v16 = qd[0] * qd_ref[0];
+    let v17 = 0.5 * v16;
+    let v19 = v11 - v17;
+    let v22 = sin[1] * v19;
+    let v26 = v25 - v22;
+    let v29 = qdd_ref[0] + qdd_ref[1];
+    let v33 = v29 * 0.4;
+    let v35 = v26 + v33;
+    let v36 = 0.4 * v35;
+    let v48 = v36 * theta[1];
+    let v37 = v33 + v35;
+    let v53 = v37 * theta[2];
+    let v56 = v48 + v53;
+    let v47 = theta[3] + theta[4];
+    let v59 = v29 * v47;
+    let v60 = v56 + v59;
+    let v21 = cos[1] * v19;
+    let v23 = sin[1] * v20;
+    let v24 = v21 + v23;
+    let v45 = v24 * theta[0];
+    let v27 = qd[0] + qd[1];
+    let v28 = qd_ref[0] + qd_ref[1];
+    let v30 = v27 * v28;
+    let v32 = v30 * 0.4;
+    let v34 = v24 - v32;
+    let v49 = v34 * theta[1];
+    let v51 = v45 + v49;
+    let v54 = v30 * theta[2];
+    let v57 = v51 - v54;
+    let v61 = sin[1] * v57;
+    let v46 = v26 * theta[0];
+    let v50 = v35 * theta[1];
+    let v52 = v46 + v50;
+    let v55 = v29 * theta[2];
+    let v58 = v52 + v55;
+    let v62 = cos[1] * v58;
+    let v63 = v61 + v62;
+    let v64 = 0.5 * v63;
+    let v65 = v60 + v64;
+    let v66 = 0.5 * s[0];
+    let v67 = sin[1] * v66;
+    let v70 = v24 * v67;
+    let v68 = cos[1] * v66;
+    let v71 = v26 * v68;
+    let v72 = v70 + v71;
+    let v69 = s[0] + s[1];
+    let v77 = v36 * v69;
+    let v78 = v34 * v67;
+    let v79 = v35 * v68;
+    let v80 = v78 + v79;
+    let v81 = v77 + v80;
+    let v74 = v29 * v68;
+    let v73 = v30 * v67;
+    let v75 = v74 - v73;
+    let v82 = v37 * v69;
+    let v83 = v75 + v82;
+    let v76 = v29 * v69;
+    tau[0] = v65;
+    tau[1] = v60;
+    out[0] = v72;
+    out[1] = v81;
+    out[2] = v83;
+    out[3] = v76;
+    out[4] = v76;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`.
 
  Operation count: 90 adds, 94 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -833,416 +922,464 @@ pub fn inverse_dynamics(
     theta: &[f64; NUM_PARAMS],
     tau: &mut [f64; DOF],
 ) {
-    let (v14, v15) = libm::sincos(q[0]);
-    let v31 = 0.5 * v15;
-    let v137 = 9.81 * v31;
-    let v381 = theta[0] * v137;
-    let v27 = q[0] + q[1];
-    let (v28, v29) = libm::sincos(v27);
-    let v62 = v29 * 0.4;
-    let v64 = v31 + v62;
-    let v269 = 9.81 * v64;
-    let v382 = theta[1] * v269;
-    let v383 = v381 + v382;
-    let v48 = 9.81 * v29;
-    let v384 = theta[2] * v48;
-    let v385 = v383 + v384;
-    let v94 = v28 * v31;
-    let v32 = 0.5 * v14;
-    let v95 = v29 * v32;
-    let v96 = v94 - v95;
-    let v116 = v96 * v96;
-    let v117 = v116 + v116;
-    let v99 = v28 * v32;
-    let v100 = v29 * v31;
-    let v101 = v99 + v100;
-    let v118 = v101 * v101;
-    let v119 = v118 + v118;
-    let v120 = v117 + v119;
-    let v121 = 0.5 * v120;
-    let v408 = theta[0] * v121;
-    let v190 = v28 * v64;
-    let v63 = v28 * 0.4;
-    let v65 = v32 + v63;
-    let v191 = v29 * v65;
-    let v192 = v190 - v191;
-    let v214 = v192 * v192;
-    let v215 = v214 + v214;
-    let v195 = v28 * v65;
-    let v196 = v29 * v64;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    inverse_dynamics_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, qdd, theta, tau)
+}
+/** `inverse_dynamics` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 90 adds, 94 muls, 0 negs, 2 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn inverse_dynamics_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    tau: &mut [f64; DOF],
+) {
+    let v16 = 0.5 * cos[0];
+    let v69 = 9.81 * v16;
+    let v152 = theta[0] * v69;
+    let v13 = q[0] + q[1];
+    let (v14, v15) = libm::sincos(v13);
+    let v29 = v15 * 0.4;
+    let v31 = v16 + v29;
+    let v126 = 9.81 * v31;
+    let v153 = theta[1] * v126;
+    let v154 = v152 + v153;
+    let v27 = 9.81 * v15;
+    let v155 = theta[2] * v27;
+    let v156 = v154 + v155;
+    let v45 = v14 * v16;
+    let v17 = 0.5 * sin[0];
+    let v46 = v15 * v17;
+    let v47 = v45 - v46;
+    let v51 = v47 * v47;
+    let v52 = v51 + v51;
+    let v48 = v14 * v17;
+    let v49 = v15 * v16;
+    let v50 = v48 + v49;
+    let v53 = v50 * v50;
+    let v54 = v53 + v53;
+    let v55 = v52 + v54;
+    let v56 = 0.5 * v55;
+    let v159 = theta[0] * v56;
+    let v76 = v14 * v31;
+    let v30 = v14 * 0.4;
+    let v32 = v17 + v30;
+    let v77 = v15 * v32;
+    let v78 = v76 - v77;
+    let v82 = v78 * v78;
+    let v83 = v82 + v82;
+    let v79 = v14 * v32;
+    let v80 = v15 * v31;
+    let v81 = v79 + v80;
+    let v84 = v81 * v81;
+    let v85 = v84 + v84;
+    let v86 = v83 + v85;
+    let v87 = 0.5 * v86;
+    let v160 = theta[1] * v87;
+    let v161 = v159 + v160;
+    let v146 = v81 + v81;
+    let v162 = theta[2] * v146;
+    let v163 = v161 + v162;
+    let v164 = theta[3] + v163;
+    let v165 = theta[4] + v164;
+    let v166 = qdd[0] * v165;
+    let v19 = qd[0] * v17;
+    let v22 = v14 * v19;
+    let v20 = qd[0] * v16;
+    let v25 = v15 * v20;
+    let v26 = v22 + v25;
+    let v57 = v26 * v47;
+    let v23 = v14 * v20;
+    let v21 = v15 * v19;
+    let v24 = v23 - v21;
+    let v58 = v24 * v50;
+    let v59 = v57 + v58;
+    let v60 = v59 + v59;
+    let v61 = v21 - v23;
+    let v63 = v50 * v61;
+    let v62 = v46 - v45;
+    let v64 = v26 * v62;
+    let v65 = v63 + v64;
+    let v66 = v65 + v65;
+    let v67 = v60 + v66;
+    let v68 = 0.5 * v67;
+    let v167 = theta[0] * v68;
+    let v18 = qd[0] + qd[1];
+    let v34 = v18 * v29;
+    let v36 = v20 + v34;
+    let v41 = v15 * v36;
+    let v33 = v18 * v30;
+    let v88 = v14 * v33;
+    let v89 = v41 - v88;
+    let v90 = v15 * v34;
+    let v35 = v19 + v33;
+    let v38 = v14 * v35;
+    let v91 = v90 - v38;
+    let v92 = v89 - v91;
+    let v98 = v78 * v92;
+    let v39 = v14 * v36;
+    let v37 = v15 * v35;
+    let v40 = v39 - v37;
+    let v93 = v14 * v30;
+    let v94 = v80 - v93;
+    let v95 = v15 * v29;
+    let v96 = v95 - v79;
+    let v97 = v94 - v96;
+    let v99 = v40 * v97;
+    let v100 = v98 + v99;
+    let v101 = v100 + v100;
+    let v102 = v14 * v34;
+    let v103 = v37 + v102;
+    let v104 = v15 * v33;
+    let v105 = v39 + v104;
+    let v106 = v103 - v105;
+    let v112 = v81 * v106;
+    let v42 = v38 + v41;
+    let v107 = v14 * v29;
+    let v108 = v77 + v107;
+    let v109 = v15 * v30;
+    let v110 = v76 + v109;
+    let v111 = v108 - v110;
+    let v113 = v42 * v111;
+    let v114 = v112 + v113;
+    let v115 = v114 + v114;
+    let v116 = v101 + v115;
+    let v117 = 0.5 * v116;
+    let v168 = theta[1] * v117;
+    let v169 = v167 + v168;
+    let v147 = v18 * v111;
+    let v148 = v106 + v147;
+    let v170 = theta[2] * v148;
+    let v171 = v169 + v170;
+    let v172 = qd[1] * v171;
+    let v173 = v166 + v172;
+    let v118 = v107 - v109;
+    let v119 = v78 * v118;
+    let v120 = v119 + v119;
+    let v121 = v93 + v95;
+    let v122 = v81 * v121;
+    let v123 = v122 + v122;
+    let v124 = v120 + v123;
+    let v125 = 0.5 * v124;
+    let v174 = theta[1] * v125;
+    let v149 = v81 + v121;
+    let v175 = theta[2] * v149;
+    let v176 = v174 + v175;
+    let v177 = theta[3] + v176;
+    let v178 = theta[4] + v177;
+    let v179 = qdd[1] * v178;
+    let v180 = v173 + v179;
+    let v181 = v156 + v180;
+    let v145 = 9.81 * v29;
+    let v157 = theta[1] * v145;
+    let v158 = v155 + v157;
+    let v182 = qdd[0] * v178;
+    let v127 = v92 * v118;
+    let v128 = v127 + v127;
+    let v129 = v106 * v121;
+    let v130 = v129 + v129;
+    let v131 = v128 + v130;
+    let v132 = 0.5 * v131;
+    let v183 = theta[1] * v132;
+    let v184 = theta[2] * v106;
+    let v185 = v183 + v184;
+    let v186 = qd[1] * v185;
+    let v187 = v182 + v186;
+    let v133 = v118 * v118;
+    let v134 = v133 + v133;
+    let v135 = v121 * v121;
+    let v136 = v135 + v135;
+    let v137 = v134 + v136;
+    let v138 = 0.5 * v137;
+    let v188 = theta[1] * v138;
+    let v150 = v121 + v121;
+    let v189 = theta[2] * v150;
+    let v190 = v188 + v189;
+    let v191 = theta[3] + v190;
+    let v192 = theta[4] + v191;
+    let v193 = qdd[1] * v192;
+    let v194 = v187 + v193;
+    let v70 = v24 * v26;
+    let v71 = v70 + v70;
+    let v72 = v26 * v61;
+    let v73 = v72 + v72;
+    let v74 = v71 + v73;
+    let v75 = 0.5 * v74;
+    let v195 = theta[0] * v75;
+    let v139 = v40 * v92;
+    let v140 = v139 + v139;
+    let v141 = v42 * v106;
+    let v142 = v141 + v141;
+    let v143 = v140 + v142;
+    let v144 = 0.5 * v143;
+    let v196 = theta[1] * v144;
     let v197 = v195 + v196;
-    let v216 = v197 * v197;
-    let v217 = v216 + v216;
-    let v218 = v215 + v217;
-    let v219 = 0.5 * v218;
-    let v409 = theta[1] * v219;
-    let v410 = v408 + v409;
-    let v311 = v197 + v197;
-    let v411 = theta[2] * v311;
-    let v412 = v410 + v411;
-    let v413 = theta[3] + v412;
-    let v414 = theta[4] + v413;
-    let v415 = qdd[0] * v414;
-    let v35 = qd[0] * v32;
-    let v40 = v28 * v35;
-    let v37 = qd[0] * v31;
-    let v44 = v29 * v37;
-    let v45 = v40 + v44;
-    let v123 = v45 * v96;
-    let v42 = v28 * v37;
-    let v38 = v29 * v35;
-    let v43 = v42 - v38;
-    let v124 = v43 * v101;
-    let v125 = v123 + v124;
-    let v126 = v125 + v125;
-    let v127 = v38 - v42;
-    let v129 = v101 * v127;
-    let v128 = v95 - v94;
-    let v130 = v45 * v128;
-    let v131 = v129 + v130;
-    let v132 = v131 + v131;
-    let v133 = v126 + v132;
-    let v134 = 0.5 * v133;
-    let v416 = theta[0] * v134;
-    let v33 = qd[0] + qd[1];
-    let v68 = v33 * v62;
-    let v71 = v37 + v68;
-    let v78 = v29 * v71;
-    let v66 = v33 * v63;
-    let v221 = v28 * v66;
-    let v223 = v78 - v221;
-    let v224 = v29 * v68;
-    let v69 = v35 + v66;
-    let v74 = v28 * v69;
-    let v225 = v224 - v74;
-    let v226 = v223 - v225;
-    let v233 = v192 * v226;
-    let v76 = v28 * v71;
-    let v72 = v29 * v69;
-    let v77 = v76 - v72;
-    let v227 = v28 * v63;
-    let v229 = v196 - v227;
-    let v230 = v29 * v62;
-    let v231 = v230 - v195;
-    let v232 = v229 - v231;
-    let v234 = v77 * v232;
-    let v235 = v233 + v234;
-    let v236 = v235 + v235;
-    let v237 = v28 * v68;
-    let v238 = v72 + v237;
-    let v239 = v29 * v66;
-    let v241 = v76 + v239;
-    let v243 = v238 - v241;
-    let v251 = v197 * v243;
-    let v79 = v74 + v78;
-    let v244 = v28 * v62;
-    let v245 = v191 + v244;
-    let v246 = v29 * v63;
-    let v248 = v190 + v246;
-    let v250 = v245 - v248;
-    let v252 = v79 * v250;
-    let v253 = v251 + v252;
-    let v254 = v253 + v253;
-    let v255 = v236 + v254;
-    let v256 = 0.5 * v255;
-    let v417 = theta[1] * v256;
-    let v418 = v416 + v417;
-    let v313 = v33 * v250;
-    let v314 = v243 + v313;
-    let v419 = theta[2] * v314;
-    let v420 = v418 + v419;
-    let v421 = qd[1] * v420;
-    let v422 = v415 + v421;
-    let v259 = v244 - v246;
-    let v260 = v192 * v259;
-    let v261 = v260 + v260;
-    let v262 = v227 + v230;
-    let v263 = v197 * v262;
-    let v264 = v263 + v263;
-    let v265 = v261 + v264;
-    let v266 = 0.5 * v265;
-    let v423 = theta[1] * v266;
-    let v317 = v197 + v262;
-    let v424 = theta[2] * v317;
-    let v425 = v423 + v424;
-    let v426 = theta[3] + v425;
-    let v427 = theta[4] + v426;
-    let v428 = qdd[1] * v427;
-    let v429 = v422 + v428;
-    let v430 = v385 + v429;
-    let v305 = 9.81 * v62;
-    let v387 = theta[1] * v305;
-    let v388 = v384 + v387;
-    let v436 = qdd[0] * v427;
-    let v283 = v226 * v259;
-    let v284 = v283 + v283;
-    let v285 = v243 * v262;
-    let v286 = v285 + v285;
-    let v287 = v284 + v286;
-    let v288 = 0.5 * v287;
-    let v437 = theta[1] * v288;
-    let v438 = theta[2] * v243;
-    let v439 = v437 + v438;
-    let v440 = qd[1] * v439;
-    let v441 = v436 + v440;
-    let v291 = v259 * v259;
-    let v292 = v291 + v291;
-    let v293 = v262 * v262;
-    let v294 = v293 + v293;
-    let v295 = v292 + v294;
-    let v296 = 0.5 * v295;
-    let v442 = theta[1] * v296;
-    let v326 = v262 + v262;
-    let v443 = theta[2] * v326;
-    let v444 = v442 + v443;
-    let v445 = theta[3] + v444;
-    let v446 = theta[4] + v445;
-    let v447 = qdd[1] * v446;
-    let v448 = v441 + v447;
-    let v140 = v43 * v45;
-    let v141 = v140 + v140;
-    let v142 = v45 * v127;
-    let v143 = v142 + v142;
-    let v144 = v141 + v143;
-    let v145 = 0.5 * v144;
-    let v449 = theta[0] * v145;
-    let v299 = v77 * v226;
-    let v300 = v299 + v299;
-    let v301 = v79 * v243;
-    let v302 = v301 + v301;
-    let v303 = v300 + v302;
-    let v304 = 0.5 * v303;
-    let v450 = theta[1] * v304;
-    let v451 = v449 + v450;
-    let v329 = v33 * v243;
-    let v452 = theta[2] * v329;
-    let v453 = v451 + v452;
-    let v454 = v448 - v453;
-    let v455 = v388 + v454;
-    tau[0] = v430;
-    tau[1] = v455;
+    let v151 = v18 * v106;
+    let v198 = theta[2] * v151;
+    let v199 = v197 + v198;
+    let v200 = v194 - v199;
+    let v201 = v158 + v200;
+    tau[0] = v181;
+    tau[1] = v201;
 }
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
  Operation count: 5 adds, 10 muls, 0 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
-    let v15 = libm::cos(q[0]);
-    let v31 = 0.5 * v15;
-    let v137 = 9.81 * v31;
-    let v381 = theta[0] * v137;
-    let v27 = q[0] + q[1];
-    let v29 = libm::cos(v27);
-    let v62 = v29 * 0.4;
-    let v64 = v31 + v62;
-    let v269 = 9.81 * v64;
-    let v382 = theta[1] * v269;
-    let v383 = v381 + v382;
-    let v48 = 9.81 * v29;
-    let v384 = theta[2] * v48;
-    let v385 = v383 + v384;
-    let v305 = 9.81 * v62;
-    let v387 = theta[1] * v305;
-    let v388 = v384 + v387;
-    g[0] = v385;
-    g[1] = v388;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    gravity_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, theta, g)
+}
+/** `gravity` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 5 adds, 10 muls, 0 negs, 1 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn gravity_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    g: &mut [f64; DOF],
+) {
+    let v10 = 0.5 * cos[0];
+    let v15 = 9.81 * v10;
+    let v18 = theta[0] * v15;
+    let v8 = q[0] + q[1];
+    let v9 = libm::cos(v8);
+    let v13 = v9 * 0.4;
+    let v14 = v10 + v13;
+    let v16 = 9.81 * v14;
+    let v19 = theta[1] * v16;
+    let v20 = v18 + v19;
+    let v11 = 9.81 * v9;
+    let v21 = theta[2] * v11;
+    let v22 = v20 + v21;
+    let v17 = 9.81 * v13;
+    let v23 = theta[1] * v17;
+    let v24 = v21 + v23;
+    g[0] = v22;
+    g[1] = v24;
 }
 /** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
  [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
  entries of `Y` are zero at every state.
 
  Operation count: 82 adds, 83 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor_nonzero(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     y: &mut [f64; NNZ],
 ) {
-    let v27 = q[0] + q[1];
-    let (v28, v29) = libm::sincos(v27);
-    let (v14, v15) = libm::sincos(q[0]);
-    let v31 = 0.5 * v15;
-    let v94 = v28 * v31;
-    let v32 = 0.5 * v14;
-    let v95 = v29 * v32;
-    let v96 = v94 - v95;
-    let v116 = v96 * v96;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    regressor_nonzero_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, qdd, y)
+}
+/** `regressor_nonzero` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 82 adds, 83 muls, 1 negs, 2 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_nonzero_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [f64; NNZ],
+) {
+    let v8 = q[0] + q[1];
+    let (v9, v10) = libm::sincos(v8);
+    let v11 = 0.5 * cos[0];
+    let v40 = v9 * v11;
+    let v12 = 0.5 * sin[0];
+    let v41 = v10 * v12;
+    let v42 = v40 - v41;
+    let v46 = v42 * v42;
+    let v47 = v46 + v46;
+    let v43 = v9 * v12;
+    let v44 = v10 * v11;
+    let v45 = v43 + v44;
+    let v48 = v45 * v45;
+    let v49 = v48 + v48;
+    let v50 = v47 + v49;
+    let v51 = 0.5 * v50;
+    let v52 = qdd[0] * v51;
+    let v14 = qd[0] * v12;
+    let v17 = v9 * v14;
+    let v15 = qd[0] * v11;
+    let v20 = v10 * v15;
+    let v21 = v17 + v20;
+    let v53 = v21 * v42;
+    let v18 = v9 * v15;
+    let v16 = v10 * v14;
+    let v19 = v18 - v16;
+    let v54 = v19 * v45;
+    let v55 = v53 + v54;
+    let v56 = v55 + v55;
+    let v57 = v16 - v18;
+    let v59 = v45 * v57;
+    let v58 = v41 - v40;
+    let v60 = v21 * v58;
+    let v61 = v59 + v60;
+    let v62 = v61 + v61;
+    let v63 = v56 + v62;
+    let v64 = 0.5 * v63;
+    let v65 = qd[1] * v64;
+    let v66 = v52 + v65;
+    let v67 = 9.81 * v11;
+    let v68 = v66 + v67;
+    let v24 = v10 * 0.4;
+    let v26 = v11 + v24;
+    let v77 = v9 * v26;
+    let v25 = v9 * 0.4;
+    let v27 = v12 + v25;
+    let v78 = v10 * v27;
+    let v79 = v77 - v78;
+    let v83 = v79 * v79;
+    let v84 = v83 + v83;
+    let v80 = v9 * v27;
+    let v81 = v10 * v26;
+    let v82 = v80 + v81;
+    let v85 = v82 * v82;
+    let v86 = v85 + v85;
+    let v87 = v84 + v86;
+    let v88 = 0.5 * v87;
+    let v89 = qdd[0] * v88;
+    let v13 = qd[0] + qd[1];
+    let v29 = v13 * v24;
+    let v31 = v15 + v29;
+    let v36 = v10 * v31;
+    let v28 = v13 * v25;
+    let v90 = v9 * v28;
+    let v91 = v36 - v90;
+    let v92 = v10 * v29;
+    let v30 = v14 + v28;
+    let v33 = v9 * v30;
+    let v93 = v92 - v33;
+    let v94 = v91 - v93;
+    let v100 = v79 * v94;
+    let v34 = v9 * v31;
+    let v32 = v10 * v30;
+    let v35 = v34 - v32;
+    let v95 = v9 * v25;
+    let v96 = v81 - v95;
+    let v97 = v10 * v24;
+    let v98 = v97 - v80;
+    let v99 = v96 - v98;
+    let v101 = v35 * v99;
+    let v102 = v100 + v101;
+    let v103 = v102 + v102;
+    let v104 = v9 * v29;
+    let v105 = v32 + v104;
+    let v106 = v10 * v28;
+    let v107 = v34 + v106;
+    let v108 = v105 - v107;
+    let v114 = v82 * v108;
+    let v37 = v33 + v36;
+    let v109 = v9 * v24;
+    let v110 = v78 + v109;
+    let v111 = v10 * v25;
+    let v112 = v77 + v111;
+    let v113 = v110 - v112;
+    let v115 = v37 * v113;
+    let v116 = v114 + v115;
     let v117 = v116 + v116;
-    let v99 = v28 * v32;
-    let v100 = v29 * v31;
-    let v101 = v99 + v100;
-    let v118 = v101 * v101;
-    let v119 = v118 + v118;
-    let v120 = v117 + v119;
-    let v121 = 0.5 * v120;
-    let v122 = qdd[0] * v121;
-    let v35 = qd[0] * v32;
-    let v40 = v28 * v35;
-    let v37 = qd[0] * v31;
-    let v44 = v29 * v37;
-    let v45 = v40 + v44;
-    let v123 = v45 * v96;
-    let v42 = v28 * v37;
-    let v38 = v29 * v35;
-    let v43 = v42 - v38;
-    let v124 = v43 * v101;
-    let v125 = v123 + v124;
-    let v126 = v125 + v125;
-    let v127 = v38 - v42;
-    let v129 = v101 * v127;
-    let v128 = v95 - v94;
-    let v130 = v45 * v128;
-    let v131 = v129 + v130;
-    let v132 = v131 + v131;
-    let v133 = v126 + v132;
-    let v134 = 0.5 * v133;
-    let v135 = qd[1] * v134;
-    let v136 = v122 + v135;
-    let v137 = 9.81 * v31;
-    let v139 = v136 + v137;
-    let v62 = v29 * 0.4;
-    let v64 = v31 + v62;
-    let v190 = v28 * v64;
-    let v63 = v28 * 0.4;
-    let v65 = v32 + v63;
-    let v191 = v29 * v65;
-    let v192 = v190 - v191;
-    let v214 = v192 * v192;
-    let v215 = v214 + v214;
-    let v195 = v28 * v65;
-    let v196 = v29 * v64;
-    let v197 = v195 + v196;
-    let v216 = v197 * v197;
-    let v217 = v216 + v216;
-    let v218 = v215 + v217;
-    let v219 = 0.5 * v218;
-    let v220 = qdd[0] * v219;
-    let v33 = qd[0] + qd[1];
-    let v68 = v33 * v62;
-    let v71 = v37 + v68;
-    let v78 = v29 * v71;
-    let v66 = v33 * v63;
-    let v221 = v28 * v66;
-    let v223 = v78 - v221;
-    let v224 = v29 * v68;
-    let v69 = v35 + v66;
-    let v74 = v28 * v69;
-    let v225 = v224 - v74;
-    let v226 = v223 - v225;
-    let v233 = v192 * v226;
-    let v76 = v28 * v71;
-    let v72 = v29 * v69;
-    let v77 = v76 - v72;
-    let v227 = v28 * v63;
-    let v229 = v196 - v227;
-    let v230 = v29 * v62;
-    let v231 = v230 - v195;
-    let v232 = v229 - v231;
-    let v234 = v77 * v232;
-    let v235 = v233 + v234;
-    let v236 = v235 + v235;
-    let v237 = v28 * v68;
-    let v238 = v72 + v237;
-    let v239 = v29 * v66;
-    let v241 = v76 + v239;
-    let v243 = v238 - v241;
-    let v251 = v197 * v243;
-    let v79 = v74 + v78;
-    let v244 = v28 * v62;
-    let v245 = v191 + v244;
-    let v246 = v29 * v63;
-    let v248 = v190 + v246;
-    let v250 = v245 - v248;
-    let v252 = v79 * v250;
-    let v253 = v251 + v252;
-    let v254 = v253 + v253;
-    let v255 = v236 + v254;
-    let v256 = 0.5 * v255;
-    let v257 = qd[1] * v256;
-    let v258 = v220 + v257;
-    let v259 = v244 - v246;
-    let v260 = v192 * v259;
-    let v261 = v260 + v260;
-    let v262 = v227 + v230;
-    let v263 = v197 * v262;
-    let v264 = v263 + v263;
-    let v265 = v261 + v264;
-    let v266 = 0.5 * v265;
-    let v267 = qdd[1] * v266;
-    let v268 = v258 + v267;
-    let v269 = 9.81 * v64;
-    let v271 = v268 + v269;
-    let v48 = 9.81 * v29;
-    let v311 = v197 + v197;
-    let v312 = qdd[0] * v311;
-    let v313 = v33 * v250;
-    let v314 = v243 + v313;
-    let v315 = qd[1] * v314;
-    let v316 = v312 + v315;
-    let v317 = v197 + v262;
-    let v318 = qdd[1] * v317;
-    let v319 = v316 + v318;
-    let v320 = v48 + v319;
-    let v189 = qdd[0] + qdd[1];
-    let v140 = v43 * v45;
-    let v141 = v140 + v140;
-    let v142 = v45 * v127;
-    let v143 = v142 + v142;
-    let v144 = v141 + v143;
-    let v145 = 0.5 * v144;
-    let v146 = -v145;
-    let v305 = 9.81 * v62;
-    let v282 = qdd[0] * v266;
-    let v283 = v226 * v259;
-    let v284 = v283 + v283;
-    let v285 = v243 * v262;
-    let v286 = v285 + v285;
-    let v287 = v284 + v286;
-    let v288 = 0.5 * v287;
-    let v289 = qd[1] * v288;
-    let v290 = v282 + v289;
-    let v291 = v259 * v259;
-    let v292 = v291 + v291;
-    let v293 = v262 * v262;
-    let v294 = v293 + v293;
-    let v295 = v292 + v294;
-    let v296 = 0.5 * v295;
-    let v297 = qdd[1] * v296;
-    let v298 = v290 + v297;
-    let v299 = v77 * v226;
-    let v300 = v299 + v299;
-    let v301 = v79 * v243;
-    let v302 = v301 + v301;
-    let v303 = v300 + v302;
-    let v304 = 0.5 * v303;
-    let v307 = v298 - v304;
-    let v308 = v305 + v307;
-    let v323 = qdd[0] * v317;
-    let v324 = qd[1] * v243;
-    let v325 = v323 + v324;
-    let v326 = v262 + v262;
-    let v327 = qdd[1] * v326;
-    let v328 = v325 + v327;
-    let v329 = v33 * v243;
-    let v330 = v328 - v329;
-    let v331 = v48 + v330;
-    y[0] = v139;
-    y[1] = v271;
-    y[2] = v320;
-    y[3] = v189;
-    y[4] = v189;
-    y[5] = v146;
-    y[6] = v308;
-    y[7] = v331;
-    y[8] = v189;
-    y[9] = v189;
+    let v118 = v103 + v117;
+    let v119 = 0.5 * v118;
+    let v120 = qd[1] * v119;
+    let v121 = v89 + v120;
+    let v122 = v109 - v111;
+    let v123 = v79 * v122;
+    let v124 = v123 + v123;
+    let v125 = v95 + v97;
+    let v126 = v82 * v125;
+    let v127 = v126 + v126;
+    let v128 = v124 + v127;
+    let v129 = 0.5 * v128;
+    let v130 = qdd[1] * v129;
+    let v131 = v121 + v130;
+    let v132 = 9.81 * v26;
+    let v133 = v131 + v132;
+    let v22 = 9.81 * v10;
+    let v160 = v82 + v82;
+    let v161 = qdd[0] * v160;
+    let v162 = v13 * v113;
+    let v163 = v108 + v162;
+    let v164 = qd[1] * v163;
+    let v165 = v161 + v164;
+    let v166 = v82 + v125;
+    let v167 = qdd[1] * v166;
+    let v168 = v165 + v167;
+    let v169 = v22 + v168;
+    let v76 = qdd[0] + qdd[1];
+    let v69 = v19 * v21;
+    let v70 = v69 + v69;
+    let v71 = v21 * v57;
+    let v72 = v71 + v71;
+    let v73 = v70 + v72;
+    let v74 = 0.5 * v73;
+    let v75 = -v74;
+    let v157 = 9.81 * v24;
+    let v134 = qdd[0] * v129;
+    let v135 = v94 * v122;
+    let v136 = v135 + v135;
+    let v137 = v108 * v125;
+    let v138 = v137 + v137;
+    let v139 = v136 + v138;
+    let v140 = 0.5 * v139;
+    let v141 = qd[1] * v140;
+    let v142 = v134 + v141;
+    let v143 = v122 * v122;
+    let v144 = v143 + v143;
+    let v145 = v125 * v125;
+    let v146 = v145 + v145;
+    let v147 = v144 + v146;
+    let v148 = 0.5 * v147;
+    let v149 = qdd[1] * v148;
+    let v150 = v142 + v149;
+    let v151 = v35 * v94;
+    let v152 = v151 + v151;
+    let v153 = v37 * v108;
+    let v154 = v153 + v153;
+    let v155 = v152 + v154;
+    let v156 = 0.5 * v155;
+    let v158 = v150 - v156;
+    let v159 = v157 + v158;
+    let v170 = qdd[0] * v166;
+    let v171 = qd[1] * v108;
+    let v172 = v170 + v171;
+    let v173 = v125 + v125;
+    let v174 = qdd[1] * v173;
+    let v175 = v172 + v174;
+    let v176 = v13 * v108;
+    let v177 = v175 - v176;
+    let v178 = v22 + v177;
+    y[0] = v68;
+    y[1] = v133;
+    y[2] = v169;
+    y[3] = v76;
+    y[4] = v76;
+    y[5] = v75;
+    y[6] = v159;
+    y[7] = v178;
+    y[8] = v76;
+    y[9] = v76;
 }
 /** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
  control step needs (torque and adaptation product) at the cost of about one.
 
  Operation count: 111 adds, 116 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1252,441 +1389,516 @@ pub fn inverse_dynamics_and_transpose_times(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let (v14, v15) = libm::sincos(q[0]);
-    let v31 = 0.5 * v15;
-    let v137 = 9.81 * v31;
-    let v381 = theta[0] * v137;
-    let v27 = q[0] + q[1];
-    let (v28, v29) = libm::sincos(v27);
-    let v62 = v29 * 0.4;
-    let v64 = v31 + v62;
-    let v269 = 9.81 * v64;
-    let v382 = theta[1] * v269;
-    let v383 = v381 + v382;
-    let v48 = 9.81 * v29;
-    let v384 = theta[2] * v48;
-    let v385 = v383 + v384;
-    let v94 = v28 * v31;
-    let v32 = 0.5 * v14;
-    let v95 = v29 * v32;
-    let v96 = v94 - v95;
-    let v116 = v96 * v96;
-    let v117 = v116 + v116;
-    let v99 = v28 * v32;
-    let v100 = v29 * v31;
-    let v101 = v99 + v100;
-    let v118 = v101 * v101;
-    let v119 = v118 + v118;
-    let v120 = v117 + v119;
-    let v121 = 0.5 * v120;
-    let v408 = theta[0] * v121;
-    let v190 = v28 * v64;
-    let v63 = v28 * 0.4;
-    let v65 = v32 + v63;
-    let v191 = v29 * v65;
-    let v192 = v190 - v191;
-    let v214 = v192 * v192;
-    let v215 = v214 + v214;
-    let v195 = v28 * v65;
-    let v196 = v29 * v64;
-    let v197 = v195 + v196;
-    let v216 = v197 * v197;
-    let v217 = v216 + v216;
-    let v218 = v215 + v217;
-    let v219 = 0.5 * v218;
-    let v409 = theta[1] * v219;
-    let v410 = v408 + v409;
-    let v311 = v197 + v197;
-    let v411 = theta[2] * v311;
-    let v412 = v410 + v411;
-    let v413 = theta[3] + v412;
-    let v414 = theta[4] + v413;
-    let v415 = qdd[0] * v414;
-    let v35 = qd[0] * v32;
-    let v40 = v28 * v35;
-    let v37 = qd[0] * v31;
-    let v44 = v29 * v37;
-    let v45 = v40 + v44;
-    let v123 = v45 * v96;
-    let v42 = v28 * v37;
-    let v38 = v29 * v35;
-    let v43 = v42 - v38;
-    let v124 = v43 * v101;
-    let v125 = v123 + v124;
-    let v126 = v125 + v125;
-    let v127 = v38 - v42;
-    let v129 = v101 * v127;
-    let v128 = v95 - v94;
-    let v130 = v45 * v128;
-    let v131 = v129 + v130;
-    let v132 = v131 + v131;
-    let v133 = v126 + v132;
-    let v134 = 0.5 * v133;
-    let v416 = theta[0] * v134;
-    let v33 = qd[0] + qd[1];
-    let v68 = v33 * v62;
-    let v71 = v37 + v68;
-    let v78 = v29 * v71;
-    let v66 = v33 * v63;
-    let v221 = v28 * v66;
-    let v223 = v78 - v221;
-    let v224 = v29 * v68;
-    let v69 = v35 + v66;
-    let v74 = v28 * v69;
-    let v225 = v224 - v74;
-    let v226 = v223 - v225;
-    let v233 = v192 * v226;
-    let v76 = v28 * v71;
-    let v72 = v29 * v69;
-    let v77 = v76 - v72;
-    let v227 = v28 * v63;
-    let v229 = v196 - v227;
-    let v230 = v29 * v62;
-    let v231 = v230 - v195;
-    let v232 = v229 - v231;
-    let v234 = v77 * v232;
-    let v235 = v233 + v234;
-    let v236 = v235 + v235;
-    let v237 = v28 * v68;
-    let v238 = v72 + v237;
-    let v239 = v29 * v66;
-    let v241 = v76 + v239;
-    let v243 = v238 - v241;
-    let v251 = v197 * v243;
-    let v79 = v74 + v78;
-    let v244 = v28 * v62;
-    let v245 = v191 + v244;
-    let v246 = v29 * v63;
-    let v248 = v190 + v246;
-    let v250 = v245 - v248;
-    let v252 = v79 * v250;
-    let v253 = v251 + v252;
-    let v254 = v253 + v253;
-    let v255 = v236 + v254;
-    let v256 = 0.5 * v255;
-    let v417 = theta[1] * v256;
-    let v418 = v416 + v417;
-    let v313 = v33 * v250;
-    let v314 = v243 + v313;
-    let v419 = theta[2] * v314;
-    let v420 = v418 + v419;
-    let v421 = qd[1] * v420;
-    let v422 = v415 + v421;
-    let v259 = v244 - v246;
-    let v260 = v192 * v259;
-    let v261 = v260 + v260;
-    let v262 = v227 + v230;
-    let v263 = v197 * v262;
-    let v264 = v263 + v263;
-    let v265 = v261 + v264;
-    let v266 = 0.5 * v265;
-    let v423 = theta[1] * v266;
-    let v317 = v197 + v262;
-    let v424 = theta[2] * v317;
-    let v425 = v423 + v424;
-    let v426 = theta[3] + v425;
-    let v427 = theta[4] + v426;
-    let v428 = qdd[1] * v427;
-    let v429 = v422 + v428;
-    let v430 = v385 + v429;
-    let v305 = 9.81 * v62;
-    let v387 = theta[1] * v305;
-    let v388 = v384 + v387;
-    let v436 = qdd[0] * v427;
-    let v283 = v226 * v259;
-    let v284 = v283 + v283;
-    let v285 = v243 * v262;
-    let v286 = v285 + v285;
-    let v287 = v284 + v286;
-    let v288 = 0.5 * v287;
-    let v437 = theta[1] * v288;
-    let v438 = theta[2] * v243;
-    let v439 = v437 + v438;
-    let v440 = qd[1] * v439;
-    let v441 = v436 + v440;
-    let v291 = v259 * v259;
-    let v292 = v291 + v291;
-    let v293 = v262 * v262;
-    let v294 = v293 + v293;
-    let v295 = v292 + v294;
-    let v296 = 0.5 * v295;
-    let v442 = theta[1] * v296;
-    let v326 = v262 + v262;
-    let v443 = theta[2] * v326;
-    let v444 = v442 + v443;
-    let v445 = theta[3] + v444;
-    let v446 = theta[4] + v445;
-    let v447 = qdd[1] * v446;
-    let v448 = v441 + v447;
-    let v140 = v43 * v45;
-    let v141 = v140 + v140;
-    let v142 = v45 * v127;
-    let v143 = v142 + v142;
-    let v144 = v141 + v143;
-    let v145 = 0.5 * v144;
-    let v449 = theta[0] * v145;
-    let v299 = v77 * v226;
-    let v300 = v299 + v299;
-    let v301 = v79 * v243;
-    let v302 = v301 + v301;
-    let v303 = v300 + v302;
-    let v304 = 0.5 * v303;
-    let v450 = theta[1] * v304;
-    let v451 = v449 + v450;
-    let v329 = v33 * v243;
-    let v452 = theta[2] * v329;
-    let v453 = v451 + v452;
-    let v454 = v448 - v453;
-    let v455 = v388 + v454;
-    let v122 = qdd[0] * v121;
-    let v135 = qd[1] * v134;
-    let v136 = v122 + v135;
-    let v139 = v136 + v137;
-    let v498 = v139 * s[0];
-    let v500 = v145 * s[1];
-    let v502 = v498 - v500;
-    let v220 = qdd[0] * v219;
-    let v257 = qd[1] * v256;
-    let v258 = v220 + v257;
-    let v267 = qdd[1] * v266;
-    let v268 = v258 + v267;
-    let v271 = v268 + v269;
-    let v503 = v271 * s[0];
-    let v282 = qdd[0] * v266;
-    let v289 = qd[1] * v288;
-    let v290 = v282 + v289;
-    let v297 = qdd[1] * v296;
-    let v298 = v290 + v297;
-    let v307 = v298 - v304;
-    let v308 = v305 + v307;
-    let v504 = v308 * s[1];
-    let v505 = v503 + v504;
-    let v312 = qdd[0] * v311;
-    let v315 = qd[1] * v314;
-    let v316 = v312 + v315;
-    let v318 = qdd[1] * v317;
-    let v319 = v316 + v318;
-    let v320 = v48 + v319;
-    let v506 = v320 * s[0];
-    let v323 = qdd[0] * v317;
-    let v324 = qd[1] * v243;
-    let v325 = v323 + v324;
-    let v327 = qdd[1] * v326;
-    let v328 = v325 + v327;
-    let v330 = v328 - v329;
-    let v331 = v48 + v330;
-    let v507 = v331 * s[1];
-    let v508 = v506 + v507;
-    let v189 = qdd[0] + qdd[1];
-    let v509 = v189 * s[0];
-    let v510 = v189 * s[1];
-    let v511 = v509 + v510;
-    tau[0] = v430;
-    tau[1] = v455;
-    out[0] = v502;
-    out[1] = v505;
-    out[2] = v508;
-    out[3] = v511;
-    out[4] = v511;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    inverse_dynamics_and_transpose_times_with_trig(
+        &[sin0, 0.0],
+        &[cos0, 0.0],
+        q,
+        qd,
+        qdd,
+        theta,
+        s,
+        tau,
+        out,
+    )
+}
+/** `inverse_dynamics_and_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 111 adds, 116 muls, 0 negs, 2 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn inverse_dynamics_and_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let v16 = 0.5 * cos[0];
+    let v72 = 9.81 * v16;
+    let v183 = theta[0] * v72;
+    let v13 = q[0] + q[1];
+    let (v14, v15) = libm::sincos(v13);
+    let v29 = v15 * 0.4;
+    let v31 = v16 + v29;
+    let v136 = 9.81 * v31;
+    let v184 = theta[1] * v136;
+    let v185 = v183 + v184;
+    let v27 = 9.81 * v15;
+    let v186 = theta[2] * v27;
+    let v187 = v185 + v186;
+    let v45 = v14 * v16;
+    let v17 = 0.5 * sin[0];
+    let v46 = v15 * v17;
+    let v47 = v45 - v46;
+    let v51 = v47 * v47;
+    let v52 = v51 + v51;
+    let v48 = v14 * v17;
+    let v49 = v15 * v16;
+    let v50 = v48 + v49;
+    let v53 = v50 * v50;
+    let v54 = v53 + v53;
+    let v55 = v52 + v54;
+    let v56 = 0.5 * v55;
+    let v190 = theta[0] * v56;
+    let v81 = v14 * v31;
+    let v30 = v14 * 0.4;
+    let v32 = v17 + v30;
+    let v82 = v15 * v32;
+    let v83 = v81 - v82;
+    let v87 = v83 * v83;
+    let v88 = v87 + v87;
+    let v84 = v14 * v32;
+    let v85 = v15 * v31;
+    let v86 = v84 + v85;
+    let v89 = v86 * v86;
+    let v90 = v89 + v89;
+    let v91 = v88 + v90;
+    let v92 = 0.5 * v91;
+    let v191 = theta[1] * v92;
+    let v192 = v190 + v191;
+    let v164 = v86 + v86;
+    let v193 = theta[2] * v164;
+    let v194 = v192 + v193;
+    let v195 = theta[3] + v194;
+    let v196 = theta[4] + v195;
+    let v197 = qdd[0] * v196;
+    let v19 = qd[0] * v17;
+    let v22 = v14 * v19;
+    let v20 = qd[0] * v16;
+    let v25 = v15 * v20;
+    let v26 = v22 + v25;
+    let v58 = v26 * v47;
+    let v23 = v14 * v20;
+    let v21 = v15 * v19;
+    let v24 = v23 - v21;
+    let v59 = v24 * v50;
+    let v60 = v58 + v59;
+    let v61 = v60 + v60;
+    let v62 = v21 - v23;
+    let v64 = v50 * v62;
+    let v63 = v46 - v45;
+    let v65 = v26 * v63;
+    let v66 = v64 + v65;
+    let v67 = v66 + v66;
+    let v68 = v61 + v67;
+    let v69 = 0.5 * v68;
+    let v198 = theta[0] * v69;
+    let v18 = qd[0] + qd[1];
+    let v34 = v18 * v29;
+    let v36 = v20 + v34;
+    let v41 = v15 * v36;
+    let v33 = v18 * v30;
+    let v94 = v14 * v33;
+    let v95 = v41 - v94;
+    let v96 = v15 * v34;
+    let v35 = v19 + v33;
+    let v38 = v14 * v35;
+    let v97 = v96 - v38;
+    let v98 = v95 - v97;
+    let v104 = v83 * v98;
+    let v39 = v14 * v36;
+    let v37 = v15 * v35;
+    let v40 = v39 - v37;
+    let v99 = v14 * v30;
+    let v100 = v85 - v99;
+    let v101 = v15 * v29;
+    let v102 = v101 - v84;
+    let v103 = v100 - v102;
+    let v105 = v40 * v103;
+    let v106 = v104 + v105;
+    let v107 = v106 + v106;
+    let v108 = v14 * v34;
+    let v109 = v37 + v108;
+    let v110 = v15 * v33;
+    let v111 = v39 + v110;
+    let v112 = v109 - v111;
+    let v118 = v86 * v112;
+    let v42 = v38 + v41;
+    let v113 = v14 * v29;
+    let v114 = v82 + v113;
+    let v115 = v15 * v30;
+    let v116 = v81 + v115;
+    let v117 = v114 - v116;
+    let v119 = v42 * v117;
+    let v120 = v118 + v119;
+    let v121 = v120 + v120;
+    let v122 = v107 + v121;
+    let v123 = 0.5 * v122;
+    let v199 = theta[1] * v123;
+    let v200 = v198 + v199;
+    let v166 = v18 * v117;
+    let v167 = v112 + v166;
+    let v201 = theta[2] * v167;
+    let v202 = v200 + v201;
+    let v203 = qd[1] * v202;
+    let v204 = v197 + v203;
+    let v126 = v113 - v115;
+    let v127 = v83 * v126;
+    let v128 = v127 + v127;
+    let v129 = v99 + v101;
+    let v130 = v86 * v129;
+    let v131 = v130 + v130;
+    let v132 = v128 + v131;
+    let v133 = 0.5 * v132;
+    let v205 = theta[1] * v133;
+    let v170 = v86 + v129;
+    let v206 = theta[2] * v170;
+    let v207 = v205 + v206;
+    let v208 = theta[3] + v207;
+    let v209 = theta[4] + v208;
+    let v210 = qdd[1] * v209;
+    let v211 = v204 + v210;
+    let v212 = v187 + v211;
+    let v161 = 9.81 * v29;
+    let v188 = theta[1] * v161;
+    let v189 = v186 + v188;
+    let v213 = qdd[0] * v209;
+    let v139 = v98 * v126;
+    let v140 = v139 + v139;
+    let v141 = v112 * v129;
+    let v142 = v141 + v141;
+    let v143 = v140 + v142;
+    let v144 = 0.5 * v143;
+    let v214 = theta[1] * v144;
+    let v215 = theta[2] * v112;
+    let v216 = v214 + v215;
+    let v217 = qd[1] * v216;
+    let v218 = v213 + v217;
+    let v147 = v126 * v126;
+    let v148 = v147 + v147;
+    let v149 = v129 * v129;
+    let v150 = v149 + v149;
+    let v151 = v148 + v150;
+    let v152 = 0.5 * v151;
+    let v219 = theta[1] * v152;
+    let v177 = v129 + v129;
+    let v220 = theta[2] * v177;
+    let v221 = v219 + v220;
+    let v222 = theta[3] + v221;
+    let v223 = theta[4] + v222;
+    let v224 = qdd[1] * v223;
+    let v225 = v218 + v224;
+    let v74 = v24 * v26;
+    let v75 = v74 + v74;
+    let v76 = v26 * v62;
+    let v77 = v76 + v76;
+    let v78 = v75 + v77;
+    let v79 = 0.5 * v78;
+    let v226 = theta[0] * v79;
+    let v155 = v40 * v98;
+    let v156 = v155 + v155;
+    let v157 = v42 * v112;
+    let v158 = v157 + v157;
+    let v159 = v156 + v158;
+    let v160 = 0.5 * v159;
+    let v227 = theta[1] * v160;
+    let v228 = v226 + v227;
+    let v180 = v18 * v112;
+    let v229 = theta[2] * v180;
+    let v230 = v228 + v229;
+    let v231 = v225 - v230;
+    let v232 = v189 + v231;
+    let v57 = qdd[0] * v56;
+    let v70 = qd[1] * v69;
+    let v71 = v57 + v70;
+    let v73 = v71 + v72;
+    let v234 = v73 * s[0];
+    let v236 = v79 * s[1];
+    let v237 = v234 - v236;
+    let v93 = qdd[0] * v92;
+    let v124 = qd[1] * v123;
+    let v125 = v93 + v124;
+    let v134 = qdd[1] * v133;
+    let v135 = v125 + v134;
+    let v137 = v135 + v136;
+    let v238 = v137 * s[0];
+    let v138 = qdd[0] * v133;
+    let v145 = qd[1] * v144;
+    let v146 = v138 + v145;
+    let v153 = qdd[1] * v152;
+    let v154 = v146 + v153;
+    let v162 = v154 - v160;
+    let v163 = v161 + v162;
+    let v239 = v163 * s[1];
+    let v240 = v238 + v239;
+    let v165 = qdd[0] * v164;
+    let v168 = qd[1] * v167;
+    let v169 = v165 + v168;
+    let v171 = qdd[1] * v170;
+    let v172 = v169 + v171;
+    let v173 = v27 + v172;
+    let v241 = v173 * s[0];
+    let v174 = qdd[0] * v170;
+    let v175 = qd[1] * v112;
+    let v176 = v174 + v175;
+    let v178 = qdd[1] * v177;
+    let v179 = v176 + v178;
+    let v181 = v179 - v180;
+    let v182 = v27 + v181;
+    let v242 = v182 * s[1];
+    let v243 = v241 + v242;
+    let v80 = qdd[0] + qdd[1];
+    let v244 = v80 * s[0];
+    let v245 = v80 * s[1];
+    let v246 = v244 + v245;
+    tau[0] = v212;
+    tau[1] = v232;
+    out[0] = v237;
+    out[1] = v240;
+    out[2] = v243;
+    out[3] = v246;
+    out[4] = v246;
 }
 /** The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).
 
  Operation count: 34 adds, 35 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn mass_matrix(
     q: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     h: &mut [[f64; DOF]; DOF],
 ) {
-    let v27 = q[0] + q[1];
-    let (v28, v29) = libm::sincos(v27);
-    let (v14, v15) = libm::sincos(q[0]);
-    let v31 = 0.5 * v15;
-    let v94 = v28 * v31;
-    let v32 = 0.5 * v14;
-    let v95 = v29 * v32;
-    let v96 = v94 - v95;
-    let v116 = v96 * v96;
-    let v117 = v116 + v116;
-    let v99 = v28 * v32;
-    let v100 = v29 * v31;
-    let v101 = v99 + v100;
-    let v118 = v101 * v101;
-    let v119 = v118 + v118;
-    let v120 = v117 + v119;
-    let v121 = 0.5 * v120;
-    let v408 = theta[0] * v121;
-    let v62 = v29 * 0.4;
-    let v64 = v31 + v62;
-    let v190 = v28 * v64;
-    let v63 = v28 * 0.4;
-    let v65 = v32 + v63;
-    let v191 = v29 * v65;
-    let v192 = v190 - v191;
-    let v214 = v192 * v192;
-    let v215 = v214 + v214;
-    let v195 = v28 * v65;
-    let v196 = v29 * v64;
-    let v197 = v195 + v196;
-    let v216 = v197 * v197;
-    let v217 = v216 + v216;
-    let v218 = v215 + v217;
-    let v219 = 0.5 * v218;
-    let v409 = theta[1] * v219;
-    let v410 = v408 + v409;
-    let v311 = v197 + v197;
-    let v411 = theta[2] * v311;
-    let v412 = v410 + v411;
-    let v413 = theta[3] + v412;
-    let v414 = theta[4] + v413;
-    let v244 = v28 * v62;
-    let v246 = v29 * v63;
-    let v259 = v244 - v246;
-    let v260 = v192 * v259;
-    let v261 = v260 + v260;
-    let v227 = v28 * v63;
-    let v230 = v29 * v62;
-    let v262 = v227 + v230;
-    let v263 = v197 * v262;
-    let v264 = v263 + v263;
-    let v265 = v261 + v264;
-    let v266 = 0.5 * v265;
-    let v423 = theta[1] * v266;
-    let v317 = v197 + v262;
-    let v424 = theta[2] * v317;
-    let v425 = v423 + v424;
-    let v426 = theta[3] + v425;
-    let v427 = theta[4] + v426;
-    let v291 = v259 * v259;
-    let v292 = v291 + v291;
-    let v293 = v262 * v262;
-    let v294 = v293 + v293;
-    let v295 = v292 + v294;
-    let v296 = 0.5 * v295;
-    let v442 = theta[1] * v296;
-    let v326 = v262 + v262;
-    let v443 = theta[2] * v326;
-    let v444 = v442 + v443;
-    let v445 = theta[3] + v444;
-    let v446 = theta[4] + v445;
-    h[0][0] = v414;
-    h[0][1] = v427;
-    h[1][0] = v427;
-    h[1][1] = v446;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    mass_matrix_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, theta, h)
+}
+/** `mass_matrix` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 34 adds, 35 muls, 0 negs, 2 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn mass_matrix_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    h: &mut [[f64; DOF]; DOF],
+) {
+    let v10 = q[0] + q[1];
+    let (v11, v12) = libm::sincos(v10);
+    let v13 = 0.5 * cos[0];
+    let v20 = v11 * v13;
+    let v14 = 0.5 * sin[0];
+    let v21 = v12 * v14;
+    let v22 = v20 - v21;
+    let v26 = v22 * v22;
+    let v27 = v26 + v26;
+    let v23 = v11 * v14;
+    let v24 = v12 * v13;
+    let v25 = v23 + v24;
+    let v28 = v25 * v25;
+    let v29 = v28 + v28;
+    let v30 = v27 + v29;
+    let v31 = 0.5 * v30;
+    let v65 = theta[0] * v31;
+    let v16 = v12 * 0.4;
+    let v18 = v13 + v16;
+    let v32 = v11 * v18;
+    let v17 = v11 * 0.4;
+    let v19 = v14 + v17;
+    let v33 = v12 * v19;
+    let v34 = v32 - v33;
+    let v38 = v34 * v34;
+    let v39 = v38 + v38;
+    let v35 = v11 * v19;
+    let v36 = v12 * v18;
+    let v37 = v35 + v36;
+    let v40 = v37 * v37;
+    let v41 = v40 + v40;
+    let v42 = v39 + v41;
+    let v43 = 0.5 * v42;
+    let v66 = theta[1] * v43;
+    let v67 = v65 + v66;
+    let v62 = v37 + v37;
+    let v68 = theta[2] * v62;
+    let v69 = v67 + v68;
+    let v70 = theta[3] + v69;
+    let v71 = theta[4] + v70;
+    let v46 = v11 * v16;
+    let v47 = v12 * v17;
+    let v48 = v46 - v47;
+    let v49 = v34 * v48;
+    let v50 = v49 + v49;
+    let v44 = v11 * v17;
+    let v45 = v12 * v16;
+    let v51 = v44 + v45;
+    let v52 = v37 * v51;
+    let v53 = v52 + v52;
+    let v54 = v50 + v53;
+    let v55 = 0.5 * v54;
+    let v72 = theta[1] * v55;
+    let v63 = v37 + v51;
+    let v73 = theta[2] * v63;
+    let v74 = v72 + v73;
+    let v75 = theta[3] + v74;
+    let v76 = theta[4] + v75;
+    let v56 = v48 * v48;
+    let v57 = v56 + v56;
+    let v58 = v51 * v51;
+    let v59 = v58 + v58;
+    let v60 = v57 + v59;
+    let v61 = 0.5 * v60;
+    let v77 = theta[1] * v61;
+    let v64 = v51 + v51;
+    let v78 = theta[2] * v64;
+    let v79 = v77 + v78;
+    let v80 = theta[3] + v79;
+    let v81 = theta[4] + v80;
+    h[0][0] = v71;
+    h[0][1] = v76;
+    h[1][0] = v76;
+    h[1][1] = v81;
 }
 /** The Christoffel Coriolis matrix `C_ij = Σ_k Γ_kij q̇_k`: `C q̇` are the
  velocity terms and `Ḣ − 2C` is skew-symmetric.
 
  Operation count: 35 adds, 35 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn coriolis_matrix(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     c: &mut [[f64; DOF]; DOF],
 ) {
-    let v27 = q[0] + q[1];
-    let (v28, v29) = libm::sincos(v27);
-    let (v14, v15) = libm::sincos(q[0]);
-    let v31 = 0.5 * v15;
-    let v94 = v28 * v31;
-    let v32 = 0.5 * v14;
-    let v95 = v29 * v32;
-    let v96 = v94 - v95;
-    let v99 = v28 * v32;
-    let v100 = v29 * v31;
-    let v101 = v99 + v100;
-    let v456 = v96 * v101;
-    let v457 = v456 + v456;
-    let v458 = v457 + v457;
-    let v128 = v95 - v94;
-    let v459 = v101 * v128;
-    let v460 = v459 + v459;
-    let v461 = v460 + v460;
-    let v462 = v458 + v461;
-    let v463 = 0.5 * v462;
-    let v464 = theta[0] * v463;
-    let v62 = v29 * 0.4;
-    let v64 = v31 + v62;
-    let v190 = v28 * v64;
-    let v63 = v28 * 0.4;
-    let v65 = v32 + v63;
-    let v191 = v29 * v65;
-    let v192 = v190 - v191;
-    let v196 = v29 * v64;
-    let v227 = v28 * v63;
-    let v229 = v196 - v227;
-    let v230 = v29 * v62;
-    let v195 = v28 * v65;
-    let v231 = v230 - v195;
-    let v232 = v229 - v231;
-    let v465 = v192 * v232;
-    let v466 = v465 + v465;
-    let v467 = v466 + v466;
-    let v197 = v195 + v196;
-    let v244 = v28 * v62;
-    let v245 = v191 + v244;
-    let v246 = v29 * v63;
-    let v248 = v190 + v246;
-    let v250 = v245 - v248;
-    let v468 = v197 * v250;
-    let v469 = v468 + v468;
-    let v470 = v469 + v469;
-    let v471 = v467 + v470;
-    let v472 = 0.5 * v471;
-    let v473 = theta[1] * v472;
-    let v474 = v464 + v473;
-    let v475 = v250 + v250;
-    let v476 = theta[2] * v475;
-    let v477 = v474 + v476;
-    let v478 = 0.5 * v477;
-    let v479 = qd[1] * v478;
-    let v480 = qd[0] * v478;
-    let v259 = v244 - v246;
-    let v481 = v232 * v259;
-    let v482 = v481 + v481;
-    let v262 = v227 + v230;
-    let v483 = v250 * v262;
-    let v484 = v483 + v483;
-    let v485 = v482 + v484;
-    let v486 = 0.5 * v485;
-    let v487 = theta[1] * v486;
-    let v488 = theta[2] * v250;
-    let v489 = v487 + v488;
-    let v490 = v489 + v489;
-    let v491 = 0.5 * v490;
-    let v492 = qd[1] * v491;
-    let v493 = v480 + v492;
-    let v496 = -v480;
-    c[0][0] = v479;
-    c[0][1] = v493;
-    c[1][0] = v496;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    coriolis_matrix_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, theta, c)
+}
+/** `coriolis_matrix` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 35 adds, 35 muls, 1 negs, 2 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn coriolis_matrix_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    c: &mut [[f64; DOF]; DOF],
+) {
+    let v11 = q[0] + q[1];
+    let (v12, v13) = libm::sincos(v11);
+    let v14 = 0.5 * cos[0];
+    let v21 = v12 * v14;
+    let v15 = 0.5 * sin[0];
+    let v22 = v13 * v15;
+    let v23 = v21 - v22;
+    let v24 = v12 * v15;
+    let v25 = v13 * v14;
+    let v26 = v24 + v25;
+    let v46 = v23 * v26;
+    let v47 = v46 + v46;
+    let v48 = v47 + v47;
+    let v27 = v22 - v21;
+    let v49 = v26 * v27;
+    let v50 = v49 + v49;
+    let v51 = v50 + v50;
+    let v52 = v48 + v51;
+    let v53 = 0.5 * v52;
+    let v54 = theta[0] * v53;
+    let v17 = v13 * 0.4;
+    let v19 = v14 + v17;
+    let v28 = v12 * v19;
+    let v18 = v12 * 0.4;
+    let v20 = v15 + v18;
+    let v29 = v13 * v20;
+    let v30 = v28 - v29;
+    let v32 = v13 * v19;
+    let v34 = v12 * v18;
+    let v35 = v32 - v34;
+    let v36 = v13 * v17;
+    let v31 = v12 * v20;
+    let v37 = v36 - v31;
+    let v38 = v35 - v37;
+    let v55 = v30 * v38;
+    let v56 = v55 + v55;
+    let v57 = v56 + v56;
+    let v33 = v31 + v32;
+    let v39 = v12 * v17;
+    let v40 = v29 + v39;
+    let v41 = v13 * v18;
+    let v42 = v28 + v41;
+    let v43 = v40 - v42;
+    let v58 = v33 * v43;
+    let v59 = v58 + v58;
+    let v60 = v59 + v59;
+    let v61 = v57 + v60;
+    let v62 = 0.5 * v61;
+    let v63 = theta[1] * v62;
+    let v64 = v54 + v63;
+    let v65 = v43 + v43;
+    let v66 = theta[2] * v65;
+    let v67 = v64 + v66;
+    let v68 = 0.5 * v67;
+    let v69 = qd[1] * v68;
+    let v70 = qd[0] * v68;
+    let v44 = v39 - v41;
+    let v71 = v38 * v44;
+    let v72 = v71 + v71;
+    let v45 = v34 + v36;
+    let v73 = v43 * v45;
+    let v74 = v73 + v73;
+    let v75 = v72 + v74;
+    let v76 = 0.5 * v75;
+    let v77 = theta[1] * v76;
+    let v78 = theta[2] * v43;
+    let v79 = v77 + v78;
+    let v80 = v79 + v79;
+    let v81 = 0.5 * v80;
+    let v82 = qd[1] * v81;
+    let v83 = v70 + v82;
+    let v84 = -v70;
+    c[0][0] = v69;
+    c[0][1] = v83;
+    c[1][0] = v84;
     c[1][1] = 0.0;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
  Operation count: 2 adds, 6 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v25 = v7 * 0.5;
-    let (v10, v11) = libm::sincos(q[1]);
-    let v14 = v8 * v11;
-    let v16 = v7 * v10;
-    let v18 = v14 - v16;
-    let v15 = v7 * v11;
-    let v19 = v8 * v10;
-    let v20 = v15 + v19;
-    let v23 = -v20;
-    p[0] = v24;
-    p[1] = v25;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    tool_pose_with_trig(&[sin0, sin1], &[cos0, cos1], q, p, r)
+}
+/** `tool_pose` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 6 muls, 1 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_pose_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    p: &mut [f64; 3],
+    r: &mut [[f64; 3]; 3],
+) {
+    let v16 = cos[0] * 0.5;
+    let v17 = sin[0] * 0.5;
+    let v9 = cos[0] * cos[1];
+    let v11 = sin[0] * sin[1];
+    let v12 = v9 - v11;
+    let v10 = sin[0] * cos[1];
+    let v13 = cos[0] * sin[1];
+    let v14 = v10 + v13;
+    let v15 = -v14;
+    p[0] = v16;
+    p[1] = v17;
     p[2] = 0.0;
-    r[0][0] = v18;
-    r[0][1] = v23;
+    r[0][0] = v12;
+    r[0][1] = v15;
     r[0][2] = 0.0;
-    r[1][0] = v20;
-    r[1][1] = v18;
+    r[1][0] = v14;
+    r[1][1] = v12;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
@@ -1696,15 +1908,29 @@ pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
 
  Operation count: 0 adds, 2 muls, 1 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v25 = v7 * 0.5;
-    let v30 = -v25;
-    let v24 = v8 * 0.5;
-    j[0][0] = v30;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_jacobian_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, j)
+}
+/** `tool_jacobian` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 2 muls, 1 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    j: &mut [[f64; DOF]; 6],
+) {
+    let v7 = sin[0] * 0.5;
+    let v8 = -v7;
+    let v6 = cos[0] * 0.5;
+    j[0][0] = v8;
     j[0][1] = 0.0;
-    j[1][0] = v24;
+    j[1][0] = v6;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -1719,19 +1945,34 @@ pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
 
  Operation count: 0 adds, 6 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v28 = qd[0] * v24;
-    let v32 = qd[0] * v28;
-    let v33 = -v32;
-    let v25 = v7 * 0.5;
-    let v26 = qd[0] * v25;
-    let v34 = qd[0] * v26;
-    let v35 = -v34;
-    a[0] = v33;
-    a[1] = v35;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_bias_acceleration_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, a)
+}
+/** `tool_bias_acceleration` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 6 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_bias_acceleration_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    a: &mut [f64; 6],
+) {
+    let v6 = cos[0] * 0.5;
+    let v9 = qd[0] * v6;
+    let v10 = qd[0] * v9;
+    let v11 = -v10;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v12 = qd[0] * v8;
+    let v13 = -v12;
+    a[0] = v11;
+    a[1] = v13;
     a[2] = 0.0;
     a[3] = 0.0;
     a[4] = 0.0;
@@ -1741,22 +1982,37 @@ pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6])
  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
 
  Operation count: 0 adds, 4 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian_derivative(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v28 = qd[0] * v24;
-    let v31 = -v28;
-    let v25 = v7 * 0.5;
-    let v26 = qd[0] * v25;
-    let v27 = -v26;
-    jd[0][0] = v31;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_jacobian_derivative_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, jd)
+}
+/** `tool_jacobian_derivative` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 4 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_derivative_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    jd: &mut [[f64; DOF]; 6],
+) {
+    let v6 = cos[0] * 0.5;
+    let v10 = qd[0] * v6;
+    let v11 = -v10;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v9 = -v8;
+    jd[0][0] = v11;
     jd[0][1] = 0.0;
-    jd[1][0] = v27;
+    jd[1][0] = v9;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -1771,20 +2027,35 @@ pub fn tool_jacobian_derivative(
  the joint torques that balance it.
 
  Operation count: 2 adds, 4 muls, 0 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian_transpose_times(
     q: &[f64; DOF],
     w: &[f64; 6],
     tau: &mut [f64; DOF],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v44 = v24 * w[1];
-    let v25 = v7 * 0.5;
-    let v42 = v25 * w[0];
-    let v45 = v44 - v42;
-    let v46 = w[5] + v45;
-    tau[0] = v46;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_jacobian_transpose_times_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, w, tau)
+}
+/** `tool_jacobian_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 4 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    w: &[f64; 6],
+    tau: &mut [f64; DOF],
+) {
+    let v4 = cos[0] * 0.5;
+    let v10 = v4 * w[1];
+    let v5 = sin[0] * 0.5;
+    let v9 = v5 * w[0];
+    let v11 = v10 - v9;
+    let v12 = w[5] + v11;
+    tau[0] = v12;
     tau[1] = w[5];
 }
 /** `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the
@@ -1792,7 +2063,7 @@ pub fn tool_jacobian_transpose_times(
  and `J̇ q̇_ref` are then products with `jd`).
 
  Operation count: 2 adds, 8 muls, 4 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_kinematics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1801,37 +2072,55 @@ pub fn tool_kinematics(
     j: &mut [[f64; DOF]; 6],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v25 = v7 * 0.5;
-    let (v10, v11) = libm::sincos(q[1]);
-    let v14 = v8 * v11;
-    let v16 = v7 * v10;
-    let v18 = v14 - v16;
-    let v15 = v7 * v11;
-    let v19 = v8 * v10;
-    let v20 = v15 + v19;
-    let v23 = -v20;
-    let v30 = -v25;
-    let v28 = qd[0] * v24;
-    let v31 = -v28;
-    let v26 = qd[0] * v25;
-    let v27 = -v26;
-    p[0] = v24;
-    p[1] = v25;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    tool_kinematics_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, p, r, j, jd)
+}
+/** `tool_kinematics` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 8 muls, 4 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_kinematics_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    p: &mut [f64; 3],
+    r: &mut [[f64; 3]; 3],
+    j: &mut [[f64; DOF]; 6],
+    jd: &mut [[f64; DOF]; 6],
+) {
+    let v17 = cos[0] * 0.5;
+    let v18 = sin[0] * 0.5;
+    let v10 = cos[0] * cos[1];
+    let v12 = sin[0] * sin[1];
+    let v13 = v10 - v12;
+    let v11 = sin[0] * cos[1];
+    let v14 = cos[0] * sin[1];
+    let v15 = v11 + v14;
+    let v16 = -v15;
+    let v22 = -v18;
+    let v21 = qd[0] * v17;
+    let v23 = -v21;
+    let v19 = qd[0] * v18;
+    let v20 = -v19;
+    p[0] = v17;
+    p[1] = v18;
     p[2] = 0.0;
-    r[0][0] = v18;
-    r[0][1] = v23;
+    r[0][0] = v13;
+    r[0][1] = v16;
     r[0][2] = 0.0;
-    r[1][0] = v20;
-    r[1][1] = v18;
+    r[1][0] = v15;
+    r[1][1] = v13;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
-    j[0][0] = v30;
+    j[0][0] = v22;
     j[0][1] = 0.0;
-    j[1][0] = v24;
+    j[1][0] = v17;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -1841,9 +2130,9 @@ pub fn tool_kinematics(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
-    jd[0][0] = v31;
+    jd[0][0] = v23;
     jd[0][1] = 0.0;
-    jd[1][0] = v27;
+    jd[1][0] = v20;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -1853,4 +2142,11 @@ pub fn tool_kinematics(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+}
+/// `sin[i] = sin q[i]` and `cos[i] = cos q[i]` of every coordinate, for the
+/// `_with_trig` functions: a control step that calls several generated functions at
+/// one `q` evaluates the joint trigonometry once.
+pub fn joint_trig(q: &[f64; DOF], sin: &mut [f64; DOF], cos: &mut [f64; DOF]) {
+    (sin[0], cos[0]) = libm::sincos(q[0]);
+    (sin[1], cos[1]) = libm::sincos(q[1]);
 }

@@ -162,63 +162,79 @@ pub const TOOL_FRAME: &str = "tool";
  [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included).
 
  Operation count: 17 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
-    let (v46, v47) = libm::sincos(q[0]);
-    let v51 = v47 * 9.81;
-    let v50 = v46 * 9.81;
-    let v73 = -v50;
-    let (v52, v53) = libm::sincos(q[1]);
-    let v56 = qd[0] * qd[0];
-    let v59 = 0.5 * v56;
-    let v62 = v50 - v59;
-    let v64 = v53 * v62;
-    let v61 = qdd[0] * 0.5;
-    let v63 = v51 + v61;
-    let v67 = v52 * v63;
-    let v68 = v64 + v67;
-    let v90 = v52 * 0.5;
-    let v92 = v68 * v90;
-    let v69 = v53 * v63;
-    let v65 = v52 * v62;
-    let v70 = v69 - v65;
-    let v91 = v53 * 0.5;
-    let v93 = v70 * v91;
-    let v94 = v92 + v93;
-    let v72 = qdd[0] + qdd[1];
-    let v97 = v72 * v91;
-    let v71 = qd[0] + qd[1];
-    let v75 = v71 * v71;
-    let v95 = v75 * v90;
-    let v98 = v97 - v95;
-    let v99 = v70 + v98;
-    let v100 = v72 * v90;
-    let v102 = v75 * v91;
-    let v104 = v100 + v102;
-    let v106 = v68 + v104;
-    let v107 = -v106;
-    let v83 = v72 * 0.4;
-    let v85 = v70 + v83;
-    let v88 = 0.4 * v85;
-    let v81 = v75 * 0.4;
-    let v84 = v68 - v81;
-    let v108 = v84 * v90;
-    let v109 = v85 * v91;
-    let v110 = v108 + v109;
-    let v111 = v88 + v110;
-    let v89 = v83 + v85;
-    let v112 = v89 + v98;
-    let v113 = sign(qd[0]);
-    let v78 = -v68;
-    let v114 = sign(qd[1]);
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    regressor_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, y)
+}
+/** `regressor` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 17 adds, 23 muls, 3 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [[f64; NUM_PARAMS]; DOF],
+) {
+    let v11 = cos[0] * 9.81;
+    let v10 = sin[0] * 9.81;
+    let v28 = -v10;
+    let v15 = qd[0] * qd[0];
+    let v16 = 0.5 * v15;
+    let v18 = v10 - v16;
+    let v20 = cos[1] * v18;
+    let v17 = qdd[0] * 0.5;
+    let v19 = v11 + v17;
+    let v22 = sin[1] * v19;
+    let v23 = v20 + v22;
+    let v38 = sin[1] * 0.5;
+    let v40 = v23 * v38;
+    let v24 = cos[1] * v19;
+    let v21 = sin[1] * v18;
+    let v25 = v24 - v21;
+    let v39 = cos[1] * 0.5;
+    let v41 = v25 * v39;
+    let v42 = v40 + v41;
+    let v27 = qdd[0] + qdd[1];
+    let v44 = v27 * v39;
+    let v26 = qd[0] + qd[1];
+    let v29 = v26 * v26;
+    let v43 = v29 * v38;
+    let v45 = v44 - v43;
+    let v46 = v25 + v45;
+    let v47 = v27 * v38;
+    let v48 = v29 * v39;
+    let v49 = v47 + v48;
+    let v50 = v23 + v49;
+    let v51 = -v50;
+    let v33 = v27 * 0.4;
+    let v35 = v25 + v33;
+    let v36 = 0.4 * v35;
+    let v32 = v29 * 0.4;
+    let v34 = v23 - v32;
+    let v52 = v34 * v38;
+    let v53 = v35 * v39;
+    let v54 = v52 + v53;
+    let v55 = v36 + v54;
+    let v37 = v33 + v35;
+    let v56 = v37 + v45;
+    let v57 = sign(qd[0]);
+    let v30 = -v23;
+    let v58 = sign(qd[1]);
     y[0][0] = 0.0;
-    y[0][1] = v51;
-    y[0][2] = v73;
+    y[0][1] = v11;
+    y[0][2] = v28;
     y[0][3] = 0.0;
     y[0][4] = 0.0;
     y[0][5] = 0.0;
@@ -226,29 +242,29 @@ pub fn regressor(
     y[0][7] = 0.0;
     y[0][8] = 0.0;
     y[0][9] = qdd[0];
-    y[0][10] = v94;
-    y[0][11] = v99;
-    y[0][12] = v107;
+    y[0][10] = v42;
+    y[0][11] = v46;
+    y[0][12] = v51;
     y[0][13] = 0.0;
     y[0][14] = 0.0;
     y[0][15] = 0.0;
     y[0][16] = 0.0;
     y[0][17] = 0.0;
     y[0][18] = 0.0;
-    y[0][19] = v72;
-    y[0][20] = v111;
-    y[0][21] = v112;
-    y[0][22] = v107;
+    y[0][19] = v27;
+    y[0][20] = v55;
+    y[0][21] = v56;
+    y[0][22] = v51;
     y[0][23] = 0.0;
     y[0][24] = 0.0;
     y[0][25] = 0.0;
     y[0][26] = 0.0;
     y[0][27] = 0.0;
     y[0][28] = 0.0;
-    y[0][29] = v72;
+    y[0][29] = v27;
     y[0][30] = qdd[0];
     y[0][31] = qd[0];
-    y[0][32] = v113;
+    y[0][32] = v57;
     y[0][33] = 0.0;
     y[0][34] = 0.0;
     y[0][35] = 0.0;
@@ -263,37 +279,37 @@ pub fn regressor(
     y[1][8] = 0.0;
     y[1][9] = 0.0;
     y[1][10] = 0.0;
-    y[1][11] = v70;
-    y[1][12] = v78;
+    y[1][11] = v25;
+    y[1][12] = v30;
     y[1][13] = 0.0;
     y[1][14] = 0.0;
     y[1][15] = 0.0;
     y[1][16] = 0.0;
     y[1][17] = 0.0;
     y[1][18] = 0.0;
-    y[1][19] = v72;
-    y[1][20] = v88;
-    y[1][21] = v89;
-    y[1][22] = v78;
+    y[1][19] = v27;
+    y[1][20] = v36;
+    y[1][21] = v37;
+    y[1][22] = v30;
     y[1][23] = 0.0;
     y[1][24] = 0.0;
     y[1][25] = 0.0;
     y[1][26] = 0.0;
     y[1][27] = 0.0;
     y[1][28] = 0.0;
-    y[1][29] = v72;
+    y[1][29] = v27;
     y[1][30] = 0.0;
     y[1][31] = 0.0;
     y[1][32] = 0.0;
     y[1][33] = qdd[1];
     y[1][34] = qd[1];
-    y[1][35] = v114;
+    y[1][35] = v58;
 }
 /** The adaptation product `Y(q, q̇, q̈)ᵀ s` (O(n): `s` propagated outward like a
  joint velocity, no `Y` formed), written to every entry of `out`.
 
  Operation count: 18 adds, 37 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -301,110 +317,127 @@ pub fn regressor_transpose_times(
     s: &[f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let (v46, v47) = libm::sincos(q[0]);
-    let v51 = v47 * 9.81;
-    let v121 = v51 * s[0];
-    let v50 = v46 * 9.81;
-    let v122 = v50 * s[0];
-    let v123 = -v122;
-    let v124 = qdd[0] * s[0];
-    let (v52, v53) = libm::sincos(q[1]);
-    let v56 = qd[0] * qd[0];
-    let v59 = 0.5 * v56;
-    let v62 = v50 - v59;
-    let v64 = v53 * v62;
-    let v61 = qdd[0] * 0.5;
-    let v63 = v51 + v61;
-    let v67 = v52 * v63;
-    let v68 = v64 + v67;
-    let v117 = 0.5 * s[0];
-    let v118 = v52 * v117;
-    let v125 = v68 * v118;
-    let v69 = v53 * v63;
-    let v65 = v52 * v62;
-    let v70 = v69 - v65;
-    let v119 = v53 * v117;
-    let v126 = v70 * v119;
-    let v127 = v125 + v126;
-    let v120 = s[0] + s[1];
-    let v128 = v70 * v120;
-    let v72 = qdd[0] + qdd[1];
-    let v131 = v72 * v119;
-    let v71 = qd[0] + qd[1];
-    let v75 = v71 * v71;
-    let v129 = v75 * v118;
-    let v132 = v131 - v129;
-    let v133 = v128 + v132;
-    let v134 = v68 * v120;
-    let v136 = v72 * v118;
-    let v138 = v75 * v119;
-    let v140 = v136 + v138;
-    let v142 = v134 + v140;
-    let v143 = -v142;
-    let v144 = v72 * v120;
-    let v83 = v72 * 0.4;
-    let v85 = v70 + v83;
-    let v88 = 0.4 * v85;
-    let v145 = v88 * v120;
-    let v81 = v75 * 0.4;
-    let v84 = v68 - v81;
-    let v146 = v84 * v118;
-    let v147 = v85 * v119;
-    let v148 = v146 + v147;
-    let v149 = v145 + v148;
-    let v89 = v83 + v85;
-    let v150 = v89 * v120;
-    let v151 = v132 + v150;
-    let v152 = qd[0] * s[0];
-    let v113 = sign(qd[0]);
-    let v153 = v113 * s[0];
-    let v154 = qdd[1] * s[1];
-    let v155 = qd[1] * s[1];
-    let v114 = sign(qd[1]);
-    let v156 = v114 * s[1];
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    regressor_transpose_times_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, s, out)
+}
+/** `regressor_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 18 adds, 37 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    s: &[f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let v11 = cos[0] * 9.81;
+    let v44 = v11 * s[0];
+    let v10 = sin[0] * 9.81;
+    let v45 = v10 * s[0];
+    let v46 = -v45;
+    let v47 = qdd[0] * s[0];
+    let v15 = qd[0] * qd[0];
+    let v16 = 0.5 * v15;
+    let v18 = v10 - v16;
+    let v20 = cos[1] * v18;
+    let v17 = qdd[0] * 0.5;
+    let v19 = v11 + v17;
+    let v22 = sin[1] * v19;
+    let v23 = v20 + v22;
+    let v40 = 0.5 * s[0];
+    let v41 = sin[1] * v40;
+    let v48 = v23 * v41;
+    let v24 = cos[1] * v19;
+    let v21 = sin[1] * v18;
+    let v25 = v24 - v21;
+    let v42 = cos[1] * v40;
+    let v49 = v25 * v42;
+    let v50 = v48 + v49;
+    let v43 = s[0] + s[1];
+    let v51 = v25 * v43;
+    let v27 = qdd[0] + qdd[1];
+    let v53 = v27 * v42;
+    let v26 = qd[0] + qd[1];
+    let v28 = v26 * v26;
+    let v52 = v28 * v41;
+    let v54 = v53 - v52;
+    let v55 = v51 + v54;
+    let v56 = v23 * v43;
+    let v57 = v27 * v41;
+    let v58 = v28 * v42;
+    let v59 = v57 + v58;
+    let v60 = v56 + v59;
+    let v61 = -v60;
+    let v62 = v27 * v43;
+    let v31 = v27 * 0.4;
+    let v33 = v25 + v31;
+    let v34 = 0.4 * v33;
+    let v63 = v34 * v43;
+    let v30 = v28 * 0.4;
+    let v32 = v23 - v30;
+    let v64 = v32 * v41;
+    let v65 = v33 * v42;
+    let v66 = v64 + v65;
+    let v67 = v63 + v66;
+    let v35 = v31 + v33;
+    let v68 = v35 * v43;
+    let v69 = v54 + v68;
+    let v70 = qd[0] * s[0];
+    let v36 = sign(qd[0]);
+    let v71 = v36 * s[0];
+    let v72 = qdd[1] * s[1];
+    let v73 = qd[1] * s[1];
+    let v37 = sign(qd[1]);
+    let v74 = v37 * s[1];
     out[0] = 0.0;
-    out[1] = v121;
-    out[2] = v123;
+    out[1] = v44;
+    out[2] = v46;
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = v124;
-    out[10] = v127;
-    out[11] = v133;
-    out[12] = v143;
+    out[9] = v47;
+    out[10] = v50;
+    out[11] = v55;
+    out[12] = v61;
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = v144;
-    out[20] = v149;
-    out[21] = v151;
-    out[22] = v143;
+    out[19] = v62;
+    out[20] = v67;
+    out[21] = v69;
+    out[22] = v61;
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    out[29] = v144;
-    out[30] = v124;
-    out[31] = v152;
-    out[32] = v153;
-    out[33] = v154;
-    out[34] = v155;
-    out[35] = v156;
+    out[29] = v62;
+    out[30] = v47;
+    out[31] = v70;
+    out[32] = v71;
+    out[33] = v72;
+    out[34] = v73;
+    out[35] = v74;
 }
 /** The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`
  with `Ḣ − 2C` skew-symmetric (Niemeyer–Slotine construction), as the original Slotine–Li law
  [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.
 
  Operation count: 18 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn slotine_li_regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -412,57 +445,82 @@ pub fn slotine_li_regressor(
     qdd_ref: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
-    let (v12, v13) = libm::sincos(q[0]);
-    let v17 = v13 * 9.81;
-    let v16 = v12 * 9.81;
-    let v40 = -v16;
-    let (v18, v19) = libm::sincos(q[1]);
-    let v22 = qd[0] * qd_ref[0];
-    let v25 = 0.5 * v22;
-    let v28 = v16 - v25;
-    let v30 = v19 * v28;
-    let v27 = qdd_ref[0] * 0.5;
-    let v29 = v17 + v27;
-    let v33 = v18 * v29;
-    let v34 = v30 + v33;
-    let v57 = v18 * 0.5;
-    let v59 = v34 * v57;
-    let v35 = v19 * v29;
-    let v31 = v18 * v28;
-    let v36 = v35 - v31;
-    let v58 = v19 * 0.5;
-    let v60 = v36 * v58;
-    let v61 = v59 + v60;
-    let v39 = qdd_ref[0] + qdd_ref[1];
-    let v64 = v39 * v58;
-    let v37 = qd[0] + qd[1];
-    let v38 = qd_ref[0] + qd_ref[1];
-    let v42 = v37 * v38;
-    let v62 = v42 * v57;
-    let v65 = v64 - v62;
-    let v66 = v36 + v65;
-    let v67 = v39 * v57;
-    let v69 = v42 * v58;
-    let v71 = v67 + v69;
-    let v73 = v34 + v71;
-    let v74 = -v73;
-    let v50 = v39 * 0.4;
-    let v52 = v36 + v50;
-    let v55 = 0.4 * v52;
-    let v48 = v42 * 0.4;
-    let v51 = v34 - v48;
-    let v75 = v51 * v57;
-    let v76 = v52 * v58;
-    let v77 = v75 + v76;
-    let v78 = v55 + v77;
-    let v56 = v50 + v52;
-    let v79 = v56 + v65;
-    let v80 = sign(qd[0]);
-    let v45 = -v34;
-    let v81 = sign(qd[1]);
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    slotine_li_regressor_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        y,
+    )
+}
+/** `slotine_li_regressor` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 18 adds, 23 muls, 3 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn slotine_li_regressor_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    y: &mut [[f64; NUM_PARAMS]; DOF],
+) {
+    let v13 = cos[0] * 9.81;
+    let v12 = sin[0] * 9.81;
+    let v31 = -v12;
+    let v17 = qd[0] * qd_ref[0];
+    let v18 = 0.5 * v17;
+    let v20 = v12 - v18;
+    let v22 = cos[1] * v20;
+    let v19 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v19;
+    let v24 = sin[1] * v21;
+    let v25 = v22 + v24;
+    let v41 = sin[1] * 0.5;
+    let v43 = v25 * v41;
+    let v26 = cos[1] * v21;
+    let v23 = sin[1] * v20;
+    let v27 = v26 - v23;
+    let v42 = cos[1] * 0.5;
+    let v44 = v27 * v42;
+    let v45 = v43 + v44;
+    let v30 = qdd_ref[0] + qdd_ref[1];
+    let v47 = v30 * v42;
+    let v28 = qd[0] + qd[1];
+    let v29 = qd_ref[0] + qd_ref[1];
+    let v32 = v28 * v29;
+    let v46 = v32 * v41;
+    let v48 = v47 - v46;
+    let v49 = v27 + v48;
+    let v50 = v30 * v41;
+    let v51 = v32 * v42;
+    let v52 = v50 + v51;
+    let v53 = v25 + v52;
+    let v54 = -v53;
+    let v36 = v30 * 0.4;
+    let v38 = v27 + v36;
+    let v39 = 0.4 * v38;
+    let v35 = v32 * 0.4;
+    let v37 = v25 - v35;
+    let v55 = v37 * v41;
+    let v56 = v38 * v42;
+    let v57 = v55 + v56;
+    let v58 = v39 + v57;
+    let v40 = v36 + v38;
+    let v59 = v40 + v48;
+    let v60 = sign(qd[0]);
+    let v33 = -v25;
+    let v61 = sign(qd[1]);
     y[0][0] = 0.0;
-    y[0][1] = v17;
-    y[0][2] = v40;
+    y[0][1] = v13;
+    y[0][2] = v31;
     y[0][3] = 0.0;
     y[0][4] = 0.0;
     y[0][5] = 0.0;
@@ -470,29 +528,29 @@ pub fn slotine_li_regressor(
     y[0][7] = 0.0;
     y[0][8] = 0.0;
     y[0][9] = qdd_ref[0];
-    y[0][10] = v61;
-    y[0][11] = v66;
-    y[0][12] = v74;
+    y[0][10] = v45;
+    y[0][11] = v49;
+    y[0][12] = v54;
     y[0][13] = 0.0;
     y[0][14] = 0.0;
     y[0][15] = 0.0;
     y[0][16] = 0.0;
     y[0][17] = 0.0;
     y[0][18] = 0.0;
-    y[0][19] = v39;
-    y[0][20] = v78;
-    y[0][21] = v79;
-    y[0][22] = v74;
+    y[0][19] = v30;
+    y[0][20] = v58;
+    y[0][21] = v59;
+    y[0][22] = v54;
     y[0][23] = 0.0;
     y[0][24] = 0.0;
     y[0][25] = 0.0;
     y[0][26] = 0.0;
     y[0][27] = 0.0;
     y[0][28] = 0.0;
-    y[0][29] = v39;
+    y[0][29] = v30;
     y[0][30] = qdd_ref[0];
     y[0][31] = qd[0];
-    y[0][32] = v80;
+    y[0][32] = v60;
     y[0][33] = 0.0;
     y[0][34] = 0.0;
     y[0][35] = 0.0;
@@ -507,38 +565,38 @@ pub fn slotine_li_regressor(
     y[1][8] = 0.0;
     y[1][9] = 0.0;
     y[1][10] = 0.0;
-    y[1][11] = v36;
-    y[1][12] = v45;
+    y[1][11] = v27;
+    y[1][12] = v33;
     y[1][13] = 0.0;
     y[1][14] = 0.0;
     y[1][15] = 0.0;
     y[1][16] = 0.0;
     y[1][17] = 0.0;
     y[1][18] = 0.0;
-    y[1][19] = v39;
-    y[1][20] = v55;
-    y[1][21] = v56;
-    y[1][22] = v45;
+    y[1][19] = v30;
+    y[1][20] = v39;
+    y[1][21] = v40;
+    y[1][22] = v33;
     y[1][23] = 0.0;
     y[1][24] = 0.0;
     y[1][25] = 0.0;
     y[1][26] = 0.0;
     y[1][27] = 0.0;
     y[1][28] = 0.0;
-    y[1][29] = v39;
+    y[1][29] = v30;
     y[1][30] = 0.0;
     y[1][31] = 0.0;
     y[1][32] = 0.0;
     y[1][33] = qdd_ref[1];
     y[1][34] = qd[1];
-    y[1][35] = v81;
+    y[1][35] = v61;
 }
 /** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
  the Slotine–Li-type laws (Algorithm 3.2).
 
  Operation count: 46 adds, 68 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -549,169 +607,200 @@ pub fn slotine_li_torque_and_transpose_times(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let (v12, v13) = libm::sincos(q[0]);
-    let v17 = v13 * 9.81;
-    let v122 = v17 * theta[1];
-    let v16 = v12 * 9.81;
-    let v128 = v16 * theta[2];
-    let v134 = v122 - v128;
-    let v149 = qdd_ref[0] * theta[9];
-    let v150 = v134 + v149;
-    let (v18, v19) = libm::sincos(q[1]);
-    let v27 = qdd_ref[0] * 0.5;
-    let v29 = v17 + v27;
-    let v35 = v19 * v29;
-    let v22 = qd[0] * qd_ref[0];
-    let v25 = 0.5 * v22;
-    let v28 = v16 - v25;
-    let v31 = v18 * v28;
-    let v36 = v35 - v31;
-    let v153 = v36 * theta[11];
-    let v30 = v19 * v28;
-    let v33 = v18 * v29;
-    let v34 = v30 + v33;
-    let v159 = v34 * theta[12];
-    let v165 = v153 - v159;
-    let v39 = qdd_ref[0] + qdd_ref[1];
-    let v179 = v39 * theta[19];
-    let v180 = v165 + v179;
-    let v50 = v39 * 0.4;
-    let v52 = v36 + v50;
-    let v55 = 0.4 * v52;
-    let v181 = v55 * theta[20];
-    let v184 = v180 + v181;
-    let v56 = v50 + v52;
-    let v187 = v56 * theta[21];
-    let v191 = v184 + v187;
-    let v194 = v34 * theta[22];
-    let v200 = v191 - v194;
-    let v217 = v39 * theta[29];
-    let v218 = v200 + v217;
-    let v151 = v34 * theta[10];
-    let v37 = qd[0] + qd[1];
-    let v38 = qd_ref[0] + qd_ref[1];
-    let v42 = v37 * v38;
-    let v154 = v42 * theta[11];
-    let v157 = v151 - v154;
-    let v161 = v39 * theta[12];
-    let v166 = v157 - v161;
-    let v48 = v42 * 0.4;
-    let v51 = v34 - v48;
-    let v182 = v51 * theta[20];
-    let v185 = v166 + v182;
-    let v188 = v42 * theta[21];
-    let v192 = v185 - v188;
-    let v196 = v39 * theta[22];
-    let v201 = v192 - v196;
-    let v226 = v18 * v201;
-    let v152 = v36 * theta[10];
-    let v156 = v39 * theta[11];
-    let v158 = v152 + v156;
-    let v163 = v42 * theta[12];
-    let v167 = v158 - v163;
-    let v183 = v52 * theta[20];
-    let v186 = v167 + v183;
-    let v190 = v39 * theta[21];
-    let v193 = v186 + v190;
-    let v198 = v42 * theta[22];
-    let v202 = v193 - v198;
-    let v230 = v19 * v202;
-    let v231 = v226 + v230;
-    let v239 = 0.5 * v231;
-    let v240 = v218 + v239;
-    let v243 = v150 + v240;
-    let v246 = qdd_ref[0] * theta[30];
-    let v247 = qd[0] * theta[31];
-    let v248 = v246 + v247;
-    let v80 = sign(qd[0]);
-    let v249 = v80 * theta[32];
-    let v250 = v248 + v249;
-    let v251 = v243 + v250;
-    let v219 = qdd_ref[1] * theta[33];
-    let v220 = qd[1] * theta[34];
-    let v221 = v219 + v220;
-    let v81 = sign(qd[1]);
-    let v222 = v81 * theta[35];
-    let v223 = v221 + v222;
-    let v224 = v218 + v223;
-    let v256 = v17 * s[0];
-    let v257 = v16 * s[0];
-    let v258 = -v257;
-    let v259 = qdd_ref[0] * s[0];
-    let v252 = 0.5 * s[0];
-    let v253 = v18 * v252;
-    let v260 = v34 * v253;
-    let v254 = v19 * v252;
-    let v261 = v36 * v254;
-    let v262 = v260 + v261;
-    let v255 = s[0] + s[1];
-    let v263 = v36 * v255;
-    let v266 = v39 * v254;
-    let v264 = v42 * v253;
-    let v267 = v266 - v264;
-    let v268 = v263 + v267;
-    let v269 = v34 * v255;
-    let v271 = v39 * v253;
-    let v273 = v42 * v254;
-    let v275 = v271 + v273;
-    let v277 = v269 + v275;
-    let v278 = -v277;
-    let v279 = v39 * v255;
-    let v280 = v55 * v255;
-    let v281 = v51 * v253;
-    let v282 = v52 * v254;
-    let v283 = v281 + v282;
-    let v284 = v280 + v283;
-    let v285 = v56 * v255;
-    let v286 = v267 + v285;
-    let v287 = qd[0] * s[0];
-    let v288 = v80 * s[0];
-    let v289 = qdd_ref[1] * s[1];
-    let v290 = qd[1] * s[1];
-    let v291 = v81 * s[1];
-    tau[0] = v251;
-    tau[1] = v224;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    slotine_li_torque_and_transpose_times_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        theta,
+        s,
+        tau,
+        out,
+    )
+}
+/** `slotine_li_torque_and_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 46 adds, 68 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn slotine_li_torque_and_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let v13 = cos[0] * 9.81;
+    let v60 = v13 * theta[1];
+    let v12 = sin[0] * 9.81;
+    let v61 = v12 * theta[2];
+    let v62 = v60 - v61;
+    let v63 = qdd_ref[0] * theta[9];
+    let v64 = v62 + v63;
+    let v19 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v19;
+    let v26 = cos[1] * v21;
+    let v17 = qd[0] * qd_ref[0];
+    let v18 = 0.5 * v17;
+    let v20 = v12 - v18;
+    let v23 = sin[1] * v20;
+    let v27 = v26 - v23;
+    let v67 = v27 * theta[11];
+    let v22 = cos[1] * v20;
+    let v24 = sin[1] * v21;
+    let v25 = v22 + v24;
+    let v72 = v25 * theta[12];
+    let v75 = v67 - v72;
+    let v30 = qdd_ref[0] + qdd_ref[1];
+    let v78 = v30 * theta[19];
+    let v79 = v75 + v78;
+    let v34 = v30 * 0.4;
+    let v36 = v27 + v34;
+    let v37 = 0.4 * v36;
+    let v80 = v37 * theta[20];
+    let v83 = v79 + v80;
+    let v38 = v34 + v36;
+    let v86 = v38 * theta[21];
+    let v89 = v83 + v86;
+    let v92 = v25 * theta[22];
+    let v95 = v89 - v92;
+    let v98 = v30 * theta[29];
+    let v99 = v95 + v98;
+    let v65 = v25 * theta[10];
+    let v28 = qd[0] + qd[1];
+    let v29 = qd_ref[0] + qd_ref[1];
+    let v31 = v28 * v29;
+    let v68 = v31 * theta[11];
+    let v70 = v65 - v68;
+    let v73 = v30 * theta[12];
+    let v76 = v70 - v73;
+    let v33 = v31 * 0.4;
+    let v35 = v25 - v33;
+    let v81 = v35 * theta[20];
+    let v84 = v76 + v81;
+    let v87 = v31 * theta[21];
+    let v90 = v84 - v87;
+    let v93 = v30 * theta[22];
+    let v96 = v90 - v93;
+    let v106 = sin[1] * v96;
+    let v66 = v27 * theta[10];
+    let v69 = v30 * theta[11];
+    let v71 = v66 + v69;
+    let v74 = v31 * theta[12];
+    let v77 = v71 - v74;
+    let v82 = v36 * theta[20];
+    let v85 = v77 + v82;
+    let v88 = v30 * theta[21];
+    let v91 = v85 + v88;
+    let v94 = v31 * theta[22];
+    let v97 = v91 - v94;
+    let v107 = cos[1] * v97;
+    let v108 = v106 + v107;
+    let v109 = 0.5 * v108;
+    let v110 = v99 + v109;
+    let v111 = v64 + v110;
+    let v112 = qdd_ref[0] * theta[30];
+    let v113 = qd[0] * theta[31];
+    let v114 = v112 + v113;
+    let v39 = sign(qd[0]);
+    let v115 = v39 * theta[32];
+    let v116 = v114 + v115;
+    let v117 = v111 + v116;
+    let v100 = qdd_ref[1] * theta[33];
+    let v101 = qd[1] * theta[34];
+    let v102 = v100 + v101;
+    let v40 = sign(qd[1]);
+    let v103 = v40 * theta[35];
+    let v104 = v102 + v103;
+    let v105 = v99 + v104;
+    let v122 = v13 * s[0];
+    let v123 = v12 * s[0];
+    let v124 = -v123;
+    let v125 = qdd_ref[0] * s[0];
+    let v118 = 0.5 * s[0];
+    let v119 = sin[1] * v118;
+    let v126 = v25 * v119;
+    let v120 = cos[1] * v118;
+    let v127 = v27 * v120;
+    let v128 = v126 + v127;
+    let v121 = s[0] + s[1];
+    let v129 = v27 * v121;
+    let v131 = v30 * v120;
+    let v130 = v31 * v119;
+    let v132 = v131 - v130;
+    let v133 = v129 + v132;
+    let v134 = v25 * v121;
+    let v135 = v30 * v119;
+    let v136 = v31 * v120;
+    let v137 = v135 + v136;
+    let v138 = v134 + v137;
+    let v139 = -v138;
+    let v140 = v30 * v121;
+    let v141 = v37 * v121;
+    let v142 = v35 * v119;
+    let v143 = v36 * v120;
+    let v144 = v142 + v143;
+    let v145 = v141 + v144;
+    let v146 = v38 * v121;
+    let v147 = v132 + v146;
+    let v148 = qd[0] * s[0];
+    let v149 = v39 * s[0];
+    let v150 = qdd_ref[1] * s[1];
+    let v151 = qd[1] * s[1];
+    let v152 = v40 * s[1];
+    tau[0] = v117;
+    tau[1] = v105;
     out[0] = 0.0;
-    out[1] = v256;
-    out[2] = v258;
+    out[1] = v122;
+    out[2] = v124;
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = v259;
-    out[10] = v262;
-    out[11] = v268;
-    out[12] = v278;
+    out[9] = v125;
+    out[10] = v128;
+    out[11] = v133;
+    out[12] = v139;
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = v279;
-    out[20] = v284;
-    out[21] = v286;
-    out[22] = v278;
+    out[19] = v140;
+    out[20] = v145;
+    out[21] = v147;
+    out[22] = v139;
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    out[29] = v279;
-    out[30] = v259;
-    out[31] = v287;
-    out[32] = v288;
-    out[33] = v289;
-    out[34] = v290;
-    out[35] = v291;
+    out[29] = v140;
+    out[30] = v125;
+    out[31] = v148;
+    out[32] = v149;
+    out[33] = v150;
+    out[34] = v151;
+    out[35] = v152;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
  Operation count: 36 adds, 44 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -719,225 +808,273 @@ pub fn inverse_dynamics(
     theta: &[f64; NUM_PARAMS],
     tau: &mut [f64; DOF],
 ) {
-    let (v46, v47) = libm::sincos(q[0]);
-    let v51 = v47 * 9.81;
-    let v164 = theta[1] * v51;
-    let v50 = v46 * 9.81;
-    let v171 = theta[2] * v50;
-    let v173 = v164 - v171;
-    let v186 = qdd[0] * theta[9];
-    let v187 = v173 + v186;
-    let (v52, v53) = libm::sincos(q[1]);
-    let v61 = qdd[0] * 0.5;
-    let v63 = v51 + v61;
-    let v69 = v53 * v63;
-    let v56 = qd[0] * qd[0];
-    let v59 = 0.5 * v56;
-    let v62 = v50 - v59;
-    let v65 = v52 * v62;
-    let v70 = v69 - v65;
-    let v195 = theta[11] * v70;
-    let v64 = v53 * v62;
-    let v67 = v52 * v63;
-    let v68 = v64 + v67;
-    let v202 = theta[12] * v68;
-    let v204 = v195 - v202;
-    let v72 = qdd[0] + qdd[1];
-    let v216 = theta[19] * v72;
-    let v217 = v204 + v216;
-    let v83 = v72 * 0.4;
-    let v85 = v70 + v83;
-    let v88 = 0.4 * v85;
-    let v222 = theta[20] * v88;
-    let v223 = v217 + v222;
-    let v89 = v83 + v85;
-    let v229 = theta[21] * v89;
-    let v230 = v223 + v229;
-    let v237 = theta[22] * v68;
-    let v239 = v230 - v237;
-    let v254 = theta[29] * v72;
-    let v255 = v239 + v254;
-    let v188 = theta[10] * v68;
-    let v71 = qd[0] + qd[1];
-    let v75 = v71 * v71;
-    let v190 = theta[11] * v75;
-    let v193 = v188 - v190;
-    let v196 = theta[12] * v72;
-    let v200 = v193 - v196;
-    let v81 = v75 * 0.4;
-    let v84 = v68 - v81;
-    let v218 = theta[20] * v84;
-    let v220 = v200 + v218;
-    let v224 = theta[21] * v75;
-    let v227 = v220 - v224;
-    let v231 = theta[22] * v72;
-    let v235 = v227 - v231;
-    let v263 = v52 * v235;
-    let v189 = theta[10] * v70;
-    let v192 = theta[11] * v72;
-    let v194 = v189 + v192;
-    let v198 = theta[12] * v75;
-    let v201 = v194 - v198;
-    let v219 = theta[20] * v85;
-    let v221 = v201 + v219;
-    let v226 = theta[21] * v72;
-    let v228 = v221 + v226;
-    let v233 = theta[22] * v75;
-    let v236 = v228 - v233;
-    let v267 = v53 * v236;
-    let v268 = v263 + v267;
-    let v276 = 0.5 * v268;
-    let v277 = v255 + v276;
-    let v282 = v187 + v277;
-    let v283 = qdd[0] * theta[30];
-    let v284 = qd[0] * theta[31];
-    let v285 = v283 + v284;
-    let v113 = sign(qd[0]);
-    let v286 = theta[32] * v113;
-    let v287 = v285 + v286;
-    let v288 = v282 + v287;
-    let v256 = qdd[1] * theta[33];
-    let v257 = qd[1] * theta[34];
-    let v258 = v256 + v257;
-    let v114 = sign(qd[1]);
-    let v259 = theta[35] * v114;
-    let v260 = v258 + v259;
-    let v261 = v255 + v260;
-    tau[0] = v288;
-    tau[1] = v261;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    inverse_dynamics_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, theta, tau)
+}
+/** `inverse_dynamics` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 36 adds, 44 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn inverse_dynamics_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    tau: &mut [f64; DOF],
+) {
+    let v27 = cos[0] * 9.81;
+    let v54 = theta[1] * v27;
+    let v26 = sin[0] * 9.81;
+    let v55 = theta[2] * v26;
+    let v56 = v54 - v55;
+    let v57 = qdd[0] * theta[9];
+    let v58 = v56 + v57;
+    let v33 = qdd[0] * 0.5;
+    let v35 = v27 + v33;
+    let v40 = cos[1] * v35;
+    let v31 = qd[0] * qd[0];
+    let v32 = 0.5 * v31;
+    let v34 = v26 - v32;
+    let v37 = sin[1] * v34;
+    let v41 = v40 - v37;
+    let v65 = theta[11] * v41;
+    let v36 = cos[1] * v34;
+    let v38 = sin[1] * v35;
+    let v39 = v36 + v38;
+    let v70 = theta[12] * v39;
+    let v71 = v65 - v70;
+    let v43 = qdd[0] + qdd[1];
+    let v72 = theta[19] * v43;
+    let v73 = v71 + v72;
+    let v47 = v43 * 0.4;
+    let v49 = v41 + v47;
+    let v50 = 0.4 * v49;
+    let v78 = theta[20] * v50;
+    let v79 = v73 + v78;
+    let v51 = v47 + v49;
+    let v84 = theta[21] * v51;
+    let v85 = v79 + v84;
+    let v90 = theta[22] * v39;
+    let v91 = v85 - v90;
+    let v92 = theta[29] * v43;
+    let v93 = v91 + v92;
+    let v59 = theta[10] * v39;
+    let v42 = qd[0] + qd[1];
+    let v44 = v42 * v42;
+    let v61 = theta[11] * v44;
+    let v63 = v59 - v61;
+    let v66 = theta[12] * v43;
+    let v68 = v63 - v66;
+    let v46 = v44 * 0.4;
+    let v48 = v39 - v46;
+    let v74 = theta[20] * v48;
+    let v76 = v68 + v74;
+    let v80 = theta[21] * v44;
+    let v82 = v76 - v80;
+    let v86 = theta[22] * v43;
+    let v88 = v82 - v86;
+    let v100 = sin[1] * v88;
+    let v60 = theta[10] * v41;
+    let v62 = theta[11] * v43;
+    let v64 = v60 + v62;
+    let v67 = theta[12] * v44;
+    let v69 = v64 - v67;
+    let v75 = theta[20] * v49;
+    let v77 = v69 + v75;
+    let v81 = theta[21] * v43;
+    let v83 = v77 + v81;
+    let v87 = theta[22] * v44;
+    let v89 = v83 - v87;
+    let v101 = cos[1] * v89;
+    let v102 = v100 + v101;
+    let v103 = 0.5 * v102;
+    let v104 = v93 + v103;
+    let v105 = v58 + v104;
+    let v106 = qdd[0] * theta[30];
+    let v107 = qd[0] * theta[31];
+    let v108 = v106 + v107;
+    let v52 = sign(qd[0]);
+    let v109 = theta[32] * v52;
+    let v110 = v108 + v109;
+    let v111 = v105 + v110;
+    let v94 = qdd[1] * theta[33];
+    let v95 = qd[1] * theta[34];
+    let v96 = v94 + v95;
+    let v53 = sign(qd[1]);
+    let v97 = theta[35] * v53;
+    let v98 = v96 + v97;
+    let v99 = v93 + v98;
+    tau[0] = v111;
+    tau[1] = v99;
 }
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
  Operation count: 12 adds, 21 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
-    let (v46, v47) = libm::sincos(q[0]);
-    let v51 = v47 * 9.81;
-    let v164 = theta[1] * v51;
-    let v50 = v46 * 9.81;
-    let v171 = theta[2] * v50;
-    let v173 = v164 - v171;
-    let (v52, v53) = libm::sincos(q[1]);
-    let v294 = v51 * v53;
-    let v290 = v50 * v52;
-    let v295 = v294 - v290;
-    let v301 = theta[11] * v295;
-    let v289 = v50 * v53;
-    let v292 = v51 * v52;
-    let v293 = v289 + v292;
-    let v302 = theta[12] * v293;
-    let v304 = v301 - v302;
-    let v298 = 0.4 * v295;
-    let v311 = theta[20] * v298;
-    let v312 = v304 + v311;
-    let v313 = theta[21] * v295;
-    let v314 = v312 + v313;
-    let v315 = theta[22] * v293;
-    let v317 = v314 - v315;
-    let v299 = theta[10] * v293;
-    let v307 = theta[20] * v293;
-    let v309 = v299 + v307;
-    let v323 = v52 * v309;
-    let v300 = theta[10] * v295;
-    let v308 = theta[20] * v295;
-    let v310 = v300 + v308;
-    let v327 = v53 * v310;
-    let v328 = v323 + v327;
-    let v336 = 0.5 * v328;
-    let v337 = v317 + v336;
-    let v342 = v173 + v337;
-    g[0] = v342;
-    g[1] = v317;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    gravity_with_trig(&[sin0, sin1], &[cos0, cos1], q, theta, g)
+}
+/** `gravity` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 12 adds, 21 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn gravity_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    g: &mut [f64; DOF],
+) {
+    let v14 = cos[0] * 9.81;
+    let v19 = theta[1] * v14;
+    let v13 = sin[0] * 9.81;
+    let v20 = theta[2] * v13;
+    let v21 = v19 - v20;
+    let v26 = v14 * cos[1];
+    let v23 = v13 * sin[1];
+    let v27 = v26 - v23;
+    let v31 = theta[11] * v27;
+    let v22 = v13 * cos[1];
+    let v24 = v14 * sin[1];
+    let v25 = v22 + v24;
+    let v32 = theta[12] * v25;
+    let v33 = v31 - v32;
+    let v28 = 0.4 * v27;
+    let v38 = theta[20] * v28;
+    let v39 = v33 + v38;
+    let v40 = theta[21] * v27;
+    let v41 = v39 + v40;
+    let v42 = theta[22] * v25;
+    let v43 = v41 - v42;
+    let v29 = theta[10] * v25;
+    let v34 = theta[20] * v25;
+    let v36 = v29 + v34;
+    let v44 = sin[1] * v36;
+    let v30 = theta[10] * v27;
+    let v35 = theta[20] * v27;
+    let v37 = v30 + v35;
+    let v45 = cos[1] * v37;
+    let v46 = v44 + v45;
+    let v47 = 0.5 * v46;
+    let v48 = v43 + v47;
+    let v49 = v21 + v48;
+    g[0] = v49;
+    g[1] = v43;
 }
 /** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
  [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
  entries of `Y` are zero at every state.
 
  Operation count: 17 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor_nonzero(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     y: &mut [f64; NNZ],
 ) {
-    let (v46, v47) = libm::sincos(q[0]);
-    let v51 = v47 * 9.81;
-    let v50 = v46 * 9.81;
-    let v73 = -v50;
-    let (v52, v53) = libm::sincos(q[1]);
-    let v56 = qd[0] * qd[0];
-    let v59 = 0.5 * v56;
-    let v62 = v50 - v59;
-    let v64 = v53 * v62;
-    let v61 = qdd[0] * 0.5;
-    let v63 = v51 + v61;
-    let v67 = v52 * v63;
-    let v68 = v64 + v67;
-    let v90 = v52 * 0.5;
-    let v92 = v68 * v90;
-    let v69 = v53 * v63;
-    let v65 = v52 * v62;
-    let v70 = v69 - v65;
-    let v91 = v53 * 0.5;
-    let v93 = v70 * v91;
-    let v94 = v92 + v93;
-    let v72 = qdd[0] + qdd[1];
-    let v97 = v72 * v91;
-    let v71 = qd[0] + qd[1];
-    let v75 = v71 * v71;
-    let v95 = v75 * v90;
-    let v98 = v97 - v95;
-    let v99 = v70 + v98;
-    let v100 = v72 * v90;
-    let v102 = v75 * v91;
-    let v104 = v100 + v102;
-    let v106 = v68 + v104;
-    let v107 = -v106;
-    let v83 = v72 * 0.4;
-    let v85 = v70 + v83;
-    let v88 = 0.4 * v85;
-    let v81 = v75 * 0.4;
-    let v84 = v68 - v81;
-    let v108 = v84 * v90;
-    let v109 = v85 * v91;
-    let v110 = v108 + v109;
-    let v111 = v88 + v110;
-    let v89 = v83 + v85;
-    let v112 = v89 + v98;
-    let v113 = sign(qd[0]);
-    let v78 = -v68;
-    let v114 = sign(qd[1]);
-    y[0] = v51;
-    y[1] = v73;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    regressor_nonzero_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, y)
+}
+/** `regressor_nonzero` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 17 adds, 23 muls, 3 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_nonzero_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [f64; NNZ],
+) {
+    let v10 = cos[0] * 9.81;
+    let v9 = sin[0] * 9.81;
+    let v27 = -v9;
+    let v14 = qd[0] * qd[0];
+    let v15 = 0.5 * v14;
+    let v17 = v9 - v15;
+    let v19 = cos[1] * v17;
+    let v16 = qdd[0] * 0.5;
+    let v18 = v10 + v16;
+    let v21 = sin[1] * v18;
+    let v22 = v19 + v21;
+    let v37 = sin[1] * 0.5;
+    let v39 = v22 * v37;
+    let v23 = cos[1] * v18;
+    let v20 = sin[1] * v17;
+    let v24 = v23 - v20;
+    let v38 = cos[1] * 0.5;
+    let v40 = v24 * v38;
+    let v41 = v39 + v40;
+    let v26 = qdd[0] + qdd[1];
+    let v43 = v26 * v38;
+    let v25 = qd[0] + qd[1];
+    let v28 = v25 * v25;
+    let v42 = v28 * v37;
+    let v44 = v43 - v42;
+    let v45 = v24 + v44;
+    let v46 = v26 * v37;
+    let v47 = v28 * v38;
+    let v48 = v46 + v47;
+    let v49 = v22 + v48;
+    let v50 = -v49;
+    let v32 = v26 * 0.4;
+    let v34 = v24 + v32;
+    let v35 = 0.4 * v34;
+    let v31 = v28 * 0.4;
+    let v33 = v22 - v31;
+    let v51 = v33 * v37;
+    let v52 = v34 * v38;
+    let v53 = v51 + v52;
+    let v54 = v35 + v53;
+    let v36 = v32 + v34;
+    let v55 = v36 + v44;
+    let v56 = sign(qd[0]);
+    let v29 = -v22;
+    let v57 = sign(qd[1]);
+    y[0] = v10;
+    y[1] = v27;
     y[2] = qdd[0];
-    y[3] = v94;
-    y[4] = v99;
-    y[5] = v107;
-    y[6] = v72;
-    y[7] = v111;
-    y[8] = v112;
-    y[9] = v107;
-    y[10] = v72;
+    y[3] = v41;
+    y[4] = v45;
+    y[5] = v50;
+    y[6] = v26;
+    y[7] = v54;
+    y[8] = v55;
+    y[9] = v50;
+    y[10] = v26;
     y[11] = qdd[0];
     y[12] = qd[0];
-    y[13] = v113;
-    y[14] = v70;
-    y[15] = v78;
-    y[16] = v72;
-    y[17] = v88;
-    y[18] = v89;
-    y[19] = v78;
-    y[20] = v72;
+    y[13] = v56;
+    y[14] = v24;
+    y[15] = v29;
+    y[16] = v26;
+    y[17] = v35;
+    y[18] = v36;
+    y[19] = v29;
+    y[20] = v26;
     y[21] = qdd[1];
     y[22] = qd[1];
-    y[23] = v114;
+    y[23] = v57;
 }
 /** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
  control step needs (torque and adaptation product) at the cost of about one.
 
  Operation count: 45 adds, 68 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -947,188 +1084,232 @@ pub fn inverse_dynamics_and_transpose_times(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let (v46, v47) = libm::sincos(q[0]);
-    let v51 = v47 * 9.81;
-    let v164 = theta[1] * v51;
-    let v50 = v46 * 9.81;
-    let v171 = theta[2] * v50;
-    let v173 = v164 - v171;
-    let v186 = qdd[0] * theta[9];
-    let v187 = v173 + v186;
-    let (v52, v53) = libm::sincos(q[1]);
-    let v61 = qdd[0] * 0.5;
-    let v63 = v51 + v61;
-    let v69 = v53 * v63;
-    let v56 = qd[0] * qd[0];
-    let v59 = 0.5 * v56;
-    let v62 = v50 - v59;
-    let v65 = v52 * v62;
-    let v70 = v69 - v65;
-    let v195 = theta[11] * v70;
-    let v64 = v53 * v62;
-    let v67 = v52 * v63;
-    let v68 = v64 + v67;
-    let v202 = theta[12] * v68;
-    let v204 = v195 - v202;
-    let v72 = qdd[0] + qdd[1];
-    let v216 = theta[19] * v72;
-    let v217 = v204 + v216;
-    let v83 = v72 * 0.4;
-    let v85 = v70 + v83;
-    let v88 = 0.4 * v85;
-    let v222 = theta[20] * v88;
-    let v223 = v217 + v222;
-    let v89 = v83 + v85;
-    let v229 = theta[21] * v89;
-    let v230 = v223 + v229;
-    let v237 = theta[22] * v68;
-    let v239 = v230 - v237;
-    let v254 = theta[29] * v72;
-    let v255 = v239 + v254;
-    let v188 = theta[10] * v68;
-    let v71 = qd[0] + qd[1];
-    let v75 = v71 * v71;
-    let v190 = theta[11] * v75;
-    let v193 = v188 - v190;
-    let v196 = theta[12] * v72;
-    let v200 = v193 - v196;
-    let v81 = v75 * 0.4;
-    let v84 = v68 - v81;
-    let v218 = theta[20] * v84;
-    let v220 = v200 + v218;
-    let v224 = theta[21] * v75;
-    let v227 = v220 - v224;
-    let v231 = theta[22] * v72;
-    let v235 = v227 - v231;
-    let v263 = v52 * v235;
-    let v189 = theta[10] * v70;
-    let v192 = theta[11] * v72;
-    let v194 = v189 + v192;
-    let v198 = theta[12] * v75;
-    let v201 = v194 - v198;
-    let v219 = theta[20] * v85;
-    let v221 = v201 + v219;
-    let v226 = theta[21] * v72;
-    let v228 = v221 + v226;
-    let v233 = theta[22] * v75;
-    let v236 = v228 - v233;
-    let v267 = v53 * v236;
-    let v268 = v263 + v267;
-    let v276 = 0.5 * v268;
-    let v277 = v255 + v276;
-    let v282 = v187 + v277;
-    let v283 = qdd[0] * theta[30];
-    let v284 = qd[0] * theta[31];
-    let v285 = v283 + v284;
-    let v113 = sign(qd[0]);
-    let v286 = theta[32] * v113;
-    let v287 = v285 + v286;
-    let v288 = v282 + v287;
-    let v256 = qdd[1] * theta[33];
-    let v257 = qd[1] * theta[34];
-    let v258 = v256 + v257;
-    let v114 = sign(qd[1]);
-    let v259 = theta[35] * v114;
-    let v260 = v258 + v259;
-    let v261 = v255 + v260;
-    let v121 = v51 * s[0];
-    let v122 = v50 * s[0];
-    let v123 = -v122;
-    let v124 = qdd[0] * s[0];
-    let v117 = 0.5 * s[0];
-    let v118 = v52 * v117;
-    let v125 = v68 * v118;
-    let v119 = v53 * v117;
-    let v126 = v70 * v119;
-    let v127 = v125 + v126;
-    let v120 = s[0] + s[1];
-    let v128 = v70 * v120;
-    let v131 = v72 * v119;
-    let v129 = v75 * v118;
-    let v132 = v131 - v129;
-    let v133 = v128 + v132;
-    let v134 = v68 * v120;
-    let v136 = v72 * v118;
-    let v138 = v75 * v119;
-    let v140 = v136 + v138;
-    let v142 = v134 + v140;
-    let v143 = -v142;
-    let v144 = v72 * v120;
-    let v145 = v88 * v120;
-    let v146 = v84 * v118;
-    let v147 = v85 * v119;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    inverse_dynamics_and_transpose_times_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qdd,
+        theta,
+        s,
+        tau,
+        out,
+    )
+}
+/** `inverse_dynamics_and_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 45 adds, 68 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn inverse_dynamics_and_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let v28 = cos[0] * 9.81;
+    let v92 = theta[1] * v28;
+    let v27 = sin[0] * 9.81;
+    let v93 = theta[2] * v27;
+    let v94 = v92 - v93;
+    let v95 = qdd[0] * theta[9];
+    let v96 = v94 + v95;
+    let v34 = qdd[0] * 0.5;
+    let v36 = v28 + v34;
+    let v41 = cos[1] * v36;
+    let v32 = qd[0] * qd[0];
+    let v33 = 0.5 * v32;
+    let v35 = v27 - v33;
+    let v38 = sin[1] * v35;
+    let v42 = v41 - v38;
+    let v103 = theta[11] * v42;
+    let v37 = cos[1] * v35;
+    let v39 = sin[1] * v36;
+    let v40 = v37 + v39;
+    let v108 = theta[12] * v40;
+    let v109 = v103 - v108;
+    let v44 = qdd[0] + qdd[1];
+    let v110 = theta[19] * v44;
+    let v111 = v109 + v110;
+    let v48 = v44 * 0.4;
+    let v50 = v42 + v48;
+    let v51 = 0.4 * v50;
+    let v116 = theta[20] * v51;
+    let v117 = v111 + v116;
+    let v52 = v48 + v50;
+    let v122 = theta[21] * v52;
+    let v123 = v117 + v122;
+    let v128 = theta[22] * v40;
+    let v129 = v123 - v128;
+    let v130 = theta[29] * v44;
+    let v131 = v129 + v130;
+    let v97 = theta[10] * v40;
+    let v43 = qd[0] + qd[1];
+    let v45 = v43 * v43;
+    let v99 = theta[11] * v45;
+    let v101 = v97 - v99;
+    let v104 = theta[12] * v44;
+    let v106 = v101 - v104;
+    let v47 = v45 * 0.4;
+    let v49 = v40 - v47;
+    let v112 = theta[20] * v49;
+    let v114 = v106 + v112;
+    let v118 = theta[21] * v45;
+    let v120 = v114 - v118;
+    let v124 = theta[22] * v44;
+    let v126 = v120 - v124;
+    let v138 = sin[1] * v126;
+    let v98 = theta[10] * v42;
+    let v100 = theta[11] * v44;
+    let v102 = v98 + v100;
+    let v105 = theta[12] * v45;
+    let v107 = v102 - v105;
+    let v113 = theta[20] * v50;
+    let v115 = v107 + v113;
+    let v119 = theta[21] * v44;
+    let v121 = v115 + v119;
+    let v125 = theta[22] * v45;
+    let v127 = v121 - v125;
+    let v139 = cos[1] * v127;
+    let v140 = v138 + v139;
+    let v141 = 0.5 * v140;
+    let v142 = v131 + v141;
+    let v143 = v96 + v142;
+    let v144 = qdd[0] * theta[30];
+    let v145 = qd[0] * theta[31];
+    let v146 = v144 + v145;
+    let v53 = sign(qd[0]);
+    let v147 = theta[32] * v53;
     let v148 = v146 + v147;
-    let v149 = v145 + v148;
-    let v150 = v89 * v120;
-    let v151 = v132 + v150;
-    let v152 = qd[0] * s[0];
-    let v153 = v113 * s[0];
-    let v154 = qdd[1] * s[1];
-    let v155 = qd[1] * s[1];
-    let v156 = v114 * s[1];
-    tau[0] = v288;
-    tau[1] = v261;
+    let v149 = v143 + v148;
+    let v132 = qdd[1] * theta[33];
+    let v133 = qd[1] * theta[34];
+    let v134 = v132 + v133;
+    let v54 = sign(qd[1]);
+    let v135 = theta[35] * v54;
+    let v136 = v134 + v135;
+    let v137 = v131 + v136;
+    let v61 = v28 * s[0];
+    let v62 = v27 * s[0];
+    let v63 = -v62;
+    let v64 = qdd[0] * s[0];
+    let v57 = 0.5 * s[0];
+    let v58 = sin[1] * v57;
+    let v65 = v40 * v58;
+    let v59 = cos[1] * v57;
+    let v66 = v42 * v59;
+    let v67 = v65 + v66;
+    let v60 = s[0] + s[1];
+    let v68 = v42 * v60;
+    let v70 = v44 * v59;
+    let v69 = v45 * v58;
+    let v71 = v70 - v69;
+    let v72 = v68 + v71;
+    let v73 = v40 * v60;
+    let v74 = v44 * v58;
+    let v75 = v45 * v59;
+    let v76 = v74 + v75;
+    let v77 = v73 + v76;
+    let v78 = -v77;
+    let v79 = v44 * v60;
+    let v80 = v51 * v60;
+    let v81 = v49 * v58;
+    let v82 = v50 * v59;
+    let v83 = v81 + v82;
+    let v84 = v80 + v83;
+    let v85 = v52 * v60;
+    let v86 = v71 + v85;
+    let v87 = qd[0] * s[0];
+    let v88 = v53 * s[0];
+    let v89 = qdd[1] * s[1];
+    let v90 = qd[1] * s[1];
+    let v91 = v54 * s[1];
+    tau[0] = v149;
+    tau[1] = v137;
     out[0] = 0.0;
-    out[1] = v121;
-    out[2] = v123;
+    out[1] = v61;
+    out[2] = v63;
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = v124;
-    out[10] = v127;
-    out[11] = v133;
-    out[12] = v143;
+    out[9] = v64;
+    out[10] = v67;
+    out[11] = v72;
+    out[12] = v78;
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = v144;
-    out[20] = v149;
-    out[21] = v151;
-    out[22] = v143;
+    out[19] = v79;
+    out[20] = v84;
+    out[21] = v86;
+    out[22] = v78;
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    out[29] = v144;
-    out[30] = v124;
-    out[31] = v152;
-    out[32] = v153;
-    out[33] = v154;
-    out[34] = v155;
-    out[35] = v156;
+    out[29] = v79;
+    out[30] = v64;
+    out[31] = v87;
+    out[32] = v88;
+    out[33] = v89;
+    out[34] = v90;
+    out[35] = v91;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
  Operation count: 2 adds, 6 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v25 = v7 * 0.5;
-    let (v10, v11) = libm::sincos(q[1]);
-    let v14 = v8 * v11;
-    let v16 = v7 * v10;
-    let v18 = v14 - v16;
-    let v15 = v7 * v11;
-    let v19 = v8 * v10;
-    let v20 = v15 + v19;
-    let v23 = -v20;
-    p[0] = v24;
-    p[1] = v25;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    tool_pose_with_trig(&[sin0, sin1], &[cos0, cos1], q, p, r)
+}
+/** `tool_pose` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 6 muls, 1 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_pose_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    p: &mut [f64; 3],
+    r: &mut [[f64; 3]; 3],
+) {
+    let v16 = cos[0] * 0.5;
+    let v17 = sin[0] * 0.5;
+    let v9 = cos[0] * cos[1];
+    let v11 = sin[0] * sin[1];
+    let v12 = v9 - v11;
+    let v10 = sin[0] * cos[1];
+    let v13 = cos[0] * sin[1];
+    let v14 = v10 + v13;
+    let v15 = -v14;
+    p[0] = v16;
+    p[1] = v17;
     p[2] = 0.0;
-    r[0][0] = v18;
-    r[0][1] = v23;
+    r[0][0] = v12;
+    r[0][1] = v15;
     r[0][2] = 0.0;
-    r[1][0] = v20;
-    r[1][1] = v18;
+    r[1][0] = v14;
+    r[1][1] = v12;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
@@ -1138,15 +1319,29 @@ pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
 
  Operation count: 0 adds, 2 muls, 1 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v25 = v7 * 0.5;
-    let v30 = -v25;
-    let v24 = v8 * 0.5;
-    j[0][0] = v30;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_jacobian_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, j)
+}
+/** `tool_jacobian` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 2 muls, 1 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    j: &mut [[f64; DOF]; 6],
+) {
+    let v7 = sin[0] * 0.5;
+    let v8 = -v7;
+    let v6 = cos[0] * 0.5;
+    j[0][0] = v8;
     j[0][1] = 0.0;
-    j[1][0] = v24;
+    j[1][0] = v6;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -1161,19 +1356,34 @@ pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
 
  Operation count: 0 adds, 6 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v28 = qd[0] * v24;
-    let v32 = qd[0] * v28;
-    let v33 = -v32;
-    let v25 = v7 * 0.5;
-    let v26 = qd[0] * v25;
-    let v34 = qd[0] * v26;
-    let v35 = -v34;
-    a[0] = v33;
-    a[1] = v35;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_bias_acceleration_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, a)
+}
+/** `tool_bias_acceleration` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 6 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_bias_acceleration_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    a: &mut [f64; 6],
+) {
+    let v6 = cos[0] * 0.5;
+    let v9 = qd[0] * v6;
+    let v10 = qd[0] * v9;
+    let v11 = -v10;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v12 = qd[0] * v8;
+    let v13 = -v12;
+    a[0] = v11;
+    a[1] = v13;
     a[2] = 0.0;
     a[3] = 0.0;
     a[4] = 0.0;
@@ -1183,22 +1393,37 @@ pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6])
  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
 
  Operation count: 0 adds, 4 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian_derivative(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v28 = qd[0] * v24;
-    let v31 = -v28;
-    let v25 = v7 * 0.5;
-    let v26 = qd[0] * v25;
-    let v27 = -v26;
-    jd[0][0] = v31;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_jacobian_derivative_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, jd)
+}
+/** `tool_jacobian_derivative` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 4 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_derivative_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    jd: &mut [[f64; DOF]; 6],
+) {
+    let v6 = cos[0] * 0.5;
+    let v10 = qd[0] * v6;
+    let v11 = -v10;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v9 = -v8;
+    jd[0][0] = v11;
     jd[0][1] = 0.0;
-    jd[1][0] = v27;
+    jd[1][0] = v9;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -1213,20 +1438,35 @@ pub fn tool_jacobian_derivative(
  the joint torques that balance it.
 
  Operation count: 2 adds, 4 muls, 0 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian_transpose_times(
     q: &[f64; DOF],
     w: &[f64; 6],
     tau: &mut [f64; DOF],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v44 = v24 * w[1];
-    let v25 = v7 * 0.5;
-    let v42 = v25 * w[0];
-    let v45 = v44 - v42;
-    let v46 = w[5] + v45;
-    tau[0] = v46;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_jacobian_transpose_times_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, w, tau)
+}
+/** `tool_jacobian_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 4 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    w: &[f64; 6],
+    tau: &mut [f64; DOF],
+) {
+    let v4 = cos[0] * 0.5;
+    let v10 = v4 * w[1];
+    let v5 = sin[0] * 0.5;
+    let v9 = v5 * w[0];
+    let v11 = v10 - v9;
+    let v12 = w[5] + v11;
+    tau[0] = v12;
     tau[1] = w[5];
 }
 /** `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the
@@ -1234,7 +1474,7 @@ pub fn tool_jacobian_transpose_times(
  and `J̇ q̇_ref` are then products with `jd`).
 
  Operation count: 2 adds, 8 muls, 4 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_kinematics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1243,37 +1483,55 @@ pub fn tool_kinematics(
     j: &mut [[f64; DOF]; 6],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v25 = v7 * 0.5;
-    let (v10, v11) = libm::sincos(q[1]);
-    let v14 = v8 * v11;
-    let v16 = v7 * v10;
-    let v18 = v14 - v16;
-    let v15 = v7 * v11;
-    let v19 = v8 * v10;
-    let v20 = v15 + v19;
-    let v23 = -v20;
-    let v30 = -v25;
-    let v28 = qd[0] * v24;
-    let v31 = -v28;
-    let v26 = qd[0] * v25;
-    let v27 = -v26;
-    p[0] = v24;
-    p[1] = v25;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    tool_kinematics_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, p, r, j, jd)
+}
+/** `tool_kinematics` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 8 muls, 4 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_kinematics_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    p: &mut [f64; 3],
+    r: &mut [[f64; 3]; 3],
+    j: &mut [[f64; DOF]; 6],
+    jd: &mut [[f64; DOF]; 6],
+) {
+    let v17 = cos[0] * 0.5;
+    let v18 = sin[0] * 0.5;
+    let v10 = cos[0] * cos[1];
+    let v12 = sin[0] * sin[1];
+    let v13 = v10 - v12;
+    let v11 = sin[0] * cos[1];
+    let v14 = cos[0] * sin[1];
+    let v15 = v11 + v14;
+    let v16 = -v15;
+    let v22 = -v18;
+    let v21 = qd[0] * v17;
+    let v23 = -v21;
+    let v19 = qd[0] * v18;
+    let v20 = -v19;
+    p[0] = v17;
+    p[1] = v18;
     p[2] = 0.0;
-    r[0][0] = v18;
-    r[0][1] = v23;
+    r[0][0] = v13;
+    r[0][1] = v16;
     r[0][2] = 0.0;
-    r[1][0] = v20;
-    r[1][1] = v18;
+    r[1][0] = v15;
+    r[1][1] = v13;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
-    j[0][0] = v30;
+    j[0][0] = v22;
     j[0][1] = 0.0;
-    j[1][0] = v24;
+    j[1][0] = v17;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -1283,9 +1541,9 @@ pub fn tool_kinematics(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
-    jd[0][0] = v31;
+    jd[0][0] = v23;
     jd[0][1] = 0.0;
-    jd[1][0] = v27;
+    jd[1][0] = v20;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -1295,6 +1553,13 @@ pub fn tool_kinematics(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+}
+/// `sin[i] = sin q[i]` and `cos[i] = cos q[i]` of every coordinate, for the
+/// `_with_trig` functions: a control step that calls several generated functions at
+/// one `q` evaluates the joint trigonometry once.
+pub fn joint_trig(q: &[f64; DOF], sin: &mut [f64; DOF], cos: &mut [f64; DOF]) {
+    (sin[0], cos[0]) = libm::sincos(q[0]);
+    (sin[1], cos[1]) = libm::sincos(q[1]);
 }
 /// `sign(x)` with `sign(0) = 0` (and 0 for NaN), branch-free.
 #[inline(always)]

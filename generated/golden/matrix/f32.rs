@@ -143,61 +143,77 @@ pub const TOOL_FRAME: &str = "tool";
  [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included).
 
  Operation count: 17 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor(
     q: &[f32; DOF],
     qd: &[f32; DOF],
     qdd: &[f32; DOF],
     y: &mut [[f32; NUM_PARAMS]; DOF],
 ) {
-    let (v40, v41) = libm::sincosf(q[0]);
-    let v45 = v41 * 9.81;
-    let v44 = v40 * 9.81;
-    let v67 = -v44;
-    let (v46, v47) = libm::sincosf(q[1]);
-    let v50 = qd[0] * qd[0];
-    let v53 = 0.5 * v50;
-    let v56 = v44 - v53;
-    let v58 = v47 * v56;
-    let v55 = qdd[0] * 0.5;
-    let v57 = v45 + v55;
-    let v61 = v46 * v57;
-    let v62 = v58 + v61;
-    let v84 = v46 * 0.5;
-    let v86 = v62 * v84;
-    let v63 = v47 * v57;
-    let v59 = v46 * v56;
-    let v64 = v63 - v59;
-    let v85 = v47 * 0.5;
-    let v87 = v64 * v85;
-    let v88 = v86 + v87;
-    let v66 = qdd[0] + qdd[1];
-    let v91 = v66 * v85;
-    let v65 = qd[0] + qd[1];
-    let v69 = v65 * v65;
-    let v89 = v69 * v84;
-    let v92 = v91 - v89;
-    let v93 = v64 + v92;
-    let v94 = v66 * v84;
-    let v96 = v69 * v85;
-    let v98 = v94 + v96;
-    let v100 = v62 + v98;
-    let v101 = -v100;
-    let v77 = v66 * 0.4;
-    let v79 = v64 + v77;
-    let v82 = 0.4 * v79;
-    let v75 = v69 * 0.4;
-    let v78 = v62 - v75;
-    let v102 = v78 * v84;
-    let v103 = v79 * v85;
-    let v104 = v102 + v103;
-    let v105 = v82 + v104;
-    let v83 = v77 + v79;
-    let v106 = v83 + v92;
-    let v72 = -v62;
+    let (sin0, cos0) = libm::sincosf(q[0]);
+    let (sin1, cos1) = libm::sincosf(q[1]);
+    regressor_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, y)
+}
+/** `regressor` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 17 adds, 23 muls, 3 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_with_trig(
+    sin: &[f32; DOF],
+    cos: &[f32; DOF],
+    q: &[f32; DOF],
+    qd: &[f32; DOF],
+    qdd: &[f32; DOF],
+    y: &mut [[f32; NUM_PARAMS]; DOF],
+) {
+    let v11 = cos[0] * 9.81;
+    let v10 = sin[0] * 9.81;
+    let v28 = -v10;
+    let v15 = qd[0] * qd[0];
+    let v16 = 0.5 * v15;
+    let v18 = v10 - v16;
+    let v20 = cos[1] * v18;
+    let v17 = qdd[0] * 0.5;
+    let v19 = v11 + v17;
+    let v22 = sin[1] * v19;
+    let v23 = v20 + v22;
+    let v38 = sin[1] * 0.5;
+    let v40 = v23 * v38;
+    let v24 = cos[1] * v19;
+    let v21 = sin[1] * v18;
+    let v25 = v24 - v21;
+    let v39 = cos[1] * 0.5;
+    let v41 = v25 * v39;
+    let v42 = v40 + v41;
+    let v27 = qdd[0] + qdd[1];
+    let v44 = v27 * v39;
+    let v26 = qd[0] + qd[1];
+    let v29 = v26 * v26;
+    let v43 = v29 * v38;
+    let v45 = v44 - v43;
+    let v46 = v25 + v45;
+    let v47 = v27 * v38;
+    let v48 = v29 * v39;
+    let v49 = v47 + v48;
+    let v50 = v23 + v49;
+    let v51 = -v50;
+    let v33 = v27 * 0.4;
+    let v35 = v25 + v33;
+    let v36 = 0.4 * v35;
+    let v32 = v29 * 0.4;
+    let v34 = v23 - v32;
+    let v52 = v34 * v38;
+    let v53 = v35 * v39;
+    let v54 = v52 + v53;
+    let v55 = v36 + v54;
+    let v37 = v33 + v35;
+    let v56 = v37 + v45;
+    let v30 = -v23;
     y[0][0] = 0.0;
-    y[0][1] = v45;
-    y[0][2] = v67;
+    y[0][1] = v11;
+    y[0][2] = v28;
     y[0][3] = 0.0;
     y[0][4] = 0.0;
     y[0][5] = 0.0;
@@ -205,26 +221,26 @@ pub fn regressor(
     y[0][7] = 0.0;
     y[0][8] = 0.0;
     y[0][9] = qdd[0];
-    y[0][10] = v88;
-    y[0][11] = v93;
-    y[0][12] = v101;
+    y[0][10] = v42;
+    y[0][11] = v46;
+    y[0][12] = v51;
     y[0][13] = 0.0;
     y[0][14] = 0.0;
     y[0][15] = 0.0;
     y[0][16] = 0.0;
     y[0][17] = 0.0;
     y[0][18] = 0.0;
-    y[0][19] = v66;
-    y[0][20] = v105;
-    y[0][21] = v106;
-    y[0][22] = v101;
+    y[0][19] = v27;
+    y[0][20] = v55;
+    y[0][21] = v56;
+    y[0][22] = v51;
     y[0][23] = 0.0;
     y[0][24] = 0.0;
     y[0][25] = 0.0;
     y[0][26] = 0.0;
     y[0][27] = 0.0;
     y[0][28] = 0.0;
-    y[0][29] = v66;
+    y[0][29] = v27;
     y[1][0] = 0.0;
     y[1][1] = 0.0;
     y[1][2] = 0.0;
@@ -236,31 +252,31 @@ pub fn regressor(
     y[1][8] = 0.0;
     y[1][9] = 0.0;
     y[1][10] = 0.0;
-    y[1][11] = v64;
-    y[1][12] = v72;
+    y[1][11] = v25;
+    y[1][12] = v30;
     y[1][13] = 0.0;
     y[1][14] = 0.0;
     y[1][15] = 0.0;
     y[1][16] = 0.0;
     y[1][17] = 0.0;
     y[1][18] = 0.0;
-    y[1][19] = v66;
-    y[1][20] = v82;
-    y[1][21] = v83;
-    y[1][22] = v72;
+    y[1][19] = v27;
+    y[1][20] = v36;
+    y[1][21] = v37;
+    y[1][22] = v30;
     y[1][23] = 0.0;
     y[1][24] = 0.0;
     y[1][25] = 0.0;
     y[1][26] = 0.0;
     y[1][27] = 0.0;
     y[1][28] = 0.0;
-    y[1][29] = v66;
+    y[1][29] = v27;
 }
 /** The adaptation product `Y(q, q̇, q̈)ᵀ s` (O(n): `s` propagated outward like a
  joint velocity, no `Y` formed), written to every entry of `out`.
 
  Operation count: 18 adds, 32 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor_transpose_times(
     q: &[f32; DOF],
     qd: &[f32; DOF],
@@ -268,97 +284,114 @@ pub fn regressor_transpose_times(
     s: &[f32; DOF],
     out: &mut [f32; NUM_PARAMS],
 ) {
-    let (v40, v41) = libm::sincosf(q[0]);
-    let v45 = v41 * 9.81;
-    let v113 = v45 * s[0];
-    let v44 = v40 * 9.81;
-    let v114 = v44 * s[0];
-    let v115 = -v114;
-    let v116 = qdd[0] * s[0];
-    let (v46, v47) = libm::sincosf(q[1]);
-    let v50 = qd[0] * qd[0];
-    let v53 = 0.5 * v50;
-    let v56 = v44 - v53;
-    let v58 = v47 * v56;
-    let v55 = qdd[0] * 0.5;
-    let v57 = v45 + v55;
-    let v61 = v46 * v57;
-    let v62 = v58 + v61;
-    let v109 = 0.5 * s[0];
-    let v110 = v46 * v109;
-    let v117 = v62 * v110;
-    let v63 = v47 * v57;
-    let v59 = v46 * v56;
-    let v64 = v63 - v59;
-    let v111 = v47 * v109;
-    let v118 = v64 * v111;
-    let v119 = v117 + v118;
-    let v112 = s[0] + s[1];
-    let v120 = v64 * v112;
-    let v66 = qdd[0] + qdd[1];
-    let v123 = v66 * v111;
-    let v65 = qd[0] + qd[1];
-    let v69 = v65 * v65;
-    let v121 = v69 * v110;
-    let v124 = v123 - v121;
-    let v125 = v120 + v124;
-    let v126 = v62 * v112;
-    let v128 = v66 * v110;
-    let v130 = v69 * v111;
-    let v132 = v128 + v130;
-    let v134 = v126 + v132;
-    let v135 = -v134;
-    let v136 = v66 * v112;
-    let v77 = v66 * 0.4;
-    let v79 = v64 + v77;
-    let v82 = 0.4 * v79;
-    let v137 = v82 * v112;
-    let v75 = v69 * 0.4;
-    let v78 = v62 - v75;
-    let v138 = v78 * v110;
-    let v139 = v79 * v111;
-    let v140 = v138 + v139;
-    let v141 = v137 + v140;
-    let v83 = v77 + v79;
-    let v142 = v83 * v112;
-    let v143 = v124 + v142;
+    let (sin0, cos0) = libm::sincosf(q[0]);
+    let (sin1, cos1) = libm::sincosf(q[1]);
+    regressor_transpose_times_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, s, out)
+}
+/** `regressor_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 18 adds, 32 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_transpose_times_with_trig(
+    sin: &[f32; DOF],
+    cos: &[f32; DOF],
+    q: &[f32; DOF],
+    qd: &[f32; DOF],
+    qdd: &[f32; DOF],
+    s: &[f32; DOF],
+    out: &mut [f32; NUM_PARAMS],
+) {
+    let v11 = cos[0] * 9.81;
+    let v42 = v11 * s[0];
+    let v10 = sin[0] * 9.81;
+    let v43 = v10 * s[0];
+    let v44 = -v43;
+    let v45 = qdd[0] * s[0];
+    let v15 = qd[0] * qd[0];
+    let v16 = 0.5 * v15;
+    let v18 = v10 - v16;
+    let v20 = cos[1] * v18;
+    let v17 = qdd[0] * 0.5;
+    let v19 = v11 + v17;
+    let v22 = sin[1] * v19;
+    let v23 = v20 + v22;
+    let v38 = 0.5 * s[0];
+    let v39 = sin[1] * v38;
+    let v46 = v23 * v39;
+    let v24 = cos[1] * v19;
+    let v21 = sin[1] * v18;
+    let v25 = v24 - v21;
+    let v40 = cos[1] * v38;
+    let v47 = v25 * v40;
+    let v48 = v46 + v47;
+    let v41 = s[0] + s[1];
+    let v49 = v25 * v41;
+    let v27 = qdd[0] + qdd[1];
+    let v51 = v27 * v40;
+    let v26 = qd[0] + qd[1];
+    let v28 = v26 * v26;
+    let v50 = v28 * v39;
+    let v52 = v51 - v50;
+    let v53 = v49 + v52;
+    let v54 = v23 * v41;
+    let v55 = v27 * v39;
+    let v56 = v28 * v40;
+    let v57 = v55 + v56;
+    let v58 = v54 + v57;
+    let v59 = -v58;
+    let v60 = v27 * v41;
+    let v31 = v27 * 0.4;
+    let v33 = v25 + v31;
+    let v34 = 0.4 * v33;
+    let v61 = v34 * v41;
+    let v30 = v28 * 0.4;
+    let v32 = v23 - v30;
+    let v62 = v32 * v39;
+    let v63 = v33 * v40;
+    let v64 = v62 + v63;
+    let v65 = v61 + v64;
+    let v35 = v31 + v33;
+    let v66 = v35 * v41;
+    let v67 = v52 + v66;
     out[0] = 0.0;
-    out[1] = v113;
-    out[2] = v115;
+    out[1] = v42;
+    out[2] = v44;
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = v116;
-    out[10] = v119;
-    out[11] = v125;
-    out[12] = v135;
+    out[9] = v45;
+    out[10] = v48;
+    out[11] = v53;
+    out[12] = v59;
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = v136;
-    out[20] = v141;
-    out[21] = v143;
-    out[22] = v135;
+    out[19] = v60;
+    out[20] = v65;
+    out[21] = v67;
+    out[22] = v59;
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    out[29] = v136;
+    out[29] = v60;
 }
 /** The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`
  with `Ḣ − 2C` skew-symmetric (Niemeyer–Slotine construction), as the original Slotine–Li law
  [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.
 
  Operation count: 18 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn slotine_li_regressor(
     q: &[f32; DOF],
     qd: &[f32; DOF],
@@ -366,55 +399,80 @@ pub fn slotine_li_regressor(
     qdd_ref: &[f32; DOF],
     y: &mut [[f32; NUM_PARAMS]; DOF],
 ) {
-    let (v12, v13) = libm::sincosf(q[0]);
-    let v17 = v13 * 9.81;
-    let v16 = v12 * 9.81;
-    let v40 = -v16;
-    let (v18, v19) = libm::sincosf(q[1]);
-    let v22 = qd[0] * qd_ref[0];
-    let v25 = 0.5 * v22;
-    let v28 = v16 - v25;
-    let v30 = v19 * v28;
-    let v27 = qdd_ref[0] * 0.5;
-    let v29 = v17 + v27;
-    let v33 = v18 * v29;
-    let v34 = v30 + v33;
-    let v57 = v18 * 0.5;
-    let v59 = v34 * v57;
-    let v35 = v19 * v29;
-    let v31 = v18 * v28;
-    let v36 = v35 - v31;
-    let v58 = v19 * 0.5;
-    let v60 = v36 * v58;
-    let v61 = v59 + v60;
-    let v39 = qdd_ref[0] + qdd_ref[1];
-    let v64 = v39 * v58;
-    let v37 = qd[0] + qd[1];
-    let v38 = qd_ref[0] + qd_ref[1];
-    let v42 = v37 * v38;
-    let v62 = v42 * v57;
-    let v65 = v64 - v62;
-    let v66 = v36 + v65;
-    let v67 = v39 * v57;
-    let v69 = v42 * v58;
-    let v71 = v67 + v69;
-    let v73 = v34 + v71;
-    let v74 = -v73;
-    let v50 = v39 * 0.4;
-    let v52 = v36 + v50;
-    let v55 = 0.4 * v52;
-    let v48 = v42 * 0.4;
-    let v51 = v34 - v48;
-    let v75 = v51 * v57;
-    let v76 = v52 * v58;
-    let v77 = v75 + v76;
-    let v78 = v55 + v77;
-    let v56 = v50 + v52;
-    let v79 = v56 + v65;
-    let v45 = -v34;
+    let (sin0, cos0) = libm::sincosf(q[0]);
+    let (sin1, cos1) = libm::sincosf(q[1]);
+    slotine_li_regressor_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        y,
+    )
+}
+/** `slotine_li_regressor` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 18 adds, 23 muls, 3 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn slotine_li_regressor_with_trig(
+    sin: &[f32; DOF],
+    cos: &[f32; DOF],
+    q: &[f32; DOF],
+    qd: &[f32; DOF],
+    qd_ref: &[f32; DOF],
+    qdd_ref: &[f32; DOF],
+    y: &mut [[f32; NUM_PARAMS]; DOF],
+) {
+    let v13 = cos[0] * 9.81;
+    let v12 = sin[0] * 9.81;
+    let v31 = -v12;
+    let v17 = qd[0] * qd_ref[0];
+    let v18 = 0.5 * v17;
+    let v20 = v12 - v18;
+    let v22 = cos[1] * v20;
+    let v19 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v19;
+    let v24 = sin[1] * v21;
+    let v25 = v22 + v24;
+    let v41 = sin[1] * 0.5;
+    let v43 = v25 * v41;
+    let v26 = cos[1] * v21;
+    let v23 = sin[1] * v20;
+    let v27 = v26 - v23;
+    let v42 = cos[1] * 0.5;
+    let v44 = v27 * v42;
+    let v45 = v43 + v44;
+    let v30 = qdd_ref[0] + qdd_ref[1];
+    let v47 = v30 * v42;
+    let v28 = qd[0] + qd[1];
+    let v29 = qd_ref[0] + qd_ref[1];
+    let v32 = v28 * v29;
+    let v46 = v32 * v41;
+    let v48 = v47 - v46;
+    let v49 = v27 + v48;
+    let v50 = v30 * v41;
+    let v51 = v32 * v42;
+    let v52 = v50 + v51;
+    let v53 = v25 + v52;
+    let v54 = -v53;
+    let v36 = v30 * 0.4;
+    let v38 = v27 + v36;
+    let v39 = 0.4 * v38;
+    let v35 = v32 * 0.4;
+    let v37 = v25 - v35;
+    let v55 = v37 * v41;
+    let v56 = v38 * v42;
+    let v57 = v55 + v56;
+    let v58 = v39 + v57;
+    let v40 = v36 + v38;
+    let v59 = v40 + v48;
+    let v33 = -v25;
     y[0][0] = 0.0;
-    y[0][1] = v17;
-    y[0][2] = v40;
+    y[0][1] = v13;
+    y[0][2] = v31;
     y[0][3] = 0.0;
     y[0][4] = 0.0;
     y[0][5] = 0.0;
@@ -422,26 +480,26 @@ pub fn slotine_li_regressor(
     y[0][7] = 0.0;
     y[0][8] = 0.0;
     y[0][9] = qdd_ref[0];
-    y[0][10] = v61;
-    y[0][11] = v66;
-    y[0][12] = v74;
+    y[0][10] = v45;
+    y[0][11] = v49;
+    y[0][12] = v54;
     y[0][13] = 0.0;
     y[0][14] = 0.0;
     y[0][15] = 0.0;
     y[0][16] = 0.0;
     y[0][17] = 0.0;
     y[0][18] = 0.0;
-    y[0][19] = v39;
-    y[0][20] = v78;
-    y[0][21] = v79;
-    y[0][22] = v74;
+    y[0][19] = v30;
+    y[0][20] = v58;
+    y[0][21] = v59;
+    y[0][22] = v54;
     y[0][23] = 0.0;
     y[0][24] = 0.0;
     y[0][25] = 0.0;
     y[0][26] = 0.0;
     y[0][27] = 0.0;
     y[0][28] = 0.0;
-    y[0][29] = v39;
+    y[0][29] = v30;
     y[1][0] = 0.0;
     y[1][1] = 0.0;
     y[1][2] = 0.0;
@@ -453,32 +511,32 @@ pub fn slotine_li_regressor(
     y[1][8] = 0.0;
     y[1][9] = 0.0;
     y[1][10] = 0.0;
-    y[1][11] = v36;
-    y[1][12] = v45;
+    y[1][11] = v27;
+    y[1][12] = v33;
     y[1][13] = 0.0;
     y[1][14] = 0.0;
     y[1][15] = 0.0;
     y[1][16] = 0.0;
     y[1][17] = 0.0;
     y[1][18] = 0.0;
-    y[1][19] = v39;
-    y[1][20] = v55;
-    y[1][21] = v56;
-    y[1][22] = v45;
+    y[1][19] = v30;
+    y[1][20] = v39;
+    y[1][21] = v40;
+    y[1][22] = v33;
     y[1][23] = 0.0;
     y[1][24] = 0.0;
     y[1][25] = 0.0;
     y[1][26] = 0.0;
     y[1][27] = 0.0;
     y[1][28] = 0.0;
-    y[1][29] = v39;
+    y[1][29] = v30;
 }
 /** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
  the Slotine–Li-type laws (Algorithm 3.2).
 
  Operation count: 40 adds, 57 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f32; DOF],
     qd: &[f32; DOF],
@@ -489,144 +547,175 @@ pub fn slotine_li_torque_and_transpose_times(
     tau: &mut [f32; DOF],
     out: &mut [f32; NUM_PARAMS],
 ) {
-    let (v12, v13) = libm::sincosf(q[0]);
-    let v17 = v13 * 9.81;
-    let v114 = v17 * theta[1];
-    let v16 = v12 * 9.81;
-    let v120 = v16 * theta[2];
-    let v126 = v114 - v120;
-    let v141 = qdd_ref[0] * theta[9];
-    let v142 = v126 + v141;
-    let (v18, v19) = libm::sincosf(q[1]);
-    let v27 = qdd_ref[0] * 0.5;
-    let v29 = v17 + v27;
-    let v35 = v19 * v29;
-    let v22 = qd[0] * qd_ref[0];
-    let v25 = 0.5 * v22;
-    let v28 = v16 - v25;
-    let v31 = v18 * v28;
-    let v36 = v35 - v31;
-    let v145 = v36 * theta[11];
-    let v30 = v19 * v28;
-    let v33 = v18 * v29;
-    let v34 = v30 + v33;
-    let v151 = v34 * theta[12];
-    let v157 = v145 - v151;
-    let v39 = qdd_ref[0] + qdd_ref[1];
-    let v171 = v39 * theta[19];
-    let v172 = v157 + v171;
-    let v50 = v39 * 0.4;
-    let v52 = v36 + v50;
-    let v55 = 0.4 * v52;
-    let v173 = v55 * theta[20];
-    let v176 = v172 + v173;
-    let v56 = v50 + v52;
-    let v179 = v56 * theta[21];
-    let v183 = v176 + v179;
-    let v186 = v34 * theta[22];
-    let v192 = v183 - v186;
-    let v209 = v39 * theta[29];
-    let v210 = v192 + v209;
-    let v143 = v34 * theta[10];
-    let v37 = qd[0] + qd[1];
-    let v38 = qd_ref[0] + qd_ref[1];
-    let v42 = v37 * v38;
-    let v146 = v42 * theta[11];
-    let v149 = v143 - v146;
-    let v153 = v39 * theta[12];
-    let v158 = v149 - v153;
-    let v48 = v42 * 0.4;
-    let v51 = v34 - v48;
-    let v174 = v51 * theta[20];
-    let v177 = v158 + v174;
-    let v180 = v42 * theta[21];
-    let v184 = v177 - v180;
-    let v188 = v39 * theta[22];
-    let v193 = v184 - v188;
-    let v212 = v18 * v193;
-    let v144 = v36 * theta[10];
-    let v148 = v39 * theta[11];
-    let v150 = v144 + v148;
-    let v155 = v42 * theta[12];
-    let v159 = v150 - v155;
-    let v175 = v52 * theta[20];
-    let v178 = v159 + v175;
-    let v182 = v39 * theta[21];
-    let v185 = v178 + v182;
-    let v190 = v42 * theta[22];
-    let v194 = v185 - v190;
-    let v216 = v19 * v194;
-    let v217 = v212 + v216;
-    let v225 = 0.5 * v217;
-    let v226 = v210 + v225;
-    let v229 = v142 + v226;
-    let v236 = v17 * s[0];
-    let v237 = v16 * s[0];
-    let v238 = -v237;
-    let v239 = qdd_ref[0] * s[0];
-    let v232 = 0.5 * s[0];
-    let v233 = v18 * v232;
-    let v240 = v34 * v233;
-    let v234 = v19 * v232;
-    let v241 = v36 * v234;
-    let v242 = v240 + v241;
-    let v235 = s[0] + s[1];
-    let v243 = v36 * v235;
-    let v246 = v39 * v234;
-    let v244 = v42 * v233;
-    let v247 = v246 - v244;
-    let v248 = v243 + v247;
-    let v249 = v34 * v235;
-    let v251 = v39 * v233;
-    let v253 = v42 * v234;
-    let v255 = v251 + v253;
-    let v257 = v249 + v255;
-    let v258 = -v257;
-    let v259 = v39 * v235;
-    let v260 = v55 * v235;
-    let v261 = v51 * v233;
-    let v262 = v52 * v234;
-    let v263 = v261 + v262;
-    let v264 = v260 + v263;
-    let v265 = v56 * v235;
-    let v266 = v247 + v265;
-    tau[0] = v229;
-    tau[1] = v210;
+    let (sin0, cos0) = libm::sincosf(q[0]);
+    let (sin1, cos1) = libm::sincosf(q[1]);
+    slotine_li_torque_and_transpose_times_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        theta,
+        s,
+        tau,
+        out,
+    )
+}
+/** `slotine_li_torque_and_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 40 adds, 57 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn slotine_li_torque_and_transpose_times_with_trig(
+    sin: &[f32; DOF],
+    cos: &[f32; DOF],
+    q: &[f32; DOF],
+    qd: &[f32; DOF],
+    qd_ref: &[f32; DOF],
+    qdd_ref: &[f32; DOF],
+    theta: &[f32; NUM_PARAMS],
+    s: &[f32; DOF],
+    tau: &mut [f32; DOF],
+    out: &mut [f32; NUM_PARAMS],
+) {
+    let v13 = cos[0] * 9.81;
+    let v52 = v13 * theta[1];
+    let v12 = sin[0] * 9.81;
+    let v53 = v12 * theta[2];
+    let v54 = v52 - v53;
+    let v55 = qdd_ref[0] * theta[9];
+    let v56 = v54 + v55;
+    let v19 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v19;
+    let v26 = cos[1] * v21;
+    let v17 = qd[0] * qd_ref[0];
+    let v18 = 0.5 * v17;
+    let v20 = v12 - v18;
+    let v23 = sin[1] * v20;
+    let v27 = v26 - v23;
+    let v59 = v27 * theta[11];
+    let v22 = cos[1] * v20;
+    let v24 = sin[1] * v21;
+    let v25 = v22 + v24;
+    let v64 = v25 * theta[12];
+    let v67 = v59 - v64;
+    let v30 = qdd_ref[0] + qdd_ref[1];
+    let v70 = v30 * theta[19];
+    let v71 = v67 + v70;
+    let v34 = v30 * 0.4;
+    let v36 = v27 + v34;
+    let v37 = 0.4 * v36;
+    let v72 = v37 * theta[20];
+    let v75 = v71 + v72;
+    let v38 = v34 + v36;
+    let v78 = v38 * theta[21];
+    let v81 = v75 + v78;
+    let v84 = v25 * theta[22];
+    let v87 = v81 - v84;
+    let v90 = v30 * theta[29];
+    let v91 = v87 + v90;
+    let v57 = v25 * theta[10];
+    let v28 = qd[0] + qd[1];
+    let v29 = qd_ref[0] + qd_ref[1];
+    let v31 = v28 * v29;
+    let v60 = v31 * theta[11];
+    let v62 = v57 - v60;
+    let v65 = v30 * theta[12];
+    let v68 = v62 - v65;
+    let v33 = v31 * 0.4;
+    let v35 = v25 - v33;
+    let v73 = v35 * theta[20];
+    let v76 = v68 + v73;
+    let v79 = v31 * theta[21];
+    let v82 = v76 - v79;
+    let v85 = v30 * theta[22];
+    let v88 = v82 - v85;
+    let v92 = sin[1] * v88;
+    let v58 = v27 * theta[10];
+    let v61 = v30 * theta[11];
+    let v63 = v58 + v61;
+    let v66 = v31 * theta[12];
+    let v69 = v63 - v66;
+    let v74 = v36 * theta[20];
+    let v77 = v69 + v74;
+    let v80 = v30 * theta[21];
+    let v83 = v77 + v80;
+    let v86 = v31 * theta[22];
+    let v89 = v83 - v86;
+    let v93 = cos[1] * v89;
+    let v94 = v92 + v93;
+    let v95 = 0.5 * v94;
+    let v96 = v91 + v95;
+    let v97 = v56 + v96;
+    let v102 = v13 * s[0];
+    let v103 = v12 * s[0];
+    let v104 = -v103;
+    let v105 = qdd_ref[0] * s[0];
+    let v98 = 0.5 * s[0];
+    let v99 = sin[1] * v98;
+    let v106 = v25 * v99;
+    let v100 = cos[1] * v98;
+    let v107 = v27 * v100;
+    let v108 = v106 + v107;
+    let v101 = s[0] + s[1];
+    let v109 = v27 * v101;
+    let v111 = v30 * v100;
+    let v110 = v31 * v99;
+    let v112 = v111 - v110;
+    let v113 = v109 + v112;
+    let v114 = v25 * v101;
+    let v115 = v30 * v99;
+    let v116 = v31 * v100;
+    let v117 = v115 + v116;
+    let v118 = v114 + v117;
+    let v119 = -v118;
+    let v120 = v30 * v101;
+    let v121 = v37 * v101;
+    let v122 = v35 * v99;
+    let v123 = v36 * v100;
+    let v124 = v122 + v123;
+    let v125 = v121 + v124;
+    let v126 = v38 * v101;
+    let v127 = v112 + v126;
+    tau[0] = v97;
+    tau[1] = v91;
     out[0] = 0.0;
-    out[1] = v236;
-    out[2] = v238;
+    out[1] = v102;
+    out[2] = v104;
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = v239;
-    out[10] = v242;
-    out[11] = v248;
-    out[12] = v258;
+    out[9] = v105;
+    out[10] = v108;
+    out[11] = v113;
+    out[12] = v119;
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = v259;
-    out[20] = v264;
-    out[21] = v266;
-    out[22] = v258;
+    out[19] = v120;
+    out[20] = v125;
+    out[21] = v127;
+    out[22] = v119;
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    out[29] = v259;
+    out[29] = v120;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
  Operation count: 30 adds, 38 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics(
     q: &[f32; DOF],
     qd: &[f32; DOF],
@@ -634,203 +723,251 @@ pub fn inverse_dynamics(
     theta: &[f32; NUM_PARAMS],
     tau: &mut [f32; DOF],
 ) {
-    let (v40, v41) = libm::sincosf(q[0]);
-    let v45 = v41 * 9.81;
-    let v151 = theta[1] * v45;
-    let v44 = v40 * 9.81;
-    let v158 = theta[2] * v44;
-    let v160 = v151 - v158;
-    let v173 = qdd[0] * theta[9];
-    let v174 = v160 + v173;
-    let (v46, v47) = libm::sincosf(q[1]);
-    let v55 = qdd[0] * 0.5;
-    let v57 = v45 + v55;
-    let v63 = v47 * v57;
-    let v50 = qd[0] * qd[0];
-    let v53 = 0.5 * v50;
-    let v56 = v44 - v53;
-    let v59 = v46 * v56;
-    let v64 = v63 - v59;
-    let v182 = theta[11] * v64;
-    let v58 = v47 * v56;
-    let v61 = v46 * v57;
-    let v62 = v58 + v61;
-    let v189 = theta[12] * v62;
-    let v191 = v182 - v189;
-    let v66 = qdd[0] + qdd[1];
-    let v203 = theta[19] * v66;
-    let v204 = v191 + v203;
-    let v77 = v66 * 0.4;
-    let v79 = v64 + v77;
-    let v82 = 0.4 * v79;
-    let v209 = theta[20] * v82;
-    let v210 = v204 + v209;
-    let v83 = v77 + v79;
-    let v216 = theta[21] * v83;
-    let v217 = v210 + v216;
-    let v224 = theta[22] * v62;
-    let v226 = v217 - v224;
-    let v241 = theta[29] * v66;
-    let v242 = v226 + v241;
-    let v175 = theta[10] * v62;
-    let v65 = qd[0] + qd[1];
-    let v69 = v65 * v65;
-    let v177 = theta[11] * v69;
-    let v180 = v175 - v177;
-    let v183 = theta[12] * v66;
-    let v187 = v180 - v183;
-    let v75 = v69 * 0.4;
-    let v78 = v62 - v75;
-    let v205 = theta[20] * v78;
-    let v207 = v187 + v205;
-    let v211 = theta[21] * v69;
-    let v214 = v207 - v211;
-    let v218 = theta[22] * v66;
-    let v222 = v214 - v218;
-    let v244 = v46 * v222;
-    let v176 = theta[10] * v64;
-    let v179 = theta[11] * v66;
-    let v181 = v176 + v179;
-    let v185 = theta[12] * v69;
-    let v188 = v181 - v185;
-    let v206 = theta[20] * v79;
-    let v208 = v188 + v206;
-    let v213 = theta[21] * v66;
-    let v215 = v208 + v213;
-    let v220 = theta[22] * v69;
-    let v223 = v215 - v220;
-    let v248 = v47 * v223;
-    let v249 = v244 + v248;
-    let v257 = 0.5 * v249;
-    let v258 = v242 + v257;
-    let v263 = v174 + v258;
-    tau[0] = v263;
-    tau[1] = v242;
+    let (sin0, cos0) = libm::sincosf(q[0]);
+    let (sin1, cos1) = libm::sincosf(q[1]);
+    inverse_dynamics_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, theta, tau)
+}
+/** `inverse_dynamics` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 30 adds, 38 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn inverse_dynamics_with_trig(
+    sin: &[f32; DOF],
+    cos: &[f32; DOF],
+    q: &[f32; DOF],
+    qd: &[f32; DOF],
+    qdd: &[f32; DOF],
+    theta: &[f32; NUM_PARAMS],
+    tau: &mut [f32; DOF],
+) {
+    let v21 = cos[0] * 9.81;
+    let v46 = theta[1] * v21;
+    let v20 = sin[0] * 9.81;
+    let v47 = theta[2] * v20;
+    let v48 = v46 - v47;
+    let v49 = qdd[0] * theta[9];
+    let v50 = v48 + v49;
+    let v27 = qdd[0] * 0.5;
+    let v29 = v21 + v27;
+    let v34 = cos[1] * v29;
+    let v25 = qd[0] * qd[0];
+    let v26 = 0.5 * v25;
+    let v28 = v20 - v26;
+    let v31 = sin[1] * v28;
+    let v35 = v34 - v31;
+    let v57 = theta[11] * v35;
+    let v30 = cos[1] * v28;
+    let v32 = sin[1] * v29;
+    let v33 = v30 + v32;
+    let v62 = theta[12] * v33;
+    let v63 = v57 - v62;
+    let v37 = qdd[0] + qdd[1];
+    let v64 = theta[19] * v37;
+    let v65 = v63 + v64;
+    let v41 = v37 * 0.4;
+    let v43 = v35 + v41;
+    let v44 = 0.4 * v43;
+    let v70 = theta[20] * v44;
+    let v71 = v65 + v70;
+    let v45 = v41 + v43;
+    let v76 = theta[21] * v45;
+    let v77 = v71 + v76;
+    let v82 = theta[22] * v33;
+    let v83 = v77 - v82;
+    let v84 = theta[29] * v37;
+    let v85 = v83 + v84;
+    let v51 = theta[10] * v33;
+    let v36 = qd[0] + qd[1];
+    let v38 = v36 * v36;
+    let v53 = theta[11] * v38;
+    let v55 = v51 - v53;
+    let v58 = theta[12] * v37;
+    let v60 = v55 - v58;
+    let v40 = v38 * 0.4;
+    let v42 = v33 - v40;
+    let v66 = theta[20] * v42;
+    let v68 = v60 + v66;
+    let v72 = theta[21] * v38;
+    let v74 = v68 - v72;
+    let v78 = theta[22] * v37;
+    let v80 = v74 - v78;
+    let v86 = sin[1] * v80;
+    let v52 = theta[10] * v35;
+    let v54 = theta[11] * v37;
+    let v56 = v52 + v54;
+    let v59 = theta[12] * v38;
+    let v61 = v56 - v59;
+    let v67 = theta[20] * v43;
+    let v69 = v61 + v67;
+    let v73 = theta[21] * v37;
+    let v75 = v69 + v73;
+    let v79 = theta[22] * v38;
+    let v81 = v75 - v79;
+    let v87 = cos[1] * v81;
+    let v88 = v86 + v87;
+    let v89 = 0.5 * v88;
+    let v90 = v85 + v89;
+    let v91 = v50 + v90;
+    tau[0] = v91;
+    tau[1] = v85;
 }
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
  Operation count: 12 adds, 21 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn gravity(q: &[f32; DOF], theta: &[f32; NUM_PARAMS], g: &mut [f32; DOF]) {
-    let (v40, v41) = libm::sincosf(q[0]);
-    let v45 = v41 * 9.81;
-    let v151 = theta[1] * v45;
-    let v44 = v40 * 9.81;
-    let v158 = theta[2] * v44;
-    let v160 = v151 - v158;
-    let (v46, v47) = libm::sincosf(q[1]);
-    let v269 = v45 * v47;
-    let v265 = v44 * v46;
-    let v270 = v269 - v265;
-    let v276 = theta[11] * v270;
-    let v264 = v44 * v47;
-    let v267 = v45 * v46;
-    let v268 = v264 + v267;
-    let v277 = theta[12] * v268;
-    let v279 = v276 - v277;
-    let v273 = 0.4 * v270;
-    let v286 = theta[20] * v273;
-    let v287 = v279 + v286;
-    let v288 = theta[21] * v270;
-    let v289 = v287 + v288;
-    let v290 = theta[22] * v268;
-    let v292 = v289 - v290;
-    let v274 = theta[10] * v268;
-    let v282 = theta[20] * v268;
-    let v284 = v274 + v282;
-    let v298 = v46 * v284;
-    let v275 = theta[10] * v270;
-    let v283 = theta[20] * v270;
-    let v285 = v275 + v283;
-    let v302 = v47 * v285;
-    let v303 = v298 + v302;
-    let v311 = 0.5 * v303;
-    let v312 = v292 + v311;
-    let v317 = v160 + v312;
-    g[0] = v317;
-    g[1] = v292;
+    let (sin0, cos0) = libm::sincosf(q[0]);
+    let (sin1, cos1) = libm::sincosf(q[1]);
+    gravity_with_trig(&[sin0, sin1], &[cos0, cos1], q, theta, g)
+}
+/** `gravity` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 12 adds, 21 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn gravity_with_trig(
+    sin: &[f32; DOF],
+    cos: &[f32; DOF],
+    q: &[f32; DOF],
+    theta: &[f32; NUM_PARAMS],
+    g: &mut [f32; DOF],
+) {
+    let v14 = cos[0] * 9.81;
+    let v19 = theta[1] * v14;
+    let v13 = sin[0] * 9.81;
+    let v20 = theta[2] * v13;
+    let v21 = v19 - v20;
+    let v26 = v14 * cos[1];
+    let v23 = v13 * sin[1];
+    let v27 = v26 - v23;
+    let v31 = theta[11] * v27;
+    let v22 = v13 * cos[1];
+    let v24 = v14 * sin[1];
+    let v25 = v22 + v24;
+    let v32 = theta[12] * v25;
+    let v33 = v31 - v32;
+    let v28 = 0.4 * v27;
+    let v38 = theta[20] * v28;
+    let v39 = v33 + v38;
+    let v40 = theta[21] * v27;
+    let v41 = v39 + v40;
+    let v42 = theta[22] * v25;
+    let v43 = v41 - v42;
+    let v29 = theta[10] * v25;
+    let v34 = theta[20] * v25;
+    let v36 = v29 + v34;
+    let v44 = sin[1] * v36;
+    let v30 = theta[10] * v27;
+    let v35 = theta[20] * v27;
+    let v37 = v30 + v35;
+    let v45 = cos[1] * v37;
+    let v46 = v44 + v45;
+    let v47 = 0.5 * v46;
+    let v48 = v43 + v47;
+    let v49 = v21 + v48;
+    g[0] = v49;
+    g[1] = v43;
 }
 /** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
  [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
  entries of `Y` are zero at every state.
 
  Operation count: 17 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor_nonzero(
     q: &[f32; DOF],
     qd: &[f32; DOF],
     qdd: &[f32; DOF],
     y: &mut [f32; NNZ],
 ) {
-    let (v40, v41) = libm::sincosf(q[0]);
-    let v45 = v41 * 9.81;
-    let v44 = v40 * 9.81;
-    let v67 = -v44;
-    let (v46, v47) = libm::sincosf(q[1]);
-    let v50 = qd[0] * qd[0];
-    let v53 = 0.5 * v50;
-    let v56 = v44 - v53;
-    let v58 = v47 * v56;
-    let v55 = qdd[0] * 0.5;
-    let v57 = v45 + v55;
-    let v61 = v46 * v57;
-    let v62 = v58 + v61;
-    let v84 = v46 * 0.5;
-    let v86 = v62 * v84;
-    let v63 = v47 * v57;
-    let v59 = v46 * v56;
-    let v64 = v63 - v59;
-    let v85 = v47 * 0.5;
-    let v87 = v64 * v85;
-    let v88 = v86 + v87;
-    let v66 = qdd[0] + qdd[1];
-    let v91 = v66 * v85;
-    let v65 = qd[0] + qd[1];
-    let v69 = v65 * v65;
-    let v89 = v69 * v84;
-    let v92 = v91 - v89;
-    let v93 = v64 + v92;
-    let v94 = v66 * v84;
-    let v96 = v69 * v85;
-    let v98 = v94 + v96;
-    let v100 = v62 + v98;
-    let v101 = -v100;
-    let v77 = v66 * 0.4;
-    let v79 = v64 + v77;
-    let v82 = 0.4 * v79;
-    let v75 = v69 * 0.4;
-    let v78 = v62 - v75;
-    let v102 = v78 * v84;
-    let v103 = v79 * v85;
-    let v104 = v102 + v103;
-    let v105 = v82 + v104;
-    let v83 = v77 + v79;
-    let v106 = v83 + v92;
-    let v72 = -v62;
-    y[0] = v45;
-    y[1] = v67;
+    let (sin0, cos0) = libm::sincosf(q[0]);
+    let (sin1, cos1) = libm::sincosf(q[1]);
+    regressor_nonzero_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, y)
+}
+/** `regressor_nonzero` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 17 adds, 23 muls, 3 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_nonzero_with_trig(
+    sin: &[f32; DOF],
+    cos: &[f32; DOF],
+    q: &[f32; DOF],
+    qd: &[f32; DOF],
+    qdd: &[f32; DOF],
+    y: &mut [f32; NNZ],
+) {
+    let v10 = cos[0] * 9.81;
+    let v9 = sin[0] * 9.81;
+    let v27 = -v9;
+    let v14 = qd[0] * qd[0];
+    let v15 = 0.5 * v14;
+    let v17 = v9 - v15;
+    let v19 = cos[1] * v17;
+    let v16 = qdd[0] * 0.5;
+    let v18 = v10 + v16;
+    let v21 = sin[1] * v18;
+    let v22 = v19 + v21;
+    let v37 = sin[1] * 0.5;
+    let v39 = v22 * v37;
+    let v23 = cos[1] * v18;
+    let v20 = sin[1] * v17;
+    let v24 = v23 - v20;
+    let v38 = cos[1] * 0.5;
+    let v40 = v24 * v38;
+    let v41 = v39 + v40;
+    let v26 = qdd[0] + qdd[1];
+    let v43 = v26 * v38;
+    let v25 = qd[0] + qd[1];
+    let v28 = v25 * v25;
+    let v42 = v28 * v37;
+    let v44 = v43 - v42;
+    let v45 = v24 + v44;
+    let v46 = v26 * v37;
+    let v47 = v28 * v38;
+    let v48 = v46 + v47;
+    let v49 = v22 + v48;
+    let v50 = -v49;
+    let v32 = v26 * 0.4;
+    let v34 = v24 + v32;
+    let v35 = 0.4 * v34;
+    let v31 = v28 * 0.4;
+    let v33 = v22 - v31;
+    let v51 = v33 * v37;
+    let v52 = v34 * v38;
+    let v53 = v51 + v52;
+    let v54 = v35 + v53;
+    let v36 = v32 + v34;
+    let v55 = v36 + v44;
+    let v29 = -v22;
+    y[0] = v10;
+    y[1] = v27;
     y[2] = qdd[0];
-    y[3] = v88;
-    y[4] = v93;
-    y[5] = v101;
-    y[6] = v66;
-    y[7] = v105;
-    y[8] = v106;
-    y[9] = v101;
-    y[10] = v66;
-    y[11] = v64;
-    y[12] = v72;
-    y[13] = v66;
-    y[14] = v82;
-    y[15] = v83;
-    y[16] = v72;
-    y[17] = v66;
+    y[3] = v41;
+    y[4] = v45;
+    y[5] = v50;
+    y[6] = v26;
+    y[7] = v54;
+    y[8] = v55;
+    y[9] = v50;
+    y[10] = v26;
+    y[11] = v24;
+    y[12] = v29;
+    y[13] = v26;
+    y[14] = v35;
+    y[15] = v36;
+    y[16] = v29;
+    y[17] = v26;
 }
 /** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
  control step needs (torque and adaptation product) at the cost of about one.
 
  Operation count: 39 adds, 57 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times(
     q: &[f32; DOF],
     qd: &[f32; DOF],
@@ -840,163 +977,207 @@ pub fn inverse_dynamics_and_transpose_times(
     tau: &mut [f32; DOF],
     out: &mut [f32; NUM_PARAMS],
 ) {
-    let (v40, v41) = libm::sincosf(q[0]);
-    let v45 = v41 * 9.81;
-    let v151 = theta[1] * v45;
-    let v44 = v40 * 9.81;
-    let v158 = theta[2] * v44;
-    let v160 = v151 - v158;
-    let v173 = qdd[0] * theta[9];
-    let v174 = v160 + v173;
-    let (v46, v47) = libm::sincosf(q[1]);
-    let v55 = qdd[0] * 0.5;
-    let v57 = v45 + v55;
-    let v63 = v47 * v57;
-    let v50 = qd[0] * qd[0];
-    let v53 = 0.5 * v50;
-    let v56 = v44 - v53;
-    let v59 = v46 * v56;
-    let v64 = v63 - v59;
-    let v182 = theta[11] * v64;
-    let v58 = v47 * v56;
-    let v61 = v46 * v57;
-    let v62 = v58 + v61;
-    let v189 = theta[12] * v62;
-    let v191 = v182 - v189;
-    let v66 = qdd[0] + qdd[1];
-    let v203 = theta[19] * v66;
-    let v204 = v191 + v203;
-    let v77 = v66 * 0.4;
-    let v79 = v64 + v77;
-    let v82 = 0.4 * v79;
-    let v209 = theta[20] * v82;
-    let v210 = v204 + v209;
-    let v83 = v77 + v79;
-    let v216 = theta[21] * v83;
-    let v217 = v210 + v216;
-    let v224 = theta[22] * v62;
-    let v226 = v217 - v224;
-    let v241 = theta[29] * v66;
-    let v242 = v226 + v241;
-    let v175 = theta[10] * v62;
-    let v65 = qd[0] + qd[1];
-    let v69 = v65 * v65;
-    let v177 = theta[11] * v69;
-    let v180 = v175 - v177;
-    let v183 = theta[12] * v66;
-    let v187 = v180 - v183;
-    let v75 = v69 * 0.4;
-    let v78 = v62 - v75;
-    let v205 = theta[20] * v78;
-    let v207 = v187 + v205;
-    let v211 = theta[21] * v69;
-    let v214 = v207 - v211;
-    let v218 = theta[22] * v66;
-    let v222 = v214 - v218;
-    let v244 = v46 * v222;
-    let v176 = theta[10] * v64;
-    let v179 = theta[11] * v66;
-    let v181 = v176 + v179;
-    let v185 = theta[12] * v69;
-    let v188 = v181 - v185;
-    let v206 = theta[20] * v79;
-    let v208 = v188 + v206;
-    let v213 = theta[21] * v66;
-    let v215 = v208 + v213;
-    let v220 = theta[22] * v69;
-    let v223 = v215 - v220;
-    let v248 = v47 * v223;
-    let v249 = v244 + v248;
-    let v257 = 0.5 * v249;
-    let v258 = v242 + v257;
-    let v263 = v174 + v258;
-    let v113 = v45 * s[0];
-    let v114 = v44 * s[0];
-    let v115 = -v114;
-    let v116 = qdd[0] * s[0];
-    let v109 = 0.5 * s[0];
-    let v110 = v46 * v109;
-    let v117 = v62 * v110;
-    let v111 = v47 * v109;
-    let v118 = v64 * v111;
-    let v119 = v117 + v118;
-    let v112 = s[0] + s[1];
-    let v120 = v64 * v112;
-    let v123 = v66 * v111;
-    let v121 = v69 * v110;
-    let v124 = v123 - v121;
-    let v125 = v120 + v124;
-    let v126 = v62 * v112;
-    let v128 = v66 * v110;
-    let v130 = v69 * v111;
-    let v132 = v128 + v130;
-    let v134 = v126 + v132;
-    let v135 = -v134;
-    let v136 = v66 * v112;
-    let v137 = v82 * v112;
-    let v138 = v78 * v110;
-    let v139 = v79 * v111;
-    let v140 = v138 + v139;
-    let v141 = v137 + v140;
-    let v142 = v83 * v112;
-    let v143 = v124 + v142;
-    tau[0] = v263;
-    tau[1] = v242;
+    let (sin0, cos0) = libm::sincosf(q[0]);
+    let (sin1, cos1) = libm::sincosf(q[1]);
+    inverse_dynamics_and_transpose_times_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qdd,
+        theta,
+        s,
+        tau,
+        out,
+    )
+}
+/** `inverse_dynamics_and_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 39 adds, 57 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn inverse_dynamics_and_transpose_times_with_trig(
+    sin: &[f32; DOF],
+    cos: &[f32; DOF],
+    q: &[f32; DOF],
+    qd: &[f32; DOF],
+    qdd: &[f32; DOF],
+    theta: &[f32; NUM_PARAMS],
+    s: &[f32; DOF],
+    tau: &mut [f32; DOF],
+    out: &mut [f32; NUM_PARAMS],
+) {
+    let v22 = cos[0] * 9.81;
+    let v79 = theta[1] * v22;
+    let v21 = sin[0] * 9.81;
+    let v80 = theta[2] * v21;
+    let v81 = v79 - v80;
+    let v82 = qdd[0] * theta[9];
+    let v83 = v81 + v82;
+    let v28 = qdd[0] * 0.5;
+    let v30 = v22 + v28;
+    let v35 = cos[1] * v30;
+    let v26 = qd[0] * qd[0];
+    let v27 = 0.5 * v26;
+    let v29 = v21 - v27;
+    let v32 = sin[1] * v29;
+    let v36 = v35 - v32;
+    let v90 = theta[11] * v36;
+    let v31 = cos[1] * v29;
+    let v33 = sin[1] * v30;
+    let v34 = v31 + v33;
+    let v95 = theta[12] * v34;
+    let v96 = v90 - v95;
+    let v38 = qdd[0] + qdd[1];
+    let v97 = theta[19] * v38;
+    let v98 = v96 + v97;
+    let v42 = v38 * 0.4;
+    let v44 = v36 + v42;
+    let v45 = 0.4 * v44;
+    let v103 = theta[20] * v45;
+    let v104 = v98 + v103;
+    let v46 = v42 + v44;
+    let v109 = theta[21] * v46;
+    let v110 = v104 + v109;
+    let v115 = theta[22] * v34;
+    let v116 = v110 - v115;
+    let v117 = theta[29] * v38;
+    let v118 = v116 + v117;
+    let v84 = theta[10] * v34;
+    let v37 = qd[0] + qd[1];
+    let v39 = v37 * v37;
+    let v86 = theta[11] * v39;
+    let v88 = v84 - v86;
+    let v91 = theta[12] * v38;
+    let v93 = v88 - v91;
+    let v41 = v39 * 0.4;
+    let v43 = v34 - v41;
+    let v99 = theta[20] * v43;
+    let v101 = v93 + v99;
+    let v105 = theta[21] * v39;
+    let v107 = v101 - v105;
+    let v111 = theta[22] * v38;
+    let v113 = v107 - v111;
+    let v119 = sin[1] * v113;
+    let v85 = theta[10] * v36;
+    let v87 = theta[11] * v38;
+    let v89 = v85 + v87;
+    let v92 = theta[12] * v39;
+    let v94 = v89 - v92;
+    let v100 = theta[20] * v44;
+    let v102 = v94 + v100;
+    let v106 = theta[21] * v38;
+    let v108 = v102 + v106;
+    let v112 = theta[22] * v39;
+    let v114 = v108 - v112;
+    let v120 = cos[1] * v114;
+    let v121 = v119 + v120;
+    let v122 = 0.5 * v121;
+    let v123 = v118 + v122;
+    let v124 = v83 + v123;
+    let v53 = v22 * s[0];
+    let v54 = v21 * s[0];
+    let v55 = -v54;
+    let v56 = qdd[0] * s[0];
+    let v49 = 0.5 * s[0];
+    let v50 = sin[1] * v49;
+    let v57 = v34 * v50;
+    let v51 = cos[1] * v49;
+    let v58 = v36 * v51;
+    let v59 = v57 + v58;
+    let v52 = s[0] + s[1];
+    let v60 = v36 * v52;
+    let v62 = v38 * v51;
+    let v61 = v39 * v50;
+    let v63 = v62 - v61;
+    let v64 = v60 + v63;
+    let v65 = v34 * v52;
+    let v66 = v38 * v50;
+    let v67 = v39 * v51;
+    let v68 = v66 + v67;
+    let v69 = v65 + v68;
+    let v70 = -v69;
+    let v71 = v38 * v52;
+    let v72 = v45 * v52;
+    let v73 = v43 * v50;
+    let v74 = v44 * v51;
+    let v75 = v73 + v74;
+    let v76 = v72 + v75;
+    let v77 = v46 * v52;
+    let v78 = v63 + v77;
+    tau[0] = v124;
+    tau[1] = v118;
     out[0] = 0.0;
-    out[1] = v113;
-    out[2] = v115;
+    out[1] = v53;
+    out[2] = v55;
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = v116;
-    out[10] = v119;
-    out[11] = v125;
-    out[12] = v135;
+    out[9] = v56;
+    out[10] = v59;
+    out[11] = v64;
+    out[12] = v70;
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = v136;
-    out[20] = v141;
-    out[21] = v143;
-    out[22] = v135;
+    out[19] = v71;
+    out[20] = v76;
+    out[21] = v78;
+    out[22] = v70;
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    out[29] = v136;
+    out[29] = v71;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
  Operation count: 2 adds, 6 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_pose(q: &[f32; DOF], p: &mut [f32; 3], r: &mut [[f32; 3]; 3]) {
-    let (v7, v8) = libm::sincosf(q[0]);
-    let v24 = v8 * 0.5;
-    let v25 = v7 * 0.5;
-    let (v10, v11) = libm::sincosf(q[1]);
-    let v14 = v8 * v11;
-    let v16 = v7 * v10;
-    let v18 = v14 - v16;
-    let v15 = v7 * v11;
-    let v19 = v8 * v10;
-    let v20 = v15 + v19;
-    let v23 = -v20;
-    p[0] = v24;
-    p[1] = v25;
+    let (sin0, cos0) = libm::sincosf(q[0]);
+    let (sin1, cos1) = libm::sincosf(q[1]);
+    tool_pose_with_trig(&[sin0, sin1], &[cos0, cos1], q, p, r)
+}
+/** `tool_pose` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 6 muls, 1 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_pose_with_trig(
+    sin: &[f32; DOF],
+    cos: &[f32; DOF],
+    q: &[f32; DOF],
+    p: &mut [f32; 3],
+    r: &mut [[f32; 3]; 3],
+) {
+    let v16 = cos[0] * 0.5;
+    let v17 = sin[0] * 0.5;
+    let v9 = cos[0] * cos[1];
+    let v11 = sin[0] * sin[1];
+    let v12 = v9 - v11;
+    let v10 = sin[0] * cos[1];
+    let v13 = cos[0] * sin[1];
+    let v14 = v10 + v13;
+    let v15 = -v14;
+    p[0] = v16;
+    p[1] = v17;
     p[2] = 0.0;
-    r[0][0] = v18;
-    r[0][1] = v23;
+    r[0][0] = v12;
+    r[0][1] = v15;
     r[0][2] = 0.0;
-    r[1][0] = v20;
-    r[1][1] = v18;
+    r[1][0] = v14;
+    r[1][1] = v12;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
@@ -1006,15 +1187,29 @@ pub fn tool_pose(q: &[f32; DOF], p: &mut [f32; 3], r: &mut [[f32; 3]; 3]) {
  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
 
  Operation count: 0 adds, 2 muls, 1 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian(q: &[f32; DOF], j: &mut [[f32; DOF]; 6]) {
-    let (v7, v8) = libm::sincosf(q[0]);
-    let v25 = v7 * 0.5;
-    let v30 = -v25;
-    let v24 = v8 * 0.5;
-    j[0][0] = v30;
+    let (sin0, cos0) = libm::sincosf(q[0]);
+    tool_jacobian_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, j)
+}
+/** `tool_jacobian` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 2 muls, 1 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_with_trig(
+    sin: &[f32; DOF],
+    cos: &[f32; DOF],
+    q: &[f32; DOF],
+    j: &mut [[f32; DOF]; 6],
+) {
+    let v7 = sin[0] * 0.5;
+    let v8 = -v7;
+    let v6 = cos[0] * 0.5;
+    j[0][0] = v8;
     j[0][1] = 0.0;
-    j[1][0] = v24;
+    j[1][0] = v6;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -1029,19 +1224,34 @@ pub fn tool_jacobian(q: &[f32; DOF], j: &mut [[f32; DOF]; 6]) {
  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
 
  Operation count: 0 adds, 6 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_bias_acceleration(q: &[f32; DOF], qd: &[f32; DOF], a: &mut [f32; 6]) {
-    let (v7, v8) = libm::sincosf(q[0]);
-    let v24 = v8 * 0.5;
-    let v28 = qd[0] * v24;
-    let v32 = qd[0] * v28;
-    let v33 = -v32;
-    let v25 = v7 * 0.5;
-    let v26 = qd[0] * v25;
-    let v34 = qd[0] * v26;
-    let v35 = -v34;
-    a[0] = v33;
-    a[1] = v35;
+    let (sin0, cos0) = libm::sincosf(q[0]);
+    tool_bias_acceleration_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, a)
+}
+/** `tool_bias_acceleration` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 6 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_bias_acceleration_with_trig(
+    sin: &[f32; DOF],
+    cos: &[f32; DOF],
+    q: &[f32; DOF],
+    qd: &[f32; DOF],
+    a: &mut [f32; 6],
+) {
+    let v6 = cos[0] * 0.5;
+    let v9 = qd[0] * v6;
+    let v10 = qd[0] * v9;
+    let v11 = -v10;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v12 = qd[0] * v8;
+    let v13 = -v12;
+    a[0] = v11;
+    a[1] = v13;
     a[2] = 0.0;
     a[3] = 0.0;
     a[4] = 0.0;
@@ -1051,22 +1261,37 @@ pub fn tool_bias_acceleration(q: &[f32; DOF], qd: &[f32; DOF], a: &mut [f32; 6])
  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
 
  Operation count: 0 adds, 4 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian_derivative(
     q: &[f32; DOF],
     qd: &[f32; DOF],
     jd: &mut [[f32; DOF]; 6],
 ) {
-    let (v7, v8) = libm::sincosf(q[0]);
-    let v24 = v8 * 0.5;
-    let v28 = qd[0] * v24;
-    let v31 = -v28;
-    let v25 = v7 * 0.5;
-    let v26 = qd[0] * v25;
-    let v27 = -v26;
-    jd[0][0] = v31;
+    let (sin0, cos0) = libm::sincosf(q[0]);
+    tool_jacobian_derivative_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, jd)
+}
+/** `tool_jacobian_derivative` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 4 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_derivative_with_trig(
+    sin: &[f32; DOF],
+    cos: &[f32; DOF],
+    q: &[f32; DOF],
+    qd: &[f32; DOF],
+    jd: &mut [[f32; DOF]; 6],
+) {
+    let v6 = cos[0] * 0.5;
+    let v10 = qd[0] * v6;
+    let v11 = -v10;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v9 = -v8;
+    jd[0][0] = v11;
     jd[0][1] = 0.0;
-    jd[1][0] = v27;
+    jd[1][0] = v9;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -1081,20 +1306,35 @@ pub fn tool_jacobian_derivative(
  the joint torques that balance it.
 
  Operation count: 2 adds, 4 muls, 0 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian_transpose_times(
     q: &[f32; DOF],
     w: &[f32; 6],
     tau: &mut [f32; DOF],
 ) {
-    let (v7, v8) = libm::sincosf(q[0]);
-    let v24 = v8 * 0.5;
-    let v44 = v24 * w[1];
-    let v25 = v7 * 0.5;
-    let v42 = v25 * w[0];
-    let v45 = v44 - v42;
-    let v46 = w[5] + v45;
-    tau[0] = v46;
+    let (sin0, cos0) = libm::sincosf(q[0]);
+    tool_jacobian_transpose_times_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, w, tau)
+}
+/** `tool_jacobian_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 4 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_transpose_times_with_trig(
+    sin: &[f32; DOF],
+    cos: &[f32; DOF],
+    q: &[f32; DOF],
+    w: &[f32; 6],
+    tau: &mut [f32; DOF],
+) {
+    let v4 = cos[0] * 0.5;
+    let v10 = v4 * w[1];
+    let v5 = sin[0] * 0.5;
+    let v9 = v5 * w[0];
+    let v11 = v10 - v9;
+    let v12 = w[5] + v11;
+    tau[0] = v12;
     tau[1] = w[5];
 }
 /** `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the
@@ -1102,7 +1342,7 @@ pub fn tool_jacobian_transpose_times(
  and `J̇ q̇_ref` are then products with `jd`).
 
  Operation count: 2 adds, 8 muls, 4 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_kinematics(
     q: &[f32; DOF],
     qd: &[f32; DOF],
@@ -1111,37 +1351,55 @@ pub fn tool_kinematics(
     j: &mut [[f32; DOF]; 6],
     jd: &mut [[f32; DOF]; 6],
 ) {
-    let (v7, v8) = libm::sincosf(q[0]);
-    let v24 = v8 * 0.5;
-    let v25 = v7 * 0.5;
-    let (v10, v11) = libm::sincosf(q[1]);
-    let v14 = v8 * v11;
-    let v16 = v7 * v10;
-    let v18 = v14 - v16;
-    let v15 = v7 * v11;
-    let v19 = v8 * v10;
-    let v20 = v15 + v19;
-    let v23 = -v20;
-    let v30 = -v25;
-    let v28 = qd[0] * v24;
-    let v31 = -v28;
-    let v26 = qd[0] * v25;
-    let v27 = -v26;
-    p[0] = v24;
-    p[1] = v25;
+    let (sin0, cos0) = libm::sincosf(q[0]);
+    let (sin1, cos1) = libm::sincosf(q[1]);
+    tool_kinematics_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, p, r, j, jd)
+}
+/** `tool_kinematics` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 8 muls, 4 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_kinematics_with_trig(
+    sin: &[f32; DOF],
+    cos: &[f32; DOF],
+    q: &[f32; DOF],
+    qd: &[f32; DOF],
+    p: &mut [f32; 3],
+    r: &mut [[f32; 3]; 3],
+    j: &mut [[f32; DOF]; 6],
+    jd: &mut [[f32; DOF]; 6],
+) {
+    let v17 = cos[0] * 0.5;
+    let v18 = sin[0] * 0.5;
+    let v10 = cos[0] * cos[1];
+    let v12 = sin[0] * sin[1];
+    let v13 = v10 - v12;
+    let v11 = sin[0] * cos[1];
+    let v14 = cos[0] * sin[1];
+    let v15 = v11 + v14;
+    let v16 = -v15;
+    let v22 = -v18;
+    let v21 = qd[0] * v17;
+    let v23 = -v21;
+    let v19 = qd[0] * v18;
+    let v20 = -v19;
+    p[0] = v17;
+    p[1] = v18;
     p[2] = 0.0;
-    r[0][0] = v18;
-    r[0][1] = v23;
+    r[0][0] = v13;
+    r[0][1] = v16;
     r[0][2] = 0.0;
-    r[1][0] = v20;
-    r[1][1] = v18;
+    r[1][0] = v15;
+    r[1][1] = v13;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
-    j[0][0] = v30;
+    j[0][0] = v22;
     j[0][1] = 0.0;
-    j[1][0] = v24;
+    j[1][0] = v17;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -1151,9 +1409,9 @@ pub fn tool_kinematics(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
-    jd[0][0] = v31;
+    jd[0][0] = v23;
     jd[0][1] = 0.0;
-    jd[1][0] = v27;
+    jd[1][0] = v20;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -1163,4 +1421,11 @@ pub fn tool_kinematics(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+}
+/// `sin[i] = sin q[i]` and `cos[i] = cos q[i]` of every coordinate, for the
+/// `_with_trig` functions: a control step that calls several generated functions at
+/// one `q` evaluates the joint trigonometry once.
+pub fn joint_trig(q: &[f32; DOF], sin: &mut [f32; DOF], cos: &mut [f32; DOF]) {
+    (sin[0], cos[0]) = libm::sincosf(q[0]);
+    (sin[1], cos[1]) = libm::sincosf(q[1]);
 }

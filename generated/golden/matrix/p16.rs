@@ -192,61 +192,77 @@ pub const TOOL_FRAME: &str = "tool";
  [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included).
 
  Operation count: 17 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
-    let (v58, v59) = libm::sincos(q[0]);
-    let v63 = v59 * 9.81;
-    let v62 = v58 * 9.81;
-    let v85 = -v62;
-    let (v64, v65) = libm::sincos(q[1]);
-    let v68 = qd[0] * qd[0];
-    let v71 = 0.5 * v68;
-    let v74 = v62 - v71;
-    let v76 = v65 * v74;
-    let v73 = qdd[0] * 0.5;
-    let v75 = v63 + v73;
-    let v79 = v64 * v75;
-    let v80 = v76 + v79;
-    let v102 = v64 * 0.5;
-    let v104 = v80 * v102;
-    let v81 = v65 * v75;
-    let v77 = v64 * v74;
-    let v82 = v81 - v77;
-    let v103 = v65 * 0.5;
-    let v105 = v82 * v103;
-    let v106 = v104 + v105;
-    let v84 = qdd[0] + qdd[1];
-    let v109 = v84 * v103;
-    let v83 = qd[0] + qd[1];
-    let v87 = v83 * v83;
-    let v107 = v87 * v102;
-    let v110 = v109 - v107;
-    let v111 = v82 + v110;
-    let v112 = v84 * v102;
-    let v114 = v87 * v103;
-    let v116 = v112 + v114;
-    let v118 = v80 + v116;
-    let v119 = -v118;
-    let v95 = v84 * 0.4;
-    let v97 = v82 + v95;
-    let v100 = 0.4 * v97;
-    let v93 = v87 * 0.4;
-    let v96 = v80 - v93;
-    let v120 = v96 * v102;
-    let v121 = v97 * v103;
-    let v122 = v120 + v121;
-    let v123 = v100 + v122;
-    let v101 = v95 + v97;
-    let v124 = v101 + v110;
-    let v90 = -v80;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    regressor_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, y)
+}
+/** `regressor` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 17 adds, 23 muls, 3 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [[f64; NUM_PARAMS]; DOF],
+) {
+    let v11 = cos[0] * 9.81;
+    let v10 = sin[0] * 9.81;
+    let v28 = -v10;
+    let v15 = qd[0] * qd[0];
+    let v16 = 0.5 * v15;
+    let v18 = v10 - v16;
+    let v20 = cos[1] * v18;
+    let v17 = qdd[0] * 0.5;
+    let v19 = v11 + v17;
+    let v22 = sin[1] * v19;
+    let v23 = v20 + v22;
+    let v38 = sin[1] * 0.5;
+    let v40 = v23 * v38;
+    let v24 = cos[1] * v19;
+    let v21 = sin[1] * v18;
+    let v25 = v24 - v21;
+    let v39 = cos[1] * 0.5;
+    let v41 = v25 * v39;
+    let v42 = v40 + v41;
+    let v27 = qdd[0] + qdd[1];
+    let v44 = v27 * v39;
+    let v26 = qd[0] + qd[1];
+    let v29 = v26 * v26;
+    let v43 = v29 * v38;
+    let v45 = v44 - v43;
+    let v46 = v25 + v45;
+    let v47 = v27 * v38;
+    let v48 = v29 * v39;
+    let v49 = v47 + v48;
+    let v50 = v23 + v49;
+    let v51 = -v50;
+    let v33 = v27 * 0.4;
+    let v35 = v25 + v33;
+    let v36 = 0.4 * v35;
+    let v32 = v29 * 0.4;
+    let v34 = v23 - v32;
+    let v52 = v34 * v38;
+    let v53 = v35 * v39;
+    let v54 = v52 + v53;
+    let v55 = v36 + v54;
+    let v37 = v33 + v35;
+    let v56 = v37 + v45;
+    let v30 = -v23;
     y[0][0] = 0.0;
-    y[0][1] = v63;
-    y[0][2] = v85;
+    y[0][1] = v11;
+    y[0][2] = v28;
     y[0][3] = 0.0;
     y[0][4] = qdd[0];
     y[0][5] = qdd[0];
@@ -260,35 +276,35 @@ pub fn regressor(
     y[0][13] = 0.0;
     y[0][14] = 0.0;
     y[0][15] = 0.0;
-    y[0][16] = v106;
-    y[0][17] = v111;
-    y[0][18] = v119;
+    y[0][16] = v42;
+    y[0][17] = v46;
+    y[0][18] = v51;
     y[0][19] = 0.0;
-    y[0][20] = v84;
-    y[0][21] = v84;
+    y[0][20] = v27;
+    y[0][21] = v27;
     y[0][22] = 0.0;
     y[0][23] = 0.0;
     y[0][24] = 0.0;
     y[0][25] = 0.0;
     y[0][26] = 0.0;
     y[0][27] = 0.0;
-    y[0][28] = v84;
+    y[0][28] = v27;
     y[0][29] = 0.0;
     y[0][30] = 0.0;
     y[0][31] = 0.0;
-    y[0][32] = v123;
-    y[0][33] = v124;
-    y[0][34] = v119;
+    y[0][32] = v55;
+    y[0][33] = v56;
+    y[0][34] = v51;
     y[0][35] = 0.0;
-    y[0][36] = v84;
-    y[0][37] = v84;
+    y[0][36] = v27;
+    y[0][37] = v27;
     y[0][38] = 0.0;
     y[0][39] = 0.0;
     y[0][40] = 0.0;
     y[0][41] = 0.0;
     y[0][42] = 0.0;
     y[0][43] = 0.0;
-    y[0][44] = v84;
+    y[0][44] = v27;
     y[0][45] = 0.0;
     y[0][46] = 0.0;
     y[0][47] = 0.0;
@@ -309,34 +325,34 @@ pub fn regressor(
     y[1][14] = 0.0;
     y[1][15] = 0.0;
     y[1][16] = 0.0;
-    y[1][17] = v82;
-    y[1][18] = v90;
+    y[1][17] = v25;
+    y[1][18] = v30;
     y[1][19] = 0.0;
-    y[1][20] = v84;
-    y[1][21] = v84;
+    y[1][20] = v27;
+    y[1][21] = v27;
     y[1][22] = 0.0;
     y[1][23] = 0.0;
     y[1][24] = 0.0;
     y[1][25] = 0.0;
     y[1][26] = 0.0;
     y[1][27] = 0.0;
-    y[1][28] = v84;
+    y[1][28] = v27;
     y[1][29] = 0.0;
     y[1][30] = 0.0;
     y[1][31] = 0.0;
-    y[1][32] = v100;
-    y[1][33] = v101;
-    y[1][34] = v90;
+    y[1][32] = v36;
+    y[1][33] = v37;
+    y[1][34] = v30;
     y[1][35] = 0.0;
-    y[1][36] = v84;
-    y[1][37] = v84;
+    y[1][36] = v27;
+    y[1][37] = v27;
     y[1][38] = 0.0;
     y[1][39] = 0.0;
     y[1][40] = 0.0;
     y[1][41] = 0.0;
     y[1][42] = 0.0;
     y[1][43] = 0.0;
-    y[1][44] = v84;
+    y[1][44] = v27;
     y[1][45] = 0.0;
     y[1][46] = 0.0;
     y[1][47] = 0.0;
@@ -345,7 +361,7 @@ pub fn regressor(
  joint velocity, no `Y` formed), written to every entry of `out`.
 
  Operation count: 18 adds, 32 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -353,105 +369,122 @@ pub fn regressor_transpose_times(
     s: &[f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let (v58, v59) = libm::sincos(q[0]);
-    let v63 = v59 * 9.81;
-    let v131 = v63 * s[0];
-    let v62 = v58 * 9.81;
-    let v132 = v62 * s[0];
-    let v133 = -v132;
-    let v134 = qdd[0] * s[0];
-    let (v64, v65) = libm::sincos(q[1]);
-    let v68 = qd[0] * qd[0];
-    let v71 = 0.5 * v68;
-    let v74 = v62 - v71;
-    let v76 = v65 * v74;
-    let v73 = qdd[0] * 0.5;
-    let v75 = v63 + v73;
-    let v79 = v64 * v75;
-    let v80 = v76 + v79;
-    let v127 = 0.5 * s[0];
-    let v128 = v64 * v127;
-    let v135 = v80 * v128;
-    let v81 = v65 * v75;
-    let v77 = v64 * v74;
-    let v82 = v81 - v77;
-    let v129 = v65 * v127;
-    let v136 = v82 * v129;
-    let v137 = v135 + v136;
-    let v130 = s[0] + s[1];
-    let v138 = v82 * v130;
-    let v84 = qdd[0] + qdd[1];
-    let v141 = v84 * v129;
-    let v83 = qd[0] + qd[1];
-    let v87 = v83 * v83;
-    let v139 = v87 * v128;
-    let v142 = v141 - v139;
-    let v143 = v138 + v142;
-    let v144 = v80 * v130;
-    let v146 = v84 * v128;
-    let v148 = v87 * v129;
-    let v150 = v146 + v148;
-    let v152 = v144 + v150;
-    let v153 = -v152;
-    let v154 = v84 * v130;
-    let v95 = v84 * 0.4;
-    let v97 = v82 + v95;
-    let v100 = 0.4 * v97;
-    let v155 = v100 * v130;
-    let v93 = v87 * 0.4;
-    let v96 = v80 - v93;
-    let v156 = v96 * v128;
-    let v157 = v97 * v129;
-    let v158 = v156 + v157;
-    let v159 = v155 + v158;
-    let v101 = v95 + v97;
-    let v160 = v101 * v130;
-    let v161 = v142 + v160;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    regressor_transpose_times_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, s, out)
+}
+/** `regressor_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 18 adds, 32 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    s: &[f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let v11 = cos[0] * 9.81;
+    let v42 = v11 * s[0];
+    let v10 = sin[0] * 9.81;
+    let v43 = v10 * s[0];
+    let v44 = -v43;
+    let v45 = qdd[0] * s[0];
+    let v15 = qd[0] * qd[0];
+    let v16 = 0.5 * v15;
+    let v18 = v10 - v16;
+    let v20 = cos[1] * v18;
+    let v17 = qdd[0] * 0.5;
+    let v19 = v11 + v17;
+    let v22 = sin[1] * v19;
+    let v23 = v20 + v22;
+    let v38 = 0.5 * s[0];
+    let v39 = sin[1] * v38;
+    let v46 = v23 * v39;
+    let v24 = cos[1] * v19;
+    let v21 = sin[1] * v18;
+    let v25 = v24 - v21;
+    let v40 = cos[1] * v38;
+    let v47 = v25 * v40;
+    let v48 = v46 + v47;
+    let v41 = s[0] + s[1];
+    let v49 = v25 * v41;
+    let v27 = qdd[0] + qdd[1];
+    let v51 = v27 * v40;
+    let v26 = qd[0] + qd[1];
+    let v28 = v26 * v26;
+    let v50 = v28 * v39;
+    let v52 = v51 - v50;
+    let v53 = v49 + v52;
+    let v54 = v23 * v41;
+    let v55 = v27 * v39;
+    let v56 = v28 * v40;
+    let v57 = v55 + v56;
+    let v58 = v54 + v57;
+    let v59 = -v58;
+    let v60 = v27 * v41;
+    let v31 = v27 * 0.4;
+    let v33 = v25 + v31;
+    let v34 = 0.4 * v33;
+    let v61 = v34 * v41;
+    let v30 = v28 * 0.4;
+    let v32 = v23 - v30;
+    let v62 = v32 * v39;
+    let v63 = v33 * v40;
+    let v64 = v62 + v63;
+    let v65 = v61 + v64;
+    let v35 = v31 + v33;
+    let v66 = v35 * v41;
+    let v67 = v52 + v66;
     out[0] = 0.0;
-    out[1] = v131;
-    out[2] = v133;
+    out[1] = v42;
+    out[2] = v44;
     out[3] = 0.0;
-    out[4] = v134;
-    out[5] = v134;
+    out[4] = v45;
+    out[5] = v45;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
     out[9] = 0.0;
     out[10] = 0.0;
     out[11] = 0.0;
-    out[12] = v134;
+    out[12] = v45;
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
-    out[16] = v137;
-    out[17] = v143;
-    out[18] = v153;
+    out[16] = v48;
+    out[17] = v53;
+    out[18] = v59;
     out[19] = 0.0;
-    out[20] = v154;
-    out[21] = v154;
+    out[20] = v60;
+    out[21] = v60;
     out[22] = 0.0;
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
-    out[28] = v154;
+    out[28] = v60;
     out[29] = 0.0;
     out[30] = 0.0;
     out[31] = 0.0;
-    out[32] = v159;
-    out[33] = v161;
-    out[34] = v153;
+    out[32] = v65;
+    out[33] = v67;
+    out[34] = v59;
     out[35] = 0.0;
-    out[36] = v154;
-    out[37] = v154;
+    out[36] = v60;
+    out[37] = v60;
     out[38] = 0.0;
     out[39] = 0.0;
     out[40] = 0.0;
     out[41] = 0.0;
     out[42] = 0.0;
     out[43] = 0.0;
-    out[44] = v154;
+    out[44] = v60;
     out[45] = 0.0;
     out[46] = 0.0;
     out[47] = 0.0;
@@ -461,7 +494,7 @@ pub fn regressor_transpose_times(
  [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.
 
  Operation count: 18 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn slotine_li_regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -469,55 +502,80 @@ pub fn slotine_li_regressor(
     qdd_ref: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
-    let (v12, v13) = libm::sincos(q[0]);
-    let v17 = v13 * 9.81;
-    let v16 = v12 * 9.81;
-    let v40 = -v16;
-    let (v18, v19) = libm::sincos(q[1]);
-    let v22 = qd[0] * qd_ref[0];
-    let v25 = 0.5 * v22;
-    let v28 = v16 - v25;
-    let v30 = v19 * v28;
-    let v27 = qdd_ref[0] * 0.5;
-    let v29 = v17 + v27;
-    let v33 = v18 * v29;
-    let v34 = v30 + v33;
-    let v57 = v18 * 0.5;
-    let v59 = v34 * v57;
-    let v35 = v19 * v29;
-    let v31 = v18 * v28;
-    let v36 = v35 - v31;
-    let v58 = v19 * 0.5;
-    let v60 = v36 * v58;
-    let v61 = v59 + v60;
-    let v39 = qdd_ref[0] + qdd_ref[1];
-    let v64 = v39 * v58;
-    let v37 = qd[0] + qd[1];
-    let v38 = qd_ref[0] + qd_ref[1];
-    let v42 = v37 * v38;
-    let v62 = v42 * v57;
-    let v65 = v64 - v62;
-    let v66 = v36 + v65;
-    let v67 = v39 * v57;
-    let v69 = v42 * v58;
-    let v71 = v67 + v69;
-    let v73 = v34 + v71;
-    let v74 = -v73;
-    let v50 = v39 * 0.4;
-    let v52 = v36 + v50;
-    let v55 = 0.4 * v52;
-    let v48 = v42 * 0.4;
-    let v51 = v34 - v48;
-    let v75 = v51 * v57;
-    let v76 = v52 * v58;
-    let v77 = v75 + v76;
-    let v78 = v55 + v77;
-    let v56 = v50 + v52;
-    let v79 = v56 + v65;
-    let v45 = -v34;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    slotine_li_regressor_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        y,
+    )
+}
+/** `slotine_li_regressor` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 18 adds, 23 muls, 3 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn slotine_li_regressor_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    y: &mut [[f64; NUM_PARAMS]; DOF],
+) {
+    let v13 = cos[0] * 9.81;
+    let v12 = sin[0] * 9.81;
+    let v31 = -v12;
+    let v17 = qd[0] * qd_ref[0];
+    let v18 = 0.5 * v17;
+    let v20 = v12 - v18;
+    let v22 = cos[1] * v20;
+    let v19 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v19;
+    let v24 = sin[1] * v21;
+    let v25 = v22 + v24;
+    let v41 = sin[1] * 0.5;
+    let v43 = v25 * v41;
+    let v26 = cos[1] * v21;
+    let v23 = sin[1] * v20;
+    let v27 = v26 - v23;
+    let v42 = cos[1] * 0.5;
+    let v44 = v27 * v42;
+    let v45 = v43 + v44;
+    let v30 = qdd_ref[0] + qdd_ref[1];
+    let v47 = v30 * v42;
+    let v28 = qd[0] + qd[1];
+    let v29 = qd_ref[0] + qd_ref[1];
+    let v32 = v28 * v29;
+    let v46 = v32 * v41;
+    let v48 = v47 - v46;
+    let v49 = v27 + v48;
+    let v50 = v30 * v41;
+    let v51 = v32 * v42;
+    let v52 = v50 + v51;
+    let v53 = v25 + v52;
+    let v54 = -v53;
+    let v36 = v30 * 0.4;
+    let v38 = v27 + v36;
+    let v39 = 0.4 * v38;
+    let v35 = v32 * 0.4;
+    let v37 = v25 - v35;
+    let v55 = v37 * v41;
+    let v56 = v38 * v42;
+    let v57 = v55 + v56;
+    let v58 = v39 + v57;
+    let v40 = v36 + v38;
+    let v59 = v40 + v48;
+    let v33 = -v25;
     y[0][0] = 0.0;
-    y[0][1] = v17;
-    y[0][2] = v40;
+    y[0][1] = v13;
+    y[0][2] = v31;
     y[0][3] = 0.0;
     y[0][4] = qdd_ref[0];
     y[0][5] = qdd_ref[0];
@@ -531,35 +589,35 @@ pub fn slotine_li_regressor(
     y[0][13] = 0.0;
     y[0][14] = 0.0;
     y[0][15] = 0.0;
-    y[0][16] = v61;
-    y[0][17] = v66;
-    y[0][18] = v74;
+    y[0][16] = v45;
+    y[0][17] = v49;
+    y[0][18] = v54;
     y[0][19] = 0.0;
-    y[0][20] = v39;
-    y[0][21] = v39;
+    y[0][20] = v30;
+    y[0][21] = v30;
     y[0][22] = 0.0;
     y[0][23] = 0.0;
     y[0][24] = 0.0;
     y[0][25] = 0.0;
     y[0][26] = 0.0;
     y[0][27] = 0.0;
-    y[0][28] = v39;
+    y[0][28] = v30;
     y[0][29] = 0.0;
     y[0][30] = 0.0;
     y[0][31] = 0.0;
-    y[0][32] = v78;
-    y[0][33] = v79;
-    y[0][34] = v74;
+    y[0][32] = v58;
+    y[0][33] = v59;
+    y[0][34] = v54;
     y[0][35] = 0.0;
-    y[0][36] = v39;
-    y[0][37] = v39;
+    y[0][36] = v30;
+    y[0][37] = v30;
     y[0][38] = 0.0;
     y[0][39] = 0.0;
     y[0][40] = 0.0;
     y[0][41] = 0.0;
     y[0][42] = 0.0;
     y[0][43] = 0.0;
-    y[0][44] = v39;
+    y[0][44] = v30;
     y[0][45] = 0.0;
     y[0][46] = 0.0;
     y[0][47] = 0.0;
@@ -580,34 +638,34 @@ pub fn slotine_li_regressor(
     y[1][14] = 0.0;
     y[1][15] = 0.0;
     y[1][16] = 0.0;
-    y[1][17] = v36;
-    y[1][18] = v45;
+    y[1][17] = v27;
+    y[1][18] = v33;
     y[1][19] = 0.0;
-    y[1][20] = v39;
-    y[1][21] = v39;
+    y[1][20] = v30;
+    y[1][21] = v30;
     y[1][22] = 0.0;
     y[1][23] = 0.0;
     y[1][24] = 0.0;
     y[1][25] = 0.0;
     y[1][26] = 0.0;
     y[1][27] = 0.0;
-    y[1][28] = v39;
+    y[1][28] = v30;
     y[1][29] = 0.0;
     y[1][30] = 0.0;
     y[1][31] = 0.0;
-    y[1][32] = v55;
-    y[1][33] = v56;
-    y[1][34] = v45;
+    y[1][32] = v39;
+    y[1][33] = v40;
+    y[1][34] = v33;
     y[1][35] = 0.0;
-    y[1][36] = v39;
-    y[1][37] = v39;
+    y[1][36] = v30;
+    y[1][37] = v30;
     y[1][38] = 0.0;
     y[1][39] = 0.0;
     y[1][40] = 0.0;
     y[1][41] = 0.0;
     y[1][42] = 0.0;
     y[1][43] = 0.0;
-    y[1][44] = v39;
+    y[1][44] = v30;
     y[1][45] = 0.0;
     y[1][46] = 0.0;
     y[1][47] = 0.0;
@@ -617,7 +675,7 @@ pub fn slotine_li_regressor(
  the Slotine–Li-type laws (Algorithm 3.2).
 
  Operation count: 46 adds, 57 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -628,160 +686,191 @@ pub fn slotine_li_torque_and_transpose_times(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let (v12, v13) = libm::sincos(q[0]);
-    let v17 = v13 * 9.81;
-    let v150 = v17 * theta[1];
-    let v16 = v12 * 9.81;
-    let v156 = v16 * theta[2];
-    let v162 = v150 - v156;
-    let v146 = theta[4] + theta[5];
-    let v147 = theta[12] + v146;
-    let v181 = qdd_ref[0] * v147;
-    let v182 = v162 + v181;
-    let (v18, v19) = libm::sincos(q[1]);
-    let v27 = qdd_ref[0] * 0.5;
-    let v29 = v17 + v27;
-    let v35 = v19 * v29;
-    let v22 = qd[0] * qd_ref[0];
-    let v25 = 0.5 * v22;
-    let v28 = v16 - v25;
-    let v31 = v18 * v28;
-    let v36 = v35 - v31;
-    let v203 = v36 * theta[17];
-    let v30 = v19 * v28;
-    let v33 = v18 * v29;
-    let v34 = v30 + v33;
-    let v209 = v34 * theta[18];
-    let v215 = v203 - v209;
-    let v39 = qdd_ref[0] + qdd_ref[1];
-    let v199 = theta[20] + theta[21];
-    let v200 = theta[28] + v199;
-    let v232 = v39 * v200;
-    let v233 = v215 + v232;
-    let v50 = v39 * 0.4;
-    let v52 = v36 + v50;
-    let v55 = 0.4 * v52;
-    let v252 = v55 * theta[32];
-    let v255 = v233 + v252;
-    let v56 = v50 + v52;
-    let v258 = v56 * theta[33];
-    let v262 = v255 + v258;
-    let v265 = v34 * theta[34];
-    let v271 = v262 - v265;
-    let v250 = theta[36] + theta[37];
-    let v251 = theta[44] + v250;
-    let v291 = v39 * v251;
-    let v292 = v271 + v291;
-    let v201 = v34 * theta[16];
-    let v37 = qd[0] + qd[1];
-    let v38 = qd_ref[0] + qd_ref[1];
-    let v42 = v37 * v38;
-    let v204 = v42 * theta[17];
-    let v207 = v201 - v204;
-    let v211 = v39 * theta[18];
-    let v216 = v207 - v211;
-    let v48 = v42 * 0.4;
-    let v51 = v34 - v48;
-    let v253 = v51 * theta[32];
-    let v256 = v216 + v253;
-    let v259 = v42 * theta[33];
-    let v263 = v256 - v259;
-    let v267 = v39 * theta[34];
-    let v272 = v263 - v267;
-    let v294 = v18 * v272;
-    let v202 = v36 * theta[16];
-    let v206 = v39 * theta[17];
-    let v208 = v202 + v206;
-    let v213 = v42 * theta[18];
-    let v217 = v208 - v213;
-    let v254 = v52 * theta[32];
-    let v257 = v217 + v254;
-    let v261 = v39 * theta[33];
-    let v264 = v257 + v261;
-    let v269 = v42 * theta[34];
-    let v273 = v264 - v269;
-    let v298 = v19 * v273;
-    let v299 = v294 + v298;
-    let v307 = 0.5 * v299;
-    let v308 = v292 + v307;
-    let v311 = v182 + v308;
-    let v318 = v17 * s[0];
-    let v319 = v16 * s[0];
-    let v320 = -v319;
-    let v321 = qdd_ref[0] * s[0];
-    let v314 = 0.5 * s[0];
-    let v315 = v18 * v314;
-    let v322 = v34 * v315;
-    let v316 = v19 * v314;
-    let v323 = v36 * v316;
-    let v324 = v322 + v323;
-    let v317 = s[0] + s[1];
-    let v325 = v36 * v317;
-    let v328 = v39 * v316;
-    let v326 = v42 * v315;
-    let v329 = v328 - v326;
-    let v330 = v325 + v329;
-    let v331 = v34 * v317;
-    let v333 = v39 * v315;
-    let v335 = v42 * v316;
-    let v337 = v333 + v335;
-    let v339 = v331 + v337;
-    let v340 = -v339;
-    let v341 = v39 * v317;
-    let v342 = v55 * v317;
-    let v343 = v51 * v315;
-    let v344 = v52 * v316;
-    let v345 = v343 + v344;
-    let v346 = v342 + v345;
-    let v347 = v56 * v317;
-    let v348 = v329 + v347;
-    tau[0] = v311;
-    tau[1] = v292;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    slotine_li_torque_and_transpose_times_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        theta,
+        s,
+        tau,
+        out,
+    )
+}
+/** `slotine_li_torque_and_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 46 adds, 57 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn slotine_li_torque_and_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let v13 = cos[0] * 9.81;
+    let v60 = v13 * theta[1];
+    let v12 = sin[0] * 9.81;
+    let v61 = v12 * theta[2];
+    let v62 = v60 - v61;
+    let v58 = theta[4] + theta[5];
+    let v59 = theta[12] + v58;
+    let v63 = qdd_ref[0] * v59;
+    let v64 = v62 + v63;
+    let v19 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v19;
+    let v26 = cos[1] * v21;
+    let v17 = qd[0] * qd_ref[0];
+    let v18 = 0.5 * v17;
+    let v20 = v12 - v18;
+    let v23 = sin[1] * v20;
+    let v27 = v26 - v23;
+    let v69 = v27 * theta[17];
+    let v22 = cos[1] * v20;
+    let v24 = sin[1] * v21;
+    let v25 = v22 + v24;
+    let v74 = v25 * theta[18];
+    let v77 = v69 - v74;
+    let v30 = qdd_ref[0] + qdd_ref[1];
+    let v65 = theta[20] + theta[21];
+    let v66 = theta[28] + v65;
+    let v80 = v30 * v66;
+    let v81 = v77 + v80;
+    let v34 = v30 * 0.4;
+    let v36 = v27 + v34;
+    let v37 = 0.4 * v36;
+    let v84 = v37 * theta[32];
+    let v87 = v81 + v84;
+    let v38 = v34 + v36;
+    let v90 = v38 * theta[33];
+    let v93 = v87 + v90;
+    let v96 = v25 * theta[34];
+    let v99 = v93 - v96;
+    let v82 = theta[36] + theta[37];
+    let v83 = theta[44] + v82;
+    let v102 = v30 * v83;
+    let v103 = v99 + v102;
+    let v67 = v25 * theta[16];
+    let v28 = qd[0] + qd[1];
+    let v29 = qd_ref[0] + qd_ref[1];
+    let v31 = v28 * v29;
+    let v70 = v31 * theta[17];
+    let v72 = v67 - v70;
+    let v75 = v30 * theta[18];
+    let v78 = v72 - v75;
+    let v33 = v31 * 0.4;
+    let v35 = v25 - v33;
+    let v85 = v35 * theta[32];
+    let v88 = v78 + v85;
+    let v91 = v31 * theta[33];
+    let v94 = v88 - v91;
+    let v97 = v30 * theta[34];
+    let v100 = v94 - v97;
+    let v104 = sin[1] * v100;
+    let v68 = v27 * theta[16];
+    let v71 = v30 * theta[17];
+    let v73 = v68 + v71;
+    let v76 = v31 * theta[18];
+    let v79 = v73 - v76;
+    let v86 = v36 * theta[32];
+    let v89 = v79 + v86;
+    let v92 = v30 * theta[33];
+    let v95 = v89 + v92;
+    let v98 = v31 * theta[34];
+    let v101 = v95 - v98;
+    let v105 = cos[1] * v101;
+    let v106 = v104 + v105;
+    let v107 = 0.5 * v106;
+    let v108 = v103 + v107;
+    let v109 = v64 + v108;
+    let v114 = v13 * s[0];
+    let v115 = v12 * s[0];
+    let v116 = -v115;
+    let v117 = qdd_ref[0] * s[0];
+    let v110 = 0.5 * s[0];
+    let v111 = sin[1] * v110;
+    let v118 = v25 * v111;
+    let v112 = cos[1] * v110;
+    let v119 = v27 * v112;
+    let v120 = v118 + v119;
+    let v113 = s[0] + s[1];
+    let v121 = v27 * v113;
+    let v123 = v30 * v112;
+    let v122 = v31 * v111;
+    let v124 = v123 - v122;
+    let v125 = v121 + v124;
+    let v126 = v25 * v113;
+    let v127 = v30 * v111;
+    let v128 = v31 * v112;
+    let v129 = v127 + v128;
+    let v130 = v126 + v129;
+    let v131 = -v130;
+    let v132 = v30 * v113;
+    let v133 = v37 * v113;
+    let v134 = v35 * v111;
+    let v135 = v36 * v112;
+    let v136 = v134 + v135;
+    let v137 = v133 + v136;
+    let v138 = v38 * v113;
+    let v139 = v124 + v138;
+    tau[0] = v109;
+    tau[1] = v103;
     out[0] = 0.0;
-    out[1] = v318;
-    out[2] = v320;
+    out[1] = v114;
+    out[2] = v116;
     out[3] = 0.0;
-    out[4] = v321;
-    out[5] = v321;
+    out[4] = v117;
+    out[5] = v117;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
     out[9] = 0.0;
     out[10] = 0.0;
     out[11] = 0.0;
-    out[12] = v321;
+    out[12] = v117;
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
-    out[16] = v324;
-    out[17] = v330;
-    out[18] = v340;
+    out[16] = v120;
+    out[17] = v125;
+    out[18] = v131;
     out[19] = 0.0;
-    out[20] = v341;
-    out[21] = v341;
+    out[20] = v132;
+    out[21] = v132;
     out[22] = 0.0;
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
-    out[28] = v341;
+    out[28] = v132;
     out[29] = 0.0;
     out[30] = 0.0;
     out[31] = 0.0;
-    out[32] = v346;
-    out[33] = v348;
-    out[34] = v340;
+    out[32] = v137;
+    out[33] = v139;
+    out[34] = v131;
     out[35] = 0.0;
-    out[36] = v341;
-    out[37] = v341;
+    out[36] = v132;
+    out[37] = v132;
     out[38] = 0.0;
     out[39] = 0.0;
     out[40] = 0.0;
     out[41] = 0.0;
     out[42] = 0.0;
     out[43] = 0.0;
-    out[44] = v341;
+    out[44] = v132;
     out[45] = 0.0;
     out[46] = 0.0;
     out[47] = 0.0;
@@ -789,7 +878,7 @@ pub fn slotine_li_torque_and_transpose_times(
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
  Operation count: 36 adds, 44 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -797,225 +886,273 @@ pub fn inverse_dynamics(
     theta: &[f64; NUM_PARAMS],
     tau: &mut [f64; DOF],
 ) {
-    let (v58, v59) = libm::sincos(q[0]);
-    let v63 = v59 * 9.81;
-    let v169 = theta[1] * v63;
-    let v62 = v58 * 9.81;
-    let v176 = theta[2] * v62;
-    let v178 = v169 - v176;
-    let v182 = qdd[0] * theta[4];
-    let v183 = v178 + v182;
-    let v184 = qdd[0] * theta[5];
-    let v185 = v183 + v184;
-    let v198 = qdd[0] * theta[12];
-    let v199 = v185 + v198;
-    let (v64, v65) = libm::sincos(q[1]);
-    let v73 = qdd[0] * 0.5;
-    let v75 = v63 + v73;
-    let v81 = v65 * v75;
-    let v68 = qd[0] * qd[0];
-    let v71 = 0.5 * v68;
-    let v74 = v62 - v71;
-    let v77 = v64 * v74;
-    let v82 = v81 - v77;
-    let v218 = theta[17] * v82;
-    let v76 = v65 * v74;
-    let v79 = v64 * v75;
-    let v80 = v76 + v79;
-    let v225 = theta[18] * v80;
-    let v227 = v218 - v225;
-    let v84 = qdd[0] + qdd[1];
-    let v230 = theta[20] * v84;
-    let v231 = v227 + v230;
-    let v232 = theta[21] * v84;
-    let v233 = v231 + v232;
-    let v245 = theta[28] * v84;
-    let v246 = v233 + v245;
-    let v95 = v84 * 0.4;
-    let v97 = v82 + v95;
-    let v100 = 0.4 * v97;
-    let v262 = theta[32] * v100;
-    let v263 = v246 + v262;
-    let v101 = v95 + v97;
-    let v269 = theta[33] * v101;
-    let v270 = v263 + v269;
-    let v277 = theta[34] * v80;
-    let v279 = v270 - v277;
-    let v285 = theta[36] * v84;
-    let v286 = v279 + v285;
-    let v287 = theta[37] * v84;
-    let v288 = v286 + v287;
-    let v300 = theta[44] * v84;
-    let v301 = v288 + v300;
-    let v211 = theta[16] * v80;
-    let v83 = qd[0] + qd[1];
-    let v87 = v83 * v83;
-    let v213 = theta[17] * v87;
-    let v216 = v211 - v213;
-    let v219 = theta[18] * v84;
-    let v223 = v216 - v219;
-    let v93 = v87 * 0.4;
-    let v96 = v80 - v93;
-    let v258 = theta[32] * v96;
-    let v260 = v223 + v258;
-    let v264 = theta[33] * v87;
-    let v267 = v260 - v264;
-    let v271 = theta[34] * v84;
-    let v275 = v267 - v271;
-    let v314 = v64 * v275;
-    let v212 = theta[16] * v82;
-    let v215 = theta[17] * v84;
-    let v217 = v212 + v215;
-    let v221 = theta[18] * v87;
-    let v224 = v217 - v221;
-    let v259 = theta[32] * v97;
-    let v261 = v224 + v259;
-    let v266 = theta[33] * v84;
-    let v268 = v261 + v266;
-    let v273 = theta[34] * v87;
-    let v276 = v268 - v273;
-    let v318 = v65 * v276;
-    let v319 = v314 + v318;
-    let v327 = 0.5 * v319;
-    let v328 = v301 + v327;
-    let v333 = v199 + v328;
-    tau[0] = v333;
-    tau[1] = v301;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    inverse_dynamics_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, theta, tau)
+}
+/** `inverse_dynamics` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 36 adds, 44 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn inverse_dynamics_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    tau: &mut [f64; DOF],
+) {
+    let v27 = cos[0] * 9.81;
+    let v52 = theta[1] * v27;
+    let v26 = sin[0] * 9.81;
+    let v53 = theta[2] * v26;
+    let v54 = v52 - v53;
+    let v55 = qdd[0] * theta[4];
+    let v56 = v54 + v55;
+    let v57 = qdd[0] * theta[5];
+    let v58 = v56 + v57;
+    let v59 = qdd[0] * theta[12];
+    let v60 = v58 + v59;
+    let v33 = qdd[0] * 0.5;
+    let v35 = v27 + v33;
+    let v40 = cos[1] * v35;
+    let v31 = qd[0] * qd[0];
+    let v32 = 0.5 * v31;
+    let v34 = v26 - v32;
+    let v37 = sin[1] * v34;
+    let v41 = v40 - v37;
+    let v67 = theta[17] * v41;
+    let v36 = cos[1] * v34;
+    let v38 = sin[1] * v35;
+    let v39 = v36 + v38;
+    let v72 = theta[18] * v39;
+    let v73 = v67 - v72;
+    let v43 = qdd[0] + qdd[1];
+    let v74 = theta[20] * v43;
+    let v75 = v73 + v74;
+    let v76 = theta[21] * v43;
+    let v77 = v75 + v76;
+    let v78 = theta[28] * v43;
+    let v79 = v77 + v78;
+    let v47 = v43 * 0.4;
+    let v49 = v41 + v47;
+    let v50 = 0.4 * v49;
+    let v84 = theta[32] * v50;
+    let v85 = v79 + v84;
+    let v51 = v47 + v49;
+    let v90 = theta[33] * v51;
+    let v91 = v85 + v90;
+    let v96 = theta[34] * v39;
+    let v97 = v91 - v96;
+    let v98 = theta[36] * v43;
+    let v99 = v97 + v98;
+    let v100 = theta[37] * v43;
+    let v101 = v99 + v100;
+    let v102 = theta[44] * v43;
+    let v103 = v101 + v102;
+    let v61 = theta[16] * v39;
+    let v42 = qd[0] + qd[1];
+    let v44 = v42 * v42;
+    let v63 = theta[17] * v44;
+    let v65 = v61 - v63;
+    let v68 = theta[18] * v43;
+    let v70 = v65 - v68;
+    let v46 = v44 * 0.4;
+    let v48 = v39 - v46;
+    let v80 = theta[32] * v48;
+    let v82 = v70 + v80;
+    let v86 = theta[33] * v44;
+    let v88 = v82 - v86;
+    let v92 = theta[34] * v43;
+    let v94 = v88 - v92;
+    let v104 = sin[1] * v94;
+    let v62 = theta[16] * v41;
+    let v64 = theta[17] * v43;
+    let v66 = v62 + v64;
+    let v69 = theta[18] * v44;
+    let v71 = v66 - v69;
+    let v81 = theta[32] * v49;
+    let v83 = v71 + v81;
+    let v87 = theta[33] * v43;
+    let v89 = v83 + v87;
+    let v93 = theta[34] * v44;
+    let v95 = v89 - v93;
+    let v105 = cos[1] * v95;
+    let v106 = v104 + v105;
+    let v107 = 0.5 * v106;
+    let v108 = v103 + v107;
+    let v109 = v60 + v108;
+    tau[0] = v109;
+    tau[1] = v103;
 }
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
  Operation count: 12 adds, 21 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
-    let (v58, v59) = libm::sincos(q[0]);
-    let v63 = v59 * 9.81;
-    let v169 = theta[1] * v63;
-    let v62 = v58 * 9.81;
-    let v176 = theta[2] * v62;
-    let v178 = v169 - v176;
-    let (v64, v65) = libm::sincos(q[1]);
-    let v339 = v63 * v65;
-    let v335 = v62 * v64;
-    let v340 = v339 - v335;
-    let v346 = theta[17] * v340;
-    let v334 = v62 * v65;
-    let v337 = v63 * v64;
-    let v338 = v334 + v337;
-    let v347 = theta[18] * v338;
-    let v349 = v346 - v347;
-    let v343 = 0.4 * v340;
-    let v356 = theta[32] * v343;
-    let v357 = v349 + v356;
-    let v358 = theta[33] * v340;
-    let v359 = v357 + v358;
-    let v360 = theta[34] * v338;
-    let v362 = v359 - v360;
-    let v344 = theta[16] * v338;
-    let v352 = theta[32] * v338;
-    let v354 = v344 + v352;
-    let v368 = v64 * v354;
-    let v345 = theta[16] * v340;
-    let v353 = theta[32] * v340;
-    let v355 = v345 + v353;
-    let v372 = v65 * v355;
-    let v373 = v368 + v372;
-    let v381 = 0.5 * v373;
-    let v382 = v362 + v381;
-    let v387 = v178 + v382;
-    g[0] = v387;
-    g[1] = v362;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    gravity_with_trig(&[sin0, sin1], &[cos0, cos1], q, theta, g)
+}
+/** `gravity` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 12 adds, 21 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn gravity_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    g: &mut [f64; DOF],
+) {
+    let v14 = cos[0] * 9.81;
+    let v19 = theta[1] * v14;
+    let v13 = sin[0] * 9.81;
+    let v20 = theta[2] * v13;
+    let v21 = v19 - v20;
+    let v26 = v14 * cos[1];
+    let v23 = v13 * sin[1];
+    let v27 = v26 - v23;
+    let v31 = theta[17] * v27;
+    let v22 = v13 * cos[1];
+    let v24 = v14 * sin[1];
+    let v25 = v22 + v24;
+    let v32 = theta[18] * v25;
+    let v33 = v31 - v32;
+    let v28 = 0.4 * v27;
+    let v38 = theta[32] * v28;
+    let v39 = v33 + v38;
+    let v40 = theta[33] * v27;
+    let v41 = v39 + v40;
+    let v42 = theta[34] * v25;
+    let v43 = v41 - v42;
+    let v29 = theta[16] * v25;
+    let v34 = theta[32] * v25;
+    let v36 = v29 + v34;
+    let v44 = sin[1] * v36;
+    let v30 = theta[16] * v27;
+    let v35 = theta[32] * v27;
+    let v37 = v30 + v35;
+    let v45 = cos[1] * v37;
+    let v46 = v44 + v45;
+    let v47 = 0.5 * v46;
+    let v48 = v43 + v47;
+    let v49 = v21 + v48;
+    g[0] = v49;
+    g[1] = v43;
 }
 /** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
  [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
  entries of `Y` are zero at every state.
 
  Operation count: 17 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor_nonzero(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     y: &mut [f64; NNZ],
 ) {
-    let (v58, v59) = libm::sincos(q[0]);
-    let v63 = v59 * 9.81;
-    let v62 = v58 * 9.81;
-    let v85 = -v62;
-    let (v64, v65) = libm::sincos(q[1]);
-    let v68 = qd[0] * qd[0];
-    let v71 = 0.5 * v68;
-    let v74 = v62 - v71;
-    let v76 = v65 * v74;
-    let v73 = qdd[0] * 0.5;
-    let v75 = v63 + v73;
-    let v79 = v64 * v75;
-    let v80 = v76 + v79;
-    let v102 = v64 * 0.5;
-    let v104 = v80 * v102;
-    let v81 = v65 * v75;
-    let v77 = v64 * v74;
-    let v82 = v81 - v77;
-    let v103 = v65 * 0.5;
-    let v105 = v82 * v103;
-    let v106 = v104 + v105;
-    let v84 = qdd[0] + qdd[1];
-    let v109 = v84 * v103;
-    let v83 = qd[0] + qd[1];
-    let v87 = v83 * v83;
-    let v107 = v87 * v102;
-    let v110 = v109 - v107;
-    let v111 = v82 + v110;
-    let v112 = v84 * v102;
-    let v114 = v87 * v103;
-    let v116 = v112 + v114;
-    let v118 = v80 + v116;
-    let v119 = -v118;
-    let v95 = v84 * 0.4;
-    let v97 = v82 + v95;
-    let v100 = 0.4 * v97;
-    let v93 = v87 * 0.4;
-    let v96 = v80 - v93;
-    let v120 = v96 * v102;
-    let v121 = v97 * v103;
-    let v122 = v120 + v121;
-    let v123 = v100 + v122;
-    let v101 = v95 + v97;
-    let v124 = v101 + v110;
-    let v90 = -v80;
-    y[0] = v63;
-    y[1] = v85;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    regressor_nonzero_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, y)
+}
+/** `regressor_nonzero` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 17 adds, 23 muls, 3 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_nonzero_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [f64; NNZ],
+) {
+    let v10 = cos[0] * 9.81;
+    let v9 = sin[0] * 9.81;
+    let v27 = -v9;
+    let v14 = qd[0] * qd[0];
+    let v15 = 0.5 * v14;
+    let v17 = v9 - v15;
+    let v19 = cos[1] * v17;
+    let v16 = qdd[0] * 0.5;
+    let v18 = v10 + v16;
+    let v21 = sin[1] * v18;
+    let v22 = v19 + v21;
+    let v37 = sin[1] * 0.5;
+    let v39 = v22 * v37;
+    let v23 = cos[1] * v18;
+    let v20 = sin[1] * v17;
+    let v24 = v23 - v20;
+    let v38 = cos[1] * 0.5;
+    let v40 = v24 * v38;
+    let v41 = v39 + v40;
+    let v26 = qdd[0] + qdd[1];
+    let v43 = v26 * v38;
+    let v25 = qd[0] + qd[1];
+    let v28 = v25 * v25;
+    let v42 = v28 * v37;
+    let v44 = v43 - v42;
+    let v45 = v24 + v44;
+    let v46 = v26 * v37;
+    let v47 = v28 * v38;
+    let v48 = v46 + v47;
+    let v49 = v22 + v48;
+    let v50 = -v49;
+    let v32 = v26 * 0.4;
+    let v34 = v24 + v32;
+    let v35 = 0.4 * v34;
+    let v31 = v28 * 0.4;
+    let v33 = v22 - v31;
+    let v51 = v33 * v37;
+    let v52 = v34 * v38;
+    let v53 = v51 + v52;
+    let v54 = v35 + v53;
+    let v36 = v32 + v34;
+    let v55 = v36 + v44;
+    let v29 = -v22;
+    y[0] = v10;
+    y[1] = v27;
     y[2] = qdd[0];
     y[3] = qdd[0];
     y[4] = qdd[0];
-    y[5] = v106;
-    y[6] = v111;
-    y[7] = v119;
-    y[8] = v84;
-    y[9] = v84;
-    y[10] = v84;
-    y[11] = v123;
-    y[12] = v124;
-    y[13] = v119;
-    y[14] = v84;
-    y[15] = v84;
-    y[16] = v84;
-    y[17] = v82;
-    y[18] = v90;
-    y[19] = v84;
-    y[20] = v84;
-    y[21] = v84;
-    y[22] = v100;
-    y[23] = v101;
-    y[24] = v90;
-    y[25] = v84;
-    y[26] = v84;
-    y[27] = v84;
+    y[5] = v41;
+    y[6] = v45;
+    y[7] = v50;
+    y[8] = v26;
+    y[9] = v26;
+    y[10] = v26;
+    y[11] = v54;
+    y[12] = v55;
+    y[13] = v50;
+    y[14] = v26;
+    y[15] = v26;
+    y[16] = v26;
+    y[17] = v24;
+    y[18] = v29;
+    y[19] = v26;
+    y[20] = v26;
+    y[21] = v26;
+    y[22] = v35;
+    y[23] = v36;
+    y[24] = v29;
+    y[25] = v26;
+    y[26] = v26;
+    y[27] = v26;
 }
 /** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
  control step needs (torque and adaptation product) at the cost of about one.
 
  Operation count: 45 adds, 63 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1025,165 +1162,194 @@ pub fn inverse_dynamics_and_transpose_times(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let (v58, v59) = libm::sincos(q[0]);
-    let v63 = v59 * 9.81;
-    let v169 = theta[1] * v63;
-    let v62 = v58 * 9.81;
-    let v176 = theta[2] * v62;
-    let v178 = v169 - v176;
-    let v182 = qdd[0] * theta[4];
-    let v183 = v178 + v182;
-    let v184 = qdd[0] * theta[5];
-    let v185 = v183 + v184;
-    let v198 = qdd[0] * theta[12];
-    let v199 = v185 + v198;
-    let (v64, v65) = libm::sincos(q[1]);
-    let v73 = qdd[0] * 0.5;
-    let v75 = v63 + v73;
-    let v81 = v65 * v75;
-    let v68 = qd[0] * qd[0];
-    let v71 = 0.5 * v68;
-    let v74 = v62 - v71;
-    let v77 = v64 * v74;
-    let v82 = v81 - v77;
-    let v218 = theta[17] * v82;
-    let v76 = v65 * v74;
-    let v79 = v64 * v75;
-    let v80 = v76 + v79;
-    let v225 = theta[18] * v80;
-    let v227 = v218 - v225;
-    let v84 = qdd[0] + qdd[1];
-    let v230 = theta[20] * v84;
-    let v231 = v227 + v230;
-    let v232 = theta[21] * v84;
-    let v233 = v231 + v232;
-    let v245 = theta[28] * v84;
-    let v246 = v233 + v245;
-    let v95 = v84 * 0.4;
-    let v97 = v82 + v95;
-    let v100 = 0.4 * v97;
-    let v262 = theta[32] * v100;
-    let v263 = v246 + v262;
-    let v101 = v95 + v97;
-    let v269 = theta[33] * v101;
-    let v270 = v263 + v269;
-    let v277 = theta[34] * v80;
-    let v279 = v270 - v277;
-    let v285 = theta[36] * v84;
-    let v286 = v279 + v285;
-    let v287 = theta[37] * v84;
-    let v288 = v286 + v287;
-    let v300 = theta[44] * v84;
-    let v301 = v288 + v300;
-    let v211 = theta[16] * v80;
-    let v83 = qd[0] + qd[1];
-    let v87 = v83 * v83;
-    let v213 = theta[17] * v87;
-    let v216 = v211 - v213;
-    let v219 = theta[18] * v84;
-    let v223 = v216 - v219;
-    let v93 = v87 * 0.4;
-    let v96 = v80 - v93;
-    let v258 = theta[32] * v96;
-    let v260 = v223 + v258;
-    let v264 = theta[33] * v87;
-    let v267 = v260 - v264;
-    let v271 = theta[34] * v84;
-    let v275 = v267 - v271;
-    let v314 = v64 * v275;
-    let v212 = theta[16] * v82;
-    let v215 = theta[17] * v84;
-    let v217 = v212 + v215;
-    let v221 = theta[18] * v87;
-    let v224 = v217 - v221;
-    let v259 = theta[32] * v97;
-    let v261 = v224 + v259;
-    let v266 = theta[33] * v84;
-    let v268 = v261 + v266;
-    let v273 = theta[34] * v87;
-    let v276 = v268 - v273;
-    let v318 = v65 * v276;
-    let v319 = v314 + v318;
-    let v327 = 0.5 * v319;
-    let v328 = v301 + v327;
-    let v333 = v199 + v328;
-    let v131 = v63 * s[0];
-    let v132 = v62 * s[0];
-    let v133 = -v132;
-    let v134 = qdd[0] * s[0];
-    let v127 = 0.5 * s[0];
-    let v128 = v64 * v127;
-    let v135 = v80 * v128;
-    let v129 = v65 * v127;
-    let v136 = v82 * v129;
-    let v137 = v135 + v136;
-    let v130 = s[0] + s[1];
-    let v138 = v82 * v130;
-    let v141 = v84 * v129;
-    let v139 = v87 * v128;
-    let v142 = v141 - v139;
-    let v143 = v138 + v142;
-    let v144 = v80 * v130;
-    let v146 = v84 * v128;
-    let v148 = v87 * v129;
-    let v150 = v146 + v148;
-    let v152 = v144 + v150;
-    let v153 = -v152;
-    let v154 = v84 * v130;
-    let v155 = v100 * v130;
-    let v156 = v96 * v128;
-    let v157 = v97 * v129;
-    let v158 = v156 + v157;
-    let v159 = v155 + v158;
-    let v160 = v101 * v130;
-    let v161 = v142 + v160;
-    tau[0] = v333;
-    tau[1] = v301;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    inverse_dynamics_and_transpose_times_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qdd,
+        theta,
+        s,
+        tau,
+        out,
+    )
+}
+/** `inverse_dynamics_and_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 45 adds, 63 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn inverse_dynamics_and_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let v28 = cos[0] * 9.81;
+    let v85 = theta[1] * v28;
+    let v27 = sin[0] * 9.81;
+    let v86 = theta[2] * v27;
+    let v87 = v85 - v86;
+    let v88 = qdd[0] * theta[4];
+    let v89 = v87 + v88;
+    let v90 = qdd[0] * theta[5];
+    let v91 = v89 + v90;
+    let v92 = qdd[0] * theta[12];
+    let v93 = v91 + v92;
+    let v34 = qdd[0] * 0.5;
+    let v36 = v28 + v34;
+    let v41 = cos[1] * v36;
+    let v32 = qd[0] * qd[0];
+    let v33 = 0.5 * v32;
+    let v35 = v27 - v33;
+    let v38 = sin[1] * v35;
+    let v42 = v41 - v38;
+    let v100 = theta[17] * v42;
+    let v37 = cos[1] * v35;
+    let v39 = sin[1] * v36;
+    let v40 = v37 + v39;
+    let v105 = theta[18] * v40;
+    let v106 = v100 - v105;
+    let v44 = qdd[0] + qdd[1];
+    let v107 = theta[20] * v44;
+    let v108 = v106 + v107;
+    let v109 = theta[21] * v44;
+    let v110 = v108 + v109;
+    let v111 = theta[28] * v44;
+    let v112 = v110 + v111;
+    let v48 = v44 * 0.4;
+    let v50 = v42 + v48;
+    let v51 = 0.4 * v50;
+    let v117 = theta[32] * v51;
+    let v118 = v112 + v117;
+    let v52 = v48 + v50;
+    let v123 = theta[33] * v52;
+    let v124 = v118 + v123;
+    let v129 = theta[34] * v40;
+    let v130 = v124 - v129;
+    let v131 = theta[36] * v44;
+    let v132 = v130 + v131;
+    let v133 = theta[37] * v44;
+    let v134 = v132 + v133;
+    let v135 = theta[44] * v44;
+    let v136 = v134 + v135;
+    let v94 = theta[16] * v40;
+    let v43 = qd[0] + qd[1];
+    let v45 = v43 * v43;
+    let v96 = theta[17] * v45;
+    let v98 = v94 - v96;
+    let v101 = theta[18] * v44;
+    let v103 = v98 - v101;
+    let v47 = v45 * 0.4;
+    let v49 = v40 - v47;
+    let v113 = theta[32] * v49;
+    let v115 = v103 + v113;
+    let v119 = theta[33] * v45;
+    let v121 = v115 - v119;
+    let v125 = theta[34] * v44;
+    let v127 = v121 - v125;
+    let v137 = sin[1] * v127;
+    let v95 = theta[16] * v42;
+    let v97 = theta[17] * v44;
+    let v99 = v95 + v97;
+    let v102 = theta[18] * v45;
+    let v104 = v99 - v102;
+    let v114 = theta[32] * v50;
+    let v116 = v104 + v114;
+    let v120 = theta[33] * v44;
+    let v122 = v116 + v120;
+    let v126 = theta[34] * v45;
+    let v128 = v122 - v126;
+    let v138 = cos[1] * v128;
+    let v139 = v137 + v138;
+    let v140 = 0.5 * v139;
+    let v141 = v136 + v140;
+    let v142 = v93 + v141;
+    let v59 = v28 * s[0];
+    let v60 = v27 * s[0];
+    let v61 = -v60;
+    let v62 = qdd[0] * s[0];
+    let v55 = 0.5 * s[0];
+    let v56 = sin[1] * v55;
+    let v63 = v40 * v56;
+    let v57 = cos[1] * v55;
+    let v64 = v42 * v57;
+    let v65 = v63 + v64;
+    let v58 = s[0] + s[1];
+    let v66 = v42 * v58;
+    let v68 = v44 * v57;
+    let v67 = v45 * v56;
+    let v69 = v68 - v67;
+    let v70 = v66 + v69;
+    let v71 = v40 * v58;
+    let v72 = v44 * v56;
+    let v73 = v45 * v57;
+    let v74 = v72 + v73;
+    let v75 = v71 + v74;
+    let v76 = -v75;
+    let v77 = v44 * v58;
+    let v78 = v51 * v58;
+    let v79 = v49 * v56;
+    let v80 = v50 * v57;
+    let v81 = v79 + v80;
+    let v82 = v78 + v81;
+    let v83 = v52 * v58;
+    let v84 = v69 + v83;
+    tau[0] = v142;
+    tau[1] = v136;
     out[0] = 0.0;
-    out[1] = v131;
-    out[2] = v133;
+    out[1] = v59;
+    out[2] = v61;
     out[3] = 0.0;
-    out[4] = v134;
-    out[5] = v134;
+    out[4] = v62;
+    out[5] = v62;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
     out[9] = 0.0;
     out[10] = 0.0;
     out[11] = 0.0;
-    out[12] = v134;
+    out[12] = v62;
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
-    out[16] = v137;
-    out[17] = v143;
-    out[18] = v153;
+    out[16] = v65;
+    out[17] = v70;
+    out[18] = v76;
     out[19] = 0.0;
-    out[20] = v154;
-    out[21] = v154;
+    out[20] = v77;
+    out[21] = v77;
     out[22] = 0.0;
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
-    out[28] = v154;
+    out[28] = v77;
     out[29] = 0.0;
     out[30] = 0.0;
     out[31] = 0.0;
-    out[32] = v159;
-    out[33] = v161;
-    out[34] = v153;
+    out[32] = v82;
+    out[33] = v84;
+    out[34] = v76;
     out[35] = 0.0;
-    out[36] = v154;
-    out[37] = v154;
+    out[36] = v77;
+    out[37] = v77;
     out[38] = 0.0;
     out[39] = 0.0;
     out[40] = 0.0;
     out[41] = 0.0;
     out[42] = 0.0;
     out[43] = 0.0;
-    out[44] = v154;
+    out[44] = v77;
     out[45] = 0.0;
     out[46] = 0.0;
     out[47] = 0.0;
@@ -1191,27 +1357,42 @@ pub fn inverse_dynamics_and_transpose_times(
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
  Operation count: 2 adds, 6 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v25 = v7 * 0.5;
-    let (v10, v11) = libm::sincos(q[1]);
-    let v14 = v8 * v11;
-    let v16 = v7 * v10;
-    let v18 = v14 - v16;
-    let v15 = v7 * v11;
-    let v19 = v8 * v10;
-    let v20 = v15 + v19;
-    let v23 = -v20;
-    p[0] = v24;
-    p[1] = v25;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    tool_pose_with_trig(&[sin0, sin1], &[cos0, cos1], q, p, r)
+}
+/** `tool_pose` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 6 muls, 1 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_pose_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    p: &mut [f64; 3],
+    r: &mut [[f64; 3]; 3],
+) {
+    let v16 = cos[0] * 0.5;
+    let v17 = sin[0] * 0.5;
+    let v9 = cos[0] * cos[1];
+    let v11 = sin[0] * sin[1];
+    let v12 = v9 - v11;
+    let v10 = sin[0] * cos[1];
+    let v13 = cos[0] * sin[1];
+    let v14 = v10 + v13;
+    let v15 = -v14;
+    p[0] = v16;
+    p[1] = v17;
     p[2] = 0.0;
-    r[0][0] = v18;
-    r[0][1] = v23;
+    r[0][0] = v12;
+    r[0][1] = v15;
     r[0][2] = 0.0;
-    r[1][0] = v20;
-    r[1][1] = v18;
+    r[1][0] = v14;
+    r[1][1] = v12;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
@@ -1221,15 +1402,29 @@ pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
 
  Operation count: 0 adds, 2 muls, 1 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v25 = v7 * 0.5;
-    let v30 = -v25;
-    let v24 = v8 * 0.5;
-    j[0][0] = v30;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_jacobian_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, j)
+}
+/** `tool_jacobian` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 2 muls, 1 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    j: &mut [[f64; DOF]; 6],
+) {
+    let v7 = sin[0] * 0.5;
+    let v8 = -v7;
+    let v6 = cos[0] * 0.5;
+    j[0][0] = v8;
     j[0][1] = 0.0;
-    j[1][0] = v24;
+    j[1][0] = v6;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -1244,19 +1439,34 @@ pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
 
  Operation count: 0 adds, 6 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v28 = qd[0] * v24;
-    let v32 = qd[0] * v28;
-    let v33 = -v32;
-    let v25 = v7 * 0.5;
-    let v26 = qd[0] * v25;
-    let v34 = qd[0] * v26;
-    let v35 = -v34;
-    a[0] = v33;
-    a[1] = v35;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_bias_acceleration_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, a)
+}
+/** `tool_bias_acceleration` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 6 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_bias_acceleration_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    a: &mut [f64; 6],
+) {
+    let v6 = cos[0] * 0.5;
+    let v9 = qd[0] * v6;
+    let v10 = qd[0] * v9;
+    let v11 = -v10;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v12 = qd[0] * v8;
+    let v13 = -v12;
+    a[0] = v11;
+    a[1] = v13;
     a[2] = 0.0;
     a[3] = 0.0;
     a[4] = 0.0;
@@ -1266,22 +1476,37 @@ pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6])
  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
 
  Operation count: 0 adds, 4 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian_derivative(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v28 = qd[0] * v24;
-    let v31 = -v28;
-    let v25 = v7 * 0.5;
-    let v26 = qd[0] * v25;
-    let v27 = -v26;
-    jd[0][0] = v31;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_jacobian_derivative_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, jd)
+}
+/** `tool_jacobian_derivative` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 4 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_derivative_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    jd: &mut [[f64; DOF]; 6],
+) {
+    let v6 = cos[0] * 0.5;
+    let v10 = qd[0] * v6;
+    let v11 = -v10;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v9 = -v8;
+    jd[0][0] = v11;
     jd[0][1] = 0.0;
-    jd[1][0] = v27;
+    jd[1][0] = v9;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -1296,20 +1521,35 @@ pub fn tool_jacobian_derivative(
  the joint torques that balance it.
 
  Operation count: 2 adds, 4 muls, 0 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian_transpose_times(
     q: &[f64; DOF],
     w: &[f64; 6],
     tau: &mut [f64; DOF],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v44 = v24 * w[1];
-    let v25 = v7 * 0.5;
-    let v42 = v25 * w[0];
-    let v45 = v44 - v42;
-    let v46 = w[5] + v45;
-    tau[0] = v46;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_jacobian_transpose_times_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, w, tau)
+}
+/** `tool_jacobian_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 4 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    w: &[f64; 6],
+    tau: &mut [f64; DOF],
+) {
+    let v4 = cos[0] * 0.5;
+    let v10 = v4 * w[1];
+    let v5 = sin[0] * 0.5;
+    let v9 = v5 * w[0];
+    let v11 = v10 - v9;
+    let v12 = w[5] + v11;
+    tau[0] = v12;
     tau[1] = w[5];
 }
 /** `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the
@@ -1317,7 +1557,7 @@ pub fn tool_jacobian_transpose_times(
  and `J̇ q̇_ref` are then products with `jd`).
 
  Operation count: 2 adds, 8 muls, 4 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_kinematics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1326,37 +1566,55 @@ pub fn tool_kinematics(
     j: &mut [[f64; DOF]; 6],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v25 = v7 * 0.5;
-    let (v10, v11) = libm::sincos(q[1]);
-    let v14 = v8 * v11;
-    let v16 = v7 * v10;
-    let v18 = v14 - v16;
-    let v15 = v7 * v11;
-    let v19 = v8 * v10;
-    let v20 = v15 + v19;
-    let v23 = -v20;
-    let v30 = -v25;
-    let v28 = qd[0] * v24;
-    let v31 = -v28;
-    let v26 = qd[0] * v25;
-    let v27 = -v26;
-    p[0] = v24;
-    p[1] = v25;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    tool_kinematics_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, p, r, j, jd)
+}
+/** `tool_kinematics` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 8 muls, 4 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_kinematics_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    p: &mut [f64; 3],
+    r: &mut [[f64; 3]; 3],
+    j: &mut [[f64; DOF]; 6],
+    jd: &mut [[f64; DOF]; 6],
+) {
+    let v17 = cos[0] * 0.5;
+    let v18 = sin[0] * 0.5;
+    let v10 = cos[0] * cos[1];
+    let v12 = sin[0] * sin[1];
+    let v13 = v10 - v12;
+    let v11 = sin[0] * cos[1];
+    let v14 = cos[0] * sin[1];
+    let v15 = v11 + v14;
+    let v16 = -v15;
+    let v22 = -v18;
+    let v21 = qd[0] * v17;
+    let v23 = -v21;
+    let v19 = qd[0] * v18;
+    let v20 = -v19;
+    p[0] = v17;
+    p[1] = v18;
     p[2] = 0.0;
-    r[0][0] = v18;
-    r[0][1] = v23;
+    r[0][0] = v13;
+    r[0][1] = v16;
     r[0][2] = 0.0;
-    r[1][0] = v20;
-    r[1][1] = v18;
+    r[1][0] = v15;
+    r[1][1] = v13;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
-    j[0][0] = v30;
+    j[0][0] = v22;
     j[0][1] = 0.0;
-    j[1][0] = v24;
+    j[1][0] = v17;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -1366,9 +1624,9 @@ pub fn tool_kinematics(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
-    jd[0][0] = v31;
+    jd[0][0] = v23;
     jd[0][1] = 0.0;
-    jd[1][0] = v27;
+    jd[1][0] = v20;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -1378,4 +1636,11 @@ pub fn tool_kinematics(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+}
+/// `sin[i] = sin q[i]` and `cos[i] = cos q[i]` of every coordinate, for the
+/// `_with_trig` functions: a control step that calls several generated functions at
+/// one `q` evaluates the joint trigonometry once.
+pub fn joint_trig(q: &[f64; DOF], sin: &mut [f64; DOF], cos: &mut [f64; DOF]) {
+    (sin[0], cos[0]) = libm::sincos(q[0]);
+    (sin[1], cos[1]) = libm::sincos(q[1]);
 }

@@ -143,19 +143,37 @@ pub const TOOL_FRAME: &str = "tool";
  [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included).
 
  Operation count: 17 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
-    let mut scratch = [0.0; 19];
-    regressor_part0(q, qd, qdd, &mut scratch);
-    regressor_part1(q, qd, qdd, &mut scratch);
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    regressor_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, y)
+}
+/** `regressor` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 17 adds, 23 muls, 3 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [[f64; NUM_PARAMS]; DOF],
+) {
+    let mut scratch = [0.0; 16];
+    regressor_with_trig_part0(sin, cos, q, qd, qdd, &mut scratch);
+    regressor_with_trig_part1(sin, cos, q, qd, qdd, &mut scratch);
     y[0][0] = 0.0;
-    y[0][1] = scratch[8];
-    y[0][2] = scratch[9];
+    y[0][1] = scratch[4];
+    y[0][2] = scratch[5];
     y[0][3] = 0.0;
     y[0][4] = 0.0;
     y[0][5] = 0.0;
@@ -163,26 +181,26 @@ pub fn regressor(
     y[0][7] = 0.0;
     y[0][8] = 0.0;
     y[0][9] = qdd[0];
-    y[0][10] = scratch[10];
-    y[0][11] = scratch[11];
-    y[0][12] = scratch[12];
+    y[0][10] = scratch[6];
+    y[0][11] = scratch[7];
+    y[0][12] = scratch[8];
     y[0][13] = 0.0;
     y[0][14] = 0.0;
     y[0][15] = 0.0;
     y[0][16] = 0.0;
     y[0][17] = 0.0;
     y[0][18] = 0.0;
-    y[0][19] = scratch[13];
-    y[0][20] = scratch[14];
-    y[0][21] = scratch[15];
-    y[0][22] = scratch[12];
+    y[0][19] = scratch[9];
+    y[0][20] = scratch[10];
+    y[0][21] = scratch[11];
+    y[0][22] = scratch[8];
     y[0][23] = 0.0;
     y[0][24] = 0.0;
     y[0][25] = 0.0;
     y[0][26] = 0.0;
     y[0][27] = 0.0;
     y[0][28] = 0.0;
-    y[0][29] = scratch[13];
+    y[0][29] = scratch[9];
     y[1][0] = 0.0;
     y[1][1] = 0.0;
     y[1][2] = 0.0;
@@ -194,115 +212,114 @@ pub fn regressor(
     y[1][8] = 0.0;
     y[1][9] = 0.0;
     y[1][10] = 0.0;
-    y[1][11] = scratch[16];
-    y[1][12] = scratch[17];
+    y[1][11] = scratch[12];
+    y[1][12] = scratch[13];
     y[1][13] = 0.0;
     y[1][14] = 0.0;
     y[1][15] = 0.0;
     y[1][16] = 0.0;
     y[1][17] = 0.0;
     y[1][18] = 0.0;
-    y[1][19] = scratch[13];
-    y[1][20] = scratch[4];
-    y[1][21] = scratch[18];
-    y[1][22] = scratch[17];
+    y[1][19] = scratch[9];
+    y[1][20] = scratch[14];
+    y[1][21] = scratch[15];
+    y[1][22] = scratch[13];
     y[1][23] = 0.0;
     y[1][24] = 0.0;
     y[1][25] = 0.0;
     y[1][26] = 0.0;
     y[1][27] = 0.0;
     y[1][28] = 0.0;
-    y[1][29] = scratch[13];
+    y[1][29] = scratch[9];
 }
-///Part 1 of 2 of [`regressor`].
+///Part 1 of 2 of [`regressor_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
-fn regressor_part0(
+fn regressor_with_trig_part0(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
-    scratch: &mut [f64; 19],
+    scratch: &mut [f64; 16],
 ) {
-    let (v40, v41) = libm::sincos(q[0]);
-    let v45 = v41 * 9.81;
-    scratch[8] = v45;
-    let v44 = v40 * 9.81;
-    let v67 = -v44;
-    scratch[9] = v67;
-    let (v46, v47) = libm::sincos(q[1]);
-    let v50 = qd[0] * qd[0];
-    let v53 = 0.5 * v50;
-    let v56 = v44 - v53;
-    let v58 = v47 * v56;
-    let v55 = qdd[0] * 0.5;
-    let v57 = v45 + v55;
-    let v61 = v46 * v57;
-    let v62 = v58 + v61;
-    scratch[7] = v62;
-    let v84 = v46 * 0.5;
-    scratch[1] = v84;
-    let v86 = v62 * v84;
-    let v63 = v47 * v57;
-    let v59 = v46 * v56;
-    let v64 = v63 - v59;
-    scratch[16] = v64;
-    let v85 = v47 * 0.5;
-    scratch[3] = v85;
-    let v87 = v64 * v85;
-    let v88 = v86 + v87;
-    scratch[10] = v88;
-    let v66 = qdd[0] + qdd[1];
-    scratch[13] = v66;
-    let v91 = v66 * v85;
-    let v65 = qd[0] + qd[1];
-    let v69 = v65 * v65;
-    let v89 = v69 * v84;
-    let v92 = v91 - v89;
-    scratch[6] = v92;
-    let v93 = v64 + v92;
-    scratch[11] = v93;
-    let v94 = v66 * v84;
-    let v96 = v69 * v85;
-    let v98 = v94 + v96;
-    let v100 = v62 + v98;
-    let v101 = -v100;
-    scratch[12] = v101;
-    let v77 = v66 * 0.4;
-    scratch[5] = v77;
-    let v79 = v64 + v77;
-    scratch[2] = v79;
-    let v82 = 0.4 * v79;
-    scratch[4] = v82;
-    let v75 = v69 * 0.4;
-    let v78 = v62 - v75;
-    scratch[0] = v78;
+    let v11 = cos[0] * 9.81;
+    scratch[4] = v11;
+    let v10 = sin[0] * 9.81;
+    let v28 = -v10;
+    scratch[5] = v28;
+    let v15 = qd[0] * qd[0];
+    let v16 = 0.5 * v15;
+    let v18 = v10 - v16;
+    let v20 = cos[1] * v18;
+    let v17 = qdd[0] * 0.5;
+    let v19 = v11 + v17;
+    let v22 = sin[1] * v19;
+    let v23 = v20 + v22;
+    scratch[3] = v23;
+    let v38 = sin[1] * 0.5;
+    let v40 = v23 * v38;
+    let v24 = cos[1] * v19;
+    let v21 = sin[1] * v18;
+    let v25 = v24 - v21;
+    scratch[12] = v25;
+    let v39 = cos[1] * 0.5;
+    let v41 = v25 * v39;
+    let v42 = v40 + v41;
+    scratch[6] = v42;
+    let v27 = qdd[0] + qdd[1];
+    scratch[9] = v27;
+    let v44 = v27 * v39;
+    let v26 = qd[0] + qd[1];
+    let v29 = v26 * v26;
+    let v43 = v29 * v38;
+    let v45 = v44 - v43;
+    scratch[2] = v45;
+    let v46 = v25 + v45;
+    scratch[7] = v46;
+    let v47 = v27 * v38;
+    let v48 = v29 * v39;
+    let v49 = v47 + v48;
+    let v50 = v23 + v49;
+    let v51 = -v50;
+    scratch[8] = v51;
+    let v33 = v27 * 0.4;
+    scratch[0] = v33;
+    let v35 = v25 + v33;
+    scratch[1] = v35;
+    let v36 = 0.4 * v35;
+    scratch[14] = v36;
+    let v32 = v29 * 0.4;
+    let v34 = v23 - v32;
+    let v52 = v34 * v38;
+    let v53 = v35 * v39;
+    let v54 = v52 + v53;
+    let v55 = v36 + v54;
+    scratch[10] = v55;
 }
-///Part 2 of 2 of [`regressor`].
+///Part 2 of 2 of [`regressor_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
-fn regressor_part1(
+fn regressor_with_trig_part1(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
-    scratch: &mut [f64; 19],
+    scratch: &mut [f64; 16],
 ) {
-    let v102 = scratch[0] * scratch[1];
-    let v103 = scratch[2] * scratch[3];
-    let v104 = v102 + v103;
-    let v105 = scratch[4] + v104;
-    scratch[14] = v105;
-    let v83 = scratch[5] + scratch[2];
-    scratch[18] = v83;
-    let v106 = v83 + scratch[6];
-    scratch[15] = v106;
-    let v72 = -scratch[7];
-    scratch[17] = v72;
+    let v37 = scratch[0] + scratch[1];
+    scratch[15] = v37;
+    let v56 = v37 + scratch[2];
+    scratch[11] = v56;
+    let v30 = -scratch[3];
+    scratch[13] = v30;
 }
 /** The adaptation product `Y(q, q̇, q̈)ᵀ s` (O(n): `s` propagated outward like a
  joint velocity, no `Y` formed), written to every entry of `out`.
 
  Operation count: 18 adds, 32 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -310,141 +327,160 @@ pub fn regressor_transpose_times(
     s: &[f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let mut scratch = [0.0; 19];
-    regressor_transpose_times_part0(q, qd, qdd, s, &mut scratch);
-    regressor_transpose_times_part1(q, qd, qdd, s, &mut scratch);
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    regressor_transpose_times_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, s, out)
+}
+/** `regressor_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 18 adds, 32 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    s: &[f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let mut scratch = [0.0; 17];
+    regressor_transpose_times_with_trig_part0(sin, cos, q, qd, qdd, s, &mut scratch);
+    regressor_transpose_times_with_trig_part1(sin, cos, q, qd, qdd, s, &mut scratch);
     out[0] = 0.0;
-    out[1] = scratch[10];
-    out[2] = scratch[11];
+    out[1] = scratch[8];
+    out[2] = scratch[9];
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = scratch[12];
-    out[10] = scratch[13];
-    out[11] = scratch[14];
-    out[12] = scratch[15];
+    out[9] = scratch[10];
+    out[10] = scratch[11];
+    out[11] = scratch[12];
+    out[12] = scratch[13];
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = scratch[16];
-    out[20] = scratch[17];
-    out[21] = scratch[18];
-    out[22] = scratch[15];
+    out[19] = scratch[14];
+    out[20] = scratch[15];
+    out[21] = scratch[16];
+    out[22] = scratch[13];
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    out[29] = scratch[16];
+    out[29] = scratch[14];
 }
-///Part 1 of 2 of [`regressor_transpose_times`].
+///Part 1 of 2 of [`regressor_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
-fn regressor_transpose_times_part0(
+fn regressor_transpose_times_with_trig_part0(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     s: &[f64; DOF],
-    scratch: &mut [f64; 19],
+    scratch: &mut [f64; 17],
 ) {
-    let (v40, v41) = libm::sincos(q[0]);
-    let v45 = v41 * 9.81;
-    let v113 = v45 * s[0];
-    scratch[10] = v113;
-    let v44 = v40 * 9.81;
-    let v114 = v44 * s[0];
-    let v115 = -v114;
-    scratch[11] = v115;
-    let v116 = qdd[0] * s[0];
-    scratch[12] = v116;
-    let (v46, v47) = libm::sincos(q[1]);
-    let v50 = qd[0] * qd[0];
-    let v53 = 0.5 * v50;
-    let v56 = v44 - v53;
-    let v58 = v47 * v56;
-    let v55 = qdd[0] * 0.5;
-    let v57 = v45 + v55;
-    let v61 = v46 * v57;
-    let v62 = v58 + v61;
-    scratch[6] = v62;
-    let v109 = 0.5 * s[0];
-    let v110 = v46 * v109;
-    scratch[7] = v110;
-    let v117 = v62 * v110;
-    let v63 = v47 * v57;
-    let v59 = v46 * v56;
-    let v64 = v63 - v59;
-    scratch[4] = v64;
-    let v111 = v47 * v109;
-    scratch[8] = v111;
-    let v118 = v64 * v111;
-    let v119 = v117 + v118;
-    scratch[13] = v119;
-    let v112 = s[0] + s[1];
-    scratch[3] = v112;
-    let v120 = v64 * v112;
-    let v66 = qdd[0] + qdd[1];
-    scratch[2] = v66;
-    let v123 = v66 * v111;
-    let v65 = qd[0] + qd[1];
-    let v69 = v65 * v65;
-    scratch[5] = v69;
-    let v121 = v69 * v110;
-    let v124 = v123 - v121;
-    scratch[9] = v124;
-    let v125 = v120 + v124;
-    scratch[14] = v125;
-    let v126 = v62 * v112;
-    scratch[0] = v126;
-    let v128 = v66 * v110;
-    let v130 = v69 * v111;
-    let v132 = v128 + v130;
-    scratch[1] = v132;
+    let v11 = cos[0] * 9.81;
+    let v42 = v11 * s[0];
+    scratch[8] = v42;
+    let v10 = sin[0] * 9.81;
+    let v43 = v10 * s[0];
+    let v44 = -v43;
+    scratch[9] = v44;
+    let v45 = qdd[0] * s[0];
+    scratch[10] = v45;
+    let v15 = qd[0] * qd[0];
+    let v16 = 0.5 * v15;
+    let v18 = v10 - v16;
+    let v20 = cos[1] * v18;
+    let v17 = qdd[0] * 0.5;
+    let v19 = v11 + v17;
+    let v22 = sin[1] * v19;
+    let v23 = v20 + v22;
+    scratch[4] = v23;
+    let v38 = 0.5 * s[0];
+    let v39 = sin[1] * v38;
+    scratch[5] = v39;
+    let v46 = v23 * v39;
+    let v24 = cos[1] * v19;
+    let v21 = sin[1] * v18;
+    let v25 = v24 - v21;
+    scratch[0] = v25;
+    let v40 = cos[1] * v38;
+    scratch[6] = v40;
+    let v47 = v25 * v40;
+    let v48 = v46 + v47;
+    scratch[11] = v48;
+    let v41 = s[0] + s[1];
+    scratch[2] = v41;
+    let v49 = v25 * v41;
+    let v27 = qdd[0] + qdd[1];
+    let v51 = v27 * v40;
+    let v26 = qd[0] + qd[1];
+    let v28 = v26 * v26;
+    scratch[3] = v28;
+    let v50 = v28 * v39;
+    let v52 = v51 - v50;
+    scratch[7] = v52;
+    let v53 = v49 + v52;
+    scratch[12] = v53;
+    let v54 = v23 * v41;
+    let v55 = v27 * v39;
+    let v56 = v28 * v40;
+    let v57 = v55 + v56;
+    let v58 = v54 + v57;
+    let v59 = -v58;
+    scratch[13] = v59;
+    let v60 = v27 * v41;
+    scratch[14] = v60;
+    let v31 = v27 * 0.4;
+    scratch[1] = v31;
 }
-///Part 2 of 2 of [`regressor_transpose_times`].
+///Part 2 of 2 of [`regressor_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
-fn regressor_transpose_times_part1(
+fn regressor_transpose_times_with_trig_part1(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     s: &[f64; DOF],
-    scratch: &mut [f64; 19],
+    scratch: &mut [f64; 17],
 ) {
-    let v134 = scratch[0] + scratch[1];
-    let v135 = -v134;
-    scratch[15] = v135;
-    let v136 = scratch[2] * scratch[3];
-    scratch[16] = v136;
-    let v77 = scratch[2] * 0.4;
-    let v79 = scratch[4] + v77;
-    let v82 = 0.4 * v79;
-    let v137 = v82 * scratch[3];
-    let v75 = scratch[5] * 0.4;
-    let v78 = scratch[6] - v75;
-    let v138 = v78 * scratch[7];
-    let v139 = v79 * scratch[8];
-    let v140 = v138 + v139;
-    let v141 = v137 + v140;
-    scratch[17] = v141;
-    let v83 = v77 + v79;
-    let v142 = v83 * scratch[3];
-    let v143 = scratch[9] + v142;
-    scratch[18] = v143;
+    let v33 = scratch[0] + scratch[1];
+    let v34 = 0.4 * v33;
+    let v61 = v34 * scratch[2];
+    let v30 = scratch[3] * 0.4;
+    let v32 = scratch[4] - v30;
+    let v62 = v32 * scratch[5];
+    let v63 = v33 * scratch[6];
+    let v64 = v62 + v63;
+    let v65 = v61 + v64;
+    scratch[15] = v65;
+    let v35 = scratch[1] + v33;
+    let v66 = v35 * scratch[2];
+    let v67 = scratch[7] + v66;
+    scratch[16] = v67;
 }
 /** The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`
  with `Ḣ − 2C` skew-symmetric (Niemeyer–Slotine construction), as the original Slotine–Li law
  [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.
 
  Operation count: 18 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn slotine_li_regressor(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -452,12 +488,39 @@ pub fn slotine_li_regressor(
     qdd_ref: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
-    let mut scratch = [0.0; 19];
-    slotine_li_regressor_part0(q, qd, qd_ref, qdd_ref, &mut scratch);
-    slotine_li_regressor_part1(q, qd, qd_ref, qdd_ref, &mut scratch);
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    slotine_li_regressor_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        y,
+    )
+}
+/** `slotine_li_regressor` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 18 adds, 23 muls, 3 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn slotine_li_regressor_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    y: &mut [[f64; NUM_PARAMS]; DOF],
+) {
+    let mut scratch = [0.0; 17];
+    slotine_li_regressor_with_trig_part0(sin, cos, q, qd, qd_ref, qdd_ref, &mut scratch);
+    slotine_li_regressor_with_trig_part1(sin, cos, q, qd, qd_ref, qdd_ref, &mut scratch);
     y[0][0] = 0.0;
-    y[0][1] = scratch[8];
-    y[0][2] = scratch[9];
+    y[0][1] = scratch[6];
+    y[0][2] = scratch[7];
     y[0][3] = 0.0;
     y[0][4] = 0.0;
     y[0][5] = 0.0;
@@ -465,26 +528,26 @@ pub fn slotine_li_regressor(
     y[0][7] = 0.0;
     y[0][8] = 0.0;
     y[0][9] = qdd_ref[0];
-    y[0][10] = scratch[10];
-    y[0][11] = scratch[11];
-    y[0][12] = scratch[12];
+    y[0][10] = scratch[8];
+    y[0][11] = scratch[9];
+    y[0][12] = scratch[10];
     y[0][13] = 0.0;
     y[0][14] = 0.0;
     y[0][15] = 0.0;
     y[0][16] = 0.0;
     y[0][17] = 0.0;
     y[0][18] = 0.0;
-    y[0][19] = scratch[13];
-    y[0][20] = scratch[14];
-    y[0][21] = scratch[15];
-    y[0][22] = scratch[12];
+    y[0][19] = scratch[11];
+    y[0][20] = scratch[12];
+    y[0][21] = scratch[13];
+    y[0][22] = scratch[10];
     y[0][23] = 0.0;
     y[0][24] = 0.0;
     y[0][25] = 0.0;
     y[0][26] = 0.0;
     y[0][27] = 0.0;
     y[0][28] = 0.0;
-    y[0][29] = scratch[13];
+    y[0][29] = scratch[11];
     y[1][0] = 0.0;
     y[1][1] = 0.0;
     y[1][2] = 0.0;
@@ -496,119 +559,119 @@ pub fn slotine_li_regressor(
     y[1][8] = 0.0;
     y[1][9] = 0.0;
     y[1][10] = 0.0;
-    y[1][11] = scratch[16];
-    y[1][12] = scratch[17];
+    y[1][11] = scratch[14];
+    y[1][12] = scratch[15];
     y[1][13] = 0.0;
     y[1][14] = 0.0;
     y[1][15] = 0.0;
     y[1][16] = 0.0;
     y[1][17] = 0.0;
     y[1][18] = 0.0;
-    y[1][19] = scratch[13];
-    y[1][20] = scratch[5];
-    y[1][21] = scratch[18];
-    y[1][22] = scratch[17];
+    y[1][19] = scratch[11];
+    y[1][20] = scratch[0];
+    y[1][21] = scratch[16];
+    y[1][22] = scratch[15];
     y[1][23] = 0.0;
     y[1][24] = 0.0;
     y[1][25] = 0.0;
     y[1][26] = 0.0;
     y[1][27] = 0.0;
     y[1][28] = 0.0;
-    y[1][29] = scratch[13];
+    y[1][29] = scratch[11];
 }
-///Part 1 of 2 of [`slotine_li_regressor`].
+///Part 1 of 2 of [`slotine_li_regressor_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
-fn slotine_li_regressor_part0(
+fn slotine_li_regressor_with_trig_part0(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qd_ref: &[f64; DOF],
     qdd_ref: &[f64; DOF],
-    scratch: &mut [f64; 19],
+    scratch: &mut [f64; 17],
 ) {
-    let (v12, v13) = libm::sincos(q[0]);
-    let v17 = v13 * 9.81;
-    scratch[8] = v17;
-    let v16 = v12 * 9.81;
-    let v40 = -v16;
-    scratch[9] = v40;
-    let (v18, v19) = libm::sincos(q[1]);
-    let v22 = qd[0] * qd_ref[0];
-    let v25 = 0.5 * v22;
-    let v28 = v16 - v25;
-    let v30 = v19 * v28;
-    let v27 = qdd_ref[0] * 0.5;
-    let v29 = v17 + v27;
-    let v33 = v18 * v29;
-    let v34 = v30 + v33;
-    scratch[0] = v34;
-    let v57 = v18 * 0.5;
-    scratch[2] = v57;
-    let v59 = v34 * v57;
-    let v35 = v19 * v29;
-    let v31 = v18 * v28;
-    let v36 = v35 - v31;
-    scratch[16] = v36;
-    let v58 = v19 * 0.5;
-    scratch[4] = v58;
-    let v60 = v36 * v58;
-    let v61 = v59 + v60;
-    scratch[10] = v61;
-    let v39 = qdd_ref[0] + qdd_ref[1];
-    scratch[13] = v39;
-    let v64 = v39 * v58;
-    let v37 = qd[0] + qd[1];
-    let v38 = qd_ref[0] + qd_ref[1];
-    let v42 = v37 * v38;
-    let v62 = v42 * v57;
-    let v65 = v64 - v62;
-    scratch[7] = v65;
-    let v66 = v36 + v65;
-    scratch[11] = v66;
-    let v67 = v39 * v57;
-    let v69 = v42 * v58;
-    let v71 = v67 + v69;
-    let v73 = v34 + v71;
-    let v74 = -v73;
-    scratch[12] = v74;
-    let v50 = v39 * 0.4;
-    scratch[6] = v50;
-    let v52 = v36 + v50;
-    scratch[3] = v52;
-    let v55 = 0.4 * v52;
-    scratch[5] = v55;
-    let v48 = v42 * 0.4;
-    scratch[1] = v48;
+    let v13 = cos[0] * 9.81;
+    scratch[6] = v13;
+    let v12 = sin[0] * 9.81;
+    let v31 = -v12;
+    scratch[7] = v31;
+    let v17 = qd[0] * qd_ref[0];
+    let v18 = 0.5 * v17;
+    let v20 = v12 - v18;
+    let v22 = cos[1] * v20;
+    let v19 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v19;
+    let v24 = sin[1] * v21;
+    let v25 = v22 + v24;
+    scratch[5] = v25;
+    let v41 = sin[1] * 0.5;
+    let v43 = v25 * v41;
+    let v26 = cos[1] * v21;
+    let v23 = sin[1] * v20;
+    let v27 = v26 - v23;
+    scratch[14] = v27;
+    let v42 = cos[1] * 0.5;
+    let v44 = v27 * v42;
+    let v45 = v43 + v44;
+    scratch[8] = v45;
+    let v30 = qdd_ref[0] + qdd_ref[1];
+    scratch[11] = v30;
+    let v47 = v30 * v42;
+    let v28 = qd[0] + qd[1];
+    let v29 = qd_ref[0] + qd_ref[1];
+    let v32 = v28 * v29;
+    let v46 = v32 * v41;
+    let v48 = v47 - v46;
+    scratch[4] = v48;
+    let v49 = v27 + v48;
+    scratch[9] = v49;
+    let v50 = v30 * v41;
+    let v51 = v32 * v42;
+    let v52 = v50 + v51;
+    let v53 = v25 + v52;
+    let v54 = -v53;
+    scratch[10] = v54;
+    let v36 = v30 * 0.4;
+    scratch[2] = v36;
+    let v38 = v27 + v36;
+    scratch[3] = v38;
+    let v39 = 0.4 * v38;
+    scratch[0] = v39;
+    let v35 = v32 * 0.4;
+    let v37 = v25 - v35;
+    let v55 = v37 * v41;
+    let v56 = v38 * v42;
+    let v57 = v55 + v56;
+    scratch[1] = v57;
 }
-///Part 2 of 2 of [`slotine_li_regressor`].
+///Part 2 of 2 of [`slotine_li_regressor_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
-fn slotine_li_regressor_part1(
+fn slotine_li_regressor_with_trig_part1(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qd_ref: &[f64; DOF],
     qdd_ref: &[f64; DOF],
-    scratch: &mut [f64; 19],
+    scratch: &mut [f64; 17],
 ) {
-    let v51 = scratch[0] - scratch[1];
-    let v75 = v51 * scratch[2];
-    let v76 = scratch[3] * scratch[4];
-    let v77 = v75 + v76;
-    let v78 = scratch[5] + v77;
-    scratch[14] = v78;
-    let v56 = scratch[6] + scratch[3];
-    scratch[18] = v56;
-    let v79 = v56 + scratch[7];
-    scratch[15] = v79;
-    let v45 = -scratch[0];
-    scratch[17] = v45;
+    let v58 = scratch[0] + scratch[1];
+    scratch[12] = v58;
+    let v40 = scratch[2] + scratch[3];
+    scratch[16] = v40;
+    let v59 = v40 + scratch[4];
+    scratch[13] = v59;
+    let v33 = -scratch[5];
+    scratch[15] = v33;
 }
 /** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
  the Slotine–Li-type laws (Algorithm 3.2).
 
  Operation count: 40 adds, 57 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -619,8 +682,43 @@ pub fn slotine_li_torque_and_transpose_times(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let mut scratch = [0.0; 27];
-    slotine_li_torque_and_transpose_times_part0(
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    slotine_li_torque_and_transpose_times_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qd_ref,
+        qdd_ref,
+        theta,
+        s,
+        tau,
+        out,
+    )
+}
+/** `slotine_li_torque_and_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 40 adds, 57 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn slotine_li_torque_and_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qd_ref: &[f64; DOF],
+    qdd_ref: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let mut scratch = [0.0; 26];
+    slotine_li_torque_and_transpose_times_with_trig_part0(
+        sin,
+        cos,
         q,
         qd,
         qd_ref,
@@ -629,7 +727,9 @@ pub fn slotine_li_torque_and_transpose_times(
         s,
         &mut scratch,
     );
-    slotine_li_torque_and_transpose_times_part1(
+    slotine_li_torque_and_transpose_times_with_trig_part1(
+        sin,
+        cos,
         q,
         qd,
         qd_ref,
@@ -638,7 +738,9 @@ pub fn slotine_li_torque_and_transpose_times(
         s,
         &mut scratch,
     );
-    slotine_li_torque_and_transpose_times_part2(
+    slotine_li_torque_and_transpose_times_with_trig_part2(
+        sin,
+        cos,
         q,
         qd,
         qd_ref,
@@ -647,210 +749,213 @@ pub fn slotine_li_torque_and_transpose_times(
         s,
         &mut scratch,
     );
-    tau[0] = scratch[17];
+    tau[0] = scratch[16];
     tau[1] = scratch[6];
     out[0] = 0.0;
-    out[1] = scratch[18];
-    out[2] = scratch[19];
+    out[1] = scratch[17];
+    out[2] = scratch[18];
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = scratch[20];
-    out[10] = scratch[21];
-    out[11] = scratch[22];
-    out[12] = scratch[23];
+    out[9] = scratch[19];
+    out[10] = scratch[20];
+    out[11] = scratch[21];
+    out[12] = scratch[22];
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = scratch[24];
-    out[20] = scratch[25];
-    out[21] = scratch[26];
-    out[22] = scratch[23];
+    out[19] = scratch[23];
+    out[20] = scratch[24];
+    out[21] = scratch[25];
+    out[22] = scratch[22];
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    out[29] = scratch[24];
+    out[29] = scratch[23];
 }
-///Part 1 of 3 of [`slotine_li_torque_and_transpose_times`].
+///Part 1 of 3 of [`slotine_li_torque_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
-fn slotine_li_torque_and_transpose_times_part0(
+fn slotine_li_torque_and_transpose_times_with_trig_part0(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qd_ref: &[f64; DOF],
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 27],
+    scratch: &mut [f64; 26],
 ) {
-    let (v12, v13) = libm::sincos(q[0]);
-    let v17 = v13 * 9.81;
-    scratch[8] = v17;
-    let v114 = v17 * theta[1];
-    let v16 = v12 * 9.81;
-    scratch[9] = v16;
-    let v120 = v16 * theta[2];
-    let v126 = v114 - v120;
-    let v141 = qdd_ref[0] * theta[9];
-    let v142 = v126 + v141;
-    scratch[7] = v142;
-    let (v18, v19) = libm::sincos(q[1]);
-    scratch[5] = v19;
-    let v27 = qdd_ref[0] * 0.5;
-    let v29 = v17 + v27;
-    let v35 = v19 * v29;
-    scratch[2] = v18;
-    let v22 = qd[0] * qd_ref[0];
-    let v25 = 0.5 * v22;
-    let v28 = v16 - v25;
-    let v31 = v18 * v28;
-    let v36 = v35 - v31;
-    scratch[3] = v36;
-    let v145 = v36 * theta[11];
-    let v30 = v19 * v28;
-    let v33 = v18 * v29;
-    let v34 = v30 + v33;
-    scratch[0] = v34;
-    let v151 = v34 * theta[12];
-    let v157 = v145 - v151;
-    let v39 = qdd_ref[0] + qdd_ref[1];
-    scratch[1] = v39;
-    let v171 = v39 * theta[19];
-    let v172 = v157 + v171;
-    let v50 = v39 * 0.4;
-    let v52 = v36 + v50;
-    scratch[4] = v52;
-    let v55 = 0.4 * v52;
-    scratch[14] = v55;
-    let v173 = v55 * theta[20];
-    let v176 = v172 + v173;
-    let v56 = v50 + v52;
-    scratch[16] = v56;
-    let v179 = v56 * theta[21];
-    let v183 = v176 + v179;
-    let v186 = v34 * theta[22];
-    let v192 = v183 - v186;
-    let v209 = v39 * theta[29];
-    let v210 = v192 + v209;
-    scratch[6] = v210;
+    let v13 = cos[0] * 9.81;
+    scratch[8] = v13;
+    let v52 = v13 * theta[1];
+    let v12 = sin[0] * 9.81;
+    scratch[9] = v12;
+    let v53 = v12 * theta[2];
+    let v54 = v52 - v53;
+    let v55 = qdd_ref[0] * theta[9];
+    let v56 = v54 + v55;
+    scratch[7] = v56;
+    let v19 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v19;
+    let v26 = cos[1] * v21;
+    let v17 = qd[0] * qd_ref[0];
+    let v18 = 0.5 * v17;
+    let v20 = v12 - v18;
+    let v23 = sin[1] * v20;
+    let v27 = v26 - v23;
+    scratch[4] = v27;
+    let v59 = v27 * theta[11];
+    let v22 = cos[1] * v20;
+    let v24 = sin[1] * v21;
+    let v25 = v22 + v24;
+    scratch[3] = v25;
+    let v64 = v25 * theta[12];
+    let v67 = v59 - v64;
+    let v30 = qdd_ref[0] + qdd_ref[1];
+    scratch[2] = v30;
+    let v70 = v30 * theta[19];
+    let v71 = v67 + v70;
+    let v34 = v30 * 0.4;
+    let v36 = v27 + v34;
+    scratch[5] = v36;
+    let v37 = 0.4 * v36;
+    scratch[13] = v37;
+    let v72 = v37 * theta[20];
+    let v75 = v71 + v72;
+    let v38 = v34 + v36;
+    scratch[15] = v38;
+    let v78 = v38 * theta[21];
+    let v81 = v75 + v78;
+    let v84 = v25 * theta[22];
+    let v87 = v81 - v84;
+    let v90 = v30 * theta[29];
+    let v91 = v87 + v90;
+    scratch[6] = v91;
+    let v57 = v25 * theta[10];
+    scratch[1] = v57;
+    let v28 = qd[0] + qd[1];
+    let v29 = qd_ref[0] + qd_ref[1];
+    let v31 = v28 * v29;
+    scratch[0] = v31;
 }
-///Part 2 of 3 of [`slotine_li_torque_and_transpose_times`].
+///Part 2 of 3 of [`slotine_li_torque_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
-fn slotine_li_torque_and_transpose_times_part1(
+fn slotine_li_torque_and_transpose_times_with_trig_part1(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qd_ref: &[f64; DOF],
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 27],
+    scratch: &mut [f64; 26],
 ) {
-    let v143 = scratch[0] * theta[10];
-    let v37 = qd[0] + qd[1];
-    let v38 = qd_ref[0] + qd_ref[1];
-    let v42 = v37 * v38;
-    scratch[12] = v42;
-    let v146 = v42 * theta[11];
-    let v149 = v143 - v146;
-    let v153 = scratch[1] * theta[12];
-    let v158 = v149 - v153;
-    let v48 = v42 * 0.4;
-    let v51 = scratch[0] - v48;
-    scratch[15] = v51;
-    let v174 = v51 * theta[20];
-    let v177 = v158 + v174;
-    let v180 = v42 * theta[21];
-    let v184 = v177 - v180;
-    let v188 = scratch[1] * theta[22];
-    let v193 = v184 - v188;
-    let v212 = scratch[2] * v193;
-    let v144 = scratch[3] * theta[10];
-    let v148 = scratch[1] * theta[11];
-    let v150 = v144 + v148;
-    let v155 = v42 * theta[12];
-    let v159 = v150 - v155;
-    let v175 = scratch[4] * theta[20];
-    let v178 = v159 + v175;
-    let v182 = scratch[1] * theta[21];
-    let v185 = v178 + v182;
-    let v190 = v42 * theta[22];
-    let v194 = v185 - v190;
-    let v216 = scratch[5] * v194;
-    let v217 = v212 + v216;
-    let v225 = 0.5 * v217;
-    let v226 = scratch[6] + v225;
-    let v229 = scratch[7] + v226;
-    scratch[17] = v229;
-    let v236 = scratch[8] * s[0];
-    scratch[18] = v236;
-    let v237 = scratch[9] * s[0];
-    let v238 = -v237;
-    scratch[19] = v238;
-    let v239 = qdd_ref[0] * s[0];
-    scratch[20] = v239;
-    let v232 = 0.5 * s[0];
-    scratch[10] = v232;
-    let v233 = scratch[2] * v232;
-    scratch[13] = v233;
-    let v240 = scratch[0] * v233;
-    scratch[11] = v240;
+    let v60 = scratch[0] * theta[11];
+    let v62 = scratch[1] - v60;
+    let v65 = scratch[2] * theta[12];
+    let v68 = v62 - v65;
+    let v33 = scratch[0] * 0.4;
+    let v35 = scratch[3] - v33;
+    scratch[14] = v35;
+    let v73 = v35 * theta[20];
+    let v76 = v68 + v73;
+    let v79 = scratch[0] * theta[21];
+    let v82 = v76 - v79;
+    let v85 = scratch[2] * theta[22];
+    let v88 = v82 - v85;
+    let v92 = sin[1] * v88;
+    let v58 = scratch[4] * theta[10];
+    let v61 = scratch[2] * theta[11];
+    let v63 = v58 + v61;
+    let v66 = scratch[0] * theta[12];
+    let v69 = v63 - v66;
+    let v74 = scratch[5] * theta[20];
+    let v77 = v69 + v74;
+    let v80 = scratch[2] * theta[21];
+    let v83 = v77 + v80;
+    let v86 = scratch[0] * theta[22];
+    let v89 = v83 - v86;
+    let v93 = cos[1] * v89;
+    let v94 = v92 + v93;
+    let v95 = 0.5 * v94;
+    let v96 = scratch[6] + v95;
+    let v97 = scratch[7] + v96;
+    scratch[16] = v97;
+    let v102 = scratch[8] * s[0];
+    scratch[17] = v102;
+    let v103 = scratch[9] * s[0];
+    let v104 = -v103;
+    scratch[18] = v104;
+    let v105 = qdd_ref[0] * s[0];
+    scratch[19] = v105;
+    let v98 = 0.5 * s[0];
+    let v99 = sin[1] * v98;
+    scratch[12] = v99;
+    let v106 = scratch[3] * v99;
+    let v100 = cos[1] * v98;
+    scratch[11] = v100;
+    let v107 = scratch[4] * v100;
+    let v108 = v106 + v107;
+    scratch[20] = v108;
+    let v101 = s[0] + s[1];
+    scratch[10] = v101;
 }
-///Part 3 of 3 of [`slotine_li_torque_and_transpose_times`].
+///Part 3 of 3 of [`slotine_li_torque_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
-fn slotine_li_torque_and_transpose_times_part2(
+fn slotine_li_torque_and_transpose_times_with_trig_part2(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qd_ref: &[f64; DOF],
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 27],
+    scratch: &mut [f64; 26],
 ) {
-    let v234 = scratch[5] * scratch[10];
-    let v241 = scratch[3] * v234;
-    let v242 = scratch[11] + v241;
-    scratch[21] = v242;
-    let v235 = s[0] + s[1];
-    let v243 = scratch[3] * v235;
-    let v246 = scratch[1] * v234;
-    let v244 = scratch[12] * scratch[13];
-    let v247 = v246 - v244;
-    let v248 = v243 + v247;
-    scratch[22] = v248;
-    let v249 = scratch[0] * v235;
-    let v251 = scratch[1] * scratch[13];
-    let v253 = scratch[12] * v234;
-    let v255 = v251 + v253;
-    let v257 = v249 + v255;
-    let v258 = -v257;
-    scratch[23] = v258;
-    let v259 = scratch[1] * v235;
-    scratch[24] = v259;
-    let v260 = scratch[14] * v235;
-    let v261 = scratch[15] * scratch[13];
-    let v262 = scratch[4] * v234;
-    let v263 = v261 + v262;
-    let v264 = v260 + v263;
-    scratch[25] = v264;
-    let v265 = scratch[16] * v235;
-    let v266 = v247 + v265;
-    scratch[26] = v266;
+    let v109 = scratch[4] * scratch[10];
+    let v111 = scratch[2] * scratch[11];
+    let v110 = scratch[0] * scratch[12];
+    let v112 = v111 - v110;
+    let v113 = v109 + v112;
+    scratch[21] = v113;
+    let v114 = scratch[3] * scratch[10];
+    let v115 = scratch[2] * scratch[12];
+    let v116 = scratch[0] * scratch[11];
+    let v117 = v115 + v116;
+    let v118 = v114 + v117;
+    let v119 = -v118;
+    scratch[22] = v119;
+    let v120 = scratch[2] * scratch[10];
+    scratch[23] = v120;
+    let v121 = scratch[13] * scratch[10];
+    let v122 = scratch[14] * scratch[12];
+    let v123 = scratch[5] * scratch[11];
+    let v124 = v122 + v123;
+    let v125 = v121 + v124;
+    scratch[24] = v125;
+    let v126 = scratch[15] * scratch[10];
+    let v127 = v112 + v126;
+    scratch[25] = v127;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
  Operation count: 30 adds, 38 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -858,279 +963,333 @@ pub fn inverse_dynamics(
     theta: &[f64; NUM_PARAMS],
     tau: &mut [f64; DOF],
 ) {
-    let mut scratch = [0.0; 9];
-    inverse_dynamics_part0(q, qd, qdd, theta, &mut scratch);
-    inverse_dynamics_part1(q, qd, qdd, theta, &mut scratch);
-    tau[0] = scratch[8];
-    tau[1] = scratch[6];
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    inverse_dynamics_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, theta, tau)
 }
-///Part 1 of 2 of [`inverse_dynamics`].
+/** `inverse_dynamics` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 30 adds, 38 muls, 0 negs, 0 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
-#[inline(never)]
-fn inverse_dynamics_part0(
+pub fn inverse_dynamics_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
-    scratch: &mut [f64; 9],
+    tau: &mut [f64; DOF],
 ) {
-    let (v40, v41) = libm::sincos(q[0]);
-    let v45 = v41 * 9.81;
-    let v151 = theta[1] * v45;
-    let v44 = v40 * 9.81;
-    let v158 = theta[2] * v44;
-    let v160 = v151 - v158;
-    let v173 = qdd[0] * theta[9];
-    let v174 = v160 + v173;
-    scratch[7] = v174;
-    let (v46, v47) = libm::sincos(q[1]);
-    scratch[5] = v47;
-    let v55 = qdd[0] * 0.5;
-    let v57 = v45 + v55;
-    let v63 = v47 * v57;
-    scratch[2] = v46;
-    let v50 = qd[0] * qd[0];
-    let v53 = 0.5 * v50;
-    let v56 = v44 - v53;
-    let v59 = v46 * v56;
-    let v64 = v63 - v59;
-    scratch[3] = v64;
-    let v182 = theta[11] * v64;
-    let v58 = v47 * v56;
-    let v61 = v46 * v57;
-    let v62 = v58 + v61;
-    scratch[0] = v62;
-    let v189 = theta[12] * v62;
-    let v191 = v182 - v189;
-    let v66 = qdd[0] + qdd[1];
-    scratch[1] = v66;
-    let v203 = theta[19] * v66;
-    let v204 = v191 + v203;
-    let v77 = v66 * 0.4;
-    let v79 = v64 + v77;
-    scratch[4] = v79;
-    let v82 = 0.4 * v79;
-    let v209 = theta[20] * v82;
-    let v210 = v204 + v209;
-    let v83 = v77 + v79;
-    let v216 = theta[21] * v83;
-    let v217 = v210 + v216;
-    let v224 = theta[22] * v62;
-    let v226 = v217 - v224;
-    let v241 = theta[29] * v66;
-    let v242 = v226 + v241;
-    scratch[6] = v242;
+    let mut scratch = [0.0; 10];
+    inverse_dynamics_with_trig_part0(sin, cos, q, qd, qdd, theta, &mut scratch);
+    inverse_dynamics_with_trig_part1(sin, cos, q, qd, qdd, theta, &mut scratch);
+    tau[0] = scratch[9];
+    tau[1] = scratch[7];
 }
-///Part 2 of 2 of [`inverse_dynamics`].
+///Part 1 of 2 of [`inverse_dynamics_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
-fn inverse_dynamics_part1(
+fn inverse_dynamics_with_trig_part0(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
-    scratch: &mut [f64; 9],
+    scratch: &mut [f64; 10],
 ) {
-    let v175 = theta[10] * scratch[0];
-    let v65 = qd[0] + qd[1];
-    let v69 = v65 * v65;
-    let v177 = theta[11] * v69;
-    let v180 = v175 - v177;
-    let v183 = theta[12] * scratch[1];
-    let v187 = v180 - v183;
-    let v75 = v69 * 0.4;
-    let v78 = scratch[0] - v75;
-    let v205 = theta[20] * v78;
-    let v207 = v187 + v205;
-    let v211 = theta[21] * v69;
-    let v214 = v207 - v211;
-    let v218 = theta[22] * scratch[1];
-    let v222 = v214 - v218;
-    let v244 = scratch[2] * v222;
-    let v176 = theta[10] * scratch[3];
-    let v179 = theta[11] * scratch[1];
-    let v181 = v176 + v179;
-    let v185 = theta[12] * v69;
-    let v188 = v181 - v185;
-    let v206 = theta[20] * scratch[4];
-    let v208 = v188 + v206;
-    let v213 = theta[21] * scratch[1];
-    let v215 = v208 + v213;
-    let v220 = theta[22] * v69;
-    let v223 = v215 - v220;
-    let v248 = scratch[5] * v223;
-    let v249 = v244 + v248;
-    let v257 = 0.5 * v249;
-    let v258 = scratch[6] + v257;
-    let v263 = scratch[7] + v258;
-    scratch[8] = v263;
+    let v21 = cos[0] * 9.81;
+    let v46 = theta[1] * v21;
+    let v20 = sin[0] * 9.81;
+    let v47 = theta[2] * v20;
+    let v48 = v46 - v47;
+    let v49 = qdd[0] * theta[9];
+    let v50 = v48 + v49;
+    scratch[8] = v50;
+    let v27 = qdd[0] * 0.5;
+    let v29 = v21 + v27;
+    let v34 = cos[1] * v29;
+    let v25 = qd[0] * qd[0];
+    let v26 = 0.5 * v25;
+    let v28 = v20 - v26;
+    let v31 = sin[1] * v28;
+    let v35 = v34 - v31;
+    scratch[5] = v35;
+    let v57 = theta[11] * v35;
+    let v30 = cos[1] * v28;
+    let v32 = sin[1] * v29;
+    let v33 = v30 + v32;
+    scratch[4] = v33;
+    let v62 = theta[12] * v33;
+    let v63 = v57 - v62;
+    let v37 = qdd[0] + qdd[1];
+    scratch[2] = v37;
+    let v64 = theta[19] * v37;
+    let v65 = v63 + v64;
+    let v41 = v37 * 0.4;
+    let v43 = v35 + v41;
+    scratch[6] = v43;
+    let v44 = 0.4 * v43;
+    let v70 = theta[20] * v44;
+    let v71 = v65 + v70;
+    let v45 = v41 + v43;
+    let v76 = theta[21] * v45;
+    let v77 = v71 + v76;
+    let v82 = theta[22] * v33;
+    let v83 = v77 - v82;
+    let v84 = theta[29] * v37;
+    let v85 = v83 + v84;
+    scratch[7] = v85;
+    let v51 = theta[10] * v33;
+    scratch[0] = v51;
+    let v36 = qd[0] + qd[1];
+    let v38 = v36 * v36;
+    scratch[3] = v38;
+    let v53 = theta[11] * v38;
+    scratch[1] = v53;
+}
+///Part 2 of 2 of [`inverse_dynamics_with_trig`].
+#[allow(unused_variables, unused_parens, clippy::all)]
+#[inline(never)]
+fn inverse_dynamics_with_trig_part1(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    scratch: &mut [f64; 10],
+) {
+    let v55 = scratch[0] - scratch[1];
+    let v58 = theta[12] * scratch[2];
+    let v60 = v55 - v58;
+    let v40 = scratch[3] * 0.4;
+    let v42 = scratch[4] - v40;
+    let v66 = theta[20] * v42;
+    let v68 = v60 + v66;
+    let v72 = theta[21] * scratch[3];
+    let v74 = v68 - v72;
+    let v78 = theta[22] * scratch[2];
+    let v80 = v74 - v78;
+    let v86 = sin[1] * v80;
+    let v52 = theta[10] * scratch[5];
+    let v54 = theta[11] * scratch[2];
+    let v56 = v52 + v54;
+    let v59 = theta[12] * scratch[3];
+    let v61 = v56 - v59;
+    let v67 = theta[20] * scratch[6];
+    let v69 = v61 + v67;
+    let v73 = theta[21] * scratch[2];
+    let v75 = v69 + v73;
+    let v79 = theta[22] * scratch[3];
+    let v81 = v75 - v79;
+    let v87 = cos[1] * v81;
+    let v88 = v86 + v87;
+    let v89 = 0.5 * v88;
+    let v90 = scratch[7] + v89;
+    let v91 = scratch[8] + v90;
+    scratch[9] = v91;
 }
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
  Operation count: 12 adds, 21 muls, 0 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
-    let (v40, v41) = libm::sincos(q[0]);
-    let v45 = v41 * 9.81;
-    let v151 = theta[1] * v45;
-    let v44 = v40 * 9.81;
-    let v158 = theta[2] * v44;
-    let v160 = v151 - v158;
-    let (v46, v47) = libm::sincos(q[1]);
-    let v269 = v45 * v47;
-    let v265 = v44 * v46;
-    let v270 = v269 - v265;
-    let v276 = theta[11] * v270;
-    let v264 = v44 * v47;
-    let v267 = v45 * v46;
-    let v268 = v264 + v267;
-    let v277 = theta[12] * v268;
-    let v279 = v276 - v277;
-    let v273 = 0.4 * v270;
-    let v286 = theta[20] * v273;
-    let v287 = v279 + v286;
-    let v288 = theta[21] * v270;
-    let v289 = v287 + v288;
-    let v290 = theta[22] * v268;
-    let v292 = v289 - v290;
-    let v274 = theta[10] * v268;
-    let v282 = theta[20] * v268;
-    let v284 = v274 + v282;
-    let v298 = v46 * v284;
-    let v275 = theta[10] * v270;
-    let v283 = theta[20] * v270;
-    let v285 = v275 + v283;
-    let v302 = v47 * v285;
-    let v303 = v298 + v302;
-    let v311 = 0.5 * v303;
-    let v312 = v292 + v311;
-    let v317 = v160 + v312;
-    g[0] = v317;
-    g[1] = v292;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    gravity_with_trig(&[sin0, sin1], &[cos0, cos1], q, theta, g)
+}
+/** `gravity` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 12 adds, 21 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn gravity_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    g: &mut [f64; DOF],
+) {
+    let v14 = cos[0] * 9.81;
+    let v19 = theta[1] * v14;
+    let v13 = sin[0] * 9.81;
+    let v20 = theta[2] * v13;
+    let v21 = v19 - v20;
+    let v26 = v14 * cos[1];
+    let v23 = v13 * sin[1];
+    let v27 = v26 - v23;
+    let v31 = theta[11] * v27;
+    let v22 = v13 * cos[1];
+    let v24 = v14 * sin[1];
+    let v25 = v22 + v24;
+    let v32 = theta[12] * v25;
+    let v33 = v31 - v32;
+    let v28 = 0.4 * v27;
+    let v38 = theta[20] * v28;
+    let v39 = v33 + v38;
+    let v40 = theta[21] * v27;
+    let v41 = v39 + v40;
+    let v42 = theta[22] * v25;
+    let v43 = v41 - v42;
+    let v29 = theta[10] * v25;
+    let v34 = theta[20] * v25;
+    let v36 = v29 + v34;
+    let v44 = sin[1] * v36;
+    let v30 = theta[10] * v27;
+    let v35 = theta[20] * v27;
+    let v37 = v30 + v35;
+    let v45 = cos[1] * v37;
+    let v46 = v44 + v45;
+    let v47 = 0.5 * v46;
+    let v48 = v43 + v47;
+    let v49 = v21 + v48;
+    g[0] = v49;
+    g[1] = v43;
 }
 /** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
  [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
  entries of `Y` are zero at every state.
 
  Operation count: 17 adds, 23 muls, 3 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn regressor_nonzero(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     y: &mut [f64; NNZ],
 ) {
-    let mut scratch = [0.0; 19];
-    regressor_nonzero_part0(q, qd, qdd, &mut scratch);
-    regressor_nonzero_part1(q, qd, qdd, &mut scratch);
-    y[0] = scratch[8];
-    y[1] = scratch[9];
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    regressor_nonzero_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, qdd, y)
+}
+/** `regressor_nonzero` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 17 adds, 23 muls, 3 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn regressor_nonzero_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    y: &mut [f64; NNZ],
+) {
+    let mut scratch = [0.0; 16];
+    regressor_nonzero_with_trig_part0(sin, cos, q, qd, qdd, &mut scratch);
+    regressor_nonzero_with_trig_part1(sin, cos, q, qd, qdd, &mut scratch);
+    y[0] = scratch[4];
+    y[1] = scratch[5];
     y[2] = qdd[0];
-    y[3] = scratch[10];
-    y[4] = scratch[11];
-    y[5] = scratch[12];
-    y[6] = scratch[13];
-    y[7] = scratch[14];
-    y[8] = scratch[15];
-    y[9] = scratch[12];
-    y[10] = scratch[13];
-    y[11] = scratch[16];
-    y[12] = scratch[17];
-    y[13] = scratch[13];
-    y[14] = scratch[4];
-    y[15] = scratch[18];
-    y[16] = scratch[17];
-    y[17] = scratch[13];
+    y[3] = scratch[6];
+    y[4] = scratch[7];
+    y[5] = scratch[8];
+    y[6] = scratch[9];
+    y[7] = scratch[10];
+    y[8] = scratch[11];
+    y[9] = scratch[8];
+    y[10] = scratch[9];
+    y[11] = scratch[12];
+    y[12] = scratch[13];
+    y[13] = scratch[9];
+    y[14] = scratch[14];
+    y[15] = scratch[15];
+    y[16] = scratch[13];
+    y[17] = scratch[9];
 }
-///Part 1 of 2 of [`regressor_nonzero`].
+///Part 1 of 2 of [`regressor_nonzero_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
-fn regressor_nonzero_part0(
+fn regressor_nonzero_with_trig_part0(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
-    scratch: &mut [f64; 19],
+    scratch: &mut [f64; 16],
 ) {
-    let (v40, v41) = libm::sincos(q[0]);
-    let v45 = v41 * 9.81;
-    scratch[8] = v45;
-    let v44 = v40 * 9.81;
-    let v67 = -v44;
-    scratch[9] = v67;
-    let (v46, v47) = libm::sincos(q[1]);
-    let v50 = qd[0] * qd[0];
-    let v53 = 0.5 * v50;
-    let v56 = v44 - v53;
-    let v58 = v47 * v56;
-    let v55 = qdd[0] * 0.5;
-    let v57 = v45 + v55;
-    let v61 = v46 * v57;
-    let v62 = v58 + v61;
-    scratch[7] = v62;
-    let v84 = v46 * 0.5;
-    scratch[1] = v84;
-    let v86 = v62 * v84;
-    let v63 = v47 * v57;
-    let v59 = v46 * v56;
-    let v64 = v63 - v59;
-    scratch[16] = v64;
-    let v85 = v47 * 0.5;
-    scratch[3] = v85;
-    let v87 = v64 * v85;
-    let v88 = v86 + v87;
-    scratch[10] = v88;
-    let v66 = qdd[0] + qdd[1];
-    scratch[13] = v66;
-    let v91 = v66 * v85;
-    let v65 = qd[0] + qd[1];
-    let v69 = v65 * v65;
-    let v89 = v69 * v84;
-    let v92 = v91 - v89;
-    scratch[6] = v92;
-    let v93 = v64 + v92;
-    scratch[11] = v93;
-    let v94 = v66 * v84;
-    let v96 = v69 * v85;
-    let v98 = v94 + v96;
-    let v100 = v62 + v98;
-    let v101 = -v100;
-    scratch[12] = v101;
-    let v77 = v66 * 0.4;
-    scratch[5] = v77;
-    let v79 = v64 + v77;
-    scratch[2] = v79;
-    let v82 = 0.4 * v79;
-    scratch[4] = v82;
-    let v75 = v69 * 0.4;
-    let v78 = v62 - v75;
-    scratch[0] = v78;
+    let v10 = cos[0] * 9.81;
+    scratch[4] = v10;
+    let v9 = sin[0] * 9.81;
+    let v27 = -v9;
+    scratch[5] = v27;
+    let v14 = qd[0] * qd[0];
+    let v15 = 0.5 * v14;
+    let v17 = v9 - v15;
+    let v19 = cos[1] * v17;
+    let v16 = qdd[0] * 0.5;
+    let v18 = v10 + v16;
+    let v21 = sin[1] * v18;
+    let v22 = v19 + v21;
+    scratch[3] = v22;
+    let v37 = sin[1] * 0.5;
+    let v39 = v22 * v37;
+    let v23 = cos[1] * v18;
+    let v20 = sin[1] * v17;
+    let v24 = v23 - v20;
+    scratch[12] = v24;
+    let v38 = cos[1] * 0.5;
+    let v40 = v24 * v38;
+    let v41 = v39 + v40;
+    scratch[6] = v41;
+    let v26 = qdd[0] + qdd[1];
+    scratch[9] = v26;
+    let v43 = v26 * v38;
+    let v25 = qd[0] + qd[1];
+    let v28 = v25 * v25;
+    let v42 = v28 * v37;
+    let v44 = v43 - v42;
+    scratch[2] = v44;
+    let v45 = v24 + v44;
+    scratch[7] = v45;
+    let v46 = v26 * v37;
+    let v47 = v28 * v38;
+    let v48 = v46 + v47;
+    let v49 = v22 + v48;
+    let v50 = -v49;
+    scratch[8] = v50;
+    let v32 = v26 * 0.4;
+    scratch[0] = v32;
+    let v34 = v24 + v32;
+    scratch[1] = v34;
+    let v35 = 0.4 * v34;
+    scratch[14] = v35;
+    let v31 = v28 * 0.4;
+    let v33 = v22 - v31;
+    let v51 = v33 * v37;
+    let v52 = v34 * v38;
+    let v53 = v51 + v52;
+    let v54 = v35 + v53;
+    scratch[10] = v54;
 }
-///Part 2 of 2 of [`regressor_nonzero`].
+///Part 2 of 2 of [`regressor_nonzero_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
-fn regressor_nonzero_part1(
+fn regressor_nonzero_with_trig_part1(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
-    scratch: &mut [f64; 19],
+    scratch: &mut [f64; 16],
 ) {
-    let v102 = scratch[0] * scratch[1];
-    let v103 = scratch[2] * scratch[3];
-    let v104 = v102 + v103;
-    let v105 = scratch[4] + v104;
-    scratch[14] = v105;
-    let v83 = scratch[5] + scratch[2];
-    scratch[18] = v83;
-    let v106 = v83 + scratch[6];
-    scratch[15] = v106;
-    let v72 = -scratch[7];
-    scratch[17] = v72;
+    let v36 = scratch[0] + scratch[1];
+    scratch[15] = v36;
+    let v55 = v36 + scratch[2];
+    scratch[11] = v55;
+    let v29 = -scratch[3];
+    scratch[13] = v29;
 }
 /** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
  control step needs (torque and adaptation product) at the cost of about one.
 
  Operation count: 39 adds, 57 muls, 2 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1140,230 +1299,308 @@ pub fn inverse_dynamics_and_transpose_times(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let mut scratch = [0.0; 27];
-    inverse_dynamics_and_transpose_times_part0(q, qd, qdd, theta, s, &mut scratch);
-    inverse_dynamics_and_transpose_times_part1(q, qd, qdd, theta, s, &mut scratch);
-    inverse_dynamics_and_transpose_times_part2(q, qd, qdd, theta, s, &mut scratch);
-    tau[0] = scratch[17];
-    tau[1] = scratch[6];
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    inverse_dynamics_and_transpose_times_with_trig(
+        &[sin0, sin1],
+        &[cos0, cos1],
+        q,
+        qd,
+        qdd,
+        theta,
+        s,
+        tau,
+        out,
+    )
+}
+/** `inverse_dynamics_and_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 39 adds, 57 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn inverse_dynamics_and_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    s: &[f64; DOF],
+    tau: &mut [f64; DOF],
+    out: &mut [f64; NUM_PARAMS],
+) {
+    let mut scratch = [0.0; 28];
+    inverse_dynamics_and_transpose_times_with_trig_part0(
+        sin,
+        cos,
+        q,
+        qd,
+        qdd,
+        theta,
+        s,
+        &mut scratch,
+    );
+    inverse_dynamics_and_transpose_times_with_trig_part1(
+        sin,
+        cos,
+        q,
+        qd,
+        qdd,
+        theta,
+        s,
+        &mut scratch,
+    );
+    inverse_dynamics_and_transpose_times_with_trig_part2(
+        sin,
+        cos,
+        q,
+        qd,
+        qdd,
+        theta,
+        s,
+        &mut scratch,
+    );
+    tau[0] = scratch[18];
+    tau[1] = scratch[7];
     out[0] = 0.0;
-    out[1] = scratch[18];
-    out[2] = scratch[19];
+    out[1] = scratch[19];
+    out[2] = scratch[20];
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = scratch[20];
-    out[10] = scratch[21];
-    out[11] = scratch[22];
-    out[12] = scratch[23];
+    out[9] = scratch[21];
+    out[10] = scratch[22];
+    out[11] = scratch[23];
+    out[12] = scratch[24];
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = scratch[24];
-    out[20] = scratch[25];
-    out[21] = scratch[26];
-    out[22] = scratch[23];
+    out[19] = scratch[25];
+    out[20] = scratch[26];
+    out[21] = scratch[27];
+    out[22] = scratch[24];
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    out[29] = scratch[24];
+    out[29] = scratch[25];
 }
-///Part 1 of 3 of [`inverse_dynamics_and_transpose_times`].
+///Part 1 of 3 of [`inverse_dynamics_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
-fn inverse_dynamics_and_transpose_times_part0(
+fn inverse_dynamics_and_transpose_times_with_trig_part0(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 27],
+    scratch: &mut [f64; 28],
 ) {
-    let (v40, v41) = libm::sincos(q[0]);
-    let v45 = v41 * 9.81;
-    scratch[8] = v45;
-    let v151 = theta[1] * v45;
-    let v44 = v40 * 9.81;
-    scratch[9] = v44;
-    let v158 = theta[2] * v44;
-    let v160 = v151 - v158;
-    let v173 = qdd[0] * theta[9];
-    let v174 = v160 + v173;
-    scratch[7] = v174;
-    let (v46, v47) = libm::sincos(q[1]);
-    scratch[5] = v47;
-    let v55 = qdd[0] * 0.5;
-    let v57 = v45 + v55;
-    let v63 = v47 * v57;
-    scratch[2] = v46;
-    let v50 = qd[0] * qd[0];
-    let v53 = 0.5 * v50;
-    let v56 = v44 - v53;
-    let v59 = v46 * v56;
-    let v64 = v63 - v59;
-    scratch[3] = v64;
-    let v182 = theta[11] * v64;
-    let v58 = v47 * v56;
-    let v61 = v46 * v57;
-    let v62 = v58 + v61;
-    scratch[0] = v62;
-    let v189 = theta[12] * v62;
-    let v191 = v182 - v189;
-    let v66 = qdd[0] + qdd[1];
-    scratch[1] = v66;
-    let v203 = theta[19] * v66;
-    let v204 = v191 + v203;
-    let v77 = v66 * 0.4;
-    let v79 = v64 + v77;
-    scratch[4] = v79;
-    let v82 = 0.4 * v79;
-    scratch[14] = v82;
-    let v209 = theta[20] * v82;
-    let v210 = v204 + v209;
-    let v83 = v77 + v79;
-    scratch[16] = v83;
-    let v216 = theta[21] * v83;
-    let v217 = v210 + v216;
-    let v224 = theta[22] * v62;
-    let v226 = v217 - v224;
-    let v241 = theta[29] * v66;
-    let v242 = v226 + v241;
-    scratch[6] = v242;
+    let v22 = cos[0] * 9.81;
+    scratch[9] = v22;
+    let v79 = theta[1] * v22;
+    let v21 = sin[0] * 9.81;
+    scratch[10] = v21;
+    let v80 = theta[2] * v21;
+    let v81 = v79 - v80;
+    let v82 = qdd[0] * theta[9];
+    let v83 = v81 + v82;
+    scratch[8] = v83;
+    let v28 = qdd[0] * 0.5;
+    let v30 = v22 + v28;
+    let v35 = cos[1] * v30;
+    let v26 = qd[0] * qd[0];
+    let v27 = 0.5 * v26;
+    let v29 = v21 - v27;
+    let v32 = sin[1] * v29;
+    let v36 = v35 - v32;
+    scratch[5] = v36;
+    let v90 = theta[11] * v36;
+    let v31 = cos[1] * v29;
+    let v33 = sin[1] * v30;
+    let v34 = v31 + v33;
+    scratch[4] = v34;
+    let v95 = theta[12] * v34;
+    let v96 = v90 - v95;
+    let v38 = qdd[0] + qdd[1];
+    scratch[2] = v38;
+    let v97 = theta[19] * v38;
+    let v98 = v96 + v97;
+    let v42 = v38 * 0.4;
+    let v44 = v36 + v42;
+    scratch[6] = v44;
+    let v45 = 0.4 * v44;
+    scratch[15] = v45;
+    let v103 = theta[20] * v45;
+    let v104 = v98 + v103;
+    let v46 = v42 + v44;
+    scratch[17] = v46;
+    let v109 = theta[21] * v46;
+    let v110 = v104 + v109;
+    let v115 = theta[22] * v34;
+    let v116 = v110 - v115;
+    let v117 = theta[29] * v38;
+    let v118 = v116 + v117;
+    scratch[7] = v118;
+    let v84 = theta[10] * v34;
+    scratch[0] = v84;
+    let v37 = qd[0] + qd[1];
+    let v39 = v37 * v37;
+    scratch[3] = v39;
+    let v86 = theta[11] * v39;
+    scratch[1] = v86;
 }
-///Part 2 of 3 of [`inverse_dynamics_and_transpose_times`].
+///Part 2 of 3 of [`inverse_dynamics_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
-fn inverse_dynamics_and_transpose_times_part1(
+fn inverse_dynamics_and_transpose_times_with_trig_part1(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 27],
+    scratch: &mut [f64; 28],
 ) {
-    let v175 = theta[10] * scratch[0];
-    let v65 = qd[0] + qd[1];
-    let v69 = v65 * v65;
-    scratch[12] = v69;
-    let v177 = theta[11] * v69;
-    let v180 = v175 - v177;
-    let v183 = theta[12] * scratch[1];
-    let v187 = v180 - v183;
-    let v75 = v69 * 0.4;
-    let v78 = scratch[0] - v75;
-    scratch[15] = v78;
-    let v205 = theta[20] * v78;
-    let v207 = v187 + v205;
-    let v211 = theta[21] * v69;
-    let v214 = v207 - v211;
-    let v218 = theta[22] * scratch[1];
-    let v222 = v214 - v218;
-    let v244 = scratch[2] * v222;
-    let v176 = theta[10] * scratch[3];
-    let v179 = theta[11] * scratch[1];
-    let v181 = v176 + v179;
-    let v185 = theta[12] * v69;
-    let v188 = v181 - v185;
-    let v206 = theta[20] * scratch[4];
-    let v208 = v188 + v206;
-    let v213 = theta[21] * scratch[1];
-    let v215 = v208 + v213;
-    let v220 = theta[22] * v69;
-    let v223 = v215 - v220;
-    let v248 = scratch[5] * v223;
-    let v249 = v244 + v248;
-    let v257 = 0.5 * v249;
-    let v258 = scratch[6] + v257;
-    let v263 = scratch[7] + v258;
-    scratch[17] = v263;
-    let v113 = scratch[8] * s[0];
-    scratch[18] = v113;
-    let v114 = scratch[9] * s[0];
-    let v115 = -v114;
-    scratch[19] = v115;
-    let v116 = qdd[0] * s[0];
-    scratch[20] = v116;
-    let v109 = 0.5 * s[0];
-    let v110 = scratch[2] * v109;
-    scratch[13] = v110;
-    let v117 = scratch[0] * v110;
-    scratch[11] = v117;
-    let v111 = scratch[5] * v109;
-    scratch[10] = v111;
+    let v88 = scratch[0] - scratch[1];
+    let v91 = theta[12] * scratch[2];
+    let v93 = v88 - v91;
+    let v41 = scratch[3] * 0.4;
+    let v43 = scratch[4] - v41;
+    scratch[16] = v43;
+    let v99 = theta[20] * v43;
+    let v101 = v93 + v99;
+    let v105 = theta[21] * scratch[3];
+    let v107 = v101 - v105;
+    let v111 = theta[22] * scratch[2];
+    let v113 = v107 - v111;
+    let v119 = sin[1] * v113;
+    let v85 = theta[10] * scratch[5];
+    let v87 = theta[11] * scratch[2];
+    let v89 = v85 + v87;
+    let v92 = theta[12] * scratch[3];
+    let v94 = v89 - v92;
+    let v100 = theta[20] * scratch[6];
+    let v102 = v94 + v100;
+    let v106 = theta[21] * scratch[2];
+    let v108 = v102 + v106;
+    let v112 = theta[22] * scratch[3];
+    let v114 = v108 - v112;
+    let v120 = cos[1] * v114;
+    let v121 = v119 + v120;
+    let v122 = 0.5 * v121;
+    let v123 = scratch[7] + v122;
+    let v124 = scratch[8] + v123;
+    scratch[18] = v124;
+    let v53 = scratch[9] * s[0];
+    scratch[19] = v53;
+    let v54 = scratch[10] * s[0];
+    let v55 = -v54;
+    scratch[20] = v55;
+    let v56 = qdd[0] * s[0];
+    scratch[21] = v56;
+    let v49 = 0.5 * s[0];
+    let v50 = sin[1] * v49;
+    scratch[12] = v50;
+    let v57 = scratch[4] * v50;
+    let v51 = cos[1] * v49;
+    scratch[11] = v51;
+    let v58 = scratch[5] * v51;
+    let v59 = v57 + v58;
+    scratch[22] = v59;
+    let v52 = s[0] + s[1];
+    scratch[14] = v52;
+    let v60 = scratch[5] * v52;
+    scratch[13] = v60;
 }
-///Part 3 of 3 of [`inverse_dynamics_and_transpose_times`].
+///Part 3 of 3 of [`inverse_dynamics_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
 #[inline(never)]
-fn inverse_dynamics_and_transpose_times_part2(
+fn inverse_dynamics_and_transpose_times_with_trig_part2(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
     q: &[f64; DOF],
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 27],
+    scratch: &mut [f64; 28],
 ) {
-    let v118 = scratch[3] * scratch[10];
-    let v119 = scratch[11] + v118;
-    scratch[21] = v119;
-    let v112 = s[0] + s[1];
-    let v120 = scratch[3] * v112;
-    let v123 = scratch[1] * scratch[10];
-    let v121 = scratch[12] * scratch[13];
-    let v124 = v123 - v121;
-    let v125 = v120 + v124;
-    scratch[22] = v125;
-    let v126 = scratch[0] * v112;
-    let v128 = scratch[1] * scratch[13];
-    let v130 = scratch[12] * scratch[10];
-    let v132 = v128 + v130;
-    let v134 = v126 + v132;
-    let v135 = -v134;
-    scratch[23] = v135;
-    let v136 = scratch[1] * v112;
-    scratch[24] = v136;
-    let v137 = scratch[14] * v112;
-    let v138 = scratch[15] * scratch[13];
-    let v139 = scratch[4] * scratch[10];
-    let v140 = v138 + v139;
-    let v141 = v137 + v140;
-    scratch[25] = v141;
-    let v142 = scratch[16] * v112;
-    let v143 = v124 + v142;
-    scratch[26] = v143;
+    let v62 = scratch[2] * scratch[11];
+    let v61 = scratch[3] * scratch[12];
+    let v63 = v62 - v61;
+    let v64 = scratch[13] + v63;
+    scratch[23] = v64;
+    let v65 = scratch[4] * scratch[14];
+    let v66 = scratch[2] * scratch[12];
+    let v67 = scratch[3] * scratch[11];
+    let v68 = v66 + v67;
+    let v69 = v65 + v68;
+    let v70 = -v69;
+    scratch[24] = v70;
+    let v71 = scratch[2] * scratch[14];
+    scratch[25] = v71;
+    let v72 = scratch[15] * scratch[14];
+    let v73 = scratch[16] * scratch[12];
+    let v74 = scratch[6] * scratch[11];
+    let v75 = v73 + v74;
+    let v76 = v72 + v75;
+    scratch[26] = v76;
+    let v77 = scratch[17] * scratch[14];
+    let v78 = v63 + v77;
+    scratch[27] = v78;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
  Operation count: 2 adds, 6 muls, 1 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v25 = v7 * 0.5;
-    let (v10, v11) = libm::sincos(q[1]);
-    let v14 = v8 * v11;
-    let v16 = v7 * v10;
-    let v18 = v14 - v16;
-    let v15 = v7 * v11;
-    let v19 = v8 * v10;
-    let v20 = v15 + v19;
-    let v23 = -v20;
-    p[0] = v24;
-    p[1] = v25;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    tool_pose_with_trig(&[sin0, sin1], &[cos0, cos1], q, p, r)
+}
+/** `tool_pose` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 6 muls, 1 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_pose_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    p: &mut [f64; 3],
+    r: &mut [[f64; 3]; 3],
+) {
+    let v16 = cos[0] * 0.5;
+    let v17 = sin[0] * 0.5;
+    let v9 = cos[0] * cos[1];
+    let v11 = sin[0] * sin[1];
+    let v12 = v9 - v11;
+    let v10 = sin[0] * cos[1];
+    let v13 = cos[0] * sin[1];
+    let v14 = v10 + v13;
+    let v15 = -v14;
+    p[0] = v16;
+    p[1] = v17;
     p[2] = 0.0;
-    r[0][0] = v18;
-    r[0][1] = v23;
+    r[0][0] = v12;
+    r[0][1] = v15;
     r[0][2] = 0.0;
-    r[1][0] = v20;
-    r[1][1] = v18;
+    r[1][0] = v14;
+    r[1][1] = v12;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
@@ -1373,15 +1610,29 @@ pub fn tool_pose(q: &[f64; DOF], p: &mut [f64; 3], r: &mut [[f64; 3]; 3]) {
  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
 
  Operation count: 0 adds, 2 muls, 1 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v25 = v7 * 0.5;
-    let v30 = -v25;
-    let v24 = v8 * 0.5;
-    j[0][0] = v30;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_jacobian_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, j)
+}
+/** `tool_jacobian` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 2 muls, 1 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    j: &mut [[f64; DOF]; 6],
+) {
+    let v7 = sin[0] * 0.5;
+    let v8 = -v7;
+    let v6 = cos[0] * 0.5;
+    j[0][0] = v8;
     j[0][1] = 0.0;
-    j[1][0] = v24;
+    j[1][0] = v6;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -1396,19 +1647,34 @@ pub fn tool_jacobian(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
 
  Operation count: 0 adds, 6 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6]) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v28 = qd[0] * v24;
-    let v32 = qd[0] * v28;
-    let v33 = -v32;
-    let v25 = v7 * 0.5;
-    let v26 = qd[0] * v25;
-    let v34 = qd[0] * v26;
-    let v35 = -v34;
-    a[0] = v33;
-    a[1] = v35;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_bias_acceleration_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, a)
+}
+/** `tool_bias_acceleration` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 6 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_bias_acceleration_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    a: &mut [f64; 6],
+) {
+    let v6 = cos[0] * 0.5;
+    let v9 = qd[0] * v6;
+    let v10 = qd[0] * v9;
+    let v11 = -v10;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v12 = qd[0] * v8;
+    let v13 = -v12;
+    a[0] = v11;
+    a[1] = v13;
     a[2] = 0.0;
     a[3] = 0.0;
     a[4] = 0.0;
@@ -1418,22 +1684,37 @@ pub fn tool_bias_acceleration(q: &[f64; DOF], qd: &[f64; DOF], a: &mut [f64; 6])
  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
 
  Operation count: 0 adds, 4 muls, 2 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian_derivative(
     q: &[f64; DOF],
     qd: &[f64; DOF],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v28 = qd[0] * v24;
-    let v31 = -v28;
-    let v25 = v7 * 0.5;
-    let v26 = qd[0] * v25;
-    let v27 = -v26;
-    jd[0][0] = v31;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_jacobian_derivative_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, qd, jd)
+}
+/** `tool_jacobian_derivative` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 0 adds, 4 muls, 2 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_derivative_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    jd: &mut [[f64; DOF]; 6],
+) {
+    let v6 = cos[0] * 0.5;
+    let v10 = qd[0] * v6;
+    let v11 = -v10;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v9 = -v8;
+    jd[0][0] = v11;
     jd[0][1] = 0.0;
-    jd[1][0] = v27;
+    jd[1][0] = v9;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -1448,20 +1729,35 @@ pub fn tool_jacobian_derivative(
  the joint torques that balance it.
 
  Operation count: 2 adds, 4 muls, 0 negs, 2 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_jacobian_transpose_times(
     q: &[f64; DOF],
     w: &[f64; 6],
     tau: &mut [f64; DOF],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v44 = v24 * w[1];
-    let v25 = v7 * 0.5;
-    let v42 = v25 * w[0];
-    let v45 = v44 - v42;
-    let v46 = w[5] + v45;
-    tau[0] = v46;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    tool_jacobian_transpose_times_with_trig(&[sin0, 0.0], &[cos0, 0.0], q, w, tau)
+}
+/** `tool_jacobian_transpose_times` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 4 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_jacobian_transpose_times_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    w: &[f64; 6],
+    tau: &mut [f64; DOF],
+) {
+    let v4 = cos[0] * 0.5;
+    let v10 = v4 * w[1];
+    let v5 = sin[0] * 0.5;
+    let v9 = v5 * w[0];
+    let v11 = v10 - v9;
+    let v12 = w[5] + v11;
+    tau[0] = v12;
     tau[1] = w[5];
 }
 /** `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the
@@ -1469,7 +1765,7 @@ pub fn tool_jacobian_transpose_times(
  and `J̇ q̇_ref` are then products with `jd`).
 
  Operation count: 2 adds, 8 muls, 4 negs, 4 trig.*/
-#[allow(unused_variables, unused_parens, clippy::all)]
+#[allow(unused_variables, clippy::all)]
 pub fn tool_kinematics(
     q: &[f64; DOF],
     qd: &[f64; DOF],
@@ -1478,37 +1774,55 @@ pub fn tool_kinematics(
     j: &mut [[f64; DOF]; 6],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let (v7, v8) = libm::sincos(q[0]);
-    let v24 = v8 * 0.5;
-    let v25 = v7 * 0.5;
-    let (v10, v11) = libm::sincos(q[1]);
-    let v14 = v8 * v11;
-    let v16 = v7 * v10;
-    let v18 = v14 - v16;
-    let v15 = v7 * v11;
-    let v19 = v8 * v10;
-    let v20 = v15 + v19;
-    let v23 = -v20;
-    let v30 = -v25;
-    let v28 = qd[0] * v24;
-    let v31 = -v28;
-    let v26 = qd[0] * v25;
-    let v27 = -v26;
-    p[0] = v24;
-    p[1] = v25;
+    let (sin0, cos0) = libm::sincos(q[0]);
+    let (sin1, cos1) = libm::sincos(q[1]);
+    tool_kinematics_with_trig(&[sin0, sin1], &[cos0, cos1], q, qd, p, r, j, jd)
+}
+/** `tool_kinematics` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 2 adds, 8 muls, 4 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn tool_kinematics_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    p: &mut [f64; 3],
+    r: &mut [[f64; 3]; 3],
+    j: &mut [[f64; DOF]; 6],
+    jd: &mut [[f64; DOF]; 6],
+) {
+    let v17 = cos[0] * 0.5;
+    let v18 = sin[0] * 0.5;
+    let v10 = cos[0] * cos[1];
+    let v12 = sin[0] * sin[1];
+    let v13 = v10 - v12;
+    let v11 = sin[0] * cos[1];
+    let v14 = cos[0] * sin[1];
+    let v15 = v11 + v14;
+    let v16 = -v15;
+    let v22 = -v18;
+    let v21 = qd[0] * v17;
+    let v23 = -v21;
+    let v19 = qd[0] * v18;
+    let v20 = -v19;
+    p[0] = v17;
+    p[1] = v18;
     p[2] = 0.0;
-    r[0][0] = v18;
-    r[0][1] = v23;
+    r[0][0] = v13;
+    r[0][1] = v16;
     r[0][2] = 0.0;
-    r[1][0] = v20;
-    r[1][1] = v18;
+    r[1][0] = v15;
+    r[1][1] = v13;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
-    j[0][0] = v30;
+    j[0][0] = v22;
     j[0][1] = 0.0;
-    j[1][0] = v24;
+    j[1][0] = v17;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -1518,9 +1832,9 @@ pub fn tool_kinematics(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
-    jd[0][0] = v31;
+    jd[0][0] = v23;
     jd[0][1] = 0.0;
-    jd[1][0] = v27;
+    jd[1][0] = v20;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -1530,4 +1844,11 @@ pub fn tool_kinematics(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+}
+/// `sin[i] = sin q[i]` and `cos[i] = cos q[i]` of every coordinate, for the
+/// `_with_trig` functions: a control step that calls several generated functions at
+/// one `q` evaluates the joint trigonometry once.
+pub fn joint_trig(q: &[f64; DOF], sin: &mut [f64; DOF], cos: &mut [f64; DOF]) {
+    (sin[0], cos[0]) = libm::sincos(q[0]);
+    (sin[1], cos[1]) = libm::sincos(q[1]);
 }
