@@ -320,6 +320,97 @@ fn runtime_mass_matrix_matches_the_oracle() {
     }
 }
 
+/// The trait's defaults: the joint trigonometry and the plain methods.
+struct Defaults;
+
+impl RobotModel<6, 60> for Defaults {
+    type Scalar = f64;
+    fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], y: &mut [[f64; 60]; 6]) {
+        Puma::regressor(q, qd, qdd, y);
+    }
+    fn regressor_transpose_times(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        s: &[f64; 6],
+        out: &mut [f64; 60],
+    ) {
+        Puma::regressor_transpose_times(q, qd, qdd, s, out);
+    }
+    fn slotine_li_regressor(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qd_ref: &[f64; 6],
+        qdd_ref: &[f64; 6],
+        y: &mut [[f64; 60]; 6],
+    ) {
+        Puma::slotine_li_regressor(q, qd, qd_ref, qdd_ref, y);
+    }
+    fn inverse_dynamics(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        theta: &[f64; 60],
+        tau: &mut [f64; 6],
+    ) {
+        Puma::inverse_dynamics(q, qd, qdd, theta, tau);
+    }
+    fn gravity(q: &[f64; 6], theta: &[f64; 60], g: &mut [f64; 6]) {
+        Puma::gravity(q, theta, g);
+    }
+    fn theta_nominal() -> [f64; 60] {
+        Puma::theta_nominal()
+    }
+}
+
+/// A step's shared trigonometry changes no result: the generated
+/// `joint_trig` is the trait's default, and each `_with_trig` method
+/// equals its plain method to the bit.
+#[test]
+fn shared_joint_trigonometry_changes_no_result() {
+    let theta = Puma::theta_nominal();
+    for (q, qd, qdd) in states(6, 50, 9) {
+        let (q, qd, qdd): ([f64; 6], [f64; 6], [f64; 6]) =
+            (to_array(&q), to_array(&qd), to_array(&qdd));
+        let trig = Puma::joint_trig(&q);
+        assert_eq!(trig, Defaults::joint_trig(&q));
+        let (mut plain, mut shared) = ([0.0; 6], [0.0; 6]);
+        Puma::inverse_dynamics(&q, &qd, &qdd, &theta, &mut plain);
+        Puma::inverse_dynamics_with_trig(&trig, &q, &qd, &qdd, &theta, &mut shared);
+        assert_eq!(plain, shared);
+        Puma::gravity(&q, &theta, &mut plain);
+        Puma::gravity_with_trig(&trig, &q, &theta, &mut shared);
+        assert_eq!(plain, shared);
+        let (mut h, mut h_default) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
+        Puma::mass_matrix(&q, &theta, &mut h);
+        Defaults::mass_matrix(&q, &theta, &mut h_default);
+        assert_eq!(h, h_default);
+        let (mut out, mut out_shared) = ([0.0; 60], [0.0; 60]);
+        Puma::regressor_transpose_times(&q, &qd, &qdd, &qd, &mut out);
+        Puma::regressor_transpose_times_with_trig(&trig, &q, &qd, &qdd, &qd, &mut out_shared);
+        assert_eq!(out, out_shared);
+        Puma::slotine_li_torque_and_transpose_times(
+            &q, &qd, &qdd, &qd, &theta, &qdd, &mut plain, &mut out,
+        );
+        Puma::slotine_li_torque_and_transpose_times_with_trig(
+            &trig,
+            &q,
+            &qd,
+            &qdd,
+            &qd,
+            &theta,
+            &qdd,
+            &mut shared,
+            &mut out_shared,
+        );
+        assert_eq!((plain, out), (shared, out_shared));
+    }
+}
+
+fn to_array(v: &[f64]) -> [f64; 6] {
+    v.try_into().unwrap()
+}
+
 dynreg_runtime::impl_robot_model!(PumaF32, dynreg::puma560_f32);
 
 /// The same controllers in f32 on the f32 generated code agree with f64.

@@ -34,7 +34,7 @@
 use crate::adaptation::Adaptation;
 use crate::force_filter::ForceFilter;
 use crate::linalg::{cholesky_solve, mat_t_vec, mat_vec};
-use crate::model::ToolModel;
+use crate::model::{JointTrig, ToolModel};
 use crate::scalar::Float;
 use crate::task_space::{TaskSample, TaskSpace};
 use crate::tirt::{Tirt, Tracked, track};
@@ -128,6 +128,7 @@ impl<S: Float, const N: usize, const P: usize, const U: usize, const M: usize>
         dt: S,
     ) -> Result<[S; N], ControlError> {
         let Tracked {
+            trig,
             force,
             next_tirt,
             tool,
@@ -155,10 +156,10 @@ impl<S: Float, const N: usize, const P: usize, const U: usize, const M: usize>
         let qdd_star = inverse.solve(&task_acceleration)?;
         let theta = self.adaptation.theta();
         let mut tau = [S::zero(); N];
-        R::inverse_dynamics(&m.q, &m.qd, &qdd_star, &theta, &mut tau);
+        R::inverse_dynamics_with_trig(&trig, &m.q, &m.qd, &qdd_star, &theta, &mut tau);
         let jt_f = mat_t_vec(&tool.jacobian, &force);
         let mut h = [[S::zero(); N]; N];
-        R::mass_matrix(&m.q, &theta, &mut h);
+        R::mass_matrix_with_trig(&trig, &m.q, &theta, &mut h);
         let robust = inverse.solve(&e_star)?;
         for i in 0..N {
             let h_row = (0..N).fold(S::zero(), |acc, j| acc + h[i][j] * robust[j]);
@@ -167,7 +168,7 @@ impl<S: Float, const N: usize, const P: usize, const U: usize, const M: usize>
         if !all_finite(&tau) {
             return Err(ControlError::NonFiniteOutput);
         }
-        let estimate = self.updated_estimate::<R>(m, &h, &tool.jacobian, &e_star, dt)?;
+        let estimate = self.updated_estimate::<R>(&trig, m, &h, &tool.jacobian, &e_star, dt)?;
         self.previous_qd = Some(m.qd);
         self.samples_since_update = if estimate.is_some() {
             0
@@ -187,6 +188,7 @@ impl<S: Float, const N: usize, const P: usize, const U: usize, const M: usize>
     /// over the time since the last update.
     fn updated_estimate<R: ToolModel<N, P, Scalar = S>>(
         &self,
+        trig: &JointTrig<S, N>,
         m: &Measurement<S, N>,
         h: &[[S; N]; N],
         jacobian: &[[S; N]; M],
@@ -204,7 +206,7 @@ impl<S: Float, const N: usize, const P: usize, const U: usize, const M: usize>
         let x = cholesky_solve(h, &mat_t_vec(jacobian, e_star))
             .ok_or(ControlError::SingularMassMatrix)?;
         let mut ytx = [S::zero(); P];
-        R::regressor_transpose_times(&m.q, &m.qd, &qdd, &x, &mut ytx);
+        R::regressor_transpose_times_with_trig(trig, &m.q, &m.qd, &qdd, &x, &mut ytx);
         let direction = self.adaptation.project(&ytx).map(|v| -v);
         let elapsed = dt * S::from_f64(f64::from(self.update_every));
         self.adaptation

@@ -100,6 +100,7 @@ impl<S: Float, const N: usize, const P: usize, const U: usize, const M: usize>
         dt: S,
     ) -> Result<[S; N], ControlError> {
         let Tracked {
+            trig,
             force,
             next_tirt,
             tool,
@@ -126,8 +127,8 @@ impl<S: Float, const N: usize, const P: usize, const U: usize, const M: usize>
         let joint_s = inverse.solve(&s)?;
         let theta = self.adaptation.theta();
         let (mut tau, mut yts) = ([S::zero(); N], [S::zero(); P]);
-        R::slotine_li_torque_and_transpose_times(
-            &m.q, &m.qd, &qd_ref, &qdd_ref, &theta, &joint_s, &mut tau, &mut yts,
+        R::slotine_li_torque_and_transpose_times_with_trig(
+            &trig, &m.q, &m.qd, &qd_ref, &qdd_ref, &theta, &joint_s, &mut tau, &mut yts,
         );
         let wrench: [S; M] = core::array::from_fn(|k| force[k] - self.kd[k] * s[k]);
         let jt_w = mat_t_vec(&tool.jacobian, &wrench);

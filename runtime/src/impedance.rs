@@ -107,7 +107,8 @@ impl<S: Float, const N: usize, const P: usize, const M: usize> Impedance<S, N, P
     ) -> Result<[S; N], ControlError> {
         crate::check_task_inputs(m, virtual_sample, dt)?;
         let force = self.filter.peek(force, dt)?;
-        let tool = self.task.tool_state::<N, P, R>(&m.q, &m.qd);
+        let trig = R::joint_trig(&m.q);
+        let tool = self.task.tool_state::<N, P, R>(&trig, &m.q, &m.qd);
         let e = self.task.pose_error(&tool.pose, &virtual_sample.pose)?;
         let target_velocity = self.task.select(&virtual_sample.velocity);
         let ed: [S; M] = core::array::from_fn(|k| tool.velocity[k] - target_velocity[k]);
@@ -123,7 +124,7 @@ impl<S: Float, const N: usize, const P: usize, const M: usize> Impedance<S, N, P
             core::array::from_fn(|k| xdd_v[k] + correction[k] - bias[k]);
         let qdd_star = self.task.solve(&tool.jacobian, &task_acceleration)?;
         let mut tau = [S::zero(); N];
-        R::inverse_dynamics(&m.q, &m.qd, &qdd_star, &self.theta, &mut tau);
+        R::inverse_dynamics_with_trig(&trig, &m.q, &m.qd, &qdd_star, &self.theta, &mut tau);
         let jt_f = mat_t_vec(&tool.jacobian, &force);
         for i in 0..N {
             tau[i] += jt_f[i];

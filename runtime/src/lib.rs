@@ -32,7 +32,7 @@ pub mod slotine_li_modified;
 pub mod task_space;
 pub mod tirt;
 
-pub use model::{RobotModel, ToolModel};
+pub use model::{JointTrig, RobotModel, ToolModel};
 pub use scalar::Float;
 
 /// Why a control step produced no torque.

@@ -1,7 +1,22 @@
 //! The interface generated models implement: DOF `N` and parameter count
 //! `P` as const generics, so controllers size their state at compile time.
+//!
+//! A control step that calls several generated functions at one `q`
+//! evaluates the joint trigonometry once ([`RobotModel::joint_trig`]) and
+//! passes it to the `_with_trig` methods; their defaults ignore it and call
+//! the plain methods, so a model without generated `_with_trig` functions
+//! implements only those.
 
 use crate::scalar::Float;
+
+/// `sin q_i` and `cos q_i` of every coordinate at one `q`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointTrig<S, const N: usize> {
+    /// `sin q_i`.
+    pub sin: [S; N],
+    /// `cos q_i`.
+    pub cos: [S; N],
+}
 
 /// A generated dynamics module seen by the controllers.
 pub trait RobotModel<const N: usize, const P: usize> {
@@ -81,21 +96,90 @@ pub trait RobotModel<const N: usize, const P: usize> {
     /// The model's nominal parameters.
     fn theta_nominal() -> [Self::Scalar; P];
 
-    /// `H(q)` from `N + 1` inverse-dynamics calls: column `j` is
-    /// `τ(q, 0, e_j) − g(q)`.
+    /// The joint trigonometry at `q` for the `_with_trig` methods.
+    fn joint_trig(q: &[Self::Scalar; N]) -> JointTrig<Self::Scalar, N> {
+        let pairs: [(Self::Scalar, Self::Scalar); N] = core::array::from_fn(|i| q[i].sin_cos());
+        JointTrig {
+            sin: core::array::from_fn(|i| pairs[i].0),
+            cos: core::array::from_fn(|i| pairs[i].1),
+        }
+    }
+    /// [`RobotModel::inverse_dynamics`] with `trig` = `joint_trig(q)`.
+    fn inverse_dynamics_with_trig(
+        trig: &JointTrig<Self::Scalar, N>,
+        q: &[Self::Scalar; N],
+        qd: &[Self::Scalar; N],
+        qdd: &[Self::Scalar; N],
+        theta: &[Self::Scalar; P],
+        tau: &mut [Self::Scalar; N],
+    ) {
+        let _ = trig;
+        Self::inverse_dynamics(q, qd, qdd, theta, tau);
+    }
+    /// [`RobotModel::gravity`] with `trig` = `joint_trig(q)`.
+    fn gravity_with_trig(
+        trig: &JointTrig<Self::Scalar, N>,
+        q: &[Self::Scalar; N],
+        theta: &[Self::Scalar; P],
+        g: &mut [Self::Scalar; N],
+    ) {
+        let _ = trig;
+        Self::gravity(q, theta, g);
+    }
+    /// [`RobotModel::regressor_transpose_times`] with `trig` = `joint_trig(q)`.
+    fn regressor_transpose_times_with_trig(
+        trig: &JointTrig<Self::Scalar, N>,
+        q: &[Self::Scalar; N],
+        qd: &[Self::Scalar; N],
+        qdd: &[Self::Scalar; N],
+        s: &[Self::Scalar; N],
+        out: &mut [Self::Scalar; P],
+    ) {
+        let _ = trig;
+        Self::regressor_transpose_times(q, qd, qdd, s, out);
+    }
+    /// [`RobotModel::slotine_li_torque_and_transpose_times`] with `trig` =
+    /// `joint_trig(q)`.
+    #[allow(clippy::too_many_arguments)]
+    fn slotine_li_torque_and_transpose_times_with_trig(
+        trig: &JointTrig<Self::Scalar, N>,
+        q: &[Self::Scalar; N],
+        qd: &[Self::Scalar; N],
+        qd_ref: &[Self::Scalar; N],
+        qdd_ref: &[Self::Scalar; N],
+        theta: &[Self::Scalar; P],
+        s: &[Self::Scalar; N],
+        tau: &mut [Self::Scalar; N],
+        out: &mut [Self::Scalar; P],
+    ) {
+        let _ = trig;
+        Self::slotine_li_torque_and_transpose_times(q, qd, qd_ref, qdd_ref, theta, s, tau, out);
+    }
+
+    /// `H(q)` from `N + 1` inverse-dynamics calls sharing one evaluation
+    /// of the joint trigonometry: column `j` is `τ(q, 0, e_j) − g(q)`.
     fn mass_matrix(
+        q: &[Self::Scalar; N],
+        theta: &[Self::Scalar; P],
+        h: &mut [[Self::Scalar; N]; N],
+    ) {
+        Self::mass_matrix_with_trig(&Self::joint_trig(q), q, theta, h);
+    }
+    /// [`RobotModel::mass_matrix`] with `trig` = `joint_trig(q)`.
+    fn mass_matrix_with_trig(
+        trig: &JointTrig<Self::Scalar, N>,
         q: &[Self::Scalar; N],
         theta: &[Self::Scalar; P],
         h: &mut [[Self::Scalar; N]; N],
     ) {
         let zero = [Self::Scalar::zero(); N];
         let mut g = [Self::Scalar::zero(); N];
-        Self::gravity(q, theta, &mut g);
+        Self::gravity_with_trig(trig, q, theta, &mut g);
         let mut column = [Self::Scalar::zero(); N];
         for j in 0..N {
             let mut e = zero;
             e[j] = Self::Scalar::one();
-            Self::inverse_dynamics(q, &zero, &e, theta, &mut column);
+            Self::inverse_dynamics_with_trig(trig, q, &zero, &e, theta, &mut column);
             for i in 0..N {
                 h[i][j] = column[i] - g[i];
             }
@@ -181,6 +265,59 @@ macro_rules! impl_robot_model {
             fn theta_nominal() -> [Self::Scalar; $($module)::+::NUM_PARAMS] {
                 $($module)::+::THETA_NOMINAL
             }
+            fn joint_trig(
+                q: &[Self::Scalar; $($module)::+::DOF],
+            ) -> $crate::model::JointTrig<Self::Scalar, { $($module)::+::DOF }> {
+                let mut trig = $crate::model::JointTrig {
+                    sin: [0.0; $($module)::+::DOF],
+                    cos: [0.0; $($module)::+::DOF],
+                };
+                $($module)::+::joint_trig(q, &mut trig.sin, &mut trig.cos);
+                trig
+            }
+            fn inverse_dynamics_with_trig(
+                trig: &$crate::model::JointTrig<Self::Scalar, { $($module)::+::DOF }>,
+                q: &[Self::Scalar; $($module)::+::DOF],
+                qd: &[Self::Scalar; $($module)::+::DOF],
+                qdd: &[Self::Scalar; $($module)::+::DOF],
+                theta: &[Self::Scalar; $($module)::+::NUM_PARAMS],
+                tau: &mut [Self::Scalar; $($module)::+::DOF],
+            ) {
+                $($module)::+::inverse_dynamics_with_trig(&trig.sin, &trig.cos, q, qd, qdd, theta, tau)
+            }
+            fn gravity_with_trig(
+                trig: &$crate::model::JointTrig<Self::Scalar, { $($module)::+::DOF }>,
+                q: &[Self::Scalar; $($module)::+::DOF],
+                theta: &[Self::Scalar; $($module)::+::NUM_PARAMS],
+                g: &mut [Self::Scalar; $($module)::+::DOF],
+            ) {
+                $($module)::+::gravity_with_trig(&trig.sin, &trig.cos, q, theta, g)
+            }
+            fn regressor_transpose_times_with_trig(
+                trig: &$crate::model::JointTrig<Self::Scalar, { $($module)::+::DOF }>,
+                q: &[Self::Scalar; $($module)::+::DOF],
+                qd: &[Self::Scalar; $($module)::+::DOF],
+                qdd: &[Self::Scalar; $($module)::+::DOF],
+                s: &[Self::Scalar; $($module)::+::DOF],
+                out: &mut [Self::Scalar; $($module)::+::NUM_PARAMS],
+            ) {
+                $($module)::+::regressor_transpose_times_with_trig(&trig.sin, &trig.cos, q, qd, qdd, s, out)
+            }
+            fn slotine_li_torque_and_transpose_times_with_trig(
+                trig: &$crate::model::JointTrig<Self::Scalar, { $($module)::+::DOF }>,
+                q: &[Self::Scalar; $($module)::+::DOF],
+                qd: &[Self::Scalar; $($module)::+::DOF],
+                qd_ref: &[Self::Scalar; $($module)::+::DOF],
+                qdd_ref: &[Self::Scalar; $($module)::+::DOF],
+                theta: &[Self::Scalar; $($module)::+::NUM_PARAMS],
+                s: &[Self::Scalar; $($module)::+::DOF],
+                tau: &mut [Self::Scalar; $($module)::+::DOF],
+                out: &mut [Self::Scalar; $($module)::+::NUM_PARAMS],
+            ) {
+                $($module)::+::slotine_li_torque_and_transpose_times_with_trig(
+                    &trig.sin, &trig.cos, q, qd, qd_ref, qdd_ref, theta, s, tau, out,
+                )
+            }
         }
     };
 }
@@ -223,6 +360,18 @@ pub trait ToolModel<const N: usize, const P: usize>: RobotModel<N, P> {
         Self::tool_pose(q, pose.0, pose.1);
         Self::tool_jacobian(q, j);
         Self::tool_jacobian_derivative(q, qd, jd);
+    }
+    /// [`ToolModel::tool_kinematics`] with `trig` = `joint_trig(q)`.
+    fn tool_kinematics_with_trig(
+        trig: &JointTrig<Self::Scalar, N>,
+        q: &[Self::Scalar; N],
+        qd: &[Self::Scalar; N],
+        pose: (&mut [Self::Scalar; 3], &mut [[Self::Scalar; 3]; 3]),
+        j: &mut [[Self::Scalar; N]; 6],
+        jd: &mut [[Self::Scalar; N]; 6],
+    ) {
+        let _ = trig;
+        Self::tool_kinematics(q, qd, pose, j, jd);
     }
 }
 
@@ -274,6 +423,16 @@ macro_rules! impl_tool_model {
                 jd: &mut [[Self::Scalar; $($module)::+::DOF]; 6],
             ) {
                 $($module)::+::tool_kinematics(q, qd, pose.0, pose.1, j, jd)
+            }
+            fn tool_kinematics_with_trig(
+                trig: &$crate::model::JointTrig<Self::Scalar, { $($module)::+::DOF }>,
+                q: &[Self::Scalar; $($module)::+::DOF],
+                qd: &[Self::Scalar; $($module)::+::DOF],
+                pose: (&mut [Self::Scalar; 3], &mut [[Self::Scalar; 3]; 3]),
+                j: &mut [[Self::Scalar; $($module)::+::DOF]; 6],
+                jd: &mut [[Self::Scalar; $($module)::+::DOF]; 6],
+            ) {
+                $($module)::+::tool_kinematics_with_trig(&trig.sin, &trig.cos, q, qd, pose.0, pose.1, j, jd)
             }
         }
     };

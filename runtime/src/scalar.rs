@@ -34,6 +34,8 @@ pub trait Float:
     fn atan2(self, x: Self) -> Self;
     /// Neither NaN nor infinite.
     fn is_finite(self) -> bool;
+    /// `(sin x, cos x)` (`libm`).
+    fn sin_cos(self) -> (Self, Self);
     /// `|x|`.
     fn abs(self) -> Self {
         if self < Self::zero() { -self } else { self }
@@ -78,6 +80,9 @@ impl Float for f64 {
     fn is_finite(self) -> bool {
         f64::is_finite(self)
     }
+    fn sin_cos(self) -> (Self, Self) {
+        libm::sincos(self)
+    }
 }
 
 impl Float for f32 {
@@ -107,5 +112,8 @@ impl Float for f32 {
     }
     fn is_finite(self) -> bool {
         f32::is_finite(self)
+    }
+    fn sin_cos(self) -> (Self, Self) {
+        libm::sincosf(self)
     }
 }

@@ -29,7 +29,7 @@
 //! of one control step.
 
 use crate::linalg::{Cholesky, Lu, mat_t_vec, mat_vec};
-use crate::model::ToolModel;
+use crate::model::{JointTrig, ToolModel};
 use crate::scalar::Float;
 use crate::{ControlError, all_finite};
 
@@ -156,9 +156,11 @@ impl<S: Float, const M: usize> TaskSpace<S, M> {
         core::array::from_fn(|k| full.get(self.rows[k]).copied().unwrap_or([S::zero(); N]))
     }
 
-    /// Pose, task Jacobian and task velocity of the tool of `R` at `q`, `q̇`.
+    /// Pose, task Jacobian and task velocity of the tool of `R` at `q`, `q̇`
+    /// (`trig` = `R::joint_trig(q)`, shared with the step's other calls).
     pub fn tool_state<const N: usize, const P: usize, R: ToolModel<N, P, Scalar = S>>(
         &self,
+        trig: &JointTrig<S, N>,
         q: &[S; N],
         qd: &[S; N],
     ) -> ToolState<S, N, M> {
@@ -167,7 +169,8 @@ impl<S: Float, const M: usize> TaskSpace<S, M> {
             rotation: [[S::zero(); 3]; 3],
         };
         let (mut full, mut rate) = ([[S::zero(); N]; 6], [[S::zero(); N]; 6]);
-        R::tool_kinematics(
+        R::tool_kinematics_with_trig(
+            trig,
             q,
             qd,
             (&mut pose.position, &mut pose.rotation),

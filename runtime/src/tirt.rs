@@ -18,6 +18,7 @@
 //! reset would put a step into the reference).
 
 use crate::ControlError;
+use crate::model::JointTrig;
 use crate::scalar::Float;
 use crate::task_space::{TaskSample, TaskSpace, ToolState};
 
@@ -270,6 +271,8 @@ pub fn reference_error<S: Float, const N: usize, const M: usize>(
 /// checked, the force filtered, the TIRT sampled, the tool read and the
 /// tracking error against the reference. Nothing is stored yet.
 pub(crate) struct Tracked<S, const N: usize, const M: usize> {
+    /// The joint trigonometry at the measured `q`, for the step's other calls.
+    pub trig: JointTrig<S, N>,
     /// The filtered force (to commit to the filter).
     pub force: [S; M],
     /// The TIRT state for the next sample (to commit).
@@ -307,9 +310,11 @@ where
     crate::check_task_inputs(m, virtual_sample, dt)?;
     let force = filter.peek(force, dt)?;
     let (reference, next_tirt) = tirt.sample(&force, dt);
-    let tool = task.tool_state::<N, P, R>(&m.q, &m.qd);
+    let trig = R::joint_trig(&m.q);
+    let tool = task.tool_state::<N, P, R>(&trig, &m.q, &m.qd);
     let [e, ed, xdd_r] = reference_error(task, &tool, virtual_sample, &reference)?;
     Ok(Tracked {
+        trig,
         force,
         next_tirt,
         tool,
