@@ -1,7 +1,8 @@
 //! One Algorithm 3.2 (adaptive impedance) step on the 6-DOF PUMA 560 with a
 //! 6-D task: the runtime on the generated code against the same runtime
-//! code on the generic (run-time) dynamics and kinematics; and the
-//! generated tool functions against the generic tool kinematics.
+//! code on the generic (run-time) dynamics and kinematics; one Algorithm
+//! 3.1 step on the generated code; and the generated tool functions
+//! against the generic tool kinematics.
 //! `cargo bench --bench impedance_step`.
 
 use std::hint::black_box;
@@ -14,6 +15,7 @@ use dynreg_codegen::regressor_recursive::regressor;
 use dynreg_codegen::regressor_slotine_li::regressor_slotine_li;
 use dynreg_codegen::{LoadOptions, Model, load_model};
 use dynreg_runtime::adaptation::{Adaptation, unit_point_mass};
+use dynreg_runtime::adaptive_impedance_craig::AdaptiveImpedanceCraig;
 use dynreg_runtime::adaptive_impedance_slotine_li::AdaptiveImpedanceSlotineLi;
 use dynreg_runtime::task_space::{Pose, TaskSample, TaskSpace};
 use dynreg_runtime::tirt::{DiagonalImpedance, Tirt};
@@ -123,9 +125,9 @@ fn tool() -> &'static dynreg_codegen::model::Frame {
     model().frame("tool").unwrap()
 }
 
-fn controller() -> AdaptiveImpedanceSlotineLi<f64, N, P, 1, 6> {
+fn payload_adaptation() -> Adaptation<f64, P, 1> {
     let column: [f64; P] = unit_point_mass(50, [0.0, 0.0, 0.1]).unwrap();
-    let adaptation = Adaptation::new(
+    Adaptation::new(
         Puma::theta_nominal(),
         column.map(|x| [x]),
         [0.5],
@@ -133,19 +135,40 @@ fn controller() -> AdaptiveImpedanceSlotineLi<f64, N, P, 1, 6> {
         [0.0],
         [10.0],
     )
-    .unwrap();
+    .unwrap()
+}
+
+fn tirt() -> Tirt<f64, 6> {
     let impedance = DiagonalImpedance::new(
         [5.0, 5.0, 5.0, 0.2, 0.2, 0.2],
         [200.0; 6],
         [2000.0, 2000.0, 2000.0, 50.0, 50.0, 50.0],
     )
     .unwrap();
+    Tirt::new(impedance, 8.0, 4.0).unwrap()
+}
+
+fn controller() -> AdaptiveImpedanceSlotineLi<f64, N, P, 1, 6> {
     AdaptiveImpedanceSlotineLi::new(
         TaskSpace::new([0, 1, 2, 3, 4, 5]).unwrap(),
-        Tirt::new(impedance, 8.0, 4.0).unwrap(),
+        tirt(),
         [10.0; 6],
         [100.0, 100.0, 100.0, 5.0, 5.0, 5.0],
-        adaptation,
+        payload_adaptation(),
+    )
+    .unwrap()
+}
+
+/// Algorithm 3.1 updating at every sample (so each step also runs the
+/// adaptation's `Yᵀ x`), robust gain 0.5.
+fn craig_controller() -> AdaptiveImpedanceCraig<f64, N, P, 1, 6> {
+    AdaptiveImpedanceCraig::new(
+        TaskSpace::new([0, 1, 2, 3, 4, 5]).unwrap(),
+        tirt(),
+        [10.0; 6],
+        0.5,
+        1,
+        payload_adaptation(),
     )
     .unwrap()
 }
@@ -187,6 +210,22 @@ fn algorithm_3_2(c: &mut Criterion) {
         b.iter(|| {
             generic
                 .step::<GenericPuma>(black_box(&m), black_box(&force), black_box(&sample), 0.002)
+                .unwrap()
+        })
+    });
+    group.finish();
+}
+
+/// One Algorithm 3.1 step: tool kinematics, inverse dynamics, the mass
+/// matrix from seven inverse-dynamics calls and the adaptation's `Yᵀ x`.
+fn algorithm_3_1(c: &mut Criterion) {
+    let (m, force, sample) = inputs();
+    let mut group = c.benchmark_group("puma560_algorithm_3_1_step");
+    let mut generated = craig_controller();
+    group.bench_function("generated", |b| {
+        b.iter(|| {
+            generated
+                .step::<Puma>(black_box(&m), black_box(&force), black_box(&sample), 0.002)
                 .unwrap()
         })
     });
@@ -240,5 +279,5 @@ fn tool_functions(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(impedance, algorithm_3_2, tool_functions);
+criterion_group!(impedance, algorithm_3_2, algorithm_3_1, tool_functions);
 criterion_main!(impedance);
