@@ -154,6 +154,17 @@ macro_rules! check_module {
                 let zero = vec![0.0; N];
                 let g_oracle = mimic::inverse_dynamics(&model, &q, &zero, &zero);
                 worst = worst.max(rel_err_slice(&g, &g_oracle));
+                // H against the oracle's Newton–Euler columns, exactly symmetric.
+                let mut h = [[f64::NAN; N]; N];
+                generated::mass_matrix(&qa, &theta_arr, &mut h);
+                let h_oracle =
+                    mimic::congruence(&model, &dynreg_codegen::dynamics::mass_matrix(&model, &qj));
+                worst = worst.max(rel_err_slice(&h.concat(), h_oracle.transpose().as_slice()));
+                for i in 0..N {
+                    for j in 0..i {
+                        assert_eq!(h[i][j], h[j][i], "H[{i}][{j}] symmetric");
+                    }
+                }
                 // The `_with_trig` forms given `joint_trig(q)`: equal to the bit.
                 let (mut sin, mut cos) = ([f64::NAN; N], [f64::NAN; N]);
                 generated::joint_trig(&qa, &mut sin, &mut cos);
@@ -204,6 +215,9 @@ macro_rules! check_module {
                     (tau_sl, yts_sl),
                     "Slotine–Li _with_trig"
                 );
+                let mut h_t = [[f64::NAN; N]; N];
+                generated::mass_matrix_with_trig(&sin, &cos, &qa, &theta_arr, &mut h_t);
+                assert_eq!(h_t, h, "mass_matrix_with_trig");
                 let mut y_t = [[f64::NAN; generated::NUM_PARAMS]; N];
                 generated::regressor_with_trig(&sin, &cos, &qa, &qda, &qdda, &mut y_t);
                 assert_eq!(y_t, y, "regressor_with_trig");

@@ -368,7 +368,7 @@ fn generated_graphs_in_coordinates() {
             }
             let v = closed.graph.evaluate(inputs);
             let h_closed = DMatrix::from_fn(model.nq(), model.nq(), |i, j| {
-                v[closed.mass_matrix.as_ref().unwrap()[i][j] as usize]
+                v[closed.mass_matrix[i][j] as usize]
             });
             let h = mimic::congruence(model, &mass_matrix(model, &mimic::positions(model, &q)));
             assert!(rel_err(&h_closed, &h) < 1e-11);

@@ -381,10 +381,13 @@ fn shared_joint_trigonometry_changes_no_result() {
         Puma::gravity(&q, &theta, &mut plain);
         Puma::gravity_with_trig(&trig, &q, &theta, &mut shared);
         assert_eq!(plain, shared);
-        let (mut h, mut h_default) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
+        // The generated H against the default's seven inverse-dynamics calls.
+        let (mut h, mut h_shared, mut h_default) = ([[0.0; 6]; 6], [[0.0; 6]; 6], [[0.0; 6]; 6]);
         Puma::mass_matrix(&q, &theta, &mut h);
+        Puma::mass_matrix_with_trig(&trig, &q, &theta, &mut h_shared);
+        assert_eq!(h, h_shared);
         Defaults::mass_matrix(&q, &theta, &mut h_default);
-        assert_eq!(h, h_default);
+        assert!(rel_err_slice(&h.concat(), &h_default.concat()) < 1e-12);
         let (mut out, mut out_shared) = ([0.0; 60], [0.0; 60]);
         Puma::regressor_transpose_times(&q, &qd, &qdd, &qd, &mut out);
         Puma::regressor_transpose_times_with_trig(&trig, &q, &qd, &qdd, &qd, &mut out_shared);

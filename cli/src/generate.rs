@@ -31,7 +31,7 @@ pub enum LangArg {
 pub enum FormArg {
     /// Algorithm 2.1 (thesis §2.3.7).
     Recursive,
-    /// The Lagrangian route with Appendix A extraction; adds mass_matrix and coriolis_matrix.
+    /// The Lagrangian route with Appendix A extraction; adds coriolis_matrix.
     Closed,
 }
 

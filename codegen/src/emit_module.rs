@@ -359,20 +359,18 @@ fn function_table<'g>(
             },
         ],
     });
-    if let Some(h) = &sym.mass_matrix {
-        table.push(GeneratedFunction {
-            name: "mass_matrix",
-            doc: " The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).".into(),
-            inputs: &[Q, Theta],
-            graph,
-            outputs: vec![OutputArray::Matrix {
-                name: "h",
-                rows: Len::Dof,
-                cols: Len::Dof,
-                values: h,
-            }],
-        });
-    }
+    table.push(GeneratedFunction {
+        name: "mass_matrix",
+        doc: " The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).".into(),
+        inputs: &[Q, Theta],
+        graph,
+        outputs: vec![OutputArray::Matrix {
+            name: "h",
+            rows: Len::Dof,
+            cols: Len::Dof,
+            values: &sym.mass_matrix,
+        }],
+    });
     if let Some(c) = &sym.coriolis {
         table.push(GeneratedFunction {
             name: "coriolis_matrix",

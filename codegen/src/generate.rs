@@ -45,7 +45,7 @@ pub enum Form {
     #[default]
     Recursive,
     /// The Lagrangian route with Appendix A extraction [2.30]–[2.69];
-    /// also emits `mass_matrix` and `coriolis_matrix`.
+    /// its `mass_matrix` is `∂²T/∂q̇²`, and it also emits `coriolis_matrix`.
     Closed,
 }
 

@@ -63,8 +63,8 @@ pub struct Symbolic {
     pub tau: Vec<Id>,
     /// `g(q)`.
     pub gravity: Vec<Id>,
-    /// `H(q)` (closed form only).
-    pub mass_matrix: Option<Vec<Vec<Id>>>,
+    /// `H(q)`.
+    pub mass_matrix: Vec<Vec<Id>>,
     /// The Christoffel `C(q, q̇)` (closed form only).
     pub coriolis: Option<Vec<Vec<Id>>>,
 }
@@ -106,9 +106,10 @@ pub fn build_symbolic(
                     kept.iter().map(|&k| yts[k].0).collect::<Vec<Id>>(),
                     tau.iter().map(|s| s.0).collect(),
                     gravity.iter().map(|s| s.0).collect(),
+                    mass_matrix_recursive(model, layout, &q, &theta),
                 )
             });
-            let (graph, (y, y_transpose_s, tau, gravity)) =
+            let (graph, (y, y_transpose_s, tau, gravity, mass_matrix)) =
                 built.map_err(|nodes| over_budget(model, form, nodes, size_budget))?;
             Ok(Symbolic {
                 graph,
@@ -116,7 +117,7 @@ pub fn build_symbolic(
                 y_transpose_s,
                 tau,
                 gravity,
-                mass_matrix: None,
+                mass_matrix,
                 coriolis: None,
             })
         }
@@ -147,11 +148,41 @@ pub fn build_symbolic(
                 y_transpose_s,
                 tau: cf.tau,
                 gravity: cf.gravity,
-                mass_matrix: Some(cf.mass_matrix),
+                mass_matrix: cf.mass_matrix,
                 coriolis: Some(cf.coriolis),
             })
         }
     }
+}
+
+/// `H(q)` from Algorithm 2.1's inverse dynamics without gravity at `q̇ = 0`,
+/// `q̈ = e_j` (column `j`, rotor inertia included with the drive columns;
+/// `q` of every joint): only the lower triangle is formed, so column `j`'s
+/// backward pass ends at coordinate `j` (the composite-rigid-body
+/// algorithm's work, as the graph removes the rest), and mirrored.
+fn mass_matrix_recursive(
+    model: &Model,
+    layout: ParamLayout,
+    q: &[Sym],
+    theta: &[Sym],
+) -> Vec<Vec<Id>> {
+    let flat = model.with_gravity(nalgebra::Vector3::zeros());
+    let (n, nq) = (model.dof(), model.nq());
+    let rest = vec![Sym::constant(0.0); n];
+    let mut h = vec![vec![0; nq]; nq];
+    for j in 0..nq {
+        let mut e = vec![Sym::constant(0.0); nq];
+        e[j] = Sym::constant(1.0);
+        let qdd = mimic::rates(model, &e);
+        let column = mimic::reduce(
+            model,
+            &rr::inverse_dynamics(&flat, layout, q, &rest, &qdd, theta),
+        );
+        for i in j..nq {
+            (h[i][j], h[j][i]) = (column[i].0, column[i].0);
+        }
+    }
+    h
 }
 
 /// The tool-frame functions' outputs, in a graph of their own.

@@ -9,6 +9,7 @@
 // gravity:          7 adds, 14 muls, 0 negs, 4 trig; critical path 8 operations + 1 trig, >= 86 cycles
 // regressor_nonzero: 11 adds, 14 muls, 3 negs, 4 trig; critical path 6 operations + 1 trig, >= 87 cycles
 // inverse_dynamics_and_transpose_times: 23 adds, 36 muls, 2 negs, 4 trig; critical path 11 operations + 1 trig, >= 96 cycles
+// mass_matrix:      7 adds, 6 muls, 0 negs, 2 trig; critical path 6 operations + 1 trig, >= 58 cycles
 // tool_pose:        4 adds, 4 muls, 1 negs, 4 trig; critical path 3 operations + 1 trig, >= 83 cycles
 // tool_jacobian:    4 adds, 4 muls, 2 negs, 4 trig; critical path 4 operations + 1 trig, >= 83 cycles
 // tool_bias_acceleration: 7 adds, 12 muls, 2 negs, 4 trig; critical path 7 operations + 1 trig, >= 86 cycles
@@ -854,6 +855,49 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     out[17] = 0.0;
     out[18] = 0.0;
     out[19] = v56;
+}
+/** The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).
+
+ Operation count: 7 adds, 6 muls, 0 negs, 2 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn mass_matrix(
+    q: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    h: &mut [[f64; DOF]; DOF],
+) {
+    let (sin1, cos1) = libm::sincos(q[1]);
+    mass_matrix_with_trig(&[0.0, sin1], &[0.0, cos1], q, theta, h)
+}
+/** `mass_matrix` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 7 adds, 6 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn mass_matrix_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    h: &mut [[f64; DOF]; DOF],
+) {
+    let v11 = theta[11] * cos[1];
+    let v13 = theta[12] * sin[1];
+    let v14 = v11 - v13;
+    let v15 = theta[19] + v14;
+    let v8 = theta[10] * sin[1];
+    let v12 = v8 - theta[12];
+    let v16 = sin[1] * v12;
+    let v9 = theta[10] * cos[1];
+    let v10 = theta[11] + v9;
+    let v17 = cos[1] * v10;
+    let v18 = v16 + v17;
+    let v19 = v15 + v18;
+    let v20 = theta[9] + v19;
+    h[0][0] = v20;
+    h[0][1] = v15;
+    h[1][0] = v15;
+    h[1][1] = theta[19];
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 

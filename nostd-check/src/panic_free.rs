@@ -88,6 +88,13 @@ macro_rules! every_generated_function {
         let mut jd = j;
         m::tool_kinematics(&q, &qd, &mut p, &mut r, &mut j, &mut jd);
         black_box((&p, &r, &j, &jd));
+        let mut h = [[0.0; m::DOF]; m::DOF];
+        m::mass_matrix(&q, &theta, &mut h);
+        let (mut sin, mut cos) = ([0.0; m::DOF], [0.0; m::DOF]);
+        m::joint_trig(&q, &mut sin, &mut cos);
+        black_box(&h);
+        m::mass_matrix_with_trig(&sin, &cos, &q, &theta, &mut h);
+        black_box(&h);
         f64::from(tau[1]) + f64::from(y[1][3]) + f64::from(g[2]) + f64::from(out[5])
     }};
 }

@@ -156,8 +156,9 @@ pub trait RobotModel<const N: usize, const P: usize> {
         Self::slotine_li_torque_and_transpose_times(q, qd, qd_ref, qdd_ref, theta, s, tau, out);
     }
 
-    /// `H(q)` from `N + 1` inverse-dynamics calls sharing one evaluation
-    /// of the joint trigonometry: column `j` is `τ(q, 0, e_j) − g(q)`.
+    /// `H(q)`: generated modules have it generated; by default from
+    /// `N + 1` inverse-dynamics calls sharing one evaluation of the joint
+    /// trigonometry, column `j` being `τ(q, 0, e_j) − g(q)`.
     fn mass_matrix(
         q: &[Self::Scalar; N],
         theta: &[Self::Scalar; P],
@@ -264,6 +265,21 @@ macro_rules! impl_robot_model {
             }
             fn theta_nominal() -> [Self::Scalar; $($module)::+::NUM_PARAMS] {
                 $($module)::+::THETA_NOMINAL
+            }
+            fn mass_matrix(
+                q: &[Self::Scalar; $($module)::+::DOF],
+                theta: &[Self::Scalar; $($module)::+::NUM_PARAMS],
+                h: &mut [[Self::Scalar; $($module)::+::DOF]; $($module)::+::DOF],
+            ) {
+                $($module)::+::mass_matrix(q, theta, h)
+            }
+            fn mass_matrix_with_trig(
+                trig: &$crate::model::JointTrig<Self::Scalar, { $($module)::+::DOF }>,
+                q: &[Self::Scalar; $($module)::+::DOF],
+                theta: &[Self::Scalar; $($module)::+::NUM_PARAMS],
+                h: &mut [[Self::Scalar; $($module)::+::DOF]; $($module)::+::DOF],
+            ) {
+                $($module)::+::mass_matrix_with_trig(&trig.sin, &trig.cos, q, theta, h)
             }
             fn joint_trig(
                 q: &[Self::Scalar; $($module)::+::DOF],

@@ -9,6 +9,7 @@
 // gravity:          12 adds, 21 muls, 0 negs, 4 trig; critical path 10 operations + 1 trig, >= 89 cycles
 // regressor_nonzero: 17 adds, 23 muls, 3 negs, 4 trig, 2 sign; critical path 8 operations + 1 trig, >= 92 cycles
 // inverse_dynamics_and_transpose_times: 45 adds, 68 muls, 2 negs, 4 trig, 2 sign; critical path 16 operations + 1 trig, >= 110 cycles
+// mass_matrix:      22 adds, 17 muls, 0 negs, 2 trig; critical path 11 operations + 1 trig, >= 73 cycles
 // tool_pose:        2 adds, 6 muls, 1 negs, 4 trig; critical path 3 operations + 1 trig, >= 83 cycles
 // tool_jacobian:    0 adds, 2 muls, 1 negs, 2 trig; critical path 2 operations + 1 trig, >= 46 cycles
 // tool_bias_acceleration: 0 adds, 6 muls, 2 negs, 2 trig; critical path 4 operations + 1 trig, >= 52 cycles
@@ -1270,6 +1271,75 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     out[33] = v89;
     out[34] = v90;
     out[35] = v91;
+}
+/** The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).
+
+ Operation count: 22 adds, 17 muls, 0 negs, 2 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn mass_matrix(
+    q: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    h: &mut [[f64; DOF]; DOF],
+) {
+    let (sin1, cos1) = libm::sincos(q[1]);
+    mass_matrix_with_trig(&[0.0, sin1], &[0.0, cos1], q, theta, h)
+}
+/** `mass_matrix` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 22 adds, 17 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn mass_matrix_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    h: &mut [[f64; DOF]; DOF],
+) {
+    let v17 = cos[1] * 0.5;
+    let v24 = theta[11] * v17;
+    let v16 = sin[1] * 0.5;
+    let v26 = theta[12] * v16;
+    let v27 = v24 - v26;
+    let v28 = theta[19] + v27;
+    let v18 = 0.4 + v17;
+    let v19 = 0.4 * v18;
+    let v33 = theta[20] * v19;
+    let v34 = v28 + v33;
+    let v20 = 0.4 + v18;
+    let v36 = theta[21] * v20;
+    let v37 = v34 + v36;
+    let v39 = theta[22] * v16;
+    let v40 = v37 - v39;
+    let v41 = theta[29] + v40;
+    let v21 = theta[10] * v16;
+    let v25 = v21 - theta[12];
+    let v29 = theta[20] * v16;
+    let v31 = v25 + v29;
+    let v38 = v31 - theta[22];
+    let v42 = sin[1] * v38;
+    let v22 = theta[10] * v17;
+    let v23 = theta[11] + v22;
+    let v30 = theta[20] * v18;
+    let v32 = v23 + v30;
+    let v35 = theta[21] + v32;
+    let v43 = cos[1] * v35;
+    let v44 = v42 + v43;
+    let v45 = 0.5 * v44;
+    let v46 = v41 + v45;
+    let v47 = theta[9] + v46;
+    let v48 = theta[30] + v47;
+    let v51 = theta[20] * 0.16000000000000003;
+    let v52 = theta[19] + v51;
+    let v53 = theta[21] * 0.8;
+    let v54 = v52 + v53;
+    let v55 = theta[29] + v54;
+    let v56 = theta[33] + v55;
+    h[0][0] = v48;
+    h[0][1] = v41;
+    h[1][0] = v41;
+    h[1][1] = v56;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 

@@ -9,6 +9,7 @@
 // gravity:          12 adds, 21 muls, 0 negs, 4 trig; critical path 10 operations + 1 trig, >= 89 cycles
 // regressor_nonzero: 17 adds, 23 muls, 3 negs, 4 trig; critical path 8 operations + 1 trig, >= 91 cycles
 // inverse_dynamics_and_transpose_times: 39 adds, 57 muls, 2 negs, 4 trig; critical path 15 operations + 1 trig, >= 105 cycles
+// mass_matrix:      20 adds, 17 muls, 0 negs, 2 trig; critical path 10 operations + 1 trig, >= 70 cycles
 // tool_pose:        2 adds, 6 muls, 1 negs, 4 trig; critical path 3 operations + 1 trig, >= 83 cycles
 // tool_jacobian:    0 adds, 2 muls, 1 negs, 2 trig; critical path 2 operations + 1 trig, >= 46 cycles
 // tool_bias_acceleration: 0 adds, 6 muls, 2 negs, 2 trig; critical path 4 operations + 1 trig, >= 52 cycles
@@ -1138,6 +1139,73 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     out[27] = 0.0;
     out[28] = 0.0;
     out[29] = v71;
+}
+/** The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).
+
+ Operation count: 20 adds, 17 muls, 0 negs, 2 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn mass_matrix(
+    q: &[f32; DOF],
+    theta: &[f32; NUM_PARAMS],
+    h: &mut [[f32; DOF]; DOF],
+) {
+    let (sin1, cos1) = libm::sincosf(q[1]);
+    mass_matrix_with_trig(&[0.0, sin1], &[0.0, cos1], q, theta, h)
+}
+/** `mass_matrix` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 20 adds, 17 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn mass_matrix_with_trig(
+    sin: &[f32; DOF],
+    cos: &[f32; DOF],
+    q: &[f32; DOF],
+    theta: &[f32; NUM_PARAMS],
+    h: &mut [[f32; DOF]; DOF],
+) {
+    let v15 = cos[1] * 0.5;
+    let v22 = theta[11] * v15;
+    let v14 = sin[1] * 0.5;
+    let v24 = theta[12] * v14;
+    let v25 = v22 - v24;
+    let v26 = theta[19] + v25;
+    let v16 = 0.4 + v15;
+    let v17 = 0.4 * v16;
+    let v31 = theta[20] * v17;
+    let v32 = v26 + v31;
+    let v18 = 0.4 + v16;
+    let v34 = theta[21] * v18;
+    let v35 = v32 + v34;
+    let v37 = theta[22] * v14;
+    let v38 = v35 - v37;
+    let v39 = theta[29] + v38;
+    let v19 = theta[10] * v14;
+    let v23 = v19 - theta[12];
+    let v27 = theta[20] * v14;
+    let v29 = v23 + v27;
+    let v36 = v29 - theta[22];
+    let v40 = sin[1] * v36;
+    let v20 = theta[10] * v15;
+    let v21 = theta[11] + v20;
+    let v28 = theta[20] * v16;
+    let v30 = v21 + v28;
+    let v33 = theta[21] + v30;
+    let v41 = cos[1] * v33;
+    let v42 = v40 + v41;
+    let v43 = 0.5 * v42;
+    let v44 = v39 + v43;
+    let v45 = theta[9] + v44;
+    let v48 = theta[20] * 0.16;
+    let v49 = theta[19] + v48;
+    let v50 = theta[21] * 0.8;
+    let v51 = v49 + v50;
+    let v52 = theta[29] + v51;
+    h[0][0] = v45;
+    h[0][1] = v39;
+    h[1][0] = v39;
+    h[1][1] = v52;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 

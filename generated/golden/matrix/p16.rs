@@ -9,6 +9,7 @@
 // gravity:          12 adds, 21 muls, 0 negs, 4 trig; critical path 10 operations + 1 trig, >= 89 cycles
 // regressor_nonzero: 17 adds, 23 muls, 3 negs, 4 trig; critical path 8 operations + 1 trig, >= 91 cycles
 // inverse_dynamics_and_transpose_times: 45 adds, 63 muls, 2 negs, 4 trig; critical path 17 operations + 1 trig, >= 108 cycles
+// mass_matrix:      30 adds, 17 muls, 0 negs, 2 trig; critical path 14 operations + 1 trig, >= 82 cycles
 // tool_pose:        2 adds, 6 muls, 1 negs, 4 trig; critical path 3 operations + 1 trig, >= 83 cycles
 // tool_jacobian:    0 adds, 2 muls, 1 negs, 2 trig; critical path 2 operations + 1 trig, >= 46 cycles
 // tool_bias_acceleration: 0 adds, 6 muls, 2 negs, 2 trig; critical path 4 operations + 1 trig, >= 52 cycles
@@ -1353,6 +1354,83 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     out[45] = 0.0;
     out[46] = 0.0;
     out[47] = 0.0;
+}
+/** The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).
+
+ Operation count: 30 adds, 17 muls, 0 negs, 2 trig.*/
+#[allow(unused_variables, clippy::all)]
+pub fn mass_matrix(
+    q: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    h: &mut [[f64; DOF]; DOF],
+) {
+    let (sin1, cos1) = libm::sincos(q[1]);
+    mass_matrix_with_trig(&[0.0, sin1], &[0.0, cos1], q, theta, h)
+}
+/** `mass_matrix` with `sin[i] = sin q[i]` and `cos[i] = cos q[i]` given (from
+ [`joint_trig`]), so that the functions one control step calls at the same `q` share
+ one evaluation of the joint trigonometry. They must be those of `q`.
+
+ Operation count: 30 adds, 17 muls, 0 negs, 0 trig.*/
+#[allow(unused_variables, unused_parens, clippy::all)]
+pub fn mass_matrix_with_trig(
+    sin: &[f64; DOF],
+    cos: &[f64; DOF],
+    q: &[f64; DOF],
+    theta: &[f64; NUM_PARAMS],
+    h: &mut [[f64; DOF]; DOF],
+) {
+    let v25 = theta[4] + theta[5];
+    let v26 = theta[12] + v25;
+    let v21 = cos[1] * 0.5;
+    let v30 = theta[17] * v21;
+    let v20 = sin[1] * 0.5;
+    let v32 = theta[18] * v20;
+    let v33 = v30 - v32;
+    let v34 = theta[20] + v33;
+    let v35 = theta[21] + v34;
+    let v36 = theta[28] + v35;
+    let v22 = 0.4 + v21;
+    let v23 = 0.4 * v22;
+    let v41 = theta[32] * v23;
+    let v42 = v36 + v41;
+    let v24 = 0.4 + v22;
+    let v44 = theta[33] * v24;
+    let v45 = v42 + v44;
+    let v47 = theta[34] * v20;
+    let v48 = v45 - v47;
+    let v49 = theta[36] + v48;
+    let v50 = theta[37] + v49;
+    let v51 = theta[44] + v50;
+    let v27 = theta[16] * v20;
+    let v31 = v27 - theta[18];
+    let v37 = theta[32] * v20;
+    let v39 = v31 + v37;
+    let v46 = v39 - theta[34];
+    let v52 = sin[1] * v46;
+    let v28 = theta[16] * v21;
+    let v29 = theta[17] + v28;
+    let v38 = theta[32] * v22;
+    let v40 = v29 + v38;
+    let v43 = theta[33] + v40;
+    let v53 = cos[1] * v43;
+    let v54 = v52 + v53;
+    let v55 = 0.5 * v54;
+    let v56 = v51 + v55;
+    let v57 = v26 + v56;
+    let v60 = theta[20] + theta[21];
+    let v61 = theta[28] + v60;
+    let v62 = theta[32] * 0.16000000000000003;
+    let v63 = v61 + v62;
+    let v64 = theta[33] * 0.8;
+    let v65 = v63 + v64;
+    let v66 = theta[36] + v65;
+    let v67 = theta[37] + v66;
+    let v68 = theta[44] + v67;
+    h[0][0] = v57;
+    h[0][1] = v51;
+    h[1][0] = v51;
+    h[1][1] = v68;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
