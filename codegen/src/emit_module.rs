@@ -554,26 +554,31 @@ fn trig_forward(
     let t = scalar.ident();
     let name = format_ident!("{}", f.name);
     let with_trig = format_ident!("{with_trig}");
-    let input_types = input_types(f.inputs, &t);
+    let (params, args) = forwarding(f, &t);
+    let doc = format!("{doc}\n\n This function uses no joint trigonometry.");
+    quote! {
+        #[doc = #doc]
+        #[allow(unused_variables, clippy::all)]
+        pub fn #with_trig(sin: &[#t; DOF], cos: &[#t; DOF], #params) {
+            #name(#args)
+        }
+    }
+}
+
+/// `f`'s parameter list and the arguments that pass its parameters on.
+fn forwarding(f: &GeneratedFunction<'_>, t: &Ident) -> (TokenStream, TokenStream) {
+    let input_types = input_types(f.inputs, t);
     let names: Vec<Ident> = f
         .inputs
         .iter()
         .map(|i| format_ident!("{}", i.name()))
         .collect();
-    let outputs = f.outputs.iter().map(|o| o.parameter(&t));
+    let outputs = f.outputs.iter().map(|o| o.parameter(t));
     let output_names = f.outputs.iter().map(|o| format_ident!("{}", o.name()));
-    let doc = format!("{doc}\n\n This function uses no joint trigonometry.");
-    quote! {
-        #[doc = #doc]
-        #[allow(unused_variables, clippy::all)]
-        pub fn #with_trig(
-            sin: &[#t; DOF],
-            cos: &[#t; DOF],
-            #(#names: #input_types,)* #(#outputs),*
-        ) {
-            #name(#(#names,)* #(#output_names),*)
-        }
-    }
+    (
+        quote!(#(#names: #input_types,)* #(#outputs),*),
+        quote!(#(#names,)* #(#output_names),*),
+    )
 }
 
 fn graph_roots(outputs: &[OutputArray<'_>]) -> Vec<Id> {
@@ -599,14 +604,7 @@ fn trig_wrapper(
     let t = scalar.ident();
     let name = format_ident!("{}", f.name);
     let with_trig = format_ident!("{with_trig}");
-    let input_types = input_types(f.inputs, &t);
-    let names: Vec<Ident> = f
-        .inputs
-        .iter()
-        .map(|i| format_ident!("{}", i.name()))
-        .collect();
-    let outputs = f.outputs.iter().map(|o| o.parameter(&t));
-    let output_names = f.outputs.iter().map(|o| format_ident!("{}", o.name()));
+    let (params, args) = forwarding(f, &t);
     let sincos = scalar.libm("sincos");
     let evaluations = coordinates.iter().map(|&i| {
         let (s, c) = (format_ident!("sin{i}"), format_ident!("cos{i}"));
@@ -631,9 +629,9 @@ fn trig_wrapper(
     quote! {
         #[doc = #doc]
         #[allow(unused_variables, clippy::all)]
-        pub fn #name(#(#names: #input_types,)* #(#outputs),*) {
+        pub fn #name(#params) {
             #(#evaluations)*
-            #with_trig(&[#(#sin),*], &[#(#cos),*], #(#names,)* #(#output_names),*)
+            #with_trig(&[#(#sin),*], &[#(#cos),*], #args)
         }
     }
 }
