@@ -216,8 +216,9 @@ fn algorithm_3_2(c: &mut Criterion) {
     group.finish();
 }
 
-/// One Algorithm 3.1 step: tool kinematics, inverse dynamics, the mass
-/// matrix from seven inverse-dynamics calls and the adaptation's `Yᵀ x`.
+/// One Algorithm 3.1 step: tool kinematics, inverse dynamics, the
+/// generated mass matrix and the adaptation's `Yᵀ x`, all at one `q` with
+/// the joint trigonometry evaluated once.
 fn algorithm_3_1(c: &mut Criterion) {
     let (m, force, sample) = inputs();
     let mut group = c.benchmark_group("puma560_algorithm_3_1_step");
