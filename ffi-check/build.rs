@@ -70,6 +70,7 @@ fn main() {
     println!("cargo:rerun-if-changed=src/hostile_names.c");
     println!("cargo:rerun-if-changed=../models/registry.rs");
     println!("cargo:rerun-if-changed=../models/register.rs");
+    println!("cargo:rerun-if-changed=../README.md");
     let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("OUT_DIR is set by cargo"));
     let urdf = out.join("hostile.urdf");
     std::fs::write(&urdf, hostile_urdf()).expect("OUT_DIR is writable");
@@ -89,7 +90,8 @@ fn main() {
         .flag("-Wconversion")
         .warnings_into_errors(true)
         .include(&out)
-        .file("src/hostile_names.c");
+        .file("src/hostile_names.c")
+        .file(readme_example(&out));
     for m in &modules {
         build.file(&m.path);
     }
@@ -106,6 +108,38 @@ fn main() {
         "unsafe extern \"C\" {{\n{declarations}}}\n\n/// Every generated C function and its Rust counterpart.\npub static ENTRIES: &[Entry] = &[\n{entries}];\n"
     );
     std::fs::write(out.join("ffi_table.rs"), table).expect("OUT_DIR is writable");
+}
+
+/// The README's C example (its one ```c block) for the shipped PUMA 560,
+/// `my_arm` read as `puma560`, as the body of
+/// `dynreg_readme_example(q, qd, qdd_ref, tau, g)`: it must compile and
+/// compute what the generated Rust does (`tests/`).
+fn readme_example(out: &Path) -> PathBuf {
+    let readme = std::fs::read_to_string("../README.md").expect("the README is readable");
+    let block = readme
+        .split("```c\n")
+        .nth(1)
+        .and_then(|rest| rest.split("```").next())
+        .expect("the README has a ```c block");
+    let (includes, body): (Vec<&str>, Vec<&str>) =
+        block.lines().partition(|l| l.starts_with("#include"));
+    let body = body
+        .iter()
+        .map(|l| format!("    {l}\n"))
+        .collect::<String>()
+        .replace("double tau[MY_ARM_DOF], g[MY_ARM_DOF], ", "double ")
+        .replace("my_arm_", "puma560_")
+        .replace("MY_ARM_", "PUMA560_");
+    let text = format!(
+        "{}\n\nvoid dynreg_readme_example(const double q[PUMA560_DOF], const double qd[PUMA560_DOF],\n    \
+         const double qdd_ref[PUMA560_DOF], double tau[PUMA560_DOF], double g[PUMA560_DOF]);\n\n\
+         void dynreg_readme_example(const double q[PUMA560_DOF], const double qd[PUMA560_DOF],\n    \
+         const double qdd_ref[PUMA560_DOF], double tau[PUMA560_DOF], double g[PUMA560_DOF]) {{\n{body}}}\n",
+        includes.join("\n").replace("my_arm", "puma560"),
+    );
+    let path = out.join("readme_example.c");
+    std::fs::write(&path, text).expect("OUT_DIR is writable");
+    path
 }
 
 /// One C function as the header declares it.

@@ -4,7 +4,8 @@
 //! …, double y[DOF][NUM_PARAMS])`, straight-line code (one `const` per live
 //! operation, no loops, branches, recursion, allocation or global mutable
 //! state), `<math.h>` only; constants as `static const` arrays in the
-//! header. `float` modules use `sinf`/`cosf` and `f` literals. Model text
+//! header. As in Rust, each function also comes as `<name>_with_trig`,
+//! taking `sin_q` and `cos_q` from `<module>_joint_trig`. `float` modules use `sinf`/`cosf` and `f` literals. Model text
 //! reaches the output only through [`crate::sanitize`]'s C escapes.
 //!
 //! The output compiles warning-free with `-std=c99 -Wall -Wextra
@@ -15,8 +16,8 @@ use std::fmt::Write as _;
 
 use crate::Model;
 use crate::emit::ScalarType;
-use crate::emit_module::{self, GeneratedFunction, Len, ModuleParts, OutputArray};
-use crate::expr::{Graph, Id, Node};
+use crate::emit_module::{self, GeneratedFunction, Len, ModuleParts, OutputArray, TrigForm};
+use crate::expr::{Graph, Id, Input, Node, OpCounts};
 use crate::generate::{GenerateError, GenerateOptions};
 use crate::sanitize;
 use crate::stats::Stats;
@@ -56,28 +57,23 @@ pub fn c_module(
     let _ = writeln!(header, "#ifndef {guard}\n#define {guard}\n");
     header += UNITS;
     header += &c.constants(model, &parts);
-    for (f, s) in table.iter().zip(&stats.functions) {
-        let counts = &s.counts;
-        let _ = writeln!(
-            header,
-            "\n{}\n// Operation count: {} adds, {} muls, {} negs, {} trig.\n{};",
-            doc_lines(&f.doc),
-            counts.adds,
-            counts.muls,
-            counts.negs,
-            counts.trig,
-            c.signature(f)
-        );
+    let nq = model.nq();
+    let functions: Vec<CFunctions> = table.iter().map(|f| c.functions(f, nq)).collect();
+    for (f, s) in functions.iter().zip(&stats.functions) {
+        header += &declaration(&doc_lines(&f.doc), &s.counts, &f.signature);
+        header += &declaration(&f.trig_doc, &f.trig_counts, &f.trig_signature);
     }
+    header += &format!("\n{JOINT_TRIG_DOC}\n{};\n", c.joint_trig_signature());
     let _ = writeln!(header, "\n#endif // {guard}");
     let mut source = emit_module::header(model, c.scalar_name(), &stats, sanitize::c_comment_line);
     let _ = writeln!(source, "#include <math.h>\n\n#include \"{prefix}.h\"\n");
     if stats.functions.iter().any(|f| f.counts.signs > 0) {
         source += &c.sign_helper();
     }
-    for f in &table {
-        source += &c.function(f);
+    for f in &functions {
+        source += &f.definitions;
     }
+    source += &c.joint_trig(nq);
     Ok(CModule {
         header,
         source,
@@ -132,20 +128,133 @@ impl C<'_> {
         }
     }
 
-    fn signature(&self, f: &GeneratedFunction<'_>) -> String {
+    fn signature(&self, name: &str, inputs: &[Input], outputs: &[OutputArray<'_>]) -> String {
         let t = self.scalar_name();
-        let inputs = f
-            .inputs
+        let inputs = inputs
             .iter()
-            .map(|&i| format!("const {t} {}[{}]", i.name(), self.len(Len::of(i))));
-        let outputs = f.outputs.iter().map(|o| match o {
+            .map(|&i| format!("const {t} {}[{}]", c_name(i), self.len(Len::of(i))));
+        let outputs = outputs.iter().map(|o| match o {
             OutputArray::Vector { name, len, .. } => format!("{t} {name}[{}]", self.len(*len)),
             OutputArray::Matrix {
                 name, rows, cols, ..
             } => format!("{t} {name}[{}][{}]", self.len(*rows), self.len(*cols)),
         });
         let params: Vec<String> = inputs.chain(outputs).collect();
-        format!("void {}_{}({})", self.prefix, f.name, params.join(", "))
+        format!("void {}_{name}({})", self.prefix, params.join(", "))
+    }
+
+    /// A table entry's C functions: `name` and `name_with_trig`, one of
+    /// them the body and the other a wrapper (as in the Rust module).
+    fn functions(&self, f: &GeneratedFunction<'_>, dof: usize) -> CFunctions {
+        let signature = self.signature(f.name, f.inputs, &f.outputs);
+        let with_trig = format!("{}_with_trig", f.name);
+        let trig = TrigForm::of(f);
+        let trig_outputs = trig.outputs(f);
+        let trig_signature = self.signature(&with_trig, &trig.inputs, &trig_outputs);
+        let coordinates = f.graph.trig_coordinates(&f.roots());
+        let definitions = if coordinates.is_empty() {
+            let forward = self.call(f.name, &["sin_q", "cos_q"], f);
+            self.function(&signature, f.inputs, f.graph, &f.outputs)
+                + &format!("{trig_signature} {{\n{forward}}}\n\n")
+        } else {
+            let wrapper = self.trig_wrapper(f, &with_trig, &coordinates, dof);
+            format!("{signature} {{\n{wrapper}}}\n\n")
+                + &self.function(&trig_signature, &trig.inputs, &trig.graph, &trig_outputs)
+        };
+        CFunctions {
+            doc: f.doc.clone(),
+            trig_doc: format!(
+                "// `{}_{}` with sin_q[i] = sin(q[i]) and cos_q[i] = cos(q[i]) given (from\n\
+                 // {}_joint_trig), so that the functions one control step calls at the same q\n\
+                 // share one evaluation of the joint trigonometry. They must be those of q.",
+                self.prefix, f.name, self.prefix
+            ),
+            trig_counts: trig.graph.op_counts(
+                &trig_outputs
+                    .iter()
+                    .flat_map(OutputArray::roots)
+                    .collect::<Vec<_>>(),
+            ),
+            signature,
+            trig_signature,
+            definitions,
+        }
+    }
+
+    /// The statements of `name_with_trig` without trigonometry: `(void)` the
+    /// unread `unused` inputs, then call `name` with `f`'s parameters.
+    fn call(&self, name: &str, unused: &[&str], f: &GeneratedFunction<'_>) -> String {
+        let args: Vec<&str> = f
+            .inputs
+            .iter()
+            .map(|&i| c_name(i))
+            .chain(f.outputs.iter().map(OutputArray::name))
+            .collect();
+        let voids: String = unused.iter().map(|u| format!("    (void){u};\n")).collect();
+        format!("{voids}    {}_{name}({});\n", self.prefix, args.join(", "))
+    }
+
+    /// The body of `name`: the sines and cosines of `coordinates` (0 for
+    /// the others, which the body never reads), then `name_with_trig`.
+    fn trig_wrapper(
+        &self,
+        f: &GeneratedFunction<'_>,
+        with_trig: &str,
+        coordinates: &[u32],
+        dof: usize,
+    ) -> String {
+        let (t, dof_name, zero) = (self.scalar_name(), self.len(Len::Dof), self.literal(0.0));
+        let suffix = self.math_suffix();
+        let mut text = format!("    {t} sin_q[{dof_name}];\n    {t} cos_q[{dof_name}];\n");
+        for i in 0..dof {
+            let _ = if coordinates.contains(&(i as u32)) {
+                writeln!(
+                    text,
+                    "    sin_q[{i}] = sin{suffix}(q[{i}]);\n    cos_q[{i}] = cos{suffix}(q[{i}]);"
+                )
+            } else {
+                writeln!(text, "    sin_q[{i}] = {zero};\n    cos_q[{i}] = {zero};")
+            };
+        }
+        let mut args = vec!["sin_q", "cos_q"];
+        args.extend(f.inputs.iter().map(|&i| c_name(i)));
+        args.extend(f.outputs.iter().map(OutputArray::name));
+        let _ = writeln!(
+            text,
+            "    {}_{with_trig}({});",
+            self.prefix,
+            args.join(", ")
+        );
+        text
+    }
+
+    fn joint_trig_signature(&self) -> String {
+        let (t, n) = (self.scalar_name(), self.len(Len::Dof));
+        format!(
+            "void {}_joint_trig(const {t} q[{n}], {t} sin_q[{n}], {t} cos_q[{n}])",
+            self.prefix
+        )
+    }
+
+    /// `prefix_joint_trig`: the sines and cosines of every coordinate.
+    fn joint_trig(&self, dof: usize) -> String {
+        let suffix = self.math_suffix();
+        let mut text = format!("{} {{\n", self.joint_trig_signature());
+        for i in 0..dof {
+            let _ = writeln!(
+                text,
+                "    sin_q[{i}] = sin{suffix}(q[{i}]);\n    cos_q[{i}] = cos{suffix}(q[{i}]);"
+            );
+        }
+        text + "}\n"
+    }
+
+    /// `""` for `double`'s `sin`, `"f"` for `float`'s `sinf`.
+    fn math_suffix(&self) -> &'static str {
+        match self.scalar {
+            ScalarType::F64 => "",
+            ScalarType::F32 => "f",
+        }
     }
 
     /// `prefix_sign(x)`: `sign(0) = 0` (and 0 for NaN), for Coulomb friction.
@@ -161,17 +270,14 @@ impl C<'_> {
     fn operand(&self, graph: &Graph, id: Id) -> String {
         match graph.node(id) {
             Node::Const(bits) => self.literal(f64::from_bits(bits)),
-            Node::Input(kind, i) => format!("{}[{i}]", kind.name()),
+            Node::Input(kind, i) => format!("{}[{i}]", c_name(kind)),
             _ => format!("v{id}"),
         }
     }
 
     fn expression(&self, graph: &Graph, id: Id) -> String {
         let arg = |a: Id| self.operand(graph, a);
-        let f = match self.scalar {
-            ScalarType::F64 => "",
-            ScalarType::F32 => "f",
-        };
+        let f = self.math_suffix();
         match graph.node(id) {
             Node::Add(a, b) => format!("{} + {}", arg(a), arg(b)),
             Node::Sub(a, b) => format!("{} - {}", arg(a), arg(b)),
@@ -184,26 +290,33 @@ impl C<'_> {
         }
     }
 
-    /// One function's definition.
-    fn function(&self, f: &GeneratedFunction<'_>) -> String {
-        let mut text = format!("{} {{\n", self.signature(f));
+    /// One function's definition: a `const` per live operation, then
+    /// every output entry.
+    fn function(
+        &self,
+        signature: &str,
+        inputs: &[Input],
+        graph: &Graph,
+        outputs: &[OutputArray<'_>],
+    ) -> String {
+        let mut text = format!("{signature} {{\n");
         // An input a function does not read (e.g. `qd` of a model without
         // velocity terms in it) is still part of the uniform interface.
-        for input in f.inputs {
-            let _ = writeln!(text, "    (void){};", input.name());
+        for &input in inputs {
+            let _ = writeln!(text, "    (void){};", c_name(input));
         }
-        let writes = targets(f);
-        let order = crate::emit::demand_order(f.graph, writes.iter().map(|(_, id)| *id));
+        let writes = targets(outputs);
+        let order = crate::emit::demand_order(graph, writes.iter().map(|(_, id)| *id));
         let t = self.scalar_name();
         for id in order {
             let _ = writeln!(
                 text,
                 "    const {t} v{id} = {};",
-                self.expression(f.graph, id)
+                self.expression(graph, id)
             );
         }
         for (target, id) in &writes {
-            let _ = writeln!(text, "    {target} = {};", self.operand(f.graph, *id));
+            let _ = writeln!(text, "    {target} = {};", self.operand(graph, *id));
         }
         text.push_str("}\n\n");
         text
@@ -360,9 +473,9 @@ impl C<'_> {
 }
 
 /// Each output entry's C place (`y[2][17]`) and value.
-fn targets(f: &GeneratedFunction<'_>) -> Vec<(String, Id)> {
+fn targets(outputs: &[OutputArray<'_>]) -> Vec<(String, Id)> {
     let mut out = Vec::new();
-    for o in &f.outputs {
+    for o in outputs {
         match o {
             OutputArray::Vector { name, values, .. } => {
                 for (i, &id) in values.iter().enumerate() {
@@ -379,6 +492,39 @@ fn targets(f: &GeneratedFunction<'_>) -> Vec<(String, Id)> {
         }
     }
     out
+}
+
+/// The C name of an input array: the joint trigonometry is `sin_q` and
+/// `cos_q`, since `sin` and `cos` would hide `<math.h>`'s.
+fn c_name(input: Input) -> &'static str {
+    match input {
+        Input::Sin => "sin_q",
+        Input::Cos => "cos_q",
+        other => other.name(),
+    }
+}
+
+/// One table entry's C text.
+struct CFunctions {
+    doc: String,
+    trig_doc: String,
+    trig_counts: OpCounts,
+    signature: String,
+    trig_signature: String,
+    definitions: String,
+}
+
+const JOINT_TRIG_DOC: &str = "\
+// sin_q[i] = sin(q[i]) and cos_q[i] = cos(q[i]) of every coordinate, for the
+// _with_trig functions: a control step that calls several generated functions
+// at one q evaluates the joint trigonometry once.";
+
+/// A header declaration with its doc lines and operation count.
+fn declaration(doc: &str, counts: &OpCounts, signature: &str) -> String {
+    format!(
+        "\n{doc}\n// Operation count: {} adds, {} muls, {} negs, {} trig.\n{signature};\n",
+        counts.adds, counts.muls, counts.negs, counts.trig
+    )
 }
 
 /// A table doc string as `//` lines (our own text, never model text).

@@ -91,7 +91,7 @@ impl OutputArray<'_> {
         }
     }
 
-    fn name(&self) -> &'static str {
+    pub(crate) fn name(&self) -> &'static str {
         match self {
             OutputArray::Vector { name, .. } | OutputArray::Matrix { name, .. } => name,
         }
@@ -524,24 +524,54 @@ fn emit_entry(
         let forward = trig_forward(f, &trig_doc, &name, options.scalar);
         return quote!(#plain #forward);
     }
-    let (graph, mapped) = f.graph.with_trig_inputs(&roots);
-    let mut mapped = mapped.into_iter();
-    let values: Vec<Vec<Vec<Id>>> = f.outputs.iter().map(|o| o.regrouped(&mut mapped)).collect();
-    let outputs: Vec<OutputArray<'_>> = f
-        .outputs
-        .iter()
-        .zip(&values)
-        .map(|(o, v)| o.with_values(v))
-        .collect();
-    let inputs: Vec<Input> = [Input::Sin, Input::Cos]
-        .iter()
-        .chain(f.inputs)
-        .copied()
-        .collect();
-    let trig_doc = with_counts(&trig_doc, &graph.op_counts(&graph_roots(&outputs)));
-    let body = emit_function(&name, trig_doc, &inputs, &graph, &outputs, options);
+    let trig = TrigForm::of(f);
+    let outputs = trig.outputs(f);
+    let trig_doc = with_counts(&trig_doc, &trig.graph.op_counts(&graph_roots(&outputs)));
+    let body = emit_function(
+        &name,
+        trig_doc,
+        &trig.inputs,
+        &trig.graph,
+        &outputs,
+        options,
+    );
     let wrapper = trig_wrapper(f, doc, &name, &coordinates, dof, options.scalar);
     quote!(#wrapper #body)
+}
+
+/// A function with the joint trigonometry as inputs (its `_with_trig`
+/// form, in Rust and C): `sin q_i` and `cos q_i` become `Input::Sin` and
+/// `Input::Cos`, given before the function's own inputs.
+pub(crate) struct TrigForm {
+    pub(crate) graph: Graph,
+    pub(crate) inputs: Vec<Input>,
+    /// The outputs' values in `graph`, grouped as the function's outputs.
+    values: Vec<Vec<Vec<Id>>>,
+}
+
+impl TrigForm {
+    pub(crate) fn of(f: &GeneratedFunction<'_>) -> TrigForm {
+        let (graph, mapped) = f.graph.with_trig_inputs(&f.roots());
+        let mut mapped = mapped.into_iter();
+        TrigForm {
+            graph,
+            inputs: [Input::Sin, Input::Cos]
+                .iter()
+                .chain(f.inputs)
+                .copied()
+                .collect(),
+            values: f.outputs.iter().map(|o| o.regrouped(&mut mapped)).collect(),
+        }
+    }
+
+    /// `f`'s output arrays with this form's values.
+    pub(crate) fn outputs(&self, f: &GeneratedFunction<'_>) -> Vec<OutputArray<'_>> {
+        f.outputs
+            .iter()
+            .zip(&self.values)
+            .map(|(o, v)| o.with_values(v))
+            .collect()
+    }
 }
 
 /// `name_with_trig` of a function without joint trigonometry: `name`.

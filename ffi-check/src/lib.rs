@@ -72,6 +72,30 @@ unsafe extern "C" {
     fn dynreg_hostile_model_name() -> *const std::ffi::c_char;
     fn dynreg_hostile_joint_name(i: u32) -> *const std::ffi::c_char;
     fn dynreg_hostile_param_name(i: u32) -> *const std::ffi::c_char;
+    fn dynreg_readme_example(
+        q: *const f64,
+        qd: *const f64,
+        qdd_ref: *const f64,
+        tau: *mut f64,
+        g: *mut f64,
+    );
+}
+
+/// The README's C example on the PUMA 560 (`build.rs`): `(τ, g)` at the
+/// nominal parameters.
+pub fn readme_example(q: &[f64; 6], qd: &[f64; 6], qdd_ref: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
+    let (mut tau, mut g) = ([0.0; 6], [0.0; 6]);
+    // SAFETY: every array has the PUMA560_DOF = 6 entries the C reads or writes.
+    unsafe {
+        dynreg_readme_example(
+            q.as_ptr(),
+            qd.as_ptr(),
+            qdd_ref.as_ptr(),
+            tau.as_mut_ptr(),
+            g.as_mut_ptr(),
+        );
+    }
+    (tau, g)
 }
 
 fn c_text(p: *const std::ffi::c_char) -> Option<String> {

@@ -6,7 +6,9 @@
 
 use dynreg_codegen::params::ParamLayout;
 use dynreg_codegen::{LoadOptions, load_model};
-use dynreg_ffi_check::{ENTRIES, hostile_joint_names, hostile_model_name, hostile_param_names};
+use dynreg_ffi_check::{
+    ENTRIES, hostile_joint_names, hostile_model_name, hostile_param_names, readme_example,
+};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
@@ -57,8 +59,9 @@ fn every_c_function_matches_its_rust_counterpart() {
 }
 
 /// Every module of the registry is in C with every function: the regressor
-/// family, the fused kernels, inverse dynamics and gravity; the closed form's
-/// H and C; the tool kinematics where the model has a tool.
+/// family, the fused kernels, inverse dynamics and gravity, each also as
+/// `_with_trig`, and `joint_trig`; the closed form's H and C; the tool
+/// kinematics where the model has a tool.
 #[test]
 fn every_module_and_function_is_generated() {
     let functions = |module: &str| -> Vec<&str> {
@@ -92,7 +95,13 @@ fn every_module_and_function_is_generated() {
             "inverse_dynamics_and_transpose_times",
         ] {
             assert!(have.contains(&f), "{module} has no C {f}: {have:?}");
+            let with_trig = format!("{f}_with_trig");
+            assert!(
+                have.contains(&with_trig.as_str()),
+                "{module} has no C {with_trig}"
+            );
         }
+        assert!(have.contains(&"joint_trig"), "{module} has no C joint_trig");
         if module.ends_with("_closed") {
             assert!(have.contains(&"mass_matrix") && have.contains(&"coriolis_matrix"));
         }
@@ -117,4 +126,27 @@ fn hostile_names_round_trip_through_the_generated_c() {
     let layout = ParamLayout::new(dynreg_codegen::ParamKind::Ten, false);
     assert_eq!(hostile_param_names(), layout.names(&model));
     assert!(model.name.contains("*/") && hostile_joint_names().iter().any(|n| n.contains("??/")));
+}
+
+/// The README's C example compiles and computes the generated Rust's
+/// inverse dynamics and gravity (the trigonometry shared: bit for bit
+/// against the Rust `_with_trig` forms, which equal the plain ones).
+#[test]
+fn readme_c_example_matches_the_rust() {
+    use dynreg::puma560 as m;
+    let mut rng = StdRng::seed_from_u64(15);
+    for _ in 0..20 {
+        let mut state = || -> [f64; 6] { std::array::from_fn(|_| rng.random_range(-2.0..2.0)) };
+        let (q, qd, qdd) = (state(), state(), state());
+        let (tau, g) = readme_example(&q, &qd, &qdd);
+        let (mut tau_rust, mut g_rust) = ([0.0; 6], [0.0; 6]);
+        m::inverse_dynamics(&q, &qd, &qdd, &m::THETA_NOMINAL, &mut tau_rust);
+        m::gravity(&q, &m::THETA_NOMINAL, &mut g_rust);
+        for (c, rust) in [(tau, tau_rust), (g, g_rust)] {
+            let scale = rust.iter().fold(1e-300f64, |s, x| s.max(x.abs()));
+            for (x, y) in c.iter().zip(&rust) {
+                assert!((x - y).abs() <= 1e-14 * scale, "C {x} against Rust {y}");
+            }
+        }
+    }
 }
