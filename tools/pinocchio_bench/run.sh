@@ -6,7 +6,10 @@
 # in bench.cpp with g++ -O3 -march=native -DNDEBUG (their best here; the
 # wheel's precompiled instantiations are not used); the generated code is
 # timed by criterion (`cargo bench --bench regressor`, bench profile) at the
-# same state, alternately with Pinocchio in each of RUNS runs (default 3).
+# same state, alternately with Pinocchio in each of RUNS runs (default 3),
+# built twice: with the default release settings, and with
+# RUSTFLAGS="-C target-cpu=native" (in target/native), the flags
+# Pinocchio gets.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 runs=${1:-3}
@@ -30,14 +33,20 @@ criterion_ns() {
     awk -v id="$1" '$0 ~ id {found=1} found && /time:/ {
         v=$(NF-3); u=$(NF-2); if (u=="µs") v*=1000; if (u=="ms") v*=1e6; print v; exit }' "$2"
 }
-printf "| run | Pinocchio regressor | generated regressor | ratio | Pinocchio rnea | generated inverse dynamics | ratio |\n|---|---|---|---|---|---|---|\n"
+printf "| run | Pinocchio regressor | generated regressor | ratio | native | ratio | Pinocchio rnea | generated inverse dynamics | ratio | native | ratio |\n|---|---|---|---|---|---|---|---|---|---|---|\n"
+filter='^puma560/(regressor|inverse_dynamics)/generated$'
 for run in $(seq "$runs"); do
     pin_out=$(target/pinocchio-bench target/puma560.pin.bin)
-    cargo bench --bench regressor -- '^puma560/(regressor|inverse_dynamics)/generated$' > target/pinocchio-bench-rust.log 2>&1
+    cargo bench --bench regressor -- "$filter" > target/pinocchio-bench-rust.log 2>&1
+    RUSTFLAGS="-C target-cpu=native" CARGO_TARGET_DIR=target/native \
+        cargo bench --bench regressor -- "$filter" > target/pinocchio-bench-native.log 2>&1
     pr=$(awk '/computeJointTorqueRegressor/ {print $4}' <<< "$pin_out")
     pn=$(awk '/pinocchio rnea/ {print $4}' <<< "$pin_out")
     gr=$(criterion_ns "puma560/regressor/generated" target/pinocchio-bench-rust.log)
     gi=$(criterion_ns "puma560/inverse_dynamics/generated" target/pinocchio-bench-rust.log)
-    awk -v r="$run" -v pr="$pr" -v gr="$gr" -v pn="$pn" -v gi="$gi" 'BEGIN {
-        printf "| %d | %.0f ns | %.0f ns | %.1f× | %.0f ns | %.0f ns | %.1f× |\n", r, pr, gr, pr / gr, pn, gi, pn / gi }'
+    nr=$(criterion_ns "puma560/regressor/generated" target/pinocchio-bench-native.log)
+    ni=$(criterion_ns "puma560/inverse_dynamics/generated" target/pinocchio-bench-native.log)
+    awk -v r="$run" -v pr="$pr" -v gr="$gr" -v nr="$nr" -v pn="$pn" -v gi="$gi" -v ni="$ni" 'BEGIN {
+        printf "| %d | %.0f ns | %.0f ns | %.1f× | %.0f ns | %.1f× | %.0f ns | %.0f ns | %.1f× | %.0f ns | %.1f× |\n",
+            r, pr, gr, pr / gr, nr, pr / nr, pn, gi, pn / gi, ni, pn / ni }'
 done
