@@ -6,7 +6,7 @@
 //! into part functions that pass the values crossing a split through a
 //! stack array, so no single function grows without bound.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -260,6 +260,36 @@ fn statement(
     Some(quote!(let #v = #e;))
 }
 
+/// Where each output (by index) is stored in a function body: outputs that
+/// are constants or inputs first, every other one right after the statement
+/// computing its value, so that no finished value stays live (and spilled)
+/// to the end of the body. The stored values do not change, only the order.
+pub(crate) struct StoreSchedule {
+    pub(crate) leading: Vec<usize>,
+    after: BTreeMap<Id, Vec<usize>>,
+}
+
+impl StoreSchedule {
+    pub(crate) fn new(statements: &[Id], values: &[Id]) -> Self {
+        let computed: BTreeSet<Id> = statements.iter().copied().collect();
+        let mut leading = Vec::new();
+        let mut after: BTreeMap<Id, Vec<usize>> = BTreeMap::new();
+        for (k, value) in values.iter().enumerate() {
+            if computed.contains(value) {
+                after.entry(*value).or_default().push(k);
+            } else {
+                leading.push(k);
+            }
+        }
+        Self { leading, after }
+    }
+
+    /// The outputs stored right after `statement`.
+    pub(crate) fn after(&self, statement: Id) -> impl Iterator<Item = usize> + '_ {
+        self.after.get(&statement).into_iter().flatten().copied()
+    }
+}
+
 /// Emits one function (and its part functions when it is split).
 pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -> TokenStream {
     let scalar = options.scalar;
@@ -271,22 +301,31 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
 
     if statements.len() <= chunk {
         let pairs = sincos_pairs(graph, &statements, |_| 0);
-        let lets = statements.iter().filter_map(|&id| {
-            statement(graph, id, scalar, &pairs, |a| {
-                operand(graph, a, scalar, &BTreeMap::new(), true)
-            })
-        });
-        let writes = spec.outputs.iter().map(|o| {
+        let write = |o: &Output| {
             let target = &o.target;
             let value = operand(graph, o.value, scalar, &BTreeMap::new(), true);
             quote!(#target = #value;)
+        };
+        let values: Vec<Id> = spec.outputs.iter().map(|o| o.value).collect();
+        let schedule = StoreSchedule::new(&statements, &values);
+        let placed: Vec<TokenStream> = schedule
+            .leading
+            .iter()
+            .map(|&k| write(&spec.outputs[k]))
+            .collect();
+        let body = statements.iter().map(|&id| {
+            let computed = statement(graph, id, scalar, &pairs, |a| {
+                operand(graph, a, scalar, &BTreeMap::new(), true)
+            });
+            let writes = schedule.after(id).map(|k| write(&spec.outputs[k]));
+            quote!(#computed #(#writes)*)
         });
         return quote! {
             #[doc = #doc]
             #[allow(unused_variables, unused_parens, clippy::all)]
             pub fn #name(#params) {
-                #(#lets)*
-                #(#writes)*
+                #(#placed)*
+                #(#body)*
             }
         };
     }

@@ -15,7 +15,7 @@
 use std::fmt::Write as _;
 
 use crate::Model;
-use crate::emit::ScalarType;
+use crate::emit::{ScalarType, StoreSchedule};
 use crate::emit_module::{self, GeneratedFunction, Len, ModuleParts, OutputArray, TrigForm};
 use crate::expr::{Graph, Id, Input, Node, OpCounts};
 use crate::generate::{GenerateError, GenerateOptions};
@@ -306,17 +306,26 @@ impl C<'_> {
             let _ = writeln!(text, "    (void){};", c_name(input));
         }
         let writes = targets(outputs);
-        let order = crate::emit::demand_order(graph, writes.iter().map(|(_, id)| *id));
+        let values: Vec<Id> = writes.iter().map(|(_, id)| *id).collect();
+        let order = crate::emit::demand_order(graph, values.iter().copied());
+        let schedule = StoreSchedule::new(&order, &values);
         let t = self.scalar_name();
+        let store = |text: &mut String, k: usize| {
+            let (target, id) = &writes[k];
+            let _ = writeln!(text, "    {target} = {};", self.operand(graph, *id));
+        };
+        for &k in &schedule.leading {
+            store(&mut text, k);
+        }
         for id in order {
             let _ = writeln!(
                 text,
                 "    const {t} v{id} = {};",
                 self.expression(graph, id)
             );
-        }
-        for (target, id) in &writes {
-            let _ = writeln!(text, "    {target} = {};", self.operand(graph, *id));
+            for k in schedule.after(id) {
+                store(&mut text, k);
+            }
         }
         text.push_str("}\n\n");
         text

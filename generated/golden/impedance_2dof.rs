@@ -139,37 +139,7 @@ pub fn regressor_with_trig(
     qdd: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
-    let v11 = cos[0] * 9.81;
-    let v10 = sin[0] * 9.81;
-    let v25 = -v10;
-    let v14 = qd[0] * qd[0];
-    let v15 = v10 - v14;
-    let v17 = cos[1] * v15;
-    let v16 = qdd[0] + v11;
-    let v19 = sin[1] * v16;
-    let v20 = v17 + v19;
-    let v28 = sin[1] * v20;
-    let v21 = cos[1] * v16;
-    let v18 = sin[1] * v15;
-    let v22 = v21 - v18;
-    let v29 = cos[1] * v22;
-    let v30 = v28 + v29;
-    let v24 = qdd[0] + qdd[1];
-    let v32 = cos[1] * v24;
-    let v23 = qd[0] + qd[1];
-    let v26 = v23 * v23;
-    let v31 = sin[1] * v26;
-    let v33 = v32 - v31;
-    let v34 = v22 + v33;
-    let v35 = sin[1] * v24;
-    let v36 = cos[1] * v26;
-    let v37 = v35 + v36;
-    let v38 = v20 + v37;
-    let v39 = -v38;
-    let v27 = -v20;
     y[0][0] = 0.0;
-    y[0][1] = v11;
-    y[0][2] = v25;
     y[0][3] = 0.0;
     y[0][4] = 0.0;
     y[0][5] = 0.0;
@@ -177,16 +147,12 @@ pub fn regressor_with_trig(
     y[0][7] = 0.0;
     y[0][8] = 0.0;
     y[0][9] = qdd[0];
-    y[0][10] = v30;
-    y[0][11] = v34;
-    y[0][12] = v39;
     y[0][13] = 0.0;
     y[0][14] = 0.0;
     y[0][15] = 0.0;
     y[0][16] = 0.0;
     y[0][17] = 0.0;
     y[0][18] = 0.0;
-    y[0][19] = v24;
     y[1][0] = 0.0;
     y[1][1] = 0.0;
     y[1][2] = 0.0;
@@ -198,15 +164,49 @@ pub fn regressor_with_trig(
     y[1][8] = 0.0;
     y[1][9] = 0.0;
     y[1][10] = 0.0;
-    y[1][11] = v22;
-    y[1][12] = v27;
     y[1][13] = 0.0;
     y[1][14] = 0.0;
     y[1][15] = 0.0;
     y[1][16] = 0.0;
     y[1][17] = 0.0;
     y[1][18] = 0.0;
+    let v11 = cos[0] * 9.81;
+    y[0][1] = v11;
+    let v10 = sin[0] * 9.81;
+    let v25 = -v10;
+    y[0][2] = v25;
+    let v14 = qd[0] * qd[0];
+    let v15 = v10 - v14;
+    let v17 = cos[1] * v15;
+    let v16 = qdd[0] + v11;
+    let v19 = sin[1] * v16;
+    let v20 = v17 + v19;
+    let v28 = sin[1] * v20;
+    let v21 = cos[1] * v16;
+    let v18 = sin[1] * v15;
+    let v22 = v21 - v18;
+    y[1][11] = v22;
+    let v29 = cos[1] * v22;
+    let v30 = v28 + v29;
+    y[0][10] = v30;
+    let v24 = qdd[0] + qdd[1];
+    y[0][19] = v24;
     y[1][19] = v24;
+    let v32 = cos[1] * v24;
+    let v23 = qd[0] + qd[1];
+    let v26 = v23 * v23;
+    let v31 = sin[1] * v26;
+    let v33 = v32 - v31;
+    let v34 = v22 + v33;
+    y[0][11] = v34;
+    let v35 = sin[1] * v24;
+    let v36 = cos[1] * v26;
+    let v37 = v35 + v36;
+    let v38 = v20 + v37;
+    let v39 = -v38;
+    y[0][12] = v39;
+    let v27 = -v20;
+    y[1][12] = v27;
 }
 /** The adaptation product `Y(q, q̇, q̈)ᵀ s` (O(n): `s` propagated outward like a
  joint velocity, no `Y` formed), written to every entry of `out`.
@@ -239,12 +239,28 @@ pub fn regressor_transpose_times_with_trig(
     s: &[f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
+    out[0] = 0.0;
+    out[3] = 0.0;
+    out[4] = 0.0;
+    out[5] = 0.0;
+    out[6] = 0.0;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = 0.0;
+    out[17] = 0.0;
+    out[18] = 0.0;
     let v11 = cos[0] * 9.81;
     let v31 = v11 * s[0];
+    out[1] = v31;
     let v10 = sin[0] * 9.81;
     let v32 = v10 * s[0];
     let v33 = -v32;
+    out[2] = v33;
     let v34 = qdd[0] * s[0];
+    out[9] = v34;
     let v14 = qd[0] * qd[0];
     let v15 = v10 - v14;
     let v17 = cos[1] * v15;
@@ -259,6 +275,7 @@ pub fn regressor_transpose_times_with_trig(
     let v29 = cos[1] * s[0];
     let v36 = v22 * v29;
     let v37 = v35 + v36;
+    out[10] = v37;
     let v30 = s[0] + s[1];
     let v38 = v22 * v30;
     let v24 = qdd[0] + qdd[1];
@@ -268,32 +285,15 @@ pub fn regressor_transpose_times_with_trig(
     let v39 = v25 * v28;
     let v41 = v40 - v39;
     let v42 = v38 + v41;
+    out[11] = v42;
     let v43 = v20 * v30;
     let v44 = v24 * v28;
     let v45 = v25 * v29;
     let v46 = v44 + v45;
     let v47 = v43 + v46;
     let v48 = -v47;
-    let v49 = v24 * v30;
-    out[0] = 0.0;
-    out[1] = v31;
-    out[2] = v33;
-    out[3] = 0.0;
-    out[4] = 0.0;
-    out[5] = 0.0;
-    out[6] = 0.0;
-    out[7] = 0.0;
-    out[8] = 0.0;
-    out[9] = v34;
-    out[10] = v37;
-    out[11] = v42;
     out[12] = v48;
-    out[13] = 0.0;
-    out[14] = 0.0;
-    out[15] = 0.0;
-    out[16] = 0.0;
-    out[17] = 0.0;
-    out[18] = 0.0;
+    let v49 = v24 * v30;
     out[19] = v49;
 }
 /** The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`
@@ -336,38 +336,7 @@ pub fn slotine_li_regressor_with_trig(
     qdd_ref: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
-    let v13 = cos[0] * 9.81;
-    let v12 = sin[0] * 9.81;
-    let v28 = -v12;
-    let v16 = qd[0] * qd_ref[0];
-    let v17 = v12 - v16;
-    let v19 = cos[1] * v17;
-    let v18 = qdd_ref[0] + v13;
-    let v21 = sin[1] * v18;
-    let v22 = v19 + v21;
-    let v31 = sin[1] * v22;
-    let v23 = cos[1] * v18;
-    let v20 = sin[1] * v17;
-    let v24 = v23 - v20;
-    let v32 = cos[1] * v24;
-    let v33 = v31 + v32;
-    let v27 = qdd_ref[0] + qdd_ref[1];
-    let v35 = cos[1] * v27;
-    let v25 = qd[0] + qd[1];
-    let v26 = qd_ref[0] + qd_ref[1];
-    let v29 = v25 * v26;
-    let v34 = sin[1] * v29;
-    let v36 = v35 - v34;
-    let v37 = v24 + v36;
-    let v38 = sin[1] * v27;
-    let v39 = cos[1] * v29;
-    let v40 = v38 + v39;
-    let v41 = v22 + v40;
-    let v42 = -v41;
-    let v30 = -v22;
     y[0][0] = 0.0;
-    y[0][1] = v13;
-    y[0][2] = v28;
     y[0][3] = 0.0;
     y[0][4] = 0.0;
     y[0][5] = 0.0;
@@ -375,16 +344,12 @@ pub fn slotine_li_regressor_with_trig(
     y[0][7] = 0.0;
     y[0][8] = 0.0;
     y[0][9] = qdd_ref[0];
-    y[0][10] = v33;
-    y[0][11] = v37;
-    y[0][12] = v42;
     y[0][13] = 0.0;
     y[0][14] = 0.0;
     y[0][15] = 0.0;
     y[0][16] = 0.0;
     y[0][17] = 0.0;
     y[0][18] = 0.0;
-    y[0][19] = v27;
     y[1][0] = 0.0;
     y[1][1] = 0.0;
     y[1][2] = 0.0;
@@ -396,15 +361,50 @@ pub fn slotine_li_regressor_with_trig(
     y[1][8] = 0.0;
     y[1][9] = 0.0;
     y[1][10] = 0.0;
-    y[1][11] = v24;
-    y[1][12] = v30;
     y[1][13] = 0.0;
     y[1][14] = 0.0;
     y[1][15] = 0.0;
     y[1][16] = 0.0;
     y[1][17] = 0.0;
     y[1][18] = 0.0;
+    let v13 = cos[0] * 9.81;
+    y[0][1] = v13;
+    let v12 = sin[0] * 9.81;
+    let v28 = -v12;
+    y[0][2] = v28;
+    let v16 = qd[0] * qd_ref[0];
+    let v17 = v12 - v16;
+    let v19 = cos[1] * v17;
+    let v18 = qdd_ref[0] + v13;
+    let v21 = sin[1] * v18;
+    let v22 = v19 + v21;
+    let v31 = sin[1] * v22;
+    let v23 = cos[1] * v18;
+    let v20 = sin[1] * v17;
+    let v24 = v23 - v20;
+    y[1][11] = v24;
+    let v32 = cos[1] * v24;
+    let v33 = v31 + v32;
+    y[0][10] = v33;
+    let v27 = qdd_ref[0] + qdd_ref[1];
+    y[0][19] = v27;
     y[1][19] = v27;
+    let v35 = cos[1] * v27;
+    let v25 = qd[0] + qd[1];
+    let v26 = qd_ref[0] + qd_ref[1];
+    let v29 = v25 * v26;
+    let v34 = sin[1] * v29;
+    let v36 = v35 - v34;
+    let v37 = v24 + v36;
+    y[0][11] = v37;
+    let v38 = sin[1] * v27;
+    let v39 = cos[1] * v29;
+    let v40 = v38 + v39;
+    let v41 = v22 + v40;
+    let v42 = -v41;
+    y[0][12] = v42;
+    let v30 = -v22;
+    y[1][12] = v30;
 }
 /** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
@@ -455,6 +455,19 @@ pub fn slotine_li_torque_and_transpose_times_with_trig(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
+    out[0] = 0.0;
+    out[3] = 0.0;
+    out[4] = 0.0;
+    out[5] = 0.0;
+    out[6] = 0.0;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = 0.0;
+    out[17] = 0.0;
+    out[18] = 0.0;
     let v13 = cos[0] * 9.81;
     let v38 = v13 * theta[1];
     let v12 = sin[0] * 9.81;
@@ -477,6 +490,7 @@ pub fn slotine_li_torque_and_transpose_times_with_trig(
     let v27 = qdd_ref[0] + qdd_ref[1];
     let v56 = v27 * theta[19];
     let v57 = v53 + v56;
+    tau[1] = v57;
     let v43 = v22 * theta[10];
     let v25 = qd[0] + qd[1];
     let v26 = qd_ref[0] + qd_ref[1];
@@ -495,49 +509,35 @@ pub fn slotine_li_torque_and_transpose_times_with_trig(
     let v60 = v58 + v59;
     let v61 = v57 + v60;
     let v62 = v42 + v61;
+    tau[0] = v62;
     let v66 = v13 * s[0];
+    out[1] = v66;
     let v67 = v12 * s[0];
     let v68 = -v67;
+    out[2] = v68;
     let v69 = qdd_ref[0] * s[0];
+    out[9] = v69;
     let v63 = sin[1] * s[0];
     let v70 = v22 * v63;
     let v64 = cos[1] * s[0];
     let v71 = v24 * v64;
     let v72 = v70 + v71;
+    out[10] = v72;
     let v65 = s[0] + s[1];
     let v73 = v24 * v65;
     let v75 = v27 * v64;
     let v74 = v28 * v63;
     let v76 = v75 - v74;
     let v77 = v73 + v76;
+    out[11] = v77;
     let v78 = v22 * v65;
     let v79 = v27 * v63;
     let v80 = v28 * v64;
     let v81 = v79 + v80;
     let v82 = v78 + v81;
     let v83 = -v82;
-    let v84 = v27 * v65;
-    tau[0] = v62;
-    tau[1] = v57;
-    out[0] = 0.0;
-    out[1] = v66;
-    out[2] = v68;
-    out[3] = 0.0;
-    out[4] = 0.0;
-    out[5] = 0.0;
-    out[6] = 0.0;
-    out[7] = 0.0;
-    out[8] = 0.0;
-    out[9] = v69;
-    out[10] = v72;
-    out[11] = v77;
     out[12] = v83;
-    out[13] = 0.0;
-    out[14] = 0.0;
-    out[15] = 0.0;
-    out[16] = 0.0;
-    out[17] = 0.0;
-    out[18] = 0.0;
+    let v84 = v27 * v65;
     out[19] = v84;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
@@ -592,6 +592,7 @@ pub fn inverse_dynamics_with_trig(
     let v30 = qdd[0] + qdd[1];
     let v50 = theta[19] * v30;
     let v51 = v49 + v50;
+    tau[1] = v51;
     let v37 = theta[10] * v26;
     let v29 = qd[0] + qd[1];
     let v31 = v29 * v29;
@@ -610,7 +611,6 @@ pub fn inverse_dynamics_with_trig(
     let v55 = v51 + v54;
     let v56 = v36 + v55;
     tau[0] = v56;
-    tau[1] = v51;
 }
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
@@ -648,6 +648,7 @@ pub fn gravity_with_trig(
     let v20 = v17 + v19;
     let v26 = theta[12] * v20;
     let v27 = v25 - v26;
+    g[1] = v27;
     let v23 = theta[10] * v20;
     let v28 = sin[1] * v23;
     let v24 = theta[10] * v22;
@@ -656,7 +657,6 @@ pub fn gravity_with_trig(
     let v31 = v27 + v30;
     let v32 = v16 + v31;
     g[0] = v32;
-    g[1] = v27;
 }
 /** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
  [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
@@ -688,9 +688,12 @@ pub fn regressor_nonzero_with_trig(
     qdd: &[f64; DOF],
     y: &mut [f64; NNZ],
 ) {
+    y[2] = qdd[0];
     let v10 = cos[0] * 9.81;
+    y[0] = v10;
     let v9 = sin[0] * 9.81;
     let v24 = -v9;
+    y[1] = v24;
     let v13 = qd[0] * qd[0];
     let v14 = v9 - v13;
     let v16 = cos[1] * v14;
@@ -701,31 +704,28 @@ pub fn regressor_nonzero_with_trig(
     let v20 = cos[1] * v15;
     let v17 = sin[1] * v14;
     let v21 = v20 - v17;
+    y[7] = v21;
     let v28 = cos[1] * v21;
     let v29 = v27 + v28;
+    y[3] = v29;
     let v23 = qdd[0] + qdd[1];
+    y[6] = v23;
+    y[9] = v23;
     let v31 = cos[1] * v23;
     let v22 = qd[0] + qd[1];
     let v25 = v22 * v22;
     let v30 = sin[1] * v25;
     let v32 = v31 - v30;
     let v33 = v21 + v32;
+    y[4] = v33;
     let v34 = sin[1] * v23;
     let v35 = cos[1] * v25;
     let v36 = v34 + v35;
     let v37 = v19 + v36;
     let v38 = -v37;
-    let v26 = -v19;
-    y[0] = v10;
-    y[1] = v24;
-    y[2] = qdd[0];
-    y[3] = v29;
-    y[4] = v33;
     y[5] = v38;
-    y[6] = v23;
-    y[7] = v21;
+    let v26 = -v19;
     y[8] = v26;
-    y[9] = v23;
 }
 /** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
  control step needs (torque and adaptation product) at the cost of about one.
@@ -772,6 +772,19 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
+    out[0] = 0.0;
+    out[3] = 0.0;
+    out[4] = 0.0;
+    out[5] = 0.0;
+    out[6] = 0.0;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = 0.0;
+    out[17] = 0.0;
+    out[18] = 0.0;
     let v18 = cos[0] * 9.81;
     let v57 = theta[1] * v18;
     let v17 = sin[0] * 9.81;
@@ -794,6 +807,7 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v31 = qdd[0] + qdd[1];
     let v75 = theta[19] * v31;
     let v76 = v74 + v75;
+    tau[1] = v76;
     let v62 = theta[10] * v27;
     let v30 = qd[0] + qd[1];
     let v32 = v30 * v30;
@@ -811,49 +825,35 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v79 = v77 + v78;
     let v80 = v76 + v79;
     let v81 = v61 + v80;
+    tau[0] = v81;
     let v38 = v18 * s[0];
+    out[1] = v38;
     let v39 = v17 * s[0];
     let v40 = -v39;
+    out[2] = v40;
     let v41 = qdd[0] * s[0];
+    out[9] = v41;
     let v35 = sin[1] * s[0];
     let v42 = v27 * v35;
     let v36 = cos[1] * s[0];
     let v43 = v29 * v36;
     let v44 = v42 + v43;
+    out[10] = v44;
     let v37 = s[0] + s[1];
     let v45 = v29 * v37;
     let v47 = v31 * v36;
     let v46 = v32 * v35;
     let v48 = v47 - v46;
     let v49 = v45 + v48;
+    out[11] = v49;
     let v50 = v27 * v37;
     let v51 = v31 * v35;
     let v52 = v32 * v36;
     let v53 = v51 + v52;
     let v54 = v50 + v53;
     let v55 = -v54;
-    let v56 = v31 * v37;
-    tau[0] = v81;
-    tau[1] = v76;
-    out[0] = 0.0;
-    out[1] = v38;
-    out[2] = v40;
-    out[3] = 0.0;
-    out[4] = 0.0;
-    out[5] = 0.0;
-    out[6] = 0.0;
-    out[7] = 0.0;
-    out[8] = 0.0;
-    out[9] = v41;
-    out[10] = v44;
-    out[11] = v49;
     out[12] = v55;
-    out[13] = 0.0;
-    out[14] = 0.0;
-    out[15] = 0.0;
-    out[16] = 0.0;
-    out[17] = 0.0;
-    out[18] = 0.0;
+    let v56 = v31 * v37;
     out[19] = v56;
 }
 /** The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).
@@ -881,10 +881,13 @@ pub fn mass_matrix_with_trig(
     theta: &[f64; NUM_PARAMS],
     h: &mut [[f64; DOF]; DOF],
 ) {
+    h[1][1] = theta[19];
     let v11 = theta[11] * cos[1];
     let v13 = theta[12] * sin[1];
     let v14 = v11 - v13;
     let v15 = theta[19] + v14;
+    h[0][1] = v15;
+    h[1][0] = v15;
     let v8 = theta[10] * sin[1];
     let v12 = v8 - theta[12];
     let v16 = sin[1] * v12;
@@ -895,9 +898,6 @@ pub fn mass_matrix_with_trig(
     let v19 = v15 + v18;
     let v20 = theta[9] + v19;
     h[0][0] = v20;
-    h[0][1] = v15;
-    h[1][0] = v15;
-    h[1][1] = theta[19];
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
@@ -921,27 +921,27 @@ pub fn tool_pose_with_trig(
     p: &mut [f64; 3],
     r: &mut [[f64; 3]; 3],
 ) {
-    let v8 = cos[0] * cos[1];
-    let v10 = sin[0] * sin[1];
-    let v11 = v8 - v10;
-    let v15 = cos[0] + v11;
-    let v9 = sin[0] * cos[1];
-    let v12 = cos[0] * sin[1];
-    let v13 = v9 + v12;
-    let v16 = sin[0] + v13;
-    let v14 = -v13;
-    p[0] = v15;
-    p[1] = v16;
     p[2] = 0.0;
-    r[0][0] = v11;
-    r[0][1] = v14;
     r[0][2] = 0.0;
-    r[1][0] = v13;
-    r[1][1] = v11;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
+    let v8 = cos[0] * cos[1];
+    let v10 = sin[0] * sin[1];
+    let v11 = v8 - v10;
+    r[0][0] = v11;
+    r[1][1] = v11;
+    let v15 = cos[0] + v11;
+    p[0] = v15;
+    let v9 = sin[0] * cos[1];
+    let v12 = cos[0] * sin[1];
+    let v13 = v9 + v12;
+    r[1][0] = v13;
+    let v16 = sin[0] + v13;
+    p[1] = v16;
+    let v14 = -v13;
+    r[0][1] = v14;
 }
 /** The geometric Jacobian of the tool frame's origin: rows `[v_x, v_y, v_z, ω_x, ω_y, ω_z]`
  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
@@ -965,20 +965,6 @@ pub fn tool_jacobian_with_trig(
     q: &[f64; DOF],
     j: &mut [[f64; DOF]; 6],
 ) {
-    let v9 = sin[0] * cos[1];
-    let v12 = cos[0] * sin[1];
-    let v13 = v9 + v12;
-    let v16 = sin[0] + v13;
-    let v17 = -v16;
-    let v14 = -v13;
-    let v8 = cos[0] * cos[1];
-    let v10 = sin[0] * sin[1];
-    let v11 = v8 - v10;
-    let v15 = cos[0] + v11;
-    j[0][0] = v17;
-    j[0][1] = v14;
-    j[1][0] = v15;
-    j[1][1] = v11;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
     j[3][0] = 0.0;
@@ -987,6 +973,20 @@ pub fn tool_jacobian_with_trig(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
+    let v9 = sin[0] * cos[1];
+    let v12 = cos[0] * sin[1];
+    let v13 = v9 + v12;
+    let v16 = sin[0] + v13;
+    let v17 = -v16;
+    j[0][0] = v17;
+    let v14 = -v13;
+    j[0][1] = v14;
+    let v8 = cos[0] * cos[1];
+    let v10 = sin[0] * sin[1];
+    let v11 = v8 - v10;
+    j[1][1] = v11;
+    let v15 = cos[0] + v11;
+    j[1][0] = v15;
 }
 /** `J̇ q̇` at `q̈ = 0`: the classical acceleration of the tool frame's origin and its angular
  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
@@ -1011,6 +1011,10 @@ pub fn tool_bias_acceleration_with_trig(
     qd: &[f64; DOF],
     a: &mut [f64; 6],
 ) {
+    a[2] = 0.0;
+    a[3] = 0.0;
+    a[4] = 0.0;
+    a[5] = 0.0;
     let v16 = qd[0] * cos[0];
     let v9 = cos[0] * cos[1];
     let v11 = sin[0] * sin[1];
@@ -1022,6 +1026,7 @@ pub fn tool_bias_acceleration_with_trig(
     let v24 = qd[1] * v19;
     let v25 = v22 + v24;
     let v26 = -v25;
+    a[0] = v26;
     let v15 = qd[0] * sin[0];
     let v10 = sin[0] * cos[1];
     let v13 = cos[0] * sin[1];
@@ -1032,12 +1037,7 @@ pub fn tool_bias_acceleration_with_trig(
     let v27 = qd[1] * v18;
     let v28 = v23 + v27;
     let v29 = -v28;
-    a[0] = v26;
     a[1] = v29;
-    a[2] = 0.0;
-    a[3] = 0.0;
-    a[4] = 0.0;
-    a[5] = 0.0;
 }
 /** `J̇(q, q̇)`, the time derivative of `tool_jacobian` along `q̇` (same rows and columns):
  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
@@ -1066,27 +1066,6 @@ pub fn tool_jacobian_derivative_with_trig(
     qd: &[f64; DOF],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let v16 = qd[0] * cos[0];
-    let v9 = cos[0] * cos[1];
-    let v11 = sin[0] * sin[1];
-    let v12 = v9 - v11;
-    let v17 = qd[0] + qd[1];
-    let v20 = v12 * v17;
-    let v23 = v16 + v20;
-    let v24 = -v23;
-    let v25 = -v20;
-    let v15 = qd[0] * sin[0];
-    let v10 = sin[0] * cos[1];
-    let v13 = cos[0] * sin[1];
-    let v14 = v10 + v13;
-    let v18 = v14 * v17;
-    let v21 = v15 + v18;
-    let v22 = -v21;
-    let v19 = -v18;
-    jd[0][0] = v24;
-    jd[0][1] = v25;
-    jd[1][0] = v22;
-    jd[1][1] = v19;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
     jd[3][0] = 0.0;
@@ -1095,6 +1074,27 @@ pub fn tool_jacobian_derivative_with_trig(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+    let v16 = qd[0] * cos[0];
+    let v9 = cos[0] * cos[1];
+    let v11 = sin[0] * sin[1];
+    let v12 = v9 - v11;
+    let v17 = qd[0] + qd[1];
+    let v20 = v12 * v17;
+    let v23 = v16 + v20;
+    let v24 = -v23;
+    jd[0][0] = v24;
+    let v25 = -v20;
+    jd[0][1] = v25;
+    let v15 = qd[0] * sin[0];
+    let v10 = sin[0] * cos[1];
+    let v13 = cos[0] * sin[1];
+    let v14 = v10 + v13;
+    let v18 = v14 * v17;
+    let v21 = v15 + v18;
+    let v22 = -v21;
+    jd[1][0] = v22;
+    let v19 = -v18;
+    jd[1][1] = v19;
 }
 /** `Jᵀ w` for a tool wrench `w = [f; n]` (force, moment about the tool origin, base axes):
  the joint torques that balance it.
@@ -1135,11 +1135,11 @@ pub fn tool_jacobian_transpose_times_with_trig(
     let v17 = v13 * w[0];
     let v19 = v18 - v17;
     let v20 = w[5] + v19;
+    tau[0] = v20;
     let v22 = v9 * w[1];
     let v21 = v11 * w[0];
     let v23 = v22 - v21;
     let v24 = w[5] + v23;
-    tau[0] = v20;
     tau[1] = v24;
 }
 /** `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the
@@ -1176,43 +1176,12 @@ pub fn tool_kinematics_with_trig(
     j: &mut [[f64; DOF]; 6],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let v10 = cos[0] * cos[1];
-    let v12 = sin[0] * sin[1];
-    let v13 = v10 - v12;
-    let v20 = cos[0] + v13;
-    let v11 = sin[0] * cos[1];
-    let v14 = cos[0] * sin[1];
-    let v15 = v11 + v14;
-    let v21 = sin[0] + v15;
-    let v16 = -v15;
-    let v28 = -v21;
-    let v18 = qd[0] * cos[0];
-    let v19 = qd[0] + qd[1];
-    let v24 = v13 * v19;
-    let v27 = v18 + v24;
-    let v29 = -v27;
-    let v30 = -v24;
-    let v17 = qd[0] * sin[0];
-    let v22 = v15 * v19;
-    let v25 = v17 + v22;
-    let v26 = -v25;
-    let v23 = -v22;
-    p[0] = v20;
-    p[1] = v21;
     p[2] = 0.0;
-    r[0][0] = v13;
-    r[0][1] = v16;
     r[0][2] = 0.0;
-    r[1][0] = v15;
-    r[1][1] = v13;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
-    j[0][0] = v28;
-    j[0][1] = v16;
-    j[1][0] = v20;
-    j[1][1] = v13;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
     j[3][0] = 0.0;
@@ -1221,10 +1190,6 @@ pub fn tool_kinematics_with_trig(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
-    jd[0][0] = v29;
-    jd[0][1] = v30;
-    jd[1][0] = v26;
-    jd[1][1] = v23;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
     jd[3][0] = 0.0;
@@ -1233,6 +1198,41 @@ pub fn tool_kinematics_with_trig(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+    let v10 = cos[0] * cos[1];
+    let v12 = sin[0] * sin[1];
+    let v13 = v10 - v12;
+    r[0][0] = v13;
+    r[1][1] = v13;
+    j[1][1] = v13;
+    let v20 = cos[0] + v13;
+    p[0] = v20;
+    j[1][0] = v20;
+    let v11 = sin[0] * cos[1];
+    let v14 = cos[0] * sin[1];
+    let v15 = v11 + v14;
+    r[1][0] = v15;
+    let v21 = sin[0] + v15;
+    p[1] = v21;
+    let v16 = -v15;
+    r[0][1] = v16;
+    j[0][1] = v16;
+    let v28 = -v21;
+    j[0][0] = v28;
+    let v18 = qd[0] * cos[0];
+    let v19 = qd[0] + qd[1];
+    let v24 = v13 * v19;
+    let v27 = v18 + v24;
+    let v29 = -v27;
+    jd[0][0] = v29;
+    let v30 = -v24;
+    jd[0][1] = v30;
+    let v17 = qd[0] * sin[0];
+    let v22 = v15 * v19;
+    let v25 = v17 + v22;
+    let v26 = -v25;
+    jd[1][0] = v26;
+    let v23 = -v22;
+    jd[1][1] = v23;
 }
 /// `sin[i] = sin q[i]` and `cos[i] = cos q[i]` of every coordinate, for the
 /// `_with_trig` functions: a control step that calls several generated functions at

@@ -220,9 +220,15 @@ pub fn regressor_with_trig(
     qdd: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
+    y[0][2] = qdd[0];
+    y[1][0] = 0.0;
+    y[1][1] = 0.0;
+    y[1][2] = 0.0;
     let v11 = cos[0] * 9.81;
+    y[0][0] = v11;
     let v9 = sin[0] * 9.81;
     let v10 = -v9;
+    y[0][1] = v10;
     let v12 = q[0] + q[1];
     let (v13, v14) = libm::sincos(v12);
     let v15 = 0.5 * cos[0];
@@ -264,6 +270,7 @@ pub fn regressor_with_trig(
     let v72 = v58 + v71;
     let v73 = 9.81 * v15;
     let v74 = v72 + v73;
+    y[0][3] = v74;
     let v27 = 9.81 * v14;
     let v84 = v51 + v51;
     let v85 = qdd[0] * v84;
@@ -275,6 +282,7 @@ pub fn regressor_with_trig(
     let v90 = qdd[1] * v51;
     let v91 = v89 + v90;
     let v92 = v27 + v91;
+    y[0][4] = v92;
     let v103 = qdd[1] * v64;
     let v99 = v48 + v48;
     let v100 = qdd[0] * v99;
@@ -285,7 +293,12 @@ pub fn regressor_with_trig(
     let v104 = v103 - v102;
     let v26 = 9.81 * v13;
     let v105 = v104 - v26;
+    y[0][5] = v105;
     let v111 = qdd[0] + qdd[1];
+    y[0][6] = v111;
+    y[0][10] = v111;
+    y[1][6] = v111;
+    y[1][10] = v111;
     let v30 = v14 * 0.4;
     let v32 = v15 + v30;
     let v112 = v13 * v32;
@@ -357,6 +370,7 @@ pub fn regressor_with_trig(
     let v166 = v156 + v165;
     let v167 = 9.81 * v32;
     let v168 = v166 + v167;
+    y[0][7] = v168;
     let v195 = v117 + v117;
     let v196 = qdd[0] * v195;
     let v197 = v17 * v148;
@@ -367,6 +381,7 @@ pub fn regressor_with_trig(
     let v202 = qdd[1] * v201;
     let v203 = v200 + v202;
     let v204 = v27 + v203;
+    y[0][8] = v204;
     let v214 = v114 + v114;
     let v215 = qdd[0] * v214;
     let v216 = v17 * v134;
@@ -378,6 +393,7 @@ pub fn regressor_with_trig(
     let v222 = v219 + v221;
     let v223 = v26 + v222;
     let v224 = -v223;
+    y[0][9] = v224;
     let v75 = v23 * v25;
     let v76 = v75 + v75;
     let v77 = v25 * v63;
@@ -385,18 +401,21 @@ pub fn regressor_with_trig(
     let v79 = v76 + v78;
     let v80 = 0.5 * v79;
     let v81 = -v80;
+    y[1][3] = v81;
     let v93 = qdd[0] * v51;
     let v94 = qd[1] * v63;
     let v95 = v93 + v94;
     let v96 = v17 * v63;
     let v97 = v95 - v96;
     let v98 = v27 + v97;
+    y[1][4] = v98;
     let v28 = v17 * v25;
     let v106 = qdd[0] * v64;
     let v107 = qd[1] * v25;
     let v108 = v106 - v107;
     let v109 = v28 + v108;
     let v110 = v109 - v26;
+    y[1][5] = v110;
     let v192 = 9.81 * v30;
     let v169 = qdd[0] * v164;
     let v170 = v129 * v157;
@@ -423,6 +442,7 @@ pub fn regressor_with_trig(
     let v191 = 0.5 * v190;
     let v193 = v185 - v191;
     let v194 = v192 + v193;
+    y[1][7] = v194;
     let v205 = qdd[0] * v201;
     let v206 = qd[1] * v143;
     let v207 = v205 + v206;
@@ -432,6 +452,7 @@ pub fn regressor_with_trig(
     let v211 = v17 * v143;
     let v212 = v210 - v211;
     let v213 = v27 + v212;
+    y[1][8] = v213;
     let v226 = v128 - v126;
     let v227 = qd[1] * v226;
     let v225 = qdd[0] * v220;
@@ -442,28 +463,7 @@ pub fn regressor_with_trig(
     let v232 = v17 * v129;
     let v233 = v231 + v232;
     let v234 = v233 - v26;
-    y[0][0] = v11;
-    y[0][1] = v10;
-    y[0][2] = qdd[0];
-    y[0][3] = v74;
-    y[0][4] = v92;
-    y[0][5] = v105;
-    y[0][6] = v111;
-    y[0][7] = v168;
-    y[0][8] = v204;
-    y[0][9] = v224;
-    y[0][10] = v111;
-    y[1][0] = 0.0;
-    y[1][1] = 0.0;
-    y[1][2] = 0.0;
-    y[1][3] = v81;
-    y[1][4] = v98;
-    y[1][5] = v110;
-    y[1][6] = v111;
-    y[1][7] = v194;
-    y[1][8] = v213;
     y[1][9] = v234;
-    y[1][10] = v111;
 }
 /** The adaptation product `Y(q, q̇, q̈)ᵀ s` (O(n): `s` propagated outward like a
  joint velocity, no `Y` formed), written to every entry of `out`.
@@ -497,10 +497,13 @@ pub fn regressor_transpose_times_with_trig(
 ) {
     let v9 = cos[0] * 9.81;
     let v232 = v9 * s[0];
+    out[0] = v232;
     let v8 = sin[0] * 9.81;
     let v234 = v8 * s[0];
     let v235 = -v234;
+    out[1] = v235;
     let v236 = qdd[0] * s[0];
+    out[2] = v236;
     let v10 = q[0] + q[1];
     let (v11, v12) = libm::sincos(v10);
     let v13 = 0.5 * cos[0];
@@ -551,6 +554,7 @@ pub fn regressor_transpose_times_with_trig(
     let v78 = 0.5 * v77;
     let v238 = v78 * s[1];
     let v239 = v237 - v238;
+    out[3] = v239;
     let v25 = 9.81 * v12;
     let v81 = v49 + v49;
     let v82 = qdd[0] * v81;
@@ -571,6 +575,7 @@ pub fn regressor_transpose_times_with_trig(
     let v95 = v25 + v94;
     let v241 = v95 * s[1];
     let v242 = v240 + v241;
+    out[4] = v242;
     let v100 = qdd[1] * v62;
     let v96 = v46 + v46;
     let v97 = qdd[0] * v96;
@@ -590,10 +595,13 @@ pub fn regressor_transpose_times_with_trig(
     let v107 = v106 - v24;
     let v244 = v107 * s[1];
     let v245 = v243 + v244;
+    out[5] = v245;
     let v108 = qdd[0] + qdd[1];
     let v246 = v108 * s[0];
     let v247 = v108 * s[1];
     let v248 = v246 + v247;
+    out[6] = v248;
+    out[10] = v248;
     let v28 = v12 * 0.4;
     let v30 = v13 + v28;
     let v109 = v11 * v30;
@@ -694,6 +702,7 @@ pub fn regressor_transpose_times_with_trig(
     let v191 = v189 + v190;
     let v250 = v191 * s[1];
     let v251 = v249 + v250;
+    out[7] = v251;
     let v192 = v114 + v114;
     let v193 = qdd[0] * v192;
     let v194 = v15 * v145;
@@ -716,6 +725,7 @@ pub fn regressor_transpose_times_with_trig(
     let v210 = v25 + v209;
     let v253 = v210 * s[1];
     let v254 = v252 + v253;
+    out[8] = v254;
     let v222 = v125 - v123;
     let v223 = qd[1] * v222;
     let v217 = v111 + v154;
@@ -739,17 +749,7 @@ pub fn regressor_transpose_times_with_trig(
     let v220 = v24 + v219;
     let v255 = v220 * s[0];
     let v257 = v256 - v255;
-    out[0] = v232;
-    out[1] = v235;
-    out[2] = v236;
-    out[3] = v239;
-    out[4] = v242;
-    out[5] = v245;
-    out[6] = v248;
-    out[7] = v251;
-    out[8] = v254;
     out[9] = v257;
-    out[10] = v248;
 }
 /** The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`
  with `Ḣ − 2C` skew-symmetric (Niemeyer–Slotine construction), as the original Slotine–Li law
@@ -791,9 +791,16 @@ pub fn slotine_li_regressor_with_trig(
     qdd_ref: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
+    y[0][2] = qdd_ref[0];
+    y[1][0] = 0.0;
+    y[1][1] = 0.0;
+    y[1][2] = 0.0;
+    y[1][3] = 0.0;
     let v13 = cos[0] * 9.81;
+    y[0][0] = v13;
     let v12 = sin[0] * 9.81;
     let v31 = -v12;
+    y[0][1] = v31;
     let v17 = qd[0] * qd_ref[0];
     let v18 = 0.5 * v17;
     let v20 = v12 - v18;
@@ -807,10 +814,16 @@ pub fn slotine_li_regressor_with_trig(
     let v26 = cos[1] * v21;
     let v23 = sin[1] * v20;
     let v27 = v26 - v23;
+    y[1][4] = v27;
     let v42 = cos[1] * 0.5;
     let v44 = v27 * v42;
     let v45 = v43 + v44;
+    y[0][3] = v45;
     let v30 = qdd_ref[0] + qdd_ref[1];
+    y[0][6] = v30;
+    y[0][10] = v30;
+    y[1][6] = v30;
+    y[1][10] = v30;
     let v47 = v30 * v42;
     let v28 = qd[0] + qd[1];
     let v29 = qd_ref[0] + qd_ref[1];
@@ -818,45 +831,32 @@ pub fn slotine_li_regressor_with_trig(
     let v46 = v32 * v41;
     let v48 = v47 - v46;
     let v49 = v27 + v48;
+    y[0][4] = v49;
     let v50 = v30 * v41;
     let v51 = v32 * v42;
     let v52 = v50 + v51;
     let v53 = v25 + v52;
     let v54 = -v53;
+    y[0][5] = v54;
+    y[0][9] = v54;
     let v36 = v30 * 0.4;
     let v38 = v27 + v36;
     let v39 = 0.4 * v38;
+    y[1][7] = v39;
     let v35 = v32 * 0.4;
     let v37 = v25 - v35;
     let v55 = v37 * v41;
     let v56 = v38 * v42;
     let v57 = v55 + v56;
     let v58 = v39 + v57;
-    let v40 = v36 + v38;
-    let v59 = v40 + v48;
-    let v33 = -v25;
-    y[0][0] = v13;
-    y[0][1] = v31;
-    y[0][2] = qdd_ref[0];
-    y[0][3] = v45;
-    y[0][4] = v49;
-    y[0][5] = v54;
-    y[0][6] = v30;
     y[0][7] = v58;
-    y[0][8] = v59;
-    y[0][9] = v54;
-    y[0][10] = v30;
-    y[1][0] = 0.0;
-    y[1][1] = 0.0;
-    y[1][2] = 0.0;
-    y[1][3] = 0.0;
-    y[1][4] = v27;
-    y[1][5] = v33;
-    y[1][6] = v30;
-    y[1][7] = v39;
+    let v40 = v36 + v38;
     y[1][8] = v40;
+    let v59 = v40 + v48;
+    y[0][8] = v59;
+    let v33 = -v25;
+    y[1][5] = v33;
     y[1][9] = v33;
-    y[1][10] = v30;
 }
 /** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
@@ -943,6 +943,7 @@ pub fn slotine_li_torque_and_transpose_times_with_trig(
     let v86 = v80 - v83;
     let v89 = v29 * theta[10];
     let v90 = v86 + v89;
+    tau[1] = v90;
     let v56 = v24 * theta[3];
     let v27 = qd[0] + qd[1];
     let v28 = qd_ref[0] + qd_ref[1];
@@ -976,49 +977,48 @@ pub fn slotine_li_torque_and_transpose_times_with_trig(
     let v94 = 0.5 * v93;
     let v95 = v90 + v94;
     let v96 = v55 + v95;
+    tau[0] = v96;
     let v101 = v12 * s[0];
+    out[0] = v101;
     let v102 = v11 * s[0];
     let v103 = -v102;
+    out[1] = v103;
     let v104 = qdd_ref[0] * s[0];
+    out[2] = v104;
     let v97 = 0.5 * s[0];
     let v98 = sin[1] * v97;
     let v105 = v24 * v98;
     let v99 = cos[1] * v97;
     let v106 = v26 * v99;
     let v107 = v105 + v106;
+    out[3] = v107;
     let v100 = s[0] + s[1];
     let v108 = v26 * v100;
     let v110 = v29 * v99;
     let v109 = v30 * v98;
     let v111 = v110 - v109;
     let v112 = v108 + v111;
+    out[4] = v112;
     let v113 = v24 * v100;
     let v114 = v29 * v98;
     let v115 = v30 * v99;
     let v116 = v114 + v115;
     let v117 = v113 + v116;
     let v118 = -v117;
+    out[5] = v118;
+    out[9] = v118;
     let v119 = v29 * v100;
+    out[6] = v119;
+    out[10] = v119;
     let v120 = v36 * v100;
     let v121 = v34 * v98;
     let v122 = v35 * v99;
     let v123 = v121 + v122;
     let v124 = v120 + v123;
+    out[7] = v124;
     let v125 = v37 * v100;
     let v126 = v111 + v125;
-    tau[0] = v96;
-    tau[1] = v90;
-    out[0] = v101;
-    out[1] = v103;
-    out[2] = v104;
-    out[3] = v107;
-    out[4] = v112;
-    out[5] = v118;
-    out[6] = v119;
-    out[7] = v124;
     out[8] = v126;
-    out[9] = v118;
-    out[10] = v119;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`.
 
@@ -1227,6 +1227,7 @@ pub fn inverse_dynamics_with_trig(
     let v234 = qdd[1] * v233;
     let v235 = v222 + v234;
     let v236 = v189 + v235;
+    tau[0] = v236;
     let v190 = v180 - v182;
     let v162 = 9.81 * v39;
     let v191 = theta[7] * v162;
@@ -1297,7 +1298,6 @@ pub fn inverse_dynamics_with_trig(
     let v268 = v266 - v267;
     let v269 = v257 - v268;
     let v270 = v194 + v269;
-    tau[0] = v236;
     tau[1] = v270;
 }
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
@@ -1347,13 +1347,13 @@ pub fn gravity_with_trig(
     let v40 = v38 + v39;
     let v41 = theta[9] * v20;
     let v42 = v40 - v41;
+    g[0] = v42;
     let v43 = v33 - v35;
     let v27 = 9.81 * v23;
     let v44 = theta[7] * v27;
     let v45 = v43 + v44;
     let v46 = v39 + v45;
     let v47 = v46 - v41;
-    g[0] = v42;
     g[1] = v47;
 }
 /** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
@@ -1385,9 +1385,12 @@ pub fn regressor_nonzero_with_trig(
     qdd: &[f64; DOF],
     y: &mut [f64; NNZ],
 ) {
+    y[2] = qdd[0];
     let v10 = cos[0] * 9.81;
+    y[0] = v10;
     let v8 = sin[0] * 9.81;
     let v9 = -v8;
+    y[1] = v9;
     let v11 = q[0] + q[1];
     let (v12, v13) = libm::sincos(v11);
     let v14 = 0.5 * cos[0];
@@ -1429,6 +1432,7 @@ pub fn regressor_nonzero_with_trig(
     let v71 = v57 + v70;
     let v72 = 9.81 * v14;
     let v73 = v71 + v72;
+    y[3] = v73;
     let v26 = 9.81 * v13;
     let v83 = v50 + v50;
     let v84 = qdd[0] * v83;
@@ -1440,6 +1444,7 @@ pub fn regressor_nonzero_with_trig(
     let v89 = qdd[1] * v50;
     let v90 = v88 + v89;
     let v91 = v26 + v90;
+    y[4] = v91;
     let v102 = qdd[1] * v63;
     let v98 = v47 + v47;
     let v99 = qdd[0] * v98;
@@ -1450,7 +1455,12 @@ pub fn regressor_nonzero_with_trig(
     let v103 = v102 - v101;
     let v25 = 9.81 * v12;
     let v104 = v103 - v25;
+    y[5] = v104;
     let v110 = qdd[0] + qdd[1];
+    y[6] = v110;
+    y[10] = v110;
+    y[14] = v110;
+    y[18] = v110;
     let v29 = v13 * 0.4;
     let v31 = v14 + v29;
     let v111 = v12 * v31;
@@ -1522,6 +1532,7 @@ pub fn regressor_nonzero_with_trig(
     let v165 = v155 + v164;
     let v166 = 9.81 * v31;
     let v167 = v165 + v166;
+    y[7] = v167;
     let v194 = v116 + v116;
     let v195 = qdd[0] * v194;
     let v196 = v16 * v147;
@@ -1532,6 +1543,7 @@ pub fn regressor_nonzero_with_trig(
     let v201 = qdd[1] * v200;
     let v202 = v199 + v201;
     let v203 = v26 + v202;
+    y[8] = v203;
     let v213 = v113 + v113;
     let v214 = qdd[0] * v213;
     let v215 = v16 * v133;
@@ -1543,6 +1555,7 @@ pub fn regressor_nonzero_with_trig(
     let v221 = v218 + v220;
     let v222 = v25 + v221;
     let v223 = -v222;
+    y[9] = v223;
     let v74 = v22 * v24;
     let v75 = v74 + v74;
     let v76 = v24 * v62;
@@ -1550,18 +1563,21 @@ pub fn regressor_nonzero_with_trig(
     let v78 = v75 + v77;
     let v79 = 0.5 * v78;
     let v80 = -v79;
+    y[11] = v80;
     let v92 = qdd[0] * v50;
     let v93 = qd[1] * v62;
     let v94 = v92 + v93;
     let v95 = v16 * v62;
     let v96 = v94 - v95;
     let v97 = v26 + v96;
+    y[12] = v97;
     let v27 = v16 * v24;
     let v105 = qdd[0] * v63;
     let v106 = qd[1] * v24;
     let v107 = v105 - v106;
     let v108 = v27 + v107;
     let v109 = v108 - v25;
+    y[13] = v109;
     let v191 = 9.81 * v29;
     let v168 = qdd[0] * v163;
     let v169 = v128 * v156;
@@ -1588,6 +1604,7 @@ pub fn regressor_nonzero_with_trig(
     let v190 = 0.5 * v189;
     let v192 = v184 - v190;
     let v193 = v191 + v192;
+    y[15] = v193;
     let v204 = qdd[0] * v200;
     let v205 = qd[1] * v142;
     let v206 = v204 + v205;
@@ -1597,6 +1614,7 @@ pub fn regressor_nonzero_with_trig(
     let v210 = v16 * v142;
     let v211 = v209 - v210;
     let v212 = v26 + v211;
+    y[16] = v212;
     let v225 = v127 - v125;
     let v226 = qd[1] * v225;
     let v224 = qdd[0] * v219;
@@ -1607,25 +1625,7 @@ pub fn regressor_nonzero_with_trig(
     let v231 = v16 * v128;
     let v232 = v230 + v231;
     let v233 = v232 - v25;
-    y[0] = v10;
-    y[1] = v9;
-    y[2] = qdd[0];
-    y[3] = v73;
-    y[4] = v91;
-    y[5] = v104;
-    y[6] = v110;
-    y[7] = v167;
-    y[8] = v203;
-    y[9] = v223;
-    y[10] = v110;
-    y[11] = v80;
-    y[12] = v97;
-    y[13] = v109;
-    y[14] = v110;
-    y[15] = v193;
-    y[16] = v212;
     y[17] = v233;
-    y[18] = v110;
 }
 /** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
  control step needs (torque and adaptation product) at the cost of about one.
@@ -1849,6 +1849,7 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v301 = qdd[1] * v300;
     let v302 = v289 + v301;
     let v303 = v256 + v302;
+    tau[0] = v303;
     let v257 = v247 - v249;
     let v200 = 9.81 * v39;
     let v258 = theta[7] * v200;
@@ -1919,10 +1920,14 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v335 = v333 - v334;
     let v336 = v324 - v335;
     let v337 = v261 + v336;
+    tau[1] = v337;
     let v339 = v20 * s[0];
+    out[0] = v339;
     let v341 = v19 * s[0];
     let v342 = -v341;
+    out[1] = v342;
     let v343 = qdd[0] * s[0];
+    out[2] = v343;
     let v67 = qdd[0] * v66;
     let v80 = qd[1] * v79;
     let v81 = v67 + v80;
@@ -1930,6 +1935,7 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v344 = v83 * s[0];
     let v345 = v89 * s[1];
     let v346 = v344 - v345;
+    out[3] = v346;
     let v93 = qdd[0] * v92;
     let v96 = qd[1] * v95;
     let v97 = v93 + v96;
@@ -1944,6 +1950,7 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v106 = v36 + v105;
     let v348 = v106 * s[1];
     let v349 = v347 + v348;
+    out[4] = v349;
     let v111 = qdd[1] * v73;
     let v108 = qdd[0] * v107;
     let v109 = qd[1] * v91;
@@ -1958,10 +1965,13 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v118 = v117 - v35;
     let v351 = v118 * s[1];
     let v352 = v350 + v351;
+    out[5] = v352;
     let v119 = qdd[0] + qdd[1];
     let v353 = v119 * s[0];
     let v354 = v119 * s[1];
     let v355 = v353 + v354;
+    out[6] = v355;
+    out[10] = v355;
     let v132 = qdd[0] * v131;
     let v163 = qd[1] * v162;
     let v164 = v132 + v163;
@@ -1978,6 +1988,7 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v202 = v200 + v201;
     let v357 = v202 * s[1];
     let v358 = v356 + v357;
+    out[7] = v358;
     let v204 = qdd[0] * v203;
     let v207 = qd[1] * v206;
     let v208 = v204 + v207;
@@ -1994,6 +2005,7 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v221 = v36 + v220;
     let v360 = v221 * s[1];
     let v361 = v359 + v360;
+    out[8] = v361;
     let v233 = v136 - v134;
     let v234 = qd[1] * v233;
     let v232 = qdd[0] * v228;
@@ -2011,19 +2023,7 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v231 = v35 + v230;
     let v362 = v231 * s[0];
     let v364 = v363 - v362;
-    tau[0] = v303;
-    tau[1] = v337;
-    out[0] = v339;
-    out[1] = v342;
-    out[2] = v343;
-    out[3] = v346;
-    out[4] = v349;
-    out[5] = v352;
-    out[6] = v355;
-    out[7] = v358;
-    out[8] = v361;
     out[9] = v364;
-    out[10] = v355;
 }
 /** The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).
 
@@ -2100,6 +2100,7 @@ pub fn mass_matrix_with_trig(
     let v85 = theta[9] * v71;
     let v86 = v84 - v85;
     let v87 = theta[10] + v86;
+    h[0][0] = v87;
     let v88 = theta[4] * v29;
     let v89 = theta[5] * v26;
     let v90 = v88 - v89;
@@ -2125,6 +2126,8 @@ pub fn mass_matrix_with_trig(
     let v96 = theta[9] * v72;
     let v97 = v95 - v96;
     let v98 = theta[10] + v97;
+    h[0][1] = v98;
+    h[1][0] = v98;
     let v62 = v54 * v54;
     let v63 = v62 + v62;
     let v64 = v57 * v57;
@@ -2140,9 +2143,6 @@ pub fn mass_matrix_with_trig(
     let v103 = theta[9] * v73;
     let v104 = v102 - v103;
     let v105 = theta[10] + v104;
-    h[0][0] = v87;
-    h[0][1] = v98;
-    h[1][0] = v98;
     h[1][1] = v105;
 }
 /** The Christoffel Coriolis matrix `C_ij = Σ_k Γ_kij q̇_k`: `C q̇` are the
@@ -2173,6 +2173,7 @@ pub fn coriolis_matrix_with_trig(
     theta: &[f64; NUM_PARAMS],
     c: &mut [[f64; DOF]; DOF],
 ) {
+    c[1][1] = 0.0;
     let v14 = q[0] + q[1];
     let (v15, v16) = libm::sincos(v14);
     let v17 = 0.5 * cos[0];
@@ -2237,6 +2238,7 @@ pub fn coriolis_matrix_with_trig(
     let v79 = v76 - v78;
     let v80 = 0.5 * v79;
     let v81 = qd[1] * v80;
+    c[0][0] = v81;
     let v82 = qd[0] * v80;
     let v83 = theta[4] * v30;
     let v84 = theta[5] * v29;
@@ -2259,13 +2261,11 @@ pub fn coriolis_matrix_with_trig(
     let v99 = 0.5 * v98;
     let v100 = qd[1] * v99;
     let v101 = v82 + v100;
+    c[0][1] = v101;
     let v102 = v78 - v76;
     let v103 = 0.5 * v102;
     let v104 = qd[0] * v103;
-    c[0][0] = v81;
-    c[0][1] = v101;
     c[1][0] = v104;
-    c[1][1] = 0.0;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
@@ -2289,27 +2289,27 @@ pub fn tool_pose_with_trig(
     p: &mut [f64; 3],
     r: &mut [[f64; 3]; 3],
 ) {
-    let v16 = cos[0] * 0.5;
-    let v17 = sin[0] * 0.5;
-    let v9 = cos[0] * cos[1];
-    let v11 = sin[0] * sin[1];
-    let v12 = v9 - v11;
-    let v10 = sin[0] * cos[1];
-    let v13 = cos[0] * sin[1];
-    let v14 = v10 + v13;
-    let v15 = -v14;
-    p[0] = v16;
-    p[1] = v17;
     p[2] = 0.0;
-    r[0][0] = v12;
-    r[0][1] = v15;
     r[0][2] = 0.0;
-    r[1][0] = v14;
-    r[1][1] = v12;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
+    let v16 = cos[0] * 0.5;
+    p[0] = v16;
+    let v17 = sin[0] * 0.5;
+    p[1] = v17;
+    let v9 = cos[0] * cos[1];
+    let v11 = sin[0] * sin[1];
+    let v12 = v9 - v11;
+    r[0][0] = v12;
+    r[1][1] = v12;
+    let v10 = sin[0] * cos[1];
+    let v13 = cos[0] * sin[1];
+    let v14 = v10 + v13;
+    r[1][0] = v14;
+    let v15 = -v14;
+    r[0][1] = v15;
 }
 /** The geometric Jacobian of the tool frame's origin: rows `[v_x, v_y, v_z, ω_x, ω_y, ω_z]`
  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
@@ -2332,12 +2332,7 @@ pub fn tool_jacobian_with_trig(
     q: &[f64; DOF],
     j: &mut [[f64; DOF]; 6],
 ) {
-    let v7 = sin[0] * 0.5;
-    let v8 = -v7;
-    let v6 = cos[0] * 0.5;
-    j[0][0] = v8;
     j[0][1] = 0.0;
-    j[1][0] = v6;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -2347,6 +2342,11 @@ pub fn tool_jacobian_with_trig(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
+    let v7 = sin[0] * 0.5;
+    let v8 = -v7;
+    j[0][0] = v8;
+    let v6 = cos[0] * 0.5;
+    j[1][0] = v6;
 }
 /** `J̇ q̇` at `q̈ = 0`: the classical acceleration of the tool frame's origin and its angular
  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
@@ -2370,20 +2370,20 @@ pub fn tool_bias_acceleration_with_trig(
     qd: &[f64; DOF],
     a: &mut [f64; 6],
 ) {
-    let v6 = cos[0] * 0.5;
-    let v9 = qd[0] * v6;
-    let v10 = qd[0] * v9;
-    let v11 = -v10;
-    let v7 = sin[0] * 0.5;
-    let v8 = qd[0] * v7;
-    let v12 = qd[0] * v8;
-    let v13 = -v12;
-    a[0] = v11;
-    a[1] = v13;
     a[2] = 0.0;
     a[3] = 0.0;
     a[4] = 0.0;
     a[5] = 0.0;
+    let v6 = cos[0] * 0.5;
+    let v9 = qd[0] * v6;
+    let v10 = qd[0] * v9;
+    let v11 = -v10;
+    a[0] = v11;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v12 = qd[0] * v8;
+    let v13 = -v12;
+    a[1] = v13;
 }
 /** `J̇(q, q̇)`, the time derivative of `tool_jacobian` along `q̇` (same rows and columns):
  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
@@ -2411,15 +2411,7 @@ pub fn tool_jacobian_derivative_with_trig(
     qd: &[f64; DOF],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let v6 = cos[0] * 0.5;
-    let v10 = qd[0] * v6;
-    let v11 = -v10;
-    let v7 = sin[0] * 0.5;
-    let v8 = qd[0] * v7;
-    let v9 = -v8;
-    jd[0][0] = v11;
     jd[0][1] = 0.0;
-    jd[1][0] = v9;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -2429,6 +2421,14 @@ pub fn tool_jacobian_derivative_with_trig(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+    let v6 = cos[0] * 0.5;
+    let v10 = qd[0] * v6;
+    let v11 = -v10;
+    jd[0][0] = v11;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v9 = -v8;
+    jd[1][0] = v9;
 }
 /** `Jᵀ w` for a tool wrench `w = [f; n]` (force, moment about the tool origin, base axes):
  the joint torques that balance it.
@@ -2456,6 +2456,7 @@ pub fn tool_jacobian_transpose_times_with_trig(
     w: &[f64; 6],
     tau: &mut [f64; DOF],
 ) {
+    tau[1] = w[5];
     let v4 = cos[0] * 0.5;
     let v10 = v4 * w[1];
     let v5 = sin[0] * 0.5;
@@ -2463,7 +2464,6 @@ pub fn tool_jacobian_transpose_times_with_trig(
     let v11 = v10 - v9;
     let v12 = w[5] + v11;
     tau[0] = v12;
-    tau[1] = w[5];
 }
 /** `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the
  shared kinematics and joint trigonometry: what a task-space control step needs (`J̇ q̇`
@@ -2499,35 +2499,13 @@ pub fn tool_kinematics_with_trig(
     j: &mut [[f64; DOF]; 6],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let v17 = cos[0] * 0.5;
-    let v18 = sin[0] * 0.5;
-    let v10 = cos[0] * cos[1];
-    let v12 = sin[0] * sin[1];
-    let v13 = v10 - v12;
-    let v11 = sin[0] * cos[1];
-    let v14 = cos[0] * sin[1];
-    let v15 = v11 + v14;
-    let v16 = -v15;
-    let v22 = -v18;
-    let v21 = qd[0] * v17;
-    let v23 = -v21;
-    let v19 = qd[0] * v18;
-    let v20 = -v19;
-    p[0] = v17;
-    p[1] = v18;
     p[2] = 0.0;
-    r[0][0] = v13;
-    r[0][1] = v16;
     r[0][2] = 0.0;
-    r[1][0] = v15;
-    r[1][1] = v13;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
-    j[0][0] = v22;
     j[0][1] = 0.0;
-    j[1][0] = v17;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -2537,9 +2515,7 @@ pub fn tool_kinematics_with_trig(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
-    jd[0][0] = v23;
     jd[0][1] = 0.0;
-    jd[1][0] = v20;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -2549,6 +2525,30 @@ pub fn tool_kinematics_with_trig(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+    let v17 = cos[0] * 0.5;
+    p[0] = v17;
+    j[1][0] = v17;
+    let v18 = sin[0] * 0.5;
+    p[1] = v18;
+    let v10 = cos[0] * cos[1];
+    let v12 = sin[0] * sin[1];
+    let v13 = v10 - v12;
+    r[0][0] = v13;
+    r[1][1] = v13;
+    let v11 = sin[0] * cos[1];
+    let v14 = cos[0] * sin[1];
+    let v15 = v11 + v14;
+    r[1][0] = v15;
+    let v16 = -v15;
+    r[0][1] = v16;
+    let v22 = -v18;
+    j[0][0] = v22;
+    let v21 = qd[0] * v17;
+    let v23 = -v21;
+    jd[0][0] = v23;
+    let v19 = qd[0] * v18;
+    let v20 = -v19;
+    jd[1][0] = v20;
 }
 /// `sin[i] = sin q[i]` and `cos[i] = cos q[i]` of every coordinate, for the
 /// `_with_trig` functions: a control step that calls several generated functions at

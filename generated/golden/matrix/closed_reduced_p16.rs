@@ -354,6 +354,7 @@ pub fn regressor_with_trig(
     let v66 = v52 + v65;
     let v67 = 9.81 * v11;
     let v68 = v66 + v67;
+    y[0][0] = v68;
     let v24 = v10 * 0.4;
     let v26 = v11 + v24;
     let v77 = v9 * v26;
@@ -426,6 +427,7 @@ pub fn regressor_with_trig(
     let v131 = v121 + v130;
     let v132 = 9.81 * v26;
     let v133 = v131 + v132;
+    y[0][1] = v133;
     let v22 = 9.81 * v10;
     let v160 = v82 + v82;
     let v161 = qdd[0] * v160;
@@ -437,7 +439,12 @@ pub fn regressor_with_trig(
     let v167 = qdd[1] * v166;
     let v168 = v165 + v167;
     let v169 = v22 + v168;
+    y[0][2] = v169;
     let v76 = qdd[0] + qdd[1];
+    y[0][3] = v76;
+    y[0][4] = v76;
+    y[1][3] = v76;
+    y[1][4] = v76;
     let v69 = v19 * v21;
     let v70 = v69 + v69;
     let v71 = v21 * v57;
@@ -445,6 +452,7 @@ pub fn regressor_with_trig(
     let v73 = v70 + v72;
     let v74 = 0.5 * v73;
     let v75 = -v74;
+    y[1][0] = v75;
     let v157 = 9.81 * v24;
     let v134 = qdd[0] * v129;
     let v135 = v94 * v122;
@@ -471,6 +479,7 @@ pub fn regressor_with_trig(
     let v156 = 0.5 * v155;
     let v158 = v150 - v156;
     let v159 = v157 + v158;
+    y[1][1] = v159;
     let v170 = qdd[0] * v166;
     let v171 = qd[1] * v108;
     let v172 = v170 + v171;
@@ -480,16 +489,7 @@ pub fn regressor_with_trig(
     let v176 = v13 * v108;
     let v177 = v175 - v176;
     let v178 = v22 + v177;
-    y[0][0] = v68;
-    y[0][1] = v133;
-    y[0][2] = v169;
-    y[0][3] = v76;
-    y[0][4] = v76;
-    y[1][0] = v75;
-    y[1][1] = v159;
     y[1][2] = v178;
-    y[1][3] = v76;
-    y[1][4] = v76;
 }
 /** The adaptation product `Y(q, q̇, q̈)ᵀ s` (O(n): `s` propagated outward like a
  joint velocity, no `Y` formed), written to every entry of `out`.
@@ -571,6 +571,7 @@ pub fn regressor_transpose_times_with_trig(
     let v74 = 0.5 * v73;
     let v181 = v74 * s[1];
     let v182 = v179 - v181;
+    out[0] = v182;
     let v24 = v10 * 0.4;
     let v26 = v11 + v24;
     let v76 = v9 * v26;
@@ -672,6 +673,7 @@ pub fn regressor_transpose_times_with_trig(
     let v158 = v156 + v157;
     let v184 = v158 * s[1];
     let v185 = v183 + v184;
+    out[1] = v185;
     let v22 = 9.81 * v10;
     let v159 = v81 + v81;
     let v160 = qdd[0] * v159;
@@ -695,13 +697,11 @@ pub fn regressor_transpose_times_with_trig(
     let v177 = v22 + v176;
     let v187 = v177 * s[1];
     let v188 = v186 + v187;
+    out[2] = v188;
     let v75 = qdd[0] + qdd[1];
     let v189 = v75 * s[0];
     let v190 = v75 * s[1];
     let v191 = v189 + v190;
-    out[0] = v182;
-    out[1] = v185;
-    out[2] = v188;
     out[3] = v191;
     out[4] = v191;
 }
@@ -745,6 +745,7 @@ pub fn slotine_li_regressor_with_trig(
     qdd_ref: &[f64; DOF],
     y: &mut [[f64; NUM_PARAMS]; DOF],
 ) {
+    y[1][0] = 0.0;
     let v12 = sin[0] * 9.81;
     let v17 = qd[0] * qd_ref[0];
     let v18 = 0.5 * v17;
@@ -763,10 +764,16 @@ pub fn slotine_li_regressor_with_trig(
     let v40 = cos[1] * 0.5;
     let v42 = v27 * v40;
     let v43 = v41 + v42;
+    y[0][0] = v43;
     let v30 = qdd_ref[0] + qdd_ref[1];
+    y[0][3] = v30;
+    y[0][4] = v30;
+    y[1][3] = v30;
+    y[1][4] = v30;
     let v34 = v30 * 0.4;
     let v36 = v27 + v34;
     let v37 = 0.4 * v36;
+    y[1][1] = v37;
     let v28 = qd[0] + qd[1];
     let v29 = qd_ref[0] + qd_ref[1];
     let v31 = v28 * v29;
@@ -776,21 +783,14 @@ pub fn slotine_li_regressor_with_trig(
     let v48 = v36 * v40;
     let v49 = v47 + v48;
     let v50 = v37 + v49;
+    y[0][1] = v50;
     let v38 = v34 + v36;
+    y[1][2] = v38;
     let v45 = v30 * v40;
     let v44 = v31 * v39;
     let v46 = v45 - v44;
     let v51 = v38 + v46;
-    y[0][0] = v43;
-    y[0][1] = v50;
     y[0][2] = v51;
-    y[0][3] = v30;
-    y[0][4] = v30;
-    y[1][0] = 0.0;
-    y[1][1] = v37;
-    y[1][2] = v38;
-    y[1][3] = v30;
-    y[1][4] = v30;
 }
 /** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
@@ -862,6 +862,7 @@ pub fn slotine_li_torque_and_transpose_times_with_trig(
     let v47 = theta[3] + theta[4];
     let v59 = v29 * v47;
     let v60 = v56 + v59;
+    tau[1] = v60;
     let v21 = cos[1] * v19;
     let v23 = sin[1] * v20;
     let v24 = v21 + v23;
@@ -885,29 +886,28 @@ pub fn slotine_li_torque_and_transpose_times_with_trig(
     let v63 = v61 + v62;
     let v64 = 0.5 * v63;
     let v65 = v60 + v64;
+    tau[0] = v65;
     let v66 = 0.5 * s[0];
     let v67 = sin[1] * v66;
     let v70 = v24 * v67;
     let v68 = cos[1] * v66;
     let v71 = v26 * v68;
     let v72 = v70 + v71;
+    out[0] = v72;
     let v69 = s[0] + s[1];
     let v77 = v36 * v69;
     let v78 = v34 * v67;
     let v79 = v35 * v68;
     let v80 = v78 + v79;
     let v81 = v77 + v80;
+    out[1] = v81;
     let v74 = v29 * v68;
     let v73 = v30 * v67;
     let v75 = v74 - v73;
     let v82 = v37 * v69;
     let v83 = v75 + v82;
-    let v76 = v29 * v69;
-    tau[0] = v65;
-    tau[1] = v60;
-    out[0] = v72;
-    out[1] = v81;
     out[2] = v83;
+    let v76 = v29 * v69;
     out[3] = v76;
     out[4] = v76;
 }
@@ -1076,6 +1076,7 @@ pub fn inverse_dynamics_with_trig(
     let v179 = qdd[1] * v178;
     let v180 = v173 + v179;
     let v181 = v156 + v180;
+    tau[0] = v181;
     let v145 = 9.81 * v29;
     let v157 = theta[1] * v145;
     let v158 = v155 + v157;
@@ -1125,7 +1126,6 @@ pub fn inverse_dynamics_with_trig(
     let v199 = v197 + v198;
     let v200 = v194 - v199;
     let v201 = v158 + v200;
-    tau[0] = v181;
     tau[1] = v201;
 }
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
@@ -1162,10 +1162,10 @@ pub fn gravity_with_trig(
     let v11 = 9.81 * v9;
     let v21 = theta[2] * v11;
     let v22 = v20 + v21;
+    g[0] = v22;
     let v17 = 9.81 * v13;
     let v23 = theta[1] * v17;
     let v24 = v21 + v23;
-    g[0] = v22;
     g[1] = v24;
 }
 /** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
@@ -1238,6 +1238,7 @@ pub fn regressor_nonzero_with_trig(
     let v66 = v52 + v65;
     let v67 = 9.81 * v11;
     let v68 = v66 + v67;
+    y[0] = v68;
     let v24 = v10 * 0.4;
     let v26 = v11 + v24;
     let v77 = v9 * v26;
@@ -1310,6 +1311,7 @@ pub fn regressor_nonzero_with_trig(
     let v131 = v121 + v130;
     let v132 = 9.81 * v26;
     let v133 = v131 + v132;
+    y[1] = v133;
     let v22 = 9.81 * v10;
     let v160 = v82 + v82;
     let v161 = qdd[0] * v160;
@@ -1321,7 +1323,12 @@ pub fn regressor_nonzero_with_trig(
     let v167 = qdd[1] * v166;
     let v168 = v165 + v167;
     let v169 = v22 + v168;
+    y[2] = v169;
     let v76 = qdd[0] + qdd[1];
+    y[3] = v76;
+    y[4] = v76;
+    y[8] = v76;
+    y[9] = v76;
     let v69 = v19 * v21;
     let v70 = v69 + v69;
     let v71 = v21 * v57;
@@ -1329,6 +1336,7 @@ pub fn regressor_nonzero_with_trig(
     let v73 = v70 + v72;
     let v74 = 0.5 * v73;
     let v75 = -v74;
+    y[5] = v75;
     let v157 = 9.81 * v24;
     let v134 = qdd[0] * v129;
     let v135 = v94 * v122;
@@ -1355,6 +1363,7 @@ pub fn regressor_nonzero_with_trig(
     let v156 = 0.5 * v155;
     let v158 = v150 - v156;
     let v159 = v157 + v158;
+    y[6] = v159;
     let v170 = qdd[0] * v166;
     let v171 = qd[1] * v108;
     let v172 = v170 + v171;
@@ -1364,16 +1373,7 @@ pub fn regressor_nonzero_with_trig(
     let v176 = v13 * v108;
     let v177 = v175 - v176;
     let v178 = v22 + v177;
-    y[0] = v68;
-    y[1] = v133;
-    y[2] = v169;
-    y[3] = v76;
-    y[4] = v76;
-    y[5] = v75;
-    y[6] = v159;
     y[7] = v178;
-    y[8] = v76;
-    y[9] = v76;
 }
 /** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
  control step needs (torque and adaptation product) at the cost of about one.
@@ -1555,6 +1555,7 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v210 = qdd[1] * v209;
     let v211 = v204 + v210;
     let v212 = v187 + v211;
+    tau[0] = v212;
     let v161 = 9.81 * v29;
     let v188 = theta[1] * v161;
     let v189 = v186 + v188;
@@ -1604,6 +1605,7 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v230 = v228 + v229;
     let v231 = v225 - v230;
     let v232 = v189 + v231;
+    tau[1] = v232;
     let v57 = qdd[0] * v56;
     let v70 = qd[1] * v69;
     let v71 = v57 + v70;
@@ -1611,6 +1613,7 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v234 = v73 * s[0];
     let v236 = v79 * s[1];
     let v237 = v234 - v236;
+    out[0] = v237;
     let v93 = qdd[0] * v92;
     let v124 = qd[1] * v123;
     let v125 = v93 + v124;
@@ -1627,6 +1630,7 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v163 = v161 + v162;
     let v239 = v163 * s[1];
     let v240 = v238 + v239;
+    out[1] = v240;
     let v165 = qdd[0] * v164;
     let v168 = qd[1] * v167;
     let v169 = v165 + v168;
@@ -1643,15 +1647,11 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v182 = v27 + v181;
     let v242 = v182 * s[1];
     let v243 = v241 + v242;
+    out[2] = v243;
     let v80 = qdd[0] + qdd[1];
     let v244 = v80 * s[0];
     let v245 = v80 * s[1];
     let v246 = v244 + v245;
-    tau[0] = v212;
-    tau[1] = v232;
-    out[0] = v237;
-    out[1] = v240;
-    out[2] = v243;
     out[3] = v246;
     out[4] = v246;
 }
@@ -1720,6 +1720,7 @@ pub fn mass_matrix_with_trig(
     let v69 = v67 + v68;
     let v70 = theta[3] + v69;
     let v71 = theta[4] + v70;
+    h[0][0] = v71;
     let v46 = v11 * v16;
     let v47 = v12 * v17;
     let v48 = v46 - v47;
@@ -1738,6 +1739,8 @@ pub fn mass_matrix_with_trig(
     let v74 = v72 + v73;
     let v75 = theta[3] + v74;
     let v76 = theta[4] + v75;
+    h[0][1] = v76;
+    h[1][0] = v76;
     let v56 = v48 * v48;
     let v57 = v56 + v56;
     let v58 = v51 * v51;
@@ -1750,9 +1753,6 @@ pub fn mass_matrix_with_trig(
     let v79 = v77 + v78;
     let v80 = theta[3] + v79;
     let v81 = theta[4] + v80;
-    h[0][0] = v71;
-    h[0][1] = v76;
-    h[1][0] = v76;
     h[1][1] = v81;
 }
 /** The Christoffel Coriolis matrix `C_ij = Σ_k Γ_kij q̇_k`: `C q̇` are the
@@ -1783,6 +1783,7 @@ pub fn coriolis_matrix_with_trig(
     theta: &[f64; NUM_PARAMS],
     c: &mut [[f64; DOF]; DOF],
 ) {
+    c[1][1] = 0.0;
     let v11 = q[0] + q[1];
     let (v12, v13) = libm::sincos(v11);
     let v14 = 0.5 * cos[0];
@@ -1838,6 +1839,7 @@ pub fn coriolis_matrix_with_trig(
     let v67 = v64 + v66;
     let v68 = 0.5 * v67;
     let v69 = qd[1] * v68;
+    c[0][0] = v69;
     let v70 = qd[0] * v68;
     let v44 = v39 - v41;
     let v71 = v38 * v44;
@@ -1854,11 +1856,9 @@ pub fn coriolis_matrix_with_trig(
     let v81 = 0.5 * v80;
     let v82 = qd[1] * v81;
     let v83 = v70 + v82;
-    let v84 = -v70;
-    c[0][0] = v69;
     c[0][1] = v83;
+    let v84 = -v70;
     c[1][0] = v84;
-    c[1][1] = 0.0;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
@@ -1882,27 +1882,27 @@ pub fn tool_pose_with_trig(
     p: &mut [f64; 3],
     r: &mut [[f64; 3]; 3],
 ) {
-    let v16 = cos[0] * 0.5;
-    let v17 = sin[0] * 0.5;
-    let v9 = cos[0] * cos[1];
-    let v11 = sin[0] * sin[1];
-    let v12 = v9 - v11;
-    let v10 = sin[0] * cos[1];
-    let v13 = cos[0] * sin[1];
-    let v14 = v10 + v13;
-    let v15 = -v14;
-    p[0] = v16;
-    p[1] = v17;
     p[2] = 0.0;
-    r[0][0] = v12;
-    r[0][1] = v15;
     r[0][2] = 0.0;
-    r[1][0] = v14;
-    r[1][1] = v12;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
+    let v16 = cos[0] * 0.5;
+    p[0] = v16;
+    let v17 = sin[0] * 0.5;
+    p[1] = v17;
+    let v9 = cos[0] * cos[1];
+    let v11 = sin[0] * sin[1];
+    let v12 = v9 - v11;
+    r[0][0] = v12;
+    r[1][1] = v12;
+    let v10 = sin[0] * cos[1];
+    let v13 = cos[0] * sin[1];
+    let v14 = v10 + v13;
+    r[1][0] = v14;
+    let v15 = -v14;
+    r[0][1] = v15;
 }
 /** The geometric Jacobian of the tool frame's origin: rows `[v_x, v_y, v_z, ω_x, ω_y, ω_z]`
  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
@@ -1925,12 +1925,7 @@ pub fn tool_jacobian_with_trig(
     q: &[f64; DOF],
     j: &mut [[f64; DOF]; 6],
 ) {
-    let v7 = sin[0] * 0.5;
-    let v8 = -v7;
-    let v6 = cos[0] * 0.5;
-    j[0][0] = v8;
     j[0][1] = 0.0;
-    j[1][0] = v6;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -1940,6 +1935,11 @@ pub fn tool_jacobian_with_trig(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
+    let v7 = sin[0] * 0.5;
+    let v8 = -v7;
+    j[0][0] = v8;
+    let v6 = cos[0] * 0.5;
+    j[1][0] = v6;
 }
 /** `J̇ q̇` at `q̈ = 0`: the classical acceleration of the tool frame's origin and its angular
  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
@@ -1963,20 +1963,20 @@ pub fn tool_bias_acceleration_with_trig(
     qd: &[f64; DOF],
     a: &mut [f64; 6],
 ) {
-    let v6 = cos[0] * 0.5;
-    let v9 = qd[0] * v6;
-    let v10 = qd[0] * v9;
-    let v11 = -v10;
-    let v7 = sin[0] * 0.5;
-    let v8 = qd[0] * v7;
-    let v12 = qd[0] * v8;
-    let v13 = -v12;
-    a[0] = v11;
-    a[1] = v13;
     a[2] = 0.0;
     a[3] = 0.0;
     a[4] = 0.0;
     a[5] = 0.0;
+    let v6 = cos[0] * 0.5;
+    let v9 = qd[0] * v6;
+    let v10 = qd[0] * v9;
+    let v11 = -v10;
+    a[0] = v11;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v12 = qd[0] * v8;
+    let v13 = -v12;
+    a[1] = v13;
 }
 /** `J̇(q, q̇)`, the time derivative of `tool_jacobian` along `q̇` (same rows and columns):
  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
@@ -2004,15 +2004,7 @@ pub fn tool_jacobian_derivative_with_trig(
     qd: &[f64; DOF],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let v6 = cos[0] * 0.5;
-    let v10 = qd[0] * v6;
-    let v11 = -v10;
-    let v7 = sin[0] * 0.5;
-    let v8 = qd[0] * v7;
-    let v9 = -v8;
-    jd[0][0] = v11;
     jd[0][1] = 0.0;
-    jd[1][0] = v9;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -2022,6 +2014,14 @@ pub fn tool_jacobian_derivative_with_trig(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+    let v6 = cos[0] * 0.5;
+    let v10 = qd[0] * v6;
+    let v11 = -v10;
+    jd[0][0] = v11;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v9 = -v8;
+    jd[1][0] = v9;
 }
 /** `Jᵀ w` for a tool wrench `w = [f; n]` (force, moment about the tool origin, base axes):
  the joint torques that balance it.
@@ -2049,6 +2049,7 @@ pub fn tool_jacobian_transpose_times_with_trig(
     w: &[f64; 6],
     tau: &mut [f64; DOF],
 ) {
+    tau[1] = w[5];
     let v4 = cos[0] * 0.5;
     let v10 = v4 * w[1];
     let v5 = sin[0] * 0.5;
@@ -2056,7 +2057,6 @@ pub fn tool_jacobian_transpose_times_with_trig(
     let v11 = v10 - v9;
     let v12 = w[5] + v11;
     tau[0] = v12;
-    tau[1] = w[5];
 }
 /** `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the
  shared kinematics and joint trigonometry: what a task-space control step needs (`J̇ q̇`
@@ -2092,35 +2092,13 @@ pub fn tool_kinematics_with_trig(
     j: &mut [[f64; DOF]; 6],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let v17 = cos[0] * 0.5;
-    let v18 = sin[0] * 0.5;
-    let v10 = cos[0] * cos[1];
-    let v12 = sin[0] * sin[1];
-    let v13 = v10 - v12;
-    let v11 = sin[0] * cos[1];
-    let v14 = cos[0] * sin[1];
-    let v15 = v11 + v14;
-    let v16 = -v15;
-    let v22 = -v18;
-    let v21 = qd[0] * v17;
-    let v23 = -v21;
-    let v19 = qd[0] * v18;
-    let v20 = -v19;
-    p[0] = v17;
-    p[1] = v18;
     p[2] = 0.0;
-    r[0][0] = v13;
-    r[0][1] = v16;
     r[0][2] = 0.0;
-    r[1][0] = v15;
-    r[1][1] = v13;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
-    j[0][0] = v22;
     j[0][1] = 0.0;
-    j[1][0] = v17;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -2130,9 +2108,7 @@ pub fn tool_kinematics_with_trig(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
-    jd[0][0] = v23;
     jd[0][1] = 0.0;
-    jd[1][0] = v20;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -2142,6 +2118,30 @@ pub fn tool_kinematics_with_trig(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+    let v17 = cos[0] * 0.5;
+    p[0] = v17;
+    j[1][0] = v17;
+    let v18 = sin[0] * 0.5;
+    p[1] = v18;
+    let v10 = cos[0] * cos[1];
+    let v12 = sin[0] * sin[1];
+    let v13 = v10 - v12;
+    r[0][0] = v13;
+    r[1][1] = v13;
+    let v11 = sin[0] * cos[1];
+    let v14 = cos[0] * sin[1];
+    let v15 = v11 + v14;
+    r[1][0] = v15;
+    let v16 = -v15;
+    r[0][1] = v16;
+    let v22 = -v18;
+    j[0][0] = v22;
+    let v21 = qd[0] * v17;
+    let v23 = -v21;
+    jd[0][0] = v23;
+    let v19 = qd[0] * v18;
+    let v20 = -v19;
+    jd[1][0] = v20;
 }
 /// `sin[i] = sin q[i]` and `cos[i] = cos q[i]` of every coordinate, for the
 /// `_with_trig` functions: a control step that calls several generated functions at

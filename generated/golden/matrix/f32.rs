@@ -169,9 +169,54 @@ pub fn regressor_with_trig(
     qdd: &[f32; DOF],
     y: &mut [[f32; NUM_PARAMS]; DOF],
 ) {
+    y[0][0] = 0.0;
+    y[0][3] = 0.0;
+    y[0][4] = 0.0;
+    y[0][5] = 0.0;
+    y[0][6] = 0.0;
+    y[0][7] = 0.0;
+    y[0][8] = 0.0;
+    y[0][9] = qdd[0];
+    y[0][13] = 0.0;
+    y[0][14] = 0.0;
+    y[0][15] = 0.0;
+    y[0][16] = 0.0;
+    y[0][17] = 0.0;
+    y[0][18] = 0.0;
+    y[0][23] = 0.0;
+    y[0][24] = 0.0;
+    y[0][25] = 0.0;
+    y[0][26] = 0.0;
+    y[0][27] = 0.0;
+    y[0][28] = 0.0;
+    y[1][0] = 0.0;
+    y[1][1] = 0.0;
+    y[1][2] = 0.0;
+    y[1][3] = 0.0;
+    y[1][4] = 0.0;
+    y[1][5] = 0.0;
+    y[1][6] = 0.0;
+    y[1][7] = 0.0;
+    y[1][8] = 0.0;
+    y[1][9] = 0.0;
+    y[1][10] = 0.0;
+    y[1][13] = 0.0;
+    y[1][14] = 0.0;
+    y[1][15] = 0.0;
+    y[1][16] = 0.0;
+    y[1][17] = 0.0;
+    y[1][18] = 0.0;
+    y[1][23] = 0.0;
+    y[1][24] = 0.0;
+    y[1][25] = 0.0;
+    y[1][26] = 0.0;
+    y[1][27] = 0.0;
+    y[1][28] = 0.0;
     let v11 = cos[0] * 9.81;
+    y[0][1] = v11;
     let v10 = sin[0] * 9.81;
     let v28 = -v10;
+    y[0][2] = v28;
     let v15 = qd[0] * qd[0];
     let v16 = 0.5 * v15;
     let v18 = v10 - v16;
@@ -185,93 +230,48 @@ pub fn regressor_with_trig(
     let v24 = cos[1] * v19;
     let v21 = sin[1] * v18;
     let v25 = v24 - v21;
+    y[1][11] = v25;
     let v39 = cos[1] * 0.5;
     let v41 = v25 * v39;
     let v42 = v40 + v41;
+    y[0][10] = v42;
     let v27 = qdd[0] + qdd[1];
+    y[0][19] = v27;
+    y[0][29] = v27;
+    y[1][19] = v27;
+    y[1][29] = v27;
     let v44 = v27 * v39;
     let v26 = qd[0] + qd[1];
     let v29 = v26 * v26;
     let v43 = v29 * v38;
     let v45 = v44 - v43;
     let v46 = v25 + v45;
+    y[0][11] = v46;
     let v47 = v27 * v38;
     let v48 = v29 * v39;
     let v49 = v47 + v48;
     let v50 = v23 + v49;
     let v51 = -v50;
+    y[0][12] = v51;
+    y[0][22] = v51;
     let v33 = v27 * 0.4;
     let v35 = v25 + v33;
     let v36 = 0.4 * v35;
+    y[1][20] = v36;
     let v32 = v29 * 0.4;
     let v34 = v23 - v32;
     let v52 = v34 * v38;
     let v53 = v35 * v39;
     let v54 = v52 + v53;
     let v55 = v36 + v54;
-    let v37 = v33 + v35;
-    let v56 = v37 + v45;
-    let v30 = -v23;
-    y[0][0] = 0.0;
-    y[0][1] = v11;
-    y[0][2] = v28;
-    y[0][3] = 0.0;
-    y[0][4] = 0.0;
-    y[0][5] = 0.0;
-    y[0][6] = 0.0;
-    y[0][7] = 0.0;
-    y[0][8] = 0.0;
-    y[0][9] = qdd[0];
-    y[0][10] = v42;
-    y[0][11] = v46;
-    y[0][12] = v51;
-    y[0][13] = 0.0;
-    y[0][14] = 0.0;
-    y[0][15] = 0.0;
-    y[0][16] = 0.0;
-    y[0][17] = 0.0;
-    y[0][18] = 0.0;
-    y[0][19] = v27;
     y[0][20] = v55;
-    y[0][21] = v56;
-    y[0][22] = v51;
-    y[0][23] = 0.0;
-    y[0][24] = 0.0;
-    y[0][25] = 0.0;
-    y[0][26] = 0.0;
-    y[0][27] = 0.0;
-    y[0][28] = 0.0;
-    y[0][29] = v27;
-    y[1][0] = 0.0;
-    y[1][1] = 0.0;
-    y[1][2] = 0.0;
-    y[1][3] = 0.0;
-    y[1][4] = 0.0;
-    y[1][5] = 0.0;
-    y[1][6] = 0.0;
-    y[1][7] = 0.0;
-    y[1][8] = 0.0;
-    y[1][9] = 0.0;
-    y[1][10] = 0.0;
-    y[1][11] = v25;
-    y[1][12] = v30;
-    y[1][13] = 0.0;
-    y[1][14] = 0.0;
-    y[1][15] = 0.0;
-    y[1][16] = 0.0;
-    y[1][17] = 0.0;
-    y[1][18] = 0.0;
-    y[1][19] = v27;
-    y[1][20] = v36;
+    let v37 = v33 + v35;
     y[1][21] = v37;
+    let v56 = v37 + v45;
+    y[0][21] = v56;
+    let v30 = -v23;
+    y[1][12] = v30;
     y[1][22] = v30;
-    y[1][23] = 0.0;
-    y[1][24] = 0.0;
-    y[1][25] = 0.0;
-    y[1][26] = 0.0;
-    y[1][27] = 0.0;
-    y[1][28] = 0.0;
-    y[1][29] = v27;
 }
 /** The adaptation product `Y(q, q̇, q̈)ᵀ s` (O(n): `s` propagated outward like a
  joint velocity, no `Y` formed), written to every entry of `out`.
@@ -304,12 +304,34 @@ pub fn regressor_transpose_times_with_trig(
     s: &[f32; DOF],
     out: &mut [f32; NUM_PARAMS],
 ) {
+    out[0] = 0.0;
+    out[3] = 0.0;
+    out[4] = 0.0;
+    out[5] = 0.0;
+    out[6] = 0.0;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = 0.0;
+    out[17] = 0.0;
+    out[18] = 0.0;
+    out[23] = 0.0;
+    out[24] = 0.0;
+    out[25] = 0.0;
+    out[26] = 0.0;
+    out[27] = 0.0;
+    out[28] = 0.0;
     let v11 = cos[0] * 9.81;
     let v42 = v11 * s[0];
+    out[1] = v42;
     let v10 = sin[0] * 9.81;
     let v43 = v10 * s[0];
     let v44 = -v43;
+    out[2] = v44;
     let v45 = qdd[0] * s[0];
+    out[9] = v45;
     let v15 = qd[0] * qd[0];
     let v16 = 0.5 * v15;
     let v18 = v10 - v16;
@@ -327,6 +349,7 @@ pub fn regressor_transpose_times_with_trig(
     let v40 = cos[1] * v38;
     let v47 = v25 * v40;
     let v48 = v46 + v47;
+    out[10] = v48;
     let v41 = s[0] + s[1];
     let v49 = v25 * v41;
     let v27 = qdd[0] + qdd[1];
@@ -336,13 +359,18 @@ pub fn regressor_transpose_times_with_trig(
     let v50 = v28 * v39;
     let v52 = v51 - v50;
     let v53 = v49 + v52;
+    out[11] = v53;
     let v54 = v23 * v41;
     let v55 = v27 * v39;
     let v56 = v28 * v40;
     let v57 = v55 + v56;
     let v58 = v54 + v57;
     let v59 = -v58;
+    out[12] = v59;
+    out[22] = v59;
     let v60 = v27 * v41;
+    out[19] = v60;
+    out[29] = v60;
     let v31 = v27 * 0.4;
     let v33 = v25 + v31;
     let v34 = 0.4 * v33;
@@ -353,39 +381,11 @@ pub fn regressor_transpose_times_with_trig(
     let v63 = v33 * v40;
     let v64 = v62 + v63;
     let v65 = v61 + v64;
+    out[20] = v65;
     let v35 = v31 + v33;
     let v66 = v35 * v41;
     let v67 = v52 + v66;
-    out[0] = 0.0;
-    out[1] = v42;
-    out[2] = v44;
-    out[3] = 0.0;
-    out[4] = 0.0;
-    out[5] = 0.0;
-    out[6] = 0.0;
-    out[7] = 0.0;
-    out[8] = 0.0;
-    out[9] = v45;
-    out[10] = v48;
-    out[11] = v53;
-    out[12] = v59;
-    out[13] = 0.0;
-    out[14] = 0.0;
-    out[15] = 0.0;
-    out[16] = 0.0;
-    out[17] = 0.0;
-    out[18] = 0.0;
-    out[19] = v60;
-    out[20] = v65;
     out[21] = v67;
-    out[22] = v59;
-    out[23] = 0.0;
-    out[24] = 0.0;
-    out[25] = 0.0;
-    out[26] = 0.0;
-    out[27] = 0.0;
-    out[28] = 0.0;
-    out[29] = v60;
 }
 /** The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`
  with `Ḣ − 2C` skew-symmetric (Niemeyer–Slotine construction), as the original Slotine–Li law
@@ -427,9 +427,54 @@ pub fn slotine_li_regressor_with_trig(
     qdd_ref: &[f32; DOF],
     y: &mut [[f32; NUM_PARAMS]; DOF],
 ) {
+    y[0][0] = 0.0;
+    y[0][3] = 0.0;
+    y[0][4] = 0.0;
+    y[0][5] = 0.0;
+    y[0][6] = 0.0;
+    y[0][7] = 0.0;
+    y[0][8] = 0.0;
+    y[0][9] = qdd_ref[0];
+    y[0][13] = 0.0;
+    y[0][14] = 0.0;
+    y[0][15] = 0.0;
+    y[0][16] = 0.0;
+    y[0][17] = 0.0;
+    y[0][18] = 0.0;
+    y[0][23] = 0.0;
+    y[0][24] = 0.0;
+    y[0][25] = 0.0;
+    y[0][26] = 0.0;
+    y[0][27] = 0.0;
+    y[0][28] = 0.0;
+    y[1][0] = 0.0;
+    y[1][1] = 0.0;
+    y[1][2] = 0.0;
+    y[1][3] = 0.0;
+    y[1][4] = 0.0;
+    y[1][5] = 0.0;
+    y[1][6] = 0.0;
+    y[1][7] = 0.0;
+    y[1][8] = 0.0;
+    y[1][9] = 0.0;
+    y[1][10] = 0.0;
+    y[1][13] = 0.0;
+    y[1][14] = 0.0;
+    y[1][15] = 0.0;
+    y[1][16] = 0.0;
+    y[1][17] = 0.0;
+    y[1][18] = 0.0;
+    y[1][23] = 0.0;
+    y[1][24] = 0.0;
+    y[1][25] = 0.0;
+    y[1][26] = 0.0;
+    y[1][27] = 0.0;
+    y[1][28] = 0.0;
     let v13 = cos[0] * 9.81;
+    y[0][1] = v13;
     let v12 = sin[0] * 9.81;
     let v31 = -v12;
+    y[0][2] = v31;
     let v17 = qd[0] * qd_ref[0];
     let v18 = 0.5 * v17;
     let v20 = v12 - v18;
@@ -443,10 +488,16 @@ pub fn slotine_li_regressor_with_trig(
     let v26 = cos[1] * v21;
     let v23 = sin[1] * v20;
     let v27 = v26 - v23;
+    y[1][11] = v27;
     let v42 = cos[1] * 0.5;
     let v44 = v27 * v42;
     let v45 = v43 + v44;
+    y[0][10] = v45;
     let v30 = qdd_ref[0] + qdd_ref[1];
+    y[0][19] = v30;
+    y[0][29] = v30;
+    y[1][19] = v30;
+    y[1][29] = v30;
     let v47 = v30 * v42;
     let v28 = qd[0] + qd[1];
     let v29 = qd_ref[0] + qd_ref[1];
@@ -454,83 +505,32 @@ pub fn slotine_li_regressor_with_trig(
     let v46 = v32 * v41;
     let v48 = v47 - v46;
     let v49 = v27 + v48;
+    y[0][11] = v49;
     let v50 = v30 * v41;
     let v51 = v32 * v42;
     let v52 = v50 + v51;
     let v53 = v25 + v52;
     let v54 = -v53;
+    y[0][12] = v54;
+    y[0][22] = v54;
     let v36 = v30 * 0.4;
     let v38 = v27 + v36;
     let v39 = 0.4 * v38;
+    y[1][20] = v39;
     let v35 = v32 * 0.4;
     let v37 = v25 - v35;
     let v55 = v37 * v41;
     let v56 = v38 * v42;
     let v57 = v55 + v56;
     let v58 = v39 + v57;
-    let v40 = v36 + v38;
-    let v59 = v40 + v48;
-    let v33 = -v25;
-    y[0][0] = 0.0;
-    y[0][1] = v13;
-    y[0][2] = v31;
-    y[0][3] = 0.0;
-    y[0][4] = 0.0;
-    y[0][5] = 0.0;
-    y[0][6] = 0.0;
-    y[0][7] = 0.0;
-    y[0][8] = 0.0;
-    y[0][9] = qdd_ref[0];
-    y[0][10] = v45;
-    y[0][11] = v49;
-    y[0][12] = v54;
-    y[0][13] = 0.0;
-    y[0][14] = 0.0;
-    y[0][15] = 0.0;
-    y[0][16] = 0.0;
-    y[0][17] = 0.0;
-    y[0][18] = 0.0;
-    y[0][19] = v30;
     y[0][20] = v58;
-    y[0][21] = v59;
-    y[0][22] = v54;
-    y[0][23] = 0.0;
-    y[0][24] = 0.0;
-    y[0][25] = 0.0;
-    y[0][26] = 0.0;
-    y[0][27] = 0.0;
-    y[0][28] = 0.0;
-    y[0][29] = v30;
-    y[1][0] = 0.0;
-    y[1][1] = 0.0;
-    y[1][2] = 0.0;
-    y[1][3] = 0.0;
-    y[1][4] = 0.0;
-    y[1][5] = 0.0;
-    y[1][6] = 0.0;
-    y[1][7] = 0.0;
-    y[1][8] = 0.0;
-    y[1][9] = 0.0;
-    y[1][10] = 0.0;
-    y[1][11] = v27;
-    y[1][12] = v33;
-    y[1][13] = 0.0;
-    y[1][14] = 0.0;
-    y[1][15] = 0.0;
-    y[1][16] = 0.0;
-    y[1][17] = 0.0;
-    y[1][18] = 0.0;
-    y[1][19] = v30;
-    y[1][20] = v39;
+    let v40 = v36 + v38;
     y[1][21] = v40;
+    let v59 = v40 + v48;
+    y[0][21] = v59;
+    let v33 = -v25;
+    y[1][12] = v33;
     y[1][22] = v33;
-    y[1][23] = 0.0;
-    y[1][24] = 0.0;
-    y[1][25] = 0.0;
-    y[1][26] = 0.0;
-    y[1][27] = 0.0;
-    y[1][28] = 0.0;
-    y[1][29] = v30;
 }
 /** `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the
  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
@@ -581,6 +581,25 @@ pub fn slotine_li_torque_and_transpose_times_with_trig(
     tau: &mut [f32; DOF],
     out: &mut [f32; NUM_PARAMS],
 ) {
+    out[0] = 0.0;
+    out[3] = 0.0;
+    out[4] = 0.0;
+    out[5] = 0.0;
+    out[6] = 0.0;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = 0.0;
+    out[17] = 0.0;
+    out[18] = 0.0;
+    out[23] = 0.0;
+    out[24] = 0.0;
+    out[25] = 0.0;
+    out[26] = 0.0;
+    out[27] = 0.0;
+    out[28] = 0.0;
     let v13 = cos[0] * 9.81;
     let v52 = v13 * theta[1];
     let v12 = sin[0] * 9.81;
@@ -617,6 +636,7 @@ pub fn slotine_li_torque_and_transpose_times_with_trig(
     let v87 = v81 - v84;
     let v90 = v30 * theta[29];
     let v91 = v87 + v90;
+    tau[1] = v91;
     let v57 = v25 * theta[10];
     let v28 = qd[0] + qd[1];
     let v29 = qd_ref[0] + qd_ref[1];
@@ -650,68 +670,48 @@ pub fn slotine_li_torque_and_transpose_times_with_trig(
     let v95 = 0.5 * v94;
     let v96 = v91 + v95;
     let v97 = v56 + v96;
+    tau[0] = v97;
     let v102 = v13 * s[0];
+    out[1] = v102;
     let v103 = v12 * s[0];
     let v104 = -v103;
+    out[2] = v104;
     let v105 = qdd_ref[0] * s[0];
+    out[9] = v105;
     let v98 = 0.5 * s[0];
     let v99 = sin[1] * v98;
     let v106 = v25 * v99;
     let v100 = cos[1] * v98;
     let v107 = v27 * v100;
     let v108 = v106 + v107;
+    out[10] = v108;
     let v101 = s[0] + s[1];
     let v109 = v27 * v101;
     let v111 = v30 * v100;
     let v110 = v31 * v99;
     let v112 = v111 - v110;
     let v113 = v109 + v112;
+    out[11] = v113;
     let v114 = v25 * v101;
     let v115 = v30 * v99;
     let v116 = v31 * v100;
     let v117 = v115 + v116;
     let v118 = v114 + v117;
     let v119 = -v118;
+    out[12] = v119;
+    out[22] = v119;
     let v120 = v30 * v101;
+    out[19] = v120;
+    out[29] = v120;
     let v121 = v37 * v101;
     let v122 = v35 * v99;
     let v123 = v36 * v100;
     let v124 = v122 + v123;
     let v125 = v121 + v124;
+    out[20] = v125;
     let v126 = v38 * v101;
     let v127 = v112 + v126;
-    tau[0] = v97;
-    tau[1] = v91;
-    out[0] = 0.0;
-    out[1] = v102;
-    out[2] = v104;
-    out[3] = 0.0;
-    out[4] = 0.0;
-    out[5] = 0.0;
-    out[6] = 0.0;
-    out[7] = 0.0;
-    out[8] = 0.0;
-    out[9] = v105;
-    out[10] = v108;
-    out[11] = v113;
-    out[12] = v119;
-    out[13] = 0.0;
-    out[14] = 0.0;
-    out[15] = 0.0;
-    out[16] = 0.0;
-    out[17] = 0.0;
-    out[18] = 0.0;
-    out[19] = v120;
-    out[20] = v125;
     out[21] = v127;
-    out[22] = v119;
-    out[23] = 0.0;
-    out[24] = 0.0;
-    out[25] = 0.0;
-    out[26] = 0.0;
-    out[27] = 0.0;
-    out[28] = 0.0;
-    out[29] = v120;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
@@ -779,6 +779,7 @@ pub fn inverse_dynamics_with_trig(
     let v83 = v77 - v82;
     let v84 = theta[29] * v37;
     let v85 = v83 + v84;
+    tau[1] = v85;
     let v51 = theta[10] * v33;
     let v36 = qd[0] + qd[1];
     let v38 = v36 * v36;
@@ -812,7 +813,6 @@ pub fn inverse_dynamics_with_trig(
     let v90 = v85 + v89;
     let v91 = v50 + v90;
     tau[0] = v91;
-    tau[1] = v85;
 }
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
@@ -857,6 +857,7 @@ pub fn gravity_with_trig(
     let v41 = v39 + v40;
     let v42 = theta[22] * v25;
     let v43 = v41 - v42;
+    g[1] = v43;
     let v29 = theta[10] * v25;
     let v34 = theta[20] * v25;
     let v36 = v29 + v34;
@@ -870,7 +871,6 @@ pub fn gravity_with_trig(
     let v48 = v43 + v47;
     let v49 = v21 + v48;
     g[0] = v49;
-    g[1] = v43;
 }
 /** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
  [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
@@ -902,9 +902,12 @@ pub fn regressor_nonzero_with_trig(
     qdd: &[f32; DOF],
     y: &mut [f32; NNZ],
 ) {
+    y[2] = qdd[0];
     let v10 = cos[0] * 9.81;
+    y[0] = v10;
     let v9 = sin[0] * 9.81;
     let v27 = -v9;
+    y[1] = v27;
     let v14 = qd[0] * qd[0];
     let v15 = 0.5 * v14;
     let v17 = v9 - v15;
@@ -918,51 +921,48 @@ pub fn regressor_nonzero_with_trig(
     let v23 = cos[1] * v18;
     let v20 = sin[1] * v17;
     let v24 = v23 - v20;
+    y[11] = v24;
     let v38 = cos[1] * 0.5;
     let v40 = v24 * v38;
     let v41 = v39 + v40;
+    y[3] = v41;
     let v26 = qdd[0] + qdd[1];
+    y[6] = v26;
+    y[10] = v26;
+    y[13] = v26;
+    y[17] = v26;
     let v43 = v26 * v38;
     let v25 = qd[0] + qd[1];
     let v28 = v25 * v25;
     let v42 = v28 * v37;
     let v44 = v43 - v42;
     let v45 = v24 + v44;
+    y[4] = v45;
     let v46 = v26 * v37;
     let v47 = v28 * v38;
     let v48 = v46 + v47;
     let v49 = v22 + v48;
     let v50 = -v49;
+    y[5] = v50;
+    y[9] = v50;
     let v32 = v26 * 0.4;
     let v34 = v24 + v32;
     let v35 = 0.4 * v34;
+    y[14] = v35;
     let v31 = v28 * 0.4;
     let v33 = v22 - v31;
     let v51 = v33 * v37;
     let v52 = v34 * v38;
     let v53 = v51 + v52;
     let v54 = v35 + v53;
-    let v36 = v32 + v34;
-    let v55 = v36 + v44;
-    let v29 = -v22;
-    y[0] = v10;
-    y[1] = v27;
-    y[2] = qdd[0];
-    y[3] = v41;
-    y[4] = v45;
-    y[5] = v50;
-    y[6] = v26;
     y[7] = v54;
-    y[8] = v55;
-    y[9] = v50;
-    y[10] = v26;
-    y[11] = v24;
-    y[12] = v29;
-    y[13] = v26;
-    y[14] = v35;
+    let v36 = v32 + v34;
     y[15] = v36;
+    let v55 = v36 + v44;
+    y[8] = v55;
+    let v29 = -v22;
+    y[12] = v29;
     y[16] = v29;
-    y[17] = v26;
 }
 /** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
  control step needs (torque and adaptation product) at the cost of about one.
@@ -1009,6 +1009,25 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     tau: &mut [f32; DOF],
     out: &mut [f32; NUM_PARAMS],
 ) {
+    out[0] = 0.0;
+    out[3] = 0.0;
+    out[4] = 0.0;
+    out[5] = 0.0;
+    out[6] = 0.0;
+    out[7] = 0.0;
+    out[8] = 0.0;
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 0.0;
+    out[16] = 0.0;
+    out[17] = 0.0;
+    out[18] = 0.0;
+    out[23] = 0.0;
+    out[24] = 0.0;
+    out[25] = 0.0;
+    out[26] = 0.0;
+    out[27] = 0.0;
+    out[28] = 0.0;
     let v22 = cos[0] * 9.81;
     let v79 = theta[1] * v22;
     let v21 = sin[0] * 9.81;
@@ -1045,6 +1064,7 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v116 = v110 - v115;
     let v117 = theta[29] * v38;
     let v118 = v116 + v117;
+    tau[1] = v118;
     let v84 = theta[10] * v34;
     let v37 = qd[0] + qd[1];
     let v39 = v37 * v37;
@@ -1077,68 +1097,48 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v122 = 0.5 * v121;
     let v123 = v118 + v122;
     let v124 = v83 + v123;
+    tau[0] = v124;
     let v53 = v22 * s[0];
+    out[1] = v53;
     let v54 = v21 * s[0];
     let v55 = -v54;
+    out[2] = v55;
     let v56 = qdd[0] * s[0];
+    out[9] = v56;
     let v49 = 0.5 * s[0];
     let v50 = sin[1] * v49;
     let v57 = v34 * v50;
     let v51 = cos[1] * v49;
     let v58 = v36 * v51;
     let v59 = v57 + v58;
+    out[10] = v59;
     let v52 = s[0] + s[1];
     let v60 = v36 * v52;
     let v62 = v38 * v51;
     let v61 = v39 * v50;
     let v63 = v62 - v61;
     let v64 = v60 + v63;
+    out[11] = v64;
     let v65 = v34 * v52;
     let v66 = v38 * v50;
     let v67 = v39 * v51;
     let v68 = v66 + v67;
     let v69 = v65 + v68;
     let v70 = -v69;
+    out[12] = v70;
+    out[22] = v70;
     let v71 = v38 * v52;
+    out[19] = v71;
+    out[29] = v71;
     let v72 = v45 * v52;
     let v73 = v43 * v50;
     let v74 = v44 * v51;
     let v75 = v73 + v74;
     let v76 = v72 + v75;
+    out[20] = v76;
     let v77 = v46 * v52;
     let v78 = v63 + v77;
-    tau[0] = v124;
-    tau[1] = v118;
-    out[0] = 0.0;
-    out[1] = v53;
-    out[2] = v55;
-    out[3] = 0.0;
-    out[4] = 0.0;
-    out[5] = 0.0;
-    out[6] = 0.0;
-    out[7] = 0.0;
-    out[8] = 0.0;
-    out[9] = v56;
-    out[10] = v59;
-    out[11] = v64;
-    out[12] = v70;
-    out[13] = 0.0;
-    out[14] = 0.0;
-    out[15] = 0.0;
-    out[16] = 0.0;
-    out[17] = 0.0;
-    out[18] = 0.0;
-    out[19] = v71;
-    out[20] = v76;
     out[21] = v78;
-    out[22] = v70;
-    out[23] = 0.0;
-    out[24] = 0.0;
-    out[25] = 0.0;
-    out[26] = 0.0;
-    out[27] = 0.0;
-    out[28] = 0.0;
-    out[29] = v71;
 }
 /** The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).
 
@@ -1181,6 +1181,8 @@ pub fn mass_matrix_with_trig(
     let v37 = theta[22] * v14;
     let v38 = v35 - v37;
     let v39 = theta[29] + v38;
+    h[0][1] = v39;
+    h[1][0] = v39;
     let v19 = theta[10] * v14;
     let v23 = v19 - theta[12];
     let v27 = theta[20] * v14;
@@ -1197,14 +1199,12 @@ pub fn mass_matrix_with_trig(
     let v43 = 0.5 * v42;
     let v44 = v39 + v43;
     let v45 = theta[9] + v44;
+    h[0][0] = v45;
     let v48 = theta[20] * 0.16;
     let v49 = theta[19] + v48;
     let v50 = theta[21] * 0.8;
     let v51 = v49 + v50;
     let v52 = theta[29] + v51;
-    h[0][0] = v45;
-    h[0][1] = v39;
-    h[1][0] = v39;
     h[1][1] = v52;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
@@ -1229,27 +1229,27 @@ pub fn tool_pose_with_trig(
     p: &mut [f32; 3],
     r: &mut [[f32; 3]; 3],
 ) {
-    let v16 = cos[0] * 0.5;
-    let v17 = sin[0] * 0.5;
-    let v9 = cos[0] * cos[1];
-    let v11 = sin[0] * sin[1];
-    let v12 = v9 - v11;
-    let v10 = sin[0] * cos[1];
-    let v13 = cos[0] * sin[1];
-    let v14 = v10 + v13;
-    let v15 = -v14;
-    p[0] = v16;
-    p[1] = v17;
     p[2] = 0.0;
-    r[0][0] = v12;
-    r[0][1] = v15;
     r[0][2] = 0.0;
-    r[1][0] = v14;
-    r[1][1] = v12;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
+    let v16 = cos[0] * 0.5;
+    p[0] = v16;
+    let v17 = sin[0] * 0.5;
+    p[1] = v17;
+    let v9 = cos[0] * cos[1];
+    let v11 = sin[0] * sin[1];
+    let v12 = v9 - v11;
+    r[0][0] = v12;
+    r[1][1] = v12;
+    let v10 = sin[0] * cos[1];
+    let v13 = cos[0] * sin[1];
+    let v14 = v10 + v13;
+    r[1][0] = v14;
+    let v15 = -v14;
+    r[0][1] = v15;
 }
 /** The geometric Jacobian of the tool frame's origin: rows `[v_x, v_y, v_z, ω_x, ω_y, ω_z]`
  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
@@ -1272,12 +1272,7 @@ pub fn tool_jacobian_with_trig(
     q: &[f32; DOF],
     j: &mut [[f32; DOF]; 6],
 ) {
-    let v7 = sin[0] * 0.5;
-    let v8 = -v7;
-    let v6 = cos[0] * 0.5;
-    j[0][0] = v8;
     j[0][1] = 0.0;
-    j[1][0] = v6;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -1287,6 +1282,11 @@ pub fn tool_jacobian_with_trig(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
+    let v7 = sin[0] * 0.5;
+    let v8 = -v7;
+    j[0][0] = v8;
+    let v6 = cos[0] * 0.5;
+    j[1][0] = v6;
 }
 /** `J̇ q̇` at `q̈ = 0`: the classical acceleration of the tool frame's origin and its angular
  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
@@ -1310,20 +1310,20 @@ pub fn tool_bias_acceleration_with_trig(
     qd: &[f32; DOF],
     a: &mut [f32; 6],
 ) {
-    let v6 = cos[0] * 0.5;
-    let v9 = qd[0] * v6;
-    let v10 = qd[0] * v9;
-    let v11 = -v10;
-    let v7 = sin[0] * 0.5;
-    let v8 = qd[0] * v7;
-    let v12 = qd[0] * v8;
-    let v13 = -v12;
-    a[0] = v11;
-    a[1] = v13;
     a[2] = 0.0;
     a[3] = 0.0;
     a[4] = 0.0;
     a[5] = 0.0;
+    let v6 = cos[0] * 0.5;
+    let v9 = qd[0] * v6;
+    let v10 = qd[0] * v9;
+    let v11 = -v10;
+    a[0] = v11;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v12 = qd[0] * v8;
+    let v13 = -v12;
+    a[1] = v13;
 }
 /** `J̇(q, q̇)`, the time derivative of `tool_jacobian` along `q̇` (same rows and columns):
  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
@@ -1351,15 +1351,7 @@ pub fn tool_jacobian_derivative_with_trig(
     qd: &[f32; DOF],
     jd: &mut [[f32; DOF]; 6],
 ) {
-    let v6 = cos[0] * 0.5;
-    let v10 = qd[0] * v6;
-    let v11 = -v10;
-    let v7 = sin[0] * 0.5;
-    let v8 = qd[0] * v7;
-    let v9 = -v8;
-    jd[0][0] = v11;
     jd[0][1] = 0.0;
-    jd[1][0] = v9;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -1369,6 +1361,14 @@ pub fn tool_jacobian_derivative_with_trig(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+    let v6 = cos[0] * 0.5;
+    let v10 = qd[0] * v6;
+    let v11 = -v10;
+    jd[0][0] = v11;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v9 = -v8;
+    jd[1][0] = v9;
 }
 /** `Jᵀ w` for a tool wrench `w = [f; n]` (force, moment about the tool origin, base axes):
  the joint torques that balance it.
@@ -1396,6 +1396,7 @@ pub fn tool_jacobian_transpose_times_with_trig(
     w: &[f32; 6],
     tau: &mut [f32; DOF],
 ) {
+    tau[1] = w[5];
     let v4 = cos[0] * 0.5;
     let v10 = v4 * w[1];
     let v5 = sin[0] * 0.5;
@@ -1403,7 +1404,6 @@ pub fn tool_jacobian_transpose_times_with_trig(
     let v11 = v10 - v9;
     let v12 = w[5] + v11;
     tau[0] = v12;
-    tau[1] = w[5];
 }
 /** `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the
  shared kinematics and joint trigonometry: what a task-space control step needs (`J̇ q̇`
@@ -1439,35 +1439,13 @@ pub fn tool_kinematics_with_trig(
     j: &mut [[f32; DOF]; 6],
     jd: &mut [[f32; DOF]; 6],
 ) {
-    let v17 = cos[0] * 0.5;
-    let v18 = sin[0] * 0.5;
-    let v10 = cos[0] * cos[1];
-    let v12 = sin[0] * sin[1];
-    let v13 = v10 - v12;
-    let v11 = sin[0] * cos[1];
-    let v14 = cos[0] * sin[1];
-    let v15 = v11 + v14;
-    let v16 = -v15;
-    let v22 = -v18;
-    let v21 = qd[0] * v17;
-    let v23 = -v21;
-    let v19 = qd[0] * v18;
-    let v20 = -v19;
-    p[0] = v17;
-    p[1] = v18;
     p[2] = 0.0;
-    r[0][0] = v13;
-    r[0][1] = v16;
     r[0][2] = 0.0;
-    r[1][0] = v15;
-    r[1][1] = v13;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
-    j[0][0] = v22;
     j[0][1] = 0.0;
-    j[1][0] = v17;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -1477,9 +1455,7 @@ pub fn tool_kinematics_with_trig(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
-    jd[0][0] = v23;
     jd[0][1] = 0.0;
-    jd[1][0] = v20;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -1489,6 +1465,30 @@ pub fn tool_kinematics_with_trig(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+    let v17 = cos[0] * 0.5;
+    p[0] = v17;
+    j[1][0] = v17;
+    let v18 = sin[0] * 0.5;
+    p[1] = v18;
+    let v10 = cos[0] * cos[1];
+    let v12 = sin[0] * sin[1];
+    let v13 = v10 - v12;
+    r[0][0] = v13;
+    r[1][1] = v13;
+    let v11 = sin[0] * cos[1];
+    let v14 = cos[0] * sin[1];
+    let v15 = v11 + v14;
+    r[1][0] = v15;
+    let v16 = -v15;
+    r[0][1] = v16;
+    let v22 = -v18;
+    j[0][0] = v22;
+    let v21 = qd[0] * v17;
+    let v23 = -v21;
+    jd[0][0] = v23;
+    let v19 = qd[0] * v18;
+    let v20 = -v19;
+    jd[1][0] = v20;
 }
 /// `sin[i] = sin q[i]` and `cos[i] = cos q[i]` of every coordinate, for the
 /// `_with_trig` functions: a control step that calls several generated functions at

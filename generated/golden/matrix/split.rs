@@ -1136,6 +1136,7 @@ pub fn gravity_with_trig(
     let v41 = v39 + v40;
     let v42 = theta[22] * v25;
     let v43 = v41 - v42;
+    g[1] = v43;
     let v29 = theta[10] * v25;
     let v34 = theta[20] * v25;
     let v36 = v29 + v34;
@@ -1149,7 +1150,6 @@ pub fn gravity_with_trig(
     let v48 = v43 + v47;
     let v49 = v21 + v48;
     g[0] = v49;
-    g[1] = v43;
 }
 /** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
  [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
@@ -1604,6 +1604,8 @@ pub fn mass_matrix_with_trig(
     let v37 = theta[22] * v14;
     let v38 = v35 - v37;
     let v39 = theta[29] + v38;
+    h[0][1] = v39;
+    h[1][0] = v39;
     let v19 = theta[10] * v14;
     let v23 = v19 - theta[12];
     let v27 = theta[20] * v14;
@@ -1620,14 +1622,12 @@ pub fn mass_matrix_with_trig(
     let v43 = 0.5 * v42;
     let v44 = v39 + v43;
     let v45 = theta[9] + v44;
+    h[0][0] = v45;
     let v48 = theta[20] * 0.16000000000000003;
     let v49 = theta[19] + v48;
     let v50 = theta[21] * 0.8;
     let v51 = v49 + v50;
     let v52 = theta[29] + v51;
-    h[0][0] = v45;
-    h[0][1] = v39;
-    h[1][0] = v39;
     h[1][1] = v52;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
@@ -1652,27 +1652,27 @@ pub fn tool_pose_with_trig(
     p: &mut [f64; 3],
     r: &mut [[f64; 3]; 3],
 ) {
-    let v16 = cos[0] * 0.5;
-    let v17 = sin[0] * 0.5;
-    let v9 = cos[0] * cos[1];
-    let v11 = sin[0] * sin[1];
-    let v12 = v9 - v11;
-    let v10 = sin[0] * cos[1];
-    let v13 = cos[0] * sin[1];
-    let v14 = v10 + v13;
-    let v15 = -v14;
-    p[0] = v16;
-    p[1] = v17;
     p[2] = 0.0;
-    r[0][0] = v12;
-    r[0][1] = v15;
     r[0][2] = 0.0;
-    r[1][0] = v14;
-    r[1][1] = v12;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
+    let v16 = cos[0] * 0.5;
+    p[0] = v16;
+    let v17 = sin[0] * 0.5;
+    p[1] = v17;
+    let v9 = cos[0] * cos[1];
+    let v11 = sin[0] * sin[1];
+    let v12 = v9 - v11;
+    r[0][0] = v12;
+    r[1][1] = v12;
+    let v10 = sin[0] * cos[1];
+    let v13 = cos[0] * sin[1];
+    let v14 = v10 + v13;
+    r[1][0] = v14;
+    let v15 = -v14;
+    r[0][1] = v15;
 }
 /** The geometric Jacobian of the tool frame's origin: rows `[v_x, v_y, v_z, ω_x, ω_y, ω_z]`
  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.
@@ -1695,12 +1695,7 @@ pub fn tool_jacobian_with_trig(
     q: &[f64; DOF],
     j: &mut [[f64; DOF]; 6],
 ) {
-    let v7 = sin[0] * 0.5;
-    let v8 = -v7;
-    let v6 = cos[0] * 0.5;
-    j[0][0] = v8;
     j[0][1] = 0.0;
-    j[1][0] = v6;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -1710,6 +1705,11 @@ pub fn tool_jacobian_with_trig(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
+    let v7 = sin[0] * 0.5;
+    let v8 = -v7;
+    j[0][0] = v8;
+    let v6 = cos[0] * 0.5;
+    j[1][0] = v6;
 }
 /** `J̇ q̇` at `q̈ = 0`: the classical acceleration of the tool frame's origin and its angular
  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.
@@ -1733,20 +1733,20 @@ pub fn tool_bias_acceleration_with_trig(
     qd: &[f64; DOF],
     a: &mut [f64; 6],
 ) {
-    let v6 = cos[0] * 0.5;
-    let v9 = qd[0] * v6;
-    let v10 = qd[0] * v9;
-    let v11 = -v10;
-    let v7 = sin[0] * 0.5;
-    let v8 = qd[0] * v7;
-    let v12 = qd[0] * v8;
-    let v13 = -v12;
-    a[0] = v11;
-    a[1] = v13;
     a[2] = 0.0;
     a[3] = 0.0;
     a[4] = 0.0;
     a[5] = 0.0;
+    let v6 = cos[0] * 0.5;
+    let v9 = qd[0] * v6;
+    let v10 = qd[0] * v9;
+    let v11 = -v10;
+    a[0] = v11;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v12 = qd[0] * v8;
+    let v13 = -v12;
+    a[1] = v13;
 }
 /** `J̇(q, q̇)`, the time derivative of `tool_jacobian` along `q̇` (same rows and columns):
  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.
@@ -1774,15 +1774,7 @@ pub fn tool_jacobian_derivative_with_trig(
     qd: &[f64; DOF],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let v6 = cos[0] * 0.5;
-    let v10 = qd[0] * v6;
-    let v11 = -v10;
-    let v7 = sin[0] * 0.5;
-    let v8 = qd[0] * v7;
-    let v9 = -v8;
-    jd[0][0] = v11;
     jd[0][1] = 0.0;
-    jd[1][0] = v9;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -1792,6 +1784,14 @@ pub fn tool_jacobian_derivative_with_trig(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+    let v6 = cos[0] * 0.5;
+    let v10 = qd[0] * v6;
+    let v11 = -v10;
+    jd[0][0] = v11;
+    let v7 = sin[0] * 0.5;
+    let v8 = qd[0] * v7;
+    let v9 = -v8;
+    jd[1][0] = v9;
 }
 /** `Jᵀ w` for a tool wrench `w = [f; n]` (force, moment about the tool origin, base axes):
  the joint torques that balance it.
@@ -1819,6 +1819,7 @@ pub fn tool_jacobian_transpose_times_with_trig(
     w: &[f64; 6],
     tau: &mut [f64; DOF],
 ) {
+    tau[1] = w[5];
     let v4 = cos[0] * 0.5;
     let v10 = v4 * w[1];
     let v5 = sin[0] * 0.5;
@@ -1826,7 +1827,6 @@ pub fn tool_jacobian_transpose_times_with_trig(
     let v11 = v10 - v9;
     let v12 = w[5] + v11;
     tau[0] = v12;
-    tau[1] = w[5];
 }
 /** `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the
  shared kinematics and joint trigonometry: what a task-space control step needs (`J̇ q̇`
@@ -1862,35 +1862,13 @@ pub fn tool_kinematics_with_trig(
     j: &mut [[f64; DOF]; 6],
     jd: &mut [[f64; DOF]; 6],
 ) {
-    let v17 = cos[0] * 0.5;
-    let v18 = sin[0] * 0.5;
-    let v10 = cos[0] * cos[1];
-    let v12 = sin[0] * sin[1];
-    let v13 = v10 - v12;
-    let v11 = sin[0] * cos[1];
-    let v14 = cos[0] * sin[1];
-    let v15 = v11 + v14;
-    let v16 = -v15;
-    let v22 = -v18;
-    let v21 = qd[0] * v17;
-    let v23 = -v21;
-    let v19 = qd[0] * v18;
-    let v20 = -v19;
-    p[0] = v17;
-    p[1] = v18;
     p[2] = 0.0;
-    r[0][0] = v13;
-    r[0][1] = v16;
     r[0][2] = 0.0;
-    r[1][0] = v15;
-    r[1][1] = v13;
     r[1][2] = 0.0;
     r[2][0] = 0.0;
     r[2][1] = 0.0;
     r[2][2] = 1.0;
-    j[0][0] = v22;
     j[0][1] = 0.0;
-    j[1][0] = v17;
     j[1][1] = 0.0;
     j[2][0] = 0.0;
     j[2][1] = 0.0;
@@ -1900,9 +1878,7 @@ pub fn tool_kinematics_with_trig(
     j[4][1] = 0.0;
     j[5][0] = 1.0;
     j[5][1] = 1.0;
-    jd[0][0] = v23;
     jd[0][1] = 0.0;
-    jd[1][0] = v20;
     jd[1][1] = 0.0;
     jd[2][0] = 0.0;
     jd[2][1] = 0.0;
@@ -1912,6 +1888,30 @@ pub fn tool_kinematics_with_trig(
     jd[4][1] = 0.0;
     jd[5][0] = 0.0;
     jd[5][1] = 0.0;
+    let v17 = cos[0] * 0.5;
+    p[0] = v17;
+    j[1][0] = v17;
+    let v18 = sin[0] * 0.5;
+    p[1] = v18;
+    let v10 = cos[0] * cos[1];
+    let v12 = sin[0] * sin[1];
+    let v13 = v10 - v12;
+    r[0][0] = v13;
+    r[1][1] = v13;
+    let v11 = sin[0] * cos[1];
+    let v14 = cos[0] * sin[1];
+    let v15 = v11 + v14;
+    r[1][0] = v15;
+    let v16 = -v15;
+    r[0][1] = v16;
+    let v22 = -v18;
+    j[0][0] = v22;
+    let v21 = qd[0] * v17;
+    let v23 = -v21;
+    jd[0][0] = v23;
+    let v19 = qd[0] * v18;
+    let v20 = -v19;
+    jd[1][0] = v20;
 }
 /// `sin[i] = sin q[i]` and `cos[i] = cos q[i]` of every coordinate, for the
 /// `_with_trig` functions: a control step that calls several generated functions at
