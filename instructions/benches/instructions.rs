@@ -15,7 +15,7 @@ use dynreg_runtime::adaptation::{Adaptation, unit_point_mass};
 use dynreg_runtime::slotine_li_modified::{Law, ModifiedSlotineLi};
 use dynreg_runtime::{Desired, Measurement, RobotModel};
 use gungraun::{library_benchmark, library_benchmark_group, main};
-use nalgebra::DVector;
+use nalgebra::{DVector, RealField};
 
 dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560);
 
@@ -92,25 +92,74 @@ fn inverse_dynamics_generic((model, q, qd, qdd): Case) -> DVector<f64> {
     ))
 }
 
-/// The generated regressor and inverse dynamics of one module, at the
-/// state of [`state`] in the module's scalar.
-macro_rules! generated {
-    ($regressor:ident, $inverse_dynamics:ident, $module:ident, $t:ty) => {
-        #[library_benchmark]
-        fn $regressor() -> [[$t; dynreg::$module::NUM_PARAMS]; dynreg::$module::DOF] {
-            use dynreg::$module as m;
-            let (q, qd, qdd) = state::<{ m::DOF }>();
-            let [q, qd, qdd] = [q, qd, qdd].map(|v| v.map(|x| x as $t));
-            let mut y = [[0.0; m::NUM_PARAMS]; m::DOF];
-            m::regressor(black_box(&q), black_box(&qd), black_box(&qdd), &mut y);
-            black_box(y)
-        }
+/// `[q, qd, qdd]` of [`state`] in the scalar `T`.
+type State<T, const N: usize> = [[T; N]; 3];
 
+fn state_in<T: RealField + Copy, const N: usize>() -> State<T, N> {
+    let (q, qd, qdd) = state::<N>();
+    [q, qd, qdd].map(|v| v.map(nalgebra::convert))
+}
+
+/// A regressor output buffer.
+type Buffer<T, const N: usize, const P: usize> = Box<[[T; P]; N]>;
+
+/// The state and a zeroed output buffer, made by the setup (and the buffer
+/// freed by the teardown) outside the measured call, as a caller reuses one:
+/// zeroing it in the call was half of the count (Callgrind counts each byte
+/// of the `rep stosb` in `memset`), and copying it out another 5 %.
+fn regressor_inputs<T: RealField + Copy, const N: usize, const P: usize>()
+-> (State<T, N>, Buffer<T, N, P>) {
+    (state_in(), Box::new([[T::zero(); P]; N]))
+}
+
+/// A generated `regressor(q, qd, qdd, y)`.
+type Regressor<T, const N: usize, const P: usize> = fn(&[T; N], &[T; N], &[T; N], &mut [[T; P]; N]);
+
+fn regressor_call<T, const N: usize, const P: usize>(
+    regressor: Regressor<T, N, P>,
+    ([q, qd, qdd], mut y): (State<T, N>, Buffer<T, N, P>),
+) -> Buffer<T, N, P> {
+    regressor(black_box(&q), black_box(&qd), black_box(&qdd), &mut y);
+    black_box(y)
+}
+
+type PumaY<T> = (State<T, 6>, Buffer<T, 6, 60>);
+type Arm7Y<T> = (State<T, 7>, Buffer<T, 7, 70>);
+
+#[library_benchmark]
+#[bench::state(setup = regressor_inputs, teardown = drop)]
+fn puma_regressor(inputs: PumaY<f64>) -> Buffer<f64, 6, 60> {
+    regressor_call(dynreg::puma560::regressor, inputs)
+}
+
+#[library_benchmark]
+#[bench::state(setup = regressor_inputs, teardown = drop)]
+fn puma_f32_regressor(inputs: PumaY<f32>) -> Buffer<f32, 6, 60> {
+    regressor_call(dynreg::puma560_f32::regressor, inputs)
+}
+
+#[library_benchmark]
+#[bench::state(setup = regressor_inputs, teardown = drop)]
+fn arm7_regressor(inputs: Arm7Y<f64>) -> Buffer<f64, 7, 70> {
+    regressor_call(dynreg::kuka_like_7dof::regressor, inputs)
+}
+
+#[library_benchmark]
+#[bench::state(setup = regressor_inputs, teardown = drop)]
+fn arm7_f32_regressor(inputs: Arm7Y<f32>) -> Buffer<f32, 7, 70> {
+    regressor_call(dynreg::kuka_like_7dof_f32::regressor, inputs)
+}
+
+/// The generated inverse dynamics of one module at the state of [`state`]
+/// (made by the setup, outside the measured call).
+macro_rules! generated_inverse_dynamics {
+    ($inverse_dynamics:ident, $module:ident, $t:ty) => {
         #[library_benchmark]
-        fn $inverse_dynamics() -> [$t; dynreg::$module::DOF] {
+        #[bench::state(setup = state_in)]
+        fn $inverse_dynamics(
+            [q, qd, qdd]: State<$t, { dynreg::$module::DOF }>,
+        ) -> [$t; dynreg::$module::DOF] {
             use dynreg::$module as m;
-            let (q, qd, qdd) = state::<{ m::DOF }>();
-            let [q, qd, qdd] = [q, qd, qdd].map(|v| v.map(|x| x as $t));
             let mut tau = [0.0; m::DOF];
             m::inverse_dynamics(
                 black_box(&q),
@@ -124,54 +173,47 @@ macro_rules! generated {
     };
 }
 
-generated!(puma_regressor, puma_inverse_dynamics, puma560, f64);
-generated!(
-    puma_f32_regressor,
-    puma_f32_inverse_dynamics,
-    puma560_f32,
-    f32
-);
-generated!(arm7_regressor, arm7_inverse_dynamics, kuka_like_7dof, f64);
-generated!(
-    arm7_f32_regressor,
-    arm7_f32_inverse_dynamics,
-    kuka_like_7dof_f32,
-    f32
-);
+generated_inverse_dynamics!(puma_inverse_dynamics, puma560, f64);
+generated_inverse_dynamics!(puma_f32_inverse_dynamics, puma560_f32, f32);
+generated_inverse_dynamics!(arm7_inverse_dynamics, kuka_like_7dof, f64);
+generated_inverse_dynamics!(arm7_f32_inverse_dynamics, kuka_like_7dof_f32, f32);
 
-#[library_benchmark]
-fn puma_torque_and_yts_separate() -> ([f64; 6], [f64; 60]) {
-    use dynreg::puma560 as m;
-    let (mut tau, mut out) = ([0.0; 6], [0.0; 60]);
-    let (q, qd, qdd) = (black_box(&Q), black_box(&QD), black_box(&QDD));
-    m::inverse_dynamics(q, qd, qdd, &m::THETA_NOMINAL, &mut tau);
-    m::regressor_transpose_times(q, qd, qdd, black_box(&S), &mut out);
-    black_box((tau, out))
+/// `τ` and `Yᵀs` of the PUMA, the buffers a control step reuses: made by
+/// the setup and freed by the teardown, outside the measured call (zeroing
+/// and copying them were 8 % of the fused kernel's count).
+type TorqueAndYts = Box<([f64; 6], [f64; 60])>;
+
+fn torque_and_yts() -> TorqueAndYts {
+    Box::new(([0.0; 6], [0.0; 60]))
 }
 
 #[library_benchmark]
-fn puma_torque_and_yts_fused() -> ([f64; 6], [f64; 60]) {
+#[bench::puma(setup = torque_and_yts, teardown = drop)]
+fn puma_torque_and_yts_separate(mut out: TorqueAndYts) -> TorqueAndYts {
     use dynreg::puma560 as m;
-    let (mut tau, mut out) = ([0.0; 6], [0.0; 60]);
     let (q, qd, qdd) = (black_box(&Q), black_box(&QD), black_box(&QDD));
-    m::inverse_dynamics_and_transpose_times(
-        q,
-        qd,
-        qdd,
-        &m::THETA_NOMINAL,
-        black_box(&S),
-        &mut tau,
-        &mut out,
-    );
-    black_box((tau, out))
+    m::inverse_dynamics(q, qd, qdd, &m::THETA_NOMINAL, &mut out.0);
+    m::regressor_transpose_times(q, qd, qdd, black_box(&S), &mut out.1);
+    black_box(out)
+}
+
+#[library_benchmark]
+#[bench::puma(setup = torque_and_yts, teardown = drop)]
+fn puma_torque_and_yts_fused(mut out: TorqueAndYts) -> TorqueAndYts {
+    use dynreg::puma560 as m;
+    let (q, qd, qdd) = (black_box(&Q), black_box(&QD), black_box(&QDD));
+    let (tau, yts) = &mut *out;
+    m::inverse_dynamics_and_transpose_times(q, qd, qdd, &m::THETA_NOMINAL, black_box(&S), tau, yts);
+    black_box(out)
 }
 
 const QD_REF: [f64; 6] = [-0.18, -0.12, -0.11, -0.02, 0.03, 0.04];
 
 #[library_benchmark]
-fn puma_slotine_li_kernel_generated() -> ([f64; 6], [f64; 60]) {
+#[bench::puma(setup = torque_and_yts, teardown = drop)]
+fn puma_slotine_li_kernel_generated(mut out: TorqueAndYts) -> TorqueAndYts {
     use dynreg::puma560 as m;
-    let (mut tau, mut out) = ([0.0; 6], [0.0; 60]);
+    let (tau, yts) = &mut *out;
     m::slotine_li_torque_and_transpose_times(
         black_box(&Q),
         black_box(&QD),
@@ -179,10 +221,10 @@ fn puma_slotine_li_kernel_generated() -> ([f64; 6], [f64; 60]) {
         black_box(&QDD),
         &m::THETA_NOMINAL,
         black_box(&S),
-        &mut tau,
-        &mut out,
+        tau,
+        yts,
     );
-    black_box((tau, out))
+    black_box(out)
 }
 
 // The same products from the generic Slotine–Li regressor.
