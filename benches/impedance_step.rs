@@ -14,18 +14,14 @@ use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::regressor;
 use dynreg_codegen::regressor_slotine_li::regressor_slotine_li;
 use dynreg_codegen::{LoadOptions, Model, load_model};
-use dynreg_runtime::adaptation::{Adaptation, unit_point_mass};
-use dynreg_runtime::adaptive_impedance_craig::AdaptiveImpedanceCraig;
-use dynreg_runtime::adaptive_impedance_slotine_li::AdaptiveImpedanceSlotineLi;
-use dynreg_runtime::task_space::{Pose, TaskSample, TaskSpace};
-use dynreg_runtime::tirt::{DiagonalImpedance, Tirt};
-use dynreg_runtime::{Measurement, RobotModel, ToolModel};
+use dynreg_runtime::{RobotModel, ToolModel};
 
 dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560);
 dynreg_runtime::impl_tool_model!(Puma, dynreg::puma560);
 
-const N: usize = 6;
-const P: usize = 60;
+#[path = "fixtures/impedance.rs"]
+mod fixtures;
+use fixtures::{N, P, controller, craig_controller, inputs};
 
 fn model() -> &'static Model {
     static MODEL: OnceLock<Model> = OnceLock::new();
@@ -123,75 +119,6 @@ impl ToolModel<N, P> for GenericPuma {
 
 fn tool() -> &'static dynreg_codegen::model::Frame {
     model().frame("tool").unwrap()
-}
-
-fn payload_adaptation() -> Adaptation<f64, P, 1> {
-    let column: [f64; P] = unit_point_mass(50, [0.0, 0.0, 0.1]).unwrap();
-    Adaptation::new(
-        Puma::theta_nominal(),
-        column.map(|x| [x]),
-        [0.5],
-        [5.0],
-        [0.0],
-        [10.0],
-    )
-    .unwrap()
-}
-
-fn tirt() -> Tirt<f64, 6> {
-    let impedance = DiagonalImpedance::new(
-        [5.0, 5.0, 5.0, 0.2, 0.2, 0.2],
-        [200.0; 6],
-        [2000.0, 2000.0, 2000.0, 50.0, 50.0, 50.0],
-    )
-    .unwrap();
-    Tirt::new(impedance, 8.0, 4.0).unwrap()
-}
-
-fn controller() -> AdaptiveImpedanceSlotineLi<f64, N, P, 1, 6> {
-    AdaptiveImpedanceSlotineLi::new(
-        TaskSpace::new([0, 1, 2, 3, 4, 5]).unwrap(),
-        tirt(),
-        [10.0; 6],
-        [100.0, 100.0, 100.0, 5.0, 5.0, 5.0],
-        payload_adaptation(),
-    )
-    .unwrap()
-}
-
-/// Algorithm 3.1 updating at every sample (so each step also runs the
-/// adaptation's `Yᵀ x`), robust gain 0.5.
-fn craig_controller() -> AdaptiveImpedanceCraig<f64, N, P, 1, 6> {
-    AdaptiveImpedanceCraig::new(
-        TaskSpace::new([0, 1, 2, 3, 4, 5]).unwrap(),
-        tirt(),
-        [10.0; 6],
-        0.5,
-        1,
-        payload_adaptation(),
-    )
-    .unwrap()
-}
-
-fn inputs() -> (Measurement<f64, N>, [f64; 6], TaskSample<f64>) {
-    let q = [0.26, -0.63, 1.97, 0.42, 1.46, 0.0];
-    let mut pose = Pose {
-        position: [0.0; 3],
-        rotation: [[0.0; 3]; 3],
-    };
-    Puma::tool_pose(&q, &mut pose.position, &mut pose.rotation);
-    pose.position[2] -= 0.01;
-    let sample = TaskSample {
-        pose,
-        velocity: [0.05, 0.0, -0.02, 0.0, 0.01, 0.0],
-        acceleration: [0.1, 0.0, 0.0, 0.0, 0.0, 0.0],
-    };
-    let m = Measurement {
-        q,
-        qd: [0.1, -0.1, 0.2, 0.0, 0.1, -0.1],
-        qdd: None,
-    };
-    (m, [2.0, -1.0, 20.0, 0.0, 0.0, 0.0], sample)
 }
 
 fn algorithm_3_2(c: &mut Criterion) {

@@ -18,6 +18,10 @@ use gungraun::{library_benchmark, library_benchmark_group, main};
 use nalgebra::{DVector, RealField};
 
 dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560);
+dynreg_runtime::impl_tool_model!(Puma, dynreg::puma560);
+
+#[path = "../../benches/fixtures/impedance.rs"]
+mod impedance;
 
 const Q: [f64; 6] = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8];
 const QD: [f64; 6] = [-0.2, -0.15, -0.1, -0.05, 0.0, 0.05];
@@ -328,6 +332,62 @@ fn puma_modified_slotine_li_step_generic(model: Model) -> (DVector<f64>, f64) {
     black_box((tau, next))
 }
 
+/// The measured state, force and virtual-trajectory sample of
+/// `benches/impedance_step.rs`.
+type ImpedanceInputs = (
+    dynreg_runtime::Measurement<f64, 6>,
+    [f64; 6],
+    dynreg_runtime::task_space::TaskSample<f64>,
+);
+
+type Algorithm32 =
+    dynreg_runtime::adaptive_impedance_slotine_li::AdaptiveImpedanceSlotineLi<f64, 6, 60, 1, 6>;
+
+/// The controller after one step at the inputs, so that the measured step
+/// is a steady one, as in criterion's loop: the first step of a TIRT also
+/// computes its cached discretisation for the sample time.
+fn algorithm_3_2() -> (Algorithm32, ImpedanceInputs) {
+    let (mut controller, (m, force, sample)) = (impedance::controller(), impedance::inputs());
+    controller.step::<Puma>(&m, &force, &sample, 0.002).unwrap();
+    (controller, (m, force, sample))
+}
+
+// One Algorithm 3.2 step; the controller and its inputs made by the setup.
+#[library_benchmark]
+#[bench::puma(setup = algorithm_3_2)]
+fn puma_algorithm_3_2_step(
+    (mut controller, (m, force, sample)): (Algorithm32, ImpedanceInputs),
+) -> [f64; 6] {
+    black_box(
+        controller
+            .step::<Puma>(black_box(&m), black_box(&force), black_box(&sample), 0.002)
+            .unwrap(),
+    )
+}
+
+type Algorithm31 =
+    dynreg_runtime::adaptive_impedance_craig::AdaptiveImpedanceCraig<f64, 6, 60, 1, 6>;
+
+/// After one step, as [`algorithm_3_2`].
+fn algorithm_3_1() -> (Algorithm31, ImpedanceInputs) {
+    let (mut controller, (m, force, sample)) = (impedance::craig_controller(), impedance::inputs());
+    controller.step::<Puma>(&m, &force, &sample, 0.002).unwrap();
+    (controller, (m, force, sample))
+}
+
+// One Algorithm 3.1 step (updating at every sample) at the same state.
+#[library_benchmark]
+#[bench::puma(setup = algorithm_3_1)]
+fn puma_algorithm_3_1_step(
+    (mut controller, (m, force, sample)): (Algorithm31, ImpedanceInputs),
+) -> [f64; 6] {
+    black_box(
+        controller
+            .step::<Puma>(black_box(&m), black_box(&force), black_box(&sample), 0.002)
+            .unwrap(),
+    )
+}
+
 library_benchmark_group!(
     name = dynamics,
     benchmarks = [
@@ -353,7 +413,9 @@ library_benchmark_group!(
         puma_slotine_li_kernel_generic,
         puma_joint_sincos_x5,
         puma_modified_slotine_li_step_generated,
-        puma_modified_slotine_li_step_generic
+        puma_modified_slotine_li_step_generic,
+        puma_algorithm_3_2_step,
+        puma_algorithm_3_1_step
     ]
 );
 
