@@ -1,7 +1,9 @@
 //! Instruction counts (Callgrind through gungraun): the generated functions
 //! against the generic run-time code on the same inputs, and one lever at a
-//! time (fused kernel, joint trigonometry, f32). Counts, unlike wall time on
-//! a shared machine, repeat exactly, so their ratios are what to compare.
+//! time (fused kernel, joint trigonometry, f32), and the controller steps of
+//! Chapters 2 and 3. Each benchmark counts the call only: inputs, buffers
+//! and controllers come from setup functions. Counts, unlike wall time on a
+//! shared machine, repeat exactly, so their ratios are what to compare.
 //! `bash tools/install-gungraun-runner.sh`, then
 //! `GUNGRAUN_RUNNER=$PWD/target/gungraun/bin/gungraun-runner cargo bench --manifest-path instructions/Cargo.toml`.
 
