@@ -347,47 +347,46 @@ type Algorithm32 =
 
 /// The controller after one step at the inputs, so that the measured step
 /// is a steady one, as in criterion's loop: the first step of a TIRT also
-/// computes its cached discretisation for the sample time.
-fn algorithm_3_2() -> (Algorithm32, ImpedanceInputs) {
+/// computes its cached discretisation for the sample time. Boxed (and freed
+/// by the teardown), so that moving it into the call is not counted.
+fn algorithm_3_2() -> Box<(Algorithm32, ImpedanceInputs)> {
     let (mut controller, (m, force, sample)) = (impedance::controller(), impedance::inputs());
     controller.step::<Puma>(&m, &force, &sample, 0.002).unwrap();
-    (controller, (m, force, sample))
+    Box::new((controller, (m, force, sample)))
 }
 
 // One Algorithm 3.2 step; the controller and its inputs made by the setup.
 #[library_benchmark]
-#[bench::puma(setup = algorithm_3_2)]
+#[bench::puma(setup = algorithm_3_2, teardown = drop)]
 fn puma_algorithm_3_2_step(
-    (mut controller, (m, force, sample)): (Algorithm32, ImpedanceInputs),
-) -> [f64; 6] {
-    black_box(
-        controller
-            .step::<Puma>(black_box(&m), black_box(&force), black_box(&sample), 0.002)
-            .unwrap(),
-    )
+    mut case: Box<(Algorithm32, ImpedanceInputs)>,
+) -> Box<(Algorithm32, ImpedanceInputs)> {
+    let (controller, (m, force, sample)) = &mut *case;
+    let (m, force, sample) = (black_box(&*m), black_box(&*force), black_box(&*sample));
+    black_box(controller.step::<Puma>(m, force, sample, 0.002).unwrap());
+    case
 }
 
 type Algorithm31 =
     dynreg_runtime::adaptive_impedance_craig::AdaptiveImpedanceCraig<f64, 6, 60, 1, 6>;
 
 /// After one step, as [`algorithm_3_2`].
-fn algorithm_3_1() -> (Algorithm31, ImpedanceInputs) {
+fn algorithm_3_1() -> Box<(Algorithm31, ImpedanceInputs)> {
     let (mut controller, (m, force, sample)) = (impedance::craig_controller(), impedance::inputs());
     controller.step::<Puma>(&m, &force, &sample, 0.002).unwrap();
-    (controller, (m, force, sample))
+    Box::new((controller, (m, force, sample)))
 }
 
 // One Algorithm 3.1 step (updating at every sample) at the same state.
 #[library_benchmark]
-#[bench::puma(setup = algorithm_3_1)]
+#[bench::puma(setup = algorithm_3_1, teardown = drop)]
 fn puma_algorithm_3_1_step(
-    (mut controller, (m, force, sample)): (Algorithm31, ImpedanceInputs),
-) -> [f64; 6] {
-    black_box(
-        controller
-            .step::<Puma>(black_box(&m), black_box(&force), black_box(&sample), 0.002)
-            .unwrap(),
-    )
+    mut case: Box<(Algorithm31, ImpedanceInputs)>,
+) -> Box<(Algorithm31, ImpedanceInputs)> {
+    let (controller, (m, force, sample)) = &mut *case;
+    let (m, force, sample) = (black_box(&*m), black_box(&*force), black_box(&*sample));
+    black_box(controller.step::<Puma>(m, force, sample, 0.002).unwrap());
+    case
 }
 
 library_benchmark_group!(
