@@ -88,6 +88,8 @@ const UNITS: &str = "\
 // (kg, kg*m, kg*m^2) in the order of PARAM_NAMES; tool quantities of the
 // TOOL_FRAME origin in base-frame axes, twists and Jacobian rows [v; w];
 // matrices row-major, y[row][column]; every output entry is written.
+// Output arrays must not overlap the inputs or each other: each entry is
+// stored as soon as it is computed, while later ones still read the inputs.
 
 ";
 
