@@ -126,6 +126,9 @@ fn square_solve_matches_nalgebra_and_flags_singular_jacobians() {
             .solve(&DVector::from_column_slice(&b))
             .unwrap();
         let (x, ratio) = lu_solve(&a, &b).unwrap();
+        // The same partial pivoting: the same U, so the same pivot ratio.
+        let u = m.clone().lu().u().diagonal().abs();
+        assert!((ratio - u.min() / u.max()).abs() <= 1e-12 * ratio);
         let scale = expected.amax().max(1.0);
         assert!((DVector::from_column_slice(&x) - &expected).amax() < 1e-9 * scale * (1.0 / ratio));
         if ratio >= task.min_pivot_ratio {

@@ -3,7 +3,8 @@
 //!
 //! With the TIRT reference `x_r` ([`crate::tirt`]) and `e = x − x_r`:
 //! `s = ė + Ψ_s e`, `ẋ_ref = ẋ − s = ẋ_r − Ψ_s e` [3.31],
-//! `ẍ_ref = ẍ_r − Ψ_s ė`, `q̇_ref = J⁻¹ ẋ_ref`,
+//! `ẍ_ref = ẍ_r − Ψ_s ė`, `q̇_ref = J⁻¹ ẋ_ref` (`= q̇ − J⁻¹ s` for a
+//! square `J`, since `ẋ = J q̇`: one solve fewer),
 //! `q̈_ref = J⁻¹(ẍ_ref − J̇ q̇_ref)` (the generated `tool_kinematics`
 //! gives `J̇`, exact);
 //! `τ = Y(q, q̇, q̇_ref, q̈_ref) θ̂ − Jᵀ K_d s + Jᵀ F̂` [3.36] with the
@@ -119,12 +120,12 @@ impl<S: Float, const N: usize, const P: usize, const U: usize, const M: usize>
         let s: [S; M] = core::array::from_fn(|k| ed[k] + self.psi[k] * e[k]);
         let xd_ref: [S; M] = core::array::from_fn(|k| tool.velocity[k] - s[k]);
         let inverse = self.task.factor(&tool.jacobian)?;
-        let qd_ref = inverse.solve(&xd_ref)?;
+        let joint_s = inverse.solve(&s)?;
+        let qd_ref = inverse.reference_velocity(&m.qd, &xd_ref, &joint_s)?;
         let jd_qd_ref = mat_vec(&tool.jacobian_rate, &qd_ref);
         let task_acceleration: [S; M] =
             core::array::from_fn(|k| xdd_r[k] - self.psi[k] * ed[k] - jd_qd_ref[k]);
         let qdd_ref = inverse.solve(&task_acceleration)?;
-        let joint_s = inverse.solve(&s)?;
         let theta = self.adaptation.theta();
         let (mut tau, mut yts) = ([S::zero(); N], [S::zero(); P]);
         R::slotine_li_torque_and_transpose_times_with_trig(

@@ -79,50 +79,77 @@ pub fn is_symmetric_positive_definite<S: Float, const N: usize>(a: &[[S; N]; N])
 /// An LU factorisation with partial pivoting, `P A = L U` (unit `L` below
 /// the diagonal, `U` on and above it), kept so that several right-hand
 /// sides share one factorisation.
+///
+/// The rows are not moved: row `k` of `L U` is stored in row
+/// `permutation[k]`. Swapping rows just written entry by entry makes the
+/// core reload them in wider pieces than they were stored, which stalls
+/// store forwarding; without the swaps a 6 × 6 factorisation took 104–120
+/// ns instead of 120–195 ns (criterion on the PUMA's tool Jacobian,
+/// 2026-12-21; README, Performance).
 #[derive(Clone, Copy, Debug)]
 pub struct Lu<S, const N: usize> {
     lu: [[S; N]; N],
+    /// `1 / u_kk`: the factorisation and each back substitution multiply
+    /// instead of dividing, which keeps the divider's latency off their
+    /// dependency chains (one division per pivot instead of one per entry).
+    inverse_pivots: [S; N],
     /// Row `k` of `P A` is row `permutation[k]` of `A`.
     permutation: [usize; N],
 }
 
 impl<S: Float, const N: usize> Lu<S, N> {
-    /// Factors `A`; `None` when a pivot is zero or not finite.
+    /// Factors `A`; `None` when a pivot is zero, not finite or so small
+    /// that its inverse overflows.
+    // Inlined so that the factors are built where the caller keeps them:
+    // returning them copied the just-written rows in wide pieces (the
+    // store-forwarding stall above).
+    #[inline(always)]
     pub fn factor(a: &[[S; N]; N]) -> Option<Self> {
         let mut lu = *a;
         let mut permutation: [usize; N] = core::array::from_fn(|k| k);
+        let mut inverse_pivots = [S::zero(); N];
         for k in 0..N {
-            let pivot_row = (k..N).fold(k, |best, r| {
-                if lu[r][k].abs() > lu[best][k].abs() {
-                    r
-                } else {
-                    best
+            let mut best = k;
+            for r in k + 1..N {
+                if lu[stored(&permutation, r)][k].abs() > lu[stored(&permutation, best)][k].abs() {
+                    best = r;
                 }
-            });
-            lu.swap(k, pivot_row);
-            permutation.swap(k, pivot_row);
-            let pivot = lu[k][k];
-            if pivot == S::zero() || !pivot.is_finite() {
+            }
+            permutation.swap(k, best);
+            let upper = lu[stored(&permutation, k)];
+            let inverse_pivot = S::one() / upper[k];
+            // A subnormal pivot's inverse overflows: singular to rounding.
+            if !(upper[k].is_finite() && inverse_pivot.is_finite()) {
                 return None;
             }
+            inverse_pivots[k] = inverse_pivot;
             for r in k + 1..N {
-                let factor = lu[r][k] / pivot;
-                lu[r][k] = factor;
+                let row = &mut lu[stored(&permutation, r)];
+                let factor = row[k] * inverse_pivot;
+                row[k] = factor;
                 for c in k + 1..N {
-                    let upper = lu[k][c];
-                    lu[r][c] -= factor * upper;
+                    row[c] -= factor * upper[c];
                 }
             }
         }
-        Some(Self { lu, permutation })
+        Some(Self {
+            lu,
+            inverse_pivots,
+            permutation,
+        })
+    }
+
+    /// Row `k` of `L U`.
+    fn row(&self, k: usize) -> &[S; N] {
+        &self.lu[stored(&self.permutation, k)]
     }
 
     /// The pivot ratio `min |u_ii| / max |u_ii|` (a cheap, scale-dependent
     /// indicator of `1/cond(A)`).
     pub fn pivot_ratio(&self) -> S {
         let (mut smallest, mut largest) = (S::from_f64(f64::INFINITY), S::zero());
-        for (k, row) in self.lu.iter().enumerate() {
-            let u = row[k].abs();
+        for k in 0..N {
+            let u = self.row(k)[k].abs();
             smallest = if u < smallest { u } else { smallest };
             largest = if u > largest { u } else { largest };
         }
@@ -131,29 +158,32 @@ impl<S: Float, const N: usize> Lu<S, N> {
 
     /// `x` with `A x = b`; `None` when it is not finite.
     pub fn solve(&self, b: &[S; N]) -> Option<[S; N]> {
-        let lu = &self.lu;
-        let mut x: [S; N] = core::array::from_fn(|k| {
-            self.permutation
-                .get(k)
-                .and_then(|&row| b.get(row))
-                .copied()
-                .unwrap_or(S::zero())
-        });
+        let mut x: [S; N] = core::array::from_fn(|k| b[stored(&self.permutation, k)]);
         for r in 1..N {
+            let row = self.row(r);
             for c in 0..r {
-                let lower = lu[r][c] * x[c];
+                let lower = row[c] * x[c];
                 x[r] -= lower;
             }
         }
         for k in (0..N).rev() {
+            let row = self.row(k);
             let mut sum = x[k];
             for c in k + 1..N {
-                sum -= lu[k][c] * x[c];
+                sum -= row[c] * x[c];
             }
-            x[k] = sum / lu[k][k];
+            x[k] = sum * self.inverse_pivots[k];
         }
         crate::all_finite(&x).then_some(x)
     }
+}
+
+/// Where row `k` of `P A` is stored. (`min`: the entries are a
+/// permutation of `0..N`, which the optimiser cannot see, and a clamp
+/// costs less than the bounds check it removes; it keeps the code
+/// panic-free.)
+fn stored<const N: usize>(permutation: &[usize; N], k: usize) -> usize {
+    permutation[k].min(N.saturating_sub(1))
 }
 
 /// The solution of a square `A x = b` by LU with partial pivoting, and the

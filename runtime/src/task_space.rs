@@ -220,10 +220,13 @@ impl<S: Float, const M: usize> TaskSpace<S, M> {
     ///
     /// # Errors
     /// [`ControlError::NearSingular`].
-    pub fn factor<const N: usize>(
+    // Inlined for the reason given at `Lu::factor`: an Algorithm 3.2 step
+    // went from 1.00–1.05 µs to 0.91–0.94 µs (criterion, 2026-12-21).
+    #[inline(always)]
+    pub fn factor<'j, const N: usize>(
         &self,
-        j: &[[S; N]; M],
-    ) -> Result<TaskSolver<S, N, M>, ControlError> {
+        j: &'j [[S; N]; M],
+    ) -> Result<TaskSolver<'j, S, N, M>, ControlError> {
         let damping = self.damping * self.damping;
         let factors = if M == N {
             let square: [[S; M]; M] = core::array::from_fn(|r| {
@@ -256,7 +259,7 @@ impl<S: Float, const M: usize> TaskSpace<S, M> {
             Factors::Tall(Cholesky::factor(&jtj).ok_or(ControlError::NearSingular)?)
         };
         Ok(TaskSolver {
-            jacobian: *j,
+            jacobian: j,
             factors,
         })
     }
@@ -384,8 +387,9 @@ pub fn twist_by_difference<S: Float>(
 /// A task Jacobian factored by [`TaskSpace::factor`]: `J⁻¹ b` for any
 /// number of right-hand sides at the cost of the substitutions.
 #[derive(Clone, Copy, Debug)]
-pub struct TaskSolver<S, const N: usize, const M: usize> {
-    jacobian: [[S; N]; M],
+pub struct TaskSolver<'j, S, const N: usize, const M: usize> {
+    /// Borrowed, not copied: the step that factors `J` holds it anyway.
+    jacobian: &'j [[S; N]; M],
     factors: Factors<S, N, M>,
 }
 
@@ -399,7 +403,27 @@ enum Factors<S, const N: usize, const M: usize> {
     Tall(Cholesky<S, N>),
 }
 
-impl<S: Float, const N: usize, const M: usize> TaskSolver<S, N, M> {
+impl<S: Float, const N: usize, const M: usize> TaskSolver<'_, S, N, M> {
+    /// The reference joint velocity `q̇_ref = J⁻¹ ẋ_ref` for
+    /// `ẋ_ref = J q̇ − s`, given `joint_s = J⁻¹ s`: for a square `J`
+    /// that is `q̇ − J⁻¹ s`, one solve fewer per step; the damped least
+    /// squares of a non-square `J` is not an inverse of `J`, so there it
+    /// is solved.
+    ///
+    /// # Errors
+    /// [`ControlError::NearSingular`] when the solution is not finite.
+    pub fn reference_velocity(
+        &self,
+        qd: &[S; N],
+        xd_ref: &[S; M],
+        joint_s: &[S; N],
+    ) -> Result<[S; N], ControlError> {
+        match self.factors {
+            Factors::Square(_) => Ok(core::array::from_fn(|i| qd[i] - joint_s[i])),
+            Factors::Wide(_) | Factors::Tall(_) => self.solve(xd_ref),
+        }
+    }
+
     /// `J⁻¹ b` (module documentation).
     ///
     /// # Errors
@@ -410,8 +434,8 @@ impl<S: Float, const N: usize, const M: usize> TaskSolver<S, N, M> {
                 let x = lu.solve(b).ok_or(ControlError::NearSingular)?;
                 core::array::from_fn(|c| x.get(c).copied().unwrap_or(S::zero()))
             }
-            Factors::Wide(cholesky) => mat_t_vec(&self.jacobian, &cholesky.solve(b)),
-            Factors::Tall(cholesky) => cholesky.solve(&mat_t_vec(&self.jacobian, b)),
+            Factors::Wide(cholesky) => mat_t_vec(self.jacobian, &cholesky.solve(b)),
+            Factors::Tall(cholesky) => cholesky.solve(&mat_t_vec(self.jacobian, b)),
         };
         if all_finite(&x) {
             Ok(x)
