@@ -164,26 +164,32 @@ impl<S: Float, const M: usize> TaskSpace<S, M> {
         q: &[S; N],
         qd: &[S; N],
     ) -> ToolState<S, N, M> {
-        let mut pose = Pose {
-            position: [S::zero(); 3],
-            rotation: [[S::zero(); 3]; 3],
+        let mut tool = ToolState {
+            pose: Pose {
+                position: [S::zero(); 3],
+                rotation: [[S::zero(); 3]; 3],
+            },
+            jacobian: [[S::zero(); N]; M],
+            velocity: [S::zero(); M],
+            jacobian_rate: [[S::zero(); N]; M],
         };
-        let (mut full, mut rate) = ([[S::zero(); N]; 6], [[S::zero(); N]; 6]);
-        R::tool_kinematics_with_trig(
-            trig,
-            q,
-            qd,
-            (&mut pose.position, &mut pose.rotation),
-            &mut full,
-            &mut rate,
+        let pose = (&mut tool.pose.position, &mut tool.pose.rotation);
+        // All six rows (the only ascending six): written in place, since
+        // copying rows just written entry by entry stalls store forwarding.
+        let all_rows = (
+            <&mut [[S; N]; 6]>::try_from(&mut tool.jacobian[..]),
+            <&mut [[S; N]; 6]>::try_from(&mut tool.jacobian_rate[..]),
         );
-        let jacobian = self.select_rows(&full);
-        ToolState {
-            pose,
-            jacobian,
-            velocity: mat_vec(&jacobian, qd),
-            jacobian_rate: self.select_rows(&rate),
+        if let (Ok(jacobian), Ok(rate)) = all_rows {
+            R::tool_kinematics_with_trig(trig, q, qd, pose, jacobian, rate);
+        } else {
+            let (mut full, mut rate) = ([[S::zero(); N]; 6], [[S::zero(); N]; 6]);
+            R::tool_kinematics_with_trig(trig, q, qd, pose, &mut full, &mut rate);
+            tool.jacobian = self.select_rows(&full);
+            tool.jacobian_rate = self.select_rows(&rate);
         }
+        tool.velocity = mat_vec(&tool.jacobian, qd);
+        tool
     }
 
     /// `x − x_v` in the task rows (module documentation).
