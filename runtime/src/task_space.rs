@@ -227,7 +227,7 @@ impl<S: Float, const M: usize> TaskSpace<S, M> {
     /// # Errors
     /// [`ControlError::NearSingular`].
     // Inlined for the reason given at `Lu::factor`: an Algorithm 3.2 step
-    // went from 1.00–1.05 µs to 0.91–0.94 µs (criterion, 2026-12-21).
+    // went from 1.03–1.05 µs to 0.91–0.94 µs (criterion, 2026-12-21).
     #[inline(always)]
     pub fn factor<'j, const N: usize>(
         &self,
