@@ -145,6 +145,19 @@ fn square_solve_matches_nalgebra_and_flags_singular_jacobians() {
         task.solve(&singular, &[1.0; 6]),
         Err(ControlError::NearSingular)
     );
+    // A pivot whose inverse overflows, a NaN entry and an infinite one: no
+    // factorisation, never a non-finite solution.
+    let identity: [[f64; 3]; 3] =
+        std::array::from_fn(|r| std::array::from_fn(|c| f64::from(u8::from(r == c))));
+    for (entry, value) in [
+        ((1, 1), 1e-310),
+        ((2, 0), f64::NAN),
+        ((0, 2), f64::INFINITY),
+    ] {
+        let mut a = identity;
+        a[entry.0][entry.1] = value;
+        assert_eq!(lu_solve(&a, &[1.0; 3]), None, "{value} at {entry:?}");
+    }
 }
 
 #[test]
