@@ -9,6 +9,7 @@ use dynreg_codegen::Columns;
 use dynreg_codegen::columns::column_set;
 use dynreg_codegen::expr::Input;
 use dynreg_codegen::generate::{symbolic_inverse_dynamics, symbolic_regressor};
+use dynreg_codegen::identities::merge_proportional;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::regressor;
 use dynreg_codegen::{Model, mimic, rnea};
@@ -49,15 +50,19 @@ macro_rules! check_module {
                 );
                 let generic =
                     mimic::reduce_rows(&model, &regressor(&model, layout, &qj, &qdj, &qddj));
+                let scale = generic.amax().max(1.0);
                 for i in 0..N {
                     for k in 0..generated::NUM_PARAMS {
-                        // The pattern is conservative: outside it both are exactly 0.
+                        // Outside the pattern the generated entry is exactly
+                        // 0 and the generic one 0 to rounding (the merged
+                        // graph finds zeros that the generic code computes
+                        // as, e.g., 1.4e-17).
                         if !generated::SPARSITY[i][k] {
                             assert_eq!(y[i][k], 0.0, "generated Y[{i}][{k}] outside the pattern");
-                            assert_eq!(
-                                generic[(i, k)],
-                                0.0,
-                                "generic Y[{i}][{k}] outside the pattern"
+                            assert!(
+                                generic[(i, k)].abs() <= 1e-14 * scale,
+                                "generic Y[{i}][{k}] = {} outside the pattern",
+                                generic[(i, k)]
                             );
                         }
                     }
@@ -293,24 +298,35 @@ fn interpret(
         Input::Theta => theta[i as usize],
         Input::S | Input::QdRef | Input::QddRef | Input::W | Input::Sin | Input::Cos => 0.0,
     };
+    // Each graph as built and with its proportional nodes merged (what the
+    // generated code computes).
     let (graph, ids) = symbolic_regressor(model, layout);
-    let values = graph.evaluate(inputs);
+    let merged = merge_proportional(&graph, &[ids.concat()]);
     let generic = regressor(model, layout, q, qd, qdd);
-    for (i, row) in ids.iter().enumerate() {
-        for (k, &id) in row.iter().enumerate() {
-            let (a, b) = (values[id as usize], generic[(i, k)]);
-            if (a - b).abs() > TOL * generic.amax().max(1.0) {
-                return Err(format!("Y[{i}][{k}]: graph {a} generic {b}"));
+    for (graph, ids) in [(&graph, ids.clone()), (&merged.graph, merged.matrix(&ids))] {
+        let values = graph.evaluate(inputs);
+        for (i, row) in ids.iter().enumerate() {
+            for (k, &id) in row.iter().enumerate() {
+                let (a, b) = (values[id as usize], generic[(i, k)]);
+                if (a - b).abs() > TOL * generic.amax().max(1.0) {
+                    return Err(format!("Y[{i}][{k}]: graph {a} generic {b}"));
+                }
             }
         }
     }
     let (graph, tau_ids) = symbolic_inverse_dynamics(model, layout, false);
-    let values = graph.evaluate(inputs);
+    let merged = merge_proportional(&graph, std::slice::from_ref(&tau_ids));
     let oracle = rnea::inverse_dynamics(model, q, qd, qdd);
-    let tau: Vec<f64> = tau_ids.iter().map(|&id| values[id as usize]).collect();
-    let e = rel_err_slice(&tau, oracle.as_slice());
-    if e > TOL {
-        return Err(format!("τ graph vs Newton–Euler: {e:e}"));
+    for (graph, tau_ids) in [
+        (&graph, tau_ids.clone()),
+        (&merged.graph, merged.vector(&tau_ids)),
+    ] {
+        let values = graph.evaluate(inputs);
+        let tau: Vec<f64> = tau_ids.iter().map(|&id| values[id as usize]).collect();
+        let e = rel_err_slice(&tau, oracle.as_slice());
+        if e > TOL {
+            return Err(format!("τ graph vs Newton–Euler: {e:e}"));
+        }
     }
     Ok(())
 }

@@ -773,7 +773,8 @@ impl ModuleParts {
         });
         let columns = column_set(model, layout, policy);
         let kept = &columns.kept;
-        let sym = symbolic::build_symbolic(model, layout, options.form, kept, options.size_budget)?;
+        let sym = symbolic::build_symbolic(model, layout, options.form, kept, options.size_budget)?
+            .merged();
         let node_limit = options
             .size_budget
             .saturating_mul(symbolic::NODES_PER_OPERATION);
@@ -782,12 +783,14 @@ impl ModuleParts {
             symbolic::slotine_li_roots(model, layout, kept)
         })
         .map_err(over)?;
+        let (graph, roots) = roots.merged(&graph);
         let slotine_li = SlotineLi { graph, roots };
         let tool_frame = model.tool.as_ref().and_then(|name| model.frame(name));
         let tool = tool_frame
             .map(|frame| symbolic::symbolic_tool(model, frame, node_limit))
             .transpose()
-            .map_err(over)?;
+            .map_err(over)?
+            .map(ToolSymbolic::merged);
         symbolic::check_representable(
             model,
             layout,

@@ -18,6 +18,7 @@ pub mod excitation;
 pub mod expr;
 pub mod generate;
 pub mod identification;
+pub mod identities;
 pub mod inputs;
 pub mod kinematics;
 pub mod load;

@@ -8,6 +8,7 @@ use crate::Model;
 use crate::emit::ScalarType;
 use crate::expr::{Graph, Id, Input, Sym};
 use crate::generate::{Form, GenerateError};
+use crate::identities::merge_proportional;
 use crate::inputs;
 use crate::mimic;
 use crate::params::ParamLayout;
@@ -67,6 +68,32 @@ pub struct Symbolic {
     pub mass_matrix: Vec<Vec<Id>>,
     /// The Christoffel `C(q, q̇)` (closed form only).
     pub coriolis: Option<Vec<Vec<Id>>>,
+}
+
+impl Symbolic {
+    /// The same outputs with the nodes that are constant multiples of
+    /// others merged ([`crate::identities`]).
+    pub fn merged(self) -> Symbolic {
+        let flat = |m: &[Vec<Id>]| m.concat();
+        let mut groups = vec![
+            flat(&self.y),
+            self.y_transpose_s.clone(),
+            self.tau.clone(),
+            self.gravity.clone(),
+            flat(&self.mass_matrix),
+        ];
+        groups.extend(self.coriolis.as_deref().map(flat));
+        let m = merge_proportional(&self.graph, &groups);
+        Symbolic {
+            y: m.matrix(&self.y),
+            y_transpose_s: m.vector(&self.y_transpose_s),
+            tau: m.vector(&self.tau),
+            gravity: m.vector(&self.gravity),
+            mass_matrix: m.matrix(&self.mass_matrix),
+            coriolis: self.coriolis.as_ref().map(|c| m.matrix(c)),
+            graph: m.graph,
+        }
+    }
 }
 
 /// Builds the outputs of `form` for the `kept` columns (`kept[k]` is
@@ -203,6 +230,29 @@ pub struct ToolSymbolic {
     pub jacobian_transpose_w: Vec<Id>,
 }
 
+impl ToolSymbolic {
+    /// The same outputs with proportional nodes merged ([`crate::identities`]).
+    pub fn merged(self) -> ToolSymbolic {
+        let groups = [
+            [self.position.clone(), self.rotation.concat()].concat(),
+            self.jacobian.concat(),
+            self.bias.clone(),
+            self.jacobian_rate.concat(),
+            self.jacobian_transpose_w.clone(),
+        ];
+        let m = merge_proportional(&self.graph, &groups);
+        ToolSymbolic {
+            position: m.vector(&self.position),
+            rotation: m.matrix(&self.rotation),
+            jacobian: m.matrix(&self.jacobian),
+            bias: m.vector(&self.bias),
+            jacobian_rate: m.matrix(&self.jacobian_rate),
+            jacobian_transpose_w: m.vector(&self.jacobian_transpose_w),
+            graph: m.graph,
+        }
+    }
+}
+
 /// The tool functions of `frame` in the coordinates (mimic columns folded:
 /// `J = J_joints G`), under a node limit.
 ///
@@ -334,6 +384,25 @@ pub(crate) struct SlotineLiRoots {
     pub tau: Vec<Id>,
     /// `Yᵀ s` for the kept columns.
     pub y_transpose_s: Vec<Id>,
+}
+
+impl SlotineLiRoots {
+    /// `graph` and these roots with proportional nodes merged
+    /// ([`crate::identities`]).
+    pub(crate) fn merged(self, graph: &Graph) -> (Graph, SlotineLiRoots) {
+        let groups = [
+            self.y.concat(),
+            self.tau.clone(),
+            self.y_transpose_s.clone(),
+        ];
+        let m = merge_proportional(graph, &groups);
+        let merged = SlotineLiRoots {
+            y: m.matrix(&self.y),
+            tau: m.vector(&self.tau),
+            y_transpose_s: m.vector(&self.y_transpose_s),
+        };
+        (m.graph, merged)
+    }
 }
 
 pub(crate) fn slotine_li_roots(
