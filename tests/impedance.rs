@@ -160,6 +160,47 @@ fn square_solve_matches_nalgebra_and_flags_singular_jacobians() {
     }
 }
 
+/// `q̇_ref = q̇ − J⁻¹ s` (Algorithm 3.2's shortcut for a square `J`) equals
+/// `J⁻¹ ẋ_ref` with `ẋ_ref = J q̇ − s`; a redundant arm's damped least
+/// squares still solves for `ẋ_ref`.
+#[test]
+fn reference_velocity_equals_the_solve_it_replaces() {
+    let mut rng = StdRng::seed_from_u64(9);
+    let square = TaskSpace::<f64, 6>::new([0, 1, 2, 3, 4, 5]).unwrap();
+    let wide = TaskSpace::<f64, 2>::new([0, 2]).unwrap();
+    for _ in 0..100 {
+        let j: [[f64; 6]; 6] =
+            std::array::from_fn(|_| std::array::from_fn(|_| rng.random_range(-1.0..1.0)));
+        let (qd, s): ([f64; 6], [f64; 6]) = (
+            std::array::from_fn(|_| rng.random_range(-1.0..1.0)),
+            std::array::from_fn(|_| rng.random_range(-1.0..1.0)),
+        );
+        let Ok(inverse) = square.factor(&j) else {
+            continue;
+        };
+        let xd_ref: [f64; 6] =
+            std::array::from_fn(|r| (0..6).map(|c| j[r][c] * qd[c]).sum::<f64>() - s[r]);
+        let joint_s = inverse.solve(&s).unwrap();
+        let shortcut = inverse.reference_velocity(&qd, &xd_ref, &joint_s).unwrap();
+        let solved = inverse.solve(&xd_ref).unwrap();
+        let scale = solved.iter().fold(1.0_f64, |m, x| m.max(x.abs()));
+        let ratio = lu_solve(&j, &s).unwrap().1;
+        for (a, b) in shortcut.iter().zip(&solved) {
+            assert!((a - b).abs() <= 1e-12 * scale / ratio, "{a} against {b}");
+        }
+
+        let j: [[f64; 3]; 2] =
+            std::array::from_fn(|_| std::array::from_fn(|_| rng.random_range(-1.0..1.0)));
+        let inverse = wide.factor(&j).unwrap();
+        let (qd, xd_ref) = ([0.3, -0.2, 0.5], [0.1, -0.4]);
+        let joint_s = [9.0; 3];
+        assert_eq!(
+            inverse.reference_velocity(&qd, &xd_ref, &joint_s),
+            inverse.solve(&xd_ref)
+        );
+    }
+}
+
 #[test]
 fn damped_least_squares_matches_its_formula() {
     let mut rng = StdRng::seed_from_u64(6);
