@@ -83,9 +83,10 @@ pub fn is_symmetric_positive_definite<S: Float, const N: usize>(a: &[[S; N]; N])
 /// The rows are not moved: row `k` of `L U` is stored in row
 /// `permutation[k]`. Swapping rows just written entry by entry makes the
 /// core reload them in wider pieces than they were stored, which stalls
-/// store forwarding; without the swaps a 6 × 6 factorisation took 104–120
-/// ns instead of 120–195 ns (criterion on the PUMA's tool Jacobian,
-/// 2026-12-21; README, Performance).
+/// store forwarding: in a scratch comparison of plain 6 × 6 factorisations
+/// of the PUMA's tool Jacobian (criterion, 2026-12-21) the variant without
+/// swaps took 104–120 ns and the one swapping rows 120–195 ns; the step's
+/// measurements are in the README, Performance.
 #[derive(Clone, Copy, Debug)]
 pub struct Lu<S, const N: usize> {
     lu: [[S; N]; N],
