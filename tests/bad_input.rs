@@ -268,3 +268,140 @@ fn thesis_inertias_warn_but_load() {
         model.warnings
     );
 }
+
+fn urdf_ok(text: &str) -> dynreg_codegen::Model {
+    urdf::from_str(text, "ok.urdf", &LoadOptions::default())
+        .unwrap_or_else(|e| panic!("refused: {e}\n{text}"))
+}
+
+fn torque(model: &dynreg_codegen::Model) -> Vec<f64> {
+    let n = model.dof();
+    let q: Vec<f64> = (0..n).map(|i| 0.3 + 0.4 * i as f64).collect();
+    dynreg_codegen::rnea::inverse_dynamics(model, &q, &q, &q)
+        .iter()
+        .copied()
+        .collect()
+}
+
+#[test]
+fn visuals_collisions_and_materials_are_not_read() {
+    // urdf-rs refuses a <texture/> or <mesh/> without a file (iCub's and
+    // Romeo's exported URDFs have such textures); the dynamics needs none.
+    let visual =
+        r#"<visual><geometry><mesh/></geometry><material name="m"><texture/></material></visual>"#;
+    let collision = r#"<collision><geometry><mesh scale="1 2"/></geometry></collision>"#;
+    let material = r#"<material name="grey"><texture/><color rgba="x"/></material>"#;
+    let plain = robot(&joint(
+        "j",
+        "revolute",
+        "base",
+        "a",
+        r#"<axis xyz="0 1 0"/>"#,
+    ));
+    let dressed = plain
+        .replace(
+            r#"<link name="a">"#,
+            &format!(r#"<link name="a">{visual}{collision}"#),
+        )
+        .replace(
+            r#"<link name="base"/>"#,
+            &format!(r#"<link name="base">{visual}</link>{material}"#),
+        );
+    assert_ne!(plain, dressed);
+    assert_eq!(torque(&urdf_ok(&plain)), torque(&urdf_ok(&dressed)));
+    // Columns count characters: multi-byte names before a visual on the same line.
+    let wide = |t: &str| t.replace("\"base\"", "\"b\u{e4}s\u{e9}\u{2603}\"");
+    assert_eq!(
+        torque(&urdf_ok(&wide(&plain))),
+        torque(&urdf_ok(&wide(&dressed)))
+    );
+    // Malformed XML inside a visual is still malformed XML, with its line.
+    let broken = dressed.replace("<mesh/>", "<mesh>");
+    assert_mentions(
+        &urdf_err(&broken, &[]),
+        &["bad.urdf", "line 1", "malformed XML"],
+    );
+}
+
+#[test]
+fn a_bad_inertia_on_the_fixed_base_warns_and_counts_as_massless() {
+    let bad = r#"<inertial><mass value="-1"/><inertia ixx="1" ixy="2" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>"#;
+    let text = robot(&format!(
+        r#"<link name="antenna">{bad}</link>{}{}"#,
+        joint("fix", "fixed", "base", "antenna", ""),
+        joint("j", "revolute", "base", "a", r#"<axis xyz="0 1 0"/>"#)
+    ));
+    let model = urdf_ok(&text);
+    assert!(
+        model
+            .warnings
+            .iter()
+            .any(|w| w.contains("link 'antenna'") && w.contains("acts on no joint")),
+        "{:?}",
+        model.warnings
+    );
+    assert_eq!(model.base.inertia.mass, 0.0);
+    // The same body on the moving link is an error, and so is a NaN on the base.
+    let moving = text.replace(
+        r#"parent link="base"/><child link="antenna""#,
+        r#"parent link="a"/><child link="antenna""#,
+    );
+    assert_mentions(
+        &urdf_err(&moving, &[]),
+        &["link 'antenna'", "negative mass"],
+    );
+    let nan = text
+        .replace(r#"ixy="2""#, r#"ixy="nan""#)
+        .replace(r#""-1""#, r#""1""#);
+    assert_mentions(&urdf_err(&nan, &[]), &["link 'antenna'", "non-finite"]);
+}
+
+#[test]
+fn rounding_noise_on_a_massless_link_is_no_error() {
+    // iCub's head: zero moments, products of inertia of 2.4e-35 kg·m²;
+    // beside the robot's real inertias that is rounding, not a body.
+    let noise = r#"<inertial><mass value="0"/><inertia ixx="0" ixy="2.4e-35" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>"#;
+    let text = robot(&format!(
+        r#"<link name="head">{noise}</link>{}{}"#,
+        joint("j", "revolute", "base", "a", r#"<axis xyz="0 1 0"/>"#),
+        joint("k", "revolute", "a", "head", r#"<axis xyz="1 0 0"/>"#)
+    ));
+    let model = urdf_ok(&text);
+    assert!(
+        model
+            .warnings
+            .iter()
+            .all(|w| !w.contains("triangle") && !w.contains("definite")),
+        "{:?}",
+        model.warnings
+    );
+    // Alone, the same tensor is its own scale and not positive semi-definite.
+    let alone = format!(
+        r#"<robot name="r"><link name="base"/><link name="head">{noise}</link>{}</robot>"#,
+        joint("k", "revolute", "base", "head", r#"<axis xyz="1 0 0"/>"#)
+    );
+    assert_mentions(
+        &urdf_err(&alone, &[]),
+        &["link 'head'", "not positive semi-definite"],
+    );
+}
+
+#[test]
+fn visuals_are_blanked_whatever_their_form_and_line_breaks() {
+    let body = joint("j", "revolute", "base", "a", r#"<axis xyz="0 1 0"/>"#);
+    let plain = robot(&body);
+    let reference = torque(&urdf_ok(&plain));
+    let forms = [
+        r#"<visual/>"#,
+        r#"<visual name="v" />"#,
+        "<visual>\n<geometry>\r\n<mesh/>\n</geometry>\n<material name=\"m\"><texture/></material>\n</visual >",
+        r#"<collision><!-- > --><geometry><mesh/></geometry></collision><visual><![CDATA[ </visual> ]]><geometry><mesh/></geometry></visual>"#,
+    ];
+    for form in forms {
+        let text = plain.replace(
+            r#"<link name="a">"#,
+            &format!("<link name=\"a\">\n{form}\n"),
+        );
+        assert_eq!(torque(&urdf_ok(&text)), reference, "{form}");
+    }
+}

@@ -2,7 +2,7 @@
 """Optional cross-check of `dynreg eval --json` against Pinocchio (pip install pin).
 
 Not part of CI (the product's build and tests are Rust only). Usage:
-    python3 tools/crosscheck_pinocchio.py [--random N] [URDF ...]
+    python3 tools/crosscheck_pinocchio.py [--random N] [--mimic N] [--seed S] [--max-joints N] [URDF ...]
 Random URDF trees (arbitrary axes, rpy origins, fixed joints, rotated
 inertials, prismatic joints; with --mimic N also N trees with mimic joints,
 compared with Pinocchio's mimic-aware model) are generated with a fixed seed. Reports the
@@ -65,7 +65,12 @@ def check(path, rng, count, tool=None):
     with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
         json.dump(states[:1], f)
     extra = ["--tool", tool] if tool else []
-    first = json.loads(subprocess.run([DYNREG, "eval", path, "--states", f.name, "--json"] + extra, check=True, capture_output=True, text=True).stdout)
+    run = subprocess.run([DYNREG, "eval", path, "--states", f.name, "--json"] + extra, capture_output=True, text=True)
+    if run.returncode != 0:
+        # A model dynreg refuses (with its reason) is reported, not compared.
+        print(os.path.basename(path), "refused by dynreg:", run.stderr.strip().splitlines()[0])
+        return None
+    first = json.loads(run.stdout)
     order = [names.index(j) for j in first["joint_names"]]  # dynreg index -> pinocchio index
     if order != list(range(nv)):
         raise SystemExit(f"{path}: joint order differs from Pinocchio's: {first['joint_names']} vs {names}")
@@ -144,20 +149,22 @@ def main():
     ap.add_argument("--random", type=int, default=20)
     ap.add_argument("--states", type=int, default=50)
     ap.add_argument("--mimic", type=int, default=0, help="random trees with mimic joints")
+    ap.add_argument("--seed", type=int, default=2026, help="seed of the random trees and states")
+    ap.add_argument("--max-joints", type=int, default=8, help="largest random tree (joints, fixed ones included)")
     args = ap.parse_args()
-    rng = np.random.default_rng(2026)
+    rng = np.random.default_rng(args.seed)
     total = {"tau": 0.0, "Y10": 0.0, "H": 0.0, "C": 0.0, "g": 0.0, "tool": 0.0}
     paths = list(args.urdf)
     tmp = tempfile.mkdtemp()
     for k in range(args.random):
         p = os.path.join(tmp, f"random{k}.urdf")
         with open(p, "w") as f:
-            f.write(random_urdf(rng, int(rng.integers(2, 9))))
+            f.write(random_urdf(rng, int(rng.integers(2, args.max_joints + 1))))
         paths.append(p)
     for k in range(args.mimic):
         p = os.path.join(tmp, f"mimic{k}.urdf")
         with open(p, "w") as f:
-            f.write(random_urdf(rng, int(rng.integers(3, 9)), mimic=True))
+            f.write(random_urdf(rng, int(rng.integers(3, args.max_joints + 1)), mimic=True))
         paths.append(p)
     for p in paths:
         # Random trees: the tool is their last link (they have several leaves).

@@ -267,7 +267,7 @@ impl Source<'_> {
         let sign = conv.product_sign;
         let (ixy, ixz, iyz) = (sign * ixy, sign * ixz, sign * iyz);
         let tensor = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
-        let warning = check::inertia(&tensor).map_err(|e| {
+        let warning = check::inertia(&tensor, 0.0).map_err(|e| {
             self.err(
                 format!("{element}.inertia"),
                 e,

@@ -64,14 +64,20 @@ pub(crate) mod check {
         Ok(())
     }
 
-    /// Inertia about the centre of mass: finite, positive semi-definite.
+    /// Inertia about the centre of mass: finite, positive semi-definite to
+    /// 10⁻¹² of the larger of its own largest entry and `robot_scale` (the
+    /// largest entry of any body of the model, or 0): exported URDFs carry
+    /// rounding noise on their massless links (iCub's head has products of
+    /// inertia of 2.4·10⁻³⁵ kg·m² and zero moments), which is no error
+    /// beside the robot's real inertias.
+    ///
     /// Returns a warning text when the principal moments break the triangle
     /// inequality (physically impossible, but the thesis's PUMA data does).
-    pub fn inertia(i: &Matrix3<f64>) -> Result<Option<String>, String> {
+    pub fn inertia(i: &Matrix3<f64>, robot_scale: f64) -> Result<Option<String>, String> {
         finite(i.as_slice())?;
         let eig = SymmetricEigen::new(*i).eigenvalues;
         let scale = i.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
-        let tol = 1e-12 * scale.max(f64::MIN_POSITIVE);
+        let tol = 1e-12 * scale.max(robot_scale).max(f64::MIN_POSITIVE);
         if eig.iter().any(|&l| l < -tol) {
             return Err(format!(
                 "inertia tensor is not positive semi-definite (principal moments {:.6e}, {:.6e}, {:.6e})",
@@ -80,7 +86,7 @@ pub(crate) mod check {
         }
         let mut p = [eig[0], eig[1], eig[2]];
         p.sort_by(f64::total_cmp);
-        if p[0] + p[1] < p[2] - 1e-9 * scale {
+        if p[0] + p[1] < p[2] - 1e-9 * scale.max(robot_scale) {
             return Ok(Some(format!(
                 "principal moments {:.4e}, {:.4e}, {:.4e} violate the triangle inequality (no physical body has them); kept as given",
                 p[0], p[1], p[2]

@@ -40,8 +40,9 @@ pub const MAX_ELEMENTS: usize = 1_000_000;
 /// Text past the size, nesting or element limits, malformed XML or URDF,
 /// and every invalid model (see [`ModelError`]).
 pub fn from_str(text: &str, file: &str, options: &LoadOptions) -> Result<Model, ModelError> {
-    check_limits(text, file)?;
-    let robot = urdf_rs::read_from_string(text).map_err(|e| {
+    let unread = check_limits(text, file)?;
+    let dynamics_only = blank_out(text, &unread);
+    let robot = urdf_rs::read_from_string(&dynamics_only).map_err(|e| {
         ModelError::new(
             file,
             "document",
@@ -52,13 +53,30 @@ pub fn from_str(text: &str, file: &str, options: &LoadOptions) -> Result<Model, 
     build(&robot, file, text.as_bytes(), options)
 }
 
+/// Elements the dynamics never reads: a link's `<visual>` and `<collision>`
+/// and the robot's `<material>` definitions. They are blanked out before
+/// the URDF reader sees the document, so a mesh, material or texture that
+/// `urdf-rs` would refuse (a `<texture/>` without a file, as iCub's and
+/// Romeo's URDFs have) cannot keep a robot's dynamics from loading.
+fn is_unread(path: &[String]) -> bool {
+    match path {
+        [robot, link, element] => {
+            robot == "robot" && link == "link" && (element == "visual" || element == "collision")
+        }
+        [robot, element] => robot == "robot" && element == "material",
+        _ => false,
+    }
+}
+
 /// Checks size, nesting depth and element count with a streaming parser
 /// before the document is deserialised (the deserialiser recurses per
 /// level, so a deeply nested file would overflow the stack). Malformed XML
 /// is reported here, with its line and column: the URDF reader's tree
 /// builder is more lenient and reads on past the fault, so a malformed,
 /// deeply nested file would overflow its stack too.
-fn check_limits(text: &str, file: &str) -> Result<(), ModelError> {
+///
+/// Returns the spans of the elements [`is_unread`] names.
+fn check_limits(text: &str, file: &str) -> Result<Vec<Span>, ModelError> {
     let limit = |element: String, problem: String, expected: String| {
         Err(ModelError::new(file, element, problem, expected))
     };
@@ -71,12 +89,19 @@ fn check_limits(text: &str, file: &str) -> Result<(), ModelError> {
     }
     let mut reader = xml::reader::EventReader::new(text.as_bytes());
     let (mut depth, mut elements) = (0usize, 0usize);
+    let mut path: Vec<String> = Vec::new();
+    let mut open: Option<(usize, String, Spot)> = None;
+    let mut unread = Vec::new();
     loop {
         match reader.next() {
             Ok(xml::reader::XmlEvent::StartElement { name, .. }) => {
                 depth += 1;
                 elements += 1;
                 let at = xml::common::Position::position(&reader);
+                path.push(name.local_name.clone());
+                if open.is_none() && is_unread(&path) {
+                    open = Some((depth, name.local_name.clone(), (at.row, at.column)));
+                }
                 let here = format!(
                     "element <{}> (line {}, column {})",
                     crate::sanitize::comment(&name.local_name),
@@ -98,8 +123,19 @@ fn check_limits(text: &str, file: &str) -> Result<(), ModelError> {
                     );
                 }
             }
-            Ok(xml::reader::XmlEvent::EndElement { .. }) => depth = depth.saturating_sub(1),
-            Ok(xml::reader::XmlEvent::EndDocument) => return Ok(()),
+            Ok(xml::reader::XmlEvent::EndElement { .. }) => {
+                if let Some((_, name, start)) = open.take_if(|(level, ..)| *level == depth) {
+                    let at = xml::common::Position::position(&reader);
+                    unread.push(Span {
+                        name,
+                        start,
+                        end: (at.row, at.column),
+                    });
+                }
+                path.pop();
+                depth = depth.saturating_sub(1);
+            }
+            Ok(xml::reader::XmlEvent::EndDocument) => return Ok(unread),
             Err(e) => {
                 let at = xml::common::Position::position(&e);
                 return limit(
@@ -116,6 +152,70 @@ fn check_limits(text: &str, file: &str) -> Result<(), ModelError> {
     }
 }
 
+/// A (line, column) position in the text, both 0-based, the column in
+/// characters (as `xml-rs` counts).
+type Spot = (u64, u64);
+
+/// An element to blank out: its local name, where its start tag begins and
+/// where its end tag begins (the start again for `<visual/>`).
+struct Span {
+    name: String,
+    start: Spot,
+    end: Spot,
+}
+
+/// Whether the tag at the start of `text` is named `name` (with any
+/// namespace prefix).
+fn tag_is(text: &str, name: &str) -> bool {
+    let token = text
+        .split(|c: char| c.is_whitespace() || c == '/' || c == '>')
+        .find(|t| !t.is_empty() && *t != "<")
+        .unwrap_or("");
+    let token = token.trim_start_matches('<');
+    token == name || token.rsplit(':').next() == Some(name)
+}
+
+/// `text` with every span overwritten by spaces, one per character, line
+/// breaks kept, so the rest of the document keeps its lines and columns. A
+/// span whose positions do not land on its own tags (line breaks counted
+/// differently) is left as it is: never blank what was not meant.
+fn blank_out(text: &str, spans: &[Span]) -> String {
+    if spans.is_empty() {
+        return text.to_owned();
+    }
+    let line_starts: Vec<usize> = std::iter::once(0)
+        .chain(text.match_indices('\n').map(|(k, _)| k + 1))
+        .collect();
+    let offset = |(row, column): Spot| {
+        let start = usize::try_from(row)
+            .ok()
+            .and_then(|r| line_starts.get(r).copied())?;
+        let skip = usize::try_from(column).ok()?;
+        text[start..]
+            .char_indices()
+            .nth(skip)
+            .map(|(k, _)| start + k)
+    };
+    let range = |span: &Span| {
+        let (from, tag) = (offset(span.start)?, offset(span.end)?);
+        let start_ok = text[from..].starts_with('<') && tag_is(&text[from..], &span.name);
+        let end_ok =
+            tag == from || (text[tag..].starts_with("</") && tag_is(&text[tag..], &span.name));
+        let to = tag + text[tag..].find('>')? + 1;
+        (start_ok && end_ok && from < to).then_some((from, to))
+    };
+    let mut ranges: Vec<(usize, usize)> = spans.iter().filter_map(range).collect();
+    ranges.sort_unstable();
+    let mut next = ranges.iter().peekable();
+    text.char_indices()
+        .map(|(k, c)| {
+            while next.next_if(|&&(_, to)| to <= k).is_some() {}
+            let inside = next.peek().is_some_and(|&&(from, _)| from <= k);
+            if inside && c != '\n' { ' ' } else { c }
+        })
+        .collect()
+}
+
 fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
     Isometry3::from_parts(
         Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
@@ -123,7 +223,23 @@ fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
     )
 }
 
-fn link_inertia(link: &urdf_rs::Link) -> Result<(RigidInertia, Option<String>), String> {
+/// The largest magnitude of any finite inertia entry of the robot's links.
+fn inertia_scale(robot: &urdf_rs::Robot) -> f64 {
+    robot
+        .links
+        .iter()
+        .flat_map(|link| {
+            let i = &link.inertial.inertia;
+            [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz]
+        })
+        .filter(|x| x.is_finite())
+        .fold(0.0, |a, b| a.max(b.abs()))
+}
+
+fn link_inertia(
+    link: &urdf_rs::Link,
+    robot_scale: f64,
+) -> Result<(RigidInertia, Option<String>), String> {
     let inertial = &link.inertial;
     check::finite(&inertial.origin.xyz.0)
         .and(check::finite(&inertial.origin.rpy.0))
@@ -135,13 +251,49 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<(RigidInertia, Option<String>), 
         i.ixy, i.iyy, i.iyz, //
         i.ixz, i.iyz, i.izz,
     );
-    let warning = check::inertia(&tensor).map_err(|e| format!("<inertial><inertia>: {e}"))?;
+    let warning =
+        check::inertia(&tensor, robot_scale).map_err(|e| format!("<inertial><inertia>: {e}"))?;
     let local = RigidInertia {
         mass: inertial.mass.value,
         com: Vector3::zeros(),
         inertia_com: tensor,
     };
     Ok((local.transformed(&pose(&inertial.origin)), warning))
+}
+
+fn inertial_is_finite(inertial: &urdf_rs::Inertial) -> bool {
+    let i = &inertial.inertia;
+    check::finite(&inertial.origin.xyz.0)
+        .and(check::finite(&inertial.origin.rpy.0))
+        .and(check::finite(&[
+            inertial.mass.value,
+            i.ixx,
+            i.ixy,
+            i.ixz,
+            i.iyy,
+            i.iyz,
+            i.izz,
+        ]))
+        .is_ok()
+}
+
+/// Whether each link is the root link or hangs from it through fixed joints
+/// only.
+fn fixed_to_root(robot: &urdf_rs::Robot, tree: &Tree) -> Vec<bool> {
+    let mut on_base = vec![false; robot.links.len()];
+    let mut stack = vec![tree.root];
+    while let Some(link) = stack.pop() {
+        on_base[link] = true;
+        for &j in &tree.children[link] {
+            let joint = &robot.joints[j];
+            if joint.joint_type == urdf_rs::JointType::Fixed
+                && let Some(&child) = tree.link_index.get(&joint.child.link)
+            {
+                stack.push(child);
+            }
+        }
+    }
+    on_base
 }
 
 fn mimic_of(m: &urdf_rs::Mimic) -> Result<Mimic, String> {
@@ -283,21 +435,41 @@ impl Source<'_> {
     }
 
     /// Stage 2: every link's inertia in its own frame, with warnings.
+    ///
+    /// A link fixed to the root link (directly or through fixed joints)
+    /// moves with the fixed base, so its inertia acts on no joint: a
+    /// negative mass or an inertia that is not positive semi-definite there
+    /// is a warning and the link counts as massless (TIAGo's antennas, Romeo's
+    /// base). Non-finite numbers are errors everywhere.
     fn inertias(
         &self,
         robot: &urdf_rs::Robot,
+        tree: &Tree,
         warnings: &mut Vec<String>,
     ) -> Result<Vec<RigidInertia>, ModelError> {
+        let on_base = fixed_to_root(robot, tree);
+        let scale = inertia_scale(robot);
         robot
             .links
             .iter()
-            .map(|link| {
-                let (inertia, warning) = link_inertia(link)
-                    .map_err(|e| self.err(format!("link '{}'", link.name), e, ""))?;
-                if let Some(w) = warning {
-                    warnings.push(format!("link '{}': {w}", link.name));
+            .zip(on_base)
+            .map(|(link, on_base)| {
+                let here = format!("link '{}'", link.name);
+                match link_inertia(link, scale) {
+                    Ok((inertia, warning)) => {
+                        if let Some(w) = warning {
+                            warnings.push(format!("{here}: {w}"));
+                        }
+                        Ok(inertia)
+                    }
+                    Err(e) if on_base && inertial_is_finite(&link.inertial) => {
+                        warnings.push(format!(
+                            "{here}: {e}; ignored: the link is fixed to the base, so its inertia acts on no joint"
+                        ));
+                        Ok(RigidInertia::zero())
+                    }
+                    Err(e) => Err(self.err(here, e, "")),
                 }
-                Ok(inertia)
             })
             .collect()
     }
@@ -568,7 +740,7 @@ fn build(
     let source = Source { file };
     let tree = source.tree(robot)?;
     let mut warnings = Vec::new();
-    let inertias = source.inertias(robot, &mut warnings)?;
+    let inertias = source.inertias(robot, &tree, &mut warnings)?;
     let mut places: Vec<Option<Place>> = vec![None; robot.links.len()];
     places[tree.root] = Some(Place {
         body: None,
