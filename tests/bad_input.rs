@@ -405,3 +405,99 @@ fn visuals_are_blanked_whatever_their_form_and_line_breaks() {
         assert_eq!(torque(&urdf_ok(&text)), reference, "{form}");
     }
 }
+
+#[test]
+fn urdf_structure_errors_name_the_element_line_and_column() {
+    let axis = |xyz: &str| {
+        joint(
+            "j",
+            "revolute",
+            "base",
+            "a",
+            &format!(r#"<axis xyz="{xyz}"/>"#),
+        )
+    };
+    let cases: Vec<(String, Vec<&str>)> = vec![
+        // urdf-rs would read "1 x 2 3" as 1 2 3.
+        (
+            robot(&axis("1 x 2 3")),
+            vec![
+                "joint 'j' <axis> (line 1, column",
+                "xyz=\"1 x 2 3\" is not three numbers",
+            ],
+        ),
+        (
+            robot(&axis("0 0 1 0")),
+            vec!["joint 'j' <axis>", "three numbers separated by spaces"],
+        ),
+        (
+            robot(&axis("$(arg axis)")),
+            vec!["joint 'j' <axis>", "unexpanded xacro", "run xacro"],
+        ),
+        (
+            robot(&joint("j", "revolute", "base", "a", "").replace(r#" velocity="1""#, "")),
+            vec!["joint 'j' <limit>", "has no velocity attribute"],
+        ),
+        (
+            robot(&joint(
+                "j",
+                "revolute",
+                "base",
+                "a",
+                r#"<axis xyz="0 0 1"/><axis xyz="0 1 0"/>"#,
+            )),
+            vec!["joint 'j' (line 1, column", "has more than one <axis>"],
+        ),
+        (
+            robot(&joint("j", "revolute", "base", "a", "").replace(r#"<child link="a"/>"#, "")),
+            vec!["joint 'j'", "has no <child>", "a <child> element"],
+        ),
+        (
+            robot(&joint("j", "hinge", "base", "a", "")),
+            vec![
+                "joint 'j'",
+                "type=\"hinge\" is not a URDF joint type",
+                "revolute, continuous, prismatic",
+            ],
+        ),
+        (
+            robot(&axis("0 0 1")).replace(r#"<mass value="1"/>"#, ""),
+            vec!["link 'a' <inertial>", "has no <mass>"],
+        ),
+        (
+            robot(&axis("0 0 1")).replace(r#"<mass value="1"/>"#, r#"<mass value="heavy"/>"#),
+            vec![
+                "link 'a' <mass>",
+                "value=\"heavy\" is not a number",
+                "value as one number",
+            ],
+        ),
+        (
+            robot(&axis("0 0 1")).replace(r#"<link name="base"/>"#, "<link/>"),
+            vec!["link", "(line 1, column", "has no name attribute"],
+        ),
+    ];
+    for (text, parts) in cases {
+        let message = urdf_err(&text, &[]);
+        for part in parts.iter().chain(&["bad.urdf"]) {
+            assert!(
+                message.contains(part),
+                "'{message}' does not mention '{part}' for\n{text}"
+            );
+        }
+    }
+    // Lines and columns are the element's own, 1-based.
+    let text = robot(&format!("\n\n   {}", axis("1 2")));
+    assert_mentions(&urdf_err(&text, &[]), &["joint 'j' <axis> (line 3, column"]);
+    let text = robot(&format!(
+        "\n\n   {}",
+        joint(
+            "j",
+            "revolute",
+            "base",
+            "a",
+            r#"<axis xyz="0 0 1"/><axis xyz="0 1 0"/>"#
+        )
+    ));
+    assert_mentions(&urdf_err(&text, &[]), &["joint 'j' (line 3, column 4)"]);
+}

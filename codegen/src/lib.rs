@@ -39,6 +39,7 @@ pub mod standalone;
 pub mod stats;
 pub mod symbolic;
 pub mod urdf;
+pub mod urdf_check;
 
 pub use config::{Config, Lang};
 pub use emit::ScalarType;

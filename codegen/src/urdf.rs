@@ -73,81 +73,162 @@ fn is_unread(path: &[String]) -> bool {
 /// level, so a deeply nested file would overflow the stack). Malformed XML
 /// is reported here, with its line and column: the URDF reader's tree
 /// builder is more lenient and reads on past the fault, so a malformed,
-/// deeply nested file would overflow its stack too.
+/// deeply nested file would overflow its stack too. The same pass checks
+/// the links' and joints' attributes and children ([`crate::urdf_check`]);
+/// the first rule broken is reported once the whole document is known to
+/// be well-formed XML.
 ///
 /// Returns the spans of the elements [`is_unread`] names.
 fn check_limits(text: &str, file: &str) -> Result<Vec<Span>, ModelError> {
-    let limit = |element: String, problem: String, expected: String| {
-        Err(ModelError::new(file, element, problem, expected))
-    };
     if text.len() > MAX_BYTES {
-        return limit(
-            "document".into(),
+        return Err(ModelError::new(
+            file,
+            "document",
             format!("is {} bytes long", text.len()),
             format!("a URDF of at most {MAX_BYTES} bytes"),
-        );
+        ));
     }
     let mut reader = xml::reader::EventReader::new(text.as_bytes());
-    let (mut depth, mut elements) = (0usize, 0usize);
-    let mut path: Vec<String> = Vec::new();
-    let mut open: Option<(usize, String, Spot)> = None;
-    let mut unread = Vec::new();
+    let mut scan = Scan::default();
     loop {
-        match reader.next() {
-            Ok(xml::reader::XmlEvent::StartElement { name, .. }) => {
-                depth += 1;
-                elements += 1;
-                let at = xml::common::Position::position(&reader);
-                path.push(name.local_name.clone());
-                if open.is_none() && is_unread(&path) {
-                    open = Some((depth, name.local_name.clone(), (at.row, at.column)));
-                }
-                let here = format!(
-                    "element <{}> (line {}, column {})",
-                    crate::sanitize::comment(&name.local_name),
-                    at.row + 1,
-                    at.column + 1
-                );
-                if depth > MAX_DEPTH {
-                    return limit(
-                        here,
-                        format!("is nested {depth} elements deep"),
-                        format!("at most {MAX_DEPTH} levels of nesting"),
-                    );
-                }
-                if elements > MAX_ELEMENTS {
-                    return limit(
-                        here,
-                        format!("is element number {elements}"),
-                        format!("at most {MAX_ELEMENTS} elements"),
-                    );
-                }
+        let event = reader.next();
+        let at = xml::common::Position::position(&reader);
+        let at = (at.row, at.column);
+        match event {
+            Ok(xml::reader::XmlEvent::StartElement {
+                name, attributes, ..
+            }) => scan.start(&name.local_name, &attributes, at).map_err(
+                |(element, problem, expected)| ModelError::new(file, element, problem, expected),
+            )?,
+            Ok(xml::reader::XmlEvent::EndElement { .. }) => scan.end(at),
+            Ok(xml::reader::XmlEvent::EndDocument) => {
+                return match scan.violation {
+                    Some((element, problem, expected)) => {
+                        Err(ModelError::new(file, element, problem, expected))
+                    }
+                    None => Ok(scan.unread),
+                };
             }
-            Ok(xml::reader::XmlEvent::EndElement { .. }) => {
-                if let Some((_, name, start)) = open.take_if(|(level, ..)| *level == depth) {
-                    let at = xml::common::Position::position(&reader);
-                    unread.push(Span {
-                        name,
-                        start,
-                        end: (at.row, at.column),
-                    });
-                }
-                path.pop();
-                depth = depth.saturating_sub(1);
-            }
-            Ok(xml::reader::XmlEvent::EndDocument) => return Ok(unread),
             Err(e) => {
                 let at = xml::common::Position::position(&e);
-                return limit(
+                return Err(ModelError::new(
+                    file,
                     format!("document (line {}, column {})", at.row + 1, at.column + 1),
                     format!(
                         "is not a readable URDF: malformed XML, {}",
                         crate::sanitize::comment(e.msg())
                     ),
-                    "well-formed XML: one <robot> element with <link> and <joint> children".into(),
-                );
+                    "well-formed XML: one <robot> element with <link> and <joint> children",
+                ));
             }
             Ok(_) => {}
+        }
+    }
+}
+
+/// An error's element, problem and what is accepted.
+type Located = (String, String, String);
+
+/// The state of [`check_limits`]'s pass.
+#[derive(Default)]
+struct Scan {
+    elements: usize,
+    /// Names of the open elements, from `<robot>` in.
+    path: Vec<String>,
+    /// Per open element: where it starts and its children's names so far.
+    open: Vec<(Spot, Vec<String>)>,
+    /// The `name` of the open link or joint, for messages.
+    owner: Option<(String, String)>,
+    /// The open element to blank out: its depth, name and start.
+    blanking: Option<(usize, String, Spot)>,
+    unread: Vec<Span>,
+    /// The first structural rule broken.
+    violation: Option<Located>,
+}
+
+impl Scan {
+    fn start(
+        &mut self,
+        name: &str,
+        attributes: &[xml::attribute::OwnedAttribute],
+        at: Spot,
+    ) -> Result<(), Located> {
+        self.elements += 1;
+        if let Some((_, siblings)) = self.open.last_mut() {
+            siblings.push(name.to_owned());
+        }
+        self.path.push(name.to_owned());
+        self.open.push((at, Vec::new()));
+        let depth = self.path.len();
+        let here = self.here(at);
+        if depth > MAX_DEPTH {
+            let problem = format!("is nested {depth} elements deep");
+            return Err((
+                here,
+                problem,
+                format!("at most {MAX_DEPTH} levels of nesting"),
+            ));
+        }
+        if self.elements > MAX_ELEMENTS {
+            let problem = format!("is element number {}", self.elements);
+            return Err((here, problem, format!("at most {MAX_ELEMENTS} elements")));
+        }
+        let pairs = attributes
+            .iter()
+            .map(|a| (a.name.local_name.as_str(), a.value.as_str()));
+        if depth == 2 {
+            let own = pairs.clone().find(|(n, _)| *n == "name").map(|(_, v)| v);
+            let owns = name == "link" || name == "joint";
+            self.owner = own
+                .filter(|_| owns)
+                .map(|v| (name.to_owned(), v.to_owned()));
+        }
+        if self.blanking.is_none() && is_unread(&self.path) {
+            self.blanking = Some((depth, name.to_owned(), at));
+        }
+        if self.blanking.is_none() && self.violation.is_none() {
+            if let Err(v) = crate::urdf_check::attributes(&self.path, pairs) {
+                self.violation = Some((self.here(at), v.problem, v.expected));
+            }
+        }
+        Ok(())
+    }
+
+    fn end(&mut self, at: Spot) {
+        let depth = self.path.len();
+        if let Some((_, name, start)) = self.blanking.take_if(|(level, ..)| *level == depth) {
+            self.unread.push(Span {
+                name,
+                start,
+                end: at,
+            });
+        }
+        if let Some((start, children)) = self.open.pop()
+            && self.blanking.is_none()
+            && self.violation.is_none()
+            && let Err(v) = crate::urdf_check::children(&self.path, &children)
+        {
+            self.violation = Some((self.here(start), v.problem, v.expected));
+        }
+        self.path.pop();
+    }
+
+    /// The open element at `at`: the link or joint it belongs to, its
+    /// name, line and column (1-based).
+    fn here(&self, (row, column): Spot) -> String {
+        let element = crate::sanitize::comment(self.path.last().map_or("", String::as_str));
+        let place = format!("(line {}, column {})", row + 1, column + 1);
+        match (&self.owner, self.path.len()) {
+            (Some((kind, name)), 2) => {
+                format!("{kind} '{}' {place}", crate::sanitize::comment(name))
+            }
+            (Some((kind, name)), d) if d > 2 => {
+                format!(
+                    "{kind} '{}' <{element}> {place}",
+                    crate::sanitize::comment(name)
+                )
+            }
+            _ => format!("element <{element}> {place}"),
         }
     }
 }
