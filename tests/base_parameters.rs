@@ -1,26 +1,37 @@
 //! Base parameters (`codegen::base_parameters`): the count equals the
-//! numerical rank of a freshly stacked regressor, `Y θ = Y_b θ_b` on fresh
-//! random states, the regrouping `K` equals the unique least-squares
-//! `W_B⁺ W` of a freshly stacked regressor, on every shipped model and on
-//! random trees and chains; the exact rules (`codegen::regrouping`)
+//! numerical rank of a freshly stacked regressor (columns scaled to unit
+//! norm), `Y θ = Y_b θ_b` on fresh random states, the regrouping `K`
+//! reproduces a freshly stacked regressor (`W_B K = W`, which makes it the
+//! unique one), on every shipped model and on random trees and chains; the exact rules (`codegen::regrouping`)
 //! preserve `Y θ` and leave nothing to the numerical step on the shipped
 //! chains; and the classical counts.
 
 mod common;
 
 use common::*;
-use dynreg_codegen::Model;
 use dynreg_codegen::base_parameters::{base_parameters, stacked_regressor};
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::regressor;
 use dynreg_codegen::regrouping::regrouping;
+use dynreg_codegen::{LoadOptions, Model, urdf};
 use nalgebra::DVector;
 use proptest::prelude::*;
 
-/// Numerical rank by singular values (tolerance relative to the largest).
+/// Numerical rank by singular values of the stacked regressor with its
+/// columns scaled to unit norm (columns below 1e-12 of the largest norm
+/// dropped as rounding of a structural zero), tolerance 1e-8.
 fn rank(model: &Model, layout: ParamLayout, states: usize) -> usize {
     let w = stacked_regressor(model, layout, states);
-    let s = w.singular_values();
+    let norms: Vec<f64> = w.column_iter().map(|c| c.norm()).collect();
+    let scale = norms.iter().copied().fold(0.0, f64::max);
+    let kept: Vec<usize> = (0..w.ncols())
+        .filter(|&c| norms[c] > 1e-12 * scale)
+        .collect();
+    let mut scaled = w.select_columns(kept.iter());
+    for (k, &c) in kept.iter().enumerate() {
+        scaled.column_mut(k).unscale_mut(norms[c]);
+    }
+    let s = scaled.singular_values();
     let max = s.max();
     s.iter().filter(|&&x| x > 1e-8 * max).count()
 }
@@ -48,17 +59,15 @@ fn check(model: &Model, layout: ParamLayout) -> Result<usize, String> {
             return Err(format!("Y_b θ_b vs Y θ: {e:e}"));
         }
     }
-    // K is the unique solution of W = W_B K on any full-rank stack.
+    // K reproduces a fresh stack: W_B K = W (W_B has full column rank, so
+    // this K is the unique one). Judged by its effect on the torques, not
+    // entry by entry: an entry onto a column 1e-9 the size of the others is
+    // only determined to 1e-7, and matters as little.
     let w = stacked_regressor(model, layout, base.states + 7);
-    let fit = w
-        .select_columns(base.independent.iter())
-        .svd(true, true)
-        .solve(&w, 1e-12)
-        .map_err(|e| e.to_string())?;
-    let scale = base.regrouping.amax().max(1.0);
-    let e = (&fit - &base.regrouping).amax() / scale;
+    let w_b = w.select_columns(base.independent.iter());
+    let e = (&w_b * &base.regrouping - &w).amax() / w.amax();
     if e > 1e-9 {
-        return Err(format!("K vs W_B⁺ W: {e:e}"));
+        return Err(format!("W_B K vs W: {e:e}"));
     }
     // Any θ, not only the nominal one: τ depends on θ through K θ alone.
     let other = DVector::from_fn(layout.count(model), |i, _| ((i * 37 % 11) as f64) - 5.0);
@@ -176,4 +185,55 @@ proptest! {
         let layout = ParamLayout::new(ParamKind::Ten, true);
         check(&model, layout).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
     }
+}
+
+/// pybullet's minitaur legs: the knee axis is parallel to the hip axis but
+/// for a 4.6e-5 rad misalignment (an `rpy` of 1.57075 where π/2 was meant),
+/// which makes four more parameters of the lower leg identifiable, through
+/// columns 1e-9 the size of the others; and a light finger beside a heavy
+/// arm. The count must still be the rank (scale-free), and `Y θ = Y_b θ_b`.
+#[test]
+fn small_but_independent_columns_count() {
+    let inertial = |m: f64, i: f64| {
+        format!(
+            r#"<inertial><origin xyz="0.01 0.02 0.1"/><mass value="{m}"/><inertia ixx="{i}" ixy="0" ixz="0" iyy="{}" iyz="0" izz="{}"/></inertial>"#,
+            1.3 * i,
+            0.8 * i
+        )
+    };
+    let joint = |name: &str, parent: &str, child: &str, rpy: &str, axis: &str| {
+        format!(
+            r#"<joint name="{name}" type="continuous"><parent link="{parent}"/><child link="{child}"/><origin xyz="0 0.045 -0.0145" rpy="{rpy}"/><axis xyz="{axis}"/></joint>"#
+        )
+    };
+    let leg = format!(
+        r#"<robot name="leg"><link name="base"/><link name="motor">{}</link><link name="upper"/><link name="lower">{}</link>{}{}<joint name="hip" type="fixed"><parent link="motor"/><child link="upper"/><origin rpy="-1.57075 0 0"/></joint></robot>"#,
+        inertial(0.106, 1e-5),
+        inertial(0.086, 4e-5),
+        joint(
+            "motor_joint",
+            "base",
+            "motor",
+            "1.57075 0 3.141592",
+            "0 0 1"
+        ),
+        joint("knee", "upper", "lower", "0 0 0", "0 1 0"),
+    );
+    let model = urdf::from_str(&leg, "leg.urdf", &LoadOptions::default()).unwrap();
+    let layout = ParamLayout::new(ParamKind::Ten, false);
+    // Exactly planar it would be the classical 6 (with the axes horizontal).
+    assert_eq!(check(&model, layout).unwrap(), 10);
+    let exact = leg.replace("1.57075", "1.5707963267948966");
+    let planar = urdf::from_str(&exact, "leg.urdf", &LoadOptions::default()).unwrap();
+    assert_eq!(check(&planar, layout).unwrap(), 6);
+
+    let finger = format!(
+        r#"<robot name="hand"><link name="base"/><link name="arm">{}</link><link name="finger">{}</link>{}{}</robot>"#,
+        inertial(20.0, 0.5),
+        inertial(0.002, 1e-8),
+        joint("shoulder", "base", "arm", "0.3 0.2 0.1", "0 0 1"),
+        joint("tip", "arm", "finger", "0.4 -0.7 0.2", "1 0 0"),
+    );
+    let model = urdf::from_str(&finger, "hand.urdf", &LoadOptions::default()).unwrap();
+    check(&model, layout).unwrap();
 }

@@ -11,9 +11,16 @@
 //!
 //! Hand-written because nalgebra's `ColPivQR` pivots on the largest entry,
 //! not the largest column norm, which does not reveal rank reliably.
-//! Columns whose norm stays below `tolerance · max column norm` are
-//! dependent; the numerical rank of `W` (singular values, same tolerance)
-//! is the number of base parameters, which the tests check.
+//! The rank decision is scale-free: each column is measured against its own
+//! norm (Gram–Schmidt on the columns scaled to unit norm, re-orthogonalised
+//! so that an ill-conditioned basis does not leak into the residuals), so
+//! a body whose columns are small beside the others (a light link, or a
+//! direction a 5·10⁻⁵ rad misalignment makes identifiable, as in pybullet's
+//! minitaur legs) is judged by its direction, not by its size; only columns
+//! below [`ZERO_TOLERANCE`] of the largest norm are rounding of a
+//! structural zero. The number of base parameters is the numerical rank of
+//! the column-scaled `W` (singular values, same tolerance), which the tests
+//! check.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -23,8 +30,13 @@ use crate::params::ParamLayout;
 use crate::regressor_recursive::regressor;
 use crate::regrouping::{Regrouping, regrouping};
 
-/// Relative tolerance on column norms of the stacked regressor.
+/// A column is dependent when what Gram–Schmidt leaves of it is at most
+/// this fraction of its own norm.
 pub const TOLERANCE: f64 = 1e-9;
+
+/// A column whose norm is at most this fraction of the largest column norm
+/// is zero (the rounding of a structurally zero column, about 10⁻¹⁶).
+pub const ZERO_TOLERANCE: f64 = 1e-12;
 
 /// The base parameters of a model in one layout.
 #[derive(Clone, Debug)]
@@ -76,31 +88,41 @@ pub fn stacked_regressor(model: &Model, layout: ParamLayout, states: usize) -> D
     w
 }
 
-/// Independent columns among `candidates` by Gram–Schmidt with column-norm
-/// pivoting; returns them in pivot order.
+/// The norm of every column of `w`.
+fn column_norms(w: &DMatrix<f64>) -> Vec<f64> {
+    (0..w.ncols()).map(|c| w.column(c).norm()).collect()
+}
+
+/// Independent columns among the nonzero `candidates` by Gram–Schmidt with
+/// pivoting on the largest residual relative to the column's own norm;
+/// returns them in pivot order.
 fn pivoted_columns(w: &DMatrix<f64>, candidates: &[usize]) -> Vec<usize> {
-    let mut residual = w.clone();
-    let scale = (0..w.ncols())
-        .map(|c| w.column(c).norm())
-        .fold(0.0f64, f64::max);
+    let norms = column_norms(w);
+    let mut residual: Vec<DVector<f64>> =
+        candidates.iter().map(|&c| w.column(c) / norms[c]).collect();
+    let mut basis: Vec<DVector<f64>> = Vec::new();
     let mut chosen = Vec::new();
     while chosen.len() < candidates.len().min(w.nrows()) {
-        let (best, norm) = candidates
-            .iter()
-            .copied()
-            .filter(|c| !chosen.contains(c))
-            .map(|c| (c, residual.column(c).norm()))
+        let (best, norm) = (0..candidates.len())
+            .filter(|k| !chosen.contains(&candidates[*k]))
+            .map(|k| (k, residual[k].norm()))
             .fold((usize::MAX, 0.0), |a, b| if b.1 > a.1 { b } else { a });
-        if best == usize::MAX || norm <= TOLERANCE * scale {
+        if best == usize::MAX || norm <= TOLERANCE {
             break;
         }
-        let u = residual.column(best) / norm;
-        for c in 0..w.ncols() {
-            let projection = u.dot(&residual.column(c));
-            let update = &u * projection;
-            residual.column_mut(c).axpy(-1.0, &update, 1.0);
+        let mut u = &residual[best] / norm;
+        // Twice is enough (Giraud et al.): orthogonal to the basis to rounding.
+        for b in &basis {
+            let projection = b.dot(&u);
+            u.axpy(-projection, b, 1.0);
         }
-        chosen.push(best);
+        u.normalize_mut();
+        for r in &mut residual {
+            let projection = u.dot(r);
+            r.axpy(-projection, &u, 1.0);
+        }
+        basis.push(u);
+        chosen.push(candidates[best]);
     }
     chosen
 }
@@ -111,18 +133,20 @@ pub fn base_parameters(model: &Model, layout: ParamLayout, states: usize) -> Bas
     let p = layout.count(model);
     let states = states.max(p.div_ceil(model.nq().max(1)) * 3);
     let w = stacked_regressor(model, layout, states);
-    let scale = (0..p).map(|c| w.column(c).norm()).fold(0.0f64, f64::max);
+    let norms = column_norms(&w);
+    let scale = norms.iter().copied().fold(0.0f64, f64::max);
     let zero: Vec<usize> = (0..p)
-        .filter(|&c| w.column(c).norm() <= TOLERANCE * scale)
+        .filter(|&c| norms[c] <= ZERO_TOLERANCE * scale)
         .collect();
     let rules = regrouping(model, layout).unwrap_or_else(|| Regrouping {
         k: DMatrix::identity(p, p),
         eliminated: Vec::new(),
     });
     let kept: Vec<usize> = (0..p).filter(|c| !rules.eliminated.contains(c)).collect();
-    let mut independent = pivoted_columns(&w, &kept);
+    let nonzero: Vec<usize> = kept.iter().copied().filter(|c| !zero.contains(c)).collect();
+    let mut independent = pivoted_columns(&w, &nonzero);
     independent.sort_unstable();
-    let (beta, exact) = least_squares_regrouping(&w, &independent, &kept, TOLERANCE * scale);
+    let (beta, exact) = least_squares_regrouping(&w, &independent, &kept);
     // θ_b = β (K_r θ): the rules first, then the numerical step.
     let mut regrouping = &beta * rules.k;
     regrouping.iter_mut().for_each(|x| {
@@ -143,18 +167,31 @@ pub fn base_parameters(model: &Model, layout: ParamLayout, states: usize) -> Bas
 
 /// `β` (base × full, zero outside `kept`) with `W_B β = W_kept` by least
 /// squares, each row set to its exact unit vector where the fit adds
-/// nothing else; and per row whether it did so.
+/// nothing else; and per row whether it did so. The fit is made on the
+/// columns scaled to unit norm, where `W_B` is well conditioned.
 fn least_squares_regrouping(
     w: &DMatrix<f64>,
     independent: &[usize],
     kept: &[usize],
-    tolerance: f64,
 ) -> (DMatrix<f64>, Vec<bool>) {
-    let w_b = w.select_columns(independent.iter());
-    let fit = w_b
+    let norms = column_norms(w);
+    let unit = |c: usize| if norms[c] > 0.0 { norms[c] } else { 1.0 };
+    let scaled = |columns: &[usize]| {
+        let mut m = w.select_columns(columns.iter());
+        for (k, &c) in columns.iter().enumerate() {
+            m.column_mut(k).unscale_mut(unit(c));
+        }
+        m
+    };
+    let mut fit = scaled(independent)
         .svd(true, true)
-        .solve(&w.select_columns(kept.iter()), tolerance)
+        .solve(&scaled(kept), TOLERANCE)
         .expect("SVD with both factors");
+    for (b, &own) in independent.iter().enumerate() {
+        for (k, &c) in kept.iter().enumerate() {
+            fit[(b, k)] *= unit(c) / unit(own);
+        }
+    }
     let mut beta = DMatrix::zeros(independent.len(), w.ncols());
     let mut exact = vec![true; independent.len()];
     for (b, &own) in independent.iter().enumerate() {
