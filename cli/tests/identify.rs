@@ -410,3 +410,60 @@ fn excite_writes_an_identifiable_trajectory() {
     let fit: Value = serde_json::from_str(&out).unwrap();
     assert!(numbers(&fit["estimate"]).iter().all(|x| x.abs() < 1e-9));
 }
+
+/// A noise-free log of `plant` under its nominal parameters along five
+/// sines per joint (any number of joints), with accelerations.
+fn noise_free_log(plant: &Model, layout: ParamLayout, count: usize) -> String {
+    let names = plant.coordinate_names();
+    let n = names.len();
+    let mut text = String::from("t");
+    for kind in ["q", "qd", "qdd", "tau"] {
+        for name in &names {
+            let _ = write!(text, ",{kind}_{name}");
+        }
+    }
+    text.push('\n');
+    let theta = layout.nominal(plant);
+    for k in 0..count {
+        let t = k as f64 / 50.0;
+        let mut state = vec![vec![0.0; n]; 3];
+        for j in 0..n {
+            for h in 1..=5 {
+                let w = 2.0 * std::f64::consts::PI * 0.05 * h as f64;
+                let a = 0.8 / h as f64;
+                let (s, c) = (w * t + 0.9 * (j * h) as f64).sin_cos();
+                state[0][j] += a * s;
+                state[1][j] += a * w * c;
+                state[2][j] -= a * w * w * s;
+            }
+        }
+        let y = dynreg_codegen::regressor_recursive::regressor(
+            plant, layout, &state[0], &state[1], &state[2],
+        );
+        let tau = y * &theta;
+        let _ = write!(text, "{t}");
+        for x in state.iter().flatten().chain(tau.iter()) {
+            let _ = write!(text, ",{x}");
+        }
+        text.push('\n');
+    }
+    text
+}
+
+/// A realisable nominal model fits its own noise-free data exactly: the
+/// consistent projection leaves realisable bodies as they are. (With every
+/// eigenvalue raised to 1 % of the largest, as before 2026-12-22, the 7-DOF
+/// arm's small wrist links were inflated and the fit kept residuals of up
+/// to 0.056 N·m.)
+#[test]
+fn physical_identification_fits_a_realisable_model_exactly() {
+    let path = model("kuka_like_7dof.urdf");
+    let plant = load_model(&path, &LoadOptions::default()).unwrap();
+    let layout = ParamLayout::new(ParamKind::Ten, true);
+    let data = noise_free_log(&plant, layout, 1000);
+    let physical = identify_json(&path, &data, &["--physical"]);
+    let residuals = numbers(&physical["residual_rms_per_joint"]);
+    assert!(residuals.iter().all(|r| *r < 1e-6), "{residuals:?}");
+    let eigenvalues = numbers(&physical["pseudo_inertia_min_eigenvalue"]);
+    assert!(eigenvalues.iter().all(|&e| e > 0.0), "{eigenvalues:?}");
+}

@@ -9,7 +9,8 @@
 //! an unconstrained Levenberg–Marquardt (Gauss–Newton steps) on
 //! `|W θ(φ) − τ|² + μ |θ(φ) − θ₀|²` stays consistent throughout. The rows
 //! are weighted by the per-joint noise of the ordinary fit; `θ₀` is the
-//! consistent projection of the model's nominal bodies (pseudo-inertia
+//! consistent projection of the model's nominal bodies (a realisable body
+//! as it is, an unrealisable or singular one with its pseudo-inertia
 //! eigenvalues raised to at least 1 % of the largest) and `μ` (1e-6 of
 //! `WᵀW`'s mean diagonal) fixes the directions the data leaves free. Where
 //! noisy data favours an unrealisable body the estimate converges to the
@@ -146,8 +147,9 @@ pub fn identify_physical(
     let nominal = layout.nominal(model);
     let mut start = nominal.clone();
     for b in 0..bodies {
-        let body = log_cholesky_from_theta(&nominal.as_slice()[10 * b..10 * b + 10], 1e-2);
-        start.rows_mut(10 * b, 10).copy_from_slice(&body);
+        let body = &nominal.as_slice()[10 * b..10 * b + 10];
+        let phi = log_cholesky_from_theta(body, projection_floor(body));
+        start.rows_mut(10 * b, 10).copy_from_slice(&phi);
     }
     // The divergence is from the consistent projection of the nominal
     // values (tables are not always realisable: the PUMA's links 1 and 3
@@ -187,6 +189,23 @@ pub fn identify_physical(
         pseudo_inertia_min_eigenvalue: min_eigenvalues,
         ..linear
     })
+}
+
+/// The eigenvalue floor of a nominal body's consistent projection, as a
+/// fraction of its largest pseudo-inertia eigenvalue: a realisable body is
+/// kept as it is (its smallest eigenvalue is already above 10⁻⁶ of the
+/// largest), an unrealisable or singular one is raised to 1 %. A uniform
+/// 1 % would inflate every link smaller than about a tenth of a metre,
+/// whose second moments are below 1 % of its mass (the xArm 7's first link:
+/// 1.3·10⁻³ against 2.38), and pull the estimate away from a nominal model
+/// that fits the data exactly.
+fn projection_floor(body: &[f64]) -> f64 {
+    let eigenvalues = pseudo_inertia(body).symmetric_eigen().eigenvalues;
+    if eigenvalues.min() > 1e-6 * eigenvalues.max() {
+        1e-6
+    } else {
+        1e-2
+    }
 }
 
 /// The objective through `WᵀW`, `Wᵀτ`, `τᵀτ`: every iteration costs
