@@ -237,6 +237,9 @@ fn read_samples(path: &std::path::Path, joints: &[String], cutoff: f64) -> Resul
     if samples.t.is_empty() {
         return Err("no samples after the header".into());
     }
+    if samples.tau.iter().flatten().all(|&x| x == 0.0) {
+        return Err("every tau_ value is 0: no torques were measured (a `dynreg excite --csv` log holds zeros until you fill in the robot's torques)".into());
+    }
     if !measured {
         (samples.qd, samples.qdd) = filtered_derivatives(&samples.t, &samples.q, cutoff)?;
     }

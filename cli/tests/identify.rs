@@ -377,7 +377,8 @@ fn bad_logs_are_clear_errors() {
 }
 
 /// `dynreg excite` lowers the base regressor's condition number, and its
-/// CSV is a log `identify` reads (torques zero until measured: estimate 0).
+/// CSV is a log in `identify`'s format, whose zero torques `identify`
+/// refuses until they are measured.
 #[test]
 fn excite_writes_an_identifiable_trajectory() {
     let (path, _) = puma();
@@ -398,7 +399,7 @@ fn excite_writes_an_identifiable_trajectory() {
         result["initial_condition_number"].as_f64().unwrap(),
     );
     assert!(found < 0.1 * initial, "{found} vs {initial}");
-    let (ok, out, err) = dynreg(&[
+    let (ok, _, err) = dynreg(&[
         "identify",
         &path,
         "--data",
@@ -406,9 +407,45 @@ fn excite_writes_an_identifiable_trajectory() {
         "--ordinary",
         "--json",
     ]);
-    assert!(ok, "{err}");
-    let fit: Value = serde_json::from_str(&out).unwrap();
-    assert!(numbers(&fit["estimate"]).iter().all(|x| x.abs() < 1e-9));
+    assert!(!ok);
+    assert!(err.contains("every tau_ value is 0"), "{err}");
+    // With torques filled in (the model's own), the log identifies.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let plant = load_model(&path, &LoadOptions::default()).unwrap();
+    let filled = with_model_torques(&plant, &text);
+    let fit = identify_json(&path, &filled, &["--ordinary"]);
+    assert!(
+        numbers(&fit["residual_rms_per_joint"])
+            .iter()
+            .all(|r| *r < 1e-9)
+    );
+}
+
+/// `log` (a CSV with q_, qd_, qdd_ and tau_ columns) with its torques
+/// replaced by the rigid-body torques of `plant` at its states.
+fn with_model_torques(plant: &Model, log: &str) -> String {
+    let layout = ParamLayout::new(ParamKind::Ten, false);
+    let theta = layout.nominal(plant);
+    let n = plant.nq();
+    let mut lines = log.lines();
+    let mut out = format!("{}\n", lines.next().unwrap());
+    for line in lines {
+        let mut fields: Vec<f64> = line.split(',').map(|f| f.parse().unwrap()).collect();
+        let state = |k: usize| fields[1 + k * n..1 + (k + 1) * n].to_vec();
+        let y = dynreg_codegen::regressor_recursive::regressor(
+            plant,
+            layout,
+            &state(0),
+            &state(1),
+            &state(2),
+        );
+        let tau = y * &theta;
+        fields[1 + 3 * n..].copy_from_slice(tau.as_slice());
+        let text: Vec<String> = fields.iter().map(f64::to_string).collect();
+        out.push_str(&text.join(","));
+        out.push('\n');
+    }
+    out
 }
 
 /// A noise-free log of `plant` under its nominal parameters along five
