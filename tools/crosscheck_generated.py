@@ -1,0 +1,125 @@
+#!/usr/bin/env python3
+"""Optional cross-check of the *generated* code (not the generic functions
+`dynreg eval` runs) against Pinocchio (pip install pin). Not part of CI.
+
+    python3 tools/crosscheck_generated.py [--states N] URDF ...
+
+For each URDF without mimic joints: `dynreg generate --crate` writes the
+no_std crate, a small harness crate (path dependency, built offline in
+release) evaluates `inverse_dynamics` (at THETA_NOMINAL), `regressor`,
+`mass_matrix` and `gravity` at N random states read from stdin, and the
+results are compared with Pinocchio's `rnea`, `computeJointTorqueRegressor`,
+`crba` and `computeGeneralizedGravity`. Exits non-zero when the worst
+relative error exceeds 1e-9.
+"""
+import argparse, os, subprocess, sys, tempfile
+import numpy as np
+import pinocchio as pin
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DYNREG = os.path.join(ROOT, "target", "release", "dynreg")
+
+MAIN = """use std::io::Read;
+use {lib}::*;
+
+fn main() {{
+    let mut text = String::new();
+    std::io::stdin().read_to_string(&mut text).unwrap();
+    let values: Vec<f64> = text.split_whitespace().map(|v| v.parse().unwrap()).collect();
+    let mut out = String::new();
+    for state in values.chunks(3 * DOF) {{
+        let get = |k: usize| -> [f64; DOF] {{ std::array::from_fn(|i| state[k * DOF + i]) }};
+        let (q, qd, qdd) = (get(0), get(1), get(2));
+        let mut tau = [0.0; DOF];
+        inverse_dynamics(&q, &qd, &qdd, &THETA_NOMINAL, &mut tau);
+        let mut y = [[0.0; NUM_PARAMS]; DOF];
+        regressor(&q, &qd, &qdd, &mut y);
+        let mut h = [[0.0; DOF]; DOF];
+        mass_matrix(&q, &THETA_NOMINAL, &mut h);
+        let mut g = [0.0; DOF];
+        gravity(&q, &THETA_NOMINAL, &mut g);
+        let all = tau.iter().chain(y.iter().flatten()).chain(h.iter().flatten()).chain(g.iter());
+        for x in all {{
+            out.push_str(&format!("{{x:e}} "));
+        }}
+        out.push('\\n');
+    }}
+    print!("{{out}}");
+}}
+"""
+
+
+def build_harness(path, tmp):
+    crate = os.path.join(tmp, "generated")
+    subprocess.run([DYNREG, "generate", path, "--crate", crate], capture_output=True, check=True)
+    package = next(line.split('"')[1] for line in open(os.path.join(crate, "Cargo.toml"))
+                   if line.startswith("name = "))
+    harness = os.path.join(tmp, "harness")
+    os.makedirs(os.path.join(harness, "src"))
+    with open(os.path.join(harness, "Cargo.toml"), "w") as f:
+        f.write(f'[package]\nname = "harness"\nversion = "0.1.0"\nedition = "2021"\n\n'
+                f'[dependencies]\n{package} = {{ path = "{crate}" }}\n\n[workspace]\n')
+    with open(os.path.join(harness, "src", "main.rs"), "w") as f:
+        f.write(MAIN.format(lib=package.replace("-", "_")))
+    subprocess.run(["cargo", "build", "--release", "--offline", "--quiet"], cwd=harness, check=True)
+    return os.path.join(harness, "target", "release", "harness")
+
+
+def configuration(model, q):
+    config = np.zeros(model.nq)
+    for j, joint in enumerate(model.joints[1:]):
+        if joint.nq == 2:  # continuous: (cos, sin)
+            config[joint.idx_q:joint.idx_q + 2] = [np.cos(q[j]), np.sin(q[j])]
+        else:
+            config[joint.idx_q] = q[j]
+    return config
+
+
+def check(path, states, rng):
+    model = pin.buildModelFromUrdf(path)
+    data = model.createData()
+    n, p = model.nv, 10 * (model.njoints - 1)
+    samples = [(rng.uniform(-3, 3, n), rng.uniform(-2, 2, n), rng.uniform(-4, 4, n)) for _ in range(states)]
+    with tempfile.TemporaryDirectory() as tmp:
+        binary = build_harness(path, tmp)
+        text = "\n".join(" ".join(repr(float(x)) for x in np.concatenate(s)) for s in samples)
+        out = subprocess.run([binary], input=text, capture_output=True, text=True, check=True).stdout
+    worst = {"tau": 0.0, "Y": 0.0, "H": 0.0, "g": 0.0}
+
+    def rel(a, b):
+        return float(np.max(np.abs(a - b)) / max(1.0, np.max(np.abs(b))))
+
+    for (q, qd, qdd), line in zip(samples, out.splitlines()):
+        values = np.array([float(x) for x in line.split()])
+        tau, y = values[:n], values[n:n + n * p].reshape(n, p)
+        h, g = values[n + n * p:n + n * p + n * n].reshape(n, n), values[n + n * p + n * n:]
+        c = configuration(model, q)
+        H = np.atleast_2d(pin.crba(model, data, c))
+        H = np.triu(H) + np.triu(H, 1).T
+        Y = np.atleast_2d(pin.computeJointTorqueRegressor(model, data, c, qd, qdd)).reshape(n, -1)
+        for key, a, b in [("tau", tau, pin.rnea(model, data, c, qd, qdd)), ("Y", y, Y[:, :p]), ("H", h, H),
+                          ("g", g, pin.computeGeneralizedGravity(model, data, c))]:
+            worst[key] = max(worst[key], rel(a, b))
+    return worst
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("urdf", nargs="+")
+    ap.add_argument("--states", type=int, default=50)
+    args = ap.parse_args()
+    rng = np.random.default_rng(2026)
+    total = 0.0
+    for path in args.urdf:
+        if "<mimic" in open(path).read():
+            print(os.path.basename(path), "skipped: mimic joints")
+            continue
+        worst = check(path, args.states, rng)
+        total = max([total] + list(worst.values()))
+        print(os.path.basename(path), " ".join(f"{k} {v:.1e}" for k, v in worst.items()))
+    print(f"worst over all: {total:.1e}")
+    sys.exit(0 if total < 1e-9 else 1)
+
+
+if __name__ == "__main__":
+    main()
