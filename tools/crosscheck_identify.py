@@ -19,6 +19,8 @@ import argparse, csv, json, os, subprocess, sys, tempfile
 import numpy as np
 import pinocchio as pin
 
+from crosscheck_generated import configuration
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DYNREG = os.path.join(ROOT, "target", "release", "dynreg")
 
@@ -61,13 +63,7 @@ def pinocchio_log(path, log, out, noise, rng):
         rows = list(csv.DictReader(f))
     for row in rows:
         q, qd, qdd = (np.array([float(row[f"{k}_{n}"]) for n in names]) for k in ("q", "qd", "qdd"))
-        config = np.zeros(model.nq)
-        for j, joint in enumerate(model.joints[1:]):
-            if joint.nq == 2:  # continuous: (cos, sin)
-                config[joint.idx_q:joint.idx_q + 2] = [np.cos(q[j]), np.sin(q[j])]
-            else:
-                config[joint.idx_q] = q[j]
-        tau = pin.rnea(model, data, config, qd, qdd) + noise * rng.standard_normal(model.nv)
+        tau = pin.rnea(model, data, configuration(model, q), qd, qdd) + noise * rng.standard_normal(model.nv)
         for n, t in zip(names, tau):
             row[f"tau_{n}"] = repr(float(t))
     write(out, rows)
