@@ -4,7 +4,9 @@
 
     python3 tools/crosscheck_generated.py [--states N] URDF ...
 
-For each URDF without mimic joints: `dynreg generate --crate` writes the
+For each URDF (mimic joints folded into their masters by both; Pinocchio's
+regressor does not take them, so `Y` is not compared there): `dynreg
+generate --crate` writes the
 no_std crate, a small harness crate (path dependency, built offline in
 release) evaluates `inverse_dynamics` (at THETA_NOMINAL), `regressor`,
 `mass_matrix` and `gravity` at N random states read from stdin, and the
@@ -66,18 +68,24 @@ def build_harness(path, tmp):
 
 
 def configuration(model, q):
+    """Pinocchio's configuration vector for joint coordinates `q` (one per
+    velocity index; mimic joints have none of their own)."""
     config = np.zeros(model.nq)
-    for j, joint in enumerate(model.joints[1:]):
+    for joint in model.joints[1:]:
+        if joint.shortname() == "JointModelMimic":
+            continue
+        a = q[joint.idx_v]
         if joint.nq == 2:  # continuous: (cos, sin)
-            config[joint.idx_q:joint.idx_q + 2] = [np.cos(q[j]), np.sin(q[j])]
+            config[joint.idx_q:joint.idx_q + 2] = [np.cos(a), np.sin(a)]
         else:
-            config[joint.idx_q] = q[j]
+            config[joint.idx_q] = a
     return config
 
 
 def check(path, states, rng):
-    model = pin.buildModelFromUrdf(path)
+    model = pin.buildModelFromUrdf(path, mimic=True)
     data = model.createData()
+    mimic = any(j.shortname() == "JointModelMimic" for j in model.joints[1:])
     n, p = model.nv, 10 * (model.njoints - 1)
     samples = [(rng.uniform(-3, 3, n), rng.uniform(-2, 2, n), rng.uniform(-4, 4, n)) for _ in range(states)]
     with tempfile.TemporaryDirectory() as tmp:
@@ -94,11 +102,19 @@ def check(path, states, rng):
         tau, y = values[:n], values[n:n + n * p].reshape(n, p)
         h, g = values[n + n * p:n + n * p + n * n].reshape(n, n), values[n + n * p + n * n:]
         c = configuration(model, q)
-        H = np.atleast_2d(pin.crba(model, data, c))
-        H = np.triu(H) + np.triu(H, 1).T
-        Y = np.atleast_2d(pin.computeJointTorqueRegressor(model, data, c, qd, qdd)).reshape(n, -1)
-        for key, a, b in [("tau", tau, pin.rnea(model, data, c, qd, qdd)), ("Y", y, Y[:, :p]), ("H", h, H),
-                          ("g", g, pin.computeGeneralizedGravity(model, data, c))]:
+        g0 = pin.computeGeneralizedGravity(model, data, c)
+        comparisons = [("tau", tau, pin.rnea(model, data, c, qd, qdd)), ("g", g, g0)]
+        if mimic:
+            # Pinocchio 4.1's crba and regressor do not apply mimic couplings:
+            # H by columns of its (mimic-aware) rnea, no regressor.
+            H = np.column_stack([pin.rnea(model, data, c, np.zeros(n), e) - g0 for e in np.eye(n)])
+        else:
+            H = np.atleast_2d(pin.crba(model, data, c))
+            H = np.triu(H) + np.triu(H, 1).T
+            Y = np.atleast_2d(pin.computeJointTorqueRegressor(model, data, c, qd, qdd)).reshape(n, -1)
+            comparisons.append(("Y", y, Y[:, :p]))
+        comparisons.append(("H", h, H))
+        for key, a, b in comparisons:
             worst[key] = max(worst[key], rel(a, b))
     return worst
 
@@ -111,10 +127,11 @@ def main():
     rng = np.random.default_rng(2026)
     total = 0.0
     for path in args.urdf:
-        if "<mimic" in open(path).read():
-            print(os.path.basename(path), "skipped: mimic joints")
+        try:
+            worst = check(path, args.states, rng)
+        except ValueError as e:
+            print(os.path.basename(path), "skipped, Pinocchio refuses it:", e)
             continue
-        worst = check(path, args.states, rng)
         total = max([total] + list(worst.values()))
         print(os.path.basename(path), " ".join(f"{k} {v:.1e}" for k, v in worst.items()))
     print(f"worst over all: {total:.1e}")
