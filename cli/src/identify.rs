@@ -140,15 +140,15 @@ struct JointColumns {
     tau: usize,
 }
 
-fn read_samples(path: &std::path::Path, joints: &[String], cutoff: f64) -> Result<Samples, String> {
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| format!("cannot be read: {e}"))?;
-    let header = reader
-        .headers()
-        .map_err(|e| format!("no CSV header: {e}"))?
-        .clone();
+/// Where the log's columns are: time, per joint, and whether `qd_` and
+/// `qdd_` are given (for every joint or for none).
+struct Layout {
+    time: usize,
+    joints: Vec<JointColumns>,
+    measured: bool,
+}
+
+fn layout(header: &csv::StringRecord, joints: &[String]) -> Result<Layout, String> {
     let find = |name: &str| header.iter().position(|h| h == name);
     let expected = || {
         format!(
@@ -183,56 +183,68 @@ fn read_samples(path: &std::path::Path, joints: &[String], cutoff: f64) -> Resul
             expected()
         ));
     }
+    Ok(Layout {
+        time,
+        joints: columns,
+        measured,
+    })
+}
+
+/// One row of the log into `samples`, checked (finite, time increasing).
+fn push_record(
+    samples: &mut Samples,
+    record: &csv::StringRecord,
+    header: &csv::StringRecord,
+    layout: &Layout,
+    line: usize,
+) -> Result<(), String> {
+    let value = |c: usize| -> Result<f64, String> {
+        let text = record.get(c).unwrap_or("");
+        match text.parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            _ => Err(format!(
+                "line {line}, column '{}': '{}' is not a finite number",
+                sanitize::display(&header[c]),
+                sanitize::display(text)
+            )),
+        }
+    };
+    let column = |pick: &dyn Fn(&JointColumns) -> usize| -> Result<Vec<f64>, String> {
+        layout.joints.iter().map(|c| value(pick(c))).collect()
+    };
+    let t = value(layout.time)?;
+    if let Some(&previous) = samples.t.last()
+        && t <= previous
+    {
+        return Err(format!(
+            "line {line}: time {t} is not after the previous sample's {previous}: sort the log by t"
+        ));
+    }
+    samples.t.push(t);
+    samples.q.push(column(&|c| c.q)?);
+    samples.tau.push(column(&|c| c.tau)?);
+    if layout.measured {
+        samples.qd.push(column(&|c| c.qd.unwrap_or(c.q))?);
+        samples.qdd.push(column(&|c| c.qdd.unwrap_or(c.q))?);
+    }
+    Ok(())
+}
+
+fn read_samples(path: &std::path::Path, joints: &[String], cutoff: f64) -> Result<Samples, String> {
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| format!("cannot be read: {e}"))?;
+    let header = reader
+        .headers()
+        .map_err(|e| format!("no CSV header: {e}"))?
+        .clone();
+    let layout = layout(&header, joints)?;
     let mut samples = Samples::default();
     for (row, record) in reader.records().enumerate() {
         let line = row + 2;
         let record = record.map_err(|e| format!("line {line}: {e}"))?;
-        let value = |c: usize| -> Result<f64, String> {
-            let text = record.get(c).unwrap_or("");
-            match text.parse::<f64>() {
-                Ok(x) if x.is_finite() => Ok(x),
-                _ => Err(format!(
-                    "line {line}, column '{}': '{}' is not a finite number",
-                    sanitize::display(&header[c]),
-                    sanitize::display(text)
-                )),
-            }
-        };
-        let t = value(time)?;
-        if let Some(&previous) = samples.t.last()
-            && t <= previous
-        {
-            return Err(format!(
-                "line {line}: time {t} is not after the previous sample's {previous}: sort the log by t"
-            ));
-        }
-        samples.t.push(t);
-        samples.q.push(
-            columns
-                .iter()
-                .map(|c| value(c.q))
-                .collect::<Result<_, _>>()?,
-        );
-        samples.tau.push(
-            columns
-                .iter()
-                .map(|c| value(c.tau))
-                .collect::<Result<_, _>>()?,
-        );
-        if measured {
-            samples.qd.push(
-                columns
-                    .iter()
-                    .map(|c| value(c.qd.unwrap_or(c.q)))
-                    .collect::<Result<_, _>>()?,
-            );
-            samples.qdd.push(
-                columns
-                    .iter()
-                    .map(|c| value(c.qdd.unwrap_or(c.q)))
-                    .collect::<Result<_, _>>()?,
-            );
-        }
+        push_record(&mut samples, &record, &header, &layout, line)?;
     }
     if samples.t.is_empty() {
         return Err("no samples after the header".into());
@@ -240,7 +252,7 @@ fn read_samples(path: &std::path::Path, joints: &[String], cutoff: f64) -> Resul
     if samples.tau.iter().flatten().all(|&x| x == 0.0) {
         return Err("every tau_ value is 0: no torques were measured (a `dynreg excite --csv` log holds zeros until you fill in the robot's torques)".into());
     }
-    if !measured {
+    if !layout.measured {
         (samples.qd, samples.qdd) = filtered_derivatives(&samples.t, &samples.q, cutoff)?;
     }
     Ok(samples)
