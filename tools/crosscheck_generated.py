@@ -82,6 +82,11 @@ def configuration(model, q):
     return config
 
 
+def relative_error(a, b):
+    """Largest difference relative to the reference's largest entry (or 1)."""
+    return float(np.max(np.abs(np.asarray(a) - b)) / max(1.0, np.max(np.abs(b))))
+
+
 def check(path, states, rng):
     model = pin.buildModelFromUrdf(path, mimic=True)
     data = model.createData()
@@ -93,10 +98,6 @@ def check(path, states, rng):
         text = "\n".join(" ".join(repr(float(x)) for x in np.concatenate(s)) for s in samples)
         out = subprocess.run([binary], input=text, capture_output=True, text=True, check=True).stdout
     worst = {"tau": 0.0, "Y": 0.0, "H": 0.0, "g": 0.0}
-
-    def rel(a, b):
-        return float(np.max(np.abs(a - b)) / max(1.0, np.max(np.abs(b))))
-
     for (q, qd, qdd), line in zip(samples, out.splitlines()):
         values = np.array([float(x) for x in line.split()])
         tau, y = values[:n], values[n:n + n * p].reshape(n, p)
@@ -115,7 +116,7 @@ def check(path, states, rng):
             comparisons.append(("Y", y, Y[:, :p]))
         comparisons.append(("H", h, H))
         for key, a, b in comparisons:
-            worst[key] = max(worst[key], rel(a, b))
+            worst[key] = max(worst[key], relative_error(a, b))
     return worst
 
 

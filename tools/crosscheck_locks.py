@@ -15,7 +15,7 @@ import argparse, json, os, subprocess, sys, tempfile
 import numpy as np
 import pinocchio as pin
 
-from crosscheck_generated import DYNREG, configuration
+from crosscheck_generated import DYNREG, configuration, relative_error
 
 
 def reduced(full, values):
@@ -49,7 +49,7 @@ def trial(path, full, rng):
     worst = 0.0
     for s in out["states"]:
         tau = pin.rnea(model, data, configuration(model, np.array(s["q"])), np.array(s["qd"]), np.array(s["qdd"]))
-        worst = max(worst, np.max(np.abs(np.array(s["tau"]) - tau)) / max(1.0, np.max(np.abs(tau))))
+        worst = max(worst, relative_error(s["tau"], tau))
     return worst
 
 
