@@ -292,68 +292,99 @@ impl StoreSchedule {
 
 /// Emits one function (and its part functions when it is split).
 pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -> TokenStream {
-    let scalar = options.scalar;
     let statements = demand_order(graph, spec.outputs.iter().map(|o| o.value));
-    let name = format_ident!("{}", spec.name);
-    let doc = &spec.doc;
-    let params = &spec.params;
     let chunk = options.max_statements_per_fn.max(1);
-
     if statements.len() <= chunk {
-        let pairs = sincos_pairs(graph, &statements, |_| 0);
-        let write = |o: &Output| {
-            let target = &o.target;
-            let value = operand(graph, o.value, scalar, &BTreeMap::new(), true);
-            quote!(#target = #value;)
-        };
-        let values: Vec<Id> = spec.outputs.iter().map(|o| o.value).collect();
-        let schedule = StoreSchedule::new(&statements, &values);
-        let placed: Vec<TokenStream> = schedule
-            .leading
-            .iter()
-            .map(|&k| write(&spec.outputs[k]))
-            .collect();
-        let body = statements.iter().map(|&id| {
-            let computed = statement(graph, id, scalar, &pairs, |a| {
-                operand(graph, a, scalar, &BTreeMap::new(), true)
-            });
-            let writes = schedule.after(id).map(|k| write(&spec.outputs[k]));
-            quote!(#computed #(#writes)*)
-        });
-        return quote! {
-            #[doc = #doc]
-            #[allow(unused_variables, unused_parens, clippy::all)]
-            pub fn #name(#params) {
-                #(#placed)*
-                #(#body)*
-            }
-        };
+        single_function(graph, spec, options.scalar, &statements)
+    } else {
+        split_function(graph, spec, options.scalar, &statements, chunk)
     }
+}
 
-    // Split: part p holds statements [p·chunk, (p+1)·chunk). Values used
-    // outside their part, and every output, live in the scratch array.
-    let part_of: BTreeMap<Id, usize> = statements
+/// One straight-line function: each output is stored right after the
+/// statement that computes it (constants and inputs first).
+fn single_function(
+    graph: &Graph,
+    spec: &FunctionSpec<'_>,
+    scalar: ScalarType,
+    statements: &[Id],
+) -> TokenStream {
+    let (name, doc, params) = (format_ident!("{}", spec.name), &spec.doc, &spec.params);
+    let pairs = sincos_pairs(graph, statements, |_| 0);
+    let write = |o: &Output| {
+        let target = &o.target;
+        let value = operand(graph, o.value, scalar, &BTreeMap::new(), true);
+        quote!(#target = #value;)
+    };
+    let values: Vec<Id> = spec.outputs.iter().map(|o| o.value).collect();
+    let schedule = StoreSchedule::new(statements, &values);
+    let placed: Vec<TokenStream> = schedule
+        .leading
         .iter()
-        .enumerate()
-        .map(|(k, &id)| (id, k / chunk))
+        .map(|&k| write(&spec.outputs[k]))
         .collect();
+    let body = statements.iter().map(|&id| {
+        let computed = statement(graph, id, scalar, &pairs, |a| {
+            operand(graph, a, scalar, &BTreeMap::new(), true)
+        });
+        let writes = schedule.after(id).map(|k| write(&spec.outputs[k]));
+        quote!(#computed #(#writes)*)
+    });
+    quote! {
+        #[doc = #doc]
+        #[allow(unused_variables, unused_parens, clippy::all)]
+        pub fn #name(#params) {
+            #(#placed)*
+            #(#body)*
+        }
+    }
+}
+
+/// The scratch slot of every value used outside its part, and of every
+/// output (`part_of` maps each statement to its part).
+fn scratch_slots(
+    graph: &Graph,
+    spec: &FunctionSpec<'_>,
+    statements: &[Id],
+    part_of: &BTreeMap<Id, usize>,
+) -> BTreeMap<Id, usize> {
     let mut slots: BTreeMap<Id, usize> = BTreeMap::new();
-    let need_slot = |id: Id, slots: &mut BTreeMap<Id, usize>| {
+    let mut need_slot = |id: Id| {
         if part_of.contains_key(&id) && !slots.contains_key(&id) {
             let k = slots.len();
             slots.insert(id, k);
         }
     };
-    for &id in &statements {
+    for &id in statements {
         for a in graph.node(id).operands() {
             if part_of.get(&a).is_some_and(|&p| p != part_of[&id]) {
-                need_slot(a, &mut slots);
+                need_slot(a);
             }
         }
     }
     for o in &spec.outputs {
-        need_slot(o.value, &mut slots);
+        need_slot(o.value);
     }
+    slots
+}
+
+/// A function split into parts of `chunk` statements (each its own
+/// `#[inline(never)]` function, so that no single function grows without
+/// bound), passing the values that cross a split through a scratch array.
+fn split_function(
+    graph: &Graph,
+    spec: &FunctionSpec<'_>,
+    scalar: ScalarType,
+    statements: &[Id],
+    chunk: usize,
+) -> TokenStream {
+    let (name, doc, params) = (format_ident!("{}", spec.name), &spec.doc, &spec.params);
+    let part_of: BTreeMap<Id, usize> = statements
+        .iter()
+        .enumerate()
+        .map(|(k, &id)| (id, k / chunk))
+        .collect();
+    let slots = scratch_slots(graph, spec, statements, &part_of);
     let scratch_len = Literal::usize_unsuffixed(slots.len().max(1));
     let t = scalar.ident();
     let inputs: Vec<Ident> = spec
@@ -363,12 +394,11 @@ pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -
         .collect();
     let input_types = spec.input_types;
     let parts = statements.len().div_ceil(chunk);
-    let pairs = sincos_pairs(graph, &statements, |id| part_of[&id]);
+    let pairs = sincos_pairs(graph, statements, |id| part_of[&id]);
     let mut part_fns = Vec::new();
     let mut calls = Vec::new();
-    for p in 0..parts {
+    for (p, mine) in statements.chunks(chunk).enumerate() {
         let part_name = format_ident!("{}_part{}", spec.name, p);
-        let mine = &statements[p * chunk..((p + 1) * chunk).min(statements.len())];
         let lets = mine.iter().map(|&id| {
             let v = value_ident(id);
             let stmt = statement(graph, id, scalar, &pairs, |a| {

@@ -262,9 +262,6 @@ pub fn closed_form(model: &Model, layout: ParamLayout) -> ClosedForm {
 /// As [`closed_form`] for a subset of the columns: parameter `kept[k]` is
 /// input `theta[k]`, the others are zero (dropped columns). Stops with
 /// `Err(nodes)` once the graph grows past `node_limit` nodes.
-// H and C are filled by (i, j) index: H symmetrically, C from three
-// derivatives of H with permuted indices.
-#[allow(clippy::needless_range_loop)]
 pub fn closed_form_with(
     model: &Model,
     layout: ParamLayout,
@@ -277,120 +274,34 @@ pub fn closed_form_with(
     let count = layout.count(model);
     let (graph, result) = Graph::build(|| {
         let (q, qd) = crate::inputs::position_velocity_inputs(model);
-        let joint_qd = qd.clone();
         let theta = crate::inputs::theta_inputs(count, kept);
         let c = coefficients(model, layout, &q, &qd);
         Sym::with_graph(|g| {
-            let mut cache = HashMap::new();
-            let var = |kind: Input, r: usize| (kind, r as u32);
-            // Euler–Lagrange operator per column [2.36].
-            let mut y = vec![vec![0; count]; n];
-            for (k, (lt, lu)) in c.kinetic.iter().zip(&c.potential).enumerate() {
-                if g.len() > node_limit {
-                    return Err(g.len());
-                }
-                for (r, row) in y.iter_mut().enumerate() {
-                    let p = g.derivative(lt.0, var(Input::Qd, r), &mut cache);
-                    let dt = g.time_derivative(p, n, &mut cache);
-                    let dq_t = g.derivative(lt.0, var(Input::Q, r), &mut cache);
-                    let dq_u = g.derivative(lu.0, var(Input::Q, r), &mut cache);
-                    let a = g.sub(dt, dq_t);
-                    row[k] = g.sub(a, dq_u);
-                }
-            }
-            if layout.drive {
-                // Friction F_v q̇_j + F_c sign(q̇_j) of joint j acts on its
-                // coordinate with the multiplier (generalised force).
-                for (j, c) in model.coupling().iter().enumerate() {
-                    let c0 = layout.drive_offset(model, j);
-                    let a = g.constant_node(c.multiplier);
-                    let rate = joint_qd[j].0;
-                    let sign = g.sign(rate);
-                    y[c.coordinate][c0 + 1] = g.mul(a, rate);
-                    y[c.coordinate][c0 + 2] = g.mul(a, sign);
-                }
-            }
-            let dot = |g: &mut Graph, terms: &mut dyn Iterator<Item = (Id, Id)>| {
-                let mut acc = g.constant_node(0.0);
-                for (a, b) in terms {
-                    let p = g.mul(a, b);
-                    acc = g.add(acc, p);
-                }
-                acc
+            let mut lagrange = Lagrange {
+                g,
+                cache: HashMap::new(),
+                n,
             };
-            let potential: Vec<(Id, Id)> = c
-                .potential
-                .iter()
-                .map(|s| s.0)
-                .zip(theta.iter().map(|t| t.0))
-                .collect();
-            let u = dot(g, &mut potential.into_iter());
-            let gravity: Vec<Id> = (0..n)
-                .map(|r| {
-                    let d = g.derivative(u, var(Input::Q, r), &mut cache);
-                    g.neg(d)
-                })
-                .collect();
-            let kinetic: Vec<(Id, Id)> = c
-                .kinetic
-                .iter()
-                .map(|s| s.0)
-                .zip(theta.iter().map(|t| t.0))
-                .collect();
-            let t = dot(g, &mut kinetic.into_iter());
+            let mut y = lagrange.regressor_rows(&c, node_limit)?;
+            if layout.drive {
+                lagrange.friction_columns(model, layout, &qd, &mut y);
+            }
+            let u = lagrange.contract(&c.potential, &theta);
+            let gravity: Vec<Id> = (0..n).map(|r| lagrange.gravity_row(u, r)).collect();
+            let t = lagrange.contract(&c.kinetic, &theta);
             // τ from the contracted Lagrangian T = ℓ_Tᵀθ (and g from ℓ_Uᵀθ): one
             // Euler–Lagrange operator on a scalar instead of Y θ; friction
             // is not Lagrangian and is added as F_v q̇ + F_c sign(q̇).
-            let tau: Vec<Id> = (0..n)
+            let tau = (0..n)
                 .map(|r| {
-                    let p = g.derivative(t, var(Input::Qd, r), &mut cache);
-                    let dt = g.time_derivative(p, n, &mut cache);
-                    let dq = g.derivative(t, var(Input::Q, r), &mut cache);
-                    let mut tau_r = g.sub(dt, dq);
-                    tau_r = g.add(tau_r, gravity[r]);
-                    if layout.drive {
-                        let joints = model.coupling().into_iter().enumerate();
-                        for (j, _) in joints.filter(|(_, c)| c.coordinate == r) {
-                            let c0 = layout.drive_offset(model, j);
-                            for col in [c0 + 1, c0 + 2] {
-                                let term = g.mul(theta[col].0, y[r][col]);
-                                tau_r = g.add(tau_r, term);
-                            }
-                        }
-                    }
-                    tau_r
+                    let rigid = lagrange.euler_lagrange(t, r);
+                    let with_gravity = lagrange.g.add(rigid, gravity[r]);
+                    lagrange.with_friction(model, layout, &theta, &y, r, with_gravity)
                 })
                 .collect();
-            let mut h = vec![vec![0; n]; n];
-            for i in 0..n {
-                let di = g.derivative(t, var(Input::Qd, i), &mut cache);
-                for j in i..n {
-                    let hij = g.derivative(di, var(Input::Qd, j), &mut cache);
-                    h[i][j] = hij;
-                    h[j][i] = hij;
-                }
-            }
-            let mut dh = |g: &mut Graph, i: usize, j: usize, k: usize| {
-                g.derivative(h[i][j], var(Input::Q, k), &mut cache)
-            };
-            let mut cor = vec![vec![0; n]; n];
-            for i in 0..n {
-                for j in 0..n {
-                    let mut acc = g.constant_node(0.0);
-                    for k in 0..n {
-                        let (a, b, c) = (dh(g, i, j, k), dh(g, i, k, j), dh(g, j, k, i));
-                        let s = g.add(a, b);
-                        let s = g.sub(s, c);
-                        let half = g.constant_node(0.5);
-                        let s = g.mul(half, s);
-                        let qdk = g.input(Input::Qd, k as u32);
-                        let term = g.mul(s, qdk);
-                        acc = g.add(acc, term);
-                    }
-                    cor[i][j] = acc;
-                }
-            }
-            Ok((y, tau, gravity, h, cor))
+            let h = lagrange.mass_matrix(t);
+            let cor = lagrange.christoffel(&h);
+            Ok::<_, usize>((y, tau, gravity, h, cor))
         })
     });
     let (y, tau, gravity, mass_matrix, coriolis) = result?;
@@ -402,4 +313,157 @@ pub fn closed_form_with(
         mass_matrix,
         coriolis,
     })
+}
+
+/// The Euler–Lagrange operator [2.36] and the derivatives built from it,
+/// on one graph with one derivative memo (every product shares it).
+struct Lagrange<'g> {
+    g: &'g mut Graph,
+    cache: HashMap<(Id, Input, u32), Id>,
+    /// Coordinates.
+    n: usize,
+}
+
+impl Lagrange<'_> {
+    /// `∂f/∂x` for input `x = (kind, r)`.
+    fn derivative(&mut self, f: Id, kind: Input, r: usize) -> Id {
+        self.g.derivative(f, (kind, r as u32), &mut self.cache)
+    }
+
+    /// `d/dt(∂f/∂q̇_r) − ∂f/∂q_r`.
+    fn euler_lagrange(&mut self, f: Id, r: usize) -> Id {
+        let p = self.derivative(f, Input::Qd, r);
+        let dt = self.g.time_derivative(p, self.n, &mut self.cache);
+        let dq = self.derivative(f, Input::Q, r);
+        self.g.sub(dt, dq)
+    }
+
+    /// `Y` column by column: the operator on each column's kinetic
+    /// coefficient, minus its potential's gradient; `Err(nodes)` past the
+    /// node limit.
+    fn regressor_rows(
+        &mut self,
+        c: &Coefficients,
+        node_limit: usize,
+    ) -> Result<Vec<Vec<Id>>, usize> {
+        let count = c.kinetic.len();
+        let mut y = vec![vec![0; count]; self.n];
+        for (k, (lt, lu)) in c.kinetic.iter().zip(&c.potential).enumerate() {
+            if self.g.len() > node_limit {
+                return Err(self.g.len());
+            }
+            for (r, row) in y.iter_mut().enumerate() {
+                let p = self.derivative(lt.0, Input::Qd, r);
+                let dt = self.g.time_derivative(p, self.n, &mut self.cache);
+                let dq_t = self.derivative(lt.0, Input::Q, r);
+                let dq_u = self.derivative(lu.0, Input::Q, r);
+                let a = self.g.sub(dt, dq_t);
+                row[k] = self.g.sub(a, dq_u);
+            }
+        }
+        Ok(y)
+    }
+
+    /// Friction `F_v q̇_j + F_c sign(q̇_j)` of joint j acts on its
+    /// coordinate with the multiplier (generalised force).
+    fn friction_columns(
+        &mut self,
+        model: &Model,
+        layout: ParamLayout,
+        qd: &[Sym],
+        y: &mut [Vec<Id>],
+    ) {
+        for (j, c) in model.coupling().iter().enumerate() {
+            let c0 = layout.drive_offset(model, j);
+            let a = self.g.constant_node(c.multiplier);
+            let rate = qd[j].0;
+            let sign = self.g.sign(rate);
+            y[c.coordinate][c0 + 1] = self.g.mul(a, rate);
+            y[c.coordinate][c0 + 2] = self.g.mul(a, sign);
+        }
+    }
+
+    /// `Σ_k ℓ_k θ_k`.
+    fn contract(&mut self, coefficients: &[Sym], theta: &[Sym]) -> Id {
+        let mut acc = self.g.constant_node(0.0);
+        for (l, t) in coefficients.iter().zip(theta) {
+            let p = self.g.mul(l.0, t.0);
+            acc = self.g.add(acc, p);
+        }
+        acc
+    }
+
+    /// `g_r = −∂U/∂q_r`.
+    fn gravity_row(&mut self, potential: Id, r: usize) -> Id {
+        let d = self.derivative(potential, Input::Q, r);
+        self.g.neg(d)
+    }
+
+    /// `tau_r` plus the friction columns of the joints acting on
+    /// coordinate `r` (with the drive columns only).
+    fn with_friction(
+        &mut self,
+        model: &Model,
+        layout: ParamLayout,
+        theta: &[Sym],
+        y: &[Vec<Id>],
+        r: usize,
+        mut tau_r: Id,
+    ) -> Id {
+        if !layout.drive {
+            return tau_r;
+        }
+        let joints = model.coupling().into_iter().enumerate();
+        for (j, _) in joints.filter(|(_, c)| c.coordinate == r) {
+            let c0 = layout.drive_offset(model, j);
+            for col in [c0 + 1, c0 + 2] {
+                let term = self.g.mul(theta[col].0, y[r][col]);
+                tau_r = self.g.add(tau_r, term);
+            }
+        }
+        tau_r
+    }
+
+    /// `H = ∂²T/∂q̇²`, the upper triangle mirrored.
+    // Filled by (i, j) index, symmetrically.
+    #[allow(clippy::needless_range_loop)]
+    fn mass_matrix(&mut self, t: Id) -> Vec<Vec<Id>> {
+        let mut h = vec![vec![0; self.n]; self.n];
+        for i in 0..self.n {
+            let di = self.derivative(t, Input::Qd, i);
+            for j in i..self.n {
+                let hij = self.derivative(di, Input::Qd, j);
+                (h[i][j], h[j][i]) = (hij, hij);
+            }
+        }
+        h
+    }
+
+    /// `C_ij = Σ_k ½(∂H_ij/∂q_k + ∂H_ik/∂q_j − ∂H_jk/∂q_i) q̇_k`.
+    fn christoffel(&mut self, h: &[Vec<Id>]) -> Vec<Vec<Id>> {
+        (0..self.n)
+            .map(|i| {
+                (0..self.n)
+                    .map(|j| self.christoffel_entry(h, i, j))
+                    .collect()
+            })
+            .collect()
+    }
+
+    fn christoffel_entry(&mut self, h: &[Vec<Id>], i: usize, j: usize) -> Id {
+        let mut acc = self.g.constant_node(0.0);
+        for k in 0..self.n {
+            let a = self.derivative(h[i][j], Input::Q, k);
+            let b = self.derivative(h[i][k], Input::Q, j);
+            let c = self.derivative(h[j][k], Input::Q, i);
+            let s = self.g.add(a, b);
+            let s = self.g.sub(s, c);
+            let half = self.g.constant_node(0.5);
+            let s = self.g.mul(half, s);
+            let qdk = self.g.input(Input::Qd, k as u32);
+            let term = self.g.mul(s, qdk);
+            acc = self.g.add(acc, term);
+        }
+        acc
+    }
 }
