@@ -1,5 +1,6 @@
 //! `dynreg info`: what the model reader made of a file.
 
+use dynreg_codegen::Model;
 use dynreg_codegen::base_parameters::base_parameters;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::sanitize::display as d;
@@ -8,6 +9,20 @@ use crate::ModelArgs;
 
 pub fn run(args: &ModelArgs, base: bool) -> Result<(), String> {
     let model = args.load()?;
+    print_header(&model);
+    print_joints(&model);
+    print_bodies(&model);
+    let layout = ParamLayout::new(ParamKind::Ten, model.has_drive_terms());
+    print_parameters(&model, layout);
+    if base {
+        print_base(&model, layout);
+    }
+    print_warnings(&model);
+    Ok(())
+}
+
+/// Name, content hash, gravity and the number of joints and coordinates.
+fn print_header(model: &Model) {
     say!(
         "model {} (content hash {})",
         d(&model.name),
@@ -26,6 +41,10 @@ pub fn run(args: &ModelArgs, base: bool) -> Result<(), String> {
             model.nq()
         );
     }
+}
+
+/// Every moving joint in row order, with its mimic coupling and drive terms.
+fn print_joints(model: &Model) {
     say!(
         "\njoints (row order of every regressor: depth first, a link's child joints by name, as Pinocchio/KDL/RBDL):"
     );
@@ -66,6 +85,10 @@ pub fn run(args: &ModelArgs, base: bool) -> Result<(), String> {
             );
         }
     }
+}
+
+/// The base body and every body, with what was merged into it.
+fn print_bodies(model: &Model) {
     say!("\nbodies:");
     for body in std::iter::once(&model.base).chain(&model.bodies) {
         let b = &body.inertia;
@@ -92,7 +115,10 @@ pub fn run(args: &ModelArgs, base: bool) -> Result<(), String> {
             }
         }
     }
-    let layout = ParamLayout::new(ParamKind::Ten, model.has_drive_terms());
+}
+
+/// The full parameter vector's names and nominal values.
+fn print_parameters(model: &Model, layout: ParamLayout) {
     say!(
         "\nparameters (10 per body{}):",
         if layout.drive {
@@ -101,16 +127,12 @@ pub fn run(args: &ModelArgs, base: bool) -> Result<(), String> {
             ""
         }
     );
-    for (name, value) in layout
-        .names(&model)
-        .iter()
-        .zip(layout.nominal(&model).iter())
-    {
+    for (name, value) in layout.names(model).iter().zip(layout.nominal(model).iter()) {
         say!("  {:<28} {value:.9}", d(name));
     }
-    if base {
-        print_base(&model, layout);
-    }
+}
+
+fn print_warnings(model: &Model) {
     if model.warnings.is_empty() {
         say!("\nno warnings");
     } else {
@@ -119,12 +141,11 @@ pub fn run(args: &ModelArgs, base: bool) -> Result<(), String> {
             say!("  {}", d(w));
         }
     }
-    Ok(())
 }
 
 /// The base parameters (exact regrouping rules, then the numerical
 /// method, `codegen::base_parameters`).
-fn print_base(model: &dynreg_codegen::Model, layout: ParamLayout) {
+fn print_base(model: &Model, layout: ParamLayout) {
     let base = base_parameters(model, layout, 0);
     let numerical = base.exact.iter().filter(|e| !**e).count();
     say!(
