@@ -15,7 +15,7 @@ use serde::Serialize;
 use super::{Adaptive, CaseStudy as Model4, Outcome, choices_json};
 use crate::models::shipped;
 use crate::plant::Payload;
-use crate::run::{Setup, run};
+use crate::run::{Setup, Trace, run};
 use crate::trajectory::CaseStudyTrajectory;
 
 const N: usize = 4;
@@ -149,60 +149,8 @@ impl CaseStudy {
             seed: self.seed,
             measure_acceleration: true,
         };
-        let [lower, upper] = self.load_bounds_kg;
-        let adaptation = || {
-            Adaptation::new(
-                known,
-                column.map(|x| [x]),
-                [self.initial_load_kg],
-                [self.gamma],
-                [lower],
-                [upper],
-            )
-            .map_err(|e| format!("{e:?}"))
-        };
-        let offset = self.link4_mass_kg;
-        let modified = |gains: SlidingGains, law: Law| -> Result<_, String> {
-            let controller = ModifiedSlotineLi {
-                lambda: [gains.lambda; N],
-                k: gains.k,
-                law,
-                adaptation: adaptation()?,
-                torque_limit: None,
-            };
-            Ok(Adaptive::<_, Model4>::new(controller, offset))
-        };
-        let mut traces = BTreeMap::new();
-        let mut standard = modified(self.modified_slotine_li, Law::Standard)?;
-        traces.insert(
-            "modified_slotine_li".to_string(),
-            run(&setup, &mut standard)?,
-        );
-        let quasi_gains = SlidingGains {
-            lambda: self.quasi_computed_torque_lambda,
-            k: [0.0; N],
-        };
-        let mut quasi = modified(quasi_gains, Law::QuasiComputedTorque)?;
-        traces.insert(
-            "modified_slotine_li_quasi_ct".to_string(),
-            run(&setup, &mut quasi)?,
-        );
-        let original = SlotineLi {
-            lambda: [self.original_slotine_li.lambda; N],
-            k: self.original_slotine_li.k,
-            adaptation: adaptation()?,
-            torque_limit: None,
-        };
-        let mut original = Adaptive::<_, Model4>::new(original, offset);
-        traces.insert(
-            "original_slotine_li".to_string(),
-            run(&setup, &mut original)?,
-        );
-        let c = self.craig;
-        let craig = Craig::new([c.kp; N], [c.kv; N], [c.psi; N], adaptation()?)
-            .map_err(|e| format!("{e:?}"))?;
-        let mut craig = Adaptive::<_, Model4>::new(craig, offset);
-        traces.insert("craig".to_string(), run(&setup, &mut craig)?);
+        let adaptation = || self.adaptation(known, column);
+        let mut traces = self.run_laws(&setup, &adaptation)?;
         for trace in traces.values_mut() {
             // Report m4 (link + load) against its true value.
             let m4 = self.link4_mass_kg + self.true_load_kg;
@@ -223,5 +171,75 @@ impl CaseStudy {
                 ],
             )],
         })
+    }
+
+    /// The load mass as the one unknown, `θ = known + column · m`.
+    fn adaptation(
+        &self,
+        known: [f64; P],
+        column: [f64; P],
+    ) -> Result<Adaptation<f64, P, 1>, String> {
+        let [lower, upper] = self.load_bounds_kg;
+        Adaptation::new(
+            known,
+            column.map(|x| [x]),
+            [self.initial_load_kg],
+            [self.gamma],
+            [lower],
+            [upper],
+        )
+        .map_err(|e| format!("{e:?}"))
+    }
+
+    /// The four laws on the same plant and trajectory: modified Slotine–Li
+    /// (standard and quasi-computed-torque), original Slotine–Li, Craig.
+    fn run_laws(
+        &self,
+        setup: &Setup<'_, N>,
+        adaptation: &dyn Fn() -> Result<Adaptation<f64, P, 1>, String>,
+    ) -> Result<BTreeMap<String, Trace>, String> {
+        let offset = self.link4_mass_kg;
+        let modified = |gains: SlidingGains, law: Law| -> Result<_, String> {
+            let controller = ModifiedSlotineLi {
+                lambda: [gains.lambda; N],
+                k: gains.k,
+                law,
+                adaptation: adaptation()?,
+                torque_limit: None,
+            };
+            Ok(Adaptive::<_, Model4>::new(controller, offset))
+        };
+        let mut traces = BTreeMap::new();
+        let mut standard = modified(self.modified_slotine_li, Law::Standard)?;
+        traces.insert(
+            "modified_slotine_li".to_string(),
+            run(setup, &mut standard)?,
+        );
+        let quasi_gains = SlidingGains {
+            lambda: self.quasi_computed_torque_lambda,
+            k: [0.0; N],
+        };
+        let mut quasi = modified(quasi_gains, Law::QuasiComputedTorque)?;
+        traces.insert(
+            "modified_slotine_li_quasi_ct".to_string(),
+            run(setup, &mut quasi)?,
+        );
+        let original = SlotineLi {
+            lambda: [self.original_slotine_li.lambda; N],
+            k: self.original_slotine_li.k,
+            adaptation: adaptation()?,
+            torque_limit: None,
+        };
+        let mut original = Adaptive::<_, Model4>::new(original, offset);
+        traces.insert(
+            "original_slotine_li".to_string(),
+            run(setup, &mut original)?,
+        );
+        let c = self.craig;
+        let craig = Craig::new([c.kp; N], [c.kv; N], [c.psi; N], adaptation()?)
+            .map_err(|e| format!("{e:?}"))?;
+        let mut craig = Adaptive::<_, Model4>::new(craig, offset);
+        traces.insert("craig".to_string(), run(setup, &mut craig)?);
+        Ok(traces)
     }
 }

@@ -473,13 +473,10 @@ fn write_csv(path: &Path, schemes: &BTreeMap<&'static str, Series>) -> Result<()
 /// One plotted quantity of a series at a sample.
 type Column = dyn Fn(&Series, usize) -> f64;
 
-fn write_outputs(
-    out: &Path,
-    schemes: &BTreeMap<&'static str, Series>,
-    choices: Value,
-) -> Result<Vec<String>, String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    write_csv(&out.join("trace.csv"), schemes)?;
+/// The SVG plots: one curve per scheme for each quantity, plus the LP
+/// optimum and the bound on the normalised torques and Algorithm 4.1's
+/// shares.
+fn write_plots(out: &Path, schemes: &BTreeMap<&'static str, Series>) -> Result<(), String> {
     let curve = |f: &dyn Fn(&Series, usize) -> f64| -> Vec<(String, Vec<(f64, f64)>)> {
         schemes
             .iter()
@@ -558,6 +555,17 @@ fn write_outputs(
             &lambda,
         )?;
     }
+    Ok(())
+}
+
+fn write_outputs(
+    out: &Path,
+    schemes: &BTreeMap<&'static str, Series>,
+    choices: Value,
+) -> Result<Vec<String>, String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    write_csv(&out.join("trace.csv"), schemes)?;
+    write_plots(out, schemes)?;
     let entries: serde_json::Map<String, Value> = schemes
         .iter()
         .map(|(n, s)| (n.to_string(), summary(s)))

@@ -16,7 +16,7 @@ use dynreg_runtime::task_space::TaskSpace;
 use dynreg_runtime::tirt::{DiagonalImpedance, Tirt};
 use serde::Serialize;
 
-use super::task::{ContactOutcome, PathView, Task};
+use super::task::{ContactOutcome, PathView, Task, Traces};
 use super::{Impedance2 as Arm, choices_json};
 use crate::contact::{Environment, Plane};
 use crate::contact_run::{AxisImpedance, ContactSetup, ContactTrace, run_contact};
@@ -163,6 +163,10 @@ impl Default for ImpedanceWall {
     }
 }
 
+/// A contact run's setup for a target impedance, sensor noise (N) and
+/// torque limit.
+type SetupFor<'a> = dyn Fn(&Target, f64, Option<[f64; N]>) -> ContactSetup<'a, N> + 'a;
+
 /// The run-time values the experiment derives (written to the choices).
 #[derive(Clone, Debug, Serialize)]
 struct Derived {
@@ -204,6 +208,20 @@ impl ImpedanceWall {
             moment_noise_nm: 0.0,
             seed: self.seed,
         };
+        let (traces, noise, limit) = self.run_laws(&setup)?;
+        let derived = Derived {
+            initial_q_rad: q0,
+            noise_sigma_n: noise,
+            torque_limit_nm: limit,
+        };
+        self.outcome(traces, &derived)
+    }
+
+    /// The six runs: the conventional law with the exact and the wrong
+    /// mass, then Algorithms 3.1 and 3.2 with sensor noise, free and
+    /// saturated at a fraction of Algorithm 3.1's peak torque. Returns the
+    /// traces, the noise's σ and the torque limit.
+    fn run_laws<'a>(&self, setup: &SetupFor<'a>) -> Result<(Traces, f64, [f64; N]), String> {
         let mut traces = BTreeMap::new();
         let exact = run_contact(
             &setup(&self.conventional, 0.0, None),
@@ -247,17 +265,17 @@ impl ImpedanceWall {
         ] {
             traces.insert(name.to_string(), (trace, limit));
         }
-        let derived = Derived {
-            initial_q_rad: q0,
-            noise_sigma_n: noise,
-            torque_limit_nm: limit,
-        };
+        Ok((traces, noise, limit))
+    }
+
+    /// The outcome: traces, choices and which traces each plot shows.
+    fn outcome(&self, traces: Traces, derived: &Derived) -> Result<ContactOutcome, String> {
         Ok(ContactOutcome {
             name: "impedance-wall",
             estimate_name: "m2",
             true_value: self.true_m2_kg,
             traces,
-            choices: serde_json::json!({"experiment": choices_json(self)?, "derived": choices_json(&derived)?}),
+            choices: serde_json::json!({"experiment": choices_json(self)?, "derived": choices_json(derived)?}),
             plots: vec![
                 (
                     "conventional",

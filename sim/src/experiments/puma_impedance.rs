@@ -7,6 +7,8 @@
 
 use std::collections::BTreeMap;
 
+use dynreg_codegen::Model;
+use dynreg_codegen::model::Frame;
 use dynreg_runtime::RobotModel;
 use dynreg_runtime::adaptation::{Adaptation, unit_point_mass};
 use dynreg_runtime::adaptive_impedance_slotine_li::AdaptiveImpedanceSlotineLi;
@@ -127,6 +129,16 @@ struct Derived {
     path: CartesianPath,
 }
 
+/// The task geometry derived from the start pose.
+struct Geometry {
+    path: CartesianPath,
+    plane: Plane,
+    /// The tool's slide axis at the start (base frame).
+    slide: [f64; 3],
+    /// The plane's normal as given (minus the approach axis).
+    normal: [f64; 3],
+}
+
 impl PumaImpedance {
     /// Runs the three controllers.
     ///
@@ -135,52 +147,12 @@ impl PumaImpedance {
     pub fn run(&self) -> Result<ContactOutcome, String> {
         let model = shipped("puma560.toml", true)?;
         let frame = model.frame("tool").ok_or("no tool frame")?.clone();
-        let start = crate::task_trajectory::tool_pose(&model, &frame, &self.q0_rad);
-        let approach = [
-            start.rotation[0][2],
-            start.rotation[1][2],
-            start.rotation[2][2],
-        ];
-        let slide = [
-            start.rotation[0][0],
-            start.rotation[1][0],
-            start.rotation[2][0],
-        ];
-        let along = |p: [f64; 3], d: [f64; 3], s: f64| -> [f64; 3] {
-            std::array::from_fn(|k| p[k] + s * d[k])
-        };
-        let pressed = along(start.position, approach, self.start_height_m + self.depth_m);
-        let slid = along(pressed, slide, self.slide_m);
-        let lifted = along(slid, approach, -(self.start_height_m + self.depth_m));
-        let path = CartesianPath {
-            legs: vec![
-                StraightLeg {
-                    time_s: self.legs_s[0],
-                    from: start.position,
-                    to: pressed,
-                },
-                StraightLeg {
-                    time_s: self.legs_s[1],
-                    from: pressed,
-                    to: slid,
-                },
-                StraightLeg {
-                    time_s: self.legs_s[2],
-                    from: slid,
-                    to: lifted,
-                },
-            ],
-            rotation: start.rotation,
-        };
-        let normal = approach.map(|x| -x);
-        let [k, c, mu] = self.plane;
-        let mut plane = Plane::new(
-            along(start.position, approach, self.start_height_m),
+        let Geometry {
+            path,
+            plane,
+            slide,
             normal,
-            k,
-            c,
-        )?;
-        plane.friction = mu;
+        } = self.geometry(&model, &frame)?;
         let environment = Environment {
             planes: vec![plane.clone()],
         };
@@ -241,6 +213,63 @@ impl PumaImpedance {
             },
             orientation_task: true,
             impact_transient_s: 0.05,
+        })
+    }
+
+    /// The path (press down along the tool's approach axis, slide along its
+    /// slide axis, lift) and the plane under the start, from the start pose.
+    fn geometry(&self, model: &Model, frame: &Frame) -> Result<Geometry, String> {
+        let start = crate::task_trajectory::tool_pose(model, frame, &self.q0_rad);
+        let approach = [
+            start.rotation[0][2],
+            start.rotation[1][2],
+            start.rotation[2][2],
+        ];
+        let slide = [
+            start.rotation[0][0],
+            start.rotation[1][0],
+            start.rotation[2][0],
+        ];
+        let along = |p: [f64; 3], d: [f64; 3], s: f64| -> [f64; 3] {
+            std::array::from_fn(|k| p[k] + s * d[k])
+        };
+        let pressed = along(start.position, approach, self.start_height_m + self.depth_m);
+        let slid = along(pressed, slide, self.slide_m);
+        let lifted = along(slid, approach, -(self.start_height_m + self.depth_m));
+        let path = CartesianPath {
+            legs: vec![
+                StraightLeg {
+                    time_s: self.legs_s[0],
+                    from: start.position,
+                    to: pressed,
+                },
+                StraightLeg {
+                    time_s: self.legs_s[1],
+                    from: pressed,
+                    to: slid,
+                },
+                StraightLeg {
+                    time_s: self.legs_s[2],
+                    from: slid,
+                    to: lifted,
+                },
+            ],
+            rotation: start.rotation,
+        };
+        let normal = approach.map(|x| -x);
+        let [k, c, mu] = self.plane;
+        let mut plane = Plane::new(
+            along(start.position, approach, self.start_height_m),
+            normal,
+            k,
+            c,
+        )?;
+        plane.friction = mu;
+        Ok(Geometry {
+            path,
+            plane,
+            slide,
+            normal,
         })
     }
 

@@ -86,6 +86,9 @@ macro_rules! adaptive_task_impl {
 }
 adaptive_task_impl!(AdaptiveImpedanceCraig, AdaptiveImpedanceSlotineLi);
 
+/// One contact trace per controller, by name, with the torque limit it ran under.
+pub type Traces = BTreeMap<String, (ContactTrace, Option<Vec<f64>>)>;
+
 /// What a contact experiment produced.
 pub struct ContactOutcome {
     /// The experiment's CLI name.
@@ -95,7 +98,7 @@ pub struct ContactOutcome {
     /// Its true value.
     pub true_value: f64,
     /// One trace per controller, by name, with the torque limit it ran under.
-    pub traces: BTreeMap<String, (ContactTrace, Option<Vec<f64>>)>,
+    pub traces: Traces,
     /// The experiment struct, serialised: every choice it ran with.
     pub choices: serde_json::Value,
     /// `(label, controllers)`: one set of plots each.
