@@ -532,80 +532,17 @@ impl<S: Float, const N: usize, const M: usize> Problem<S, 2, N, M> {
             return Err(DistributionError::BadSettings);
         }
         let (r, q) = self.scalar_line();
-        // v'(λ)/(2p) and v''(λ)/(2p), both divided by σ^{2p} (σ = max |τ̄|
-        // at λ, with q scaled like τ̄): the signs and the Newton step
-        // v'/v'' are unchanged.
-        let derivative = |lambda: S| -> (S, S) {
-            let line: [[S; N]; 2] =
-                core::array::from_fn(|k| core::array::from_fn(|i| r[k][i] + lambda * q[k][i]));
-            let sigma = max_abs(&line);
-            let scale = if sigma > S::zero() {
-                S::one() / sigma
-            } else {
-                S::one()
-            };
-            let order = S::from_f64(f64::from(2 * p - 1));
-            (0..2).flat_map(|k| (0..N).map(move |i| (k, i))).fold(
-                (S::zero(), S::zero()),
-                |(d1, d2), (k, i)| {
-                    let t = line[k][i] * scale;
-                    let qs = q[k][i] * scale;
-                    (
-                        d1 + qs * powi(t, 2 * p - 1),
-                        d2 + order * qs * qs * powi(t, 2 * p - 2),
-                    )
-                },
-            )
-        };
+        let derivative = |lambda: S| scalar_derivatives(&r, &q, p, lambda);
         let width = S::from_f64(0.01);
-        let (mut lo, mut hi) = match previous.filter(|x| x.is_finite()) {
+        let start = match previous.filter(|x| x.is_finite()) {
             Some(x) => (x - width, x + width),
             None => (S::zero(), S::one()),
         };
-        let mut iterations = 0;
-        for _ in 0..60 {
-            let (a, b) = (derivative(lo).0, derivative(hi).0);
-            if a <= S::zero() && b >= S::zero() {
-                break;
-            }
-            let grow = hi - lo;
-            if a > S::zero() {
-                lo -= grow;
-            }
-            if b < S::zero() {
-                hi += grow;
-            }
-            iterations += 1;
-        }
-        let mut lambda = (lo + hi) * S::from_f64(0.5);
-        let mut converged = false;
-        for _ in 0..max_iterations {
-            iterations += 1;
-            let (d1, d2) = derivative(lambda);
-            if d1 > S::zero() {
-                hi = lambda
-            } else {
-                lo = lambda
-            }
-            let newton = lambda - d1 / d2;
-            if d2 > S::zero() && (newton - lambda).abs() < tolerance {
-                // At the root to the tolerance (also when d1 is exactly 0).
-                lambda = newton;
-                converged = true;
-                break;
-            }
-            lambda = if d2 > S::zero() && newton > lo && newton < hi {
-                newton
-            } else {
-                (lo + hi) * S::from_f64(0.5)
-            };
-            if hi - lo < tolerance {
-                converged = true;
-                break;
-            }
-        }
+        let (bracket, widenings) = sign_change_bracket(&derivative, start);
+        let (lambda, newton_iterations, converged) =
+            safeguarded_newton(&derivative, bracket, tolerance, max_iterations);
         let split = [[lambda; M], [S::one() - lambda; M]];
-        Ok(self.solution(split, p, iterations, converged))
+        Ok(self.solution(split, p, widenings + newton_iterations, converged))
     }
 
     /// `τ̄_k = r_k + λ q_k` for both robots.
@@ -624,4 +561,96 @@ impl<S: Float, const N: usize, const M: usize> Problem<S, 2, N, M> {
         ];
         (r, q)
     }
+}
+
+/// `v'(λ)/(2p)` and `v''(λ)/(2p)` on the line `τ̄_k = r_k + λ q_k`, both
+/// divided by `σ^{2p}` (`σ = max |τ̄|` at λ, with q scaled like τ̄): the
+/// signs and the Newton step `v'/v''` are unchanged, and `τ̄^{2p}` cannot
+/// overflow.
+fn scalar_derivatives<S: Float, const N: usize>(
+    r: &[[S; N]; 2],
+    q: &[[S; N]; 2],
+    p: u32,
+    lambda: S,
+) -> (S, S) {
+    let line: [[S; N]; 2] =
+        core::array::from_fn(|k| core::array::from_fn(|i| r[k][i] + lambda * q[k][i]));
+    let sigma = max_abs(&line);
+    let scale = if sigma > S::zero() {
+        S::one() / sigma
+    } else {
+        S::one()
+    };
+    let order = S::from_f64(f64::from(2 * p - 1));
+    (0..2).flat_map(|k| (0..N).map(move |i| (k, i))).fold(
+        (S::zero(), S::zero()),
+        |(d1, d2), (k, i)| {
+            let t = line[k][i] * scale;
+            let qs = q[k][i] * scale;
+            (
+                d1 + qs * powi(t, 2 * p - 1),
+                d2 + order * qs * qs * powi(t, 2 * p - 2),
+            )
+        },
+    )
+}
+
+/// Widens `(lo, hi)` by its own width on the side where `v'` has the wrong
+/// sign until `v'(lo) ≤ 0 ≤ v'(hi)` (at most 60 times); returns the
+/// bracket and the number of widenings.
+fn sign_change_bracket<S: Float>(derivative: &dyn Fn(S) -> (S, S), start: (S, S)) -> ((S, S), u32) {
+    let (mut lo, mut hi) = start;
+    let mut widenings = 0;
+    for _ in 0..60 {
+        let (a, b) = (derivative(lo).0, derivative(hi).0);
+        if a <= S::zero() && b >= S::zero() {
+            break;
+        }
+        let grow = hi - lo;
+        if a > S::zero() {
+            lo -= grow;
+        }
+        if b < S::zero() {
+            hi += grow;
+        }
+        widenings += 1;
+    }
+    ((lo, hi), widenings)
+}
+
+/// Newton's method on `v'` from the bracket's middle, falling back to
+/// bisection when the step leaves the bracket or `v''` is not positive;
+/// returns the root, the iterations and whether it converged (Newton step
+/// or bracket below `tolerance`).
+fn safeguarded_newton<S: Float>(
+    derivative: &dyn Fn(S) -> (S, S),
+    (mut lo, mut hi): (S, S),
+    tolerance: S,
+    max_iterations: u32,
+) -> (S, u32, bool) {
+    let mut lambda = (lo + hi) * S::from_f64(0.5);
+    let mut iterations = 0;
+    for _ in 0..max_iterations {
+        iterations += 1;
+        let (d1, d2) = derivative(lambda);
+        if d1 > S::zero() {
+            hi = lambda
+        } else {
+            lo = lambda
+        }
+        let newton = lambda - d1 / d2;
+        if d2 > S::zero() && (newton - lambda).abs() < tolerance {
+            // At the root to the tolerance (also when d1 is exactly 0).
+            return (newton, iterations, true);
+        }
+        lambda = if d2 > S::zero() && newton > lo && newton < hi {
+            newton
+        } else {
+            (lo + hi) * S::from_f64(0.5)
+        };
+        if hi - lo < tolerance {
+            return (lambda, iterations, true);
+        }
+    }
+    (lambda, iterations, false)
 }
