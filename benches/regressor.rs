@@ -1,5 +1,7 @@
 //! Generated versus generic (run-time) regressor and inverse dynamics on the
-//! PUMA 560 and a 7-DOF arm, f64 and f32. `cargo bench --bench regressor`.
+//! PUMA 560 and a 7-DOF arm, f64 and f32; the recursive against the closed
+//! form; the PUMA in full, base and base-reduced parameters.
+//! `cargo bench --bench regressor`.
 
 use std::hint::black_box;
 
@@ -112,6 +114,17 @@ macro_rules! bench_f32 {
     }};
 }
 
+/// The same robot in full, base and base-without-nominal-zeros parameters.
+macro_rules! bench_params {
+    ($c:expr, $label:literal, $full:ident, $base:ident, $reduced:ident) => {{
+        let mut group = $c.benchmark_group(concat!("params/", $label));
+        bench_generated!(group, $full, "full", f64);
+        bench_generated!(group, $base, "base", f64);
+        bench_generated!(group, $reduced, "base_reduced", f64);
+        group.finish();
+    }};
+}
+
 fn benches(c: &mut Criterion) {
     bench_model!(c, "puma560", puma560, "puma560.toml");
     bench_model!(c, "kuka_like_7dof", kuka_like_7dof, "kuka_like_7dof.urdf");
@@ -140,6 +153,7 @@ fn forms(c: &mut Criterion) {
         case_study_4dof_closed
     );
     bench_forms!(c, "puma560", puma560, puma560_closed);
+    bench_params!(c, "puma560", puma560, puma560_base, puma560_base_reduced);
 }
 
 criterion_group!(regressor, benches, forms);

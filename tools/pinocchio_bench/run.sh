@@ -33,8 +33,12 @@ criterion_ns() {
     awk -v id="$1" '$0 ~ id {found=1} found && /time:/ {
         v=$(NF-3); u=$(NF-2); if (u=="µs") v*=1000; if (u=="ms") v*=1e6; print v; exit }' "$2"
 }
-printf "| run | Pinocchio regressor | generated regressor | ratio | native | ratio | Pinocchio rnea | generated inverse dynamics | ratio | native | ratio |\n|---|---|---|---|---|---|---|---|---|---|---|\n"
-filter='^puma560/(regressor|inverse_dynamics)/generated$'
+# The base-reduced module (`puma560_base_reduced`: base parameters, the
+# nominally zero ones dropped) computes the same torque of the same fixed
+# model as `rnea`, which takes the model's inertias as constants too.
+filter='^(puma560/(regressor|inverse_dynamics)/generated|params/puma560/inverse_dynamics/base_reduced)$'
+regressor_rows=()
+dynamics_rows=()
 for run in $(seq "$runs"); do
     pin_out=$(target/pinocchio-bench target/puma560.pin.bin)
     cargo bench --bench regressor -- "$filter" > target/pinocchio-bench-rust.log 2>&1
@@ -44,9 +48,17 @@ for run in $(seq "$runs"); do
     pn=$(awk '/pinocchio rnea/ {print $4}' <<< "$pin_out")
     gr=$(criterion_ns "puma560/regressor/generated" target/pinocchio-bench-rust.log)
     gi=$(criterion_ns "puma560/inverse_dynamics/generated" target/pinocchio-bench-rust.log)
+    gb=$(criterion_ns "params/puma560/inverse_dynamics/base_reduced" target/pinocchio-bench-rust.log)
     nr=$(criterion_ns "puma560/regressor/generated" target/pinocchio-bench-native.log)
     ni=$(criterion_ns "puma560/inverse_dynamics/generated" target/pinocchio-bench-native.log)
-    awk -v r="$run" -v pr="$pr" -v gr="$gr" -v nr="$nr" -v pn="$pn" -v gi="$gi" -v ni="$ni" 'BEGIN {
-        printf "| %d | %.0f ns | %.0f ns | %.1f× | %.0f ns | %.1f× | %.0f ns | %.0f ns | %.1f× | %.0f ns | %.1f× |\n",
-            r, pr, gr, pr / gr, nr, pr / nr, pn, gi, pn / gi, ni, pn / ni }'
+    nb=$(criterion_ns "params/puma560/inverse_dynamics/base_reduced" target/pinocchio-bench-native.log)
+    regressor_rows+=("$(awk -v r="$run" -v p="$pr" -v g="$gr" -v n="$nr" 'BEGIN {
+        printf "| %d | %.0f ns | %.0f ns | %.1f× | %.0f ns | %.1f× |", r, p, g, p / g, n, p / n }')")
+    dynamics_rows+=("$(awk -v r="$run" -v p="$pn" -v g="$gi" -v n="$ni" -v gb="$gb" -v nb="$nb" 'BEGIN {
+        printf "| %d | %.0f ns | %.0f ns | %.1f× | %.0f ns | %.1f× | %.0f ns | %.1f× | %.0f ns | %.1f× |",
+            r, p, g, p / g, n, p / n, gb, p / gb, nb, p / nb }')")
 done
+printf "| run | Pinocchio computeJointTorqueRegressor | generated regressor | ratio | native | ratio |\n|---|---|---|---|---|---|\n"
+printf "%s\n" "${regressor_rows[@]}"
+printf "\n| run | Pinocchio rnea | generated inverse_dynamics (θ: 60) | ratio | native | ratio | base-reduced (θ_b: 20) | ratio | native | ratio |\n|---|---|---|---|---|---|---|---|---|---|\n"
+printf "%s\n" "${dynamics_rows[@]}"
