@@ -105,81 +105,95 @@ pub fn build_symbolic(
     kept: &[usize],
     size_budget: usize,
 ) -> Result<Symbolic, GenerateError> {
+    let node_limit = size_budget.saturating_mul(NODES_PER_OPERATION);
+    let built = match form {
+        Form::Recursive => build_recursive(model, layout, kept, node_limit),
+        Form::Closed => build_closed(model, layout, kept, node_limit),
+    };
+    built.map_err(|nodes| over_budget(model, form, nodes, size_budget))
+}
+
+/// Algorithm 2.1's outputs; `Err(nodes)` past the node limit.
+fn build_recursive(
+    model: &Model,
+    layout: ParamLayout,
+    kept: &[usize],
+    node_limit: usize,
+) -> Result<Symbolic, usize> {
     let (n, nq) = (model.dof(), model.nq());
-    match form {
-        Form::Recursive => {
-            let node_limit = size_budget.saturating_mul(NODES_PER_OPERATION);
-            let built = Graph::build_limited(node_limit, || {
-                let (q, qd, qdd) = inputs::state_inputs(model);
-                let theta = inputs::theta_inputs(layout.count(model), kept);
-                let full = rr::regressor_projected(model, layout, &q, &qd, &qdd);
-                let full = mimic::reduce_rows(model, &full);
-                let y: Vec<Vec<Id>> = (0..nq)
-                    .map(|i| kept.iter().map(|&k| full[(i, k)].0).collect())
-                    .collect();
-                let s = mimic::rates(model, &Sym::inputs(Input::S, nq));
-                let yts = rr::regressor_transpose_times(model, layout, &q, &qd, &qdd, &s);
-                let tau = mimic::reduce(
-                    model,
-                    &rr::inverse_dynamics(model, layout, &q, &qd, &qdd, &theta),
-                );
-                let zero = vec![Sym::constant(0.0); n];
-                let gravity = mimic::reduce(
-                    model,
-                    &rr::inverse_dynamics(model, layout, &q, &zero, &zero, &theta),
-                );
-                (
-                    y,
-                    kept.iter().map(|&k| yts[k].0).collect::<Vec<Id>>(),
-                    tau.iter().map(|s| s.0).collect(),
-                    gravity.iter().map(|s| s.0).collect(),
-                    mass_matrix_recursive(model, layout, &q, &theta),
-                )
-            });
-            let (graph, (y, y_transpose_s, tau, gravity, mass_matrix)) =
-                built.map_err(|nodes| over_budget(model, form, nodes, size_budget))?;
-            Ok(Symbolic {
-                graph,
-                y,
-                y_transpose_s,
-                tau,
-                gravity,
-                mass_matrix,
-                coriolis: None,
-            })
-        }
-        Form::Closed => {
-            let node_limit = size_budget.saturating_mul(NODES_PER_OPERATION);
-            let cf =
-                crate::regressor_closed_form::closed_form_with(model, layout, kept, node_limit)
-                    .map_err(|nodes| over_budget(model, form, nodes, size_budget))?;
-            let y: Vec<Vec<Id>> =
-                cf.y.iter()
-                    .map(|row| kept.iter().map(|&k| row[k]).collect())
-                    .collect();
-            let mut graph = cf.graph;
-            let y_transpose_s = (0..kept.len())
-                .map(|k| {
-                    let mut acc = graph.constant_node(0.0);
-                    for (i, row) in y.iter().enumerate() {
-                        let s = graph.input(Input::S, i as u32);
-                        let p = graph.mul(row[k], s);
-                        acc = graph.add(acc, p);
-                    }
-                    acc
-                })
-                .collect();
-            Ok(Symbolic {
-                graph,
-                y,
-                y_transpose_s,
-                tau: cf.tau,
-                gravity: cf.gravity,
-                mass_matrix: cf.mass_matrix,
-                coriolis: Some(cf.coriolis),
-            })
-        }
-    }
+    let built = Graph::build_limited(node_limit, || {
+        let (q, qd, qdd) = inputs::state_inputs(model);
+        let theta = inputs::theta_inputs(layout.count(model), kept);
+        let full = rr::regressor_projected(model, layout, &q, &qd, &qdd);
+        let full = mimic::reduce_rows(model, &full);
+        let y: Vec<Vec<Id>> = (0..nq)
+            .map(|i| kept.iter().map(|&k| full[(i, k)].0).collect())
+            .collect();
+        let s = mimic::rates(model, &Sym::inputs(Input::S, nq));
+        let yts = rr::regressor_transpose_times(model, layout, &q, &qd, &qdd, &s);
+        let tau = mimic::reduce(
+            model,
+            &rr::inverse_dynamics(model, layout, &q, &qd, &qdd, &theta),
+        );
+        let zero = vec![Sym::constant(0.0); n];
+        let gravity = mimic::reduce(
+            model,
+            &rr::inverse_dynamics(model, layout, &q, &zero, &zero, &theta),
+        );
+        (
+            y,
+            kept.iter().map(|&k| yts[k].0).collect::<Vec<Id>>(),
+            tau.iter().map(|s| s.0).collect(),
+            gravity.iter().map(|s| s.0).collect(),
+            mass_matrix_recursive(model, layout, &q, &theta),
+        )
+    });
+    let (graph, (y, y_transpose_s, tau, gravity, mass_matrix)) = built?;
+    Ok(Symbolic {
+        graph,
+        y,
+        y_transpose_s,
+        tau,
+        gravity,
+        mass_matrix,
+        coriolis: None,
+    })
+}
+
+/// The Lagrangian (closed-form) outputs, `Yᵀ s` as the sum over rows;
+/// `Err(nodes)` past the node limit.
+fn build_closed(
+    model: &Model,
+    layout: ParamLayout,
+    kept: &[usize],
+    node_limit: usize,
+) -> Result<Symbolic, usize> {
+    let cf = crate::regressor_closed_form::closed_form_with(model, layout, kept, node_limit)?;
+    let y: Vec<Vec<Id>> =
+        cf.y.iter()
+            .map(|row| kept.iter().map(|&k| row[k]).collect())
+            .collect();
+    let mut graph = cf.graph;
+    let y_transpose_s = (0..kept.len())
+        .map(|k| {
+            let mut acc = graph.constant_node(0.0);
+            for (i, row) in y.iter().enumerate() {
+                let s = graph.input(Input::S, i as u32);
+                let p = graph.mul(row[k], s);
+                acc = graph.add(acc, p);
+            }
+            acc
+        })
+        .collect();
+    Ok(Symbolic {
+        graph,
+        y,
+        y_transpose_s,
+        tau: cf.tau,
+        gravity: cf.gravity,
+        mass_matrix: cf.mass_matrix,
+        coriolis: Some(cf.coriolis),
+    })
 }
 
 /// `H(q)` from Algorithm 2.1's inverse dynamics without gravity at `q̇ = 0`,
