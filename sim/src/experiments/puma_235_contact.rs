@@ -16,7 +16,7 @@ use dynreg_runtime::task_space::TaskSpace;
 use dynreg_runtime::tirt::{DiagonalImpedance, Tirt};
 use serde::Serialize;
 
-use super::task::{ContactOutcome, PathView, Task};
+use super::task::{ContactOutcome, PathView, Task, Traces};
 use super::{PumaPlanar as Arm, choices_json};
 use crate::contact::{Environment, Plane};
 use crate::contact_run::{AxisImpedance, ContactSetup, run_contact};
@@ -220,12 +220,22 @@ impl Puma235Contact {
             floor_height_m: floor_height,
             true_mass_kg: true_mass,
         };
+        self.outcome(traces, &derived, environment.planes)
+    }
+
+    /// The outcome: traces, choices and the plotted traces.
+    fn outcome(
+        &self,
+        traces: Traces,
+        derived: &Derived,
+        walls: Vec<Plane>,
+    ) -> Result<ContactOutcome, String> {
         Ok(ContactOutcome {
             name: "puma-235-contact",
             estimate_name: "m_last",
-            true_value: true_mass,
+            true_value: derived.true_mass_kg,
             traces,
-            choices: serde_json::json!({"experiment": choices_json(self)?, "derived": choices_json(&derived)?}),
+            choices: serde_json::json!({"experiment": choices_json(self)?, "derived": choices_json(derived)?}),
             plots: vec![(
                 "all",
                 vec![
@@ -234,7 +244,7 @@ impl Puma235Contact {
                     "conventional_wrong_mass".into(),
                 ],
             )],
-            walls: environment.planes.clone(),
+            walls,
             path_view: PathView::xy(),
             orientation_task: true,
             impact_transient_s: 0.05,

@@ -15,7 +15,7 @@ use serde::Serialize;
 use super::{Adaptive, Outcome, Puma, choices_json};
 use crate::models::shipped;
 use crate::plant::Payload;
-use crate::run::{Controller, Setup, run};
+use crate::run::{Controller, Setup, Trace, run};
 use crate::trajectory::Sinusoid;
 
 const N: usize = 6;
@@ -139,42 +139,8 @@ impl PumaPayload {
             measure_acceleration: false,
         };
         let mut traces = BTreeMap::new();
-        let mut pd = Pd {
-            kp: self.pd.kp,
-            kv: self.pd.kv,
-            gravity_theta: None,
-            torque_limit: Some(self.torque_limits_nm),
-        };
-        traces.insert("pd".to_string(), run(&setup(200.0), &mut Plain(&mut pd))?);
-        for mass in self.computed_torque_payload_models_kg {
-            let omega = [self.computed_torque_omega_rad_s; N];
-            let mut ct = ComputedTorque::critically_damped(omega, with_mass(mass));
-            let name = format!("computed_torque_{mass:.0}kg");
-            traces.insert(name, run(&setup(200.0), &mut Plain(&mut ct))?);
-        }
-        for rate in self.adaptive_rates_hz {
-            let mut adaptive = self.adaptive_controller(&column, self.adaptive)?;
-            traces.insert(
-                format!("adaptive_{rate:.0}hz"),
-                run(&setup(rate), &mut adaptive)?,
-            );
-        }
-        let s = self.low_gain_scale;
-        let low = AdaptiveGains {
-            lambda: self.adaptive.lambda * s,
-            k: self.adaptive.k.map(|x| x * s),
-            ..self.adaptive
-        };
-        let slowest = self
-            .adaptive_rates_hz
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min);
-        let mut adaptive = self.adaptive_controller(&column, low)?;
-        traces.insert(
-            format!("adaptive_{slowest:.0}hz_low_gains"),
-            run(&setup(slowest), &mut adaptive)?,
-        );
+        self.run_fixed_gain(&setup, &with_mass, &mut traces)?;
+        self.run_adaptive(&setup, &column, &mut traces)?;
         Ok(Outcome {
             name: "puma-payload",
             estimate_name: "payload.m",
@@ -202,6 +168,63 @@ impl PumaPayload {
                 ),
             ],
         })
+    }
+
+    /// PD, and computed torque with each assumed payload, at 200 Hz.
+    fn run_fixed_gain<'a>(
+        &self,
+        setup: &dyn Fn(f64) -> Setup<'a, N>,
+        with_mass: &dyn Fn(f64) -> [f64; P],
+        traces: &mut BTreeMap<String, Trace>,
+    ) -> Result<(), String> {
+        let mut pd = Pd {
+            kp: self.pd.kp,
+            kv: self.pd.kv,
+            gravity_theta: None,
+            torque_limit: Some(self.torque_limits_nm),
+        };
+        traces.insert("pd".to_string(), run(&setup(200.0), &mut Plain(&mut pd))?);
+        for mass in self.computed_torque_payload_models_kg {
+            let omega = [self.computed_torque_omega_rad_s; N];
+            let mut ct = ComputedTorque::critically_damped(omega, with_mass(mass));
+            let name = format!("computed_torque_{mass:.0}kg");
+            traces.insert(name, run(&setup(200.0), &mut Plain(&mut ct))?);
+        }
+        Ok(())
+    }
+
+    /// The adaptive law at each rate, and at the slowest rate with the
+    /// gains scaled down.
+    fn run_adaptive<'a>(
+        &self,
+        setup: &dyn Fn(f64) -> Setup<'a, N>,
+        column: &[f64; P],
+        traces: &mut BTreeMap<String, Trace>,
+    ) -> Result<(), String> {
+        for rate in self.adaptive_rates_hz {
+            let mut adaptive = self.adaptive_controller(column, self.adaptive)?;
+            traces.insert(
+                format!("adaptive_{rate:.0}hz"),
+                run(&setup(rate), &mut adaptive)?,
+            );
+        }
+        let s = self.low_gain_scale;
+        let low = AdaptiveGains {
+            lambda: self.adaptive.lambda * s,
+            k: self.adaptive.k.map(|x| x * s),
+            ..self.adaptive
+        };
+        let slowest = self
+            .adaptive_rates_hz
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        let mut adaptive = self.adaptive_controller(column, low)?;
+        traces.insert(
+            format!("adaptive_{slowest:.0}hz_low_gains"),
+            run(&setup(slowest), &mut adaptive)?,
+        );
+        Ok(())
     }
 
     fn adaptive_controller(
