@@ -463,3 +463,55 @@ fn f32_controllers_agree_with_f64() {
     let tau = sl.step::<PumaF32>(&m32, &d32, 0.005).unwrap();
     assert!(tau.iter().all(|t| t.is_finite()));
 }
+
+/// `θ̂ = θ_known + B θ̂_u` and `Bᵀ v` equal nalgebra's products, for a `B`
+/// with at most P nonzero entries (kept as a list) and for a dense one
+/// (used as it is), with zeros scattered in both; a non-finite `B` is
+/// refused.
+#[test]
+fn adaptation_products_match_dense_linear_algebra() {
+    use dynreg_runtime::adaptation::AdaptationError;
+    use nalgebra::{DMatrix, DVector};
+    let mut seed = 7_u64;
+    let mut next = || {
+        seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    for keep in [0.05, 0.9] {
+        let mut basis = [[0.0; 4]; 20];
+        for row in &mut basis {
+            for b in row.iter_mut() {
+                let x = next();
+                *b = if x.abs() < keep { next() } else { 0.0 };
+            }
+        }
+        let known: [f64; 20] = core::array::from_fn(|_| next());
+        let estimate: [f64; 4] = core::array::from_fn(|_| next());
+        let v: [f64; 20] = core::array::from_fn(|_| next());
+        let a = Adaptation::new(known, basis, estimate, [1.0; 4], [-2.0; 4], [2.0; 4]).unwrap();
+        let b = DMatrix::from_fn(20, 4, |i, u| basis[i][u]);
+        let theta = DVector::from_column_slice(&known) + &b * DVector::from_column_slice(&estimate);
+        let projected = b.transpose() * DVector::from_column_slice(&v);
+        let nonzeros = basis.iter().flatten().filter(|x| **x != 0.0).count();
+        // Both representations are exercised: a list (≤ 20) and dense.
+        assert_eq!(nonzeros <= 20, keep < 0.5, "{nonzeros} nonzeros");
+        for (got, want) in a.theta().iter().zip(theta.iter()) {
+            assert!(
+                (got - want).abs() <= 1e-14 * (1.0 + want.abs()),
+                "{nonzeros} nonzeros"
+            );
+        }
+        for (got, want) in a.project(&v).iter().zip(projected.iter()) {
+            assert!(
+                (got - want).abs() <= 1e-14 * (1.0 + want.abs()),
+                "{nonzeros} nonzeros"
+            );
+        }
+    }
+    let mut bad = [[0.0; 1]; 20];
+    bad[3][0] = f64::NAN;
+    assert_eq!(
+        Adaptation::new([0.0; 20], bad, [0.0], [1.0], [-1.0], [1.0]),
+        Err(AdaptationError::BadGainOrBounds)
+    );
+}

@@ -5,7 +5,9 @@
 //! at a known centre of mass, one column holding that unit mass's
 //! contribution ([`unit_point_mass`]); then `Y_u = Y B`. Only `θ_u` adapts,
 //! within bounds (a projection keeps, e.g., a mass ≥ 0); the rest is
-//! feed-forward.
+//! feed-forward. `B` is fixed at construction, which keeps its nonzero
+//! entries: with at most P of them (both cases above) `θ̂` and `Y_uᵀ s` cost
+//! one multiply-add per entry, not P · U.
 //!
 //! Beyond the thesis, [`Consistency`] keeps whole adapted bodies physically
 //! realisable ([`crate::pseudo_inertia`]): a projected gradient law onto
@@ -24,8 +26,11 @@ use crate::{ControlError, all_finite, saturate};
 pub struct Adaptation<S, const P: usize, const U: usize> {
     /// `θ_known`: the known part of θ (zero where θ is adapted).
     pub theta_known: [S; P],
-    /// `B`, P × U.
-    pub basis: [[S; U]; P],
+    /// `B`, P × U (read with [`Adaptation::basis`]; fixed at construction,
+    /// because its nonzero entries are kept alongside).
+    basis: [[S; U]; P],
+    /// The nonzero entries of `B`, when there are at most P.
+    sparse: SparseBasis<S, P>,
     /// Current estimate `θ̂_u`.
     pub estimate: [S; U],
     /// Diagonal adaptation gain `Γ`.
@@ -36,6 +41,47 @@ pub struct Adaptation<S, const P: usize, const U: usize> {
     pub upper: [S; U],
     /// Which leading blocks of `θ̂_u` are whole bodies kept realisable.
     pub consistency: Consistency<S>,
+}
+
+/// The nonzero entries `(row, column, value)` of `B` in row-major order,
+/// when there are at most P of them (a selection of entries or a single
+/// column, the usual cases): `θ̂ = θ_known + B θ̂_u` and `Bᵀ v` then cost one
+/// multiply-add per entry instead of P · U, in the same order, so with the
+/// same result. A denser `B` is used as it is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct SparseBasis<S, const P: usize> {
+    /// `(row, column, value)`; the first `len` are used.
+    entries: [(usize, usize, S); P],
+    len: usize,
+    /// More than P nonzero entries: `entries` is unused.
+    dense: bool,
+}
+
+impl<S: Float, const P: usize> SparseBasis<S, P> {
+    fn of<const U: usize>(basis: &[[S; U]; P]) -> Self {
+        let mut entries = [(0, 0, S::zero()); P];
+        let mut len = 0;
+        for (i, row) in basis.iter().enumerate() {
+            for (u, &b) in row.iter().enumerate() {
+                if b != S::zero() {
+                    let Some(slot) = entries.get_mut(len) else {
+                        return SparseBasis {
+                            entries,
+                            len: 0,
+                            dense: true,
+                        };
+                    };
+                    *slot = (i, u, b);
+                    len += 1;
+                }
+            }
+        }
+        SparseBasis {
+            entries,
+            len,
+            dense: false,
+        }
+    }
 }
 
 /// How the first `bodies` ten-parameter blocks of `θ̂_u` (each a body's
@@ -150,7 +196,8 @@ impl<S: Float, const P: usize, const U: usize> Adaptation<S, P, U> {
     ) -> Result<Self, AdaptationError> {
         let ok = gain.iter().all(|g| g.is_finite() && *g > S::zero())
             && lower.iter().zip(&upper).all(|(l, u)| l <= u)
-            && initial.iter().chain(&theta_known).all(|x| x.is_finite());
+            && initial.iter().chain(&theta_known).all(|x| x.is_finite())
+            && basis.iter().flatten().all(|x| x.is_finite());
         if !ok {
             return Err(AdaptationError::BadGainOrBounds);
         }
@@ -161,6 +208,7 @@ impl<S: Float, const P: usize, const U: usize> Adaptation<S, P, U> {
         Ok(Adaptation {
             theta_known,
             basis,
+            sparse: SparseBasis::of(&basis),
             estimate,
             gain,
             lower,
@@ -271,12 +319,25 @@ impl<S: Float, const P: usize, const U: usize> Adaptation<S, P, U> {
         Self::new(known, basis, initial, gain, lower, upper)
     }
 
+    /// `B`, P × U.
+    pub fn basis(&self) -> &[[S; U]; P] {
+        &self.basis
+    }
+
     /// `θ̂ = θ_known + B θ̂_u`.
     pub fn theta(&self) -> [S; P] {
         let mut theta = self.theta_known;
-        for (t, row) in theta.iter_mut().zip(&self.basis) {
-            for (b, e) in row.iter().zip(&self.estimate) {
-                *t += *b * *e;
+        if self.sparse.dense {
+            for (t, row) in theta.iter_mut().zip(&self.basis) {
+                for (b, e) in row.iter().zip(&self.estimate) {
+                    *t += *b * *e;
+                }
+            }
+        } else {
+            for &(i, u, b) in self.sparse.entries.iter().take(self.sparse.len) {
+                if let (Some(t), Some(&e)) = (theta.get_mut(i), self.estimate.get(u)) {
+                    *t += b * e;
+                }
             }
         }
         theta
@@ -285,9 +346,17 @@ impl<S: Float, const P: usize, const U: usize> Adaptation<S, P, U> {
     /// `Y_uᵀ v = Bᵀ (Yᵀ v)` from `ytv = Yᵀ v`.
     pub fn project(&self, ytv: &[S; P]) -> [S; U] {
         let mut out = [S::zero(); U];
-        for (row, &x) in self.basis.iter().zip(ytv) {
-            for (o, b) in out.iter_mut().zip(row) {
-                *o += *b * x;
+        if self.sparse.dense {
+            for (row, &x) in self.basis.iter().zip(ytv) {
+                for (o, b) in out.iter_mut().zip(row) {
+                    *o += *b * x;
+                }
+            }
+        } else {
+            for &(i, u, b) in self.sparse.entries.iter().take(self.sparse.len) {
+                if let (Some(o), Some(&x)) = (out.get_mut(u), ytv.get(i)) {
+                    *o += b * x;
+                }
             }
         }
         out
