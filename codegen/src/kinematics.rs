@@ -79,25 +79,31 @@ fn stack<T: Real>(linear: Vector3<T>, angular: Vector3<T>) -> [T; 6] {
     ]
 }
 
-/// [`ToolKinematics`] of `frame` at joint positions `q` and rates `qd`.
-pub fn tool_kinematics<T: Real>(
-    model: &Model,
-    frame: &Frame,
-    q: &[T],
-    qd: &[T],
-) -> ToolKinematics<T> {
+/// Every body's world rotation, origin, angular velocity, origin velocity
+/// and joint axis (world axes).
+struct WorldPass<T: Real> {
+    rot: Vec<Matrix3<T>>,
+    pos: Vec<Vector3<T>>,
+    omega: Vec<Vector3<T>>,
+    vel: Vec<Vector3<T>>,
+    axis: Vec<Vector3<T>>,
+}
+
+/// The outward pass in world axes.
+fn world_pass<T: Real>(model: &Model, q: &[T], qd: &[T]) -> WorldPass<T> {
     let n = model.dof();
     let zero = Vector3::<T>::zeros();
-    // World rotation, origin, angular velocity and origin velocity per body.
-    let mut rot: Vec<Matrix3<T>> = Vec::with_capacity(n);
-    let mut pos: Vec<Vector3<T>> = Vec::with_capacity(n);
-    let mut omega: Vec<Vector3<T>> = Vec::with_capacity(n);
-    let mut vel: Vec<Vector3<T>> = Vec::with_capacity(n);
-    let mut axis: Vec<Vector3<T>> = Vec::with_capacity(n);
+    let mut w = WorldPass {
+        rot: Vec::with_capacity(n),
+        pos: Vec::with_capacity(n),
+        omega: Vec::with_capacity(n),
+        vel: Vec::with_capacity(n),
+        axis: Vec::with_capacity(n),
+    };
     for (i, joint) in model.joints.iter().enumerate() {
         let (r, p) = joint_placement(model, i, q[i]);
         let (r_p, p_p, w_p, v_p) = match joint.parent {
-            Some(k) => (rot[k], pos[k], omega[k], vel[k]),
+            Some(k) => (w.rot[k], w.pos[k], w.omega[k], w.vel[k]),
             None => (Matrix3::identity(), zero, zero, zero),
         };
         let r_i = r_p * r;
@@ -108,12 +114,17 @@ pub fn tool_kinematics<T: Real>(
             JointKind::Revolute => (w_p + a * qd[i], v_origin),
             JointKind::Prismatic => (w_p, v_origin + a * qd[i]),
         };
-        rot.push(r_i);
-        pos.push(p_i);
-        omega.push(w_i);
-        vel.push(v_i);
-        axis.push(a);
+        w.rot.push(r_i);
+        w.pos.push(p_i);
+        w.omega.push(w_i);
+        w.vel.push(v_i);
+        w.axis.push(a);
     }
+    w
+}
+
+/// The frame's rotation, origin and origin velocity (world axes).
+fn frame_motion<T: Real>(frame: &Frame, w: &WorldPass<T>) -> (Matrix3<T>, Vector3<T>, Vector3<T>) {
     let r_off = frame
         .offset
         .rotation
@@ -125,13 +136,37 @@ pub fn tool_kinematics<T: Real>(
         .translation
         .vector
         .map(|x| T::constant(snap(x)));
-    let (rotation, position, v_t) = match frame.body {
+    match frame.body {
         Some(b) => {
-            let arm = rot[b] * p_off;
-            (rot[b] * r_off, pos[b] + arm, vel[b] + omega[b].cross(&arm))
+            let arm = w.rot[b] * p_off;
+            (
+                w.rot[b] * r_off,
+                w.pos[b] + arm,
+                w.vel[b] + w.omega[b].cross(&arm),
+            )
         }
-        None => (r_off, p_off, zero),
-    };
+        None => (r_off, p_off, Vector3::zeros()),
+    }
+}
+
+/// [`ToolKinematics`] of `frame` at joint positions `q` and rates `qd`.
+pub fn tool_kinematics<T: Real>(
+    model: &Model,
+    frame: &Frame,
+    q: &[T],
+    qd: &[T],
+) -> ToolKinematics<T> {
+    let n = model.dof();
+    let zero = Vector3::<T>::zeros();
+    let w = world_pass(model, q, qd);
+    let (rotation, position, v_t) = frame_motion(frame, &w);
+    let WorldPass {
+        pos,
+        omega,
+        vel,
+        axis,
+        ..
+    } = w;
     let mut columns = vec![[T::zero(); 6]; n];
     let mut column_rates = vec![[T::zero(); 6]; n];
     let mut bias = [T::zero(); 6];
