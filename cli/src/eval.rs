@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use clap::Args;
 use dynreg_codegen::dynamics::{coriolis_matrix, gravity_torque, mass_matrix};
 use dynreg_codegen::kinematics::tool_kinematics_in_coordinates;
+use dynreg_codegen::model::Frame;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::regressor;
 use dynreg_codegen::{Model, mimic, rnea};
@@ -160,37 +161,47 @@ fn evaluate(
         "g": g,
     });
     if let Some(frame) = model.tool.as_ref().and_then(|t| model.frame(t)) {
-        let k = tool_kinematics_in_coordinates(model, frame, &s.q, &s.qd);
-        let by_rows = |columns: &[[f64; 6]]| -> Vec<Vec<f64>> {
-            (0..6)
-                .map(|r| columns.iter().map(|c| c[r]).collect())
-                .collect()
-        };
-        let (jacobian, jacobian_rate) = (by_rows(&k.columns), by_rows(&k.column_rates));
-        let rotation: Vec<Vec<f64>> = (0..3)
-            .map(|r| (0..3).map(|c| k.rotation[(r, c)]).collect())
-            .collect();
-        let values = k
-            .position
-            .iter()
-            .chain(&k.bias)
-            .chain(jacobian.iter().flatten())
-            .chain(jacobian_rate.iter().flatten());
-        if values.copied().any(|x: f64| !x.is_finite()) {
-            return Err(format!(
-                "state {k_index}: the tool kinematics are not finite"
-            ));
-        }
-        result["tool"] = json!({
-            "name": frame.name,
-            "position": k.position.as_slice(),
-            "rotation": rotation,
-            "J": jacobian,
-            "Jdot_qd": k.bias,
-            "Jdot": jacobian_rate,
-        });
+        result["tool"] = tool_result(model, frame, s, k_index)?;
     }
     Ok(result)
+}
+
+/// The tool frame's pose, Jacobian, `J̇` and `J̇ q̇` at one state.
+fn tool_result(
+    model: &Model,
+    frame: &Frame,
+    s: &State,
+    k_index: usize,
+) -> Result<serde_json::Value, String> {
+    let k = tool_kinematics_in_coordinates(model, frame, &s.q, &s.qd);
+    let by_rows = |columns: &[[f64; 6]]| -> Vec<Vec<f64>> {
+        (0..6)
+            .map(|r| columns.iter().map(|c| c[r]).collect())
+            .collect()
+    };
+    let (jacobian, jacobian_rate) = (by_rows(&k.columns), by_rows(&k.column_rates));
+    let rotation: Vec<Vec<f64>> = (0..3)
+        .map(|r| (0..3).map(|c| k.rotation[(r, c)]).collect())
+        .collect();
+    let values = k
+        .position
+        .iter()
+        .chain(&k.bias)
+        .chain(jacobian.iter().flatten())
+        .chain(jacobian_rate.iter().flatten());
+    if values.copied().any(|x: f64| !x.is_finite()) {
+        return Err(format!(
+            "state {k_index}: the tool kinematics are not finite"
+        ));
+    }
+    Ok(json!({
+        "name": frame.name,
+        "position": k.position.as_slice(),
+        "rotation": rotation,
+        "J": jacobian,
+        "Jdot_qd": k.bias,
+        "Jdot": jacobian_rate,
+    }))
 }
 
 pub fn run(args: &EvalArgs) -> Result<(), String> {
