@@ -241,22 +241,7 @@ pub fn identify(
     let first = solve(&w, &tau, &prior, params)?;
     let fit = match weighting {
         Weighting::Ordinary => first,
-        Weighting::PerJointNoise => {
-            let sigma = per_joint_rms(&first.residual, n);
-            let weights: Vec<f64> = sigma
-                .iter()
-                .map(|&s| if s > 0.0 { 1.0 / s } else { 1.0 })
-                .collect();
-            let scale = |m: &DMatrix<f64>| {
-                DMatrix::from_fn(m.nrows(), m.ncols(), |r, c| m[(r, c)] * weights[r % n])
-            };
-            let tau_w = DVector::from_fn(tau.len(), |r, _| tau[r] * weights[r % n]);
-            let weighted = solve(&scale(&w), &tau_w, &prior, params)?;
-            Fit {
-                residual: &tau - &w * &weighted.estimate,
-                ..weighted
-            }
-        }
+        Weighting::PerJointNoise => reweighted(&w, &tau, &prior, params, &first, n)?,
     };
     let relative_std_pct = fit
         .estimate
@@ -281,6 +266,31 @@ pub fn identify(
                 ParamLayout::blocks(model),
             ),
         },
+    })
+}
+
+/// The weighted least-squares refit: each joint's rows divided by the RMS
+/// of its residual in the ordinary fit `first` (its noise estimate), the
+/// residual reported unweighted.
+fn reweighted(
+    w: &DMatrix<f64>,
+    tau: &DVector<f64>,
+    prior: &DVector<f64>,
+    params: ParamSet,
+    first: &Fit,
+    n: usize,
+) -> Result<Fit, String> {
+    let sigma = per_joint_rms(&first.residual, n);
+    let weights: Vec<f64> = sigma
+        .iter()
+        .map(|&s| if s > 0.0 { 1.0 / s } else { 1.0 })
+        .collect();
+    let scaled = DMatrix::from_fn(w.nrows(), w.ncols(), |r, c| w[(r, c)] * weights[r % n]);
+    let tau_w = DVector::from_fn(tau.len(), |r, _| tau[r] * weights[r % n]);
+    let weighted = solve(&scaled, &tau_w, prior, params)?;
+    Ok(Fit {
+        residual: tau - w * &weighted.estimate,
+        ..weighted
     })
 }
 
