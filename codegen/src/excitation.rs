@@ -112,15 +112,7 @@ pub fn excite(
         return Err("excitation needs harmonics ≥ 1, samples ≥ 1, a positive period and a positive speed bound".into());
     }
     let n = model.nq();
-    let ranges: Vec<(f64, f64)> = (0..n)
-        .map(|i| {
-            model
-                .joints
-                .get(i)
-                .and_then(|j| j.limits)
-                .unwrap_or((-std::f64::consts::PI, std::f64::consts::PI))
-        })
-        .collect();
+    let ranges = joint_ranges(model);
     let base = base_parameters(model, layout, 0);
     let condition = |t: &FourierTrajectory| -> f64 {
         if !within(t, &ranges, settings) {
@@ -142,20 +134,55 @@ pub fn excite(
             })
             .collect()
     };
-    let mut best = FourierTrajectory {
+    let start = FourierTrajectory {
         omega,
         offset: ranges.iter().map(|(lo, hi)| 0.5 * (lo + hi)).collect(),
         a: coefficients(&mut rng),
         b: coefficients(&mut rng),
     };
-    let mut best_value = condition(&best);
-    let initial = best_value;
-    let mut step = scale;
-    for _ in 0..settings.iterations {
+    let initial = condition(&start);
+    let (best, best_value) = random_search(
+        &condition,
+        (start, initial),
+        scale,
+        &mut rng,
+        settings.iterations,
+    );
+    Ok(Excitation {
+        trajectory: best,
+        condition_number: best_value,
+        initial_condition_number: initial,
+    })
+}
+
+/// Each coordinate's joint limits, `[−π, π]` where it has none.
+fn joint_ranges(model: &Model) -> Vec<(f64, f64)> {
+    (0..model.nq())
+        .map(|i| {
+            model
+                .joints
+                .get(i)
+                .and_then(|j| j.limits)
+                .unwrap_or((-std::f64::consts::PI, std::f64::consts::PI))
+        })
+        .collect()
+}
+
+/// A (1+1) random search on the Fourier coefficients: every coefficient
+/// perturbed by a uniform step, kept if the condition number falls (step
+/// × 1.2), else dropped (step × 0.97). Returns the best and its value.
+fn random_search(
+    condition: &dyn Fn(&FourierTrajectory) -> f64,
+    (mut best, mut best_value): (FourierTrajectory, f64),
+    mut step: f64,
+    rng: &mut u64,
+    iterations: usize,
+) -> (FourierTrajectory, f64) {
+    for _ in 0..iterations {
         let mut trial = best.clone();
         for row in trial.a.iter_mut().chain(trial.b.iter_mut()) {
             for x in row.iter_mut() {
-                *x += step * uniform(&mut rng);
+                *x += step * uniform(rng);
             }
         }
         let value = condition(&trial);
@@ -167,11 +194,7 @@ pub fn excite(
             step *= 0.97;
         }
     }
-    Ok(Excitation {
-        trajectory: best,
-        condition_number: best_value,
-        initial_condition_number: initial,
-    })
+    (best, best_value)
 }
 
 /// Whether the trajectory stays inside the ranges and the speed bound
