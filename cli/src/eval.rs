@@ -10,7 +10,7 @@ use dynreg_codegen::model::Frame;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::regressor;
 use dynreg_codegen::{Model, mimic, rnea};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
@@ -223,32 +223,7 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
         }
     }
     if args.json {
-        let header = json!({
-            "model": model.name,
-            "joint_names": model.coordinate_names(),
-            "param_names10": l10.names(&model),
-            "param_names16": l16.names(&model),
-            "theta10": theta10.as_slice(),
-            "theta16": theta16.as_slice(),
-        });
-        let header = serde_json::to_string_pretty(&header).map_err(|e| e.to_string())?;
-        // The header object without its closing brace, then the states as
-        // they are computed.
-        say_inline!(
-            "{},\n  \"states\": [",
-            header.trim_end().trim_end_matches('}').trim_end()
-        );
-        let mut count = 0usize;
-        for_each_state(args, |s| {
-            s.check(count, model.nq())?;
-            let result = evaluate(&model, &s, count, l10, l16)?;
-            let text = serde_json::to_string(&result).map_err(|e| e.to_string())?;
-            say_inline!("{}\n    {text}", if count == 0 { "" } else { "," });
-            count += 1;
-            Ok(())
-        })?;
-        say!("\n  ]\n}}");
-        return Ok(());
+        return print_json(args, &model, [l10, l16], [&theta10, &theta16]);
     }
     say!(
         "model {} ({} joints: {})",
@@ -265,6 +240,43 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
         count += 1;
         Ok(())
     })
+}
+
+/// `--json`: the model's names and nominal parameters, then each state's
+/// results as it is computed (streamed, so a long `--states` file does
+/// not wait for the last state).
+fn print_json(
+    args: &EvalArgs,
+    model: &Model,
+    [l10, l16]: [ParamLayout; 2],
+    [theta10, theta16]: [&DVector<f64>; 2],
+) -> Result<(), String> {
+    let header = json!({
+        "model": model.name,
+        "joint_names": model.coordinate_names(),
+        "param_names10": l10.names(model),
+        "param_names16": l16.names(model),
+        "theta10": theta10.as_slice(),
+        "theta16": theta16.as_slice(),
+    });
+    let header = serde_json::to_string_pretty(&header).map_err(|e| e.to_string())?;
+    // The header object without its closing brace, then the states as
+    // they are computed.
+    say_inline!(
+        "{},\n  \"states\": [",
+        header.trim_end().trim_end_matches('}').trim_end()
+    );
+    let mut count = 0usize;
+    for_each_state(args, |s| {
+        s.check(count, model.nq())?;
+        let result = evaluate(model, &s, count, l10, l16)?;
+        let text = serde_json::to_string(&result).map_err(|e| e.to_string())?;
+        say_inline!("{}\n    {text}", if count == 0 { "" } else { "," });
+        count += 1;
+        Ok(())
+    })?;
+    say!("\n  ]\n}}");
+    Ok(())
 }
 
 fn print_state(k: usize, r: &serde_json::Value, names: &[String], params: usize, dof: usize) {
