@@ -10,7 +10,7 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 
 use dynreg_codegen::dynamics::{coriolis_matrix, gravity_torque, mass_matrix};
-use dynreg_codegen::identification::{self, ParamSet, Samples, Weighting};
+use dynreg_codegen::identification::{self, Identification, ParamSet, Samples, Weighting};
 use dynreg_codegen::kinematics::tool_kinematics_in_coordinates;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::regressor;
@@ -565,15 +565,7 @@ fn identify<'py>(
         qdd: rows("qdd", &qdd)?,
         tau: rows("tau", &tau)?,
     };
-    let set = match params {
-        "base" => ParamSet::Base,
-        "full" => ParamSet::Full,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "params='{other}': expected 'base' or 'full'"
-            )));
-        }
-    };
+    let set = param_set(params)?;
     let weighting = if weighted {
         Weighting::PerJointNoise
     } else {
@@ -593,6 +585,22 @@ fn identify<'py>(
             }
         })
         .map_err(PyValueError::new_err)?;
+    identification_dict(py, r)
+}
+
+/// `params=` of `identify`.
+fn param_set(params: &str) -> PyResult<ParamSet> {
+    match params {
+        "base" => Ok(ParamSet::Base),
+        "full" => Ok(ParamSet::Full),
+        other => Err(PyValueError::new_err(format!(
+            "params='{other}': expected 'base' or 'full'"
+        ))),
+    }
+}
+
+/// The identification result as the dict `identify` returns.
+fn identification_dict(py: Python<'_>, r: Identification) -> PyResult<Bound<'_, PyDict>> {
     let dict = PyDict::new(py);
     dict.set_item("param_names", r.param_names)?;
     dict.set_item("estimate", r.estimate.into_pyarray(py))?;
