@@ -223,276 +223,256 @@ fn function_table<'g>(
     tool: Option<&'g ToolSymbolic>,
     form: Form,
 ) -> Vec<GeneratedFunction<'g>> {
-    use Input::{Q, Qd, QdRef, Qdd, QddRef, S, Theta};
-    let form_doc = match form {
-        Form::Recursive => "thesis Algorithm 2.1",
-        Form::Closed => "closed form, Lagrangian route [2.36]",
-    };
-    let graph = &sym.graph;
-    let mut table = vec![
-        GeneratedFunction {
-            name: "regressor",
-            doc: format!(
-                " The regressor `Y(q, q̇, q̈)` ({form_doc}): `τ = Y θ` for any θ in the layout of\n \
-                 [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included)."
-            ),
-            inputs: &[Q, Qd, Qdd],
-            graph,
-            outputs: vec![OutputArray::Matrix {
-                name: "y",
-                rows: Len::Dof,
-                cols: Len::Params,
-                values: &sym.y,
-            }],
-        },
-        GeneratedFunction {
-            name: "regressor_transpose_times",
-            doc: " The adaptation product `Y(q, q̇, q̈)ᵀ s` (O(n): `s` propagated outward like a\n \
-                  joint velocity, no `Y` formed), written to every entry of `out`."
-                .into(),
-            inputs: &[Q, Qd, Qdd, S],
-            graph,
-            outputs: vec![OutputArray::Vector {
-                name: "out",
-                len: Len::Params,
-                values: &sym.y_transpose_s,
-            }],
-        },
-        GeneratedFunction {
-            name: "slotine_li_regressor",
-            doc:
-                " The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`\n \
-                  with `Ḣ − 2C` skew-symmetric (Niemeyer–Slotine construction), as the original Slotine–Li law\n \
-                  [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written."
-                    .into(),
-            inputs: &[Q, Qd, QdRef, QddRef],
-            graph: &slotine_li.graph,
-            outputs: vec![OutputArray::Matrix {
-                name: "y",
-                rows: Len::Dof,
-                cols: Len::Params,
-                values: &slotine_li.roots.y,
-            }],
-        },
-        GeneratedFunction {
-            name: "slotine_li_torque_and_transpose_times",
-            doc: " `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the\n \
-                  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of\n \
-                  the Slotine–Li-type laws (Algorithm 3.2)."
-                .into(),
-            inputs: &[Q, Qd, QdRef, QddRef, Theta, S],
-            graph: &slotine_li.graph,
-            outputs: vec![
-                OutputArray::Vector {
-                    name: "tau",
-                    len: Len::Dof,
-                    values: &slotine_li.roots.tau,
-                },
-                OutputArray::Vector {
-                    name: "out",
-                    len: Len::Params,
-                    values: &slotine_li.roots.y_transpose_s,
-                },
-            ],
-        },
-        GeneratedFunction {
-            name: "inverse_dynamics",
-            doc: format!(
-                " Inverse dynamics `τ = Y(q, q̇, q̈) θ`{}.",
-                if form == Form::Recursive {
-                    ", computed without forming `Y` (one inward pass of body wrenches)"
-                } else {
-                    ""
-                }
-            ),
-            inputs: &[Q, Qd, Qdd, Theta],
-            graph,
-            outputs: vec![OutputArray::Vector {
-                name: "tau",
-                len: Len::Dof,
-                values: &sym.tau,
-            }],
-        },
-        GeneratedFunction {
-            name: "gravity",
-            doc: " Gravity torque `g(q) = Y(q, 0, 0) θ`.".into(),
-            inputs: &[Q, Theta],
-            graph,
-            outputs: vec![OutputArray::Vector {
-                name: "g",
-                len: Len::Dof,
-                values: &sym.gravity,
-            }],
-        },
-    ];
-    table.push(GeneratedFunction {
-        name: "regressor_nonzero",
-        doc: " The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of\n \
-              [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other\n \
-              entries of `Y` are zero at every state."
-            .into(),
-        inputs: &[Q, Qd, Qdd],
-        graph,
-        outputs: vec![OutputArray::Vector {
-            name: "y",
-            len: Len::Nonzeros,
-            values: &compact.values,
-        }],
-    });
-    table.push(GeneratedFunction {
-        name: "inverse_dynamics_and_transpose_times",
-        doc: " `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive\n \
-              control step needs (torque and adaptation product) at the cost of about one."
-            .into(),
-        inputs: &[Q, Qd, Qdd, Theta, S],
-        graph,
-        outputs: vec![
-            OutputArray::Vector {
-                name: "tau",
-                len: Len::Dof,
-                values: &sym.tau,
-            },
-            OutputArray::Vector {
-                name: "out",
-                len: Len::Params,
-                values: &sym.y_transpose_s,
-            },
-        ],
-    });
-    table.push(GeneratedFunction {
-        name: "mass_matrix",
-        doc: " The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).".into(),
-        inputs: &[Q, Theta],
-        graph,
-        outputs: vec![OutputArray::Matrix {
-            name: "h",
-            rows: Len::Dof,
-            cols: Len::Dof,
-            values: &sym.mass_matrix,
-        }],
-    });
-    if let Some(c) = &sym.coriolis {
-        table.push(GeneratedFunction {
-            name: "coriolis_matrix",
-            doc: " The Christoffel Coriolis matrix `C_ij = Σ_k Γ_kij q̇_k`: `C q̇` are the\n \
-                  velocity terms and `Ḣ − 2C` is skew-symmetric."
-                .into(),
-            inputs: &[Q, Qd, Theta],
-            graph,
-            outputs: vec![OutputArray::Matrix {
-                name: "c",
-                rows: Len::Dof,
-                cols: Len::Dof,
-                values: c,
-            }],
-        });
-    }
+    let mut table = regressor_functions(sym, form);
+    table.extend(slotine_li_functions(slotine_li));
+    table.extend(dynamics_functions(sym, form));
+    table.extend(compact_and_fused_functions(sym, compact));
     if let Some(tool) = tool {
         table.extend(tool_functions(tool));
     }
     table
 }
 
+impl<'g> GeneratedFunction<'g> {
+    fn new(
+        name: &'static str,
+        doc: impl Into<String>,
+        inputs: &'static [Input],
+        graph: &'g Graph,
+        outputs: Vec<OutputArray<'g>>,
+    ) -> Self {
+        GeneratedFunction {
+            name,
+            doc: doc.into(),
+            inputs,
+            graph,
+            outputs,
+        }
+    }
+}
+
+impl<'g> OutputArray<'g> {
+    fn vector(name: &'static str, len: Len, values: &'g [Id]) -> Self {
+        OutputArray::Vector { name, len, values }
+    }
+
+    fn matrix(name: &'static str, rows: Len, cols: Len, values: &'g [Vec<Id>]) -> Self {
+        OutputArray::Matrix {
+            name,
+            rows,
+            cols,
+            values,
+        }
+    }
+}
+
+const REGRESSOR_TRANSPOSE_DOC: &str = " The adaptation product `Y(q, q̇, q̈)ᵀ s` (O(n): `s` propagated outward like a\n \
+     joint velocity, no `Y` formed), written to every entry of `out`.";
+
+/// `regressor` and `regressor_transpose_times`.
+fn regressor_functions(sym: &Symbolic, form: Form) -> Vec<GeneratedFunction<'_>> {
+    use Input::{Q, Qd, Qdd, S};
+    let form_doc = match form {
+        Form::Recursive => "thesis Algorithm 2.1",
+        Form::Closed => "closed form, Lagrangian route [2.36]",
+    };
+    let regressor_doc = format!(
+        " The regressor `Y(q, q̇, q̈)` ({form_doc}): `τ = Y θ` for any θ in the layout of\n \
+         [`PARAM_NAMES`]. Every entry of `y` is written (structural zeros included)."
+    );
+    let graph = &sym.graph;
+    let y = OutputArray::matrix("y", Len::Dof, Len::Params, &sym.y);
+    let out = OutputArray::vector("out", Len::Params, &sym.y_transpose_s);
+    vec![
+        GeneratedFunction::new("regressor", regressor_doc, &[Q, Qd, Qdd], graph, vec![y]),
+        GeneratedFunction::new(
+            "regressor_transpose_times",
+            REGRESSOR_TRANSPOSE_DOC,
+            &[Q, Qd, Qdd, S],
+            graph,
+            vec![out],
+        ),
+    ]
+}
+
+const SLOTINE_LI_REGRESSOR_DOC: &str = " The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`\n \
+     with `Ḣ − 2C` skew-symmetric (Niemeyer–Slotine construction), as the original Slotine–Li law\n \
+     [1.32]–[1.36] needs; `q̇_r = q̇` gives `regressor`. Every entry written.";
+
+const SLOTINE_LI_FUSED_DOC: &str = " `τ = Y(q, q̇, q̇_r, q̈_r) θ` and `Y(q, q̇, q̇_r, q̈_r)ᵀ s` from one evaluation of the\n \
+     Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of\n \
+     the Slotine–Li-type laws (Algorithm 3.2).";
+
+/// `slotine_li_regressor` and the fused Slotine–Li kernel.
+fn slotine_li_functions(slotine_li: &SlotineLi) -> Vec<GeneratedFunction<'_>> {
+    use Input::{Q, Qd, QdRef, QddRef, S, Theta};
+    let (graph, roots) = (&slotine_li.graph, &slotine_li.roots);
+    let y = OutputArray::matrix("y", Len::Dof, Len::Params, &roots.y);
+    let fused = vec![
+        OutputArray::vector("tau", Len::Dof, &roots.tau),
+        OutputArray::vector("out", Len::Params, &roots.y_transpose_s),
+    ];
+    vec![
+        GeneratedFunction::new(
+            "slotine_li_regressor",
+            SLOTINE_LI_REGRESSOR_DOC,
+            &[Q, Qd, QdRef, QddRef],
+            graph,
+            vec![y],
+        ),
+        GeneratedFunction::new(
+            "slotine_li_torque_and_transpose_times",
+            SLOTINE_LI_FUSED_DOC,
+            &[Q, Qd, QdRef, QddRef, Theta, S],
+            graph,
+            fused,
+        ),
+    ]
+}
+
+/// `inverse_dynamics` and `gravity`.
+fn dynamics_functions(sym: &Symbolic, form: Form) -> Vec<GeneratedFunction<'_>> {
+    use Input::{Q, Qd, Qdd, Theta};
+    let how = match form {
+        Form::Recursive => ", computed without forming `Y` (one inward pass of body wrenches)",
+        Form::Closed => "",
+    };
+    let graph = &sym.graph;
+    let tau = OutputArray::vector("tau", Len::Dof, &sym.tau);
+    let g = OutputArray::vector("g", Len::Dof, &sym.gravity);
+    vec![
+        GeneratedFunction::new(
+            "inverse_dynamics",
+            format!(" Inverse dynamics `τ = Y(q, q̇, q̈) θ`{how}."),
+            &[Q, Qd, Qdd, Theta],
+            graph,
+            vec![tau],
+        ),
+        GeneratedFunction::new(
+            "gravity",
+            " Gravity torque `g(q) = Y(q, 0, 0) θ`.",
+            &[Q, Theta],
+            graph,
+            vec![g],
+        ),
+    ]
+}
+
+const REGRESSOR_NONZERO_DOC: &str = " The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of\n \
+     [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other\n \
+     entries of `Y` are zero at every state.";
+
+const INVERSE_DYNAMICS_FUSED_DOC: &str = " `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive\n \
+     control step needs (torque and adaptation product) at the cost of about one.";
+
+const CORIOLIS_DOC: &str = " The Christoffel Coriolis matrix `C_ij = Σ_k Γ_kij q̇_k`: `C q̇` are the\n \
+     velocity terms and `Ḣ − 2C` is skew-symmetric.";
+
+/// `regressor_nonzero`, the fused inverse dynamics, the mass matrix and
+/// (closed form) the Coriolis matrix.
+fn compact_and_fused_functions<'g>(
+    sym: &'g Symbolic,
+    compact: &'g Compact,
+) -> Vec<GeneratedFunction<'g>> {
+    use Input::{Q, Qd, Qdd, S, Theta};
+    let graph = &sym.graph;
+    let nonzero = OutputArray::vector("y", Len::Nonzeros, &compact.values);
+    let fused = vec![
+        OutputArray::vector("tau", Len::Dof, &sym.tau),
+        OutputArray::vector("out", Len::Params, &sym.y_transpose_s),
+    ];
+    let h = OutputArray::matrix("h", Len::Dof, Len::Dof, &sym.mass_matrix);
+    let mut table = vec![
+        GeneratedFunction::new(
+            "regressor_nonzero",
+            REGRESSOR_NONZERO_DOC,
+            &[Q, Qd, Qdd],
+            graph,
+            vec![nonzero],
+        ),
+        GeneratedFunction::new(
+            "inverse_dynamics_and_transpose_times",
+            INVERSE_DYNAMICS_FUSED_DOC,
+            &[Q, Qd, Qdd, Theta, S],
+            graph,
+            fused,
+        ),
+        GeneratedFunction::new(
+            "mass_matrix",
+            " The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).",
+            &[Q, Theta],
+            graph,
+            vec![h],
+        ),
+    ];
+    if let Some(c) = &sym.coriolis {
+        let c = OutputArray::matrix("c", Len::Dof, Len::Dof, c);
+        table.push(GeneratedFunction::new(
+            "coriolis_matrix",
+            CORIOLIS_DOC,
+            &[Q, Qd, Theta],
+            graph,
+            vec![c],
+        ));
+    }
+    table
+}
+
+const TOOL_JACOBIAN_DOC: &str = " The geometric Jacobian of the tool frame's origin: rows `[v_x, v_y, v_z, ω_x, ω_y, ω_z]`\n \
+     in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate.";
+
+const TOOL_BIAS_DOC: &str = " `J̇ q̇` at `q̈ = 0`: the classical acceleration of the tool frame's origin and its angular\n \
+     acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`.";
+
+const TOOL_JACOBIAN_RATE_DOC: &str = " `J̇(q, q̇)`, the time derivative of `tool_jacobian` along `q̇` (same rows and columns):\n \
+     the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`.";
+
+const TOOL_TRANSPOSE_DOC: &str = " `Jᵀ w` for a tool wrench `w = [f; n]` (force, moment about the tool origin, base axes):\n \
+     the joint torques that balance it.";
+
+const TOOL_KINEMATICS_DOC: &str = " `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the\n \
+     shared kinematics and joint trigonometry: what a task-space control step needs (`J̇ q̇`\n \
+     and `J̇ q̇_ref` are then products with `jd`).";
+
 /// The task-space functions of the tool frame (`TOOL_FRAME`).
 fn tool_functions(tool: &ToolSymbolic) -> Vec<GeneratedFunction<'_>> {
     use Input::{Q, Qd, W};
     let graph = &tool.graph;
+    let p = || OutputArray::vector("p", Len::Fixed(3), &tool.position);
+    let r = || OutputArray::matrix("r", Len::Fixed(3), Len::Fixed(3), &tool.rotation);
+    let j = || OutputArray::matrix("j", Len::Fixed(6), Len::Dof, &tool.jacobian);
+    let jd = || OutputArray::matrix("jd", Len::Fixed(6), Len::Dof, &tool.jacobian_rate);
+    let a = OutputArray::vector("a", Len::Fixed(6), &tool.bias);
+    let tau = OutputArray::vector("tau", Len::Dof, &tool.jacobian_transpose_w);
+    let entry =
+        |name, doc, inputs, outputs| GeneratedFunction::new(name, doc, inputs, graph, outputs);
     vec![
-        GeneratedFunction {
-            name: "tool_pose",
-            doc: " The tool frame's origin `p` and rotation `r` (base frame).".into(),
-            inputs: &[Q],
-            graph,
-            outputs: vec![
-                OutputArray::Vector { name: "p", len: Len::Fixed(3), values: &tool.position },
-                OutputArray::Matrix {
-                    name: "r",
-                    rows: Len::Fixed(3),
-                    cols: Len::Fixed(3),
-                    values: &tool.rotation,
-                },
-            ],
-        },
-        GeneratedFunction {
-            name: "tool_jacobian",
-            doc: " The geometric Jacobian of the tool frame's origin: rows `[v_x, v_y, v_z, ω_x, ω_y, ω_z]`\n \
-                  in base axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), one column per coordinate."
-                .into(),
-            inputs: &[Q],
-            graph,
-            outputs: vec![OutputArray::Matrix {
-                name: "j",
-                rows: Len::Fixed(6),
-                cols: Len::Dof,
-                values: &tool.jacobian,
-            }],
-        },
-        GeneratedFunction {
-            name: "tool_bias_acceleration",
-            doc: " `J̇ q̇` at `q̈ = 0`: the classical acceleration of the tool frame's origin and its angular\n \
-                  acceleration (base axes), so that `ẍ = J q̈ + J̇ q̇`."
-                .into(),
-            inputs: &[Q, Qd],
-            graph,
-            outputs: vec![OutputArray::Vector { name: "a", len: Len::Fixed(6), values: &tool.bias }],
-        },
-        GeneratedFunction {
-            name: "tool_jacobian_derivative",
-            doc: " `J̇(q, q̇)`, the time derivative of `tool_jacobian` along `q̇` (same rows and columns):\n \
-                  the task-space laws need `J̇ q̇_ref` for a reference rate, not only `J̇ q̇`."
-                .into(),
-            inputs: &[Q, Qd],
-            graph,
-            outputs: vec![OutputArray::Matrix {
-                name: "jd",
-                rows: Len::Fixed(6),
-                cols: Len::Dof,
-                values: &tool.jacobian_rate,
-            }],
-        },
-        GeneratedFunction {
-            name: "tool_jacobian_transpose_times",
-            doc: " `Jᵀ w` for a tool wrench `w = [f; n]` (force, moment about the tool origin, base axes):\n \
-                  the joint torques that balance it."
-                .into(),
-            inputs: &[Q, W],
-            graph,
-            outputs: vec![OutputArray::Vector {
-                name: "tau",
-                len: Len::Dof,
-                values: &tool.jacobian_transpose_w,
-            }],
-        },
-        GeneratedFunction {
-            name: "tool_kinematics",
-            doc: " `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the\n \
-                  shared kinematics and joint trigonometry: what a task-space control step needs (`J̇ q̇`\n \
-                  and `J̇ q̇_ref` are then products with `jd`)."
-                .into(),
-            inputs: &[Q, Qd],
-            graph,
-            outputs: vec![
-                OutputArray::Vector { name: "p", len: Len::Fixed(3), values: &tool.position },
-                OutputArray::Matrix {
-                    name: "r",
-                    rows: Len::Fixed(3),
-                    cols: Len::Fixed(3),
-                    values: &tool.rotation,
-                },
-                OutputArray::Matrix {
-                    name: "j",
-                    rows: Len::Fixed(6),
-                    cols: Len::Dof,
-                    values: &tool.jacobian,
-                },
-                OutputArray::Matrix {
-                    name: "jd",
-                    rows: Len::Fixed(6),
-                    cols: Len::Dof,
-                    values: &tool.jacobian_rate,
-                },
-            ],
-        },
+        entry(
+            "tool_pose",
+            " The tool frame's origin `p` and rotation `r` (base frame).",
+            &[Q],
+            vec![p(), r()],
+        ),
+        entry("tool_jacobian", TOOL_JACOBIAN_DOC, &[Q], vec![j()]),
+        entry("tool_bias_acceleration", TOOL_BIAS_DOC, &[Q, Qd], vec![a]),
+        entry(
+            "tool_jacobian_derivative",
+            TOOL_JACOBIAN_RATE_DOC,
+            &[Q, Qd],
+            vec![jd()],
+        ),
+        entry(
+            "tool_jacobian_transpose_times",
+            TOOL_TRANSPOSE_DOC,
+            &[Q, W],
+            vec![tau],
+        ),
+        entry(
+            "tool_kinematics",
+            TOOL_KINEMATICS_DOC,
+            &[Q, Qd],
+            vec![p(), r(), j(), jd()],
+        ),
     ]
 }
 
@@ -963,29 +943,12 @@ fn constants(
     sym: &Symbolic,
     compact: &Compact,
 ) -> TokenStream {
-    let scalar = options.scalar;
-    let t = scalar.ident();
-    let joint_names = model.coordinate_names();
-    let param_names = &columns.names;
-    let theta: Vec<TokenStream> = columns.nominal.iter().map(|&x| scalar.literal(x)).collect();
-    let dropped = &columns.dropped;
-    let gravity: Vec<TokenStream> = model.gravity.iter().map(|&x| scalar.literal(x)).collect();
-    let sparsity = sym.y.iter().map(|row| {
-        let flags = row.iter().map(|&id| sym.graph.constant(id) != Some(0.0));
-        quote!([#(#flags),*])
-    });
-    let dropped_len = Literal::usize_unsuffixed(dropped.len());
-    let dropped_items = dropped.iter().map(|d| {
-        let (name, reason) = (&d.name, d.reason);
-        quote!((#name, #reason))
-    });
-    let dof = Literal::usize_unsuffixed(model.nq());
-    let num_params = Literal::usize_unsuffixed(columns.kept.len());
-    let nnz = Literal::usize_unsuffixed(compact.index.len());
-    let nonzero_index = compact.index.iter().map(|&(i, k)| {
-        let (i, k) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(k));
-        quote!((#i, #k))
-    });
+    let identity = identity_constants(model, options, columns);
+    let structure = structure_constants(columns, sym, compact);
+    let base_map = columns
+        .base_map
+        .as_ref()
+        .map(|k| base_map_items(model, layout, k, options.scalar));
     let tool_frame = model
         .tool
         .as_ref()
@@ -996,10 +959,29 @@ fn constants(
                 pub const TOOL_FRAME: &str = #name;
             }
         });
-    let base_map = columns
-        .base_map
-        .as_ref()
-        .map(|k| base_map_items(model, layout, k, scalar));
+    quote! {
+        #identity
+        #structure
+        #base_map
+        #tool_frame
+    }
+}
+
+/// What the module was generated from and for: model, generator, scalar,
+/// sizes, names, nominal parameters and gravity.
+fn identity_constants(
+    model: &Model,
+    options: &GenerateOptions,
+    columns: &ColumnSet,
+) -> TokenStream {
+    let scalar = options.scalar;
+    let t = scalar.ident();
+    let joint_names = model.coordinate_names();
+    let param_names = &columns.names;
+    let theta: Vec<TokenStream> = columns.nominal.iter().map(|&x| scalar.literal(x)).collect();
+    let gravity: Vec<TokenStream> = model.gravity.iter().map(|&x| scalar.literal(x)).collect();
+    let dof = Literal::usize_unsuffixed(model.nq());
+    let num_params = Literal::usize_unsuffixed(columns.kept.len());
     let model_name = &model.name;
     let hash = &model.content_hash;
     let version = env!("CARGO_PKG_VERSION");
@@ -1033,6 +1015,27 @@ fn constants(
         pub const THETA_NOMINAL: [#t; NUM_PARAMS] = [#(#theta),*];
         /// Gravity in the base frame the code was generated for (m/s²).
         pub const GRAVITY: [#t; 3] = [#(#gravity),*];
+    }
+}
+
+/// The regressor's structure: sparsity, dropped columns, nonzero entries.
+fn structure_constants(columns: &ColumnSet, sym: &Symbolic, compact: &Compact) -> TokenStream {
+    let sparsity = sym.y.iter().map(|row| {
+        let flags = row.iter().map(|&id| sym.graph.constant(id) != Some(0.0));
+        quote!([#(#flags),*])
+    });
+    let dropped = &columns.dropped;
+    let dropped_len = Literal::usize_unsuffixed(dropped.len());
+    let dropped_items = dropped.iter().map(|d| {
+        let (name, reason) = (&d.name, d.reason);
+        quote!((#name, #reason))
+    });
+    let nnz = Literal::usize_unsuffixed(compact.index.len());
+    let nonzero_index = compact.index.iter().map(|&(i, k)| {
+        let (i, k) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(k));
+        quote!((#i, #k))
+    });
+    quote! {
         /// `SPARSITY[i][k]`: whether `Y[i][k]` is structurally nonzero.
         pub const SPARSITY: [[bool; NUM_PARAMS]; DOF] = [#(#sparsity),*];
         /// Columns of the full layout left out of this module, and why.
@@ -1041,8 +1044,6 @@ fn constants(
         pub const NNZ: usize = #nnz;
         /// `(row, column)` of each entry of [`regressor_nonzero`], row-major.
         pub const NONZERO_INDEX: [(usize, usize); NNZ] = [#(#nonzero_index),*];
-        #base_map
-        #tool_frame
     }
 }
 
