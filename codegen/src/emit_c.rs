@@ -336,22 +336,28 @@ impl C<'_> {
     /// Sizes as macros, names, nominal parameters, gravity, sparsity,
     /// dropped columns, the base map and the tool frame.
     fn constants(&self, model: &Model, parts: &ModuleParts) -> String {
+        let mut text = self.identity_constants(model, parts);
+        text += &self.sparsity(parts);
+        text += &self.dropped(parts);
+        if let Some(k) = &parts.columns.base_map {
+            text += &self.base_map(model, parts, k);
+        }
+        if let Some(tool) = model.tool.as_ref().filter(|t| model.frame(t).is_some()) {
+            let _ = writeln!(
+                text,
+                "// The frame of the tool_* functions (a link or frame of the model).\n\
+                 static const char {}_TOOL_FRAME[] = {};\n",
+                self.upper,
+                sanitize::c_string_literal(tool)
+            );
+        }
+        text
+    }
+
+    /// Sizes, model, generator, names, nominal parameters and gravity.
+    fn identity_constants(&self, model: &Model, parts: &ModuleParts) -> String {
         let (u, t) = (&self.upper, self.scalar_name());
         let columns = &parts.columns;
-        let strings = |items: &[String]| -> String {
-            items
-                .iter()
-                .map(|s| sanitize::c_string_literal(s))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let numbers = |items: &[f64]| -> String {
-            items
-                .iter()
-                .map(|&x| self.literal(x))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
         let mut text = String::new();
         let _ = writeln!(
             text,
@@ -381,39 +387,45 @@ impl C<'_> {
              static const {t} {u}_THETA_NOMINAL[{u}_NUM_PARAMS] = {{{}}};\n\
              // Gravity in the base frame the code was generated for (m/s^2).\n\
              static const {t} {u}_GRAVITY[3] = {{{}}};\n",
-            strings(&model.coordinate_names()),
-            strings(&columns.names),
-            numbers(&columns.nominal),
-            numbers(model.gravity.as_slice()),
+            c_strings(&model.coordinate_names()),
+            c_strings(&columns.names),
+            self.c_numbers(&columns.nominal),
+            self.c_numbers(model.gravity.as_slice()),
         );
-        text += &self.sparsity(parts);
-        text += &self.dropped(parts);
-        if let Some(k) = &columns.base_map {
-            let rows: Vec<String> = k
-                .row_iter()
-                .map(|row| format!("{{{}}}", numbers(&row.iter().copied().collect::<Vec<_>>())))
-                .collect();
-            let names = parts.layout.names(model);
-            let _ = writeln!(
-                text,
-                "// Parameters of the full layout, their names, and theta_b = BASE_MAP * theta.\n\
-                 #define {u}_NUM_FULL_PARAMS {}\n\
-                 static const char *const {u}_FULL_PARAM_NAMES[{u}_NUM_FULL_PARAMS] = {{{}}};\n\
-                 static const {t} {u}_BASE_MAP[{u}_NUM_PARAMS][{u}_NUM_FULL_PARAMS] = {{{}}};\n",
-                k.ncols(),
-                strings(&names),
-                rows.join(",\n    ")
-            );
-        }
-        if let Some(tool) = model.tool.as_ref().filter(|t| model.frame(t).is_some()) {
-            let _ = writeln!(
-                text,
-                "// The frame of the tool_* functions (a link or frame of the model).\n\
-                 static const char {u}_TOOL_FRAME[] = {};\n",
-                sanitize::c_string_literal(tool)
-            );
-        }
         text
+    }
+
+    /// `NUM_FULL_PARAMS`, `FULL_PARAM_NAMES` and `BASE_MAP` of a base-parameter module.
+    fn base_map(&self, model: &Model, parts: &ModuleParts, k: &nalgebra::DMatrix<f64>) -> String {
+        let (u, t) = (&self.upper, self.scalar_name());
+        let rows: Vec<String> = k
+            .row_iter()
+            .map(|row| {
+                format!(
+                    "{{{}}}",
+                    self.c_numbers(&row.iter().copied().collect::<Vec<_>>())
+                )
+            })
+            .collect();
+        let names = parts.layout.names(model);
+        format!(
+            "// Parameters of the full layout, their names, and theta_b = BASE_MAP * theta.\n\
+             #define {u}_NUM_FULL_PARAMS {}\n\
+             static const char *const {u}_FULL_PARAM_NAMES[{u}_NUM_FULL_PARAMS] = {{{}}};\n\
+             static const {t} {u}_BASE_MAP[{u}_NUM_PARAMS][{u}_NUM_FULL_PARAMS] = {{{}}};\n\n",
+            k.ncols(),
+            c_strings(&names),
+            rows.join(",\n    ")
+        )
+    }
+
+    /// Comma-separated C literals of `items` in the scalar type.
+    fn c_numbers(&self, items: &[f64]) -> String {
+        items
+            .iter()
+            .map(|&x| self.literal(x))
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 
     fn sparsity(&self, parts: &ModuleParts) -> String {
@@ -544,4 +556,13 @@ fn doc_lines(doc: &str) -> String {
         .map(|l| format!("//{}", l.trim_end()))
         .collect::<Vec<_>>()
         .join("\n")
+}
+
+/// Comma-separated C string literals of `items` (escaped).
+fn c_strings(items: &[String]) -> String {
+    items
+        .iter()
+        .map(|s| sanitize::c_string_literal(s))
+        .collect::<Vec<_>>()
+        .join(", ")
 }

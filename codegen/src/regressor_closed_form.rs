@@ -17,7 +17,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::Model;
 use crate::expr::{Graph, Id, Input, Sym};
-use crate::model::JointKind;
+use crate::model::{Attachment, JointKind};
 use crate::params::{ParamKind, ParamLayout};
 use crate::regressor_recursive::{joint_placement, snap};
 use crate::scalar::Real;
@@ -135,19 +135,7 @@ pub fn coefficients(model: &Model, layout: ParamLayout, q: &[Sym], qd: &[Sym]) -
             None => p,
         });
         groups.push(group);
-        // Jacobian columns of frame i's origin (base axes), times q̇.
-        let mut jv = Vector3::repeat(zero);
-        let mut jw = Vector3::repeat(zero);
-        for j in model.ancestors(i) {
-            let axis = rot[j] * model.joints[j].axis.into_inner().map(Sym::constant);
-            match model.joints[j].kind {
-                JointKind::Revolute => {
-                    jw += axis * qd[j];
-                    jv += axis.cross(&(pos[i] - pos[j])) * qd[j];
-                }
-                JointKind::Prismatic => jv += axis * qd[j],
-            }
-        }
+        let (jv, jw) = origin_velocity(model, i, &rot, &pos, qd);
         let mut write =
             |offset: usize, rot0: &Matrix3<Sym>, pos0: &Vector3<Sym>, jv: Vector3<Sym>| {
                 let (kin, pot) = block_coefficients(layout.kind, rot0, pos0, jv, jw, &gravity);
@@ -162,17 +150,7 @@ pub fn coefficients(model: &Model, layout: ParamLayout, q: &[Sym], qd: &[Sym]) -
             .enumerate()
             .filter(|(_, a)| a.body == i)
         {
-            let r_off = attachment
-                .offset
-                .rotation
-                .to_rotation_matrix()
-                .matrix()
-                .map(|x| Sym::constant(snap(x)));
-            let p_off = attachment
-                .offset
-                .translation
-                .vector
-                .map(|x| Sym::constant(snap(x)));
+            let (r_off, p_off) = attachment_offset(attachment);
             let arm = rot[i] * p_off;
             write(
                 layout.attachment_offset(model, a),
@@ -186,6 +164,41 @@ pub fn coefficients(model: &Model, layout: ParamLayout, q: &[Sym], qd: &[Sym]) -
         }
     }
     Coefficients { kinetic, potential }
+}
+
+/// `J_v q̇` and `J_ω q̇` of frame `i`'s origin (base axes), from the
+/// rotations and origins of its ancestors' frames.
+fn origin_velocity(
+    model: &Model,
+    i: usize,
+    rot: &[Matrix3<Sym>],
+    pos: &[Vector3<Sym>],
+    qd: &[Sym],
+) -> (Vector3<Sym>, Vector3<Sym>) {
+    let zero = Sym::constant(0.0);
+    let mut jv = Vector3::repeat(zero);
+    let mut jw = Vector3::repeat(zero);
+    for j in model.ancestors(i) {
+        let axis = rot[j] * model.joints[j].axis.into_inner().map(Sym::constant);
+        match model.joints[j].kind {
+            JointKind::Revolute => {
+                jw += axis * qd[j];
+                jv += axis.cross(&(pos[i] - pos[j])) * qd[j];
+            }
+            JointKind::Prismatic => jv += axis * qd[j],
+        }
+    }
+    (jv, jw)
+}
+
+/// An attachment's fixed rotation and offset in its body's frame, as
+/// constants (snapped like the joint placements).
+fn attachment_offset(attachment: &Attachment) -> (Matrix3<Sym>, Vector3<Sym>) {
+    let offset = &attachment.offset;
+    let rotation = offset.rotation.to_rotation_matrix();
+    let r_off = rotation.matrix().map(|x| Sym::constant(snap(x)));
+    let p_off = offset.translation.vector.map(|x| Sym::constant(snap(x)));
+    (r_off, p_off)
 }
 
 /// The kinetic and potential coefficients of one inertial block whose frame
