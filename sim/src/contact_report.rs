@@ -188,24 +188,49 @@ fn plots(
         ("t (s)", "N"),
         &forces,
     )?;
+    estimate_plot(out, outcome, label, names)?;
+    torque_plot(out, outcome, label, names)
+}
+
+/// The adapted estimate of every law beside the true value (when the laws
+/// adapt one).
+fn estimate_plot(
+    out: &Path,
+    outcome: &ContactOutcome,
+    label: &str,
+    names: &[String],
+) -> Result<(), String> {
     let mut estimates = time_series(outcome, names, &|t, k| t.estimate[k]);
-    if !estimates.is_empty() {
-        let t_end = outcome
-            .traces
-            .values()
-            .map(|(t, _)| t.t.last().copied().unwrap_or(0.0))
-            .fold(0.0, f64::max);
-        estimates.push((
-            "true value".into(),
-            vec![(0.0, outcome.true_value), (t_end, outcome.true_value)],
-        ));
-        plot_xy(
-            &out.join(format!("{label}_estimate.svg")),
-            &format!("{name}: estimated {} ({label})", outcome.estimate_name),
-            ("t (s)", "kg"),
-            &estimates,
-        )?;
+    if estimates.is_empty() {
+        return Ok(());
     }
+    let t_end = outcome
+        .traces
+        .values()
+        .map(|(t, _)| t.t.last().copied().unwrap_or(0.0))
+        .fold(0.0, f64::max);
+    estimates.push((
+        "true value".into(),
+        vec![(0.0, outcome.true_value), (t_end, outcome.true_value)],
+    ));
+    plot_xy(
+        &out.join(format!("{label}_estimate.svg")),
+        &format!(
+            "{}: estimated {} ({label})",
+            outcome.name, outcome.estimate_name
+        ),
+        ("t (s)", "kg"),
+        &estimates,
+    )
+}
+
+/// Every law's joint torques, divided by the limits where a law has them.
+fn torque_plot(
+    out: &Path,
+    outcome: &ContactOutcome,
+    label: &str,
+    names: &[String],
+) -> Result<(), String> {
     let mut torques: Series = Vec::new();
     for n in names {
         let Some((trace, limit)) = outcome.traces.get(n) else {
@@ -214,15 +239,9 @@ fn plots(
         let joints = trace.tau.first().map_or(0, Vec::len);
         for i in 0..joints {
             let scale = limit.as_ref().map_or(1.0, |l| l[i]);
-            torques.push((
-                format!("{n} τ{}", i + 1),
-                trace
-                    .t
-                    .iter()
-                    .zip(&trace.tau)
-                    .map(|(t, tau)| (*t, tau[i] / scale))
-                    .collect(),
-            ));
+            let samples = trace.t.iter().zip(&trace.tau);
+            let curve = samples.map(|(t, tau)| (*t, tau[i] / scale)).collect();
+            torques.push((format!("{n} τ{}", i + 1), curve));
         }
     }
     let normalised = names
@@ -231,7 +250,8 @@ fn plots(
     plot_xy(
         &out.join(format!("{label}_torque.svg")),
         &format!(
-            "{name}: joint torques{} ({label})",
+            "{}: joint torques{} ({label})",
+            outcome.name,
             if normalised { " / limit" } else { "" }
         ),
         ("t (s)", if normalised { "τ / τ_limit" } else { "N·m" }),

@@ -200,74 +200,91 @@ fn consistency_series(
 /// I/O and plotting failures, naming the file.
 pub fn write(out: &Path, outcome: &Outcome) -> Result<Vec<String>, String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let (name, estimate_name, traces) = (outcome.name, outcome.estimate_name, &outcome.traces);
-    write_csv(&out.join("trace.csv"), traces)?;
+    write_csv(&out.join("trace.csv"), &outcome.traces)?;
     for (label, names) in &outcome.plots {
-        plot(
-            &out.join(format!("{label}_error.svg")),
-            &format!("{name}: max-norm joint error ({label})"),
-            "error (deg)",
-            &error_series(traces, names),
-        )?;
-        let estimates = estimate_series(
-            traces,
-            &names
-                .iter()
-                .copied()
-                .filter(|n| traces[*n].estimate.iter().any(Option::is_some))
-                .collect::<Vec<_>>(),
-        );
-        if estimates.len() > 1 {
-            plot(
-                &out.join(format!("{label}_estimate.svg")),
-                &format!("{name}: estimated {estimate_name} ({label})"),
-                "kg",
-                &estimates,
-            )?;
-        }
-        let consistency = consistency_series(traces, names);
-        if !consistency.is_empty() {
-            plot(
-                &out.join(format!("{label}_consistency.svg")),
-                &format!("{name}: smallest pseudo-inertia eigenvalue of the estimate ({label})"),
-                "λmin(J) (kg·m²; < 0: not realisable)",
-                &consistency,
-            )?;
-        }
+        write_plots(out, outcome, label, names)?;
     }
-    let controllers: serde_json::Map<String, Value> = traces
+    write_summary(&out.join("summary.json"), outcome)?;
+    let mut lines = vec![format!("{}: wrote {}", outcome.name, out.display())];
+    lines.extend(
+        outcome
+            .traces
+            .iter()
+            .map(|(n, t)| summary_line(n, t, outcome.estimate_name)),
+    );
+    Ok(lines)
+}
+
+/// The error, estimate and consistency plots of the controllers `names`.
+fn write_plots(out: &Path, outcome: &Outcome, label: &str, names: &[&str]) -> Result<(), String> {
+    let (name, estimate_name, traces) = (outcome.name, outcome.estimate_name, &outcome.traces);
+    plot(
+        &out.join(format!("{label}_error.svg")),
+        &format!("{name}: max-norm joint error ({label})"),
+        "error (deg)",
+        &error_series(traces, names),
+    )?;
+    let adapting: Vec<&str> = names
         .iter()
-        .map(|(n, t)| (n.clone(), summary_entry(t, estimate_name)))
+        .copied()
+        .filter(|n| traces[*n].estimate.iter().any(Option::is_some))
+        .collect();
+    let estimates = estimate_series(traces, &adapting);
+    if estimates.len() > 1 {
+        plot(
+            &out.join(format!("{label}_estimate.svg")),
+            &format!("{name}: estimated {estimate_name} ({label})"),
+            "kg",
+            &estimates,
+        )?;
+    }
+    let consistency = consistency_series(traces, names);
+    if consistency.is_empty() {
+        return Ok(());
+    }
+    plot(
+        &out.join(format!("{label}_consistency.svg")),
+        &format!("{name}: smallest pseudo-inertia eigenvalue of the estimate ({label})"),
+        "λmin(J) (kg·m²; < 0: not realisable)",
+        &consistency,
+    )
+}
+
+/// `summary.json`: the experiment, each controller's figures, the choices.
+fn write_summary(path: &Path, outcome: &Outcome) -> Result<(), String> {
+    let controllers: serde_json::Map<String, Value> = outcome
+        .traces
+        .iter()
+        .map(|(n, t)| (n.clone(), summary_entry(t, outcome.estimate_name)))
         .collect();
     let summary = json!({
-        "experiment": name,
+        "experiment": outcome.name,
         "settle_tolerance_rad": SETTLE_TOLERANCE,
         "controllers": controllers,
         "choices": outcome.choices,
     });
     let text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
-    let summary_path = out.join("summary.json");
-    std::fs::write(&summary_path, &text).map_err(|e| format!("{}: {e}", summary_path.display()))?;
-    let mut lines = vec![format!("{name}: wrote {}", out.display())];
-    for (n, t) in traces {
-        let settle = t
-            .settle_time(SETTLE_TOLERANCE)
-            .map_or("never".to_string(), |s| format!("{s:.2} s"));
-        let estimate = t
-            .estimate
-            .last()
-            .copied()
-            .flatten()
-            .map_or(String::new(), |e| {
-                format!(", final {estimate_name} {e:.3} kg")
-            });
-        let diverged = t
-            .diverged_at
-            .map_or(String::new(), |d| format!(", DIVERGED at {d:.2} s"));
-        lines.push(format!(
-            "  {n:<30} settles (1°) {settle:>8}, RMS error after 1 s {:.4}°{estimate}{diverged}",
-            t.rms_after(1.0).to_degrees()
-        ));
-    }
-    Ok(lines)
+    std::fs::write(path, &text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// One controller's line of the printed summary.
+fn summary_line(n: &str, t: &Trace, estimate_name: &str) -> String {
+    let settle = t
+        .settle_time(SETTLE_TOLERANCE)
+        .map_or("never".to_string(), |s| format!("{s:.2} s"));
+    let estimate = t
+        .estimate
+        .last()
+        .copied()
+        .flatten()
+        .map_or(String::new(), |e| {
+            format!(", final {estimate_name} {e:.3} kg")
+        });
+    let diverged = t
+        .diverged_at
+        .map_or(String::new(), |d| format!(", DIVERGED at {d:.2} s"));
+    format!(
+        "  {n:<30} settles (1°) {settle:>8}, RMS error after 1 s {:.4}°{estimate}{diverged}",
+        t.rms_after(1.0).to_degrees()
+    )
 }

@@ -471,82 +471,71 @@ fn write_csv(path: &Path, schemes: &BTreeMap<&'static str, Series>) -> Result<()
 }
 
 /// One plotted quantity of a series at a sample.
-type Column = dyn Fn(&Series, usize) -> f64;
+type Column = fn(&Series, usize) -> f64;
+
+/// The per-sample plots of every scheme: file, title, axis labels, value.
+const PLOTS: [(&str, &str, (&str, &str), Column); 6] = [
+    (
+        "internal_force.svg",
+        "coordination: internal force |f_1^int| (Erhart–Hirche)",
+        ("t (s)", "N"),
+        |s, k| s.internal_force[k],
+    ),
+    (
+        "squeeze.svg",
+        "coordination: squeeze along the grasp line (+ pushes)",
+        ("t (s)", "N"),
+        |s, k| s.squeeze[k],
+    ),
+    (
+        "internal_moment.svg",
+        "coordination: internal moment at the grasps",
+        ("t (s)", "N·m"),
+        |s, k| s.internal_moment[k],
+    ),
+    (
+        "object_error.svg",
+        "coordination: object position error",
+        ("t (s)", "m"),
+        |s, k| s.object_error[k],
+    ),
+    (
+        "iterations.svg",
+        "coordination: distribution iterations per sample",
+        ("t (s)", "iterations"),
+        |s, k| f64::from(s.iterations[k]),
+    ),
+    (
+        "normalized_torque.svg",
+        "coordination: max |τ̄| per sample (bound 1)",
+        ("t (s)", "|τ̄|∞"),
+        |s, k| s.normalized_max[k],
+    ),
+];
 
 /// The SVG plots: one curve per scheme for each quantity, plus the LP
 /// optimum and the bound on the normalised torques and Algorithm 4.1's
 /// shares.
 fn write_plots(out: &Path, schemes: &BTreeMap<&'static str, Series>) -> Result<(), String> {
-    let curve = |f: &dyn Fn(&Series, usize) -> f64| -> Vec<(String, Vec<(f64, f64)>)> {
-        schemes
+    let algorithm_4_1 = schemes.get("object_level_algorithm_4_1");
+    for (file, title, labels, value) in PLOTS {
+        let mut curves: Vec<(String, Vec<(f64, f64)>)> = schemes
             .iter()
-            .map(|(n, s)| {
-                (
-                    n.to_string(),
-                    (0..s.t.len()).map(|k| (s.t[k], f(s, k))).collect(),
-                )
-            })
-            .collect()
-    };
-    let plots: [(&str, &str, (&str, &str), &Column); 6] = [
-        (
-            "internal_force.svg",
-            "coordination: internal force |f_1^int| (Erhart–Hirche)",
-            ("t (s)", "N"),
-            &|s, k| s.internal_force[k],
-        ),
-        (
-            "squeeze.svg",
-            "coordination: squeeze along the grasp line (+ pushes)",
-            ("t (s)", "N"),
-            &|s, k| s.squeeze[k],
-        ),
-        (
-            "internal_moment.svg",
-            "coordination: internal moment at the grasps",
-            ("t (s)", "N·m"),
-            &|s, k| s.internal_moment[k],
-        ),
-        (
-            "object_error.svg",
-            "coordination: object position error",
-            ("t (s)", "m"),
-            &|s, k| s.object_error[k],
-        ),
-        (
-            "iterations.svg",
-            "coordination: distribution iterations per sample",
-            ("t (s)", "iterations"),
-            &|s, k| f64::from(s.iterations[k]),
-        ),
-        (
-            "normalized_torque.svg",
-            "coordination: max |τ̄| per sample (bound 1)",
-            ("t (s)", "|τ̄|∞"),
-            &|s, k| s.normalized_max[k],
-        ),
-    ];
-    for (file, title, labels, f) in plots {
-        let mut curves = curve(f);
+            .map(|(name, s)| (name.to_string(), samples(s, |k| value(s, k))))
+            .collect();
         if file == "normalized_torque.svg" {
-            if let Some(s) = schemes.get("object_level_algorithm_4_1") {
-                let lp = (0..s.t.len()).map(|k| (s.t[k], s.lp[k])).collect();
+            if let Some(s) = algorithm_4_1 {
+                let lp = samples(s, |k| s.lp[k]);
                 curves.push(("LP optimum, same ε (Algorithm 4.1's samples)".into(), lp));
             }
             curves.push(("bound".into(), vec![(0.0, 1.0), (1.0, 1.0)]));
         }
         plot_xy(&out.join(file), title, labels, &curves)?;
     }
-    if let Some(s) = schemes.get("object_level_algorithm_4_1") {
+    if let Some(s) = algorithm_4_1 {
         let lambda = vec![
-            (
-                "λ_1,x".to_string(),
-                (0..s.t.len()).map(|k| (s.t[k], s.lambda_x[k])).collect(),
-            ),
-            (
-                "λ_1,y".to_string(),
-                (0..s.t.len()).map(|k| (s.t[k], s.lambda_y[k])).collect(),
-            ),
+            ("λ_1,x".to_string(), samples(s, |k| s.lambda_x[k])),
+            ("λ_1,y".to_string(), samples(s, |k| s.lambda_y[k])),
         ];
         plot_xy(
             &out.join("lambda.svg"),
@@ -556,6 +545,11 @@ fn write_plots(out: &Path, schemes: &BTreeMap<&'static str, Series>) -> Result<(
         )?;
     }
     Ok(())
+}
+
+/// `(t_k, value(k))` over a scheme's samples.
+fn samples(s: &Series, value: impl Fn(usize) -> f64) -> Vec<(f64, f64)> {
+    (0..s.t.len()).map(|k| (s.t[k], value(k))).collect()
 }
 
 fn write_outputs(
