@@ -266,6 +266,24 @@ fn f32_controller_step() -> f32 {
         .map_or(1.0, |t| t[1])
 }
 
+/// An opaque task-space target sample (pose, velocity, acceleration).
+fn impedance_target<S: Float>() -> TaskSample<S> {
+    let v = |x: f64| black_box(S::from_f64(x));
+    let eye = [
+        [v(1.0), v(0.0), v(0.0)],
+        [v(0.0), v(1.0), v(0.0)],
+        [v(0.0), v(0.0), v(1.0)],
+    ];
+    black_box(TaskSample {
+        pose: Pose {
+            position: [v(0.5), v(0.1), v(0.3)],
+            rotation: eye,
+        },
+        velocity: [v(0.1); 6],
+        acceleration: [v(0.2); 6],
+    })
+}
+
 /// Hogan's impedance and Algorithms 3.1 and 3.2 on the PUMA in `S`, with
 /// the task rows `ROWS` (6: LU; fewer: damped least squares) and both
 /// orientation-error forms.
@@ -282,19 +300,7 @@ where
         qd: [v(0.2); 6],
         qdd: Some([v(0.3); 6]),
     });
-    let eye = [
-        [v(1.0), v(0.0), v(0.0)],
-        [v(0.0), v(1.0), v(0.0)],
-        [v(0.0), v(0.0), v(1.0)],
-    ];
-    let target = black_box(TaskSample {
-        pose: Pose {
-            position: [v(0.5), v(0.1), v(0.3)],
-            rotation: eye,
-        },
-        velocity: [v(0.1); 6],
-        acceleration: [v(0.2); 6],
-    });
+    let target = impedance_target::<S>();
     let (force, dt) = (black_box([v(5.0); M]), v(0.002));
     let (Ok(task), Ok(diagonal), Ok(target_impedance), Ok(adaptation)) = (
         TaskSpace::new(black_box(rows)),
@@ -393,21 +399,24 @@ fn load_distribution_steps() -> f64 {
     sum
 }
 
-/// Two-level coordination of two PUMAs carrying an object in 6-D, by every
-/// scheme and distribution, on opaque inputs.
-fn coordination_steps() -> f64 {
-    use dynreg_runtime::coordination::{
-        Coordinator, Distribution, Gains, ObjectController, ObjectState, RigidObject, Scheme,
-        TaskLevel,
-    };
-    use dynreg_runtime::load_distribution::Settings;
+/// An opaque pose at `(x, 0.4, 0.3)`, axes of the base.
+fn opaque_pose(x: f64) -> Pose<f64> {
     let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    let at = |x: f64| Pose {
+    Pose {
         position: black_box([x, 0.4, 0.3]),
         rotation: black_box(identity),
-    };
-    let Ok(task) = TaskSpace::new(black_box([0, 1, 2, 3, 4, 5])) else {
-        return 1.0;
+    }
+}
+
+/// Two arms at `x = ∓0.5` holding a 4 kg object at `x = ∓0.2` under
+/// `scheme` and `distribution`, on opaque gains and geometry.
+fn coordinator(
+    task: TaskSpace<f64, 6>,
+    scheme: dynreg_runtime::coordination::Scheme,
+    distribution: dynreg_runtime::coordination::Distribution<f64>,
+) -> dynreg_runtime::coordination::Coordinator<f64, 2, 6> {
+    use dynreg_runtime::coordination::{
+        Coordinator, Gains, ObjectController, RigidObject, TaskLevel,
     };
     let gains = Gains {
         kp: black_box([100.0; 6]),
@@ -416,6 +425,38 @@ fn coordination_steps() -> f64 {
     let mass: [[f64; 6]; 6] = black_box(core::array::from_fn(|r| {
         core::array::from_fn(|c| if r == c { 4.0 } else { 0.0 })
     }));
+    Coordinator {
+        object: ObjectController {
+            task,
+            object: RigidObject {
+                mass,
+                damping: black_box([[0.0; 6]; 6]),
+                gravity: black_box([0.0, 0.0, -9.81, 0.0, 0.0, 0.0]),
+            },
+            gains,
+        },
+        arms: [-0.5, 0.5].map(|x| TaskLevel {
+            task,
+            gains,
+            base: opaque_pose(x),
+        }),
+        grasps: [opaque_pose(-0.2), opaque_pose(0.2)],
+        compliance: black_box([1e-3; 6]),
+        scheme: black_box(scheme),
+        distribution: black_box(distribution),
+        previous_share: black_box([[1.0; 6]; 2]),
+        previous_lambda: None,
+    }
+}
+
+/// Two-level coordination of two PUMAs carrying an object in 6-D, by every
+/// scheme and distribution, on opaque inputs.
+fn coordination_steps() -> f64 {
+    use dynreg_runtime::coordination::{Distribution, ObjectState, Scheme};
+    use dynreg_runtime::load_distribution::Settings;
+    let Ok(task) = TaskSpace::new(black_box([0, 1, 2, 3, 4, 5])) else {
+        return 1.0;
+    };
     let newton = Distribution::Newton(black_box(Settings {
         p: 6,
         epsilon: 1.0,
@@ -429,35 +470,14 @@ fn coordination_steps() -> f64 {
         (Scheme::Parallel, Distribution::LeastSquares),
         (Scheme::MasterSlave { master: 1 }, Distribution::EqualSplit),
     ] {
-        let mut c = Coordinator {
-            object: ObjectController {
-                task,
-                object: RigidObject {
-                    mass,
-                    damping: black_box([[0.0; 6]; 6]),
-                    gravity: black_box([0.0, 0.0, -9.81, 0.0, 0.0, 0.0]),
-                },
-                gains,
-            },
-            arms: [-0.5, 0.5].map(|x| TaskLevel {
-                task,
-                gains,
-                base: at(x),
-            }),
-            grasps: [at(-0.2), at(0.2)],
-            compliance: black_box([1e-3; 6]),
-            scheme: black_box(scheme),
-            distribution: black_box(distribution),
-            previous_share: black_box([[1.0; 6]; 2]),
-            previous_lambda: None,
-        };
+        let mut c = coordinator(task, scheme, distribution);
         let desired = black_box(TaskSample {
-            pose: at(0.0),
+            pose: opaque_pose(0.0),
             velocity: [0.1; 6],
             acceleration: [0.2; 6],
         });
         let object = black_box(ObjectState {
-            pose: at(0.01),
+            pose: opaque_pose(0.01),
             velocity: [0.1; 6],
         });
         let joints = black_box([([0.1, -0.5, 0.4, 0.2, 0.3, 0.1], [0.2; 6]); 2]);
