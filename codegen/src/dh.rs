@@ -403,55 +403,69 @@ impl Source<'_> {
         };
         let mut names = std::collections::HashSet::new();
         for (i, spanned) in parsed.link.iter().enumerate() {
-            let element = format!(
-                "link[{i}] (line {})",
-                line_of(self.text, spanned.span().start)
-            );
-            let link = spanned.get_ref();
-            self.drive_terms(link, &element)?;
-            let kind = self.joint_kind(link, &element)?;
-            let link_name = link
-                .name
-                .clone()
-                .unwrap_or_else(|| format!("link{}", i + 1));
-            if !names.insert(link_name.clone()) {
-                return Err(self.err(
-                    format!("{element}.name"),
-                    format!("name '{link_name}' used twice"),
-                    "unique link names",
-                ));
-            }
-            let (origin, post) = placement(link, conv, chain.last_post);
-            chain.last_post = post;
-            let (inertia, warning) =
-                self.inertia(conv, (link.mass, link.com, link.inertia), &element)?;
-            chain.warnings.extend(warning);
-            chain.joints.push(Joint {
-                name: format!("{link_name}_joint"),
-                kind,
-                parent: i.checked_sub(1),
-                origin,
-                axis: Vector3::z_axis(),
-                rotor_inertia: link.rotor_inertia,
-                viscous: link.viscous,
-                coulomb: link.coulomb,
-                limits: self.limits(link, kind, conv, &element)?,
-                mimic: None,
-            });
-            chain.bodies.push(Body {
-                name: link_name.clone(),
-                inertia: inertia.transformed(&post),
-                merged: Vec::new(),
-            });
-            for name in [link_name, format!("frame{}", i + 1)] {
-                chain.frames.push(Frame {
-                    name,
-                    body: Some(i),
-                    offset: post,
-                });
-            }
+            self.push_link(&mut chain, i, spanned, conv, &mut names)?;
         }
         Ok(chain)
+    }
+
+    /// Link `i` of the table appended to `chain`: its joint (on the
+    /// previous link), its body and its two frame names.
+    fn push_link(
+        &self,
+        chain: &mut Chain,
+        i: usize,
+        spanned: &Spanned<DhLink>,
+        conv: &Conventions,
+        names: &mut std::collections::HashSet<String>,
+    ) -> Result<(), ModelError> {
+        let element = format!(
+            "link[{i}] (line {})",
+            line_of(self.text, spanned.span().start)
+        );
+        let link = spanned.get_ref();
+        self.drive_terms(link, &element)?;
+        let kind = self.joint_kind(link, &element)?;
+        let link_name = link
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("link{}", i + 1));
+        if !names.insert(link_name.clone()) {
+            return Err(self.err(
+                format!("{element}.name"),
+                format!("name '{link_name}' used twice"),
+                "unique link names",
+            ));
+        }
+        let (origin, post) = placement(link, conv, chain.last_post);
+        chain.last_post = post;
+        let (inertia, warning) =
+            self.inertia(conv, (link.mass, link.com, link.inertia), &element)?;
+        chain.warnings.extend(warning);
+        chain.joints.push(Joint {
+            name: format!("{link_name}_joint"),
+            kind,
+            parent: i.checked_sub(1),
+            origin,
+            axis: Vector3::z_axis(),
+            rotor_inertia: link.rotor_inertia,
+            viscous: link.viscous,
+            coulomb: link.coulomb,
+            limits: self.limits(link, kind, conv, &element)?,
+            mimic: None,
+        });
+        chain.bodies.push(Body {
+            name: link_name.clone(),
+            inertia: inertia.transformed(&post),
+            merged: Vec::new(),
+        });
+        for name in [link_name, format!("frame{}", i + 1)] {
+            chain.frames.push(Frame {
+                name,
+                body: Some(i),
+                offset: post,
+            });
+        }
+        Ok(())
     }
 
     /// The `[payload]`: merged into the last body, or kept as its own

@@ -3,6 +3,8 @@
 //! parent, its children re-attached, and the model re-indexed; followers of
 //! locked mimic masters are locked with them. Then [`Model::validate`].
 
+use nalgebra::Isometry3;
+
 use crate::error::ModelError;
 use crate::model::{MergedLink, Model};
 
@@ -85,6 +87,8 @@ fn follower_of_locked(
     Ok(None)
 }
 
+/// Joint `k` fixed at `value`: its body merged into its parent (or the
+/// base), what was on it moved there.
 fn lock_joint(model: &mut Model, k: usize, value: f64) {
     let joint = model.joints.remove(k);
     let body = model.bodies.remove(k);
@@ -97,15 +101,42 @@ fn lock_joint(model: &mut Model, k: usize, value: f64) {
         ));
     }
     let offset = joint.transform(value);
-    let reindex = |p: usize| if p > k { p - 1 } else { p };
-    let new_parent = joint.parent.map(reindex);
+    let new_parent = joint.parent.map(|p| reindexed(p, k));
+    reattach_children(model, k, new_parent, &offset);
+    move_attachments(model, k, new_parent, &offset);
+    let target = match new_parent {
+        Some(p) => &mut model.bodies[p],
+        None => &mut model.base,
+    };
+    target.inertia = target.inertia.combined(&body.inertia.transformed(&offset));
+    target.merged.push(MergedLink {
+        link: body.name,
+        via_joint: joint.name,
+        locked_at: Some(value),
+    });
+    target.merged.extend(body.merged);
+}
+
+/// Index `p` after body `k` is removed.
+fn reindexed(p: usize, k: usize) -> usize {
+    if p > k { p - 1 } else { p }
+}
+
+/// The joints and frames on body `k` (being removed, locked by `offset`)
+/// moved to `new_parent`; the other bodies' indices shifted.
+fn reattach_children(
+    model: &mut Model,
+    k: usize,
+    new_parent: Option<usize>,
+    offset: &Isometry3<f64>,
+) {
     for j in &mut model.joints {
         match j.parent {
             Some(p) if p == k => {
                 j.parent = new_parent;
                 j.origin = offset * j.origin;
             }
-            Some(p) => j.parent = Some(reindex(p)),
+            Some(p) => j.parent = Some(reindexed(p, k)),
             None => {}
         }
     }
@@ -115,12 +146,20 @@ fn lock_joint(model: &mut Model, k: usize, value: f64) {
                 f.body = new_parent;
                 f.offset = offset * f.offset;
             }
-            Some(b) => f.body = Some(reindex(b)),
+            Some(b) => f.body = Some(reindexed(b, k)),
             None => {}
         }
     }
-    // Attachments move with their body; on the base they no longer move
-    // and are merged into it.
+}
+
+/// Attachments move with their body; on the base they no longer move and
+/// are merged into it.
+fn move_attachments(
+    model: &mut Model,
+    k: usize,
+    new_parent: Option<usize>,
+    offset: &Isometry3<f64>,
+) {
     let mut kept = Vec::with_capacity(model.attachments.len());
     for mut a in std::mem::take(&mut model.attachments) {
         if a.body == k {
@@ -136,20 +175,9 @@ fn lock_joint(model: &mut Model, k: usize, value: f64) {
                 }
             }
         } else {
-            a.body = reindex(a.body);
+            a.body = reindexed(a.body, k);
         }
         kept.push(a);
     }
     model.attachments = kept;
-    let target = match new_parent {
-        Some(p) => &mut model.bodies[p],
-        None => &mut model.base,
-    };
-    target.inertia = target.inertia.combined(&body.inertia.transformed(&offset));
-    target.merged.push(MergedLink {
-        link: body.name,
-        via_joint: joint.name,
-        locked_at: Some(value),
-    });
-    target.merged.extend(body.merged);
 }

@@ -144,13 +144,7 @@ pub fn identify_physical(
         .collect();
     let w = DMatrix::from_fn(w.nrows(), w.ncols(), |r, c| w[(r, c)] * weights[r % n]);
     let tau = DVector::from_fn(tau.len(), |r, _| tau[r] * weights[r % n]);
-    let nominal = layout.nominal(model);
-    let mut start = nominal.clone();
-    for b in 0..bodies {
-        let body = &nominal.as_slice()[10 * b..10 * b + 10];
-        let phi = log_cholesky_from_theta(body, projection_floor(body));
-        start.rows_mut(10 * b, 10).copy_from_slice(&phi);
-    }
+    let start = consistent_start(&layout.nominal(model), bodies);
     // The divergence is from the consistent projection of the nominal
     // values (tables are not always realisable: the PUMA's links 1 and 3
     // are not).
@@ -167,8 +161,34 @@ pub fn identify_physical(
     let residual = DVector::from_fn(tau.len(), |r, _| {
         (tau[r] - (w.row(r) * &theta)[0]) / weights[r % n]
     });
+    let rms = rms_per_joint(&residual, n);
+    let min_eigenvalues = min_eigenvalues(theta.as_slice(), bodies);
+    Ok(Identification {
+        estimate: theta.iter().copied().collect(),
+        std_dev: vec![None; theta.len()],
+        relative_std_pct: vec![None; theta.len()],
+        residual_rms_per_joint: rms,
+        pseudo_inertia_min_eigenvalue: min_eigenvalues,
+        ..linear
+    })
+}
+
+/// The log-Cholesky parameters of each nominal body's consistent
+/// projection: where Levenberg–Marquardt starts.
+fn consistent_start(nominal: &DVector<f64>, bodies: usize) -> DVector<f64> {
+    let mut start = nominal.clone();
+    for b in 0..bodies {
+        let body = &nominal.as_slice()[10 * b..10 * b + 10];
+        let phi = log_cholesky_from_theta(body, projection_floor(body));
+        start.rows_mut(10 * b, 10).copy_from_slice(&phi);
+    }
+    start
+}
+
+/// The RMS of the stacked residual (`n` joints per sample) per joint.
+fn rms_per_joint(residual: &DVector<f64>, n: usize) -> Vec<f64> {
     let count = (residual.len() / n.max(1)).max(1) as f64;
-    let rms = (0..n)
+    (0..n)
         .map(|j| {
             (residual
                 .iter()
@@ -179,16 +199,7 @@ pub fn identify_physical(
                 / count)
                 .sqrt()
         })
-        .collect();
-    let min_eigenvalues = min_eigenvalues(theta.as_slice(), bodies);
-    Ok(Identification {
-        estimate: theta.iter().copied().collect(),
-        std_dev: vec![None; theta.len()],
-        relative_std_pct: vec![None; theta.len()],
-        residual_rms_per_joint: rms,
-        pseudo_inertia_min_eigenvalue: min_eigenvalues,
-        ..linear
-    })
+        .collect()
 }
 
 /// The eigenvalue floor of a nominal body's consistent projection, as a
