@@ -367,7 +367,7 @@ fn solve(
 }
 
 /// RMS of the rows of each joint (`r[k·n + j]`).
-fn per_joint_rms(r: &DVector<f64>, n: usize) -> Vec<f64> {
+pub(crate) fn per_joint_rms(r: &DVector<f64>, n: usize) -> Vec<f64> {
     let count = (r.len() / n.max(1)).max(1) as f64;
     (0..n)
         .map(|j| {

@@ -161,7 +161,7 @@ pub fn identify_physical(
     let residual = DVector::from_fn(tau.len(), |r, _| {
         (tau[r] - (w.row(r) * &theta)[0]) / weights[r % n]
     });
-    let rms = rms_per_joint(&residual, n);
+    let rms = identification::per_joint_rms(&residual, n);
     let min_eigenvalues = min_eigenvalues(theta.as_slice(), bodies);
     Ok(Identification {
         estimate: theta.iter().copied().collect(),
@@ -183,23 +183,6 @@ fn consistent_start(nominal: &DVector<f64>, bodies: usize) -> DVector<f64> {
         start.rows_mut(10 * b, 10).copy_from_slice(&phi);
     }
     start
-}
-
-/// The RMS of the stacked residual (`n` joints per sample) per joint.
-fn rms_per_joint(residual: &DVector<f64>, n: usize) -> Vec<f64> {
-    let count = (residual.len() / n.max(1)).max(1) as f64;
-    (0..n)
-        .map(|j| {
-            (residual
-                .iter()
-                .skip(j)
-                .step_by(n)
-                .map(|x| x * x)
-                .sum::<f64>()
-                / count)
-                .sqrt()
-        })
-        .collect()
 }
 
 /// The eigenvalue floor of a nominal body's consistent projection, as a
