@@ -421,6 +421,37 @@ impl<S: Float, const K: usize, const M: usize> Coordinator<S, K, M> {
             Scheme::Parallel | Scheme::MasterSlave { .. } => self.object.feedforward(desired)?,
         };
         let (targets, references) = self.references::<N, P, R>(theta, desired, joints)?;
+        let (problem, rhos) = self.problem(bounds, f_o, &references);
+        let distribution = match self.distribution {
+            Distribution::Newton(settings) => {
+                problem.newton(&settings, self.previous_lambda.as_ref())?
+            }
+            Distribution::LeastSquares => problem.least_squares()?,
+            Distribution::EqualSplit => problem.equal_split()?,
+        };
+        let (tau, shares) = self.add_internal(&problem, &distribution, &rhos, internal);
+        if !tau.iter().all(|t| all_finite(t)) {
+            return Err(ControlError::NonFiniteOutput.into());
+        }
+        self.previous_share = shares;
+        self.previous_lambda = Some(distribution.lambda);
+        Ok(Step {
+            tau,
+            object_wrench: f_o,
+            problem,
+            distribution,
+            gripper_targets: targets,
+        })
+    }
+
+    /// The load-distribution problem of this sample: each arm's object
+    /// Jacobian (task rows) and own torque, with its centre offset `ρ_k`.
+    fn problem<const N: usize>(
+        &self,
+        bounds: &[[S; N]; K],
+        f_o: [S; M],
+        references: &[ArmReference<S, N, M>; K],
+    ) -> (Problem<S, K, N, M>, [[S; 3]; K]) {
         let mut problem = Problem {
             jacobians: [[[S::zero(); N]; M]; K],
             torques: [[S::zero(); N]; K],
@@ -434,13 +465,18 @@ impl<S: Float, const K: usize, const M: usize> Coordinator<S, K, M> {
             problem.jacobians[k] = self.object.task.select_rows(&j_o);
             problem.torques[k] = references[k].torque;
         }
-        let distribution = match self.distribution {
-            Distribution::Newton(settings) => {
-                problem.newton(&settings, self.previous_lambda.as_ref())?
-            }
-            Distribution::LeastSquares => problem.least_squares()?,
-            Distribution::EqualSplit => problem.equal_split()?,
-        };
+        (problem, rhos)
+    }
+
+    /// The distributed torques plus each arm's internal force `J_oᵀ f_int,k`,
+    /// and each arm's share `λ_k f_o + f_int,k` as a wrench at its gripper.
+    fn add_internal<const N: usize>(
+        &self,
+        problem: &Problem<S, K, N, M>,
+        distribution: &Solution<S, K, N, M>,
+        rhos: &[[S; 3]; K],
+        internal: &[[S; M]; K],
+    ) -> ([[S; N]; K], [[S; 6]; K]) {
         let mut tau = distribution.tau;
         let mut shares = [[S::zero(); 6]; K];
         for k in 0..K {
@@ -448,22 +484,12 @@ impl<S: Float, const K: usize, const M: usize> Coordinator<S, K, M> {
             for (c, t) in tau[k].iter_mut().enumerate() {
                 *t += (0..M).fold(S::zero(), |acc, r| acc + jo[r][c] * internal[k][r]);
             }
-            let share: [S; M] =
-                core::array::from_fn(|r| distribution.lambda[k][r] * f_o[r] + internal[k][r]);
+            let share: [S; M] = core::array::from_fn(|r| {
+                distribution.lambda[k][r] * problem.load[r] + internal[k][r]
+            });
             shares[k] = wrench_at_gripper(&self.object.task.expand(&share), &rhos[k]);
         }
-        if !tau.iter().all(|t| all_finite(t)) {
-            return Err(ControlError::NonFiniteOutput.into());
-        }
-        self.previous_share = shares;
-        self.previous_lambda = Some(distribution.lambda);
-        Ok(Step {
-            tau,
-            object_wrench: f_o,
-            problem,
-            distribution,
-            gripper_targets: targets,
-        })
+        (tau, shares)
     }
 
     /// Every arm's gripper target and task-level reference, by scheme.

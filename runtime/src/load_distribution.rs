@@ -358,23 +358,38 @@ fn derivatives<S: Float, const K: usize, const N: usize, const M: usize>(
     settings: &Settings<S>,
     sigma: S,
 ) -> ([[S; M]; K], Hessian<S, K, M>) {
-    let two_p = S::from_f64(f64::from(2 * settings.p));
     let scale = if sigma > S::zero() {
         S::one() / sigma
     } else {
         S::one()
     };
+    let weights = |k: usize, i: usize| row_weights(normalized[k][i] * scale, settings.p, scale);
     let mut gradient = [[S::zero(); M]; K];
     let mut hessian = [[[[S::zero(); M]; K]; M]; K];
-    let last = K - 1;
-    // v̂ = Σ τ̂^{2p} with τ̂ = τ̄/σ, so ∂τ̂/∂x = Q̄/σ: per row
-    // w1 = 2p τ̂^{2p−1}/σ and w2 = 2p(2p−1) τ̂^{2p−2}/σ².
-    let weights = |k: usize, i: usize| {
-        let t = normalized[k][i] * scale;
-        let w2 = two_p * (two_p - S::one()) * powi(t, 2 * settings.p - 2) * scale * scale;
-        (two_p * powi(t, 2 * settings.p - 1) * scale, w2)
-    };
-    for k in 0..last {
+    add_free_arm_rows(sensitivities, free, &weights, &mut gradient, &mut hessian);
+    add_last_arm_rows(sensitivities, free, &weights, &mut gradient, &mut hessian);
+    add_relative_ridge(&mut hessian, free, settings.mu);
+    (gradient, hessian)
+}
+
+/// `(w1, w2)` of one row: v̂ = Σ τ̂^{2p} with τ̂ = τ̄/σ, so ∂τ̂/∂x = Q̄/σ and
+/// w1 = 2p τ̂^{2p−1}/σ, w2 = 2p(2p−1) τ̂^{2p−2}/σ².
+fn row_weights<S: Float>(scaled: S, p: u32, scale: S) -> (S, S) {
+    let two_p = S::from_f64(f64::from(2 * p));
+    let w1 = two_p * powi(scaled, 2 * p - 1) * scale;
+    let w2 = two_p * (two_p - S::one()) * powi(scaled, 2 * p - 2) * scale * scale;
+    (w1, w2)
+}
+
+/// The rows of arms k < K, whose torques depend on their own `x_k` only.
+fn add_free_arm_rows<S: Float, const K: usize, const N: usize, const M: usize>(
+    sensitivities: &[[[S; M]; N]; K],
+    free: &Free<M>,
+    weights: &impl Fn(usize, usize) -> (S, S),
+    gradient: &mut [[S; M]; K],
+    hessian: &mut Hessian<S, K, M>,
+) {
+    for k in 0..K - 1 {
         for i in 0..N {
             let (w1, w2) = weights(k, i);
             let row = &sensitivities[k][i];
@@ -386,6 +401,18 @@ fn derivatives<S: Float, const K: usize, const N: usize, const M: usize>(
             }
         }
     }
+}
+
+/// The rows of the last arm, whose share `e − Σ_{k<K} x_k` couples every
+/// free variable to every other.
+fn add_last_arm_rows<S: Float, const K: usize, const N: usize, const M: usize>(
+    sensitivities: &[[[S; M]; N]; K],
+    free: &Free<M>,
+    weights: &impl Fn(usize, usize) -> (S, S),
+    gradient: &mut [[S; M]; K],
+    hessian: &mut Hessian<S, K, M>,
+) {
+    let last = K - 1;
     for i in 0..N {
         let (w1, w2) = weights(last, i);
         let row = &sensitivities[last][i];
@@ -400,26 +427,32 @@ fn derivatives<S: Float, const K: usize, const N: usize, const M: usize>(
             }
         }
     }
-    // H + μ·1 with μ relative to the mean diagonal (the thesis's absolute
-    // 0.02 is in its own units; the objective here is scaled by σ^{2p}).
+}
+
+/// H + μ·1 with μ relative to the mean diagonal (the thesis's absolute
+/// 0.02 is in its own units; the objective here is scaled by σ^{2p}).
+fn add_relative_ridge<S: Float, const K: usize, const M: usize>(
+    hessian: &mut Hessian<S, K, M>,
+    free: &Free<M>,
+    mu: S,
+) {
     let (mut trace, mut count) = (S::zero(), S::zero());
-    for k in 0..last {
+    for k in 0..K - 1 {
         for j in (0..M).filter(|&j| free.free[j]) {
             trace += hessian[k][j][k][j];
             count += S::one();
         }
     }
     let ridge = if count > S::zero() {
-        settings.mu * trace / count
+        mu * trace / count
     } else {
         S::zero()
     };
-    for k in 0..last {
+    for k in 0..K - 1 {
         for j in (0..M).filter(|&j| free.free[j]) {
             hessian[k][j][k][j] += ridge;
         }
     }
-    (gradient, hessian)
 }
 
 /// `−H⁻¹ ∇v` over the free variables by Cholesky (flattened index

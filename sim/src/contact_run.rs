@@ -5,12 +5,14 @@
 
 use dynreg_codegen::Model;
 use dynreg_codegen::kinematics::tool_kinematics_in_coordinates;
+use dynreg_codegen::model::Frame;
 use dynreg_runtime::task_space::TaskSample;
 use dynreg_runtime::{ControlError, Measurement};
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
 use crate::contact::{Environment, ForceSensor, ToolContact, contact_step};
+use crate::run::limited;
 
 /// A task-space controller under test.
 pub trait TaskController<const N: usize> {
@@ -146,10 +148,7 @@ pub fn run_contact<const N: usize>(
     };
     let mut sensor = ForceSensor::new(setup.force_noise_n, setup.moment_noise_nm, setup.seed)?;
     let dt = 1.0 / setup.rate_hz;
-    let tool_mass = 0.5 * min_effective_mass(setup.plant, frame, &setup.q0);
-    let max_step = contact_step(setup.environment.max_stiffness(), tool_mass, 5e-4);
-    let substeps = (dt / max_step).ceil().max(1.0) as usize;
-    let h = dt / substeps as f64;
+    let (substeps, h) = integration_steps(setup, frame, dt);
     let (mut q, mut qd) = (setup.q0.to_vec(), setup.qd0.to_vec());
     let mut tau = [0.0; N];
     let mut trace = ContactTrace::default();
@@ -166,13 +165,8 @@ pub fn run_contact<const N: usize>(
             qdd: None,
         };
         match controller.step(&m, &wrench, &target, dt) {
-            Ok(command) => tau = command,
+            Ok(command) => tau = limited(command, &setup.torque_limit),
             Err(_) => trace.rejected += 1,
-        }
-        if let Some(limit) = &setup.torque_limit {
-            for (t, l) in tau.iter_mut().zip(limit) {
-                *t = t.clamp(-l, *l);
-            }
         }
         let target_force = prescribed_force(setup, frame, &q, &qd, &target);
         record(
@@ -201,6 +195,20 @@ pub fn run_contact<const N: usize>(
     Ok(trace)
 }
 
+/// RK4 substeps per control sample and their length: `ω h ≤ 0.05` for the
+/// stiffest wall against half the tool's smallest effective mass at the
+/// start, and at most 0.5 ms.
+fn integration_steps<const N: usize>(
+    setup: &ContactSetup<'_, N>,
+    frame: &Frame,
+    dt: f64,
+) -> (usize, f64) {
+    let tool_mass = 0.5 * min_effective_mass(setup.plant, frame, &setup.q0);
+    let max_step = contact_step(setup.environment.max_stiffness(), tool_mass, 5e-4);
+    let substeps = (dt / max_step).ceil().max(1.0) as usize;
+    (substeps, dt / substeps as f64)
+}
+
 /// Pose-related entries of one sample.
 #[allow(clippy::too_many_arguments)]
 fn record<const N: usize>(
@@ -208,7 +216,7 @@ fn record<const N: usize>(
     t: f64,
     q: &[f64],
     qd: &[f64],
-    frame: &dynreg_codegen::model::Frame,
+    frame: &Frame,
     plant: &Model,
     target: &TaskSample<f64>,
     controller: &dyn TaskController<N>,
@@ -232,7 +240,7 @@ fn record<const N: usize>(
 /// `F_target = K(x_v − x) + B(ẋ_v − ẋ)` per target axis ([`AxisImpedance`]).
 fn prescribed_force<const N: usize>(
     setup: &ContactSetup<'_, N>,
-    frame: &dynreg_codegen::model::Frame,
+    frame: &Frame,
     q: &[f64],
     qd: &[f64],
     target: &TaskSample<f64>,
@@ -257,7 +265,7 @@ fn prescribed_force<const N: usize>(
 
 /// The smallest effective mass of the tool point at `q`, `1 / λ_max(J_v H⁻¹ J_vᵀ)`
 /// (kg): it sets the contact's stiffest frequency.
-fn min_effective_mass(plant: &Model, frame: &dynreg_codegen::model::Frame, q: &[f64]) -> f64 {
+fn min_effective_mass(plant: &Model, frame: &Frame, q: &[f64]) -> f64 {
     let h = dynreg_codegen::dynamics::mass_matrix(plant, q);
     let k = tool_kinematics_in_coordinates(plant, frame, q, &vec![0.0; q.len()]);
     let j = nalgebra::DMatrix::from_fn(3, q.len(), |r, c| k.columns[c][r]);

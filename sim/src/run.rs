@@ -144,6 +144,10 @@ pub fn run<const N: usize>(
     let h = dt / substeps as f64;
     let mut rng = StdRng::seed_from_u64(setup.seed);
     let noise = Normal::new(0.0, setup.noise.max(0.0)).map_err(|e| e.to_string())?;
+    let mut position_noise = || match setup.noise > 0.0 {
+        true => noise.sample(&mut rng),
+        false => 0.0,
+    };
     let mut q = setup.q0.to_vec();
     let mut qd = (setup.desired)(0.0).qd.to_vec();
     let mut tau = [0.0; N];
@@ -157,32 +161,10 @@ pub fn run<const N: usize>(
             None => setup.plant.clone(),
         };
         let d = (setup.desired)(t);
-        let measured_q: [f64; N] = std::array::from_fn(|i| {
-            q[i] + if setup.noise > 0.0 {
-                noise.sample(&mut rng)
-            } else {
-                0.0
-            }
-        });
-        let qdd = match setup.measure_acceleration {
-            true => plant::acceleration(&plant, &q, &qd, &tau)
-                .ok()
-                .map(|a| std::array::from_fn(|i| a[i])),
-            false => None,
-        };
-        let m = Measurement {
-            q: measured_q,
-            qd: std::array::from_fn(|i| qd[i]),
-            qdd,
-        };
+        let m = measure(setup, &plant, (&q, &qd, &tau), &mut position_noise);
         match controller.step(&m, &d, dt) {
-            Ok(command) => tau = command,
+            Ok(command) => tau = limited(command, &setup.torque_limit),
             Err(_) => trace.rejected += 1,
-        }
-        if let Some(limit) = &setup.torque_limit {
-            for (t, l) in tau.iter_mut().zip(limit) {
-                *t = t.clamp(-l, *l);
-            }
         }
         trace.t.push(t);
         trace.error.push((0..N).map(|i| d.q[i] - q[i]).collect());
@@ -199,4 +181,35 @@ pub fn run<const N: usize>(
         }
     }
     Ok(trace)
+}
+
+/// The controller's measurement: `q` with the position noise, `q̇` exact,
+/// and `q̈` from the plant when the setup measures it.
+fn measure<const N: usize>(
+    setup: &Setup<'_, N>,
+    plant: &Model,
+    (q, qd, tau): (&[f64], &[f64], &[f64; N]),
+    position_noise: &mut impl FnMut() -> f64,
+) -> Measurement<f64, N> {
+    let qdd = match setup.measure_acceleration {
+        true => plant::acceleration(plant, q, qd, tau)
+            .ok()
+            .map(|a| std::array::from_fn(|i| a[i])),
+        false => None,
+    };
+    Measurement {
+        q: std::array::from_fn(|i| q[i] + position_noise()),
+        qd: std::array::from_fn(|i| qd[i]),
+        qdd,
+    }
+}
+
+/// The command clamped to the actuators' limits, if any.
+pub(crate) fn limited<const N: usize>(mut tau: [f64; N], limit: &Option<[f64; N]>) -> [f64; N] {
+    if let Some(limit) = limit {
+        for (t, l) in tau.iter_mut().zip(limit) {
+            *t = t.clamp(-l, *l);
+        }
+    }
+    tau
 }

@@ -436,6 +436,17 @@ pub(crate) fn write_outputs(
 ) -> Result<Vec<String>, String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     write_csv(&out.join("trace.csv"), methods)?;
+    write_plots(out, name, methods)?;
+    write_summary(out, name, methods, choices)
+}
+
+/// The normalised torque (with the LP optimum and the bound), `λ_1` and
+/// iteration plots of the methods.
+fn write_plots(
+    out: &Path,
+    name: &str,
+    methods: &BTreeMap<&'static str, Series>,
+) -> Result<(), String> {
     let curve = |f: &dyn Fn(&Series, usize) -> f64| -> Vec<(String, Vec<(f64, f64)>)> {
         methods
             .iter()
@@ -476,6 +487,16 @@ pub(crate) fn write_outputs(
         ("t (s)", "iterations"),
         &curve(&|s, k| f64::from(s.iterations[k])),
     )?;
+    Ok(())
+}
+
+/// `summary.json` of the methods, and one printed line per method.
+fn write_summary(
+    out: &Path,
+    name: &str,
+    methods: &BTreeMap<&'static str, Series>,
+    choices: Value,
+) -> Result<Vec<String>, String> {
     let entries: serde_json::Map<String, Value> = methods
         .iter()
         .map(|(n, s)| (n.to_string(), summary(s)))

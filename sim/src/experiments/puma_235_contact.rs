@@ -7,6 +7,7 @@
 
 use std::collections::BTreeMap;
 
+use dynreg_codegen::Model;
 use dynreg_runtime::RobotModel;
 use dynreg_runtime::adaptation::{Adaptation, unit_point_mass};
 use dynreg_runtime::adaptive_impedance_slotine_li::AdaptiveImpedanceSlotineLi;
@@ -161,23 +162,8 @@ impl Puma235Contact {
         let path = &self.path;
         let virtual_trajectory = |t: f64| path.at(t);
         let (floor_x, floor_height) = self.floor_height(&virtual_trajectory)?;
-        let sensor = Payload {
-            body: 2,
-            com: [0.062, 0.0, 0.0],
-            schedule: vec![(0.0, self.sensor_mass_kg)],
-            mass_spread_m: [0.0; 3],
-        };
-        let plant = sensor.added_to(&model, self.sensor_mass_kg);
-        let true_mass = 1.25 + self.sensor_mass_kg;
-        let [k, c] = self.floor_stiffness_damping;
-        let environment = Environment {
-            planes: vec![Plane::new(
-                [floor_x, floor_height, 0.0],
-                [0.0, 1.0, 0.0],
-                k,
-                c,
-            )?],
-        };
+        let (plant, true_mass) = self.plant(&model);
+        let environment = self.floor(floor_x, floor_height)?;
         let q0 = inverse_kinematics(
             &model,
             &frame,
@@ -221,6 +207,28 @@ impl Puma235Contact {
             true_mass_kg: true_mass,
         };
         self.outcome(traces, &derived, environment.planes)
+    }
+
+    /// The plant: the model with the force sensor on the last link, and the
+    /// last link's true mass with it (the 1.25 kg link plus the sensor).
+    fn plant(&self, model: &Model) -> (Model, f64) {
+        let sensor = Payload {
+            body: 2,
+            com: [0.062, 0.0, 0.0],
+            schedule: vec![(0.0, self.sensor_mass_kg)],
+            mass_spread_m: [0.0; 3],
+        };
+        let plant = sensor.added_to(model, self.sensor_mass_kg);
+        (plant, 1.25 + self.sensor_mass_kg)
+    }
+
+    /// The floor: a horizontal plane at `floor_height` through `floor_x`.
+    fn floor(&self, floor_x: f64, floor_height: f64) -> Result<Environment, String> {
+        let [k, c] = self.floor_stiffness_damping;
+        let floor = Plane::new([floor_x, floor_height, 0.0], [0.0, 1.0, 0.0], k, c)?;
+        Ok(Environment {
+            planes: vec![floor],
+        })
     }
 
     /// The outcome: traces, choices and the plotted traces.

@@ -18,7 +18,7 @@ use dynreg_runtime::task_space::TaskSpace;
 use dynreg_runtime::tirt::{DiagonalImpedance, Tirt};
 use serde::Serialize;
 
-use super::task::{ContactOutcome, PathView, Task};
+use super::task::{ContactOutcome, PathView, Task, Traces};
 use super::{Puma, choices_json};
 use crate::contact::{Environment, Plane};
 use crate::contact_run::{AxisImpedance, ContactSetup, run_contact};
@@ -186,10 +186,35 @@ impl PumaImpedance {
         traces.insert("algorithm_3_2".to_string(), (adaptive, None));
         traces.insert("conventional_no_payload".to_string(), (wrong, None));
         traces.insert("conventional_exact_payload".to_string(), (exact, None));
+        self.outcome(
+            traces,
+            true_payload,
+            Geometry {
+                path,
+                plane,
+                slide,
+                normal,
+            },
+        )
+    }
+
+    /// The report of the three runs: choices, plots and the path's view.
+    fn outcome(
+        &self,
+        traces: Traces,
+        true_payload: f64,
+        geometry: Geometry,
+    ) -> Result<ContactOutcome, String> {
+        let Geometry {
+            path,
+            plane,
+            slide,
+            normal,
+        } = geometry;
         let derived = Derived {
             plane_point_m: plane.point,
             plane_normal: plane.normal,
-            path: path.clone(),
+            path,
         };
         Ok(ContactOutcome {
             name: "puma-impedance",
