@@ -100,40 +100,47 @@ fn check(input: &Input) -> Result<(), String> {
         return Err("load: a value is not finite".into());
     }
     for (index, robot) in input.robots.iter().enumerate() {
-        let n = robot.torque.len();
-        let at = |what: &str| format!("robots[{index}].{what}");
-        if !(1..=MAX_JOINTS).contains(&n) {
-            return Err(format!(
-                "{}: {n} joints; expected 1 to {MAX_JOINTS}",
-                at("torque")
-            ));
-        }
-        if robot.bounds.len() != n {
-            return Err(format!(
-                "{}: {} entries for {n} joints",
-                at("bounds"),
-                robot.bounds.len()
-            ));
-        }
-        if robot.jacobian.len() != m || robot.jacobian.iter().any(|row| row.len() != n) {
-            return Err(format!(
-                "{}: expected {m} rows (one per load component) of {n} columns",
-                at("jacobian")
-            ));
-        }
-        if let Some(b) = robot.bounds.iter().find(|b| !(b.is_finite() && **b > 0.0)) {
-            return Err(format!("{}: {b} is not a positive bound", at("bounds")));
-        }
-        let finite = robot
-            .torque
-            .iter()
-            .chain(robot.jacobian.iter().flatten())
-            .all(|x| x.is_finite());
-        if !finite {
-            return Err(format!(
-                "robots[{index}]: a torque or Jacobian entry is not finite"
-            ));
-        }
+        check_robot(index, robot, m)?;
+    }
+    Ok(())
+}
+
+/// Checks robot `index`'s sizes against each other and the `m` load
+/// components, and its values.
+fn check_robot(index: usize, robot: &Robot, m: usize) -> Result<(), String> {
+    let n = robot.torque.len();
+    let at = |what: &str| format!("robots[{index}].{what}");
+    if !(1..=MAX_JOINTS).contains(&n) {
+        return Err(format!(
+            "{}: {n} joints; expected 1 to {MAX_JOINTS}",
+            at("torque")
+        ));
+    }
+    if robot.bounds.len() != n {
+        return Err(format!(
+            "{}: {} entries for {n} joints",
+            at("bounds"),
+            robot.bounds.len()
+        ));
+    }
+    if robot.jacobian.len() != m || robot.jacobian.iter().any(|row| row.len() != n) {
+        return Err(format!(
+            "{}: expected {m} rows (one per load component) of {n} columns",
+            at("jacobian")
+        ));
+    }
+    if let Some(b) = robot.bounds.iter().find(|b| !(b.is_finite() && **b > 0.0)) {
+        return Err(format!("{}: {b} is not a positive bound", at("bounds")));
+    }
+    let finite = robot
+        .torque
+        .iter()
+        .chain(robot.jacobian.iter().flatten())
+        .all(|x| x.is_finite());
+    if !finite {
+        return Err(format!(
+            "robots[{index}]: a torque or Jacobian entry is not finite"
+        ));
     }
     Ok(())
 }

@@ -112,32 +112,7 @@ pub struct GenerateArgs {
 
 pub fn run(args: &GenerateArgs) -> Result<(), String> {
     let model = args.model.load()?;
-    let options = GenerateOptions {
-        scalar: match args.scalar {
-            Scalar::F64 => ScalarType::F64,
-            Scalar::F32 => ScalarType::F32,
-        },
-        params: if args.params == "16" {
-            ParamKind::Sixteen
-        } else {
-            ParamKind::Ten
-        },
-        drive: args.drive,
-        size_budget: args.size_budget,
-        form: args.form.into(),
-        columns: match (args.params.as_str(), args.columns) {
-            ("base", None) => Some(Columns::Base),
-            (_, columns) => columns.map(|c| match c {
-                ColumnsArg::Full => Columns::Full,
-                ColumnsArg::Nonzero => Columns::NonZero,
-                ColumnsArg::Reduced => Columns::Reduced,
-                ColumnsArg::Base => Columns::Base,
-                ColumnsArg::BaseReduced => Columns::BaseReduced,
-            }),
-        },
-        fallback: args.fallback,
-        max_statements_per_fn: args.max_statements,
-    };
+    let options = options(args);
     if args.lang == LangArg::C {
         let stats = write_c(args, &model, &options)?;
         return report(args, &model, &stats);
@@ -173,6 +148,37 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
         }
     };
     report(args, &model, &stats)
+}
+
+/// The generator's options from the command line (`--params base` alone
+/// selects the base columns).
+fn options(args: &GenerateArgs) -> GenerateOptions {
+    GenerateOptions {
+        scalar: match args.scalar {
+            Scalar::F64 => ScalarType::F64,
+            Scalar::F32 => ScalarType::F32,
+        },
+        params: if args.params == "16" {
+            ParamKind::Sixteen
+        } else {
+            ParamKind::Ten
+        },
+        drive: args.drive,
+        size_budget: args.size_budget,
+        form: args.form.into(),
+        columns: match (args.params.as_str(), args.columns) {
+            ("base", None) => Some(Columns::Base),
+            (_, columns) => columns.map(|c| match c {
+                ColumnsArg::Full => Columns::Full,
+                ColumnsArg::Nonzero => Columns::NonZero,
+                ColumnsArg::Reduced => Columns::Reduced,
+                ColumnsArg::Base => Columns::Base,
+                ColumnsArg::BaseReduced => Columns::BaseReduced,
+            }),
+        },
+        fallback: args.fallback,
+        max_statements_per_fn: args.max_statements,
+    }
 }
 
 /// `--lang c`: NAME.h and NAME.c into the directory `--out`.

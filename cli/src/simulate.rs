@@ -77,7 +77,20 @@ enum Ran {
 }
 
 pub fn run_experiment(args: &SimulateArgs) -> Result<(), String> {
-    let ran = match args.experiment {
+    let lines = match &run(args)? {
+        Ran::Joint(outcome) => report::write(&args.out, outcome)?,
+        Ran::Contact(outcome) => contact_report::write(&args.out, outcome)?,
+        Ran::Written(lines) => lines.clone(),
+    };
+    for line in lines {
+        say!("{line}");
+    }
+    Ok(())
+}
+
+/// Runs the chosen experiment with the noise and seed asked for.
+fn run(args: &SimulateArgs) -> Result<Ran, String> {
+    Ok(match args.experiment {
         Experiment::CaseStudy4dof => Ran::Joint(
             CaseStudy {
                 noise_rad: args.noise,
@@ -128,14 +141,5 @@ pub fn run_experiment(args: &SimulateArgs) -> Result<(), String> {
             }
             .run()?,
         ),
-    };
-    let lines = match &ran {
-        Ran::Joint(outcome) => report::write(&args.out, outcome)?,
-        Ran::Contact(outcome) => contact_report::write(&args.out, outcome)?,
-        Ran::Written(lines) => lines.clone(),
-    };
-    for line in lines {
-        say!("{line}");
-    }
-    Ok(())
+    })
 }

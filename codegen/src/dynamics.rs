@@ -64,25 +64,50 @@ pub fn passivity_torque(
         let vi = v_p.to_child(&r, &p) + s.scaled(qd[i]);
         let vri = vr_p.to_child(&r, &p) + s.scaled(qd_ref[i]);
         let ari = ar_p.to_child(&r, &p) + s.scaled(qdd_ref[i]) + vi.cross(&s.scaled(qd_ref[i]));
-        let body = &model.effective_inertia(i);
-        let (m, c, i_o) = (body.mass, body.com * body.mass, body.inertia_origin());
-        // The spatial inertia about the body origin applied to a motion.
-        let inertia = |u: &Motion<f64>| {
-            Force::new(
-                i_o * u.angular + c.cross(&u.linear),
-                u.linear * m - c.cross(&u.angular),
-            )
-        };
-        let gyro = vi.cross_force(&inertia(&vri))
-            + inertia(&vi.cross(&vri)).scaled(-1.0)
-            + vri.cross_force(&inertia(&vi));
-        f.push(inertia(&ari) + gyro.scaled(0.5));
+        f.push(passivity_body_force(model, i, &vi, &vri, &ari));
         rot.push(r);
         pos.push(p);
         v.push(vi);
         vr.push(vri);
         ar.push(ari);
     }
+    joint_torques(model, f, &rot, &pos)
+}
+
+/// Body `i`'s force in the passivity recursion: `I a_r + ½ (v ×* I v_r −
+/// I (v × v_r) + v_r ×* I v)`, whose velocity part makes `Ḣ − 2C` skew.
+fn passivity_body_force(
+    model: &Model,
+    i: usize,
+    v: &Motion<f64>,
+    v_ref: &Motion<f64>,
+    a_ref: &Motion<f64>,
+) -> Force<f64> {
+    let body = &model.effective_inertia(i);
+    let (m, c, i_o) = (body.mass, body.com * body.mass, body.inertia_origin());
+    // The spatial inertia about the body origin applied to a motion.
+    let inertia = |u: &Motion<f64>| {
+        Force::new(
+            i_o * u.angular + c.cross(&u.linear),
+            u.linear * m - c.cross(&u.angular),
+        )
+    };
+    let gyro = v.cross_force(&inertia(v_ref))
+        + inertia(&v.cross(v_ref)).scaled(-1.0)
+        + v_ref.cross_force(&inertia(v));
+    inertia(a_ref) + gyro.scaled(0.5)
+}
+
+/// The inward pass: each body's force `f` projected on its joint's axis,
+/// then carried to its parent (`rot`, `pos`: the orientation and origin of
+/// each joint's child frame in its parent's).
+fn joint_torques(
+    model: &Model,
+    mut f: Vec<Force<f64>>,
+    rot: &[Matrix3<f64>],
+    pos: &[Vector3<f64>],
+) -> DVector<f64> {
+    let n = model.dof();
     let mut tau = DVector::zeros(n);
     for i in (0..n).rev() {
         let joint = &model.joints[i];

@@ -368,6 +368,59 @@ fn scratch_slots(
     slots
 }
 
+/// What the parts of one split function share: which part computes each
+/// statement, the scratch slots of the values that cross a split, and the
+/// `sincos` pairs.
+struct Split<'s, 'a> {
+    graph: &'s Graph,
+    spec: &'s FunctionSpec<'a>,
+    scalar: ScalarType,
+    part_of: BTreeMap<Id, usize>,
+    slots: BTreeMap<Id, usize>,
+    pairs: BTreeMap<Id, Id>,
+}
+
+impl Split<'_, '_> {
+    /// The `#[inline(never)]` function of part `p` (of `parts`), computing
+    /// the statements `mine` and storing those others need in `scratch`.
+    fn part_function(&self, p: usize, parts: usize, mine: &[Id]) -> TokenStream {
+        let (graph, scalar) = (self.graph, self.scalar);
+        let part_name = format_ident!("{}_part{}", self.spec.name, p);
+        let lets = mine.iter().map(|&id| {
+            let v = value_ident(id);
+            let stmt = statement(graph, id, scalar, &self.pairs, |a| {
+                let local = self.part_of.get(&a).is_none_or(|&q| q == p);
+                operand(graph, a, scalar, &self.slots, local)
+            });
+            let store = self.slots.get(&id).map(|&k| {
+                let k = Literal::usize_unsuffixed(k);
+                quote!(scratch[#k] = #v;)
+            });
+            quote!(#stmt #store)
+        });
+        let part_doc = format!("Part {} of {} of [`{}`].", p + 1, parts, self.spec.name);
+        let (inputs, input_types) = (self.input_idents(), self.spec.input_types);
+        let (t, scratch_len) = (scalar.ident(), self.scratch_len());
+        quote! {
+            #[doc = #part_doc]
+            #[allow(unused_variables, unused_parens, clippy::all)]
+            #[inline(never)]
+            fn #part_name(#(#inputs: #input_types,)* scratch: &mut [#t; #scratch_len]) {
+                #(#lets)*
+            }
+        }
+    }
+
+    fn input_idents(&self) -> Vec<Ident> {
+        let inputs = self.spec.inputs.iter();
+        inputs.map(|i| format_ident!("{}", i.name())).collect()
+    }
+
+    fn scratch_len(&self) -> Literal {
+        Literal::usize_unsuffixed(self.slots.len().max(1))
+    }
+}
+
 /// A function split into parts of `chunk` statements (each its own
 /// `#[inline(never)]` function, so that no single function grows without
 /// bound), passing the values that cross a split through a scratch array.
@@ -378,56 +431,36 @@ fn split_function(
     statements: &[Id],
     chunk: usize,
 ) -> TokenStream {
-    let (name, doc, params) = (format_ident!("{}", spec.name), &spec.doc, &spec.params);
     let part_of: BTreeMap<Id, usize> = statements
         .iter()
         .enumerate()
         .map(|(k, &id)| (id, k / chunk))
         .collect();
-    let slots = scratch_slots(graph, spec, statements, &part_of);
-    let scratch_len = Literal::usize_unsuffixed(slots.len().max(1));
-    let t = scalar.ident();
-    let inputs: Vec<Ident> = spec
-        .inputs
-        .iter()
-        .map(|i| format_ident!("{}", i.name()))
-        .collect();
-    let input_types = spec.input_types;
+    let split = Split {
+        graph,
+        spec,
+        scalar,
+        slots: scratch_slots(graph, spec, statements, &part_of),
+        pairs: sincos_pairs(graph, statements, |id| part_of[&id]),
+        part_of,
+    };
     let parts = statements.len().div_ceil(chunk);
-    let pairs = sincos_pairs(graph, statements, |id| part_of[&id]);
-    let mut part_fns = Vec::new();
-    let mut calls = Vec::new();
-    for (p, mine) in statements.chunks(chunk).enumerate() {
+    let inputs = split.input_idents();
+    let part_fns = statements.chunks(chunk).enumerate();
+    let part_fns: Vec<TokenStream> = part_fns
+        .map(|(p, mine)| split.part_function(p, parts, mine))
+        .collect();
+    let calls = (0..parts).map(|p| {
         let part_name = format_ident!("{}_part{}", spec.name, p);
-        let lets = mine.iter().map(|&id| {
-            let v = value_ident(id);
-            let stmt = statement(graph, id, scalar, &pairs, |a| {
-                let local = part_of.get(&a).is_none_or(|&q| q == p);
-                operand(graph, a, scalar, &slots, local)
-            });
-            let store = slots.get(&id).map(|&k| {
-                let k = Literal::usize_unsuffixed(k);
-                quote!(scratch[#k] = #v;)
-            });
-            quote!(#stmt #store)
-        });
-        let part_doc = format!("Part {} of {} of [`{}`].", p + 1, parts, spec.name);
-        part_fns.push(quote! {
-            #[doc = #part_doc]
-            #[allow(unused_variables, unused_parens, clippy::all)]
-            #[inline(never)]
-            fn #part_name(#(#inputs: #input_types,)* scratch: &mut [#t; #scratch_len]) {
-                #(#lets)*
-            }
-        });
-        calls.push(quote!(#part_name(#(#inputs,)* &mut scratch);));
-    }
+        quote!(#part_name(#(#inputs,)* &mut scratch);)
+    });
     let writes = spec.outputs.iter().map(|o| {
         let target = &o.target;
-        let value = operand(graph, o.value, scalar, &slots, false);
+        let value = operand(graph, o.value, scalar, &split.slots, false);
         quote!(#target = #value;)
     });
-    let zero = scalar.literal(0.0);
+    let (name, doc, params) = (format_ident!("{}", spec.name), &spec.doc, &spec.params);
+    let (zero, scratch_len) = (scalar.literal(0.0), split.scratch_len());
     quote! {
         #[doc = #doc]
         #[allow(unused_variables, unused_parens, clippy::all)]

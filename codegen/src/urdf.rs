@@ -695,6 +695,9 @@ impl Walk<'_> {
         Ok(())
     }
 
+    /// Places `child` below `place`: a moving joint starts a new body, a
+    /// fixed one merges the link into its parent's body (or keeps it as an
+    /// attachment when `--separate` names it).
     fn place(
         &mut self,
         joint: &urdf_rs::Joint,
@@ -703,31 +706,52 @@ impl Walk<'_> {
         origin: Isometry3<f64>,
         spec: JointSpec,
     ) {
-        let child_name = joint.child.link.clone();
-        if let Some((kind, axis)) = spec.motion {
-            self.places[child] = Some(Place {
-                body: Some(self.joints.len()),
-                offset: Isometry3::identity(),
-            });
-            self.joints.push(Joint {
-                name: joint.name.clone(),
-                kind,
-                parent: place.body,
-                origin,
-                axis,
-                rotor_inertia: 0.0,
-                viscous: spec.viscous,
-                coulomb: spec.coulomb,
-                limits: spec.limits,
-                mimic: spec.mimic,
-            });
-            self.bodies.push(Body {
-                name: child_name,
-                inertia: self.inertias[child],
-                merged: Vec::new(),
-            });
-            return;
+        match spec.motion {
+            Some(motion) => self.place_moving(joint, child, place, origin, spec, motion),
+            None => self.place_fixed(joint, child, place, origin),
         }
+    }
+
+    fn place_moving(
+        &mut self,
+        joint: &urdf_rs::Joint,
+        child: usize,
+        place: Place,
+        origin: Isometry3<f64>,
+        spec: JointSpec,
+        (kind, axis): (JointKind, Unit<Vector3<f64>>),
+    ) {
+        self.places[child] = Some(Place {
+            body: Some(self.joints.len()),
+            offset: Isometry3::identity(),
+        });
+        self.joints.push(Joint {
+            name: joint.name.clone(),
+            kind,
+            parent: place.body,
+            origin,
+            axis,
+            rotor_inertia: 0.0,
+            viscous: spec.viscous,
+            coulomb: spec.coulomb,
+            limits: spec.limits,
+            mimic: spec.mimic,
+        });
+        self.bodies.push(Body {
+            name: joint.child.link.clone(),
+            inertia: self.inertias[child],
+            merged: Vec::new(),
+        });
+    }
+
+    fn place_fixed(
+        &mut self,
+        joint: &urdf_rs::Joint,
+        child: usize,
+        place: Place,
+        origin: Isometry3<f64>,
+    ) {
+        let child_name = joint.child.link.clone();
         self.places[child] = Some(Place {
             body: place.body,
             offset: origin,
