@@ -143,6 +143,24 @@ fn every_controller_step() -> f64 {
     add(pd.step::<Puma>(&measurement, &desired, dt));
     let ct = ComputedTorque::critically_damped(gains, black_box(m::THETA_NOMINAL));
     add(ct.step::<Puma>(&measurement, &desired, dt));
+    sum + adaptive_steps(&measurement, &desired, dt, gains)
+}
+
+/// The adaptive controllers' `step`s (Slotine–Li, modified Slotine–Li and
+/// Craig with and without a measured `q̈`), summed.
+fn adaptive_steps(
+    measurement: &Measurement<f64, 6>,
+    desired: &Desired<f64, 6>,
+    dt: f64,
+    gains: [f64; 6],
+) -> f64 {
+    use dynreg::puma560 as m;
+    const N: usize = m::DOF;
+    const P: usize = m::NUM_PARAMS;
+    let mut sum = 0.0;
+    let mut add = |r: Result<[f64; N], dynreg_runtime::ControlError>| {
+        sum += r.map_or(1.0, |t| t[1]);
+    };
     let column = unit_point_mass::<f64, P>(black_box(50), black_box([0.0, 0.0, 0.1]));
     let basis = column.map_or([[0.0; 1]; P], |c| c.map(|x| [x]));
     let adaptation = Adaptation::new(m::THETA_NOMINAL, basis, [1.0], [0.5], [0.0], [10.0]);
@@ -162,22 +180,22 @@ fn every_controller_step() -> f64 {
             adaptation,
             torque_limit: None,
         };
-        add(msl.step::<Puma>(&measurement, &desired, dt));
+        add(msl.step::<Puma>(measurement, desired, dt));
         let mut sl = SlotineLi {
             lambda: gains,
             k: gains,
             adaptation: selected,
             torque_limit: Some(gains),
         };
-        add(sl.step::<Puma>(&measurement, &desired, dt));
+        add(sl.step::<Puma>(measurement, desired, dt));
         if let Ok(mut craig) = Craig::new(gains, gains, black_box([5.0; N]), adaptation) {
-            add(craig.step::<Puma>(&measurement, &desired, dt));
+            add(craig.step::<Puma>(measurement, desired, dt));
             add(craig.step::<Puma>(
                 &black_box(Measurement {
                     qdd: None,
-                    ..measurement
+                    ..*measurement
                 }),
-                &desired,
+                desired,
                 dt,
             ));
         }
@@ -284,6 +302,32 @@ fn impedance_target<S: Float>() -> TaskSample<S> {
     })
 }
 
+/// What [`impedance_setup`] returns.
+type ImpedanceSetup<S, const P: usize, const M: usize> = (
+    TaskSpace<S, M>,
+    TargetImpedance<S, M>,
+    Tirt<S, M>,
+    Adaptation<S, P, 1>,
+);
+
+/// The task space (axis-angle orientation error), target impedance, TIRT
+/// and adaptation the impedance controllers share, on opaque values.
+fn impedance_setup<S: Float, const P: usize, const M: usize>(
+    rows: [usize; M],
+    theta: [S; P],
+) -> Option<ImpedanceSetup<S, P, M>> {
+    let v = |x: f64| black_box(S::from_f64(x));
+    let (mass, damping, stiffness) = ([v(2.0); M], [v(200.0); M], [v(2000.0); M]);
+    let mut task = TaskSpace::new(black_box(rows)).ok()?;
+    task.orientation = black_box(OrientationError::AxisAngle);
+    let diagonal = DiagonalImpedance::new(mass, damping, stiffness).ok()?;
+    let target_impedance = TargetImpedance::diagonal(mass, damping, stiffness).ok()?;
+    let tirt = Tirt::new(diagonal, v(8.0), v(4.0)).ok()?;
+    let zero_basis = [[v(0.0)]; P];
+    let adaptation = Adaptation::new(theta, zero_basis, [v(1.0)], [v(0.5)], [v(0.0)], [v(10.0)]);
+    Some((task, target_impedance, tirt, adaptation.ok()?))
+}
+
 /// Hogan's impedance and Algorithms 3.1 and 3.2 on the PUMA in `S`, with
 /// the task rows `ROWS` (6: LU; fewer: damped least squares) and both
 /// orientation-error forms.
@@ -302,24 +346,7 @@ where
     });
     let target = impedance_target::<S>();
     let (force, dt) = (black_box([v(5.0); M]), v(0.002));
-    let (Ok(task), Ok(diagonal), Ok(target_impedance), Ok(adaptation)) = (
-        TaskSpace::new(black_box(rows)),
-        DiagonalImpedance::new([v(2.0); M], [v(200.0); M], [v(2000.0); M]),
-        TargetImpedance::diagonal([v(2.0); M], [v(200.0); M], [v(2000.0); M]),
-        Adaptation::new(
-            theta,
-            [[v(0.0)]; P],
-            [v(1.0)],
-            [v(0.5)],
-            [v(0.0)],
-            [v(10.0)],
-        ),
-    ) else {
-        return v(1.0);
-    };
-    let mut task = task;
-    task.orientation = black_box(OrientationError::AxisAngle);
-    let Ok(tirt) = Tirt::new(diagonal, v(8.0), v(4.0)) else {
+    let Some((mut task, target_impedance, tirt, adaptation)) = impedance_setup(rows, theta) else {
         return v(1.0);
     };
     let filter = ForceFilter::new(v(0.01)).unwrap_or(ForceFilter::none());
