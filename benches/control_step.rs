@@ -19,26 +19,27 @@ use nalgebra::DVector;
 
 dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560);
 
+const LAMBDA: f64 = 10.0;
+const K: [f64; 6] = [60.0, 60.0, 30.0, 1.0, 1.0, 1.0];
+
+/// The §2.4 controller: modified Slotine–Li adapting the payload mass at
+/// `column` (a point mass on body 6), from 5 kg, rate 20, within 0–30 kg.
+fn payload_controller(column: [f64; 60]) -> ModifiedSlotineLi<f64, 6, 60, 1> {
+    let nominal = Puma::theta_nominal();
+    let adaptation = Adaptation::new(nominal, column.map(|x| [x]), [5.0], [20.0], [0.0], [30.0]);
+    ModifiedSlotineLi {
+        lambda: [LAMBDA; 6],
+        k: K,
+        law: Law::Standard,
+        adaptation: adaptation.unwrap(),
+        torque_limit: None,
+    }
+}
+
 fn step(c: &mut Criterion) {
     let column: [f64; 60] = unit_point_mass(50, [0.0, 0.0, 0.1]).unwrap();
-    let adaptation = Adaptation::new(
-        Puma::theta_nominal(),
-        column.map(|x| [x]),
-        [5.0],
-        [20.0],
-        [0.0],
-        [30.0],
-    )
-    .unwrap();
-    let lambda = 10.0;
-    let k = [60.0, 60.0, 30.0, 1.0, 1.0, 1.0];
-    let mut controller = ModifiedSlotineLi {
-        lambda: [lambda; 6],
-        k,
-        law: Law::Standard,
-        adaptation,
-        torque_limit: None,
-    };
+    let mut controller = payload_controller(column);
+    let (lambda, k) = (LAMBDA, K);
     let m = Measurement {
         q: [0.1, -1.4, 0.3, 0.05, -0.2, 0.1],
         qd: [0.3, -0.2, 0.4, 0.1, 0.0, -0.1],

@@ -91,16 +91,16 @@ fn planar_pose(x: f64, y: f64, phi: f64) -> Pose<f64> {
     }
 }
 
-/// The `coordination` experiment's controller at its start (10 kg plate,
-/// two `planar_3dof` arms, Algorithm 4.1 warm started).
-fn coordination_step(c: &mut Criterion) {
+/// The `coordination` experiment's controller (10 kg plate, two
+/// `planar_3dof` arms, Algorithm 4.1).
+fn coordinator() -> Coordinator<f64, 2, 3> {
     let task = TaskSpace::new([0, 1, 5]).unwrap();
     let gains = Gains {
         kp: [400.0; 3],
         kv: [40.0; 3],
     };
     let down = -std::f64::consts::FRAC_PI_2;
-    let mut coordinator = Coordinator {
+    Coordinator {
         object: ObjectController {
             task,
             object: RigidObject {
@@ -127,7 +127,13 @@ fn coordination_step(c: &mut Criterion) {
         }),
         previous_share: [[0.0; 6]; 2],
         previous_lambda: None,
-    };
+    }
+}
+
+/// One coordination step at the experiment's start, Algorithm 4.1 warm
+/// started.
+fn coordination_step(c: &mut Criterion) {
+    let mut coordinator = coordinator();
     let desired = TaskSample {
         pose: planar_pose(0.25, 0.75, 0.0),
         velocity: [-0.4, 0.6, 0.0, 0.0, 0.0, 0.0],
