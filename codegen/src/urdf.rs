@@ -689,29 +689,16 @@ impl Walk<'_> {
             let place = self.places[parent].expect("parents are placed before their children");
             let spec = source.joint_spec(joint, self.options, &mut self.warnings)?;
             let origin = place.offset * pose(&joint.origin);
-            self.place(joint, child, place, origin, spec);
+            match spec.motion {
+                Some(motion) => self.place_moving(joint, child, place, origin, spec, motion),
+                None => self.place_fixed(joint, child, place, origin),
+            }
             stack.extend(tree.children[child].iter().rev().copied());
         }
         Ok(())
     }
 
-    /// Places `child` below `place`: a moving joint starts a new body, a
-    /// fixed one merges the link into its parent's body (or keeps it as an
-    /// attachment when `--separate` names it).
-    fn place(
-        &mut self,
-        joint: &urdf_rs::Joint,
-        child: usize,
-        place: Place,
-        origin: Isometry3<f64>,
-        spec: JointSpec,
-    ) {
-        match spec.motion {
-            Some(motion) => self.place_moving(joint, child, place, origin, spec, motion),
-            None => self.place_fixed(joint, child, place, origin),
-        }
-    }
-
+    /// A moving joint: `child` starts a new body below `place`.
     fn place_moving(
         &mut self,
         joint: &urdf_rs::Joint,
@@ -744,6 +731,8 @@ impl Walk<'_> {
         });
     }
 
+    /// A fixed joint: `child` merges into the body of `place` (or stays an
+    /// attachment of it when `--separate` names it).
     fn place_fixed(
         &mut self,
         joint: &urdf_rs::Joint,
