@@ -328,3 +328,19 @@ fn bad_problems_are_refused() {
         Err(DistributionError::BadSettings)
     );
 }
+
+/// Finite values whose products overflow: every method refuses to return
+/// infinite torques instead of passing them on.
+#[test]
+fn overflowing_problems_are_refused() {
+    let mut rng = StdRng::seed_from_u64(11);
+    let mut problem = random_problem::<2, 3, 3>(&mut rng);
+    problem.load = [1e308; 3];
+    problem.bounds = [[1e-300; 3]; 2];
+    assert!(problem.validate().is_ok());
+    let refused = Err(DistributionError::NonFiniteOutput);
+    assert_eq!(problem.newton(&settings(6), None), refused);
+    assert_eq!(problem.least_squares(), refused);
+    assert_eq!(problem.equal_split(), refused);
+    assert_eq!(problem.scalar(6, None, 1e-12, 100), refused);
+}

@@ -9,7 +9,7 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use dynreg_runtime::load_distribution::{Problem, Settings, Solution};
+use dynreg_runtime::load_distribution::{DistributionError, Problem, Settings, Solution};
 use serde::Deserialize;
 use serde_json::json;
 
@@ -186,19 +186,29 @@ fn solve<const K: usize>(input: &Input) -> Result<serde_json::Value, String> {
             };
             return two
                 .scalar(input.p, None, 1e-12, 100)
-                .map_err(|e| format!("{e:?}"))
-                .map(|s| report(input, &s));
+                .map_err(explain)
+                .and_then(|s| report(input, &s));
         }
     };
-    solution
-        .map_err(|e| format!("{e:?}"))
-        .map(|s| report(input, &s))
+    solution.map_err(explain).and_then(|s| report(input, &s))
+}
+
+/// The runtime's refusal in words (`check` has already refused what it
+/// can see in the input itself).
+fn explain(e: DistributionError) -> String {
+    match e {
+        DistributionError::NonFiniteOutput => "the distribution's shares or torques overflow \
+            f64: expected a load, Jacobians and torques whose products J·f and torques, \
+            divided by the bounds, stay finite (scale the units)"
+            .into(),
+        other => format!("the problem was refused: {other:?}"),
+    }
 }
 
 fn report<const K: usize>(
     input: &Input,
     solution: &Solution<f64, K, MAX_JOINTS, MAX_LOAD>,
-) -> serde_json::Value {
+) -> Result<serde_json::Value, String> {
     let m = input.load.len();
     let p = if input.method == Method::LeastSquares {
         1
@@ -212,17 +222,15 @@ fn report<const K: usize>(
         .zip(&solution.tau)
         .map(|(robot, t)| t[..robot.torque.len()].to_vec())
         .collect();
-    let objective: f64 = input
-        .robots
-        .iter()
-        .zip(&tau)
-        .flat_map(|(robot, t)| {
-            t.iter()
-                .zip(&robot.bounds)
-                .map(|(t, b)| (t / b).powi(2 * p as i32))
-        })
-        .sum();
-    json!({
+    let objective = objective(input, &tau, p);
+    if !objective.is_finite() {
+        return Err(format!(
+            "the objective Σ τ̄^{{2p}} at the solution overflows f64 (|τ̄|∞ = {:e}, p = {p}): \
+             expected a smaller p or torques nearer their bounds",
+            solution.normalized_max
+        ));
+    }
+    Ok(json!({
         "lambda": lambda,
         "tau": tau,
         "normalized_tau_inf": solution.normalized_max,
@@ -230,7 +238,18 @@ fn report<const K: usize>(
         "iterations": solution.iterations,
         "converged": solution.converged,
         "admissible": solution.admissible(),
-    })
+    }))
+}
+
+/// `Σ τ̄^{2p}` over every robot's joints.
+fn objective(input: &Input, tau: &[Vec<f64>], p: u32) -> f64 {
+    let robots = input.robots.iter().zip(tau);
+    robots
+        .flat_map(|(robot, t)| {
+            let normalized = t.iter().zip(&robot.bounds).map(|(t, b)| t / b);
+            normalized.map(|x| x.powi(2 * p as i32))
+        })
+        .sum()
 }
 
 pub fn run(args: &DistributeArgs) -> Result<(), String> {

@@ -429,6 +429,18 @@ fn distribute_solves_and_checks_its_input() {
             serde_json::json!({"method": "simplex", "load": load, "robots": robots}),
             "unknown variant",
         ),
+        (
+            serde_json::json!({"load": [1e308, 1e308], "robots": [
+                {"jacobian": [[1.0], [1.0]], "torque": [0.0], "bounds": [1e-308]},
+                {"jacobian": [[1.0], [1.0]], "torque": [0.0], "bounds": [1e-308]}]}),
+            "shares or torques overflow f64",
+        ),
+        (
+            serde_json::json!({"load": [1e30, 1.0], "robots": [
+                {"jacobian": [[1.0], [1.0]], "torque": [0.0], "bounds": [1.0]},
+                {"jacobian": [[1.0], [1.0]], "torque": [0.0], "bounds": [1.0]}]}),
+            "objective Σ τ̄^{2p} at the solution overflows f64",
+        ),
     ] {
         let (ok, _, err) = dynreg(&["distribute", &problem_file(&dir, "bad.json", &input)]);
         assert!(

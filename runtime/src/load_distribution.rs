@@ -38,6 +38,9 @@ pub enum DistributionError {
     NonFiniteInput,
     /// p < 1, a negative threshold, damping or tolerance, or no iterations.
     BadSettings,
+    /// The distribution's shares or torques are not finite: the problem's
+    /// values, finite themselves, overflow in its products (scale them).
+    NonFiniteOutput,
 }
 
 /// The problem of one sample: K robots of (up to) N joints, load dimension M.
@@ -138,33 +141,45 @@ impl<S: Float, const K: usize, const N: usize, const M: usize> Problem<S, K, N, 
         })
     }
 
-    /// The solution record of `lambda`.
+    /// The solution record of `lambda`, refused unless every number in it
+    /// is finite.
     fn solution(
         &self,
         lambda: [[S; M]; K],
         p: u32,
         iterations: u32,
         converged: bool,
-    ) -> Solution<S, K, N, M> {
+    ) -> Result<Solution<S, K, N, M>, DistributionError> {
         let normalized = self.normalized(&lambda);
         let sigma = max_abs(&normalized);
-        let tau = core::array::from_fn(|k| {
+        let tau: [[S; N]; K] = core::array::from_fn(|k| {
             core::array::from_fn(|i| normalized[k][i] * self.bounds[k][i])
         });
-        Solution {
+        let scaled_objective = scaled_objective(&normalized, p, sigma);
+        let finite = lambda
+            .iter()
+            .flatten()
+            .chain(tau.iter().flatten())
+            .all(|x| x.is_finite())
+            && sigma.is_finite()
+            && scaled_objective.is_finite();
+        if !finite {
+            return Err(DistributionError::NonFiniteOutput);
+        }
+        Ok(Solution {
             lambda,
             tau,
             normalized_max: sigma,
-            scaled_objective: scaled_objective(&normalized, p, sigma),
+            scaled_objective,
             iterations,
             converged,
-        }
+        })
     }
 
     /// The equal split `λ_k = e/K` (a baseline).
     pub fn equal_split(&self) -> Result<Solution<S, K, N, M>, DistributionError> {
         self.validate()?;
-        Ok(self.solution([[share::<S, K>(); M]; K], 1, 0, true))
+        self.solution([[share::<S, K>(); M]; K], 1, 0, true)
     }
 }
 
@@ -218,7 +233,8 @@ impl<S: Float, const K: usize, const N: usize, const M: usize> Problem<S, K, N, 
     /// `e/K`).
     ///
     /// # Errors
-    /// [`DistributionError`] for an invalid problem or settings.
+    /// [`DistributionError`] for an invalid problem or settings, or a result
+    /// that is not finite.
     pub fn newton(
         &self,
         settings: &Settings<S>,
@@ -257,10 +273,10 @@ impl<S: Float, const K: usize, const N: usize, const M: usize> Problem<S, K, N, 
                 .fold(S::zero(), |a, g| a + *g * *g)
                 .sqrt();
             if norm < settings.tolerance {
-                return Ok(self.solution(lambda, settings.p, iteration, true));
+                return self.solution(lambda, settings.p, iteration, true);
             }
             let Some(step) = newton_step::<S, K, M>(&hessian, &gradient, &free) else {
-                return Ok(self.solution(lambda, settings.p, iteration, false));
+                return self.solution(lambda, settings.p, iteration, false);
             };
             match self.line_search(lambda, &step, &gradient, settings.p, sigma) {
                 Some(next) => lambda = next,
@@ -271,11 +287,11 @@ impl<S: Float, const K: usize, const N: usize, const M: usize> Problem<S, K, N, 
                     let at_optimum = decrement
                         <= S::from_f64(1e-9)
                             * (S::one() + scaled_objective(&normalized, settings.p, sigma));
-                    return Ok(self.solution(lambda, settings.p, iteration + 1, at_optimum));
+                    return self.solution(lambda, settings.p, iteration + 1, at_optimum);
                 }
             }
         }
-        Ok(self.solution(lambda, settings.p, settings.max_iterations, false))
+        self.solution(lambda, settings.p, settings.max_iterations, false)
     }
 
     /// Backtracking along `step` until the (σ-scaled) objective falls by
@@ -575,7 +591,7 @@ impl<S: Float, const N: usize, const M: usize> Problem<S, 2, N, M> {
         let (lambda, newton_iterations, converged) =
             safeguarded_newton(&derivative, bracket, tolerance, max_iterations);
         let split = [[lambda; M], [S::one() - lambda; M]];
-        Ok(self.solution(split, p, widenings + newton_iterations, converged))
+        self.solution(split, p, widenings + newton_iterations, converged)
     }
 
     /// `τ̄_k = r_k + λ q_k` for both robots.
