@@ -37,7 +37,7 @@ fn rank(model: &Model, layout: ParamLayout, states: usize) -> usize {
 }
 
 fn check(model: &Model, layout: ParamLayout) -> Result<usize, String> {
-    let base = base_parameters(model, layout, 0);
+    let base = base_parameters(model, layout, 0).unwrap();
     let r = base.independent.len();
     let expected = rank(model, layout, base.states + 20);
     if r != expected {
@@ -150,7 +150,7 @@ fn exact_rules_preserve_the_torque_and_leave_nothing_numerical_on_the_shipped_ch
         for layout in [rigid, ParamLayout::new(ParamKind::Ten, true)] {
             check_rules(&model, layout).unwrap_or_else(|e| panic!("{file} {layout:?}: {e}"));
         }
-        let base = base_parameters(&model.rigid_only(), rigid, 0);
+        let base = base_parameters(&model.rigid_only(), rigid, 0).unwrap();
         let numerical: Vec<&String> = base
             .names
             .iter()

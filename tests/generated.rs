@@ -479,7 +479,7 @@ macro_rules! check_base_module {
             let model = shipped($file);
             let model = if $drive { model } else { model.rigid_only() };
             let layout = ParamLayout::new($kind, $drive);
-            let set = column_set(&model, layout, $columns);
+            let set = column_set(&model, layout, $columns).unwrap();
             assert_eq!(generated::NUM_PARAMS, set.kept.len());
             assert_eq!(generated::NUM_FULL_PARAMS, layout.count(&model));
             let theta = layout.nominal(&model);

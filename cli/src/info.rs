@@ -15,7 +15,7 @@ pub fn run(args: &ModelArgs, base: bool) -> Result<(), String> {
     let layout = ParamLayout::new(ParamKind::Ten, model.has_drive_terms());
     print_parameters(&model, layout);
     if base {
-        print_base(&model, layout);
+        print_base(&model, layout)?;
     }
     print_warnings(&model);
     Ok(())
@@ -145,8 +145,8 @@ fn print_warnings(model: &Model) {
 
 /// The base parameters (exact regrouping rules, then the numerical
 /// method, `codegen::base_parameters`).
-fn print_base(model: &Model, layout: ParamLayout) {
-    let base = base_parameters(model, layout, 0);
+fn print_base(model: &Model, layout: ParamLayout) -> Result<(), String> {
+    let base = base_parameters(model, layout, 0)?;
     let numerical = base.exact.iter().filter(|e| !**e).count();
     say!(
         "\nbase parameters: {} of {} (exact regrouping rules, then the regressor stacked over {} states, Gram–Schmidt with column-norm pivoting on columns scaled to unit norm, dependent below {:e} of a column's own norm; {} regrouped by least squares, marked ~):",
@@ -170,4 +170,5 @@ fn print_base(model: &Model, layout: ParamLayout) {
             zero.join(", ")
         }
     );
+    Ok(())
 }

@@ -301,6 +301,35 @@ fn numeric_edge_cases() {
     assert!(!out.contains("null"), "{out}");
 }
 
+/// Finite lengths whose regressor overflows f64: every command that needs
+/// the base parameters says so instead of panicking or looping in an SVD.
+#[test]
+fn oversized_geometry_is_an_error_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = r#"<robot name="far"><link name="base"/>
+<link name="a"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+<link name="b"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+<joint name="j1" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+<joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="1e200 0 0"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#;
+    let path = dir.path().join("far.urdf");
+    std::fs::write(&path, text).unwrap();
+    let path = path.to_str().unwrap();
+    for command in [
+        &["info", path, "--base"][..],
+        &["excite", path],
+        &["generate", path, "--params", "base", "--stats"],
+    ] {
+        let (ok, _, err) = dynreg(command);
+        assert!(
+            !ok && err.contains("model 'far'")
+                && err.contains("not finite")
+                && err.contains("expected a robot's dimensions")
+                && !err.contains("panicked"),
+            "{command:?}: {err}"
+        );
+    }
+}
+
 #[test]
 fn deep_and_huge_inputs_fail_fast() {
     let dir = tempfile::tempdir().unwrap();

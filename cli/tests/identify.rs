@@ -136,7 +136,7 @@ fn identification_recovers_the_base_parameters_within_their_deviations() {
     let layout = ParamLayout::new(ParamKind::Ten, true);
     let theta = true_theta(&model, layout);
     let result = identify_json(&path, &log(&model, layout, &theta, 4000, 100.0, true), &[]);
-    let base = base_parameters::base_parameters(&model, layout, 0);
+    let base = base_parameters::base_parameters(&model, layout, 0).unwrap();
     let truth = base.theta(&theta);
     let estimate = numbers(&result["estimate"]);
     let std_dev = numbers(&result["std_dev"]);
@@ -182,7 +182,9 @@ fn identification_from_positions_only_filters_and_differentiates() {
         &log(&model, layout, &theta, 10_000, 500.0, false),
         &["--cutoff", "5"],
     );
-    let truth = base_parameters::base_parameters(&model, layout, 0).theta(&theta);
+    let truth = base_parameters::base_parameters(&model, layout, 0)
+        .unwrap()
+        .theta(&theta);
     let estimate = numbers(&result["estimate"]);
     let relative: Vec<f64> = numbers(&result["relative_std_pct"]);
     // Filtering bends the accelerations a little: the well-determined
@@ -294,7 +296,7 @@ fn physical_identification_stays_realisable_and_fits() {
     {
         assert!((r / s - 1.0).abs() < 0.1, "residual {r} against noise {s}");
     }
-    let k = base_parameters::base_parameters(&model, layout, 0);
+    let k = base_parameters::base_parameters(&model, layout, 0).unwrap();
     let projected = k.theta(&DVector::from_vec(numbers(&physical["estimate"])));
     let (estimate, std_dev) = (numbers(&base["estimate"]), numbers(&base["std_dev"]));
     for b in 0..estimate.len() {
@@ -348,6 +350,22 @@ fn bad_logs_are_clear_errors() {
     assert!(run(&swapped.join("\n")).contains("is not after"));
     let few: Vec<&str> = good.lines().take(4).collect();
     assert!(run(&few.join("\n")).contains("record more samples"));
+    // Finite speeds whose regressor overflows: an error naming the sample,
+    // not a hang in the SVD.
+    let header: Vec<&str> = good.lines().next().unwrap().split(',').collect();
+    let qd1 = header.iter().position(|h| *h == "qd_link1_joint").unwrap();
+    let mut fast: Vec<String> = good.lines().map(String::from).collect();
+    fast[3] = fast[3]
+        .split(',')
+        .enumerate()
+        .map(|(i, f)| if i == qd1 { "1e200" } else { f })
+        .collect::<Vec<_>>()
+        .join(",");
+    let err = run(&fast.join("\n"));
+    assert!(
+        err.contains("sample 2 (t = ") && err.contains("not finite or exceeds 1e120"),
+        "{err}"
+    );
     // Every joint held still: nothing but gravity is excited.
     let still: Vec<String> = good
         .lines()

@@ -129,11 +129,29 @@ fn pivoted_columns(w: &DMatrix<f64>, candidates: &[usize]) -> Vec<usize> {
 
 /// Base parameters of `model` in `layout` from `states` stacked samples
 /// (at least enough rows for every column).
-pub fn base_parameters(model: &Model, layout: ParamLayout, states: usize) -> BaseParameters {
+///
+/// # Errors
+/// A regressor column whose norm over the samples is not finite: the
+/// model's lengths (or the states) are too large for f64, where neither
+/// the rank nor the regrouping means anything.
+pub fn base_parameters(
+    model: &Model,
+    layout: ParamLayout,
+    states: usize,
+) -> Result<BaseParameters, String> {
     let p = layout.count(model);
     let states = states.max(p.div_ceil(model.nq().max(1)) * 3);
     let w = stacked_regressor(model, layout, states);
     let norms = column_norms(&w);
+    if let Some(c) = (0..p).find(|&c| !norms[c].is_finite()) {
+        return Err(format!(
+            "model '{}': the regressor column of {} is not finite at the sample states \
+             (|q̇| ≤ 2, |q̈| ≤ 4): the model's lengths are too large for f64; expected a \
+             robot's dimensions",
+            crate::sanitize::comment(&model.name),
+            crate::sanitize::comment(&layout.names(model)[c])
+        ));
+    }
     let scale = norms.iter().copied().fold(0.0f64, f64::max);
     let zero: Vec<usize> = (0..p)
         .filter(|&c| norms[c] <= ZERO_TOLERANCE * scale)
@@ -155,14 +173,14 @@ pub fn base_parameters(model: &Model, layout: ParamLayout, states: usize) -> Bas
         }
     });
     let names = readable_names(&layout.names(model), &regrouping, &independent);
-    BaseParameters {
+    Ok(BaseParameters {
         independent,
         zero,
         regrouping,
         names,
         exact,
         states,
-    }
+    })
 }
 
 /// `β` (base × full, zero outside `kept`) with `W_B β = W_kept` by least
@@ -174,6 +192,12 @@ fn least_squares_regrouping(
     independent: &[usize],
     kept: &[usize],
 ) -> (DMatrix<f64>, Vec<bool>) {
+    let mut beta = DMatrix::zeros(independent.len(), w.ncols());
+    let mut exact = vec![true; independent.len()];
+    if independent.is_empty() {
+        // No column acts on any joint: nothing to fit (and no SVD of nothing).
+        return (beta, exact);
+    }
     let norms = column_norms(w);
     let unit = |c: usize| if norms[c] > 0.0 { norms[c] } else { 1.0 };
     let scaled = |columns: &[usize]| {
@@ -192,8 +216,6 @@ fn least_squares_regrouping(
             fit[(b, k)] *= unit(c) / unit(own);
         }
     }
-    let mut beta = DMatrix::zeros(independent.len(), w.ncols());
-    let mut exact = vec![true; independent.len()];
     for (b, &own) in independent.iter().enumerate() {
         for (k, &c) in kept.iter().enumerate() {
             let x = fit[(b, k)];

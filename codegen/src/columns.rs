@@ -46,20 +46,28 @@ const REGROUPED: &str =
 const BASE_ZERO: &str = "base parameter with nominal value 0 in the model";
 
 /// The column set of `policy`.
-pub fn column_set(model: &Model, layout: ParamLayout, policy: Columns) -> ColumnSet {
+///
+/// # Errors
+/// For a base policy, a model whose regressor is not finite (see
+/// [`base_parameters`](crate::base_parameters::base_parameters)).
+pub fn column_set(
+    model: &Model,
+    layout: ParamLayout,
+    policy: Columns,
+) -> Result<ColumnSet, String> {
     let all_names = layout.names(model);
     let theta = layout.nominal(model);
     if !matches!(policy, Columns::Base | Columns::BaseReduced) {
         let (kept, dropped) = select_columns(model, layout, policy);
-        return ColumnSet {
+        return Ok(ColumnSet {
             names: kept.iter().map(|&k| all_names[k].clone()).collect(),
             nominal: kept.iter().map(|&k| theta[k]).collect(),
             kept,
             dropped,
             base_map: None,
-        };
+        });
     }
-    let base = crate::base_parameters::base_parameters(model, layout, 0);
+    let base = crate::base_parameters::base_parameters(model, layout, 0)?;
     let theta_b = base.theta(&theta);
     let scale = theta_b.amax().max(f64::MIN_POSITIVE);
     let keep: Vec<usize> = (0..base.independent.len())
@@ -79,13 +87,13 @@ pub fn column_set(model: &Model, layout: ParamLayout, policy: Columns) -> Column
             },
         })
         .collect();
-    ColumnSet {
+    Ok(ColumnSet {
         names: keep.iter().map(|&b| base.names[b].clone()).collect(),
         nominal: keep.iter().map(|&b| theta_b[b]).collect(),
         base_map: Some(base.regrouping.select_rows(keep.iter())),
         kept,
         dropped,
-    }
+    })
 }
 
 /// A dropped column and why.

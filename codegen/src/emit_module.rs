@@ -751,7 +751,7 @@ impl ModuleParts {
             Form::Recursive => Columns::Full,
             Form::Closed => Columns::NonZero,
         });
-        let columns = column_set(model, layout, policy);
+        let columns = column_set(model, layout, policy).map_err(GenerateError)?;
         let kept = &columns.kept;
         let sym = symbolic::build_symbolic(model, layout, options.form, kept, options.size_budget)?
             .merged();

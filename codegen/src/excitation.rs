@@ -113,7 +113,10 @@ pub fn excite(
     }
     let n = model.nq();
     let ranges = joint_ranges(model);
-    let base = base_parameters(model, layout, 0);
+    let base = base_parameters(model, layout, 0)?;
+    if base.independent.is_empty() {
+        return Err("no parameter of the model acts on its joints: nothing to excite".into());
+    }
     let condition = |t: &FourierTrajectory| -> f64 {
         if !within(t, &ranges, settings) {
             return f64::INFINITY;

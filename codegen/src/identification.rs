@@ -88,6 +88,14 @@ pub type Trajectory = Vec<Vec<f64>>;
 /// Relative singular value below which the stacked regressor is rank deficient.
 pub const RANK_TOLERANCE: f64 = 1e-9;
 
+/// The largest regressor entry or torque identification accepts: the normal
+/// equations and residual sums square them, which must not overflow f64.
+pub const MAX_MAGNITUDE: f64 = 1e120;
+
+/// Iterations the SVD may take (it needs a few per singular value; the
+/// bound turns a matrix it cannot reduce into an error instead of a hang).
+const MAX_SVD_ITERATIONS: usize = 100_000;
+
 /// Velocities and accelerations from positions sampled at a uniform rate:
 /// zero-phase second-order Butterworth low-pass at `cutoff_hz`, then
 /// central differences (one-sided at the ends).
@@ -219,11 +227,22 @@ pub fn identify(
 ) -> Result<Identification, String> {
     let n = model.nq();
     let (w_full, tau) = stack(model, layout, samples);
+    let usable = |x: &f64| x.abs() <= MAX_MAGNITUDE;
+    let usable_row = |r: usize| usable(&tau[r]) && w_full.row(r).iter().all(usable);
+    if let Some(r) = (0..w_full.nrows()).find(|&r| !usable_row(r)) {
+        return Err(format!(
+            "sample {} (t = {} s): its regressor or torque is not finite or exceeds \
+             {MAX_MAGNITUDE:e}, too large for least squares in f64: expected a robot's \
+             positions, velocities, accelerations and torques",
+            r / n,
+            samples.t[r / n]
+        ));
+    }
     let nominal = layout.nominal(model);
     let nominal_residual = per_joint_rms(&(&tau - &w_full * &nominal), n);
     let (w, names, prior) = match params {
         ParamSet::Base => {
-            let base = base_parameters(model, layout, 0);
+            let base = base_parameters(model, layout, 0)?;
             let w_b = base.regressor(&w_full);
             let prior = base.theta(&nominal);
             (w_b, base.names, prior)
@@ -313,7 +332,15 @@ fn solve(
     params: ParamSet,
 ) -> Result<Fit, String> {
     let p = w.ncols();
-    let svd = w.clone().svd(true, true);
+    if !(w.iter().all(|x| x.is_finite()) && tau.iter().all(|x| x.is_finite())) {
+        return Err("the weighted regressor or torques overflow f64: \
+                    expected torques and residuals within f64's range"
+            .into());
+    }
+    let svd = w
+        .clone()
+        .try_svd(true, true, f64::EPSILON, MAX_SVD_ITERATIONS)
+        .ok_or("the SVD of the stacked regressor did not converge")?;
     let (u, v_t) = (
         svd.u.as_ref().ok_or("SVD without U")?,
         svd.v_t.as_ref().ok_or("SVD without V")?,

@@ -505,8 +505,9 @@ impl Model {
     /// rules alone, no least-squares share).
     fn base_parameters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let layout = self.layout(false);
-        let base =
-            py.detach(|| dynreg_codegen::base_parameters::base_parameters(&self.inner, layout, 0));
+        let base = py
+            .detach(|| dynreg_codegen::base_parameters::base_parameters(&self.inner, layout, 0))
+            .map_err(PyValueError::new_err)?;
         let dict = PyDict::new(py);
         dict.set_item("names", base.names)?;
         dict.set_item("independent", base.independent)?;

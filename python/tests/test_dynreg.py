@@ -209,3 +209,17 @@ def test_bad_inputs_raise():
     with pytest.raises(ValueError, match="excites only"):
         still = np.tile(np.full(6, 0.3), (100, 1))
         dynreg.identify(model, np.arange(100) * 0.01, still, 0 * still, 0 * still, model.gravity(still))
+
+
+def test_oversized_geometry_raises(tmp_path):
+    inertial = '<inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>'
+    limit = '<limit lower="-1" upper="1" effort="1" velocity="1"/>'
+    urdf = tmp_path / "far.urdf"
+    urdf.write_text(
+        f'<robot name="far"><link name="base"/><link name="a">{inertial}</link><link name="b">{inertial}</link>'
+        f'<joint name="j1" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 1 0"/>{limit}</joint>'
+        f'<joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="1e200 0 0"/>'
+        f'<axis xyz="0 1 0"/>{limit}</joint></robot>'
+    )
+    with pytest.raises(ValueError, match="not finite"):
+        dynreg.Model(urdf).base_parameters()
