@@ -18,21 +18,22 @@ use crate::ModelArgs;
 pub struct ExciteArgs {
     #[command(flatten)]
     model: ModelArgs,
-    /// Harmonics per joint.
-    #[arg(long, default_value_t = 5)]
-    harmonics: usize,
+    /// Harmonics per joint (1 to 50).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=50))]
+    harmonics: u32,
     /// Period of the trajectory (s).
     #[arg(long, default_value_t = 10.0)]
     period: f64,
     /// Largest joint speed (rad/s or m/s).
     #[arg(long, default_value_t = 2.0)]
     max_speed: f64,
-    /// Samples of one period in the stacked regressor.
-    #[arg(long, default_value_t = 200)]
-    samples: usize,
-    /// Search steps.
-    #[arg(long, default_value_t = 400)]
-    iterations: usize,
+    /// Samples of one period in the stacked regressor (1 to 20 000: the
+    /// stacked regressor is samples × joints × parameters numbers).
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u32).range(1..=20_000))]
+    samples: u32,
+    /// Search steps (1 to 100 000).
+    #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    iterations: u32,
     /// Also the drive columns (rotor inertia, friction).
     #[arg(long)]
     drive: bool,
@@ -47,10 +48,10 @@ pub struct ExciteArgs {
 pub fn run(args: &ExciteArgs) -> Result<(), String> {
     let model = args.model.load()?;
     let settings = ExcitationSettings {
-        harmonics: args.harmonics,
+        harmonics: args.harmonics as usize,
         period_s: args.period,
-        samples: args.samples,
-        iterations: args.iterations,
+        samples: args.samples as usize,
+        iterations: args.iterations as usize,
         max_speed: args.max_speed,
         seed: args.seed,
     };
@@ -66,7 +67,7 @@ pub fn run(args: &ExciteArgs) -> Result<(), String> {
             }
         }
         text.push('\n');
-        let samples = t.samples(args.samples);
+        let samples = t.samples(args.samples as usize);
         for k in 0..samples.t.len() {
             let _ = write!(text, "{}", samples.t[k]);
             for row in [

@@ -14,9 +14,9 @@ use dynreg_codegen::{LoadOptions, Model, urdf};
 
 #[derive(Args)]
 pub struct ScaleArgs {
-    /// Largest chain DOF.
-    #[arg(long, default_value_t = 30)]
-    max_dof: usize,
+    /// Largest chain DOF (1 to 1000, the models' joint limit).
+    #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    max_dof: u32,
     /// Also build every generated crate (release) in this scratch directory and time it.
     #[arg(long, value_name = "DIR")]
     compile: Option<PathBuf>,
@@ -153,7 +153,7 @@ pub fn run(args: &ScaleArgs) -> Result<(), String> {
     let load = |text: &str| {
         urdf::from_str(text, "generated.urdf", &LoadOptions::default()).map_err(|e| e.to_string())
     };
-    for n in (1..=args.max_dof).filter(|n| *n <= 8 || n % 2 == 0) {
+    for n in (1..=args.max_dof as usize).filter(|n| *n <= 8 || n % 2 == 0) {
         measure(&format!("chain{n}"), &load(&chain_urdf(n))?, args, &mut out)?;
         eprint!(".");
     }

@@ -330,6 +330,21 @@ fn oversized_geometry_is_an_error_not_a_panic() {
     }
 }
 
+/// Search and sweep sizes beyond their ranges are refused before any work.
+#[test]
+fn runaway_sizes_are_refused() {
+    let puma = model("puma560.toml");
+    for (args, range) in [
+        (&["excite", &puma, "--harmonics", "1000000"][..], "1..=50"),
+        (&["excite", &puma, "--samples", "100000000"], "1..=20000"),
+        (&["excite", &puma, "--iterations", "0"], "1..=100000"),
+        (&["scale", "--max-dof", "5000"], "1..=1000"),
+    ] {
+        let (ok, _, err) = dynreg(args);
+        assert!(!ok && err.contains(range), "{args:?}: {err}");
+    }
+}
+
 #[test]
 fn deep_and_huge_inputs_fail_fast() {
     let dir = tempfile::tempdir().unwrap();
