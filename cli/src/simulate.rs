@@ -54,16 +54,17 @@ pub struct SimulateArgs {
     /// Seed of the measurement noise.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Position measurement noise, standard deviation in rad (finite, ≥ 0).
+    /// Position measurement noise, standard deviation in rad (0 to 1).
     #[arg(long, default_value_t = 0.0, value_parser = parse_noise, allow_hyphen_values = true)]
     noise: f64,
 }
 
 fn parse_noise(text: &str) -> Result<f64, String> {
     match text.trim().parse::<f64>() {
-        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        Ok(x) if (0.0..=1.0).contains(&x) => Ok(x),
         _ => Err(format!(
-            "'{text}' is not a noise level: expected a finite standard deviation ≥ 0 in rad"
+            "'{text}' is not a noise level: expected a standard deviation from 0 to 1 rad \
+             (beyond a radian the encoder reads nothing of the arm)"
         )),
     }
 }

@@ -200,7 +200,7 @@ fn negative_leading_values_are_values() {
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["states"][0]["q"][1], -0.2);
-    for noise in ["-1", "nan", "inf"] {
+    for noise in ["-1", "nan", "inf", "1e300"] {
         let (ok, _, err) = dynreg(&["simulate", "puma-payload", "--noise", noise]);
         assert!(!ok && err.contains("not a noise level"), "{noise}: {err}");
     }
