@@ -333,14 +333,18 @@ fn bad_logs_are_clear_errors() {
     };
     let missing = good.replacen("tau_link3_joint", "torque3", 1);
     assert!(run(&missing).contains("no column 'tau_link3_joint'"));
-    let mut lines: Vec<String> = good.lines().map(String::from).collect();
-    lines[5] = lines[5]
-        .split(',')
-        .enumerate()
-        .map(|(i, f)| if i == 3 { "nan" } else { f })
-        .collect::<Vec<_>>()
-        .join(",");
-    let err = run(&lines.join("\n"));
+    // The log with field `column` of line `line` replaced by `value`.
+    let with_field = |line: usize, column: usize, value: &str| {
+        let mut lines: Vec<String> = good.lines().map(String::from).collect();
+        lines[line] = lines[line]
+            .split(',')
+            .enumerate()
+            .map(|(i, f)| if i == column { value } else { f })
+            .collect::<Vec<_>>()
+            .join(",");
+        lines.join("\n")
+    };
+    let err = run(&with_field(5, 3, "nan"));
     assert!(
         err.contains("line 6") && err.contains("not a finite number"),
         "{err}"
@@ -354,14 +358,7 @@ fn bad_logs_are_clear_errors() {
     // not a hang in the SVD.
     let header: Vec<&str> = good.lines().next().unwrap().split(',').collect();
     let qd1 = header.iter().position(|h| *h == "qd_link1_joint").unwrap();
-    let mut fast: Vec<String> = good.lines().map(String::from).collect();
-    fast[3] = fast[3]
-        .split(',')
-        .enumerate()
-        .map(|(i, f)| if i == qd1 { "1e200" } else { f })
-        .collect::<Vec<_>>()
-        .join(",");
-    let err = run(&fast.join("\n"));
+    let err = run(&with_field(3, qd1, "1e200"));
     assert!(
         err.contains("sample 2 (t = ") && err.contains("not finite or exceeds 1e120"),
         "{err}"

@@ -13,7 +13,7 @@
 //! [`filtered_derivatives`]: a zero-phase (forward–backward) second-order
 //! Butterworth low-pass of the positions, then central differences.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Dyn, SVD};
 
 use crate::Model;
 use crate::base_parameters::base_parameters;
@@ -227,17 +227,7 @@ pub fn identify(
 ) -> Result<Identification, String> {
     let n = model.nq();
     let (w_full, tau) = stack(model, layout, samples);
-    let usable = |x: &f64| x.abs() <= MAX_MAGNITUDE;
-    let usable_row = |r: usize| usable(&tau[r]) && w_full.row(r).iter().all(usable);
-    if let Some(r) = (0..w_full.nrows()).find(|&r| !usable_row(r)) {
-        return Err(format!(
-            "sample {} (t = {} s): its regressor or torque is not finite or exceeds \
-             {MAX_MAGNITUDE:e}, too large for least squares in f64: expected a robot's \
-             positions, velocities, accelerations and torques",
-            r / n,
-            samples.t[r / n]
-        ));
-    }
+    check_magnitudes(&w_full, &tau, samples, n)?;
     let nominal = layout.nominal(model);
     let nominal_residual = per_joint_rms(&(&tau - &w_full * &nominal), n);
     let (w, names, prior) = match params {
@@ -288,6 +278,28 @@ pub fn identify(
     })
 }
 
+/// Every regressor entry and torque finite and at most [`MAX_MAGNITUDE`],
+/// or the sample (of `n` rows) that is not.
+fn check_magnitudes(
+    w: &DMatrix<f64>,
+    tau: &DVector<f64>,
+    samples: &Samples,
+    n: usize,
+) -> Result<(), String> {
+    let usable = |x: &f64| x.abs() <= MAX_MAGNITUDE;
+    let usable_row = |r: usize| usable(&tau[r]) && w.row(r).iter().all(usable);
+    match (0..w.nrows()).find(|&r| !usable_row(r)) {
+        Some(r) => Err(format!(
+            "sample {} (t = {} s): its regressor or torque is not finite or exceeds \
+             {MAX_MAGNITUDE:e}, too large for least squares in f64: expected a robot's \
+             positions, velocities, accelerations and torques",
+            r / n,
+            samples.t[r / n]
+        )),
+        None => Ok(()),
+    }
+}
+
 /// The weighted least-squares refit: each joint's rows divided by the RMS
 /// of its residual in the ordinary fit `first` (its noise estimate), the
 /// residual reported unweighted.
@@ -313,6 +325,19 @@ fn reweighted(
     })
 }
 
+/// The SVD of `w` (with both factors), refused for non-finite `w` or `tau`
+/// and bounded in iterations.
+fn bounded_svd(w: &DMatrix<f64>, tau: &DVector<f64>) -> Result<SVD<f64, Dyn, Dyn>, String> {
+    if !(w.iter().all(|x| x.is_finite()) && tau.iter().all(|x| x.is_finite())) {
+        return Err("the weighted regressor or torques overflow f64: \
+                    expected torques and residuals within f64's range"
+            .into());
+    }
+    w.clone()
+        .try_svd(true, true, f64::EPSILON, MAX_SVD_ITERATIONS)
+        .ok_or_else(|| "the SVD of the stacked regressor did not converge".into())
+}
+
 /// One least-squares solution with its statistics.
 struct Fit {
     estimate: DVector<f64>,
@@ -332,15 +357,7 @@ fn solve(
     params: ParamSet,
 ) -> Result<Fit, String> {
     let p = w.ncols();
-    if !(w.iter().all(|x| x.is_finite()) && tau.iter().all(|x| x.is_finite())) {
-        return Err("the weighted regressor or torques overflow f64: \
-                    expected torques and residuals within f64's range"
-            .into());
-    }
-    let svd = w
-        .clone()
-        .try_svd(true, true, f64::EPSILON, MAX_SVD_ITERATIONS)
-        .ok_or("the SVD of the stacked regressor did not converge")?;
+    let svd = bounded_svd(w, tau)?;
     let (u, v_t) = (
         svd.u.as_ref().ok_or("SVD without U")?,
         svd.v_t.as_ref().ok_or("SVD without V")?,
