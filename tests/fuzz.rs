@@ -12,7 +12,9 @@
 
 use std::path::Path;
 
+use dynreg_codegen::base_parameters::base_parameters;
 use dynreg_codegen::generate::{GenerateOptions, module_source};
+use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::{LoadOptions, Model, dh, urdf};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
@@ -134,6 +136,12 @@ fn exercise(file: &str, text: &str) {
 fn generate_small(model: &Model) {
     if model.dof() > 3 {
         return;
+    }
+    // The base parameters: a set, or the clear error of a regressor that
+    // overflows (huge lengths), never a panic or an endless SVD.
+    let layout = ParamLayout::new(ParamKind::Ten, model.has_drive_terms());
+    if let Err(e) = base_parameters(model, layout, 0) {
+        assert!(e.contains("not finite"), "{e}");
     }
     let options = GenerateOptions {
         size_budget: 50_000,
