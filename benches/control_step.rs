@@ -1,9 +1,11 @@
 //! One full control step (regressor, torque, adaptation) of the modified
-//! Slotine–Li law on the PUMA 560: the runtime on generated code versus the
-//! same step on the generic (run-time) regressor; and the torque plus the
-//! adaptation product as two generated functions against the fused kernel;
-//! the joint trigonometry alone; and one sample of each law that keeps a
-//! body physically consistent. `cargo bench --bench control_step`.
+//! Slotine–Li law on the PUMA 560: the runtime on generated code (all 60
+//! parameters, and the same law in the 20 nominally nonzero base
+//! parameters) versus the same step on the generic (run-time) regressor;
+//! and the torque plus the adaptation product as two generated functions
+//! against the fused kernel; the joint trigonometry alone; and one sample
+//! of each law that keeps a body physically consistent.
+//! `cargo bench --bench control_step`.
 //! (The thesis's 486/33 took 2.8 ms for a control step.)
 
 use std::hint::black_box;
@@ -18,6 +20,7 @@ use dynreg_runtime::{Desired, Measurement, RobotModel};
 use nalgebra::DVector;
 
 dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560);
+dynreg_runtime::impl_robot_model!(PumaBaseReduced, dynreg::puma560_base_reduced);
 
 const LAMBDA: f64 = 10.0;
 const K: [f64; 6] = [60.0, 60.0, 30.0, 1.0, 1.0, 1.0];
@@ -55,6 +58,26 @@ fn step(c: &mut Criterion) {
         b.iter(|| {
             controller
                 .step::<Puma>(black_box(&m), black_box(&d), 0.005)
+                .unwrap()
+        })
+    });
+    // The same law in the 20 nominally nonzero base parameters
+    // (`Adaptation::in_base`): the same torque and estimate, fewer operations.
+    use dynreg::puma560_base_reduced as reduced;
+    let mut in_base = ModifiedSlotineLi {
+        lambda: controller.lambda,
+        k: controller.k,
+        law: controller.law,
+        adaptation: controller
+            .adaptation
+            .in_base(&reduced::BASE_MAP, &reduced::DROPPED_BASE_MAP)
+            .unwrap(),
+        torque_limit: None,
+    };
+    group.bench_function("generated_base_reduced", |b| {
+        b.iter(|| {
+            in_base
+                .step::<PumaBaseReduced>(black_box(&m), black_box(&d), 0.005)
                 .unwrap()
         })
     });

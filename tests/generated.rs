@@ -491,6 +491,19 @@ macro_rules! check_base_module {
                 })
                 .collect();
             assert!(rel_err_slice(&theta_b, &generated::THETA_NOMINAL) < 1e-12);
+            // The base parameters left out are those of the full base set
+            // that the module does not keep, each nominally zero.
+            let base = dynreg_codegen::base_parameters::base_parameters(&model, layout, 0).unwrap();
+            let left_out = base.independent.len() - generated::NUM_PARAMS;
+            assert_eq!(generated::NUM_DROPPED_BASE, left_out);
+            let scale = theta_b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for row in &generated::DROPPED_BASE_MAP {
+                let value: f64 = row.iter().zip(&theta).map(|(k, t)| k * t).sum();
+                assert!(
+                    value.abs() <= 1e-12 * scale,
+                    "left-out base parameter {value:e}"
+                );
+            }
             let mut worst = 0.0f64;
             for (q, qd, qdd) in states(N, 500, 31) {
                 let arr = |v: &[f64]| -> [f64; N] { v.try_into().unwrap() };

@@ -8,7 +8,7 @@ mod common;
 use common::*;
 use dynreg_codegen::Model;
 use dynreg_codegen::model::RigidInertia;
-use dynreg_runtime::adaptation::{Adaptation, unit_point_mass};
+use dynreg_runtime::adaptation::{Adaptation, AdaptationError, Consistency, unit_point_mass};
 use dynreg_runtime::computed_torque::ComputedTorque;
 use dynreg_runtime::craig::{Craig, CraigConfigError};
 use dynreg_runtime::pd::Pd;
@@ -20,6 +20,8 @@ use nalgebra::Vector3;
 
 dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560);
 dynreg_runtime::impl_robot_model!(TwoLink, dynreg::impedance_2dof);
+dynreg_runtime::impl_robot_model!(PumaBase, dynreg::puma560_base);
+dynreg_runtime::impl_robot_model!(PumaBaseReduced, dynreg::puma560_base_reduced);
 
 /// The thesis's PUMA trajectory (§2.4) on joints 1–3 with 20° wrist
 /// sinusoids, from the simulator's trajectory definitions.
@@ -150,6 +152,139 @@ fn modified_slotine_li_identifies_the_payload_on_the_puma() {
             controller.adaptation.estimate[0],
         );
     }
+}
+
+/// Three unknowns of the full layout: the payload mass (a unit point mass
+/// at the hand's COM), link 3's mass (regrouped into five base
+/// parameters) and link 2's first moment `mcx`; true extra payload 2 kg.
+fn three_unknowns() -> Adaptation<f64, 60, 3> {
+    let payload: [f64; 60] = unit_point_mass(50, [0.0, 0.0, 0.062]).unwrap();
+    let mut basis = [[0.0; 3]; 60];
+    for (row, x) in basis.iter_mut().zip(payload) {
+        row[0] = x;
+    }
+    basis[20][1] = 1.0;
+    basis[11][2] = 1.0;
+    let mut known = Puma::theta_nominal();
+    (known[20], known[11]) = (0.0, 0.0);
+    let nominal = Puma::theta_nominal();
+    Adaptation::new(
+        known,
+        basis,
+        [0.0, 0.8 * nominal[20], 1.1 * nominal[11]],
+        [20.0, 5.0, 1.0],
+        [0.0, 0.0, -10.0],
+        [20.0, 40.0, 10.0],
+    )
+    .unwrap()
+}
+
+/// The modified Slotine–Li controller on `adaptation` in the full layout
+/// (the 200 Hz payload test's gains).
+fn msl<const P: usize, const U: usize>(
+    adaptation: Adaptation<f64, P, U>,
+) -> ModifiedSlotineLi<f64, 6, P, U> {
+    ModifiedSlotineLi {
+        lambda: [10.0; 6],
+        k: [60.0, 60.0, 30.0, 0.3, 0.3, 0.3],
+        law: Law::Standard,
+        adaptation,
+        torque_limit: None,
+    }
+}
+
+/// Whether two torque or estimate vectors agree to 1e-10 of their size.
+fn assert_same(label: &str, a: &[f64], b: &[f64]) {
+    let scale = a.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+    let gap = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    assert!(gap <= 1e-10 * scale, "{label}: {a:?} against {b:?}");
+}
+
+#[test]
+fn slotine_li_in_base_parameters_is_the_same_controller() {
+    use dynreg::{puma560_base as base, puma560_base_reduced as reduced};
+    let plant = puma_plant(2.0);
+    let full = three_unknowns();
+    let mut on_full = msl(full);
+    let mut on_base = msl(full
+        .in_base(&base::BASE_MAP, &base::DROPPED_BASE_MAP)
+        .unwrap());
+    let mut on_reduced = msl(full
+        .in_base(&reduced::BASE_MAP, &reduced::DROPPED_BASE_MAP)
+        .unwrap());
+    assert_eq!((base::NUM_DROPPED_BASE, reduced::NUM_DROPPED_BASE), (0, 16));
+    let errors = simulate(
+        &plant,
+        puma_desired(0.0).q,
+        puma_desired,
+        0.005,
+        4.0,
+        |m, d, dt| {
+            let tau = on_full.step::<Puma>(m, d, dt)?;
+            let tau_base = on_base.step::<PumaBase>(m, d, dt)?;
+            let tau_reduced = on_reduced.step::<PumaBaseReduced>(m, d, dt)?;
+            assert_same("torque, base", &tau, &tau_base);
+            assert_same("torque, base-reduced", &tau, &tau_reduced);
+            Ok(tau)
+        },
+    );
+    let estimate = on_full.adaptation.estimate;
+    assert_same("estimate, base", &estimate, &on_base.adaptation.estimate);
+    assert_same(
+        "estimate, base-reduced",
+        &estimate,
+        &on_reduced.adaptation.estimate,
+    );
+    assert!((estimate[0] - 2.0).abs() < 0.5, "payload {estimate:?}");
+    assert!(errors.iter().all(|e| e.is_finite()));
+}
+
+#[test]
+fn base_coordinates_refuse_what_the_module_left_out() {
+    use dynreg::{puma560_base as base, puma560_base_reduced as reduced};
+    // link6.Ixx alone: its base parameter (link6.Ixx − link6.Iyy) has
+    // nominal value 0, so the base-reduced module left it out.
+    let alone = Adaptation::select(Puma::theta_nominal(), [54], [0.0], [1.0], [0.0], [1.0]);
+    let alone = alone.unwrap();
+    assert!(
+        alone
+            .in_base(&base::BASE_MAP, &base::DROPPED_BASE_MAP)
+            .is_ok()
+    );
+    assert_eq!(
+        alone.in_base(&reduced::BASE_MAP, &reduced::DROPPED_BASE_MAP),
+        Err(AdaptationError::OutsideBaseModule)
+    );
+    // A known part outside the reduced set is refused the same way.
+    let mut tilted = Puma::theta_nominal();
+    tilted[54] += 1e-3;
+    let known = Adaptation::new(tilted, [[0.0]; 60], [0.0], [1.0], [0.0], [1.0]).unwrap();
+    assert_eq!(
+        known.in_base(&reduced::BASE_MAP, &reduced::DROPPED_BASE_MAP),
+        Err(AdaptationError::OutsideBaseModule)
+    );
+    // Base parameters are not bodies: consistent blocks are refused.
+    let body = Adaptation::new(
+        Puma::theta_nominal(),
+        core::array::from_fn(|i| core::array::from_fn(|u| f64::from(u8::from(i == 50 + u)))),
+        unit_point_mass::<f64, 10>(0, [0.0, 0.0, 0.1]).unwrap(),
+        [1.0; 10],
+        [-1.0; 10],
+        [1.0; 10],
+    )
+    .unwrap()
+    .with_consistency(Consistency::Projected {
+        bodies: 1,
+        epsilon: 0.0,
+    })
+    .unwrap();
+    assert_eq!(
+        body.in_base(&base::BASE_MAP, &base::DROPPED_BASE_MAP),
+        Err(AdaptationError::BadConsistency)
+    );
 }
 
 /// The 2 kg payload identified to 0.1 kg, tracking within 0.5° over the

@@ -37,8 +37,20 @@ pub struct ColumnSet {
     pub names: Vec<String>,
     /// Nominal values of the kept parameters (`θ_b` for base sets).
     pub nominal: Vec<f64>,
-    /// `K` restricted to the kept base parameters (`θ_b = K θ`).
-    pub base_map: Option<DMatrix<f64>>,
+    /// `θ_b = K θ` of a base column set.
+    pub base_map: Option<BaseMap>,
+}
+
+/// The regrouping `θ_b = K θ` of a base column set, split by whether the
+/// module keeps the base parameter.
+#[derive(Clone, Debug)]
+pub struct BaseMap {
+    /// The rows of the kept base parameters (`BASE_MAP`).
+    pub kept: DMatrix<f64>,
+    /// The rows of the base parameters left out because their nominal value
+    /// is zero (`DROPPED_BASE_MAP`; none for [`Columns::Base`]): a full θ
+    /// the module represents has `dropped · θ = 0`.
+    pub dropped: DMatrix<f64>,
 }
 
 const REGROUPED: &str =
@@ -73,6 +85,9 @@ pub fn column_set(
     let keep: Vec<usize> = (0..base.independent.len())
         .filter(|&b| policy == Columns::Base || theta_b[b].abs() > 1e-12 * scale)
         .collect();
+    let left_out: Vec<usize> = (0..base.independent.len())
+        .filter(|b| !keep.contains(b))
+        .collect();
     let kept: Vec<usize> = keep.iter().map(|&b| base.independent[b]).collect();
     let dropped = (0..layout.count(model))
         .filter(|c| !kept.contains(c))
@@ -90,7 +105,10 @@ pub fn column_set(
     Ok(ColumnSet {
         names: keep.iter().map(|&b| base.names[b].clone()).collect(),
         nominal: keep.iter().map(|&b| theta_b[b]).collect(),
-        base_map: Some(base.regrouping.select_rows(keep.iter())),
+        base_map: Some(BaseMap {
+            kept: base.regrouping.select_rows(keep.iter()),
+            dropped: base.regrouping.select_rows(left_out.iter()),
+        }),
         kept,
         dropped,
     })

@@ -15,6 +15,7 @@
 use std::fmt::Write as _;
 
 use crate::Model;
+use crate::columns::BaseMap;
 use crate::emit::{ScalarType, StoreSchedule};
 use crate::emit_module::{self, GeneratedFunction, Len, ModuleParts, OutputArray, TrigForm};
 use crate::expr::{Graph, Id, Input, Node, OpCounts};
@@ -395,9 +396,39 @@ impl C<'_> {
         text
     }
 
-    /// `NUM_FULL_PARAMS`, `FULL_PARAM_NAMES` and `BASE_MAP` of a base-parameter module.
-    fn base_map(&self, model: &Model, parts: &ModuleParts, k: &nalgebra::DMatrix<f64>) -> String {
+    /// `NUM_FULL_PARAMS`, `FULL_PARAM_NAMES`, `BASE_MAP` and (when a base
+    /// parameter was left out) `DROPPED_BASE_MAP` of a base-parameter module.
+    fn base_map(&self, model: &Model, parts: &ModuleParts, k: &BaseMap) -> String {
         let (u, t) = (&self.upper, self.scalar_name());
+        let names = parts.layout.names(model);
+        let mut text = format!(
+            "// Parameters of the full layout, their names, and theta_b = BASE_MAP * theta.\n\
+             #define {u}_NUM_FULL_PARAMS {}\n\
+             static const char *const {u}_FULL_PARAM_NAMES[{u}_NUM_FULL_PARAMS] = {{{}}};\n\
+             static const {t} {u}_BASE_MAP[{u}_NUM_PARAMS][{u}_NUM_FULL_PARAMS] = {{{}}};\n\
+             // Base parameters left out because their nominal value is zero.\n\
+             #define {u}_NUM_DROPPED_BASE {}\n",
+            k.kept.ncols(),
+            c_strings(&names),
+            self.c_rows(&k.kept),
+            k.dropped.nrows()
+        );
+        // ISO C has no empty arrays: a module that dropped none has no table.
+        if k.dropped.nrows() > 0 {
+            let _ = writeln!(
+                text,
+                "// Their rows: the torque of a full theta is this module's only if\n\
+                 // DROPPED_BASE_MAP * theta = 0.\n\
+                 static const {t} {u}_DROPPED_BASE_MAP[{u}_NUM_DROPPED_BASE][{u}_NUM_FULL_PARAMS] = {{{}}};",
+                self.c_rows(&k.dropped)
+            );
+        }
+        text.push('\n');
+        text
+    }
+
+    /// The rows of `k` as C initialisers, one per line.
+    fn c_rows(&self, k: &nalgebra::DMatrix<f64>) -> String {
         let rows: Vec<String> = k
             .row_iter()
             .map(|row| {
@@ -407,16 +438,7 @@ impl C<'_> {
                 )
             })
             .collect();
-        let names = parts.layout.names(model);
-        format!(
-            "// Parameters of the full layout, their names, and theta_b = BASE_MAP * theta.\n\
-             #define {u}_NUM_FULL_PARAMS {}\n\
-             static const char *const {u}_FULL_PARAM_NAMES[{u}_NUM_FULL_PARAMS] = {{{}}};\n\
-             static const {t} {u}_BASE_MAP[{u}_NUM_PARAMS][{u}_NUM_FULL_PARAMS] = {{{}}};\n\n",
-            k.ncols(),
-            c_strings(&names),
-            rows.join(",\n    ")
-        )
+        rows.join(",\n    ")
     }
 
     /// Comma-separated C literals of `items` in the scalar type.

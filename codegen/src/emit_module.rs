@@ -11,7 +11,7 @@ use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::Model;
-use crate::columns::{ColumnSet, Columns, column_set};
+use crate::columns::{BaseMap, ColumnSet, Columns, column_set};
 use crate::emit::{self, EmitOptions, FunctionSpec, Output, ScalarType};
 use crate::expr::{Graph, Id, Input, OpCounts};
 use crate::generate::{Form, GenerateError, GenerateOptions};
@@ -1047,21 +1047,20 @@ fn structure_constants(columns: &ColumnSet, sym: &Symbolic, compact: &Compact) -
     }
 }
 
-/// `NUM_FULL_PARAMS`, `FULL_PARAM_NAMES` and `BASE_MAP` (`θ_b = K θ`) of a
-/// base-parameter module.
+/// `NUM_FULL_PARAMS`, `FULL_PARAM_NAMES`, `BASE_MAP` (`θ_b = K θ`) and
+/// `DROPPED_BASE_MAP` of a base-parameter module.
 fn base_map_items(
     model: &Model,
     layout: ParamLayout,
-    k: &nalgebra::DMatrix<f64>,
+    k: &BaseMap,
     scalar: ScalarType,
 ) -> TokenStream {
     let t = scalar.ident();
-    let full = Literal::usize_unsuffixed(k.ncols());
+    let full = Literal::usize_unsuffixed(k.kept.ncols());
     let names = layout.names(model);
-    let rows = k.row_iter().map(|row| {
-        let entries = row.iter().map(|&x| scalar.literal(x));
-        quote!([#(#entries),*])
-    });
+    let rows = matrix_rows(&k.kept, scalar);
+    let dropped = Literal::usize_unsuffixed(k.dropped.nrows());
+    let dropped_rows = matrix_rows(&k.dropped, scalar);
     quote! {
         /// Parameters of the full layout (10 or 16 per body, then drive).
         pub const NUM_FULL_PARAMS: usize = #full;
@@ -1071,7 +1070,23 @@ fn base_map_items(
         /// vector (numerical method, relative tolerance 1e-9); a `static`, so
         /// it is stored once (in flash on firmware), not copied per use.
         pub static BASE_MAP: [[#t; NUM_FULL_PARAMS]; NUM_PARAMS] = [#(#rows),*];
+        /// Base parameters left out because their nominal value is zero.
+        pub const NUM_DROPPED_BASE: usize = #dropped;
+        /// Their rows of the regrouping: this module computes the torque of a
+        /// full θ only if `DROPPED_BASE_MAP · θ = 0` (checked by
+        /// `dynreg_runtime::adaptation::Adaptation::in_base`).
+        pub static DROPPED_BASE_MAP: [[#t; NUM_FULL_PARAMS]; NUM_DROPPED_BASE] = [#(#dropped_rows),*];
     }
+}
+
+/// The rows of `k` as array literals in `scalar`.
+fn matrix_rows(k: &nalgebra::DMatrix<f64>, scalar: ScalarType) -> Vec<TokenStream> {
+    k.row_iter()
+        .map(|row| {
+            let entries = row.iter().map(|&x| scalar.literal(x));
+            quote!([#(#entries),*])
+        })
+        .collect()
 }
 
 /// `sign`, for the Coulomb friction columns, when a function uses it.

@@ -21,6 +21,7 @@ use nalgebra::{DVector, RealField};
 
 dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560);
 dynreg_runtime::impl_tool_model!(Puma, dynreg::puma560);
+dynreg_runtime::impl_robot_model!(PumaBaseReduced, dynreg::puma560_base_reduced);
 
 #[path = "../../benches/fixtures/impedance.rs"]
 mod impedance;
@@ -314,6 +315,52 @@ fn puma_modified_slotine_li_step_generated(
     )
 }
 
+/// The same controller in the 20 nominally nonzero base parameters.
+fn step_controller_base_reduced() -> ModifiedSlotineLi<f64, 6, 20, 1> {
+    use dynreg::puma560_base_reduced as reduced;
+    let full = step_controller();
+    ModifiedSlotineLi {
+        lambda: full.lambda,
+        k: full.k,
+        law: full.law,
+        adaptation: full
+            .adaptation
+            .in_base(&reduced::BASE_MAP, &reduced::DROPPED_BASE_MAP)
+            .unwrap(),
+        torque_limit: None,
+    }
+}
+
+#[library_benchmark]
+#[bench::puma(setup = step_controller_base_reduced)]
+fn puma_modified_slotine_li_step_base_reduced(
+    mut controller: ModifiedSlotineLi<f64, 6, 20, 1>,
+) -> [f64; 6] {
+    let (m, d) = step_inputs();
+    black_box(
+        controller
+            .step::<PumaBaseReduced>(black_box(&m), black_box(&d), 0.005)
+            .unwrap(),
+    )
+}
+
+/// `τ` and `Y_bᵀs` of the base-reduced PUMA module.
+type TorqueAndYtsBase = Box<([f64; 6], [f64; 20])>;
+
+fn torque_and_yts_base() -> TorqueAndYtsBase {
+    Box::new(([0.0; 6], [0.0; 20]))
+}
+
+#[library_benchmark]
+#[bench::puma(setup = torque_and_yts_base, teardown = drop)]
+fn puma_torque_and_yts_fused_base_reduced(mut out: TorqueAndYtsBase) -> TorqueAndYtsBase {
+    use dynreg::puma560_base_reduced as m;
+    let (q, qd, qdd) = (black_box(&Q), black_box(&QD), black_box(&QDD));
+    let (tau, yts) = &mut *out;
+    m::inverse_dynamics_and_transpose_times(q, qd, qdd, &m::THETA_NOMINAL, black_box(&S), tau, yts);
+    black_box(out)
+}
+
 // The same step on the generic regressor (as `benches/control_step.rs`).
 #[library_benchmark]
 #[bench::puma(setup = puma)]
@@ -410,10 +457,12 @@ library_benchmark_group!(
     benchmarks = [
         puma_torque_and_yts_separate,
         puma_torque_and_yts_fused,
+        puma_torque_and_yts_fused_base_reduced,
         puma_slotine_li_kernel_generated,
         puma_slotine_li_kernel_generic,
         puma_joint_sincos_x5,
         puma_modified_slotine_li_step_generated,
+        puma_modified_slotine_li_step_base_reduced,
         puma_modified_slotine_li_step_generic,
         puma_algorithm_3_2_step,
         puma_algorithm_3_1_step

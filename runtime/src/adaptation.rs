@@ -142,6 +142,10 @@ pub enum AdaptationError {
     /// A natural or barrier law's initial body estimate is not strictly
     /// physically consistent (its pseudo-inertia is not positive definite).
     InconsistentInitialEstimate,
+    /// The known part or a direction of `B` has a component along a base
+    /// parameter the base-parameter module left out (its nominal value is
+    /// zero), which the module cannot represent.
+    OutsideBaseModule,
 }
 
 /// The contribution of a unit point mass at `com` (in the frame of the
@@ -167,6 +171,36 @@ pub fn unit_point_mass<S: Float, const P: usize>(offset: usize, com: [S; 3]) -> 
     ];
     column[offset..offset + 10].copy_from_slice(&block);
     Some(column)
+}
+
+/// `K θ` over a base module's kept rows `base_map`, refused if a left-out
+/// row (`dropped`) gives more than `√ε` of the largest value or term
+/// magnitude involved: the same "nominally zero" as the module's own choice.
+fn to_base<S: Float, const P: usize, const B: usize, const D: usize>(
+    base_map: &[[S; P]; B],
+    dropped: &[[S; P]; D],
+    theta: &[S; P],
+) -> Result<[S; B], AdaptationError> {
+    let dot = |row: &[S; P]| {
+        row.iter()
+            .zip(theta)
+            .fold((S::zero(), S::zero()), |(v, m), (k, t)| {
+                (v + *k * *t, m + (*k * *t).abs())
+            })
+    };
+    let kept = base_map.map(|row| dot(&row).0);
+    let left_out = dropped.map(|row| dot(&row));
+    let scale = kept
+        .iter()
+        .map(|v| v.abs())
+        .chain(left_out.iter().map(|(_, m)| *m))
+        .fold(S::zero(), |a, b| if b > a { b } else { a });
+    let tolerance = S::epsilon().sqrt() * scale;
+    if left_out.iter().all(|(v, _)| v.abs() <= tolerance) {
+        Ok(kept)
+    } else {
+        Err(AdaptationError::OutsideBaseModule)
+    }
 }
 
 /// `block` if its pseudo-inertia is positive definite.
@@ -317,6 +351,46 @@ impl<S: Float, const P: usize, const U: usize> Adaptation<S, P, U> {
             basis[k][u] = S::one();
         }
         Self::new(known, basis, initial, gain, lower, upper)
+    }
+
+    /// The same adaptation in a base-parameter module's coordinates,
+    /// `θ_b = K θ` (the module's `BASE_MAP`): `θ_known` and each column of
+    /// `B` mapped, the estimate, gains and bounds kept. `Y_b K = Y`, so the
+    /// torque `Y_b θ̂_b` and the adaptation `(Y_b K B)ᵀ s = (Y B)ᵀ s` are this
+    /// adaptation's, at the base module's smaller cost (the PUMA 560's
+    /// base-reduced fused kernel has 523 operations against 977).
+    ///
+    /// # Errors
+    /// [`AdaptationError::OutsideBaseModule`] if `θ_known` or a direction
+    /// has a component along a base parameter the module left out (`dropped`,
+    /// its `DROPPED_BASE_MAP`; empty for a `--columns base` module);
+    /// [`AdaptationError::BadConsistency`] for consistent bodies, which base
+    /// coordinates do not have.
+    pub fn in_base<const B: usize, const D: usize>(
+        &self,
+        base_map: &[[S; P]; B],
+        dropped: &[[S; P]; D],
+    ) -> Result<Adaptation<S, B, U>, AdaptationError> {
+        if self.consistency.bodies() > 0 {
+            return Err(AdaptationError::BadConsistency);
+        }
+        let theta_known = to_base(base_map, dropped, &self.theta_known)?;
+        let mut basis = [[S::zero(); U]; B];
+        for u in 0..U {
+            let column = self.basis.map(|row| row[u]);
+            let mapped = to_base(base_map, dropped, &column)?;
+            for (row, x) in basis.iter_mut().zip(mapped) {
+                row[u] = x;
+            }
+        }
+        Adaptation::new(
+            theta_known,
+            basis,
+            self.estimate,
+            self.gain,
+            self.lower,
+            self.upper,
+        )
     }
 
     /// `B`, P × U.
