@@ -108,7 +108,8 @@ fn step(c: &mut Criterion) {
 }
 
 /// The torque and the adaptation product of one step: two generated
-/// functions against the fused kernel that shares their kinematics.
+/// functions against the fused kernel that shares their kinematics, and
+/// the fused kernel of the base-reduced module (20 parameters).
 fn fused(c: &mut Criterion) {
     use dynreg::puma560 as m;
     let q = [0.1, -1.4, 0.3, 0.05, -0.2, 0.1];
@@ -135,6 +136,24 @@ fn fused(c: &mut Criterion) {
                 qdd,
                 &m::THETA_NOMINAL,
                 black_box(&s),
+                &mut tau,
+                &mut out,
+            );
+            black_box((tau, out))
+        })
+    });
+    group.bench_function("fused_base_reduced", |b| {
+        use dynreg::puma560_base_reduced as r;
+        b.iter(|| {
+            let (mut tau, mut out) = ([0.0; r::DOF], [0.0; r::NUM_PARAMS]);
+            let (q, qd, qdd) = (black_box(&q), black_box(&qd), black_box(&qdd));
+            let s = black_box(&s);
+            r::inverse_dynamics_and_transpose_times(
+                q,
+                qd,
+                qdd,
+                &r::THETA_NOMINAL,
+                s,
                 &mut tau,
                 &mut out,
             );

@@ -1,6 +1,7 @@
 //! One Algorithm 3.2 (adaptive impedance) step on the 6-DOF PUMA 560 with a
 //! 6-D task: the runtime on the generated code against the same runtime
-//! code on the generic (run-time) dynamics and kinematics; one Algorithm
+//! code on the generic (run-time) dynamics and kinematics, and in the 20
+//! nominally nonzero base parameters; one Algorithm
 //! 3.1 step on the generated code; and the generated tool functions
 //! against the generic tool kinematics.
 //! `cargo bench --bench impedance_step`.
@@ -18,10 +19,12 @@ use dynreg_runtime::{RobotModel, ToolModel};
 
 dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560);
 dynreg_runtime::impl_tool_model!(Puma, dynreg::puma560);
+dynreg_runtime::impl_robot_model!(PumaBaseReduced, dynreg::puma560_base_reduced);
+dynreg_runtime::impl_tool_model!(PumaBaseReduced, dynreg::puma560_base_reduced);
 
 #[path = "fixtures/impedance.rs"]
 mod fixtures;
-use fixtures::{N, P, controller, craig_controller, inputs};
+use fixtures::{N, P, controller, controller_base_reduced, craig_controller, inputs};
 
 fn model() -> &'static Model {
     static MODEL: OnceLock<Model> = OnceLock::new();
@@ -129,6 +132,19 @@ fn algorithm_3_2(c: &mut Criterion) {
         b.iter(|| {
             generated
                 .step::<Puma>(black_box(&m), black_box(&force), black_box(&sample), 0.002)
+                .unwrap()
+        })
+    });
+    let mut in_base = controller_base_reduced();
+    group.bench_function("generated_base_reduced", |b| {
+        b.iter(|| {
+            in_base
+                .step::<PumaBaseReduced>(
+                    black_box(&m),
+                    black_box(&force),
+                    black_box(&sample),
+                    0.002,
+                )
                 .unwrap()
         })
     });

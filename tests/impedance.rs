@@ -33,6 +33,8 @@ use rand::{Rng, SeedableRng};
 
 dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560);
 dynreg_runtime::impl_tool_model!(Puma, dynreg::puma560);
+dynreg_runtime::impl_robot_model!(PumaBaseReduced, dynreg::puma560_base_reduced);
+dynreg_runtime::impl_tool_model!(PumaBaseReduced, dynreg::puma560_base_reduced);
 dynreg_runtime::impl_robot_model!(PumaF32, dynreg::puma560_f32);
 dynreg_runtime::impl_tool_model!(PumaF32, dynreg::puma560_f32);
 dynreg_runtime::impl_robot_model!(TwoLink, dynreg::impedance_2dof);
@@ -529,6 +531,22 @@ fn algorithm_3_2_matches_the_generic_law() {
             qdd: None,
         };
         let tau = law.step::<Puma>(&m, &force, &target, dt).unwrap();
+        // The same law in the PUMA's 20 nominally nonzero base parameters.
+        use dynreg::puma560_base_reduced as reduced;
+        let in_base = payload_adaptation(0.5, gain)
+            .in_base(&reduced::BASE_MAP, &reduced::DROPPED_BASE_MAP)
+            .unwrap();
+        let mut law_b = AdaptiveImpedanceSlotineLi::new(
+            TaskSpace::new([0, 1, 2, 3, 4, 5]).unwrap(),
+            tirt6(),
+            psi,
+            kd,
+            in_base,
+        )
+        .unwrap();
+        let tau_b = law_b
+            .step::<PumaBaseReduced>(&m, &force, &target, dt)
+            .unwrap();
 
         let k = tool_kinematics_in_coordinates(&model, &frame, &q, &qd);
         let j = DMatrix::from_fn(6, 6, |r, c| k.columns[c][r]);
@@ -556,18 +574,22 @@ fn algorithm_3_2_matches_the_generic_law() {
         let theta = DVector::from_column_slice(&payload_adaptation(0.5, gain).theta());
         let wrench = v(&force) - DMatrix::from_diagonal(&v(&kd)) * &s;
         let expected = &y * &theta + j.transpose() * &wrench;
-        assert!(
-            rel_err_slice(&tau, expected.as_slice()) < 1e-9,
-            "{tau:?}\n{expected}"
-        );
+        for t in [&tau, &tau_b] {
+            assert!(
+                rel_err_slice(t, expected.as_slice()) < 1e-9,
+                "{t:?}\n{expected}"
+            );
+        }
         let column =
             DVector::from_column_slice(&unit_point_mass::<f64, 60>(50, [0.0, 0.0, 0.1]).unwrap());
         let step = -gain * dt * column.dot(&(y.transpose() * lu.solve(&s).unwrap()));
-        let moved = law.adaptation.estimate[0] - 0.5;
-        assert!(
-            (moved - step).abs() < 1e-9 * step.abs().max(1e-6),
-            "{moved} vs {step}"
-        );
+        for estimate in [law.adaptation.estimate[0], law_b.adaptation.estimate[0]] {
+            let moved = estimate - 0.5;
+            assert!(
+                (moved - step).abs() < 1e-9 * step.abs().max(1e-6),
+                "{moved} vs {step}"
+            );
+        }
     }
 }
 

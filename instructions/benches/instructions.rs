@@ -22,6 +22,7 @@ use nalgebra::{DVector, RealField};
 dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560);
 dynreg_runtime::impl_tool_model!(Puma, dynreg::puma560);
 dynreg_runtime::impl_robot_model!(PumaBaseReduced, dynreg::puma560_base_reduced);
+dynreg_runtime::impl_tool_model!(PumaBaseReduced, dynreg::puma560_base_reduced);
 
 #[path = "../../benches/fixtures/impedance.rs"]
 mod impedance;
@@ -414,6 +415,35 @@ fn puma_algorithm_3_2_step(
     case
 }
 
+type Algorithm32BaseReduced =
+    dynreg_runtime::adaptive_impedance_slotine_li::AdaptiveImpedanceSlotineLi<f64, 6, 20, 1, 6>;
+
+/// The same controller in base parameters, after one step.
+fn algorithm_3_2_base_reduced() -> Box<(Algorithm32BaseReduced, ImpedanceInputs)> {
+    let controller = impedance::controller_base_reduced();
+    let (mut controller, (m, force, sample)) = (controller, impedance::inputs());
+    controller
+        .step::<PumaBaseReduced>(&m, &force, &sample, 0.002)
+        .unwrap();
+    Box::new((controller, (m, force, sample)))
+}
+
+// One Algorithm 3.2 step in the 20 nominally nonzero base parameters.
+#[library_benchmark]
+#[bench::puma(setup = algorithm_3_2_base_reduced, teardown = drop)]
+fn puma_algorithm_3_2_step_base_reduced(
+    mut case: Box<(Algorithm32BaseReduced, ImpedanceInputs)>,
+) -> Box<(Algorithm32BaseReduced, ImpedanceInputs)> {
+    let (controller, (m, force, sample)) = &mut *case;
+    let (m, force, sample) = (black_box(&*m), black_box(&*force), black_box(&*sample));
+    black_box(
+        controller
+            .step::<PumaBaseReduced>(m, force, sample, 0.002)
+            .unwrap(),
+    );
+    case
+}
+
 type Algorithm31 =
     dynreg_runtime::adaptive_impedance_craig::AdaptiveImpedanceCraig<f64, 6, 60, 1, 6>;
 
@@ -465,6 +495,7 @@ library_benchmark_group!(
         puma_modified_slotine_li_step_base_reduced,
         puma_modified_slotine_li_step_generic,
         puma_algorithm_3_2_step,
+        puma_algorithm_3_2_step_base_reduced,
         puma_algorithm_3_1_step
     ]
 );
