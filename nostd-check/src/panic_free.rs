@@ -7,7 +7,8 @@
 //! module (f64 and f32, recursive and closed form, with drive columns, the
 //! tool kinematics) and
 //! the `step` of every `dynreg-runtime` controller (the task-space ones
-//! with square and damped-least-squares Jacobians), on inputs the
+//! with square and damped-least-squares Jacobians; the modified Slotine–Li
+//! one also on the base-reduced module, set up by `Adaptation::in_base`), on inputs the
 //! optimiser cannot see (`black_box`). A failed proof is a link error
 //! naming `dynreg_panic_path_reachable`.
 #![no_std]
@@ -34,6 +35,7 @@ dynreg_runtime::impl_robot_model!(Puma, dynreg::puma560);
 dynreg_runtime::impl_tool_model!(Puma, dynreg::puma560);
 dynreg_runtime::impl_robot_model!(Puma32, dynreg::puma560_f32);
 dynreg_runtime::impl_tool_model!(Puma32, dynreg::puma560_f32);
+dynreg_runtime::impl_robot_model!(PumaBaseReduced, dynreg::puma560_base_reduced);
 
 unsafe extern "C" {
     /// Defined nowhere: any call that survives optimisation fails the link.
@@ -181,6 +183,13 @@ fn adaptive_steps(
             torque_limit: None,
         };
         add(msl.step::<Puma>(measurement, desired, dt));
+        add(base_reduced_step(
+            &adaptation,
+            measurement,
+            desired,
+            dt,
+            gains,
+        ));
         let mut sl = SlotineLi {
             lambda: gains,
             k: gains,
@@ -201,6 +210,32 @@ fn adaptive_steps(
         }
     }
     sum
+}
+
+/// The modified Slotine–Li step on `adaptation` moved into the base-reduced
+/// module's coordinates (`Adaptation::in_base`, maps the optimiser cannot
+/// see).
+fn base_reduced_step(
+    adaptation: &Adaptation<f64, 60, 1>,
+    measurement: &Measurement<f64, 6>,
+    desired: &Desired<f64, 6>,
+    dt: f64,
+    gains: [f64; 6],
+) -> Result<[f64; 6], dynreg_runtime::ControlError> {
+    use dynreg::puma560_base_reduced as reduced;
+    let base_map = black_box(&reduced::BASE_MAP);
+    let dropped = black_box(&reduced::DROPPED_BASE_MAP);
+    let Ok(adaptation) = adaptation.in_base(base_map, dropped) else {
+        return Err(dynreg_runtime::ControlError::NonFiniteInput);
+    };
+    let mut msl = ModifiedSlotineLi {
+        lambda: gains,
+        k: gains,
+        law: black_box(Law::Standard),
+        adaptation,
+        torque_limit: None,
+    };
+    msl.step::<PumaBaseReduced>(measurement, desired, dt)
 }
 
 /// The modified Slotine–Li law adapting all ten parameters of the last
