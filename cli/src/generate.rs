@@ -102,9 +102,14 @@ pub struct GenerateArgs {
     /// Print operation counts and sizes.
     #[arg(long)]
     stats: bool,
-    /// Statements per emitted function before it is split into parts.
-    #[arg(long, default_value_t = GenerateOptions::default().max_statements_per_fn)]
-    max_statements: usize,
+    /// Statements per emitted function before it is split into parts (at
+    /// least 1).
+    #[arg(
+        long,
+        default_value_t = GenerateOptions::default().max_statements_per_fn as u64,
+        value_parser = clap::value_parser!(u64).range(1..)
+    )]
+    max_statements: u64,
     /// Total operations past which generation stops with an error.
     #[arg(long, default_value_t = GenerateOptions::default().size_budget)]
     size_budget: usize,
@@ -177,7 +182,7 @@ fn options(args: &GenerateArgs) -> GenerateOptions {
             }),
         },
         fallback: args.fallback,
-        max_statements_per_fn: args.max_statements,
+        max_statements_per_fn: usize::try_from(args.max_statements).unwrap_or(usize::MAX),
     }
 }
 

@@ -330,7 +330,8 @@ fn oversized_geometry_is_an_error_not_a_panic() {
     }
 }
 
-/// Search and sweep sizes beyond their ranges are refused before any work.
+/// Search and sweep sizes beyond their ranges, and a split into functions of
+/// no statements, are refused before any work.
 #[test]
 fn runaway_sizes_are_refused() {
     let puma = model("puma560.toml");
@@ -339,6 +340,10 @@ fn runaway_sizes_are_refused() {
         (&["excite", &puma, "--samples", "100000000"], "1..=20000"),
         (&["excite", &puma, "--iterations", "0"], "1..=100000"),
         (&["scale", "--max-dof", "5000"], "1..=1000"),
+        (
+            &["generate", &puma, "--max-statements", "0"],
+            "0 is not in 1..",
+        ),
     ] {
         let (ok, _, err) = dynreg(args);
         assert!(!ok && err.contains(range), "{args:?}: {err}");
