@@ -175,14 +175,7 @@ fn adaptive_steps(
         [10.0],
     );
     if let (Ok(adaptation), Ok(selected)) = (adaptation, selected) {
-        let mut msl = ModifiedSlotineLi {
-            lambda: gains,
-            k: gains,
-            law: black_box(Law::Standard),
-            adaptation,
-            torque_limit: None,
-        };
-        add(msl.step::<Puma>(measurement, desired, dt));
+        add(msl(gains, adaptation).step::<Puma>(measurement, desired, dt));
         add(base_reduced_step(
             &adaptation,
             measurement,
@@ -228,14 +221,21 @@ fn base_reduced_step(
     let Ok(adaptation) = adaptation.in_base(base_map, dropped) else {
         return Err(dynreg_runtime::ControlError::NonFiniteInput);
     };
-    let mut msl = ModifiedSlotineLi {
+    msl(gains, adaptation).step::<PumaBaseReduced>(measurement, desired, dt)
+}
+
+/// The modified Slotine–Li controller with `gains` as both `Λ` and `K`.
+fn msl<const P: usize>(
+    gains: [f64; 6],
+    adaptation: Adaptation<f64, P, 1>,
+) -> ModifiedSlotineLi<f64, 6, P, 1> {
+    ModifiedSlotineLi {
         lambda: gains,
         k: gains,
         law: black_box(Law::Standard),
         adaptation,
         torque_limit: None,
-    };
-    msl.step::<PumaBaseReduced>(measurement, desired, dt)
+    }
 }
 
 /// The modified Slotine–Li law adapting all ten parameters of the last
