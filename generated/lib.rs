@@ -6,7 +6,7 @@
 //! `slotine_li_regressor`, `inverse_dynamics` and `gravity` (the `_closed`
 //! modules also `mass_matrix` and `coriolis_matrix`; chains and DH tables
 //! also `TOOL_FRAME` and the `tool_*` task-space kinematics; the `_base`
-//! modules `BASE_MAP`): unrolled,
+//! modules `BASE_MAP` and `DROPPED_BASE_MAP`): unrolled,
 //! allocation-free, branch-free straight-line code that only needs `core`
 //! and `libm`.
 #![no_std]
