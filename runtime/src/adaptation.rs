@@ -175,7 +175,9 @@ pub fn unit_point_mass<S: Float, const P: usize>(offset: usize, com: [S; 3]) -> 
 
 /// `K θ` over a base module's kept rows `base_map`, refused if a left-out
 /// row (`dropped`) gives more than `√ε` of the largest value or term
-/// magnitude involved: the same "nominally zero" as the module's own choice.
+/// magnitude involved (looser than the generator's own test, 1e-12 of the
+/// largest base parameter, so that a nominal θ the module was made for always
+/// passes, while a direction along a left-out parameter never does).
 fn to_base<S: Float, const P: usize, const B: usize, const D: usize>(
     base_map: &[[S; P]; B],
     dropped: &[[S; P]; D],
