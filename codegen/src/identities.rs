@@ -54,6 +54,12 @@ pub struct Merged {
 }
 
 impl Merged {
+    /// A rebuilt graph and the new id of each old node (the entries of
+    /// nodes that were not carried over are never read).
+    pub(crate) fn from_parts(graph: Graph, map: Vec<Id>) -> Merged {
+        Merged { graph, map }
+    }
+
     /// The new id of an old node reachable from the roots.
     pub fn id(&self, old: Id) -> Id {
         self.map[old as usize]
@@ -92,6 +98,23 @@ pub fn merge_proportional(graph: &Graph, groups: &[Vec<Id>]) -> Merged {
     }
     Merged {
         graph: rebuilt,
+        map,
+    }
+}
+
+/// [`merge_proportional`], then [`crate::factoring::factor_sums`] on the
+/// result: the simplification every symbolic module goes through.
+pub fn simplify(graph: &Graph, groups: &[Vec<Id>]) -> Merged {
+    let merged = merge_proportional(graph, groups);
+    let groups: Vec<Vec<Id>> = groups.iter().map(|g| merged.vector(g)).collect();
+    let factored = crate::factoring::factor_sums(&merged.graph, &groups);
+    let map = merged
+        .map
+        .iter()
+        .map(|&id| factored.map[id as usize])
+        .collect();
+    Merged {
+        graph: factored.graph,
         map,
     }
 }

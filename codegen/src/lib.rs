@@ -16,6 +16,7 @@ pub mod emit_module;
 pub mod error;
 pub mod excitation;
 pub mod expr;
+pub mod factoring;
 pub mod generate;
 pub mod identification;
 pub mod identities;

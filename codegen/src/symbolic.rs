@@ -8,7 +8,7 @@ use crate::Model;
 use crate::emit::ScalarType;
 use crate::expr::{Graph, Id, Input, Sym};
 use crate::generate::{Form, GenerateError};
-use crate::identities::merge_proportional;
+use crate::identities::simplify;
 use crate::inputs;
 use crate::mimic;
 use crate::params::ParamLayout;
@@ -83,7 +83,7 @@ impl Symbolic {
             flat(&self.mass_matrix),
         ];
         groups.extend(self.coriolis.as_deref().map(flat));
-        let m = merge_proportional(&self.graph, &groups);
+        let m = simplify(&self.graph, &groups);
         Symbolic {
             y: m.matrix(&self.y),
             y_transpose_s: m.vector(&self.y_transpose_s),
@@ -254,7 +254,7 @@ impl ToolSymbolic {
             self.jacobian_rate.concat(),
             self.jacobian_transpose_w.clone(),
         ];
-        let m = merge_proportional(&self.graph, &groups);
+        let m = simplify(&self.graph, &groups);
         ToolSymbolic {
             position: m.vector(&self.position),
             rotation: m.matrix(&self.rotation),
@@ -409,7 +409,7 @@ impl SlotineLiRoots {
             self.tau.clone(),
             self.y_transpose_s.clone(),
         ];
-        let m = merge_proportional(graph, &groups);
+        let m = simplify(graph, &groups);
         let merged = SlotineLiRoots {
             y: m.matrix(&self.y),
             tau: m.vector(&self.tau),

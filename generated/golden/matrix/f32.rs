@@ -4,12 +4,12 @@
 // regressor:        16 adds, 22 muls, 3 negs, 4 trig; critical path 8 operations + 1 trig, >= 91 cycles
 // regressor_transpose_times: 18 adds, 32 muls, 2 negs, 4 trig; critical path 8 operations + 1 trig, >= 93 cycles
 // slotine_li_regressor: 17 adds, 22 muls, 3 negs, 4 trig; critical path 8 operations + 1 trig, >= 91 cycles
-// slotine_li_torque_and_transpose_times: 40 adds, 57 muls, 2 negs, 4 trig; critical path 16 operations + 1 trig, >= 105 cycles
-// inverse_dynamics: 30 adds, 37 muls, 0 negs, 4 trig; critical path 15 operations + 1 trig, >= 97 cycles
-// gravity:          12 adds, 20 muls, 0 negs, 4 trig; critical path 10 operations + 1 trig, >= 88 cycles
+// slotine_li_torque_and_transpose_times: 37 adds, 51 muls, 2 negs, 4 trig; critical path 13 operations + 1 trig, >= 103 cycles
+// inverse_dynamics: 27 adds, 31 muls, 0 negs, 4 trig; critical path 11 operations + 1 trig, >= 95 cycles
+// gravity:          12 adds, 17 muls, 0 negs, 4 trig; critical path 9 operations + 1 trig, >= 88 cycles
 // regressor_nonzero: 16 adds, 22 muls, 3 negs, 4 trig; critical path 8 operations + 1 trig, >= 91 cycles
-// inverse_dynamics_and_transpose_times: 39 adds, 57 muls, 2 negs, 4 trig; critical path 15 operations + 1 trig, >= 105 cycles
-// mass_matrix:      20 adds, 16 muls, 0 negs, 2 trig; critical path 10 operations + 1 trig, >= 70 cycles
+// inverse_dynamics_and_transpose_times: 36 adds, 51 muls, 2 negs, 4 trig; critical path 11 operations + 1 trig, >= 103 cycles
+// mass_matrix:      18 adds, 14 muls, 0 negs, 2 trig; critical path 8 operations + 1 trig, >= 64 cycles
 // tool_pose:        2 adds, 6 muls, 1 negs, 4 trig; critical path 3 operations + 1 trig, >= 83 cycles
 // tool_jacobian:    0 adds, 2 muls, 1 negs, 2 trig; critical path 2 operations + 1 trig, >= 46 cycles
 // tool_bias_acceleration: 0 adds, 6 muls, 2 negs, 2 trig; critical path 4 operations + 1 trig, >= 52 cycles
@@ -217,16 +217,16 @@ pub fn regressor_with_trig(
     let v10 = sin[0] * 9.81;
     let v28 = -v10;
     y[0][2] = v28;
-    let v17 = qdd[0] * 0.5;
-    let v19 = v11 + v17;
+    let v18 = qdd[0] * 0.5;
+    let v19 = v11 + v18;
     let v41 = 0.5 * v19;
     y[0][10] = v41;
-    let v24 = cos[1] * v19;
+    let v23 = cos[1] * v19;
     let v15 = qd[0] * qd[0];
     let v16 = 0.5 * v15;
-    let v18 = v10 - v16;
-    let v21 = sin[1] * v18;
-    let v25 = v24 - v21;
+    let v17 = v10 - v16;
+    let v24 = sin[1] * v17;
+    let v25 = v23 - v24;
     y[1][11] = v25;
     let v27 = qdd[0] + qdd[1];
     y[0][19] = v27;
@@ -234,40 +234,40 @@ pub fn regressor_with_trig(
     y[1][19] = v27;
     y[1][29] = v27;
     let v40 = cos[1] * 0.5;
-    let v43 = v27 * v40;
+    let v42 = v27 * v40;
     let v26 = qd[0] + qd[1];
     let v29 = v26 * v26;
     let v39 = sin[1] * 0.5;
-    let v42 = v29 * v39;
-    let v44 = v43 - v42;
+    let v43 = v29 * v39;
+    let v44 = v42 - v43;
     let v45 = v25 + v44;
     y[0][11] = v45;
-    let v20 = cos[1] * v18;
-    let v22 = sin[1] * v19;
-    let v23 = v20 + v22;
+    let v20 = cos[1] * v17;
+    let v21 = sin[1] * v19;
+    let v22 = v20 + v21;
     let v46 = v27 * v39;
     let v47 = v29 * v40;
     let v48 = v46 + v47;
-    let v49 = v23 + v48;
+    let v49 = v22 + v48;
     let v50 = -v49;
     y[0][12] = v50;
     y[0][22] = v50;
-    let v34 = v27 * 0.4;
-    let v36 = v25 + v34;
+    let v33 = v27 * 0.4;
+    let v36 = v25 + v33;
+    let v52 = v36 * v40;
     let v37 = 0.4 * v36;
     y[1][20] = v37;
-    let v32 = v29 * 0.4;
-    let v35 = v23 - v32;
+    let v34 = v29 * 0.4;
+    let v35 = v22 - v34;
     let v51 = v35 * v39;
-    let v52 = v36 * v40;
-    let v53 = v51 + v52;
-    let v54 = v37 + v53;
+    let v53 = v37 + v51;
+    let v54 = v52 + v53;
     y[0][20] = v54;
-    let v38 = v34 + v36;
+    let v38 = v33 + v36;
     y[1][21] = v38;
     let v55 = v38 + v44;
     y[0][21] = v55;
-    let v30 = -v23;
+    let v30 = -v22;
     y[1][12] = v30;
     y[1][22] = v30;
 }
@@ -332,33 +332,33 @@ pub fn regressor_transpose_times_with_trig(
     out[9] = v46;
     let v15 = qd[0] * qd[0];
     let v16 = 0.5 * v15;
-    let v18 = v10 - v16;
-    let v20 = cos[1] * v18;
-    let v17 = qdd[0] * 0.5;
-    let v19 = v11 + v17;
-    let v22 = sin[1] * v19;
-    let v23 = v20 + v22;
+    let v17 = v10 - v16;
+    let v20 = cos[1] * v17;
+    let v18 = qdd[0] * 0.5;
+    let v19 = v11 + v18;
+    let v21 = sin[1] * v19;
+    let v22 = v20 + v21;
     let v39 = 0.5 * s[0];
     let v40 = sin[1] * v39;
-    let v47 = v23 * v40;
-    let v24 = cos[1] * v19;
-    let v21 = sin[1] * v18;
-    let v25 = v24 - v21;
+    let v47 = v22 * v40;
+    let v23 = cos[1] * v19;
+    let v24 = sin[1] * v17;
+    let v25 = v23 - v24;
     let v41 = cos[1] * v39;
     let v48 = v25 * v41;
     let v49 = v47 + v48;
     out[10] = v49;
-    let v42 = s[0] + s[1];
-    let v50 = v25 * v42;
     let v27 = qdd[0] + qdd[1];
-    let v52 = v27 * v41;
+    let v50 = v27 * v41;
     let v26 = qd[0] + qd[1];
     let v28 = v26 * v26;
     let v51 = v28 * v40;
-    let v53 = v52 - v51;
-    let v54 = v50 + v53;
+    let v52 = v50 - v51;
+    let v42 = s[0] + s[1];
+    let v53 = v25 * v42;
+    let v54 = v52 + v53;
     out[11] = v54;
-    let v55 = v23 * v42;
+    let v55 = v22 * v42;
     let v56 = v27 * v40;
     let v57 = v28 * v41;
     let v58 = v56 + v57;
@@ -369,20 +369,20 @@ pub fn regressor_transpose_times_with_trig(
     let v61 = v27 * v42;
     out[19] = v61;
     out[29] = v61;
-    let v32 = v27 * 0.4;
-    let v34 = v25 + v32;
+    let v31 = v27 * 0.4;
+    let v34 = v25 + v31;
     let v35 = 0.4 * v34;
     let v62 = v35 * v42;
-    let v30 = v28 * 0.4;
-    let v33 = v23 - v30;
+    let v32 = v28 * 0.4;
+    let v33 = v22 - v32;
     let v63 = v33 * v40;
     let v64 = v34 * v41;
     let v65 = v63 + v64;
     let v66 = v62 + v65;
     out[20] = v66;
-    let v36 = v32 + v34;
+    let v36 = v31 + v34;
     let v67 = v36 * v42;
-    let v68 = v53 + v67;
+    let v68 = v52 + v67;
     out[21] = v68;
 }
 /** The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`
@@ -473,16 +473,16 @@ pub fn slotine_li_regressor_with_trig(
     let v12 = sin[0] * 9.81;
     let v31 = -v12;
     y[0][2] = v31;
-    let v19 = qdd_ref[0] * 0.5;
-    let v21 = v13 + v19;
+    let v20 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v20;
     let v44 = 0.5 * v21;
     y[0][10] = v44;
-    let v26 = cos[1] * v21;
+    let v25 = cos[1] * v21;
     let v17 = qd[0] * qd_ref[0];
     let v18 = 0.5 * v17;
-    let v20 = v12 - v18;
-    let v23 = sin[1] * v20;
-    let v27 = v26 - v23;
+    let v19 = v12 - v18;
+    let v26 = sin[1] * v19;
+    let v27 = v25 - v26;
     y[1][11] = v27;
     let v30 = qdd_ref[0] + qdd_ref[1];
     y[0][19] = v30;
@@ -490,41 +490,41 @@ pub fn slotine_li_regressor_with_trig(
     y[1][19] = v30;
     y[1][29] = v30;
     let v43 = cos[1] * 0.5;
-    let v46 = v30 * v43;
+    let v45 = v30 * v43;
     let v28 = qd[0] + qd[1];
     let v29 = qd_ref[0] + qd_ref[1];
     let v32 = v28 * v29;
     let v42 = sin[1] * 0.5;
-    let v45 = v32 * v42;
-    let v47 = v46 - v45;
+    let v46 = v32 * v42;
+    let v47 = v45 - v46;
     let v48 = v27 + v47;
     y[0][11] = v48;
-    let v22 = cos[1] * v20;
-    let v24 = sin[1] * v21;
-    let v25 = v22 + v24;
+    let v22 = cos[1] * v19;
+    let v23 = sin[1] * v21;
+    let v24 = v22 + v23;
     let v49 = v30 * v42;
     let v50 = v32 * v43;
     let v51 = v49 + v50;
-    let v52 = v25 + v51;
+    let v52 = v24 + v51;
     let v53 = -v52;
     y[0][12] = v53;
     y[0][22] = v53;
-    let v37 = v30 * 0.4;
-    let v39 = v27 + v37;
+    let v36 = v30 * 0.4;
+    let v39 = v27 + v36;
+    let v55 = v39 * v43;
     let v40 = 0.4 * v39;
     y[1][20] = v40;
-    let v35 = v32 * 0.4;
-    let v38 = v25 - v35;
+    let v37 = v32 * 0.4;
+    let v38 = v24 - v37;
     let v54 = v38 * v42;
-    let v55 = v39 * v43;
-    let v56 = v54 + v55;
-    let v57 = v40 + v56;
+    let v56 = v40 + v54;
+    let v57 = v55 + v56;
     y[0][20] = v57;
-    let v41 = v37 + v39;
+    let v41 = v36 + v39;
     y[1][21] = v41;
     let v58 = v41 + v47;
     y[0][21] = v58;
-    let v33 = -v25;
+    let v33 = -v24;
     y[1][12] = v33;
     y[1][22] = v33;
 }
@@ -532,7 +532,7 @@ pub fn slotine_li_regressor_with_trig(
  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
  the Slotine–Li-type laws (Algorithm 3.2).
 
- Operation count: 40 adds, 57 muls, 2 negs, 4 trig.*/
+ Operation count: 37 adds, 51 muls, 2 negs, 4 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f32; DOF],
@@ -563,7 +563,7 @@ pub fn slotine_li_torque_and_transpose_times(
  [`joint_trig`]), so that the functions one control step calls at the same `q` share
  one evaluation of the joint trigonometry. They must be those of `q`.
 
- Operation count: 40 adds, 57 muls, 2 negs, 0 trig.*/
+ Operation count: 37 adds, 51 muls, 2 negs, 0 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times_with_trig(
     sin: &[f32; DOF],
@@ -596,122 +596,113 @@ pub fn slotine_li_torque_and_transpose_times_with_trig(
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    let v13 = cos[0] * 9.81;
-    let v53 = v13 * theta[1];
     let v12 = sin[0] * 9.81;
-    let v54 = v12 * theta[2];
-    let v55 = v53 - v54;
-    let v56 = qdd_ref[0] * theta[9];
-    let v57 = v55 + v56;
-    let v19 = qdd_ref[0] * 0.5;
-    let v21 = v13 + v19;
-    let v26 = cos[1] * v21;
     let v17 = qd[0] * qd_ref[0];
     let v18 = 0.5 * v17;
-    let v20 = v12 - v18;
-    let v23 = sin[1] * v20;
-    let v27 = v26 - v23;
-    let v60 = v27 * theta[11];
-    let v22 = cos[1] * v20;
-    let v24 = sin[1] * v21;
-    let v25 = v22 + v24;
-    let v65 = v25 * theta[12];
-    let v68 = v60 - v65;
-    let v30 = qdd_ref[0] + qdd_ref[1];
-    let v71 = v30 * theta[19];
-    let v72 = v68 + v71;
-    let v35 = v30 * 0.4;
-    let v37 = v27 + v35;
-    let v38 = 0.4 * v37;
-    let v73 = v38 * theta[20];
-    let v77 = v72 + v73;
-    let v39 = v35 + v37;
-    let v80 = v39 * theta[21];
-    let v83 = v77 + v80;
-    let v86 = v25 * theta[22];
-    let v89 = v83 - v86;
-    let v92 = v30 * theta[29];
-    let v93 = v89 + v92;
-    tau[1] = v93;
-    let v58 = v25 * theta[10];
+    let v19 = v12 - v18;
+    let v22 = cos[1] * v19;
+    let v13 = cos[0] * 9.81;
+    let v20 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v20;
+    let v23 = sin[1] * v21;
+    let v24 = v22 + v23;
     let v28 = qd[0] + qd[1];
     let v29 = qd_ref[0] + qd_ref[1];
     let v31 = v28 * v29;
-    let v61 = v31 * theta[11];
-    let v63 = v58 - v61;
-    let v66 = v30 * theta[12];
-    let v69 = v63 - v66;
-    let v33 = v31 * 0.4;
-    let v36 = v25 - v33;
-    let v74 = v36 * theta[20];
-    let v78 = v69 + v74;
-    let v81 = v31 * theta[21];
-    let v84 = v78 - v81;
-    let v87 = v30 * theta[22];
-    let v90 = v84 - v87;
-    let v94 = sin[1] * v90;
-    let v59 = v27 * theta[10];
-    let v62 = v30 * theta[11];
-    let v64 = v59 + v62;
-    let v67 = v31 * theta[12];
-    let v70 = v64 - v67;
-    let v76 = v73 * 2.5;
-    let v79 = v70 + v76;
-    let v82 = v30 * theta[21];
-    let v85 = v79 + v82;
-    let v88 = v31 * theta[22];
-    let v91 = v85 - v88;
-    let v95 = cos[1] * v91;
-    let v96 = v94 + v95;
-    let v97 = 0.5 * v96;
-    let v98 = v93 + v97;
-    let v99 = v57 + v98;
-    tau[0] = v99;
-    let v104 = v13 * s[0];
-    out[1] = v104;
-    let v105 = v12 * s[0];
-    let v106 = -v105;
-    out[2] = v106;
-    let v107 = qdd_ref[0] * s[0];
-    out[9] = v107;
-    let v100 = 0.5 * s[0];
-    let v101 = sin[1] * v100;
-    let v108 = v25 * v101;
-    let v102 = cos[1] * v100;
-    let v109 = v27 * v102;
+    let v35 = v31 * 0.4;
+    let v36 = v24 - v35;
+    let v60 = v36 * theta[20];
+    let v59 = v24 * theta[10];
+    let v30 = qdd_ref[0] + qdd_ref[1];
+    let v55 = theta[12] + theta[22];
+    let v56 = v30 * v55;
+    let v57 = theta[11] + theta[21];
+    let v58 = v31 * v57;
+    let v61 = v56 + v58;
+    let v62 = v59 - v61;
+    let v63 = v60 + v62;
+    let v80 = sin[1] * v63;
+    let v25 = cos[1] * v21;
+    let v26 = sin[1] * v19;
+    let v27 = v25 - v26;
+    let v34 = v30 * 0.4;
+    let v37 = v27 + v34;
+    let v38 = 0.4 * v37;
+    let v53 = v38 * theta[20];
+    let v67 = v53 * 2.5;
+    let v66 = v27 * theta[10];
+    let v64 = v30 * v57;
+    let v65 = v31 * v55;
+    let v68 = v64 - v65;
+    let v69 = v66 + v68;
+    let v70 = v67 + v69;
+    let v81 = cos[1] * v70;
+    let v82 = v80 + v81;
+    let v86 = 0.5 * v82;
+    let v72 = theta[19] + theta[29];
+    let v73 = v30 * v72;
+    let v74 = v27 * theta[11];
+    let v76 = v73 + v74;
+    let v71 = v24 * v55;
+    let v77 = v76 - v71;
+    let v39 = v34 + v37;
+    let v75 = v39 * theta[21];
+    let v78 = v53 + v75;
+    let v79 = v77 + v78;
+    tau[1] = v79;
+    let v83 = v13 * theta[1];
+    let v85 = qdd_ref[0] * theta[9];
+    let v87 = v83 + v85;
+    let v84 = v12 * theta[2];
+    let v88 = v87 - v84;
+    let v89 = v79 + v88;
+    let v90 = v86 + v89;
+    tau[0] = v90;
+    let v95 = v13 * s[0];
+    out[1] = v95;
+    let v96 = v12 * s[0];
+    let v97 = -v96;
+    out[2] = v97;
+    let v98 = qdd_ref[0] * s[0];
+    out[9] = v98;
+    let v91 = 0.5 * s[0];
+    let v92 = sin[1] * v91;
+    let v99 = v24 * v92;
+    let v93 = cos[1] * v91;
+    let v100 = v27 * v93;
+    let v101 = v99 + v100;
+    out[10] = v101;
+    let v102 = v30 * v93;
+    let v103 = v31 * v92;
+    let v104 = v102 - v103;
+    let v94 = s[0] + s[1];
+    let v105 = v27 * v94;
+    let v106 = v104 + v105;
+    out[11] = v106;
+    let v107 = v24 * v94;
+    let v108 = v30 * v92;
+    let v109 = v31 * v93;
     let v110 = v108 + v109;
-    out[10] = v110;
-    let v103 = s[0] + s[1];
-    let v111 = v27 * v103;
-    let v113 = v30 * v102;
-    let v112 = v31 * v101;
-    let v114 = v113 - v112;
-    let v115 = v111 + v114;
-    out[11] = v115;
-    let v116 = v25 * v103;
-    let v117 = v30 * v101;
-    let v118 = v31 * v102;
-    let v119 = v117 + v118;
-    let v120 = v116 + v119;
-    let v121 = -v120;
-    out[12] = v121;
-    out[22] = v121;
-    let v122 = v30 * v103;
-    out[19] = v122;
-    out[29] = v122;
-    let v123 = v38 * v103;
-    let v124 = v36 * v101;
-    let v125 = v37 * v102;
-    let v126 = v124 + v125;
-    let v127 = v123 + v126;
-    out[20] = v127;
-    let v128 = v39 * v103;
-    let v129 = v114 + v128;
-    out[21] = v129;
+    let v111 = v107 + v110;
+    let v112 = -v111;
+    out[12] = v112;
+    out[22] = v112;
+    let v113 = v30 * v94;
+    out[19] = v113;
+    out[29] = v113;
+    let v114 = v38 * v94;
+    let v115 = v36 * v92;
+    let v116 = v37 * v93;
+    let v117 = v115 + v116;
+    let v118 = v114 + v117;
+    out[20] = v118;
+    let v119 = v39 * v94;
+    let v120 = v104 + v119;
+    out[21] = v120;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
- Operation count: 30 adds, 37 muls, 0 negs, 4 trig.*/
+ Operation count: 27 adds, 31 muls, 0 negs, 4 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics(
     q: &[f32; DOF],
@@ -728,7 +719,7 @@ pub fn inverse_dynamics(
  [`joint_trig`]), so that the functions one control step calls at the same `q` share
  one evaluation of the joint trigonometry. They must be those of `q`.
 
- Operation count: 30 adds, 37 muls, 0 negs, 0 trig.*/
+ Operation count: 27 adds, 31 muls, 0 negs, 0 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn inverse_dynamics_with_trig(
     sin: &[f32; DOF],
@@ -739,79 +730,70 @@ pub fn inverse_dynamics_with_trig(
     theta: &[f32; NUM_PARAMS],
     tau: &mut [f32; DOF],
 ) {
-    let v21 = cos[0] * 9.81;
-    let v46 = theta[1] * v21;
     let v20 = sin[0] * 9.81;
-    let v47 = theta[2] * v20;
-    let v48 = v46 - v47;
-    let v49 = qdd[0] * theta[9];
-    let v50 = v48 + v49;
-    let v27 = qdd[0] * 0.5;
-    let v29 = v21 + v27;
-    let v34 = cos[1] * v29;
     let v25 = qd[0] * qd[0];
     let v26 = 0.5 * v25;
-    let v28 = v20 - v26;
-    let v31 = sin[1] * v28;
-    let v35 = v34 - v31;
-    let v57 = theta[11] * v35;
-    let v30 = cos[1] * v28;
-    let v32 = sin[1] * v29;
-    let v33 = v30 + v32;
-    let v62 = theta[12] * v33;
-    let v63 = v57 - v62;
-    let v37 = qdd[0] + qdd[1];
-    let v64 = theta[19] * v37;
-    let v65 = v63 + v64;
-    let v42 = v37 * 0.4;
-    let v44 = v35 + v42;
-    let v67 = theta[20] * v44;
-    let v70 = 0.4 * v67;
-    let v71 = v65 + v70;
-    let v45 = v42 + v44;
-    let v76 = theta[21] * v45;
-    let v77 = v71 + v76;
-    let v82 = theta[22] * v33;
-    let v83 = v77 - v82;
-    let v84 = theta[29] * v37;
-    let v85 = v83 + v84;
-    tau[1] = v85;
-    let v51 = theta[10] * v33;
+    let v27 = v20 - v26;
+    let v30 = cos[1] * v27;
+    let v21 = cos[0] * 9.81;
+    let v28 = qdd[0] * 0.5;
+    let v29 = v21 + v28;
+    let v31 = sin[1] * v29;
+    let v32 = v30 + v31;
     let v36 = qd[0] + qd[1];
     let v38 = v36 * v36;
-    let v53 = theta[11] * v38;
-    let v55 = v51 - v53;
-    let v58 = theta[12] * v37;
-    let v60 = v55 - v58;
-    let v40 = v38 * 0.4;
-    let v43 = v33 - v40;
-    let v66 = theta[20] * v43;
-    let v68 = v60 + v66;
-    let v72 = theta[21] * v38;
-    let v74 = v68 - v72;
-    let v78 = theta[22] * v37;
-    let v80 = v74 - v78;
-    let v86 = sin[1] * v80;
-    let v52 = theta[10] * v35;
-    let v54 = theta[11] * v37;
-    let v56 = v52 + v54;
-    let v59 = theta[12] * v38;
-    let v61 = v56 - v59;
-    let v69 = v61 + v67;
-    let v73 = theta[21] * v37;
-    let v75 = v69 + v73;
-    let v79 = theta[22] * v38;
-    let v81 = v75 - v79;
-    let v87 = cos[1] * v81;
-    let v88 = v86 + v87;
-    let v89 = 0.5 * v88;
-    let v90 = v85 + v89;
-    let v91 = v50 + v90;
-    tau[0] = v91;
+    let v42 = v38 * 0.4;
+    let v43 = v32 - v42;
+    let v55 = theta[20] * v43;
+    let v54 = theta[10] * v32;
+    let v37 = qdd[0] + qdd[1];
+    let v50 = theta[12] + theta[22];
+    let v51 = v37 * v50;
+    let v52 = theta[11] + theta[21];
+    let v53 = v38 * v52;
+    let v56 = v51 + v53;
+    let v57 = v54 - v56;
+    let v58 = v55 + v57;
+    let v75 = sin[1] * v58;
+    let v33 = cos[1] * v29;
+    let v34 = sin[1] * v27;
+    let v35 = v33 - v34;
+    let v41 = v37 * 0.4;
+    let v44 = v35 + v41;
+    let v49 = theta[20] * v44;
+    let v61 = theta[10] * v35;
+    let v59 = v37 * v52;
+    let v60 = v38 * v50;
+    let v62 = v59 - v60;
+    let v63 = v61 + v62;
+    let v64 = v49 + v63;
+    let v76 = cos[1] * v64;
+    let v77 = v75 + v76;
+    let v79 = 0.5 * v77;
+    let v66 = theta[19] + theta[29];
+    let v67 = v37 * v66;
+    let v68 = theta[11] * v35;
+    let v71 = v67 + v68;
+    let v65 = v32 * v50;
+    let v72 = v71 - v65;
+    let v69 = 0.4 * v49;
+    let v45 = v41 + v44;
+    let v70 = theta[21] * v45;
+    let v73 = v69 + v70;
+    let v74 = v72 + v73;
+    tau[1] = v74;
+    let v46 = theta[1] * v21;
+    let v47 = theta[2] * v20;
+    let v48 = v46 - v47;
+    let v78 = qdd[0] * theta[9];
+    let v80 = v48 + v78;
+    let v81 = v74 + v80;
+    let v82 = v79 + v81;
+    tau[0] = v82;
 }
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
- Operation count: 12 adds, 20 muls, 0 negs, 4 trig.*/
+ Operation count: 12 adds, 17 muls, 0 negs, 4 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn gravity(q: &[f32; DOF], theta: &[f32; NUM_PARAMS], g: &mut [f32; DOF]) {
     let (sin0, cos0) = libm::sincosf(q[0]);
@@ -822,7 +804,7 @@ pub fn gravity(q: &[f32; DOF], theta: &[f32; NUM_PARAMS], g: &mut [f32; DOF]) {
  [`joint_trig`]), so that the functions one control step calls at the same `q` share
  one evaluation of the joint trigonometry. They must be those of `q`.
 
- Operation count: 12 adds, 20 muls, 0 negs, 0 trig.*/
+ Operation count: 12 adds, 17 muls, 0 negs, 0 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn gravity_with_trig(
     sin: &[f32; DOF],
@@ -831,40 +813,37 @@ pub fn gravity_with_trig(
     theta: &[f32; NUM_PARAMS],
     g: &mut [f32; DOF],
 ) {
-    let v14 = cos[0] * 9.81;
-    let v18 = theta[1] * v14;
     let v13 = sin[0] * 9.81;
+    let v23 = v13 * cos[1];
+    let v14 = cos[0] * 9.81;
+    let v24 = v14 * sin[1];
+    let v25 = v23 + v24;
+    let v30 = theta[10] + theta[20];
+    let v31 = v25 * v30;
+    let v40 = sin[1] * v31;
+    let v26 = v14 * cos[1];
+    let v27 = v13 * sin[1];
+    let v28 = v26 - v27;
+    let v29 = theta[20] * v28;
+    let v32 = theta[10] * v28;
+    let v33 = v29 + v32;
+    let v41 = cos[1] * v33;
+    let v42 = v40 + v41;
+    let v43 = 0.5 * v42;
+    let v18 = theta[1] * v14;
     let v19 = theta[2] * v13;
     let v20 = v18 - v19;
-    let v25 = v14 * cos[1];
-    let v22 = v13 * sin[1];
-    let v26 = v25 - v22;
-    let v29 = theta[11] * v26;
-    let v21 = v13 * cos[1];
-    let v23 = v14 * sin[1];
-    let v24 = v21 + v23;
-    let v30 = theta[12] * v24;
-    let v31 = v29 - v30;
-    let v33 = theta[20] * v26;
-    let v37 = v33 * 0.4;
-    let v38 = v31 + v37;
-    let v39 = theta[21] * v26;
-    let v40 = v38 + v39;
-    let v41 = theta[22] * v24;
-    let v42 = v40 - v41;
-    g[1] = v42;
-    let v27 = theta[10] * v24;
-    let v32 = theta[20] * v24;
-    let v34 = v27 + v32;
-    let v43 = sin[1] * v34;
-    let v28 = theta[10] * v26;
-    let v35 = v28 + v33;
-    let v44 = cos[1] * v35;
+    let v37 = v29 * 0.4;
+    let v22 = theta[11] + theta[21];
+    let v36 = v22 * v28;
+    let v21 = theta[12] + theta[22];
+    let v35 = v21 * v25;
+    let v38 = v36 - v35;
+    let v39 = v37 + v38;
+    g[1] = v39;
+    let v44 = v20 + v39;
     let v45 = v43 + v44;
-    let v46 = 0.5 * v45;
-    let v47 = v42 + v46;
-    let v48 = v20 + v47;
-    g[0] = v48;
+    g[0] = v45;
 }
 /** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
  [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
@@ -902,16 +881,16 @@ pub fn regressor_nonzero_with_trig(
     let v9 = sin[0] * 9.81;
     let v27 = -v9;
     y[1] = v27;
-    let v16 = qdd[0] * 0.5;
-    let v18 = v10 + v16;
+    let v17 = qdd[0] * 0.5;
+    let v18 = v10 + v17;
     let v40 = 0.5 * v18;
     y[3] = v40;
-    let v23 = cos[1] * v18;
+    let v22 = cos[1] * v18;
     let v14 = qd[0] * qd[0];
     let v15 = 0.5 * v14;
-    let v17 = v9 - v15;
-    let v20 = sin[1] * v17;
-    let v24 = v23 - v20;
+    let v16 = v9 - v15;
+    let v23 = sin[1] * v16;
+    let v24 = v22 - v23;
     y[11] = v24;
     let v26 = qdd[0] + qdd[1];
     y[6] = v26;
@@ -919,47 +898,47 @@ pub fn regressor_nonzero_with_trig(
     y[13] = v26;
     y[17] = v26;
     let v39 = cos[1] * 0.5;
-    let v42 = v26 * v39;
+    let v41 = v26 * v39;
     let v25 = qd[0] + qd[1];
     let v28 = v25 * v25;
     let v38 = sin[1] * 0.5;
-    let v41 = v28 * v38;
-    let v43 = v42 - v41;
+    let v42 = v28 * v38;
+    let v43 = v41 - v42;
     let v44 = v24 + v43;
     y[4] = v44;
-    let v19 = cos[1] * v17;
-    let v21 = sin[1] * v18;
-    let v22 = v19 + v21;
+    let v19 = cos[1] * v16;
+    let v20 = sin[1] * v18;
+    let v21 = v19 + v20;
     let v45 = v26 * v38;
     let v46 = v28 * v39;
     let v47 = v45 + v46;
-    let v48 = v22 + v47;
+    let v48 = v21 + v47;
     let v49 = -v48;
     y[5] = v49;
     y[9] = v49;
-    let v33 = v26 * 0.4;
-    let v35 = v24 + v33;
+    let v32 = v26 * 0.4;
+    let v35 = v24 + v32;
+    let v51 = v35 * v39;
     let v36 = 0.4 * v35;
     y[14] = v36;
-    let v31 = v28 * 0.4;
-    let v34 = v22 - v31;
+    let v33 = v28 * 0.4;
+    let v34 = v21 - v33;
     let v50 = v34 * v38;
-    let v51 = v35 * v39;
-    let v52 = v50 + v51;
-    let v53 = v36 + v52;
+    let v52 = v36 + v50;
+    let v53 = v51 + v52;
     y[7] = v53;
-    let v37 = v33 + v35;
+    let v37 = v32 + v35;
     y[15] = v37;
     let v54 = v37 + v43;
     y[8] = v54;
-    let v29 = -v22;
+    let v29 = -v21;
     y[12] = v29;
     y[16] = v29;
 }
 /** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
  control step needs (torque and adaptation product) at the cost of about one.
 
- Operation count: 39 adds, 57 muls, 2 negs, 4 trig.*/
+ Operation count: 36 adds, 51 muls, 2 negs, 4 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times(
     q: &[f32; DOF],
@@ -988,7 +967,7 @@ pub fn inverse_dynamics_and_transpose_times(
  [`joint_trig`]), so that the functions one control step calls at the same `q` share
  one evaluation of the joint trigonometry. They must be those of `q`.
 
- Operation count: 39 adds, 57 muls, 2 negs, 0 trig.*/
+ Operation count: 36 adds, 51 muls, 2 negs, 0 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times_with_trig(
     sin: &[f32; DOF],
@@ -1020,75 +999,66 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    let v22 = cos[0] * 9.81;
-    let v80 = theta[1] * v22;
     let v21 = sin[0] * 9.81;
-    let v81 = theta[2] * v21;
-    let v82 = v80 - v81;
-    let v83 = qdd[0] * theta[9];
-    let v84 = v82 + v83;
-    let v28 = qdd[0] * 0.5;
-    let v30 = v22 + v28;
-    let v35 = cos[1] * v30;
     let v26 = qd[0] * qd[0];
     let v27 = 0.5 * v26;
-    let v29 = v21 - v27;
-    let v32 = sin[1] * v29;
-    let v36 = v35 - v32;
-    let v91 = theta[11] * v36;
-    let v31 = cos[1] * v29;
-    let v33 = sin[1] * v30;
-    let v34 = v31 + v33;
-    let v96 = theta[12] * v34;
-    let v97 = v91 - v96;
-    let v38 = qdd[0] + qdd[1];
-    let v98 = theta[19] * v38;
-    let v99 = v97 + v98;
-    let v43 = v38 * 0.4;
-    let v45 = v36 + v43;
-    let v101 = theta[20] * v45;
-    let v104 = 0.4 * v101;
-    let v105 = v99 + v104;
-    let v47 = v43 + v45;
-    let v110 = theta[21] * v47;
-    let v111 = v105 + v110;
-    let v116 = theta[22] * v34;
-    let v117 = v111 - v116;
-    let v118 = theta[29] * v38;
-    let v119 = v117 + v118;
-    tau[1] = v119;
-    let v85 = theta[10] * v34;
+    let v28 = v21 - v27;
+    let v31 = cos[1] * v28;
+    let v22 = cos[0] * 9.81;
+    let v29 = qdd[0] * 0.5;
+    let v30 = v22 + v29;
+    let v32 = sin[1] * v30;
+    let v33 = v31 + v32;
     let v37 = qd[0] + qd[1];
     let v39 = v37 * v37;
-    let v87 = theta[11] * v39;
-    let v89 = v85 - v87;
-    let v92 = theta[12] * v38;
-    let v94 = v89 - v92;
-    let v41 = v39 * 0.4;
-    let v44 = v34 - v41;
-    let v100 = theta[20] * v44;
-    let v102 = v94 + v100;
-    let v106 = theta[21] * v39;
-    let v108 = v102 - v106;
-    let v112 = theta[22] * v38;
-    let v114 = v108 - v112;
-    let v120 = sin[1] * v114;
-    let v86 = theta[10] * v36;
-    let v88 = theta[11] * v38;
-    let v90 = v86 + v88;
-    let v93 = theta[12] * v39;
-    let v95 = v90 - v93;
-    let v103 = v95 + v101;
-    let v107 = theta[21] * v38;
-    let v109 = v103 + v107;
-    let v113 = theta[22] * v39;
-    let v115 = v109 - v113;
-    let v121 = cos[1] * v115;
-    let v122 = v120 + v121;
-    let v123 = 0.5 * v122;
-    let v124 = v119 + v123;
-    let v125 = v84 + v124;
-    tau[0] = v125;
+    let v43 = v39 * 0.4;
+    let v44 = v33 - v43;
+    let v89 = theta[20] * v44;
+    let v88 = theta[10] * v33;
+    let v38 = qdd[0] + qdd[1];
+    let v84 = theta[12] + theta[22];
+    let v85 = v38 * v84;
+    let v86 = theta[11] + theta[21];
+    let v87 = v39 * v86;
+    let v90 = v85 + v87;
+    let v91 = v88 - v90;
+    let v92 = v89 + v91;
+    let v109 = sin[1] * v92;
+    let v34 = cos[1] * v30;
+    let v35 = sin[1] * v28;
+    let v36 = v34 - v35;
+    let v42 = v38 * 0.4;
+    let v45 = v36 + v42;
+    let v83 = theta[20] * v45;
+    let v95 = theta[10] * v36;
+    let v93 = v38 * v86;
+    let v94 = v39 * v84;
+    let v96 = v93 - v94;
+    let v97 = v95 + v96;
+    let v98 = v83 + v97;
+    let v110 = cos[1] * v98;
+    let v111 = v109 + v110;
+    let v113 = 0.5 * v111;
+    let v100 = theta[19] + theta[29];
+    let v101 = v38 * v100;
+    let v102 = theta[11] * v36;
+    let v105 = v101 + v102;
+    let v99 = v33 * v84;
+    let v106 = v105 - v99;
+    let v103 = 0.4 * v83;
+    let v47 = v42 + v45;
+    let v104 = theta[21] * v47;
+    let v107 = v103 + v104;
+    let v108 = v106 + v107;
+    tau[1] = v108;
+    let v80 = theta[1] * v22;
+    let v81 = theta[2] * v21;
+    let v82 = v80 - v81;
+    let v112 = qdd[0] * theta[9];
+    let v114 = v82 + v112;
+    let v115 = v108 + v114;
+    let v116 = v113 + v115;
+    tau[0] = v116;
     let v54 = v22 * s[0];
     out[1] = v54;
     let v55 = v21 * s[0];
@@ -1098,19 +1068,19 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     out[9] = v57;
     let v50 = 0.5 * s[0];
     let v51 = sin[1] * v50;
-    let v58 = v34 * v51;
+    let v58 = v33 * v51;
     let v52 = cos[1] * v50;
     let v59 = v36 * v52;
     let v60 = v58 + v59;
     out[10] = v60;
-    let v53 = s[0] + s[1];
-    let v61 = v36 * v53;
-    let v63 = v38 * v52;
+    let v61 = v38 * v52;
     let v62 = v39 * v51;
-    let v64 = v63 - v62;
-    let v65 = v61 + v64;
+    let v63 = v61 - v62;
+    let v53 = s[0] + s[1];
+    let v64 = v36 * v53;
+    let v65 = v63 + v64;
     out[11] = v65;
-    let v66 = v34 * v53;
+    let v66 = v33 * v53;
     let v67 = v38 * v51;
     let v68 = v39 * v52;
     let v69 = v67 + v68;
@@ -1129,12 +1099,12 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v77 = v73 + v76;
     out[20] = v77;
     let v78 = v47 * v53;
-    let v79 = v64 + v78;
+    let v79 = v63 + v78;
     out[21] = v79;
 }
 /** The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).
 
- Operation count: 20 adds, 16 muls, 0 negs, 2 trig.*/
+ Operation count: 18 adds, 14 muls, 0 negs, 2 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn mass_matrix(
     q: &[f32; DOF],
@@ -1148,7 +1118,7 @@ pub fn mass_matrix(
  [`joint_trig`]), so that the functions one control step calls at the same `q` share
  one evaluation of the joint trigonometry. They must be those of `q`.
 
- Operation count: 20 adds, 16 muls, 0 negs, 0 trig.*/
+ Operation count: 18 adds, 14 muls, 0 negs, 0 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn mass_matrix_with_trig(
     sin: &[f32; DOF],
@@ -1157,46 +1127,42 @@ pub fn mass_matrix_with_trig(
     theta: &[f32; NUM_PARAMS],
     h: &mut [[f32; DOF]; DOF],
 ) {
-    let v15 = cos[1] * 0.5;
-    let v21 = theta[11] * v15;
     let v14 = sin[1] * 0.5;
-    let v23 = theta[12] * v14;
-    let v24 = v21 - v23;
-    let v25 = theta[19] + v24;
-    let v16 = 0.4 + v15;
-    let v27 = theta[20] * v16;
-    let v30 = 0.4 * v27;
-    let v31 = v25 + v30;
-    let v17 = 0.4 + v16;
-    let v33 = theta[21] * v17;
-    let v34 = v31 + v33;
-    let v36 = theta[22] * v14;
-    let v37 = v34 - v36;
-    let v38 = theta[29] + v37;
-    h[0][1] = v38;
-    h[1][0] = v38;
-    let v18 = theta[10] * v14;
-    let v22 = v18 - theta[12];
-    let v26 = theta[20] * v14;
-    let v28 = v22 + v26;
-    let v35 = v28 - theta[22];
-    let v39 = sin[1] * v35;
-    let v19 = theta[10] * v15;
-    let v20 = theta[11] + v19;
-    let v29 = v20 + v27;
-    let v32 = theta[21] + v29;
-    let v40 = cos[1] * v32;
+    let v19 = theta[10] + theta[20];
+    let v26 = v14 * v19;
+    let v16 = theta[12] + theta[22];
+    let v27 = v26 - v16;
+    let v36 = sin[1] * v27;
+    let v15 = cos[1] * 0.5;
+    let v20 = 0.4 + v15;
+    let v22 = theta[20] * v20;
+    let v17 = theta[11] + theta[21];
+    let v23 = theta[10] * v15;
+    let v24 = v17 + v23;
+    let v25 = v22 + v24;
+    let v37 = cos[1] * v25;
+    let v38 = v36 + v37;
+    let v39 = 0.5 * v38;
+    let v18 = theta[19] + theta[29];
+    let v29 = theta[11] * v15;
+    let v32 = v18 + v29;
+    let v28 = v14 * v16;
+    let v33 = v32 - v28;
+    let v30 = 0.4 * v22;
+    let v21 = 0.4 + v20;
+    let v31 = theta[21] * v21;
+    let v34 = v30 + v31;
+    let v35 = v33 + v34;
+    h[0][1] = v35;
+    h[1][0] = v35;
+    let v40 = theta[9] + v35;
     let v41 = v39 + v40;
-    let v42 = 0.5 * v41;
-    let v43 = v38 + v42;
-    let v44 = theta[9] + v43;
-    h[0][0] = v44;
-    let v47 = theta[20] * 0.16;
-    let v48 = theta[19] + v47;
-    let v49 = theta[21] * 0.8;
-    let v50 = v48 + v49;
-    let v51 = theta[29] + v50;
-    h[1][1] = v51;
+    h[0][0] = v41;
+    let v45 = theta[21] * 0.8;
+    let v44 = theta[20] * 0.16;
+    let v46 = v18 + v44;
+    let v47 = v45 + v46;
+    h[1][1] = v47;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
@@ -1231,13 +1197,13 @@ pub fn tool_pose_with_trig(
     let v17 = sin[0] * 0.5;
     p[1] = v17;
     let v9 = cos[0] * cos[1];
-    let v11 = sin[0] * sin[1];
-    let v12 = v9 - v11;
-    r[0][0] = v12;
-    r[1][1] = v12;
-    let v10 = sin[0] * cos[1];
+    let v10 = sin[0] * sin[1];
+    let v11 = v9 - v10;
+    r[0][0] = v11;
+    r[1][1] = v11;
+    let v12 = sin[0] * cos[1];
     let v13 = cos[0] * sin[1];
-    let v14 = v10 + v13;
+    let v14 = v12 + v13;
     r[1][0] = v14;
     let v15 = -v14;
     r[0][1] = v15;
@@ -1389,11 +1355,11 @@ pub fn tool_jacobian_transpose_times_with_trig(
 ) {
     tau[1] = w[5];
     let v4 = cos[0] * 0.5;
-    let v10 = v4 * w[1];
+    let v9 = v4 * w[1];
+    let v11 = w[5] + v9;
     let v5 = sin[0] * 0.5;
-    let v9 = v5 * w[0];
-    let v11 = v10 - v9;
-    let v12 = w[5] + v11;
+    let v10 = v5 * w[0];
+    let v12 = v11 - v10;
     tau[0] = v12;
 }
 /** `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the
@@ -1462,13 +1428,13 @@ pub fn tool_kinematics_with_trig(
     let v18 = sin[0] * 0.5;
     p[1] = v18;
     let v10 = cos[0] * cos[1];
-    let v12 = sin[0] * sin[1];
-    let v13 = v10 - v12;
-    r[0][0] = v13;
-    r[1][1] = v13;
-    let v11 = sin[0] * cos[1];
+    let v11 = sin[0] * sin[1];
+    let v12 = v10 - v11;
+    r[0][0] = v12;
+    r[1][1] = v12;
+    let v13 = sin[0] * cos[1];
     let v14 = cos[0] * sin[1];
-    let v15 = v11 + v14;
+    let v15 = v13 + v14;
     r[1][0] = v15;
     let v16 = -v15;
     r[0][1] = v16;

@@ -4,12 +4,12 @@
 // regressor:        16 adds, 22 muls, 3 negs, 4 trig; critical path 8 operations + 1 trig, >= 91 cycles
 // regressor_transpose_times: 18 adds, 32 muls, 2 negs, 4 trig; critical path 8 operations + 1 trig, >= 93 cycles
 // slotine_li_regressor: 17 adds, 22 muls, 3 negs, 4 trig; critical path 8 operations + 1 trig, >= 91 cycles
-// slotine_li_torque_and_transpose_times: 46 adds, 57 muls, 2 negs, 4 trig; critical path 16 operations + 1 trig, >= 107 cycles
-// inverse_dynamics: 36 adds, 43 muls, 0 negs, 4 trig; critical path 17 operations + 1 trig, >= 100 cycles
-// gravity:          12 adds, 20 muls, 0 negs, 4 trig; critical path 10 operations + 1 trig, >= 88 cycles
+// slotine_li_torque_and_transpose_times: 43 adds, 51 muls, 2 negs, 4 trig; critical path 13 operations + 1 trig, >= 104 cycles
+// inverse_dynamics: 33 adds, 31 muls, 0 negs, 4 trig; critical path 11 operations + 1 trig, >= 96 cycles
+// gravity:          12 adds, 17 muls, 0 negs, 4 trig; critical path 9 operations + 1 trig, >= 88 cycles
 // regressor_nonzero: 16 adds, 22 muls, 3 negs, 4 trig; critical path 8 operations + 1 trig, >= 91 cycles
-// inverse_dynamics_and_transpose_times: 45 adds, 63 muls, 2 negs, 4 trig; critical path 17 operations + 1 trig, >= 108 cycles
-// mass_matrix:      30 adds, 16 muls, 0 negs, 2 trig; critical path 14 operations + 1 trig, >= 82 cycles
+// inverse_dynamics_and_transpose_times: 42 adds, 51 muls, 2 negs, 4 trig; critical path 11 operations + 1 trig, >= 104 cycles
+// mass_matrix:      25 adds, 14 muls, 0 negs, 2 trig; critical path 8 operations + 1 trig, >= 64 cycles
 // tool_pose:        2 adds, 6 muls, 1 negs, 4 trig; critical path 3 operations + 1 trig, >= 83 cycles
 // tool_jacobian:    0 adds, 2 muls, 1 negs, 2 trig; critical path 2 operations + 1 trig, >= 46 cycles
 // tool_bias_acceleration: 0 adds, 6 muls, 2 negs, 2 trig; critical path 4 operations + 1 trig, >= 52 cycles
@@ -294,16 +294,16 @@ pub fn regressor_with_trig(
     let v10 = sin[0] * 9.81;
     let v28 = -v10;
     y[0][2] = v28;
-    let v17 = qdd[0] * 0.5;
-    let v19 = v11 + v17;
+    let v18 = qdd[0] * 0.5;
+    let v19 = v11 + v18;
     let v41 = 0.5 * v19;
     y[0][16] = v41;
-    let v24 = cos[1] * v19;
+    let v23 = cos[1] * v19;
     let v15 = qd[0] * qd[0];
     let v16 = 0.5 * v15;
-    let v18 = v10 - v16;
-    let v21 = sin[1] * v18;
-    let v25 = v24 - v21;
+    let v17 = v10 - v16;
+    let v24 = sin[1] * v17;
+    let v25 = v23 - v24;
     y[1][17] = v25;
     let v27 = qdd[0] + qdd[1];
     y[0][20] = v27;
@@ -319,40 +319,40 @@ pub fn regressor_with_trig(
     y[1][37] = v27;
     y[1][44] = v27;
     let v40 = cos[1] * 0.5;
-    let v43 = v27 * v40;
+    let v42 = v27 * v40;
     let v26 = qd[0] + qd[1];
     let v29 = v26 * v26;
     let v39 = sin[1] * 0.5;
-    let v42 = v29 * v39;
-    let v44 = v43 - v42;
+    let v43 = v29 * v39;
+    let v44 = v42 - v43;
     let v45 = v25 + v44;
     y[0][17] = v45;
-    let v20 = cos[1] * v18;
-    let v22 = sin[1] * v19;
-    let v23 = v20 + v22;
+    let v20 = cos[1] * v17;
+    let v21 = sin[1] * v19;
+    let v22 = v20 + v21;
     let v46 = v27 * v39;
     let v47 = v29 * v40;
     let v48 = v46 + v47;
-    let v49 = v23 + v48;
+    let v49 = v22 + v48;
     let v50 = -v49;
     y[0][18] = v50;
     y[0][34] = v50;
-    let v34 = v27 * 0.4000000000000001;
-    let v36 = v25 + v34;
+    let v33 = v27 * 0.4000000000000001;
+    let v36 = v25 + v33;
+    let v52 = v36 * v40;
     let v37 = 0.4 * v36;
     y[1][32] = v37;
-    let v32 = v29 * 0.4;
-    let v35 = v23 - v32;
+    let v34 = v29 * 0.4;
+    let v35 = v22 - v34;
     let v51 = v35 * v39;
-    let v52 = v36 * v40;
-    let v53 = v51 + v52;
-    let v54 = v37 + v53;
+    let v53 = v37 + v51;
+    let v54 = v52 + v53;
     y[0][32] = v54;
-    let v38 = v34 + v36;
+    let v38 = v33 + v36;
     y[1][33] = v38;
     let v55 = v38 + v44;
     y[0][33] = v55;
-    let v30 = -v23;
+    let v30 = -v22;
     y[1][18] = v30;
     y[1][34] = v30;
 }
@@ -431,33 +431,33 @@ pub fn regressor_transpose_times_with_trig(
     out[12] = v46;
     let v15 = qd[0] * qd[0];
     let v16 = 0.5 * v15;
-    let v18 = v10 - v16;
-    let v20 = cos[1] * v18;
-    let v17 = qdd[0] * 0.5;
-    let v19 = v11 + v17;
-    let v22 = sin[1] * v19;
-    let v23 = v20 + v22;
+    let v17 = v10 - v16;
+    let v20 = cos[1] * v17;
+    let v18 = qdd[0] * 0.5;
+    let v19 = v11 + v18;
+    let v21 = sin[1] * v19;
+    let v22 = v20 + v21;
     let v39 = 0.5 * s[0];
     let v40 = sin[1] * v39;
-    let v47 = v23 * v40;
-    let v24 = cos[1] * v19;
-    let v21 = sin[1] * v18;
-    let v25 = v24 - v21;
+    let v47 = v22 * v40;
+    let v23 = cos[1] * v19;
+    let v24 = sin[1] * v17;
+    let v25 = v23 - v24;
     let v41 = cos[1] * v39;
     let v48 = v25 * v41;
     let v49 = v47 + v48;
     out[16] = v49;
-    let v42 = s[0] + s[1];
-    let v50 = v25 * v42;
     let v27 = qdd[0] + qdd[1];
-    let v52 = v27 * v41;
+    let v50 = v27 * v41;
     let v26 = qd[0] + qd[1];
     let v28 = v26 * v26;
     let v51 = v28 * v40;
-    let v53 = v52 - v51;
-    let v54 = v50 + v53;
+    let v52 = v50 - v51;
+    let v42 = s[0] + s[1];
+    let v53 = v25 * v42;
+    let v54 = v52 + v53;
     out[17] = v54;
-    let v55 = v23 * v42;
+    let v55 = v22 * v42;
     let v56 = v27 * v40;
     let v57 = v28 * v41;
     let v58 = v56 + v57;
@@ -472,20 +472,20 @@ pub fn regressor_transpose_times_with_trig(
     out[36] = v61;
     out[37] = v61;
     out[44] = v61;
-    let v32 = v27 * 0.4000000000000001;
-    let v34 = v25 + v32;
+    let v31 = v27 * 0.4000000000000001;
+    let v34 = v25 + v31;
     let v35 = 0.4 * v34;
     let v62 = v35 * v42;
-    let v30 = v28 * 0.4;
-    let v33 = v23 - v30;
+    let v32 = v28 * 0.4;
+    let v33 = v22 - v32;
     let v63 = v33 * v40;
     let v64 = v34 * v41;
     let v65 = v63 + v64;
     let v66 = v62 + v65;
     out[32] = v66;
-    let v36 = v32 + v34;
+    let v36 = v31 + v34;
     let v67 = v36 * v42;
-    let v68 = v53 + v67;
+    let v68 = v52 + v67;
     out[33] = v68;
 }
 /** The Slotine–Li regressor `Y(q, q̇, q̇_r, q̈_r)`: `Y θ = H q̈_r + C(q, q̇) q̇_r + g`
@@ -604,16 +604,16 @@ pub fn slotine_li_regressor_with_trig(
     let v12 = sin[0] * 9.81;
     let v31 = -v12;
     y[0][2] = v31;
-    let v19 = qdd_ref[0] * 0.5;
-    let v21 = v13 + v19;
+    let v20 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v20;
     let v44 = 0.5 * v21;
     y[0][16] = v44;
-    let v26 = cos[1] * v21;
+    let v25 = cos[1] * v21;
     let v17 = qd[0] * qd_ref[0];
     let v18 = 0.5 * v17;
-    let v20 = v12 - v18;
-    let v23 = sin[1] * v20;
-    let v27 = v26 - v23;
+    let v19 = v12 - v18;
+    let v26 = sin[1] * v19;
+    let v27 = v25 - v26;
     y[1][17] = v27;
     let v30 = qdd_ref[0] + qdd_ref[1];
     y[0][20] = v30;
@@ -629,41 +629,41 @@ pub fn slotine_li_regressor_with_trig(
     y[1][37] = v30;
     y[1][44] = v30;
     let v43 = cos[1] * 0.5;
-    let v46 = v30 * v43;
+    let v45 = v30 * v43;
     let v28 = qd[0] + qd[1];
     let v29 = qd_ref[0] + qd_ref[1];
     let v32 = v28 * v29;
     let v42 = sin[1] * 0.5;
-    let v45 = v32 * v42;
-    let v47 = v46 - v45;
+    let v46 = v32 * v42;
+    let v47 = v45 - v46;
     let v48 = v27 + v47;
     y[0][17] = v48;
-    let v22 = cos[1] * v20;
-    let v24 = sin[1] * v21;
-    let v25 = v22 + v24;
+    let v22 = cos[1] * v19;
+    let v23 = sin[1] * v21;
+    let v24 = v22 + v23;
     let v49 = v30 * v42;
     let v50 = v32 * v43;
     let v51 = v49 + v50;
-    let v52 = v25 + v51;
+    let v52 = v24 + v51;
     let v53 = -v52;
     y[0][18] = v53;
     y[0][34] = v53;
-    let v37 = v30 * 0.39999999999999997;
-    let v39 = v27 + v37;
+    let v36 = v30 * 0.39999999999999997;
+    let v39 = v27 + v36;
+    let v55 = v39 * v43;
     let v40 = 0.4 * v39;
     y[1][32] = v40;
-    let v35 = v32 * 0.4;
-    let v38 = v25 - v35;
+    let v37 = v32 * 0.4;
+    let v38 = v24 - v37;
     let v54 = v38 * v42;
-    let v55 = v39 * v43;
-    let v56 = v54 + v55;
-    let v57 = v40 + v56;
+    let v56 = v40 + v54;
+    let v57 = v55 + v56;
     y[0][32] = v57;
-    let v41 = v37 + v39;
+    let v41 = v36 + v39;
     y[1][33] = v41;
     let v58 = v41 + v47;
     y[0][33] = v58;
-    let v33 = -v25;
+    let v33 = -v24;
     y[1][18] = v33;
     y[1][34] = v33;
 }
@@ -671,7 +671,7 @@ pub fn slotine_li_regressor_with_trig(
  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
  the Slotine–Li-type laws (Algorithm 3.2).
 
- Operation count: 46 adds, 57 muls, 2 negs, 4 trig.*/
+ Operation count: 43 adds, 51 muls, 2 negs, 4 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f64; DOF],
@@ -702,7 +702,7 @@ pub fn slotine_li_torque_and_transpose_times(
  [`joint_trig`]), so that the functions one control step calls at the same `q` share
  one evaluation of the joint trigonometry. They must be those of `q`.
 
- Operation count: 46 adds, 57 muls, 2 negs, 0 trig.*/
+ Operation count: 43 adds, 51 muls, 2 negs, 0 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times_with_trig(
     sin: &[f64; DOF],
@@ -747,134 +747,125 @@ pub fn slotine_li_torque_and_transpose_times_with_trig(
     out[45] = 0.0;
     out[46] = 0.0;
     out[47] = 0.0;
-    let v13 = cos[0] * 9.81;
-    let v61 = v13 * theta[1];
     let v12 = sin[0] * 9.81;
-    let v62 = v12 * theta[2];
-    let v63 = v61 - v62;
-    let v59 = theta[4] + theta[5];
-    let v60 = theta[12] + v59;
-    let v64 = qdd_ref[0] * v60;
-    let v65 = v63 + v64;
-    let v19 = qdd_ref[0] * 0.5;
-    let v21 = v13 + v19;
-    let v26 = cos[1] * v21;
     let v17 = qd[0] * qd_ref[0];
     let v18 = 0.5 * v17;
-    let v20 = v12 - v18;
-    let v23 = sin[1] * v20;
-    let v27 = v26 - v23;
-    let v70 = v27 * theta[17];
-    let v22 = cos[1] * v20;
-    let v24 = sin[1] * v21;
-    let v25 = v22 + v24;
-    let v75 = v25 * theta[18];
-    let v78 = v70 - v75;
-    let v30 = qdd_ref[0] + qdd_ref[1];
-    let v66 = theta[20] + theta[21];
-    let v67 = theta[28] + v66;
-    let v81 = v30 * v67;
-    let v82 = v78 + v81;
-    let v35 = v30 * 0.39999999999999997;
-    let v37 = v27 + v35;
-    let v38 = 0.4 * v37;
-    let v85 = v38 * theta[32];
-    let v89 = v82 + v85;
-    let v39 = v35 + v37;
-    let v92 = v39 * theta[33];
-    let v95 = v89 + v92;
-    let v98 = v25 * theta[34];
-    let v101 = v95 - v98;
-    let v83 = theta[36] + theta[37];
-    let v84 = theta[44] + v83;
-    let v104 = v30 * v84;
-    let v105 = v101 + v104;
-    tau[1] = v105;
-    let v68 = v25 * theta[16];
+    let v19 = v12 - v18;
+    let v22 = cos[1] * v19;
+    let v13 = cos[0] * 9.81;
+    let v20 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v20;
+    let v23 = sin[1] * v21;
+    let v24 = v22 + v23;
     let v28 = qd[0] + qd[1];
     let v29 = qd_ref[0] + qd_ref[1];
     let v31 = v28 * v29;
-    let v71 = v31 * theta[17];
-    let v73 = v68 - v71;
-    let v76 = v30 * theta[18];
-    let v79 = v73 - v76;
-    let v33 = v31 * 0.4;
-    let v36 = v25 - v33;
-    let v86 = v36 * theta[32];
-    let v90 = v79 + v86;
-    let v93 = v31 * theta[33];
-    let v96 = v90 - v93;
-    let v99 = v30 * theta[34];
-    let v102 = v96 - v99;
-    let v106 = sin[1] * v102;
-    let v69 = v27 * theta[16];
-    let v72 = v30 * theta[17];
-    let v74 = v69 + v72;
-    let v77 = v31 * theta[18];
-    let v80 = v74 - v77;
-    let v88 = v85 * 2.5;
-    let v91 = v80 + v88;
-    let v94 = v30 * theta[33];
-    let v97 = v91 + v94;
-    let v100 = v31 * theta[34];
-    let v103 = v97 - v100;
-    let v107 = cos[1] * v103;
-    let v108 = v106 + v107;
-    let v109 = 0.5 * v108;
-    let v110 = v105 + v109;
-    let v111 = v65 + v110;
-    tau[0] = v111;
-    let v116 = v13 * s[0];
-    out[1] = v116;
-    let v117 = v12 * s[0];
-    let v118 = -v117;
-    out[2] = v118;
-    let v119 = qdd_ref[0] * s[0];
-    out[4] = v119;
-    out[5] = v119;
-    out[12] = v119;
-    let v112 = 0.5 * s[0];
-    let v113 = sin[1] * v112;
-    let v120 = v25 * v113;
-    let v114 = cos[1] * v112;
-    let v121 = v27 * v114;
+    let v35 = v31 * 0.4;
+    let v36 = v24 - v35;
+    let v72 = v36 * theta[32];
+    let v71 = v24 * theta[16];
+    let v30 = qdd_ref[0] + qdd_ref[1];
+    let v67 = theta[18] + theta[34];
+    let v68 = v30 * v67;
+    let v69 = theta[17] + theta[33];
+    let v70 = v31 * v69;
+    let v73 = v68 + v70;
+    let v74 = v71 - v73;
+    let v75 = v72 + v74;
+    let v92 = sin[1] * v75;
+    let v25 = cos[1] * v21;
+    let v26 = sin[1] * v19;
+    let v27 = v25 - v26;
+    let v34 = v30 * 0.39999999999999997;
+    let v37 = v27 + v34;
+    let v38 = 0.4 * v37;
+    let v65 = v38 * theta[32];
+    let v79 = v65 * 2.5;
+    let v78 = v27 * theta[16];
+    let v76 = v30 * v69;
+    let v77 = v31 * v67;
+    let v80 = v76 - v77;
+    let v81 = v78 + v80;
+    let v82 = v79 + v81;
+    let v93 = cos[1] * v82;
+    let v94 = v92 + v93;
+    let v98 = 0.5 * v94;
+    let v61 = theta[20] + theta[21];
+    let v62 = theta[28] + v61;
+    let v63 = theta[36] + theta[37];
+    let v64 = theta[44] + v63;
+    let v84 = v62 + v64;
+    let v85 = v30 * v84;
+    let v86 = v27 * theta[17];
+    let v88 = v85 + v86;
+    let v83 = v24 * v67;
+    let v89 = v88 - v83;
+    let v39 = v34 + v37;
+    let v87 = v39 * theta[33];
+    let v90 = v65 + v87;
+    let v91 = v89 + v90;
+    tau[1] = v91;
+    let v59 = theta[4] + theta[5];
+    let v60 = theta[12] + v59;
+    let v97 = qdd_ref[0] * v60;
+    let v95 = v13 * theta[1];
+    let v96 = v12 * theta[2];
+    let v99 = v95 - v96;
+    let v100 = v97 + v99;
+    let v101 = v91 + v100;
+    let v102 = v98 + v101;
+    tau[0] = v102;
+    let v107 = v13 * s[0];
+    out[1] = v107;
+    let v108 = v12 * s[0];
+    let v109 = -v108;
+    out[2] = v109;
+    let v110 = qdd_ref[0] * s[0];
+    out[4] = v110;
+    out[5] = v110;
+    out[12] = v110;
+    let v103 = 0.5 * s[0];
+    let v104 = sin[1] * v103;
+    let v111 = v24 * v104;
+    let v105 = cos[1] * v103;
+    let v112 = v27 * v105;
+    let v113 = v111 + v112;
+    out[16] = v113;
+    let v114 = v30 * v105;
+    let v115 = v31 * v104;
+    let v116 = v114 - v115;
+    let v106 = s[0] + s[1];
+    let v117 = v27 * v106;
+    let v118 = v116 + v117;
+    out[17] = v118;
+    let v119 = v24 * v106;
+    let v120 = v30 * v104;
+    let v121 = v31 * v105;
     let v122 = v120 + v121;
-    out[16] = v122;
-    let v115 = s[0] + s[1];
-    let v123 = v27 * v115;
-    let v125 = v30 * v114;
-    let v124 = v31 * v113;
-    let v126 = v125 - v124;
-    let v127 = v123 + v126;
-    out[17] = v127;
-    let v128 = v25 * v115;
-    let v129 = v30 * v113;
-    let v130 = v31 * v114;
-    let v131 = v129 + v130;
-    let v132 = v128 + v131;
-    let v133 = -v132;
-    out[18] = v133;
-    out[34] = v133;
-    let v134 = v30 * v115;
-    out[20] = v134;
-    out[21] = v134;
-    out[28] = v134;
-    out[36] = v134;
-    out[37] = v134;
-    out[44] = v134;
-    let v135 = v38 * v115;
-    let v136 = v36 * v113;
-    let v137 = v37 * v114;
-    let v138 = v136 + v137;
-    let v139 = v135 + v138;
-    out[32] = v139;
-    let v140 = v39 * v115;
-    let v141 = v126 + v140;
-    out[33] = v141;
+    let v123 = v119 + v122;
+    let v124 = -v123;
+    out[18] = v124;
+    out[34] = v124;
+    let v125 = v30 * v106;
+    out[20] = v125;
+    out[21] = v125;
+    out[28] = v125;
+    out[36] = v125;
+    out[37] = v125;
+    out[44] = v125;
+    let v126 = v38 * v106;
+    let v127 = v36 * v104;
+    let v128 = v37 * v105;
+    let v129 = v127 + v128;
+    let v130 = v126 + v129;
+    out[32] = v130;
+    let v131 = v39 * v106;
+    let v132 = v116 + v131;
+    out[33] = v132;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
- Operation count: 36 adds, 43 muls, 0 negs, 4 trig.*/
+ Operation count: 33 adds, 31 muls, 0 negs, 4 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics(
     q: &[f64; DOF],
@@ -891,7 +882,7 @@ pub fn inverse_dynamics(
  [`joint_trig`]), so that the functions one control step calls at the same `q` share
  one evaluation of the joint trigonometry. They must be those of `q`.
 
- Operation count: 36 adds, 43 muls, 0 negs, 0 trig.*/
+ Operation count: 33 adds, 31 muls, 0 negs, 0 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn inverse_dynamics_with_trig(
     sin: &[f64; DOF],
@@ -902,91 +893,76 @@ pub fn inverse_dynamics_with_trig(
     theta: &[f64; NUM_PARAMS],
     tau: &mut [f64; DOF],
 ) {
-    let v27 = cos[0] * 9.81;
-    let v52 = theta[1] * v27;
     let v26 = sin[0] * 9.81;
-    let v53 = theta[2] * v26;
-    let v54 = v52 - v53;
-    let v55 = qdd[0] * theta[4];
-    let v56 = v54 + v55;
-    let v57 = qdd[0] * theta[5];
-    let v58 = v56 + v57;
-    let v59 = qdd[0] * theta[12];
-    let v60 = v58 + v59;
-    let v33 = qdd[0] * 0.5;
-    let v35 = v27 + v33;
-    let v40 = cos[1] * v35;
     let v31 = qd[0] * qd[0];
     let v32 = 0.5 * v31;
-    let v34 = v26 - v32;
-    let v37 = sin[1] * v34;
-    let v41 = v40 - v37;
-    let v67 = theta[17] * v41;
-    let v36 = cos[1] * v34;
-    let v38 = sin[1] * v35;
-    let v39 = v36 + v38;
-    let v72 = theta[18] * v39;
-    let v73 = v67 - v72;
-    let v43 = qdd[0] + qdd[1];
-    let v74 = theta[20] * v43;
-    let v75 = v73 + v74;
-    let v76 = theta[21] * v43;
-    let v77 = v75 + v76;
-    let v78 = theta[28] * v43;
-    let v79 = v77 + v78;
-    let v48 = v43 * 0.4000000000000001;
-    let v50 = v41 + v48;
-    let v81 = theta[32] * v50;
-    let v84 = 0.4000000000000001 * v81;
-    let v85 = v79 + v84;
-    let v51 = v48 + v50;
-    let v90 = theta[33] * v51;
-    let v91 = v85 + v90;
-    let v96 = theta[34] * v39;
-    let v97 = v91 - v96;
-    let v98 = theta[36] * v43;
-    let v99 = v97 + v98;
-    let v100 = theta[37] * v43;
-    let v101 = v99 + v100;
-    let v102 = theta[44] * v43;
-    let v103 = v101 + v102;
-    tau[1] = v103;
-    let v61 = theta[16] * v39;
+    let v33 = v26 - v32;
+    let v36 = cos[1] * v33;
+    let v27 = cos[0] * 9.81;
+    let v34 = qdd[0] * 0.5;
+    let v35 = v27 + v34;
+    let v37 = sin[1] * v35;
+    let v38 = v36 + v37;
     let v42 = qd[0] + qd[1];
     let v44 = v42 * v42;
-    let v63 = theta[17] * v44;
-    let v65 = v61 - v63;
-    let v68 = theta[18] * v43;
-    let v70 = v65 - v68;
-    let v46 = v44 * 0.4;
-    let v49 = v39 - v46;
-    let v80 = theta[32] * v49;
-    let v82 = v70 + v80;
-    let v86 = theta[33] * v44;
-    let v88 = v82 - v86;
-    let v92 = theta[34] * v43;
-    let v94 = v88 - v92;
-    let v104 = sin[1] * v94;
-    let v62 = theta[16] * v41;
-    let v64 = theta[17] * v43;
-    let v66 = v62 + v64;
-    let v69 = theta[18] * v44;
-    let v71 = v66 - v69;
-    let v83 = v71 + v81;
-    let v87 = theta[33] * v43;
-    let v89 = v83 + v87;
-    let v93 = theta[34] * v44;
-    let v95 = v89 - v93;
-    let v105 = cos[1] * v95;
-    let v106 = v104 + v105;
-    let v107 = 0.5 * v106;
-    let v108 = v103 + v107;
-    let v109 = v60 + v108;
-    tau[0] = v109;
+    let v48 = v44 * 0.4;
+    let v49 = v38 - v48;
+    let v61 = theta[32] * v49;
+    let v60 = theta[16] * v38;
+    let v43 = qdd[0] + qdd[1];
+    let v56 = theta[18] + theta[34];
+    let v57 = v43 * v56;
+    let v58 = theta[17] + theta[33];
+    let v59 = v44 * v58;
+    let v62 = v57 + v59;
+    let v63 = v60 - v62;
+    let v64 = v61 + v63;
+    let v85 = sin[1] * v64;
+    let v39 = cos[1] * v35;
+    let v40 = sin[1] * v33;
+    let v41 = v39 - v40;
+    let v47 = v43 * 0.4000000000000001;
+    let v50 = v41 + v47;
+    let v55 = theta[32] * v50;
+    let v67 = theta[16] * v41;
+    let v65 = v43 * v58;
+    let v66 = v44 * v56;
+    let v68 = v65 - v66;
+    let v69 = v67 + v68;
+    let v70 = v55 + v69;
+    let v86 = cos[1] * v70;
+    let v87 = v85 + v86;
+    let v91 = 0.5 * v87;
+    let v73 = theta[37] + theta[44];
+    let v71 = theta[20] + theta[21];
+    let v72 = theta[28] + theta[36];
+    let v74 = v71 + v72;
+    let v75 = v73 + v74;
+    let v76 = v43 * v75;
+    let v78 = theta[17] * v41;
+    let v81 = v76 + v78;
+    let v77 = v38 * v56;
+    let v82 = v81 - v77;
+    let v79 = 0.4000000000000001 * v55;
+    let v51 = v47 + v50;
+    let v80 = theta[33] * v51;
+    let v83 = v79 + v80;
+    let v84 = v82 + v83;
+    tau[1] = v84;
+    let v52 = theta[1] * v27;
+    let v53 = theta[2] * v26;
+    let v54 = v52 - v53;
+    let v88 = theta[4] + theta[5];
+    let v89 = theta[12] + v88;
+    let v90 = qdd[0] * v89;
+    let v92 = v54 + v90;
+    let v93 = v84 + v92;
+    let v94 = v91 + v93;
+    tau[0] = v94;
 }
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
- Operation count: 12 adds, 20 muls, 0 negs, 4 trig.*/
+ Operation count: 12 adds, 17 muls, 0 negs, 4 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
     let (sin0, cos0) = libm::sincos(q[0]);
@@ -997,7 +973,7 @@ pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
  [`joint_trig`]), so that the functions one control step calls at the same `q` share
  one evaluation of the joint trigonometry. They must be those of `q`.
 
- Operation count: 12 adds, 20 muls, 0 negs, 0 trig.*/
+ Operation count: 12 adds, 17 muls, 0 negs, 0 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn gravity_with_trig(
     sin: &[f64; DOF],
@@ -1006,40 +982,37 @@ pub fn gravity_with_trig(
     theta: &[f64; NUM_PARAMS],
     g: &mut [f64; DOF],
 ) {
-    let v14 = cos[0] * 9.81;
-    let v19 = theta[1] * v14;
     let v13 = sin[0] * 9.81;
+    let v24 = v13 * cos[1];
+    let v14 = cos[0] * 9.81;
+    let v25 = v14 * sin[1];
+    let v26 = v24 + v25;
+    let v31 = theta[16] + theta[32];
+    let v32 = v26 * v31;
+    let v40 = sin[1] * v32;
+    let v27 = v14 * cos[1];
+    let v28 = v13 * sin[1];
+    let v29 = v27 - v28;
+    let v30 = theta[32] * v29;
+    let v33 = theta[16] * v29;
+    let v34 = v30 + v33;
+    let v41 = cos[1] * v34;
+    let v42 = v40 + v41;
+    let v43 = 0.5 * v42;
+    let v19 = theta[1] * v14;
     let v20 = theta[2] * v13;
     let v21 = v19 - v20;
-    let v26 = v14 * cos[1];
-    let v23 = v13 * sin[1];
-    let v27 = v26 - v23;
-    let v30 = theta[17] * v27;
-    let v22 = v13 * cos[1];
-    let v24 = v14 * sin[1];
-    let v25 = v22 + v24;
-    let v31 = theta[18] * v25;
-    let v32 = v30 - v31;
-    let v34 = theta[32] * v27;
-    let v37 = 0.4 * v34;
-    let v38 = v32 + v37;
-    let v39 = theta[33] * v27;
-    let v40 = v38 + v39;
-    let v41 = theta[34] * v25;
-    let v42 = v40 - v41;
-    g[1] = v42;
-    let v28 = theta[16] * v25;
-    let v33 = theta[32] * v25;
-    let v35 = v28 + v33;
-    let v43 = sin[1] * v35;
-    let v29 = theta[16] * v27;
-    let v36 = v29 + v34;
-    let v44 = cos[1] * v36;
+    let v37 = 0.4 * v30;
+    let v23 = theta[17] + theta[33];
+    let v36 = v23 * v29;
+    let v22 = theta[18] + theta[34];
+    let v35 = v22 * v26;
+    let v38 = v36 - v35;
+    let v39 = v37 + v38;
+    g[1] = v39;
+    let v44 = v21 + v39;
     let v45 = v43 + v44;
-    let v46 = 0.5 * v45;
-    let v47 = v42 + v46;
-    let v48 = v21 + v47;
-    g[0] = v48;
+    g[0] = v45;
 }
 /** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
  [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
@@ -1079,16 +1052,16 @@ pub fn regressor_nonzero_with_trig(
     let v9 = sin[0] * 9.81;
     let v27 = -v9;
     y[1] = v27;
-    let v16 = qdd[0] * 0.5;
-    let v18 = v10 + v16;
+    let v17 = qdd[0] * 0.5;
+    let v18 = v10 + v17;
     let v40 = 0.5 * v18;
     y[5] = v40;
-    let v23 = cos[1] * v18;
+    let v22 = cos[1] * v18;
     let v14 = qd[0] * qd[0];
     let v15 = 0.5 * v14;
-    let v17 = v9 - v15;
-    let v20 = sin[1] * v17;
-    let v24 = v23 - v20;
+    let v16 = v9 - v15;
+    let v23 = sin[1] * v16;
+    let v24 = v22 - v23;
     y[17] = v24;
     let v26 = qdd[0] + qdd[1];
     y[8] = v26;
@@ -1104,47 +1077,47 @@ pub fn regressor_nonzero_with_trig(
     y[26] = v26;
     y[27] = v26;
     let v39 = cos[1] * 0.5;
-    let v42 = v26 * v39;
+    let v41 = v26 * v39;
     let v25 = qd[0] + qd[1];
     let v28 = v25 * v25;
     let v38 = sin[1] * 0.5;
-    let v41 = v28 * v38;
-    let v43 = v42 - v41;
+    let v42 = v28 * v38;
+    let v43 = v41 - v42;
     let v44 = v24 + v43;
     y[6] = v44;
-    let v19 = cos[1] * v17;
-    let v21 = sin[1] * v18;
-    let v22 = v19 + v21;
+    let v19 = cos[1] * v16;
+    let v20 = sin[1] * v18;
+    let v21 = v19 + v20;
     let v45 = v26 * v38;
     let v46 = v28 * v39;
     let v47 = v45 + v46;
-    let v48 = v22 + v47;
+    let v48 = v21 + v47;
     let v49 = -v48;
     y[7] = v49;
     y[13] = v49;
-    let v33 = v26 * 0.4000000000000001;
-    let v35 = v24 + v33;
+    let v32 = v26 * 0.4000000000000001;
+    let v35 = v24 + v32;
+    let v51 = v35 * v39;
     let v36 = 0.4 * v35;
     y[22] = v36;
-    let v31 = v28 * 0.4;
-    let v34 = v22 - v31;
+    let v33 = v28 * 0.4;
+    let v34 = v21 - v33;
     let v50 = v34 * v38;
-    let v51 = v35 * v39;
-    let v52 = v50 + v51;
-    let v53 = v36 + v52;
+    let v52 = v36 + v50;
+    let v53 = v51 + v52;
     y[11] = v53;
-    let v37 = v33 + v35;
+    let v37 = v32 + v35;
     y[23] = v37;
     let v54 = v37 + v43;
     y[12] = v54;
-    let v29 = -v22;
+    let v29 = -v21;
     y[18] = v29;
     y[24] = v29;
 }
 /** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
  control step needs (torque and adaptation product) at the cost of about one.
 
- Operation count: 45 adds, 63 muls, 2 negs, 4 trig.*/
+ Operation count: 42 adds, 51 muls, 2 negs, 4 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times(
     q: &[f64; DOF],
@@ -1173,7 +1146,7 @@ pub fn inverse_dynamics_and_transpose_times(
  [`joint_trig`]), so that the functions one control step calls at the same `q` share
  one evaluation of the joint trigonometry. They must be those of `q`.
 
- Operation count: 45 adds, 63 muls, 2 negs, 0 trig.*/
+ Operation count: 42 adds, 51 muls, 2 negs, 0 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times_with_trig(
     sin: &[f64; DOF],
@@ -1217,87 +1190,72 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     out[45] = 0.0;
     out[46] = 0.0;
     out[47] = 0.0;
-    let v28 = cos[0] * 9.81;
-    let v86 = theta[1] * v28;
     let v27 = sin[0] * 9.81;
-    let v87 = theta[2] * v27;
-    let v88 = v86 - v87;
-    let v89 = qdd[0] * theta[4];
-    let v90 = v88 + v89;
-    let v91 = qdd[0] * theta[5];
-    let v92 = v90 + v91;
-    let v93 = qdd[0] * theta[12];
-    let v94 = v92 + v93;
-    let v34 = qdd[0] * 0.5;
-    let v36 = v28 + v34;
-    let v41 = cos[1] * v36;
     let v32 = qd[0] * qd[0];
     let v33 = 0.5 * v32;
-    let v35 = v27 - v33;
-    let v38 = sin[1] * v35;
-    let v42 = v41 - v38;
-    let v101 = theta[17] * v42;
-    let v37 = cos[1] * v35;
-    let v39 = sin[1] * v36;
-    let v40 = v37 + v39;
-    let v106 = theta[18] * v40;
-    let v107 = v101 - v106;
-    let v44 = qdd[0] + qdd[1];
-    let v108 = theta[20] * v44;
-    let v109 = v107 + v108;
-    let v110 = theta[21] * v44;
-    let v111 = v109 + v110;
-    let v112 = theta[28] * v44;
-    let v113 = v111 + v112;
-    let v49 = v44 * 0.4000000000000001;
-    let v51 = v42 + v49;
-    let v115 = theta[32] * v51;
-    let v118 = 0.4000000000000001 * v115;
-    let v119 = v113 + v118;
-    let v53 = v49 + v51;
-    let v124 = theta[33] * v53;
-    let v125 = v119 + v124;
-    let v130 = theta[34] * v40;
-    let v131 = v125 - v130;
-    let v132 = theta[36] * v44;
-    let v133 = v131 + v132;
-    let v134 = theta[37] * v44;
-    let v135 = v133 + v134;
-    let v136 = theta[44] * v44;
-    let v137 = v135 + v136;
-    tau[1] = v137;
-    let v95 = theta[16] * v40;
+    let v34 = v27 - v33;
+    let v37 = cos[1] * v34;
+    let v28 = cos[0] * 9.81;
+    let v35 = qdd[0] * 0.5;
+    let v36 = v28 + v35;
+    let v38 = sin[1] * v36;
+    let v39 = v37 + v38;
     let v43 = qd[0] + qd[1];
     let v45 = v43 * v43;
-    let v97 = theta[17] * v45;
-    let v99 = v95 - v97;
-    let v102 = theta[18] * v44;
-    let v104 = v99 - v102;
-    let v47 = v45 * 0.4;
-    let v50 = v40 - v47;
-    let v114 = theta[32] * v50;
-    let v116 = v104 + v114;
-    let v120 = theta[33] * v45;
-    let v122 = v116 - v120;
-    let v126 = theta[34] * v44;
-    let v128 = v122 - v126;
-    let v138 = sin[1] * v128;
-    let v96 = theta[16] * v42;
-    let v98 = theta[17] * v44;
-    let v100 = v96 + v98;
-    let v103 = theta[18] * v45;
-    let v105 = v100 - v103;
-    let v117 = v105 + v115;
-    let v121 = theta[33] * v44;
-    let v123 = v117 + v121;
-    let v127 = theta[34] * v45;
-    let v129 = v123 - v127;
-    let v139 = cos[1] * v129;
-    let v140 = v138 + v139;
-    let v141 = 0.5 * v140;
-    let v142 = v137 + v141;
-    let v143 = v94 + v142;
-    tau[0] = v143;
+    let v49 = v45 * 0.4;
+    let v50 = v39 - v49;
+    let v95 = theta[32] * v50;
+    let v94 = theta[16] * v39;
+    let v44 = qdd[0] + qdd[1];
+    let v90 = theta[18] + theta[34];
+    let v91 = v44 * v90;
+    let v92 = theta[17] + theta[33];
+    let v93 = v45 * v92;
+    let v96 = v91 + v93;
+    let v97 = v94 - v96;
+    let v98 = v95 + v97;
+    let v119 = sin[1] * v98;
+    let v40 = cos[1] * v36;
+    let v41 = sin[1] * v34;
+    let v42 = v40 - v41;
+    let v48 = v44 * 0.4000000000000001;
+    let v51 = v42 + v48;
+    let v89 = theta[32] * v51;
+    let v101 = theta[16] * v42;
+    let v99 = v44 * v92;
+    let v100 = v45 * v90;
+    let v102 = v99 - v100;
+    let v103 = v101 + v102;
+    let v104 = v89 + v103;
+    let v120 = cos[1] * v104;
+    let v121 = v119 + v120;
+    let v125 = 0.5 * v121;
+    let v107 = theta[37] + theta[44];
+    let v105 = theta[20] + theta[21];
+    let v106 = theta[28] + theta[36];
+    let v108 = v105 + v106;
+    let v109 = v107 + v108;
+    let v110 = v44 * v109;
+    let v112 = theta[17] * v42;
+    let v115 = v110 + v112;
+    let v111 = v39 * v90;
+    let v116 = v115 - v111;
+    let v113 = 0.4000000000000001 * v89;
+    let v53 = v48 + v51;
+    let v114 = theta[33] * v53;
+    let v117 = v113 + v114;
+    let v118 = v116 + v117;
+    tau[1] = v118;
+    let v86 = theta[1] * v28;
+    let v87 = theta[2] * v27;
+    let v88 = v86 - v87;
+    let v122 = theta[4] + theta[5];
+    let v123 = theta[12] + v122;
+    let v124 = qdd[0] * v123;
+    let v126 = v88 + v124;
+    let v127 = v118 + v126;
+    let v128 = v125 + v127;
+    tau[0] = v128;
     let v60 = v28 * s[0];
     out[1] = v60;
     let v61 = v27 * s[0];
@@ -1309,19 +1267,19 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     out[12] = v63;
     let v56 = 0.5 * s[0];
     let v57 = sin[1] * v56;
-    let v64 = v40 * v57;
+    let v64 = v39 * v57;
     let v58 = cos[1] * v56;
     let v65 = v42 * v58;
     let v66 = v64 + v65;
     out[16] = v66;
-    let v59 = s[0] + s[1];
-    let v67 = v42 * v59;
-    let v69 = v44 * v58;
+    let v67 = v44 * v58;
     let v68 = v45 * v57;
-    let v70 = v69 - v68;
-    let v71 = v67 + v70;
+    let v69 = v67 - v68;
+    let v59 = s[0] + s[1];
+    let v70 = v42 * v59;
+    let v71 = v69 + v70;
     out[17] = v71;
-    let v72 = v40 * v59;
+    let v72 = v39 * v59;
     let v73 = v44 * v57;
     let v74 = v45 * v58;
     let v75 = v73 + v74;
@@ -1344,12 +1302,12 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     let v83 = v79 + v82;
     out[32] = v83;
     let v84 = v53 * v59;
-    let v85 = v70 + v84;
+    let v85 = v69 + v84;
     out[33] = v85;
 }
 /** The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).
 
- Operation count: 30 adds, 16 muls, 0 negs, 2 trig.*/
+ Operation count: 25 adds, 14 muls, 0 negs, 2 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn mass_matrix(
     q: &[f64; DOF],
@@ -1363,7 +1321,7 @@ pub fn mass_matrix(
  [`joint_trig`]), so that the functions one control step calls at the same `q` share
  one evaluation of the joint trigonometry. They must be those of `q`.
 
- Operation count: 30 adds, 16 muls, 0 negs, 0 trig.*/
+ Operation count: 25 adds, 14 muls, 0 negs, 0 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn mass_matrix_with_trig(
     sin: &[f64; DOF],
@@ -1372,56 +1330,49 @@ pub fn mass_matrix_with_trig(
     theta: &[f64; NUM_PARAMS],
     h: &mut [[f64; DOF]; DOF],
 ) {
-    let v24 = theta[4] + theta[5];
-    let v25 = theta[12] + v24;
-    let v21 = cos[1] * 0.5;
-    let v29 = theta[17] * v21;
     let v20 = sin[1] * 0.5;
-    let v31 = theta[18] * v20;
-    let v32 = v29 - v31;
-    let v33 = theta[20] + v32;
-    let v34 = theta[21] + v33;
-    let v35 = theta[28] + v34;
-    let v22 = 0.4 + v21;
-    let v37 = theta[32] * v22;
-    let v40 = 0.4 * v37;
-    let v41 = v35 + v40;
-    let v23 = 0.4 + v22;
-    let v43 = theta[33] * v23;
-    let v44 = v41 + v43;
-    let v46 = theta[34] * v20;
-    let v47 = v44 - v46;
-    let v48 = theta[36] + v47;
-    let v49 = theta[37] + v48;
-    let v50 = theta[44] + v49;
-    h[0][1] = v50;
-    h[1][0] = v50;
-    let v26 = theta[16] * v20;
-    let v30 = v26 - theta[18];
-    let v36 = theta[32] * v20;
-    let v38 = v30 + v36;
-    let v45 = v38 - theta[34];
-    let v51 = sin[1] * v45;
-    let v27 = theta[16] * v21;
-    let v28 = theta[17] + v27;
-    let v39 = v28 + v37;
-    let v42 = theta[33] + v39;
-    let v52 = cos[1] * v42;
+    let v31 = theta[16] + theta[32];
+    let v38 = v20 * v31;
+    let v22 = theta[18] + theta[34];
+    let v39 = v38 - v22;
+    let v48 = sin[1] * v39;
+    let v21 = cos[1] * 0.5;
+    let v32 = 0.4 + v21;
+    let v34 = theta[32] * v32;
+    let v23 = theta[17] + theta[33];
+    let v35 = theta[16] * v21;
+    let v36 = v23 + v35;
+    let v37 = v34 + v36;
+    let v49 = cos[1] * v37;
+    let v50 = v48 + v49;
+    let v51 = 0.5 * v50;
+    let v29 = theta[4] + theta[5];
+    let v30 = theta[12] + v29;
+    let v26 = theta[37] + theta[44];
+    let v24 = theta[20] + theta[21];
+    let v25 = theta[28] + theta[36];
+    let v27 = v24 + v25;
+    let v28 = v26 + v27;
+    let v41 = theta[17] * v21;
+    let v44 = v28 + v41;
+    let v40 = v20 * v22;
+    let v45 = v44 - v40;
+    let v42 = 0.4 * v34;
+    let v33 = 0.4 + v32;
+    let v43 = theta[33] * v33;
+    let v46 = v42 + v43;
+    let v47 = v45 + v46;
+    h[0][1] = v47;
+    h[1][0] = v47;
+    let v52 = v30 + v47;
     let v53 = v51 + v52;
-    let v54 = 0.5 * v53;
-    let v55 = v50 + v54;
-    let v56 = v25 + v55;
-    h[0][0] = v56;
-    let v59 = theta[20] + theta[21];
-    let v60 = theta[28] + v59;
-    let v61 = theta[32] * 0.16000000000000003;
-    let v62 = v60 + v61;
-    let v63 = theta[33] * 0.8;
-    let v64 = v62 + v63;
-    let v65 = theta[36] + v64;
-    let v66 = theta[37] + v65;
-    let v67 = theta[44] + v66;
-    h[1][1] = v67;
+    h[0][0] = v53;
+    let v56 = theta[32] * 0.16000000000000003;
+    let v58 = v26 + v56;
+    let v57 = theta[33] * 0.8;
+    let v59 = v27 + v57;
+    let v60 = v58 + v59;
+    h[1][1] = v60;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
@@ -1456,13 +1407,13 @@ pub fn tool_pose_with_trig(
     let v17 = sin[0] * 0.5;
     p[1] = v17;
     let v9 = cos[0] * cos[1];
-    let v11 = sin[0] * sin[1];
-    let v12 = v9 - v11;
-    r[0][0] = v12;
-    r[1][1] = v12;
-    let v10 = sin[0] * cos[1];
+    let v10 = sin[0] * sin[1];
+    let v11 = v9 - v10;
+    r[0][0] = v11;
+    r[1][1] = v11;
+    let v12 = sin[0] * cos[1];
     let v13 = cos[0] * sin[1];
-    let v14 = v10 + v13;
+    let v14 = v12 + v13;
     r[1][0] = v14;
     let v15 = -v14;
     r[0][1] = v15;
@@ -1614,11 +1565,11 @@ pub fn tool_jacobian_transpose_times_with_trig(
 ) {
     tau[1] = w[5];
     let v4 = cos[0] * 0.5;
-    let v10 = v4 * w[1];
+    let v9 = v4 * w[1];
+    let v11 = w[5] + v9;
     let v5 = sin[0] * 0.5;
-    let v9 = v5 * w[0];
-    let v11 = v10 - v9;
-    let v12 = w[5] + v11;
+    let v10 = v5 * w[0];
+    let v12 = v11 - v10;
     tau[0] = v12;
 }
 /** `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the
@@ -1687,13 +1638,13 @@ pub fn tool_kinematics_with_trig(
     let v18 = sin[0] * 0.5;
     p[1] = v18;
     let v10 = cos[0] * cos[1];
-    let v12 = sin[0] * sin[1];
-    let v13 = v10 - v12;
-    r[0][0] = v13;
-    r[1][1] = v13;
-    let v11 = sin[0] * cos[1];
+    let v11 = sin[0] * sin[1];
+    let v12 = v10 - v11;
+    r[0][0] = v12;
+    r[1][1] = v12;
+    let v13 = sin[0] * cos[1];
     let v14 = cos[0] * sin[1];
-    let v15 = v11 + v14;
+    let v15 = v13 + v14;
     r[1][0] = v15;
     let v16 = -v15;
     r[0][1] = v16;

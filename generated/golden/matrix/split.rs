@@ -4,12 +4,12 @@
 // regressor:        16 adds, 22 muls, 3 negs, 4 trig; critical path 8 operations + 1 trig, >= 91 cycles
 // regressor_transpose_times: 18 adds, 32 muls, 2 negs, 4 trig; critical path 8 operations + 1 trig, >= 93 cycles
 // slotine_li_regressor: 17 adds, 22 muls, 3 negs, 4 trig; critical path 8 operations + 1 trig, >= 91 cycles
-// slotine_li_torque_and_transpose_times: 40 adds, 57 muls, 2 negs, 4 trig; critical path 16 operations + 1 trig, >= 105 cycles
-// inverse_dynamics: 30 adds, 37 muls, 0 negs, 4 trig; critical path 15 operations + 1 trig, >= 97 cycles
-// gravity:          12 adds, 20 muls, 0 negs, 4 trig; critical path 10 operations + 1 trig, >= 88 cycles
+// slotine_li_torque_and_transpose_times: 37 adds, 51 muls, 2 negs, 4 trig; critical path 13 operations + 1 trig, >= 103 cycles
+// inverse_dynamics: 27 adds, 31 muls, 0 negs, 4 trig; critical path 11 operations + 1 trig, >= 95 cycles
+// gravity:          12 adds, 17 muls, 0 negs, 4 trig; critical path 9 operations + 1 trig, >= 88 cycles
 // regressor_nonzero: 16 adds, 22 muls, 3 negs, 4 trig; critical path 8 operations + 1 trig, >= 91 cycles
-// inverse_dynamics_and_transpose_times: 39 adds, 57 muls, 2 negs, 4 trig; critical path 15 operations + 1 trig, >= 105 cycles
-// mass_matrix:      20 adds, 16 muls, 0 negs, 2 trig; critical path 10 operations + 1 trig, >= 70 cycles
+// inverse_dynamics_and_transpose_times: 36 adds, 51 muls, 2 negs, 4 trig; critical path 11 operations + 1 trig, >= 103 cycles
+// mass_matrix:      18 adds, 14 muls, 0 negs, 2 trig; critical path 8 operations + 1 trig, >= 64 cycles
 // tool_pose:        2 adds, 6 muls, 1 negs, 4 trig; critical path 3 operations + 1 trig, >= 83 cycles
 // tool_jacobian:    0 adds, 2 muls, 1 negs, 2 trig; critical path 2 operations + 1 trig, >= 46 cycles
 // tool_bias_acceleration: 0 adds, 6 muls, 2 negs, 2 trig; critical path 4 operations + 1 trig, >= 52 cycles
@@ -249,50 +249,50 @@ fn regressor_with_trig_part0(
     let v10 = sin[0] * 9.81;
     let v28 = -v10;
     scratch[2] = v28;
-    let v17 = qdd[0] * 0.5;
-    let v19 = v11 + v17;
+    let v18 = qdd[0] * 0.5;
+    let v19 = v11 + v18;
     let v41 = 0.5 * v19;
     scratch[3] = v41;
-    let v24 = cos[1] * v19;
+    let v23 = cos[1] * v19;
     let v15 = qd[0] * qd[0];
     let v16 = 0.5 * v15;
-    let v18 = v10 - v16;
-    let v21 = sin[1] * v18;
-    let v25 = v24 - v21;
+    let v17 = v10 - v16;
+    let v24 = sin[1] * v17;
+    let v25 = v23 - v24;
     scratch[9] = v25;
     let v27 = qdd[0] + qdd[1];
     scratch[6] = v27;
     let v40 = cos[1] * 0.5;
-    let v43 = v27 * v40;
+    let v42 = v27 * v40;
     let v26 = qd[0] + qd[1];
     let v29 = v26 * v26;
     let v39 = sin[1] * 0.5;
-    let v42 = v29 * v39;
-    let v44 = v43 - v42;
+    let v43 = v29 * v39;
+    let v44 = v42 - v43;
     let v45 = v25 + v44;
     scratch[4] = v45;
-    let v20 = cos[1] * v18;
-    let v22 = sin[1] * v19;
-    let v23 = v20 + v22;
-    scratch[0] = v23;
+    let v20 = cos[1] * v17;
+    let v21 = sin[1] * v19;
+    let v22 = v20 + v21;
+    scratch[0] = v22;
     let v46 = v27 * v39;
     let v47 = v29 * v40;
     let v48 = v46 + v47;
-    let v49 = v23 + v48;
+    let v49 = v22 + v48;
     let v50 = -v49;
     scratch[5] = v50;
-    let v34 = v27 * 0.4000000000000001;
-    let v36 = v25 + v34;
+    let v33 = v27 * 0.4000000000000001;
+    let v36 = v25 + v33;
+    let v52 = v36 * v40;
     let v37 = 0.4 * v36;
     scratch[11] = v37;
-    let v32 = v29 * 0.4;
-    let v35 = v23 - v32;
+    let v34 = v29 * 0.4;
+    let v35 = v22 - v34;
     let v51 = v35 * v39;
-    let v52 = v36 * v40;
-    let v53 = v51 + v52;
-    let v54 = v37 + v53;
+    let v53 = v37 + v51;
+    let v54 = v52 + v53;
     scratch[7] = v54;
-    let v38 = v34 + v36;
+    let v38 = v33 + v36;
     scratch[12] = v38;
     let v55 = v38 + v44;
     scratch[8] = v55;
@@ -399,40 +399,40 @@ fn regressor_transpose_times_with_trig_part0(
     scratch[10] = v46;
     let v15 = qd[0] * qd[0];
     let v16 = 0.5 * v15;
-    let v18 = v10 - v16;
-    let v20 = cos[1] * v18;
-    let v17 = qdd[0] * 0.5;
-    let v19 = v11 + v17;
-    let v22 = sin[1] * v19;
-    let v23 = v20 + v22;
-    scratch[4] = v23;
+    let v17 = v10 - v16;
+    let v20 = cos[1] * v17;
+    let v18 = qdd[0] * 0.5;
+    let v19 = v11 + v18;
+    let v21 = sin[1] * v19;
+    let v22 = v20 + v21;
+    scratch[4] = v22;
     let v39 = 0.5 * s[0];
     let v40 = sin[1] * v39;
     scratch[5] = v40;
-    let v47 = v23 * v40;
-    let v24 = cos[1] * v19;
-    let v21 = sin[1] * v18;
-    let v25 = v24 - v21;
+    let v47 = v22 * v40;
+    let v23 = cos[1] * v19;
+    let v24 = sin[1] * v17;
+    let v25 = v23 - v24;
     scratch[0] = v25;
     let v41 = cos[1] * v39;
     scratch[6] = v41;
     let v48 = v25 * v41;
     let v49 = v47 + v48;
     scratch[11] = v49;
-    let v42 = s[0] + s[1];
-    scratch[2] = v42;
-    let v50 = v25 * v42;
     let v27 = qdd[0] + qdd[1];
-    let v52 = v27 * v41;
+    let v50 = v27 * v41;
     let v26 = qd[0] + qd[1];
     let v28 = v26 * v26;
     scratch[3] = v28;
     let v51 = v28 * v40;
-    let v53 = v52 - v51;
-    scratch[7] = v53;
-    let v54 = v50 + v53;
+    let v52 = v50 - v51;
+    scratch[7] = v52;
+    let v42 = s[0] + s[1];
+    scratch[2] = v42;
+    let v53 = v25 * v42;
+    let v54 = v52 + v53;
     scratch[12] = v54;
-    let v55 = v23 * v42;
+    let v55 = v22 * v42;
     let v56 = v27 * v40;
     let v57 = v28 * v41;
     let v58 = v56 + v57;
@@ -441,8 +441,8 @@ fn regressor_transpose_times_with_trig_part0(
     scratch[13] = v60;
     let v61 = v27 * v42;
     scratch[14] = v61;
-    let v32 = v27 * 0.4000000000000001;
-    scratch[1] = v32;
+    let v31 = v27 * 0.4000000000000001;
+    scratch[1] = v31;
 }
 ///Part 2 of 2 of [`regressor_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -459,8 +459,8 @@ fn regressor_transpose_times_with_trig_part1(
     let v34 = scratch[0] + scratch[1];
     let v35 = 0.4 * v34;
     let v62 = v35 * scratch[2];
-    let v30 = scratch[3] * 0.4;
-    let v33 = scratch[4] - v30;
+    let v32 = scratch[3] * 0.4;
+    let v33 = scratch[4] - v32;
     let v63 = v33 * scratch[5];
     let v64 = v34 * scratch[6];
     let v65 = v63 + v64;
@@ -592,52 +592,52 @@ fn slotine_li_regressor_with_trig_part0(
     let v12 = sin[0] * 9.81;
     let v31 = -v12;
     scratch[4] = v31;
-    let v19 = qdd_ref[0] * 0.5;
-    let v21 = v13 + v19;
+    let v20 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v20;
     let v44 = 0.5 * v21;
     scratch[5] = v44;
-    let v26 = cos[1] * v21;
+    let v25 = cos[1] * v21;
     let v17 = qd[0] * qd_ref[0];
     let v18 = 0.5 * v17;
-    let v20 = v12 - v18;
-    let v23 = sin[1] * v20;
-    let v27 = v26 - v23;
+    let v19 = v12 - v18;
+    let v26 = sin[1] * v19;
+    let v27 = v25 - v26;
     scratch[11] = v27;
     let v30 = qdd_ref[0] + qdd_ref[1];
     scratch[8] = v30;
     let v43 = cos[1] * 0.5;
-    let v46 = v30 * v43;
+    let v45 = v30 * v43;
     let v28 = qd[0] + qd[1];
     let v29 = qd_ref[0] + qd_ref[1];
     let v32 = v28 * v29;
     let v42 = sin[1] * 0.5;
-    let v45 = v32 * v42;
-    let v47 = v46 - v45;
+    let v46 = v32 * v42;
+    let v47 = v45 - v46;
     scratch[1] = v47;
     let v48 = v27 + v47;
     scratch[6] = v48;
-    let v22 = cos[1] * v20;
-    let v24 = sin[1] * v21;
-    let v25 = v22 + v24;
-    scratch[2] = v25;
+    let v22 = cos[1] * v19;
+    let v23 = sin[1] * v21;
+    let v24 = v22 + v23;
+    scratch[2] = v24;
     let v49 = v30 * v42;
     let v50 = v32 * v43;
     let v51 = v49 + v50;
-    let v52 = v25 + v51;
+    let v52 = v24 + v51;
     let v53 = -v52;
     scratch[7] = v53;
-    let v37 = v30 * 0.39999999999999997;
-    let v39 = v27 + v37;
+    let v36 = v30 * 0.39999999999999997;
+    let v39 = v27 + v36;
+    let v55 = v39 * v43;
     let v40 = 0.4 * v39;
     scratch[13] = v40;
-    let v35 = v32 * 0.4;
-    let v38 = v25 - v35;
+    let v37 = v32 * 0.4;
+    let v38 = v24 - v37;
     let v54 = v38 * v42;
-    let v55 = v39 * v43;
-    let v56 = v54 + v55;
-    let v57 = v40 + v56;
+    let v56 = v40 + v54;
+    let v57 = v55 + v56;
     scratch[9] = v57;
-    let v41 = v37 + v39;
+    let v41 = v36 + v39;
     scratch[0] = v41;
 }
 ///Part 2 of 2 of [`slotine_li_regressor_with_trig`].
@@ -661,7 +661,7 @@ fn slotine_li_regressor_with_trig_part1(
  Slotine–Li regressor's entries (no `Y` written): the torque and adaptation product of
  the Slotine–Li-type laws (Algorithm 3.2).
 
- Operation count: 40 adds, 57 muls, 2 negs, 4 trig.*/
+ Operation count: 37 adds, 51 muls, 2 negs, 4 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times(
     q: &[f64; DOF],
@@ -692,7 +692,7 @@ pub fn slotine_li_torque_and_transpose_times(
  [`joint_trig`]), so that the functions one control step calls at the same `q` share
  one evaluation of the joint trigonometry. They must be those of `q`.
 
- Operation count: 40 adds, 57 muls, 2 negs, 0 trig.*/
+ Operation count: 37 adds, 51 muls, 2 negs, 0 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn slotine_li_torque_and_transpose_times_with_trig(
     sin: &[f64; DOF],
@@ -706,7 +706,7 @@ pub fn slotine_li_torque_and_transpose_times_with_trig(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let mut scratch = [0.0; 27];
+    let mut scratch = [0.0; 32];
     slotine_li_torque_and_transpose_times_with_trig_part0(
         sin,
         cos,
@@ -740,38 +740,38 @@ pub fn slotine_li_torque_and_transpose_times_with_trig(
         s,
         &mut scratch,
     );
-    tau[0] = scratch[17];
-    tau[1] = scratch[6];
+    tau[0] = scratch[21];
+    tau[1] = scratch[22];
     out[0] = 0.0;
-    out[1] = scratch[18];
-    out[2] = scratch[19];
+    out[1] = scratch[23];
+    out[2] = scratch[24];
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = scratch[20];
-    out[10] = scratch[21];
-    out[11] = scratch[22];
-    out[12] = scratch[23];
+    out[9] = scratch[25];
+    out[10] = scratch[26];
+    out[11] = scratch[27];
+    out[12] = scratch[28];
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = scratch[24];
-    out[20] = scratch[25];
-    out[21] = scratch[26];
-    out[22] = scratch[23];
+    out[19] = scratch[29];
+    out[20] = scratch[30];
+    out[21] = scratch[31];
+    out[22] = scratch[28];
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    out[29] = scratch[24];
+    out[29] = scratch[29];
 }
 ///Part 1 of 3 of [`slotine_li_torque_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -785,61 +785,62 @@ fn slotine_li_torque_and_transpose_times_with_trig_part0(
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 27],
+    scratch: &mut [f64; 32],
 ) {
-    let v13 = cos[0] * 9.81;
-    scratch[8] = v13;
-    let v53 = v13 * theta[1];
     let v12 = sin[0] * 9.81;
-    scratch[9] = v12;
-    let v54 = v12 * theta[2];
-    let v55 = v53 - v54;
-    let v56 = qdd_ref[0] * theta[9];
-    let v57 = v55 + v56;
-    scratch[7] = v57;
-    let v19 = qdd_ref[0] * 0.5;
-    let v21 = v13 + v19;
-    let v26 = cos[1] * v21;
+    scratch[10] = v12;
     let v17 = qd[0] * qd_ref[0];
     let v18 = 0.5 * v17;
-    let v20 = v12 - v18;
-    let v23 = sin[1] * v20;
-    let v27 = v26 - v23;
-    scratch[4] = v27;
-    let v60 = v27 * theta[11];
-    let v22 = cos[1] * v20;
-    let v24 = sin[1] * v21;
-    let v25 = v22 + v24;
-    scratch[3] = v25;
-    let v65 = v25 * theta[12];
-    let v68 = v60 - v65;
-    let v30 = qdd_ref[0] + qdd_ref[1];
-    scratch[2] = v30;
-    let v71 = v30 * theta[19];
-    let v72 = v68 + v71;
-    let v35 = v30 * 0.39999999999999997;
-    let v37 = v27 + v35;
-    scratch[15] = v37;
-    let v38 = 0.4 * v37;
-    scratch[13] = v38;
-    let v73 = v38 * theta[20];
-    scratch[5] = v73;
-    let v77 = v72 + v73;
-    let v39 = v35 + v37;
-    scratch[16] = v39;
-    let v80 = v39 * theta[21];
-    let v83 = v77 + v80;
-    let v86 = v25 * theta[22];
-    let v89 = v83 - v86;
-    let v92 = v30 * theta[29];
-    let v93 = v89 + v92;
-    scratch[6] = v93;
-    let v58 = v25 * theta[10];
-    scratch[1] = v58;
+    let v19 = v12 - v18;
+    let v22 = cos[1] * v19;
+    let v13 = cos[0] * 9.81;
+    scratch[9] = v13;
+    let v20 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v20;
+    let v23 = sin[1] * v21;
+    let v24 = v22 + v23;
+    scratch[4] = v24;
     let v28 = qd[0] + qd[1];
     let v29 = qd_ref[0] + qd_ref[1];
     let v31 = v28 * v29;
-    scratch[0] = v31;
+    scratch[11] = v31;
+    let v35 = v31 * 0.4;
+    let v36 = v24 - v35;
+    scratch[16] = v36;
+    let v60 = v36 * theta[20];
+    let v59 = v24 * theta[10];
+    let v30 = qdd_ref[0] + qdd_ref[1];
+    scratch[2] = v30;
+    let v55 = theta[12] + theta[22];
+    scratch[5] = v55;
+    let v56 = v30 * v55;
+    let v57 = theta[11] + theta[21];
+    let v58 = v31 * v57;
+    let v61 = v56 + v58;
+    let v62 = v59 - v61;
+    let v63 = v60 + v62;
+    let v80 = sin[1] * v63;
+    scratch[1] = v80;
+    let v25 = cos[1] * v21;
+    let v26 = sin[1] * v19;
+    let v27 = v25 - v26;
+    scratch[3] = v27;
+    let v34 = v30 * 0.39999999999999997;
+    scratch[6] = v34;
+    let v37 = v27 + v34;
+    scratch[7] = v37;
+    let v38 = 0.4 * v37;
+    scratch[15] = v38;
+    let v53 = v38 * theta[20];
+    scratch[8] = v53;
+    let v67 = v53 * 2.5;
+    let v66 = v27 * theta[10];
+    let v64 = v30 * v57;
+    let v65 = v31 * v55;
+    let v68 = v64 - v65;
+    let v69 = v66 + v68;
+    let v70 = v67 + v69;
+    scratch[0] = v70;
 }
 ///Part 2 of 3 of [`slotine_li_torque_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -853,57 +854,62 @@ fn slotine_li_torque_and_transpose_times_with_trig_part1(
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 27],
+    scratch: &mut [f64; 32],
 ) {
-    let v61 = scratch[0] * theta[11];
-    let v63 = scratch[1] - v61;
-    let v66 = scratch[2] * theta[12];
-    let v69 = v63 - v66;
-    let v33 = scratch[0] * 0.4;
-    let v36 = scratch[3] - v33;
-    scratch[14] = v36;
-    let v74 = v36 * theta[20];
-    let v78 = v69 + v74;
-    let v81 = scratch[0] * theta[21];
-    let v84 = v78 - v81;
-    let v87 = scratch[2] * theta[22];
-    let v90 = v84 - v87;
-    let v94 = sin[1] * v90;
-    let v59 = scratch[4] * theta[10];
-    let v62 = scratch[2] * theta[11];
-    let v64 = v59 + v62;
-    let v67 = scratch[0] * theta[12];
-    let v70 = v64 - v67;
-    let v76 = scratch[5] * 2.5;
-    let v79 = v70 + v76;
-    let v82 = scratch[2] * theta[21];
-    let v85 = v79 + v82;
-    let v88 = scratch[0] * theta[22];
-    let v91 = v85 - v88;
-    let v95 = cos[1] * v91;
-    let v96 = v94 + v95;
-    let v97 = 0.5 * v96;
-    let v98 = scratch[6] + v97;
-    let v99 = scratch[7] + v98;
-    scratch[17] = v99;
-    let v104 = scratch[8] * s[0];
-    scratch[18] = v104;
-    let v105 = scratch[9] * s[0];
-    let v106 = -v105;
-    scratch[19] = v106;
-    let v107 = qdd_ref[0] * s[0];
-    scratch[20] = v107;
-    let v100 = 0.5 * s[0];
-    let v101 = sin[1] * v100;
-    scratch[12] = v101;
-    let v108 = scratch[3] * v101;
-    let v102 = cos[1] * v100;
-    scratch[11] = v102;
-    let v109 = scratch[4] * v102;
+    let v81 = cos[1] * scratch[0];
+    let v82 = scratch[1] + v81;
+    let v86 = 0.5 * v82;
+    let v72 = theta[19] + theta[29];
+    let v73 = scratch[2] * v72;
+    let v74 = scratch[3] * theta[11];
+    let v76 = v73 + v74;
+    let v71 = scratch[4] * scratch[5];
+    let v77 = v76 - v71;
+    let v39 = scratch[6] + scratch[7];
+    scratch[19] = v39;
+    let v75 = v39 * theta[21];
+    let v78 = scratch[8] + v75;
+    let v79 = v77 + v78;
+    scratch[22] = v79;
+    let v83 = scratch[9] * theta[1];
+    let v85 = qdd_ref[0] * theta[9];
+    let v87 = v83 + v85;
+    let v84 = scratch[10] * theta[2];
+    let v88 = v87 - v84;
+    let v89 = v79 + v88;
+    let v90 = v86 + v89;
+    scratch[21] = v90;
+    let v95 = scratch[9] * s[0];
+    scratch[23] = v95;
+    let v96 = scratch[10] * s[0];
+    let v97 = -v96;
+    scratch[24] = v97;
+    let v98 = qdd_ref[0] * s[0];
+    scratch[25] = v98;
+    let v91 = 0.5 * s[0];
+    let v92 = sin[1] * v91;
+    scratch[17] = v92;
+    let v99 = scratch[4] * v92;
+    let v93 = cos[1] * v91;
+    scratch[18] = v93;
+    let v100 = scratch[3] * v93;
+    let v101 = v99 + v100;
+    scratch[26] = v101;
+    let v102 = scratch[2] * v93;
+    let v103 = scratch[11] * v92;
+    let v104 = v102 - v103;
+    scratch[20] = v104;
+    let v94 = s[0] + s[1];
+    scratch[14] = v94;
+    let v105 = scratch[3] * v94;
+    let v106 = v104 + v105;
+    scratch[27] = v106;
+    let v107 = scratch[4] * v94;
+    scratch[12] = v107;
+    let v108 = scratch[2] * v92;
+    let v109 = scratch[11] * v93;
     let v110 = v108 + v109;
-    scratch[21] = v110;
-    let v103 = s[0] + s[1];
-    scratch[10] = v103;
+    scratch[13] = v110;
 }
 ///Part 3 of 3 of [`slotine_li_torque_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -917,36 +923,26 @@ fn slotine_li_torque_and_transpose_times_with_trig_part2(
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 27],
+    scratch: &mut [f64; 32],
 ) {
-    let v111 = scratch[4] * scratch[10];
-    let v113 = scratch[2] * scratch[11];
-    let v112 = scratch[0] * scratch[12];
-    let v114 = v113 - v112;
-    let v115 = v111 + v114;
-    scratch[22] = v115;
-    let v116 = scratch[3] * scratch[10];
-    let v117 = scratch[2] * scratch[12];
-    let v118 = scratch[0] * scratch[11];
-    let v119 = v117 + v118;
-    let v120 = v116 + v119;
-    let v121 = -v120;
-    scratch[23] = v121;
-    let v122 = scratch[2] * scratch[10];
-    scratch[24] = v122;
-    let v123 = scratch[13] * scratch[10];
-    let v124 = scratch[14] * scratch[12];
-    let v125 = scratch[15] * scratch[11];
-    let v126 = v124 + v125;
-    let v127 = v123 + v126;
-    scratch[25] = v127;
-    let v128 = scratch[16] * scratch[10];
-    let v129 = v114 + v128;
-    scratch[26] = v129;
+    let v111 = scratch[12] + scratch[13];
+    let v112 = -v111;
+    scratch[28] = v112;
+    let v113 = scratch[2] * scratch[14];
+    scratch[29] = v113;
+    let v114 = scratch[15] * scratch[14];
+    let v115 = scratch[16] * scratch[17];
+    let v116 = scratch[7] * scratch[18];
+    let v117 = v115 + v116;
+    let v118 = v114 + v117;
+    scratch[30] = v118;
+    let v119 = scratch[19] * scratch[14];
+    let v120 = scratch[20] + v119;
+    scratch[31] = v120;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
- Operation count: 30 adds, 37 muls, 0 negs, 4 trig.*/
+ Operation count: 27 adds, 31 muls, 0 negs, 4 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics(
     q: &[f64; DOF],
@@ -963,7 +959,7 @@ pub fn inverse_dynamics(
  [`joint_trig`]), so that the functions one control step calls at the same `q` share
  one evaluation of the joint trigonometry. They must be those of `q`.
 
- Operation count: 30 adds, 37 muls, 0 negs, 0 trig.*/
+ Operation count: 27 adds, 31 muls, 0 negs, 0 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn inverse_dynamics_with_trig(
     sin: &[f64; DOF],
@@ -974,11 +970,11 @@ pub fn inverse_dynamics_with_trig(
     theta: &[f64; NUM_PARAMS],
     tau: &mut [f64; DOF],
 ) {
-    let mut scratch = [0.0; 10];
+    let mut scratch = [0.0; 12];
     inverse_dynamics_with_trig_part0(sin, cos, q, qd, qdd, theta, &mut scratch);
     inverse_dynamics_with_trig_part1(sin, cos, q, qd, qdd, theta, &mut scratch);
-    tau[0] = scratch[9];
-    tau[1] = scratch[7];
+    tau[0] = scratch[10];
+    tau[1] = scratch[11];
 }
 ///Part 1 of 2 of [`inverse_dynamics_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -990,57 +986,58 @@ fn inverse_dynamics_with_trig_part0(
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
-    scratch: &mut [f64; 10],
+    scratch: &mut [f64; 12],
 ) {
-    let v21 = cos[0] * 9.81;
-    let v46 = theta[1] * v21;
     let v20 = sin[0] * 9.81;
-    let v47 = theta[2] * v20;
-    let v48 = v46 - v47;
-    let v49 = qdd[0] * theta[9];
-    let v50 = v48 + v49;
-    scratch[8] = v50;
-    let v27 = qdd[0] * 0.5;
-    let v29 = v21 + v27;
-    let v34 = cos[1] * v29;
+    scratch[8] = v20;
     let v25 = qd[0] * qd[0];
     let v26 = 0.5 * v25;
-    let v28 = v20 - v26;
-    let v31 = sin[1] * v28;
-    let v35 = v34 - v31;
-    scratch[5] = v35;
-    let v57 = theta[11] * v35;
-    let v30 = cos[1] * v28;
-    let v32 = sin[1] * v29;
-    let v33 = v30 + v32;
-    scratch[4] = v33;
-    let v62 = theta[12] * v33;
-    let v63 = v57 - v62;
-    let v37 = qdd[0] + qdd[1];
-    scratch[2] = v37;
-    let v64 = theta[19] * v37;
-    let v65 = v63 + v64;
-    let v42 = v37 * 0.4000000000000001;
-    let v44 = v35 + v42;
-    let v67 = theta[20] * v44;
-    scratch[6] = v67;
-    let v70 = 0.4 * v67;
-    let v71 = v65 + v70;
-    let v45 = v42 + v44;
-    let v76 = theta[21] * v45;
-    let v77 = v71 + v76;
-    let v82 = theta[22] * v33;
-    let v83 = v77 - v82;
-    let v84 = theta[29] * v37;
-    let v85 = v83 + v84;
-    scratch[7] = v85;
-    let v51 = theta[10] * v33;
-    scratch[0] = v51;
+    let v27 = v20 - v26;
+    let v30 = cos[1] * v27;
+    let v21 = cos[0] * 9.81;
+    scratch[7] = v21;
+    let v28 = qdd[0] * 0.5;
+    let v29 = v21 + v28;
+    let v31 = sin[1] * v29;
+    let v32 = v30 + v31;
+    scratch[2] = v32;
     let v36 = qd[0] + qd[1];
     let v38 = v36 * v36;
-    scratch[3] = v38;
-    let v53 = theta[11] * v38;
-    scratch[1] = v53;
+    let v42 = v38 * 0.4;
+    let v43 = v32 - v42;
+    let v55 = theta[20] * v43;
+    let v54 = theta[10] * v32;
+    let v37 = qdd[0] + qdd[1];
+    scratch[0] = v37;
+    let v50 = theta[12] + theta[22];
+    scratch[3] = v50;
+    let v51 = v37 * v50;
+    let v52 = theta[11] + theta[21];
+    let v53 = v38 * v52;
+    let v56 = v51 + v53;
+    let v57 = v54 - v56;
+    let v58 = v55 + v57;
+    let v75 = sin[1] * v58;
+    let v33 = cos[1] * v29;
+    let v34 = sin[1] * v27;
+    let v35 = v33 - v34;
+    scratch[1] = v35;
+    let v41 = v37 * 0.4000000000000001;
+    scratch[5] = v41;
+    let v44 = v35 + v41;
+    scratch[6] = v44;
+    let v49 = theta[20] * v44;
+    scratch[4] = v49;
+    let v61 = theta[10] * v35;
+    let v59 = v37 * v52;
+    let v60 = v38 * v50;
+    let v62 = v59 - v60;
+    let v63 = v61 + v62;
+    let v64 = v49 + v63;
+    let v76 = cos[1] * v64;
+    let v77 = v75 + v76;
+    let v79 = 0.5 * v77;
+    scratch[9] = v79;
 }
 ///Part 2 of 2 of [`inverse_dynamics_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1052,40 +1049,32 @@ fn inverse_dynamics_with_trig_part1(
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
-    scratch: &mut [f64; 10],
+    scratch: &mut [f64; 12],
 ) {
-    let v55 = scratch[0] - scratch[1];
-    let v58 = theta[12] * scratch[2];
-    let v60 = v55 - v58;
-    let v40 = scratch[3] * 0.4;
-    let v43 = scratch[4] - v40;
-    let v66 = theta[20] * v43;
-    let v68 = v60 + v66;
-    let v72 = theta[21] * scratch[3];
-    let v74 = v68 - v72;
-    let v78 = theta[22] * scratch[2];
-    let v80 = v74 - v78;
-    let v86 = sin[1] * v80;
-    let v52 = theta[10] * scratch[5];
-    let v54 = theta[11] * scratch[2];
-    let v56 = v52 + v54;
-    let v59 = theta[12] * scratch[3];
-    let v61 = v56 - v59;
-    let v69 = v61 + scratch[6];
-    let v73 = theta[21] * scratch[2];
-    let v75 = v69 + v73;
-    let v79 = theta[22] * scratch[3];
-    let v81 = v75 - v79;
-    let v87 = cos[1] * v81;
-    let v88 = v86 + v87;
-    let v89 = 0.5 * v88;
-    let v90 = scratch[7] + v89;
-    let v91 = scratch[8] + v90;
-    scratch[9] = v91;
+    let v66 = theta[19] + theta[29];
+    let v67 = scratch[0] * v66;
+    let v68 = theta[11] * scratch[1];
+    let v71 = v67 + v68;
+    let v65 = scratch[2] * scratch[3];
+    let v72 = v71 - v65;
+    let v69 = 0.4 * scratch[4];
+    let v45 = scratch[5] + scratch[6];
+    let v70 = theta[21] * v45;
+    let v73 = v69 + v70;
+    let v74 = v72 + v73;
+    scratch[11] = v74;
+    let v46 = theta[1] * scratch[7];
+    let v47 = theta[2] * scratch[8];
+    let v48 = v46 - v47;
+    let v78 = qdd[0] * theta[9];
+    let v80 = v48 + v78;
+    let v81 = v74 + v80;
+    let v82 = scratch[9] + v81;
+    scratch[10] = v82;
 }
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
- Operation count: 12 adds, 20 muls, 0 negs, 4 trig.*/
+ Operation count: 12 adds, 17 muls, 0 negs, 4 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
     let (sin0, cos0) = libm::sincos(q[0]);
@@ -1096,7 +1085,7 @@ pub fn gravity(q: &[f64; DOF], theta: &[f64; NUM_PARAMS], g: &mut [f64; DOF]) {
  [`joint_trig`]), so that the functions one control step calls at the same `q` share
  one evaluation of the joint trigonometry. They must be those of `q`.
 
- Operation count: 12 adds, 20 muls, 0 negs, 0 trig.*/
+ Operation count: 12 adds, 17 muls, 0 negs, 0 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn gravity_with_trig(
     sin: &[f64; DOF],
@@ -1105,40 +1094,37 @@ pub fn gravity_with_trig(
     theta: &[f64; NUM_PARAMS],
     g: &mut [f64; DOF],
 ) {
-    let v14 = cos[0] * 9.81;
-    let v18 = theta[1] * v14;
     let v13 = sin[0] * 9.81;
+    let v23 = v13 * cos[1];
+    let v14 = cos[0] * 9.81;
+    let v24 = v14 * sin[1];
+    let v25 = v23 + v24;
+    let v30 = theta[10] + theta[20];
+    let v31 = v25 * v30;
+    let v40 = sin[1] * v31;
+    let v26 = v14 * cos[1];
+    let v27 = v13 * sin[1];
+    let v28 = v26 - v27;
+    let v29 = theta[20] * v28;
+    let v32 = theta[10] * v28;
+    let v33 = v29 + v32;
+    let v41 = cos[1] * v33;
+    let v42 = v40 + v41;
+    let v43 = 0.5 * v42;
+    let v18 = theta[1] * v14;
     let v19 = theta[2] * v13;
     let v20 = v18 - v19;
-    let v25 = v14 * cos[1];
-    let v22 = v13 * sin[1];
-    let v26 = v25 - v22;
-    let v29 = theta[11] * v26;
-    let v21 = v13 * cos[1];
-    let v23 = v14 * sin[1];
-    let v24 = v21 + v23;
-    let v30 = theta[12] * v24;
-    let v31 = v29 - v30;
-    let v33 = theta[20] * v26;
-    let v37 = v33 * 0.39999999999999997;
-    let v38 = v31 + v37;
-    let v39 = theta[21] * v26;
-    let v40 = v38 + v39;
-    let v41 = theta[22] * v24;
-    let v42 = v40 - v41;
-    g[1] = v42;
-    let v27 = theta[10] * v24;
-    let v32 = theta[20] * v24;
-    let v34 = v27 + v32;
-    let v43 = sin[1] * v34;
-    let v28 = theta[10] * v26;
-    let v35 = v28 + v33;
-    let v44 = cos[1] * v35;
+    let v37 = v29 * 0.39999999999999997;
+    let v22 = theta[11] + theta[21];
+    let v36 = v22 * v28;
+    let v21 = theta[12] + theta[22];
+    let v35 = v21 * v25;
+    let v38 = v36 - v35;
+    let v39 = v37 + v38;
+    g[1] = v39;
+    let v44 = v20 + v39;
     let v45 = v43 + v44;
-    let v46 = 0.5 * v45;
-    let v47 = v42 + v46;
-    let v48 = v20 + v47;
-    g[0] = v48;
+    g[0] = v45;
 }
 /** The structurally nonzero entries of `Y(q, q̇, q̈)` only, in the order of
  [`NONZERO_INDEX`] (`y[k] = Y[NONZERO_INDEX[k].0][NONZERO_INDEX[k].1]`); the other
@@ -1208,50 +1194,50 @@ fn regressor_nonzero_with_trig_part0(
     let v9 = sin[0] * 9.81;
     let v27 = -v9;
     scratch[2] = v27;
-    let v16 = qdd[0] * 0.5;
-    let v18 = v10 + v16;
+    let v17 = qdd[0] * 0.5;
+    let v18 = v10 + v17;
     let v40 = 0.5 * v18;
     scratch[3] = v40;
-    let v23 = cos[1] * v18;
+    let v22 = cos[1] * v18;
     let v14 = qd[0] * qd[0];
     let v15 = 0.5 * v14;
-    let v17 = v9 - v15;
-    let v20 = sin[1] * v17;
-    let v24 = v23 - v20;
+    let v16 = v9 - v15;
+    let v23 = sin[1] * v16;
+    let v24 = v22 - v23;
     scratch[9] = v24;
     let v26 = qdd[0] + qdd[1];
     scratch[6] = v26;
     let v39 = cos[1] * 0.5;
-    let v42 = v26 * v39;
+    let v41 = v26 * v39;
     let v25 = qd[0] + qd[1];
     let v28 = v25 * v25;
     let v38 = sin[1] * 0.5;
-    let v41 = v28 * v38;
-    let v43 = v42 - v41;
+    let v42 = v28 * v38;
+    let v43 = v41 - v42;
     let v44 = v24 + v43;
     scratch[4] = v44;
-    let v19 = cos[1] * v17;
-    let v21 = sin[1] * v18;
-    let v22 = v19 + v21;
-    scratch[0] = v22;
+    let v19 = cos[1] * v16;
+    let v20 = sin[1] * v18;
+    let v21 = v19 + v20;
+    scratch[0] = v21;
     let v45 = v26 * v38;
     let v46 = v28 * v39;
     let v47 = v45 + v46;
-    let v48 = v22 + v47;
+    let v48 = v21 + v47;
     let v49 = -v48;
     scratch[5] = v49;
-    let v33 = v26 * 0.4000000000000001;
-    let v35 = v24 + v33;
+    let v32 = v26 * 0.4000000000000001;
+    let v35 = v24 + v32;
+    let v51 = v35 * v39;
     let v36 = 0.4 * v35;
     scratch[11] = v36;
-    let v31 = v28 * 0.4;
-    let v34 = v22 - v31;
+    let v33 = v28 * 0.4;
+    let v34 = v21 - v33;
     let v50 = v34 * v38;
-    let v51 = v35 * v39;
-    let v52 = v50 + v51;
-    let v53 = v36 + v52;
+    let v52 = v36 + v50;
+    let v53 = v51 + v52;
     scratch[7] = v53;
-    let v37 = v33 + v35;
+    let v37 = v32 + v35;
     scratch[12] = v37;
     let v54 = v37 + v43;
     scratch[8] = v54;
@@ -1273,7 +1259,7 @@ fn regressor_nonzero_with_trig_part1(
 /** `τ = Y θ` and `Yᵀ s` in one pass over the shared kinematics: what an adaptive
  control step needs (torque and adaptation product) at the cost of about one.
 
- Operation count: 39 adds, 57 muls, 2 negs, 4 trig.*/
+ Operation count: 36 adds, 51 muls, 2 negs, 4 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times(
     q: &[f64; DOF],
@@ -1302,7 +1288,7 @@ pub fn inverse_dynamics_and_transpose_times(
  [`joint_trig`]), so that the functions one control step calls at the same `q` share
  one evaluation of the joint trigonometry. They must be those of `q`.
 
- Operation count: 39 adds, 57 muls, 2 negs, 0 trig.*/
+ Operation count: 36 adds, 51 muls, 2 negs, 0 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn inverse_dynamics_and_transpose_times_with_trig(
     sin: &[f64; DOF],
@@ -1315,7 +1301,7 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let mut scratch = [0.0; 29];
+    let mut scratch = [0.0; 28];
     inverse_dynamics_and_transpose_times_with_trig_part0(
         sin,
         cos,
@@ -1346,38 +1332,38 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
         s,
         &mut scratch,
     );
-    tau[0] = scratch[19];
-    tau[1] = scratch[7];
+    tau[0] = scratch[17];
+    tau[1] = scratch[18];
     out[0] = 0.0;
-    out[1] = scratch[20];
-    out[2] = scratch[21];
+    out[1] = scratch[19];
+    out[2] = scratch[20];
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = scratch[22];
-    out[10] = scratch[23];
-    out[11] = scratch[24];
-    out[12] = scratch[25];
+    out[9] = scratch[21];
+    out[10] = scratch[22];
+    out[11] = scratch[23];
+    out[12] = scratch[24];
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = scratch[26];
-    out[20] = scratch[27];
-    out[21] = scratch[28];
-    out[22] = scratch[25];
+    out[19] = scratch[25];
+    out[20] = scratch[26];
+    out[21] = scratch[27];
+    out[22] = scratch[24];
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    out[29] = scratch[26];
+    out[29] = scratch[25];
 }
 ///Part 1 of 3 of [`inverse_dynamics_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1390,61 +1376,60 @@ fn inverse_dynamics_and_transpose_times_with_trig_part0(
     qdd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 29],
+    scratch: &mut [f64; 28],
 ) {
-    let v22 = cos[0] * 9.81;
-    scratch[9] = v22;
-    let v80 = theta[1] * v22;
     let v21 = sin[0] * 9.81;
-    scratch[10] = v21;
-    let v81 = theta[2] * v21;
-    let v82 = v80 - v81;
-    let v83 = qdd[0] * theta[9];
-    let v84 = v82 + v83;
-    scratch[8] = v84;
-    let v28 = qdd[0] * 0.5;
-    let v30 = v22 + v28;
-    let v35 = cos[1] * v30;
+    scratch[8] = v21;
     let v26 = qd[0] * qd[0];
     let v27 = 0.5 * v26;
-    let v29 = v21 - v27;
-    let v32 = sin[1] * v29;
-    let v36 = v35 - v32;
-    scratch[5] = v36;
-    let v91 = theta[11] * v36;
-    let v31 = cos[1] * v29;
-    let v33 = sin[1] * v30;
-    let v34 = v31 + v33;
-    scratch[4] = v34;
-    let v96 = theta[12] * v34;
-    let v97 = v91 - v96;
-    let v38 = qdd[0] + qdd[1];
-    scratch[2] = v38;
-    let v98 = theta[19] * v38;
-    let v99 = v97 + v98;
-    let v43 = v38 * 0.4000000000000001;
-    let v45 = v36 + v43;
-    scratch[16] = v45;
-    let v101 = theta[20] * v45;
-    scratch[6] = v101;
-    let v104 = 0.4 * v101;
-    let v105 = v99 + v104;
-    let v47 = v43 + v45;
-    scratch[18] = v47;
-    let v110 = theta[21] * v47;
-    let v111 = v105 + v110;
-    let v116 = theta[22] * v34;
-    let v117 = v111 - v116;
-    let v118 = theta[29] * v38;
-    let v119 = v117 + v118;
-    scratch[7] = v119;
-    let v85 = theta[10] * v34;
-    scratch[0] = v85;
+    let v28 = v21 - v27;
+    let v31 = cos[1] * v28;
+    let v22 = cos[0] * 9.81;
+    scratch[7] = v22;
+    let v29 = qdd[0] * 0.5;
+    let v30 = v22 + v29;
+    let v32 = sin[1] * v30;
+    let v33 = v31 + v32;
+    scratch[2] = v33;
     let v37 = qd[0] + qd[1];
     let v39 = v37 * v37;
-    scratch[3] = v39;
-    let v87 = theta[11] * v39;
-    scratch[1] = v87;
+    scratch[10] = v39;
+    let v43 = v39 * 0.4;
+    let v44 = v33 - v43;
+    scratch[12] = v44;
+    let v89 = theta[20] * v44;
+    let v88 = theta[10] * v33;
+    let v38 = qdd[0] + qdd[1];
+    scratch[0] = v38;
+    let v84 = theta[12] + theta[22];
+    scratch[3] = v84;
+    let v85 = v38 * v84;
+    let v86 = theta[11] + theta[21];
+    let v87 = v39 * v86;
+    let v90 = v85 + v87;
+    let v91 = v88 - v90;
+    let v92 = v89 + v91;
+    let v109 = sin[1] * v92;
+    let v34 = cos[1] * v30;
+    let v35 = sin[1] * v28;
+    let v36 = v34 - v35;
+    scratch[1] = v36;
+    let v42 = v38 * 0.4000000000000001;
+    scratch[5] = v42;
+    let v45 = v36 + v42;
+    scratch[6] = v45;
+    let v83 = theta[20] * v45;
+    scratch[4] = v83;
+    let v95 = theta[10] * v36;
+    let v93 = v38 * v86;
+    let v94 = v39 * v84;
+    let v96 = v93 - v94;
+    let v97 = v95 + v96;
+    let v98 = v83 + v97;
+    let v110 = cos[1] * v98;
+    let v111 = v109 + v110;
+    let v113 = 0.5 * v111;
+    scratch[9] = v113;
 }
 ///Part 2 of 3 of [`inverse_dynamics_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1457,59 +1442,61 @@ fn inverse_dynamics_and_transpose_times_with_trig_part1(
     qdd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 29],
+    scratch: &mut [f64; 28],
 ) {
-    let v89 = scratch[0] - scratch[1];
-    let v92 = theta[12] * scratch[2];
-    let v94 = v89 - v92;
-    let v41 = scratch[3] * 0.4;
-    let v44 = scratch[4] - v41;
-    scratch[17] = v44;
-    let v100 = theta[20] * v44;
-    let v102 = v94 + v100;
-    let v106 = theta[21] * scratch[3];
-    let v108 = v102 - v106;
-    let v112 = theta[22] * scratch[2];
-    let v114 = v108 - v112;
-    let v120 = sin[1] * v114;
-    let v86 = theta[10] * scratch[5];
-    let v88 = theta[11] * scratch[2];
-    let v90 = v86 + v88;
-    let v93 = theta[12] * scratch[3];
-    let v95 = v90 - v93;
-    let v103 = v95 + scratch[6];
-    let v107 = theta[21] * scratch[2];
-    let v109 = v103 + v107;
-    let v113 = theta[22] * scratch[3];
-    let v115 = v109 - v113;
-    let v121 = cos[1] * v115;
-    let v122 = v120 + v121;
-    let v123 = 0.5 * v122;
-    let v124 = scratch[7] + v123;
-    let v125 = scratch[8] + v124;
-    scratch[19] = v125;
-    let v54 = scratch[9] * s[0];
-    scratch[20] = v54;
-    let v55 = scratch[10] * s[0];
+    let v100 = theta[19] + theta[29];
+    let v101 = scratch[0] * v100;
+    let v102 = theta[11] * scratch[1];
+    let v105 = v101 + v102;
+    let v99 = scratch[2] * scratch[3];
+    let v106 = v105 - v99;
+    let v103 = 0.4 * scratch[4];
+    let v47 = scratch[5] + scratch[6];
+    scratch[15] = v47;
+    let v104 = theta[21] * v47;
+    let v107 = v103 + v104;
+    let v108 = v106 + v107;
+    scratch[18] = v108;
+    let v80 = theta[1] * scratch[7];
+    let v81 = theta[2] * scratch[8];
+    let v82 = v80 - v81;
+    let v112 = qdd[0] * theta[9];
+    let v114 = v82 + v112;
+    let v115 = v108 + v114;
+    let v116 = scratch[9] + v115;
+    scratch[17] = v116;
+    let v54 = scratch[7] * s[0];
+    scratch[19] = v54;
+    let v55 = scratch[8] * s[0];
     let v56 = -v55;
-    scratch[21] = v56;
+    scratch[20] = v56;
     let v57 = qdd[0] * s[0];
-    scratch[22] = v57;
+    scratch[21] = v57;
     let v50 = 0.5 * s[0];
     let v51 = sin[1] * v50;
-    scratch[11] = v51;
-    let v58 = scratch[4] * v51;
+    scratch[13] = v51;
+    let v58 = scratch[2] * v51;
     let v52 = cos[1] * v50;
-    scratch[15] = v52;
-    let v59 = scratch[5] * v52;
+    scratch[14] = v52;
+    let v59 = scratch[1] * v52;
     let v60 = v58 + v59;
-    scratch[23] = v60;
+    scratch[22] = v60;
+    let v61 = scratch[0] * v52;
+    let v62 = scratch[10] * v51;
+    let v63 = v61 - v62;
+    scratch[16] = v63;
     let v53 = s[0] + s[1];
-    scratch[14] = v53;
-    let v61 = scratch[5] * v53;
-    scratch[13] = v61;
-    let v63 = scratch[2] * v52;
-    scratch[12] = v63;
+    scratch[11] = v53;
+    let v64 = scratch[1] * v53;
+    let v65 = v63 + v64;
+    scratch[23] = v65;
+    let v66 = scratch[2] * v53;
+    let v67 = scratch[0] * v51;
+    let v68 = scratch[10] * v52;
+    let v69 = v67 + v68;
+    let v70 = v66 + v69;
+    let v71 = -v70;
+    scratch[24] = v71;
 }
 ///Part 3 of 3 of [`inverse_dynamics_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1522,35 +1509,24 @@ fn inverse_dynamics_and_transpose_times_with_trig_part2(
     qdd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 29],
+    scratch: &mut [f64; 28],
 ) {
-    let v62 = scratch[3] * scratch[11];
-    let v64 = scratch[12] - v62;
-    let v65 = scratch[13] + v64;
-    scratch[24] = v65;
-    let v66 = scratch[4] * scratch[14];
-    let v67 = scratch[2] * scratch[11];
-    let v68 = scratch[3] * scratch[15];
-    let v69 = v67 + v68;
-    let v70 = v66 + v69;
-    let v71 = -v70;
-    scratch[25] = v71;
-    let v72 = scratch[2] * scratch[14];
-    scratch[26] = v72;
-    let v46 = 0.4 * scratch[16];
-    let v73 = v46 * scratch[14];
-    let v74 = scratch[17] * scratch[11];
-    let v75 = scratch[16] * scratch[15];
+    let v72 = scratch[0] * scratch[11];
+    scratch[25] = v72;
+    let v46 = 0.4 * scratch[6];
+    let v73 = v46 * scratch[11];
+    let v74 = scratch[12] * scratch[13];
+    let v75 = scratch[6] * scratch[14];
     let v76 = v74 + v75;
     let v77 = v73 + v76;
-    scratch[27] = v77;
-    let v78 = scratch[18] * scratch[14];
-    let v79 = v64 + v78;
-    scratch[28] = v79;
+    scratch[26] = v77;
+    let v78 = scratch[15] * scratch[11];
+    let v79 = scratch[16] + v78;
+    scratch[27] = v79;
 }
 /** The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).
 
- Operation count: 20 adds, 16 muls, 0 negs, 2 trig.*/
+ Operation count: 18 adds, 14 muls, 0 negs, 2 trig.*/
 #[allow(unused_variables, clippy::all)]
 pub fn mass_matrix(
     q: &[f64; DOF],
@@ -1564,7 +1540,7 @@ pub fn mass_matrix(
  [`joint_trig`]), so that the functions one control step calls at the same `q` share
  one evaluation of the joint trigonometry. They must be those of `q`.
 
- Operation count: 20 adds, 16 muls, 0 negs, 0 trig.*/
+ Operation count: 18 adds, 14 muls, 0 negs, 0 trig.*/
 #[allow(unused_variables, unused_parens, clippy::all)]
 pub fn mass_matrix_with_trig(
     sin: &[f64; DOF],
@@ -1573,46 +1549,42 @@ pub fn mass_matrix_with_trig(
     theta: &[f64; NUM_PARAMS],
     h: &mut [[f64; DOF]; DOF],
 ) {
-    let v15 = cos[1] * 0.5;
-    let v21 = theta[11] * v15;
     let v14 = sin[1] * 0.5;
-    let v23 = theta[12] * v14;
-    let v24 = v21 - v23;
-    let v25 = theta[19] + v24;
-    let v16 = 0.4 + v15;
-    let v27 = theta[20] * v16;
-    let v30 = 0.4 * v27;
-    let v31 = v25 + v30;
-    let v17 = 0.4 + v16;
-    let v33 = theta[21] * v17;
-    let v34 = v31 + v33;
-    let v36 = theta[22] * v14;
-    let v37 = v34 - v36;
-    let v38 = theta[29] + v37;
-    h[0][1] = v38;
-    h[1][0] = v38;
-    let v18 = theta[10] * v14;
-    let v22 = v18 - theta[12];
-    let v26 = theta[20] * v14;
-    let v28 = v22 + v26;
-    let v35 = v28 - theta[22];
-    let v39 = sin[1] * v35;
-    let v19 = theta[10] * v15;
-    let v20 = theta[11] + v19;
-    let v29 = v20 + v27;
-    let v32 = theta[21] + v29;
-    let v40 = cos[1] * v32;
+    let v19 = theta[10] + theta[20];
+    let v26 = v14 * v19;
+    let v16 = theta[12] + theta[22];
+    let v27 = v26 - v16;
+    let v36 = sin[1] * v27;
+    let v15 = cos[1] * 0.5;
+    let v20 = 0.4 + v15;
+    let v22 = theta[20] * v20;
+    let v17 = theta[11] + theta[21];
+    let v23 = theta[10] * v15;
+    let v24 = v17 + v23;
+    let v25 = v22 + v24;
+    let v37 = cos[1] * v25;
+    let v38 = v36 + v37;
+    let v39 = 0.5 * v38;
+    let v18 = theta[19] + theta[29];
+    let v29 = theta[11] * v15;
+    let v32 = v18 + v29;
+    let v28 = v14 * v16;
+    let v33 = v32 - v28;
+    let v30 = 0.4 * v22;
+    let v21 = 0.4 + v20;
+    let v31 = theta[21] * v21;
+    let v34 = v30 + v31;
+    let v35 = v33 + v34;
+    h[0][1] = v35;
+    h[1][0] = v35;
+    let v40 = theta[9] + v35;
     let v41 = v39 + v40;
-    let v42 = 0.5 * v41;
-    let v43 = v38 + v42;
-    let v44 = theta[9] + v43;
-    h[0][0] = v44;
-    let v47 = theta[20] * 0.16000000000000003;
-    let v48 = theta[19] + v47;
-    let v49 = theta[21] * 0.8;
-    let v50 = v48 + v49;
-    let v51 = theta[29] + v50;
-    h[1][1] = v51;
+    h[0][0] = v41;
+    let v45 = theta[21] * 0.8;
+    let v44 = theta[20] * 0.16000000000000003;
+    let v46 = v18 + v44;
+    let v47 = v45 + v46;
+    h[1][1] = v47;
 }
 /** The tool frame's origin `p` and rotation `r` (base frame).
 
@@ -1647,13 +1619,13 @@ pub fn tool_pose_with_trig(
     let v17 = sin[0] * 0.5;
     p[1] = v17;
     let v9 = cos[0] * cos[1];
-    let v11 = sin[0] * sin[1];
-    let v12 = v9 - v11;
-    r[0][0] = v12;
-    r[1][1] = v12;
-    let v10 = sin[0] * cos[1];
+    let v10 = sin[0] * sin[1];
+    let v11 = v9 - v10;
+    r[0][0] = v11;
+    r[1][1] = v11;
+    let v12 = sin[0] * cos[1];
     let v13 = cos[0] * sin[1];
-    let v14 = v10 + v13;
+    let v14 = v12 + v13;
     r[1][0] = v14;
     let v15 = -v14;
     r[0][1] = v15;
@@ -1805,11 +1777,11 @@ pub fn tool_jacobian_transpose_times_with_trig(
 ) {
     tau[1] = w[5];
     let v4 = cos[0] * 0.5;
-    let v10 = v4 * w[1];
+    let v9 = v4 * w[1];
+    let v11 = w[5] + v9;
     let v5 = sin[0] * 0.5;
-    let v9 = v5 * w[0];
-    let v11 = v10 - v9;
-    let v12 = w[5] + v11;
+    let v10 = v5 * w[0];
+    let v12 = v11 - v10;
     tau[0] = v12;
 }
 /** `tool_pose`, `tool_jacobian` and `tool_jacobian_derivative` from one evaluation of the
@@ -1878,13 +1850,13 @@ pub fn tool_kinematics_with_trig(
     let v18 = sin[0] * 0.5;
     p[1] = v18;
     let v10 = cos[0] * cos[1];
-    let v12 = sin[0] * sin[1];
-    let v13 = v10 - v12;
-    r[0][0] = v13;
-    r[1][1] = v13;
-    let v11 = sin[0] * cos[1];
+    let v11 = sin[0] * sin[1];
+    let v12 = v10 - v11;
+    r[0][0] = v12;
+    r[1][1] = v12;
+    let v13 = sin[0] * cos[1];
     let v14 = cos[0] * sin[1];
-    let v15 = v11 + v14;
+    let v15 = v13 + v14;
     r[1][0] = v15;
     let v16 = -v15;
     r[0][1] = v16;

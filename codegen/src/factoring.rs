@@ -1,0 +1,414 @@
+//! Factoring common factors out of sums of products (beyond the thesis; a
+//! lever of issue 12's expression-level simplification and of issue 13's
+//! operation count).
+//!
+//! Algorithm 2.1 contracts each body's regressor columns with θ
+//! ([2.87]–[2.106]) and rotates the sums back through the joints, so the
+//! graph holds sums like `θ₁₇·a − θ₁₈·a` and `c·(θ₁₉·u) + s·(θ₁₉·v)`: one
+//! multiplication more than `(θ₁₇ − θ₁₈)·a` and `θ₁₉·(c·u + s·v)`. The rules
+//! of [`crate::expr`] look at one node at a time and cannot see them.
+//!
+//! Here every maximal sum of products is read as one linear form: a node
+//! used exactly once, by a sum, difference or negation, is part of its
+//! consumer's form, and a product used once by a sum or product is a term
+//! whose factors are flattened the same way. A node used more than once (or
+//! an output) stays a leaf, so nothing is computed twice and every output
+//! group computes no more than before. Like terms are combined, then the
+//! factor shared by most terms is taken out, repeatedly (greedy, ties to
+//! the earliest node, so the output is deterministic); a product of `k`
+//! factors shared by `j` terms saves `j − 1` multiplications. The remaining
+//! sums and products are built as balanced trees by dependency depth
+//! (Huffman order), which keeps the critical path short.
+//!
+//! The rewrite is exact in real arithmetic; in floating point it
+//! reassociates, so results change by rounding only (the generated code is
+//! checked against Newton–Euler like any other, tests/generated.rs).
+
+use std::cmp::Reverse;
+use std::collections::{BTreeMap, BinaryHeap};
+
+use crate::expr::{Graph, Id, Node};
+use crate::identities::Merged;
+
+/// One product of a linear form: `coefficient · Π factors` (factors are
+/// ids of the rebuilt graph, ascending).
+#[derive(Clone, Debug)]
+struct Term {
+    coefficient: f64,
+    factors: Vec<Id>,
+}
+
+/// What may be taken out of several terms: a node or a constant magnitude.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Factor {
+    Node(Id),
+    Magnitude(u64),
+}
+
+/// `graph` with the sums of products reachable from `groups` factored
+/// (module documentation).
+pub fn factor_sums(graph: &Graph, groups: &[Vec<Id>]) -> Merged {
+    let roots: Vec<Id> = groups.concat();
+    let absorbed = absorbed_nodes(graph, &roots);
+    let live = graph.live(&roots);
+    let mut builder = Builder {
+        old: graph,
+        absorbed: &absorbed,
+        new: Graph::default(),
+        map: vec![0; graph.len()],
+        depth: Vec::new(),
+    };
+    for id in (0..graph.len()).filter(|&id| live[id] && !absorbed[id]) {
+        builder.map[id] = builder.rebuild(id as Id);
+    }
+    Merged::from_parts(builder.new, builder.map)
+}
+
+/// For each node: whether it is part of its single consumer's linear form
+/// (a sum-like node in a sum-like one, a product in a sum or a product).
+fn absorbed_nodes(graph: &Graph, roots: &[Id]) -> Vec<bool> {
+    let live = graph.live(roots);
+    let mut uses = vec![0_u32; graph.len()];
+    let mut consumer: Vec<Option<Id>> = vec![None; graph.len()];
+    for &root in roots {
+        uses[root as usize] += 2;
+    }
+    for id in (0..graph.len()).filter(|&id| live[id]) {
+        for operand in graph.node(id as Id).operands() {
+            uses[operand as usize] += 1;
+            consumer[operand as usize] = Some(id as Id);
+        }
+    }
+    (0..graph.len())
+        .map(|id| {
+            let Some(parent) = consumer[id].filter(|_| uses[id] == 1) else {
+                return false;
+            };
+            let sum_like = |n: Node| matches!(n, Node::Add(..) | Node::Sub(..) | Node::Neg(_));
+            match graph.node(id as Id) {
+                Node::Mul(..) => sum_like(graph.node(parent)) || is_mul(graph.node(parent)),
+                n if sum_like(n) => sum_like(graph.node(parent)),
+                _ => false,
+            }
+        })
+        .collect()
+}
+
+fn is_mul(node: Node) -> bool {
+    matches!(node, Node::Mul(..))
+}
+
+/// The rebuild of one graph into another, node by node in id order.
+struct Builder<'a> {
+    old: &'a Graph,
+    absorbed: &'a [bool],
+    new: Graph,
+    /// New id of each old node that is not absorbed (operands first).
+    map: Vec<Id>,
+    /// Dependency depth of each new node (extended as nodes are added).
+    depth: Vec<u32>,
+}
+
+impl Builder<'_> {
+    /// The new id of the value of old node `id` (not absorbed).
+    fn rebuild(&mut self, id: Id) -> Id {
+        let m = |o: Id| self.map[o as usize];
+        match self.old.node(id) {
+            Node::Add(..) | Node::Sub(..) | Node::Neg(_) | Node::Mul(..) => {
+                let mut terms = Vec::new();
+                self.collect_terms(id, 1.0, &mut terms);
+                self.form(terms)
+            }
+            Node::Const(bits) => self.new.constant_node(f64::from_bits(bits)),
+            Node::Input(kind, index) => self.new.input(kind, index),
+            Node::Sin(a) => self.new.sin(m(a)),
+            Node::Cos(a) => self.new.cos(m(a)),
+            Node::Sign(a) => self.new.sign(m(a)),
+        }
+    }
+
+    /// The terms of the linear form of old node `id`, times `sign`.
+    fn collect_terms(&self, id: Id, sign: f64, terms: &mut Vec<Term>) {
+        let part = |o: Id| self.absorbed[o as usize];
+        match self.old.node(id) {
+            Node::Add(a, b) | Node::Sub(a, b) => {
+                let minus = matches!(self.old.node(id), Node::Sub(..));
+                for (operand, s) in [(a, sign), (b, if minus { -sign } else { sign })] {
+                    if part(operand) {
+                        self.collect_terms(operand, s, terms);
+                    } else {
+                        terms.push(self.leaf_term(operand, s));
+                    }
+                }
+            }
+            Node::Neg(a) if part(a) => self.collect_terms(a, -sign, terms),
+            Node::Neg(a) => terms.push(self.leaf_term(a, -sign)),
+            Node::Mul(..) => {
+                let mut term = Term {
+                    coefficient: sign,
+                    factors: Vec::new(),
+                };
+                self.collect_factors(id, &mut term);
+                term.factors.sort_unstable();
+                terms.push(term);
+            }
+            _ => terms.push(self.leaf_term(id, sign)),
+        }
+    }
+
+    /// The factors of the product old node `id`, into `term`.
+    fn collect_factors(&self, id: Id, term: &mut Term) {
+        for operand in self.old.node(id).operands() {
+            if self.absorbed[operand as usize] && is_mul(self.old.node(operand)) {
+                self.collect_factors(operand, term);
+            } else if let Some(c) = self.old.constant(operand) {
+                term.coefficient *= c;
+            } else {
+                term.factors.push(self.map[operand as usize]);
+            }
+        }
+    }
+
+    /// `sign ·` the value of old node `id`, which is built already.
+    fn leaf_term(&self, id: Id, sign: f64) -> Term {
+        match self.old.constant(id) {
+            Some(c) => Term {
+                coefficient: sign * c,
+                factors: Vec::new(),
+            },
+            None => Term {
+                coefficient: sign,
+                factors: vec![self.map[id as usize]],
+            },
+        }
+    }
+
+    /// The sum of `terms`, with like terms combined and shared factors
+    /// taken out greedily.
+    fn form(&mut self, terms: Vec<Term>) -> Id {
+        let mut terms = combine_like_terms(terms);
+        while let Some(factor) = most_shared_factor(&terms) {
+            let (with, rest): (Vec<Term>, Vec<Term>) =
+                terms.into_iter().partition(|t| contains(t, factor));
+            let inner = with.into_iter().map(|t| without(t, factor)).collect();
+            let inner = self.form(inner);
+            let factor_id = match factor {
+                Factor::Node(id) => id,
+                Factor::Magnitude(bits) => self.new.constant_node(f64::from_bits(bits)),
+            };
+            let product = self.new.mul(factor_id, inner);
+            terms = rest;
+            terms.push(Term {
+                coefficient: 1.0,
+                factors: vec![product],
+            });
+        }
+        self.sum(terms)
+    }
+
+    /// `Σ terms` as a balanced tree by depth, each term a balanced product.
+    fn sum(&mut self, terms: Vec<Term>) -> Id {
+        let mut signed: Vec<(Id, bool)> = terms
+            .into_iter()
+            .map(|t| {
+                let negative = t.coefficient < 0.0;
+                let mut factors = t.factors;
+                if t.coefficient.abs() != 1.0 || factors.is_empty() {
+                    factors.push(self.new.constant_node(t.coefficient.abs()));
+                }
+                (self.balanced(factors, |g, a, b| g.mul(a, b)), negative)
+            })
+            .collect();
+        if signed.is_empty() {
+            return self.new.constant_node(0.0);
+        }
+        let all_negative = signed.iter().all(|&(_, negative)| negative);
+        if all_negative {
+            signed.iter_mut().for_each(|t| t.1 = false);
+        }
+        let total = self.signed_sum(signed);
+        if all_negative {
+            self.new.neg(total)
+        } else {
+            total
+        }
+    }
+
+    /// `Σ ±terms` (at least one positive) combined shallowest first.
+    fn signed_sum(&mut self, terms: Vec<(Id, bool)>) -> Id {
+        let mut heap: BinaryHeap<Reverse<(u32, Id, bool)>> = terms
+            .into_iter()
+            .map(|(id, negative)| Reverse((self.depth_of(id), id, negative)))
+            .collect();
+        while let Some(Reverse((_, a, a_negative))) = heap.pop() {
+            let Some(Reverse((_, b, b_negative))) = heap.pop() else {
+                return a;
+            };
+            let (id, negative) = match (a_negative, b_negative) {
+                (false, false) => (self.new.add(a, b), false),
+                (true, true) => (self.new.add(a, b), true),
+                (false, true) => (self.new.sub(a, b), false),
+                (true, false) => (self.new.sub(b, a), false),
+            };
+            heap.push(Reverse((self.depth_of(id), id, negative)));
+        }
+        unreachable!("a sum has at least one term")
+    }
+
+    /// `factors` combined by `op`, shallowest first.
+    fn balanced(&mut self, factors: Vec<Id>, op: impl Fn(&mut Graph, Id, Id) -> Id) -> Id {
+        let mut heap: BinaryHeap<Reverse<(u32, Id)>> = factors
+            .into_iter()
+            .map(|id| Reverse((self.depth_of(id), id)))
+            .collect();
+        loop {
+            let Reverse((_, a)) = heap.pop().expect("a product has at least one factor");
+            let Some(Reverse((_, b))) = heap.pop() else {
+                return a;
+            };
+            let id = op(&mut self.new, a, b);
+            heap.push(Reverse((self.depth_of(id), id)));
+        }
+    }
+
+    /// The dependency depth of new node `id` (0 for inputs and constants).
+    fn depth_of(&mut self, id: Id) -> u32 {
+        for next in self.depth.len()..self.new.len() {
+            let node = self.new.node(next as Id);
+            let below = node
+                .operands()
+                .map(|o| self.depth[o as usize])
+                .max()
+                .unwrap_or(0);
+            let own = u32::from(!matches!(node, Node::Const(_) | Node::Input(..)));
+            self.depth.push(below + own);
+        }
+        self.depth[id as usize]
+    }
+}
+
+/// `terms` with equal factor lists merged (coefficients added) and zero
+/// terms dropped, in first-appearance order.
+fn combine_like_terms(terms: Vec<Term>) -> Vec<Term> {
+    let mut combined: Vec<Term> = Vec::with_capacity(terms.len());
+    let mut index: BTreeMap<Vec<Id>, usize> = BTreeMap::new();
+    for term in terms {
+        match index.get(&term.factors) {
+            Some(&k) => combined[k].coefficient += term.coefficient,
+            None => {
+                index.insert(term.factors.clone(), combined.len());
+                combined.push(term);
+            }
+        }
+    }
+    combined.retain(|t| t.coefficient != 0.0);
+    combined
+}
+
+/// The factor in most terms, if one is in at least two (ties: the
+/// smallest).
+fn most_shared_factor(terms: &[Term]) -> Option<Factor> {
+    let mut counts: BTreeMap<Factor, usize> = BTreeMap::new();
+    for term in terms {
+        let mut own: Vec<Factor> = term.factors.iter().map(|&id| Factor::Node(id)).collect();
+        own.dedup();
+        if term.coefficient.abs() != 1.0 && !term.factors.is_empty() {
+            own.push(Factor::Magnitude(term.coefficient.abs().to_bits()));
+        }
+        for factor in own {
+            *counts.entry(factor).or_default() += 1;
+        }
+    }
+    let best = counts.values().copied().max().filter(|&c| c >= 2)?;
+    counts.into_iter().find(|&(_, c)| c == best).map(|(f, _)| f)
+}
+
+fn contains(term: &Term, factor: Factor) -> bool {
+    match factor {
+        Factor::Node(id) => term.factors.contains(&id),
+        Factor::Magnitude(bits) => {
+            !term.factors.is_empty() && term.coefficient.abs().to_bits() == bits
+        }
+    }
+}
+
+/// `term` with one occurrence of `factor` divided out.
+fn without(mut term: Term, factor: Factor) -> Term {
+    match factor {
+        Factor::Node(id) => {
+            let at = term.factors.iter().position(|&f| f == id);
+            term.factors
+                .remove(at.expect("the term contains the factor"));
+        }
+        Factor::Magnitude(_) => term.coefficient = term.coefficient.signum(),
+    }
+    term
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::expr::Input;
+
+    fn inputs(g: &mut Graph, n: u32) -> Vec<Id> {
+        (0..n).map(|i| g.input(Input::Qd, i)).collect()
+    }
+
+    fn value(graph: &Graph, id: Id, x: &[f64]) -> f64 {
+        graph.evaluate(|_, i| x[i as usize])[id as usize]
+    }
+
+    #[test]
+    fn a_shared_factor_is_taken_out_of_a_difference() {
+        // θa·x − θb·x + θc·y·x → x·(θa − θb + θc·y): 2 multiplications, not 4.
+        let mut g = Graph::default();
+        let v = inputs(&mut g, 5);
+        let (ax, bx) = (g.mul(v[0], v[3]), g.mul(v[1], v[3]));
+        let cy = g.mul(v[2], v[4]);
+        let cyx = g.mul(cy, v[3]);
+        let d = g.sub(ax, bx);
+        let root = g.add(d, cyx);
+        assert_eq!(g.op_counts(&[root]).muls, 4);
+        let f = factor_sums(&g, &[vec![root]]);
+        let counts = f.graph.op_counts(&[f.id(root)]);
+        assert_eq!((counts.muls, counts.adds), (2, 2));
+        let x = [0.3, -1.7, 2.5, 0.9, -0.4];
+        let expected = value(&g, root, &x);
+        assert!((value(&f.graph, f.id(root), &x) - expected).abs() < 1e-15);
+    }
+
+    #[test]
+    fn shared_nodes_and_outputs_stay_leaves() {
+        // a·x is an output and a term of the sum: it is computed once.
+        let mut g = Graph::default();
+        let v = inputs(&mut g, 3);
+        let (ax, bx) = (g.mul(v[0], v[2]), g.mul(v[1], v[2]));
+        let sum = g.add(ax, bx);
+        let f = factor_sums(&g, &[vec![sum], vec![ax]]);
+        let counts = f.graph.op_counts(&[f.id(sum), f.id(ax)]);
+        assert_eq!((counts.muls, counts.adds), (2, 1));
+    }
+
+    #[test]
+    fn like_terms_cancel_and_constants_are_factored() {
+        // 0.5·a + 0.5·b − ((a·c)·b − a·(c·b)) = 0.5·(a + b); −a − b = −(a + b).
+        let mut g = Graph::default();
+        let v = inputs(&mut g, 3);
+        let half = g.constant_node(0.5);
+        let (ha, hb) = (g.mul(half, v[0]), g.mul(half, v[1]));
+        let (ac, cb) = (g.mul(v[0], v[2]), g.mul(v[2], v[1]));
+        let (acb, a_cb) = (g.mul(ac, v[1]), g.mul(v[0], cb));
+        let s = g.add(ha, hb);
+        let zero_in_real_arithmetic = g.sub(acb, a_cb);
+        let root = g.sub(s, zero_in_real_arithmetic);
+        let na = g.neg(v[0]);
+        let negative = g.sub(na, v[1]);
+        let f = factor_sums(&g, &[vec![root, negative]]);
+        let counts = f.graph.op_counts(&[f.id(root)]);
+        assert_eq!((counts.muls, counts.adds), (1, 1));
+        let x = [0.3, -1.7, 2.5];
+        for r in [root, negative] {
+            assert!((value(&f.graph, f.id(r), &x) - value(&g, r, &x)).abs() < 1e-15);
+        }
+    }
+}
