@@ -116,7 +116,7 @@ impl Builder<'_> {
         match self.old.node(id) {
             Node::Add(..) | Node::Sub(..) | Node::Neg(_) | Node::Mul(..) => {
                 let mut terms = Vec::new();
-                self.collect_terms(id, 1.0, &mut terms);
+                self.collect_terms(id, &mut terms);
                 self.form(terms)
             }
             Node::Const(bits) => self.new.constant_node(f64::from_bits(bits)),
@@ -127,46 +127,47 @@ impl Builder<'_> {
         }
     }
 
-    /// The terms of the linear form of old node `id`, times `sign`.
-    fn collect_terms(&self, id: Id, sign: f64, terms: &mut Vec<Term>) {
+    /// The terms of the linear form of old node `root`, depth first with
+    /// the operands in order (the order decides ties), without recursion: a
+    /// model's sums can be long chains.
+    fn collect_terms(&self, root: Id, terms: &mut Vec<Term>) {
         let part = |o: Id| self.absorbed[o as usize];
-        match self.old.node(id) {
-            Node::Add(a, b) | Node::Sub(a, b) => {
-                let minus = matches!(self.old.node(id), Node::Sub(..));
-                for (operand, s) in [(a, sign), (b, if minus { -sign } else { sign })] {
-                    if part(operand) {
-                        self.collect_terms(operand, s, terms);
-                    } else {
-                        terms.push(self.leaf_term(operand, s));
-                    }
-                }
+        let mut stack = vec![(root, 1.0, true)];
+        while let Some((id, sign, expand)) = stack.pop() {
+            if !expand {
+                terms.push(self.leaf_term(id, sign));
+                continue;
             }
-            Node::Neg(a) if part(a) => self.collect_terms(a, -sign, terms),
-            Node::Neg(a) => terms.push(self.leaf_term(a, -sign)),
-            Node::Mul(..) => {
-                let mut term = Term {
-                    coefficient: sign,
-                    factors: Vec::new(),
-                };
-                self.collect_factors(id, &mut term);
-                term.factors.sort_unstable();
-                terms.push(term);
+            match self.old.node(id) {
+                Node::Add(a, b) => stack.extend([(b, sign, part(b)), (a, sign, part(a))]),
+                Node::Sub(a, b) => stack.extend([(b, -sign, part(b)), (a, sign, part(a))]),
+                Node::Neg(a) => stack.push((a, -sign, part(a))),
+                Node::Mul(..) => terms.push(self.product_term(id, sign)),
+                _ => terms.push(self.leaf_term(id, sign)),
             }
-            _ => terms.push(self.leaf_term(id, sign)),
         }
     }
 
-    /// The factors of the product old node `id`, into `term`.
-    fn collect_factors(&self, id: Id, term: &mut Term) {
-        for operand in self.old.node(id).operands() {
-            if self.absorbed[operand as usize] && is_mul(self.old.node(operand)) {
-                self.collect_factors(operand, term);
-            } else if let Some(c) = self.old.constant(operand) {
+    /// `sign ·` the product old node `root` as one term, its single-use
+    /// products flattened into it (in operand order, without recursion).
+    fn product_term(&self, root: Id, sign: f64) -> Term {
+        let mut term = Term {
+            coefficient: sign,
+            factors: Vec::new(),
+        };
+        let mut stack = vec![root];
+        while let Some(id) = stack.pop() {
+            let flatten = id == root || (self.absorbed[id as usize] && is_mul(self.old.node(id)));
+            if flatten {
+                stack.extend(self.old.node(id).operands().rev());
+            } else if let Some(c) = self.old.constant(id) {
                 term.coefficient *= c;
             } else {
-                term.factors.push(self.map[operand as usize]);
+                term.factors.push(self.map[id as usize]);
             }
         }
+        term.factors.sort_unstable();
+        term
     }
 
     /// `sign ·` the value of old node `id`, which is built already.
@@ -375,6 +376,22 @@ mod tests {
         let x = [0.3, -1.7, 2.5, 0.9, -0.4];
         let expected = value(&g, root, &x);
         assert!((value(&f.graph, f.id(root), &x) - expected).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_long_chain_is_factored_without_recursion() {
+        // x₀·y + x₁·y + … as one chain of 200 000 sums: y·(x₀ + x₁ + …).
+        let mut g = Graph::default();
+        let y = g.input(Input::Qdd, 0);
+        let mut sum = g.constant_node(0.0);
+        for i in 0..200_000 {
+            let x = g.input(Input::Qd, i);
+            let term = g.mul(x, y);
+            sum = g.add(sum, term);
+        }
+        let f = factor_sums(&g, &[vec![sum]]);
+        let counts = f.graph.op_counts(&[f.id(sum)]);
+        assert_eq!((counts.muls, counts.adds), (1, 199_999));
     }
 
     #[test]
