@@ -217,7 +217,7 @@ impl Builder<'_> {
                 if t.coefficient.abs() != 1.0 || factors.is_empty() {
                     factors.push(self.new.constant_node(t.coefficient.abs()));
                 }
-                (self.balanced(factors, |g, a, b| g.mul(a, b)), negative)
+                (self.product(factors), negative)
             })
             .collect();
         if signed.is_empty() {
@@ -237,38 +237,43 @@ impl Builder<'_> {
 
     /// `Σ ±terms` (at least one positive) combined shallowest first.
     fn signed_sum(&mut self, terms: Vec<(Id, bool)>) -> Id {
-        let mut heap: BinaryHeap<Reverse<(u32, Id, bool)>> = terms
-            .into_iter()
-            .map(|(id, negative)| Reverse((self.depth_of(id), id, negative)))
-            .collect();
-        while let Some(Reverse((_, a, a_negative))) = heap.pop() {
-            let Some(Reverse((_, b, b_negative))) = heap.pop() else {
-                return a;
-            };
-            let (id, negative) = match (a_negative, b_negative) {
-                (false, false) => (self.new.add(a, b), false),
-                (true, true) => (self.new.add(a, b), true),
-                (false, true) => (self.new.sub(a, b), false),
-                (true, false) => (self.new.sub(b, a), false),
-            };
-            heap.push(Reverse((self.depth_of(id), id, negative)));
-        }
-        unreachable!("a sum has at least one term")
+        let (sum, _) = self.shallowest_first(terms, |g, (a, a_negative), (b, b_negative)| {
+            match (a_negative, b_negative) {
+                (false, false) => (g.add(a, b), false),
+                (true, true) => (g.add(a, b), true),
+                (false, true) => (g.sub(a, b), false),
+                (true, false) => (g.sub(b, a), false),
+            }
+        });
+        sum
     }
 
-    /// `factors` combined by `op`, shallowest first.
-    fn balanced(&mut self, factors: Vec<Id>, op: impl Fn(&mut Graph, Id, Id) -> Id) -> Id {
-        let mut heap: BinaryHeap<Reverse<(u32, Id)>> = factors
+    /// `Π factors` combined shallowest first.
+    fn product(&mut self, factors: Vec<Id>) -> Id {
+        let items = factors.into_iter().map(|id| (id, ())).collect();
+        self.shallowest_first(items, |g, (a, ()), (b, ())| (g.mul(a, b), ()))
+            .0
+    }
+
+    /// `items` (at least one) joined two at a time, the two shallowest by
+    /// dependency depth first (ties to the smaller id), as a Huffman tree:
+    /// the shortest critical path for the operations given.
+    fn shallowest_first<T: Copy + Ord>(
+        &mut self,
+        items: Vec<(Id, T)>,
+        join: impl Fn(&mut Graph, (Id, T), (Id, T)) -> (Id, T),
+    ) -> (Id, T) {
+        let mut heap: BinaryHeap<Reverse<(u32, Id, T)>> = items
             .into_iter()
-            .map(|id| Reverse((self.depth_of(id), id)))
+            .map(|(id, tag)| Reverse((self.depth_of(id), id, tag)))
             .collect();
         loop {
-            let Reverse((_, a)) = heap.pop().expect("a product has at least one factor");
-            let Some(Reverse((_, b))) = heap.pop() else {
-                return a;
+            let Reverse((_, a, a_tag)) = heap.pop().expect("at least one item");
+            let Some(Reverse((_, b, b_tag))) = heap.pop() else {
+                return (a, a_tag);
             };
-            let id = op(&mut self.new, a, b);
-            heap.push(Reverse((self.depth_of(id), id)));
+            let (id, tag) = join(&mut self.new, (a, a_tag), (b, b_tag));
+            heap.push(Reverse((self.depth_of(id), id, tag)));
         }
     }
 

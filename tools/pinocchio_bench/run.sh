@@ -54,10 +54,11 @@ times() {
     done | tr '\n' ' '
 }
 # Build each of the three benchmark binaries, then replace it (and
-# Pinocchio's) by a copy of itself. On this VM a binary just written by the linker has run 4× slower
-# than a byte-identical copy of it (2026-12-24: the PUMA regressor 506–521
-# ns against 130–140 ns for six fresh copies, the same file every run),
-# which would make every run of this script measure the linker's pages.
+# Pinocchio's) by a copy of itself. On this VM a binary just written by
+# the linker has run 4× slower than a byte-identical copy of it
+# (2026-12-24: the PUMA regressor 506–521 ns against 130–140 ns for six
+# fresh copies, the same file every run), which would make every run of
+# this script measure the linker's pages.
 refresh_bench() {
     local exe
     exe=$(cargo bench --bench regressor --no-run --message-format=json 2>/dev/null |
