@@ -86,6 +86,38 @@ pub struct FunctionSpec<'a> {
     pub input_types: &'a [TokenStream],
     /// One assignment per output entry.
     pub outputs: Vec<Output>,
+    /// The order of its statements.
+    pub order: StatementOrder,
+}
+
+/// The order in which a function's statements are emitted. Both are
+/// topological and deterministic; which one the compiler turns into faster
+/// code depends on the function's shape (README, Performance, "Statement
+/// order").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StatementOrder {
+    /// Each operation just before its first use, the outputs in turn
+    /// ([`demand_order`]): a matrix of many outputs is stored as it is
+    /// finished, so few values stay live.
+    Demand,
+    /// The order the graph was built in, which is the algorithm's: the
+    /// outward pass, each body's wrench, the inward pass. For a torque-like
+    /// function (few outputs, each a sum over the whole graph) the demand
+    /// order would nest the inward pass inside out from the first output.
+    Creation,
+}
+
+impl StatementOrder {
+    /// The statements computing `roots`, in this order.
+    pub(crate) fn statements(self, graph: &Graph, roots: impl IntoIterator<Item = Id>) -> Vec<Id> {
+        let mut statements = demand_order(graph, roots);
+        if self == StatementOrder::Creation {
+            // A node's operands are created before it, so id order is
+            // topological.
+            statements.sort_unstable();
+        }
+        statements
+    }
 }
 
 /// Emission settings.
@@ -292,7 +324,9 @@ impl StoreSchedule {
 
 /// Emits one function (and its part functions when it is split).
 pub fn function(graph: &Graph, spec: &FunctionSpec<'_>, options: &EmitOptions) -> TokenStream {
-    let statements = demand_order(graph, spec.outputs.iter().map(|o| o.value));
+    let statements = spec
+        .order
+        .statements(graph, spec.outputs.iter().map(|o| o.value));
     let chunk = options.max_statements_per_fn.max(1);
     if statements.len() <= chunk {
         single_function(graph, spec, options.scalar, &statements)
@@ -513,6 +547,7 @@ mod tests {
                 inputs: &[Input::Q],
                 input_types: std::slice::from_ref(&ty),
                 outputs,
+                order: StatementOrder::Demand,
             },
             &EmitOptions {
                 scalar: ScalarType::F64,

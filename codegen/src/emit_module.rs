@@ -12,7 +12,7 @@ use quote::{format_ident, quote};
 
 use crate::Model;
 use crate::columns::{BaseMap, ColumnSet, Columns, column_set};
-use crate::emit::{self, EmitOptions, FunctionSpec, Output, ScalarType};
+use crate::emit::{self, EmitOptions, FunctionSpec, Output, ScalarType, StatementOrder};
 use crate::expr::{Graph, Id, Input, OpCounts};
 use crate::generate::{Form, GenerateError, GenerateOptions};
 use crate::params::{ParamKind, ParamLayout};
@@ -504,9 +504,10 @@ fn tool_functions(tool: &ToolSymbolic) -> Vec<GeneratedFunction<'_>> {
 fn emit_entry(
     f: &GeneratedFunction<'_>,
     counts: &OpCounts,
-    dof: usize,
+    (dof, form): (usize, Form),
     options: &EmitOptions,
 ) -> TokenStream {
+    let order = statement_order(f, form);
     let roots = f.roots();
     let coordinates = f.graph.trig_coordinates(&roots);
     let doc = with_counts(&f.doc, counts);
@@ -518,7 +519,7 @@ fn emit_entry(
         f.name
     );
     if coordinates.is_empty() {
-        let plain = emit_function(f.name, doc, f.inputs, f.graph, &f.outputs, options);
+        let plain = emit_function(f.name, doc, f.inputs, f.graph, &f.outputs, order, options);
         let forward = trig_forward(f, &trig_doc, &name, options.scalar);
         return quote!(#plain #forward);
     }
@@ -531,10 +532,24 @@ fn emit_entry(
         &trig.inputs,
         &trig.graph,
         &outputs,
+        order,
         options,
     );
     let wrapper = trig_wrapper(f, doc, &name, &coordinates, dof, options.scalar);
     quote!(#wrapper #body)
+}
+
+/// The recursive form's functions of θ (torque, gravity, mass matrix, the
+/// fused kernels) are emitted in the algorithm's order, every other one in
+/// demand order: measured side by side on the shipped models, the first
+/// made the default build's recursive inverse dynamics 8–14 % faster and
+/// the regressors in the algorithm's order were up to 10 % slower (README,
+/// Performance, "Statement order").
+fn statement_order(f: &GeneratedFunction<'_>, form: Form) -> StatementOrder {
+    match form == Form::Recursive && f.inputs.contains(&Input::Theta) {
+        true => StatementOrder::Creation,
+        false => StatementOrder::Demand,
+    }
 }
 
 /// A function with the joint trigonometry as inputs (its `_with_trig`
@@ -681,6 +696,7 @@ fn emit_function(
     inputs: &[Input],
     graph: &Graph,
     outputs: &[OutputArray<'_>],
+    order: StatementOrder,
     options: &EmitOptions,
 ) -> TokenStream {
     let t = options.scalar.ident();
@@ -696,6 +712,7 @@ fn emit_function(
             inputs,
             input_types: &input_types,
             outputs: outputs.iter().flat_map(OutputArray::outputs).collect(),
+            order,
         },
         options,
     )
@@ -872,7 +889,7 @@ fn module_source_exact(
     let functions = table
         .iter()
         .zip(&stats.functions)
-        .map(|(f, s)| emit_entry(f, &s.counts, model.nq(), &emit_options));
+        .map(|(f, s)| emit_entry(f, &s.counts, (model.nq(), parts.form), &emit_options));
     let joint_trig = joint_trig_function(model.nq(), options.scalar);
     let constants = constants(
         model,

@@ -710,7 +710,7 @@ pub fn slotine_li_torque_and_transpose_times_with_trig(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let mut scratch = [0.0; 25];
+    let mut scratch = [0.0; 30];
     slotine_li_torque_and_transpose_times_with_trig_part0(
         sin,
         cos,
@@ -744,38 +744,38 @@ pub fn slotine_li_torque_and_transpose_times_with_trig(
         s,
         &mut scratch,
     );
-    tau[0] = scratch[15];
-    tau[1] = scratch[3];
+    tau[0] = scratch[20];
+    tau[1] = scratch[19];
     out[0] = 0.0;
-    out[1] = scratch[16];
-    out[2] = scratch[17];
+    out[1] = scratch[21];
+    out[2] = scratch[22];
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = scratch[18];
-    out[10] = scratch[19];
-    out[11] = scratch[20];
-    out[12] = scratch[21];
+    out[9] = scratch[23];
+    out[10] = scratch[24];
+    out[11] = scratch[25];
+    out[12] = scratch[26];
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = scratch[22];
-    out[20] = scratch[23];
-    out[21] = scratch[24];
-    out[22] = scratch[21];
+    out[19] = scratch[27];
+    out[20] = scratch[28];
+    out[21] = scratch[29];
+    out[22] = scratch[26];
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    out[29] = scratch[22];
+    out[29] = scratch[27];
 }
 ///Part 1 of 3 of [`slotine_li_torque_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -789,56 +789,68 @@ fn slotine_li_torque_and_transpose_times_with_trig_part0(
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 25],
+    scratch: &mut [f64; 30],
 ) {
-    let v13 = cos[0] * 9.81;
-    scratch[1] = v13;
-    let v20 = qdd_ref[0] * 0.5;
-    let v21 = v13 + v20;
-    let v25 = cos[1] * v21;
     let v12 = sin[0] * 9.81;
-    scratch[2] = v12;
+    scratch[17] = v12;
+    let v13 = cos[0] * 9.81;
+    scratch[15] = v13;
     let v17 = qd[0] * qd_ref[0];
     let v18 = 0.5 * v17;
     let v19 = v12 - v18;
-    let v26 = sin[1] * v19;
-    let v27 = v25 - v26;
-    scratch[5] = v27;
-    let v86 = 0.4 * theta[20];
-    let v87 = theta[11] + theta[21];
-    let v88 = v86 + v87;
-    let v106 = v27 * v88;
-    let v30 = qdd_ref[0] + qdd_ref[1];
-    scratch[6] = v30;
-    let v92 = theta[19] + theta[29];
-    let v90 = theta[20] * 0.16000000000000003;
-    let v91 = theta[21] * 0.8;
-    let v93 = v90 + v91;
-    let v94 = v92 + v93;
-    let v108 = v30 * v94;
-    let v109 = v106 + v108;
+    let v20 = qdd_ref[0] * 0.5;
+    let v21 = v13 + v20;
     let v22 = cos[1] * v19;
     let v23 = sin[1] * v21;
     let v24 = v22 + v23;
-    scratch[4] = v24;
-    let v89 = theta[12] + theta[22];
-    let v107 = v24 * v89;
-    let v110 = v109 - v107;
-    scratch[3] = v110;
-    let v103 = v30 * v88;
+    scratch[12] = v24;
+    let v25 = cos[1] * v21;
+    let v26 = sin[1] * v19;
+    let v27 = v25 - v26;
+    scratch[11] = v27;
     let v28 = qd[0] + qd[1];
     let v29 = qd_ref[0] + qd_ref[1];
+    let v30 = qdd_ref[0] + qdd_ref[1];
+    scratch[0] = v30;
     let v31 = v28 * v29;
-    scratch[7] = v31;
-    let v104 = v31 * v89;
-    let v105 = v103 - v104;
-    let v111 = cos[1] * v105;
-    let v100 = v31 * v88;
-    let v101 = v30 * v89;
-    let v102 = v100 + v101;
-    let v112 = sin[1] * v102;
-    let v113 = v111 - v112;
-    scratch[0] = v113;
+    scratch[2] = v31;
+    let v34 = v30 * 0.39999999999999997;
+    let v35 = v31 * 0.4;
+    let v36 = v24 - v35;
+    scratch[7] = v36;
+    let v37 = v27 + v34;
+    scratch[8] = v37;
+    let v38 = 0.4 * v37;
+    scratch[6] = v38;
+    let v39 = v34 + v37;
+    scratch[9] = v39;
+    let v42 = 0.5 * s[0];
+    let v43 = sin[1] * v42;
+    scratch[1] = v43;
+    let v44 = cos[1] * v42;
+    scratch[3] = v44;
+    let v45 = s[0] + s[1];
+    scratch[5] = v45;
+    let v46 = v13 * s[0];
+    scratch[21] = v46;
+    let v47 = v12 * s[0];
+    let v48 = -v47;
+    scratch[22] = v48;
+    let v49 = qdd_ref[0] * s[0];
+    scratch[23] = v49;
+    let v50 = v24 * v43;
+    let v51 = v27 * v44;
+    let v52 = v50 + v51;
+    scratch[24] = v52;
+    let v53 = v30 * v44;
+    let v54 = v31 * v43;
+    let v55 = v53 - v54;
+    scratch[10] = v55;
+    let v56 = v27 * v45;
+    let v57 = v55 + v56;
+    scratch[25] = v57;
+    let v58 = v24 * v45;
+    scratch[4] = v58;
 }
 ///Part 2 of 3 of [`slotine_li_torque_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -852,63 +864,57 @@ fn slotine_li_torque_and_transpose_times_with_trig_part1(
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 25],
+    scratch: &mut [f64; 30],
 ) {
-    let v117 = 0.5 * scratch[0];
+    let v59 = scratch[0] * scratch[1];
+    let v60 = scratch[2] * scratch[3];
+    let v61 = v59 + v60;
+    let v62 = scratch[4] + v61;
+    let v63 = -v62;
+    scratch[26] = v63;
+    let v64 = scratch[0] * scratch[5];
+    scratch[27] = v64;
+    let v65 = scratch[6] * scratch[5];
+    let v66 = scratch[7] * scratch[1];
+    let v67 = scratch[8] * scratch[3];
+    let v68 = v66 + v67;
+    let v69 = v65 + v68;
+    scratch[28] = v69;
+    let v70 = scratch[9] * scratch[5];
+    let v71 = scratch[10] + v70;
+    scratch[29] = v71;
     let v85 = theta[10] + theta[20];
-    let v98 = v85 * 0.25;
-    let v99 = theta[9] + v98;
-    let v116 = qdd_ref[0] * v99;
+    let v86 = 0.4 * theta[20];
+    let v87 = theta[11] + theta[21];
+    let v88 = v86 + v87;
+    let v89 = theta[12] + theta[22];
+    let v90 = theta[20] * 0.16000000000000003;
+    let v91 = theta[21] * 0.8;
+    let v92 = theta[19] + theta[29];
+    let v93 = v90 + v91;
+    let v94 = v92 + v93;
     let v96 = 0.5 * v85;
     let v97 = theta[1] + v96;
-    let v114 = scratch[1] * v97;
-    let v115 = scratch[2] * theta[2];
-    let v118 = v114 - v115;
-    let v119 = v116 + v118;
-    let v120 = v117 + v119;
-    let v121 = scratch[3] + v120;
-    scratch[15] = v121;
-    let v46 = scratch[1] * s[0];
-    scratch[16] = v46;
-    let v47 = scratch[2] * s[0];
-    let v48 = -v47;
-    scratch[17] = v48;
-    let v49 = qdd_ref[0] * s[0];
-    scratch[18] = v49;
-    let v42 = 0.5 * s[0];
-    let v43 = sin[1] * v42;
-    scratch[8] = v43;
-    let v50 = scratch[4] * v43;
-    let v44 = cos[1] * v42;
-    scratch[10] = v44;
-    let v51 = scratch[5] * v44;
-    let v52 = v50 + v51;
-    scratch[19] = v52;
-    let v53 = scratch[6] * v44;
-    let v54 = scratch[7] * v43;
-    let v55 = v53 - v54;
-    scratch[14] = v55;
-    let v45 = s[0] + s[1];
-    scratch[13] = v45;
-    let v56 = scratch[5] * v45;
-    let v57 = v55 + v56;
-    scratch[20] = v57;
-    let v58 = scratch[4] * v45;
-    let v59 = scratch[6] * v43;
-    let v60 = scratch[7] * v44;
-    let v61 = v59 + v60;
-    let v62 = v58 + v61;
-    let v63 = -v62;
-    scratch[21] = v63;
-    let v64 = scratch[6] * v45;
-    scratch[22] = v64;
-    let v34 = scratch[6] * 0.39999999999999997;
-    scratch[12] = v34;
-    let v37 = scratch[5] + v34;
-    scratch[9] = v37;
-    let v38 = 0.4 * v37;
-    let v65 = v38 * v45;
-    scratch[11] = v65;
+    scratch[16] = v97;
+    let v98 = v85 * 0.25;
+    let v99 = theta[9] + v98;
+    scratch[18] = v99;
+    let v100 = scratch[2] * v88;
+    let v101 = scratch[0] * v89;
+    let v102 = v100 + v101;
+    let v103 = scratch[0] * v88;
+    let v104 = scratch[2] * v89;
+    let v105 = v103 - v104;
+    let v106 = scratch[11] * v88;
+    let v107 = scratch[12] * v89;
+    let v108 = scratch[0] * v94;
+    let v109 = v106 + v108;
+    let v110 = v109 - v107;
+    scratch[19] = v110;
+    let v111 = cos[1] * v105;
+    scratch[13] = v111;
+    let v112 = sin[1] * v102;
+    scratch[14] = v112;
 }
 ///Part 3 of 3 of [`slotine_li_torque_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -922,19 +928,18 @@ fn slotine_li_torque_and_transpose_times_with_trig_part2(
     qdd_ref: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 25],
+    scratch: &mut [f64; 30],
 ) {
-    let v35 = scratch[7] * 0.4;
-    let v36 = scratch[4] - v35;
-    let v66 = v36 * scratch[8];
-    let v67 = scratch[9] * scratch[10];
-    let v68 = v66 + v67;
-    let v69 = scratch[11] + v68;
-    scratch[23] = v69;
-    let v39 = scratch[12] + scratch[9];
-    let v70 = v39 * scratch[13];
-    let v71 = scratch[14] + v70;
-    scratch[24] = v71;
+    let v113 = scratch[13] - scratch[14];
+    let v114 = scratch[15] * scratch[16];
+    let v115 = scratch[17] * theta[2];
+    let v116 = qdd_ref[0] * scratch[18];
+    let v117 = 0.5 * v113;
+    let v118 = v114 - v115;
+    let v119 = v116 + v118;
+    let v120 = v117 + v119;
+    let v121 = scratch[19] + v120;
+    scratch[20] = v121;
 }
 /** Inverse dynamics `τ = Y(q, q̇, q̈) θ`, computed without forming `Y` (one inward pass of body wrenches).
 
@@ -970,11 +975,11 @@ pub fn inverse_dynamics_with_trig(
     theta: &[f64; NUM_PARAMS],
     tau: &mut [f64; DOF],
 ) {
-    let mut scratch = [0.0; 5];
+    let mut scratch = [0.0; 11];
     inverse_dynamics_with_trig_part0(sin, cos, q, qd, qdd, theta, &mut scratch);
     inverse_dynamics_with_trig_part1(sin, cos, q, qd, qdd, theta, &mut scratch);
-    tau[0] = scratch[4];
-    tau[1] = scratch[3];
+    tau[0] = scratch[9];
+    tau[1] = scratch[10];
 }
 ///Part 1 of 2 of [`inverse_dynamics_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -986,52 +991,57 @@ fn inverse_dynamics_with_trig_part0(
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
-    scratch: &mut [f64; 5],
+    scratch: &mut [f64; 11],
 ) {
-    let v10 = cos[0] * 9.81;
-    scratch[0] = v10;
-    let v17 = qdd[0] * 0.5;
-    let v18 = v10 + v17;
-    let v22 = cos[1] * v18;
     let v9 = sin[0] * 9.81;
-    scratch[1] = v9;
+    let v10 = cos[0] * 9.81;
     let v14 = qd[0] * qd[0];
     let v15 = 0.5 * v14;
     let v16 = v9 - v15;
-    let v23 = sin[1] * v16;
-    let v24 = v22 - v23;
-    let v43 = 0.4 * theta[20];
-    let v44 = theta[11] + theta[21];
-    let v45 = v43 + v44;
-    let v66 = v24 * v45;
-    let v26 = qdd[0] + qdd[1];
-    let v49 = theta[19] + theta[29];
-    let v47 = theta[20] * 0.16000000000000003;
-    let v48 = theta[21] * 0.8;
-    let v50 = v47 + v48;
-    let v51 = v49 + v50;
-    let v68 = v26 * v51;
-    let v69 = v66 + v68;
+    let v17 = qdd[0] * 0.5;
+    let v18 = v10 + v17;
     let v19 = cos[1] * v16;
     let v20 = sin[1] * v18;
     let v21 = v19 + v20;
-    let v46 = theta[12] + theta[22];
-    let v67 = v21 * v46;
-    let v70 = v69 - v67;
-    scratch[3] = v70;
-    let v63 = v26 * v45;
+    scratch[0] = v21;
+    let v22 = cos[1] * v18;
+    let v23 = sin[1] * v16;
+    let v24 = v22 - v23;
     let v25 = qd[0] + qd[1];
+    let v26 = qdd[0] + qdd[1];
+    scratch[2] = v26;
     let v27 = v25 * v25;
-    let v64 = v27 * v46;
-    let v65 = v63 - v64;
-    let v71 = cos[1] * v65;
+    let v42 = theta[10] + theta[20];
+    let v43 = 0.4 * theta[20];
+    let v44 = theta[11] + theta[21];
+    let v45 = v43 + v44;
+    let v46 = theta[12] + theta[22];
+    scratch[1] = v46;
+    let v47 = theta[20] * 0.16000000000000003;
+    let v48 = theta[21] * 0.8;
+    let v49 = theta[19] + theta[29];
+    let v50 = v47 + v48;
+    let v51 = v49 + v50;
+    scratch[3] = v51;
+    let v53 = 0.5 * v42;
+    let v54 = theta[1] + v53;
+    let v55 = v42 * 0.25;
+    let v56 = theta[9] + v55;
+    scratch[7] = v56;
+    let v57 = v10 * v54;
+    let v58 = v9 * theta[2];
+    let v59 = v57 - v58;
+    scratch[8] = v59;
     let v60 = v27 * v45;
     let v61 = v26 * v46;
     let v62 = v60 + v61;
-    let v72 = sin[1] * v62;
-    let v73 = v71 - v72;
-    let v75 = 0.5 * v73;
-    scratch[2] = v75;
+    scratch[6] = v62;
+    let v63 = v26 * v45;
+    let v64 = v27 * v46;
+    let v65 = v63 - v64;
+    scratch[5] = v65;
+    let v66 = v24 * v45;
+    scratch[4] = v66;
 }
 ///Part 2 of 2 of [`inverse_dynamics_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1043,21 +1053,22 @@ fn inverse_dynamics_with_trig_part1(
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
-    scratch: &mut [f64; 5],
+    scratch: &mut [f64; 11],
 ) {
-    let v42 = theta[10] + theta[20];
-    let v53 = 0.5 * v42;
-    let v54 = theta[1] + v53;
-    let v57 = scratch[0] * v54;
-    let v58 = scratch[1] * theta[2];
-    let v59 = v57 - v58;
-    let v55 = v42 * 0.25;
-    let v56 = theta[9] + v55;
-    let v74 = qdd[0] * v56;
-    let v76 = v59 + v74;
-    let v77 = scratch[2] + v76;
-    let v78 = scratch[3] + v77;
-    scratch[4] = v78;
+    let v67 = scratch[0] * scratch[1];
+    let v68 = scratch[2] * scratch[3];
+    let v69 = scratch[4] + v68;
+    let v70 = v69 - v67;
+    scratch[10] = v70;
+    let v71 = cos[1] * scratch[5];
+    let v72 = sin[1] * scratch[6];
+    let v73 = v71 - v72;
+    let v74 = qdd[0] * scratch[7];
+    let v75 = 0.5 * v73;
+    let v76 = scratch[8] + v74;
+    let v77 = v75 + v76;
+    let v78 = v70 + v77;
+    scratch[9] = v78;
 }
 /** Gravity torque `g(q) = Y(q, 0, 0) θ`.
 
@@ -1085,25 +1096,25 @@ pub fn gravity_with_trig(
     theta: &[f64; NUM_PARAMS],
     g: &mut [f64; DOF],
 ) {
+    let v5 = sin[0] * 9.81;
     let v6 = cos[0] * 9.81;
     let v19 = theta[10] + theta[20];
-    let v24 = 0.5 * v19;
-    let v25 = theta[1] + v24;
-    let v26 = v6 * v25;
-    let v5 = sin[0] * 9.81;
-    let v27 = v5 * theta[2];
-    let v28 = v26 - v27;
     let v20 = 0.4 * theta[20];
     let v21 = theta[11] + theta[21];
     let v22 = v20 + v21;
+    let v23 = theta[12] + theta[22];
+    let v24 = 0.5 * v19;
+    let v25 = theta[1] + v24;
+    let v26 = v6 * v25;
+    let v27 = v5 * theta[2];
+    let v28 = v26 - v27;
+    let v29 = v5 * cos[1];
+    let v30 = v6 * sin[1];
+    let v31 = v29 + v30;
     let v32 = v6 * cos[1];
     let v33 = v5 * sin[1];
     let v34 = v32 - v33;
     let v35 = v22 * v34;
-    let v23 = theta[12] + theta[22];
-    let v29 = v5 * cos[1];
-    let v30 = v6 * sin[1];
-    let v31 = v29 + v30;
     let v36 = v23 * v31;
     let v37 = v35 - v36;
     g[1] = v37;
@@ -1289,7 +1300,7 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
     tau: &mut [f64; DOF],
     out: &mut [f64; NUM_PARAMS],
 ) {
-    let mut scratch = [0.0; 26];
+    let mut scratch = [0.0; 31];
     inverse_dynamics_and_transpose_times_with_trig_part0(
         sin,
         cos,
@@ -1320,38 +1331,38 @@ pub fn inverse_dynamics_and_transpose_times_with_trig(
         s,
         &mut scratch,
     );
-    tau[0] = scratch[16];
-    tau[1] = scratch[3];
+    tau[0] = scratch[21];
+    tau[1] = scratch[20];
     out[0] = 0.0;
-    out[1] = scratch[17];
-    out[2] = scratch[18];
+    out[1] = scratch[22];
+    out[2] = scratch[23];
     out[3] = 0.0;
     out[4] = 0.0;
     out[5] = 0.0;
     out[6] = 0.0;
     out[7] = 0.0;
     out[8] = 0.0;
-    out[9] = scratch[19];
-    out[10] = scratch[20];
-    out[11] = scratch[21];
-    out[12] = scratch[22];
+    out[9] = scratch[24];
+    out[10] = scratch[25];
+    out[11] = scratch[26];
+    out[12] = scratch[27];
     out[13] = 0.0;
     out[14] = 0.0;
     out[15] = 0.0;
     out[16] = 0.0;
     out[17] = 0.0;
     out[18] = 0.0;
-    out[19] = scratch[23];
-    out[20] = scratch[24];
-    out[21] = scratch[25];
-    out[22] = scratch[22];
+    out[19] = scratch[28];
+    out[20] = scratch[29];
+    out[21] = scratch[30];
+    out[22] = scratch[27];
     out[23] = 0.0;
     out[24] = 0.0;
     out[25] = 0.0;
     out[26] = 0.0;
     out[27] = 0.0;
     out[28] = 0.0;
-    out[29] = scratch[23];
+    out[29] = scratch[28];
 }
 ///Part 1 of 3 of [`inverse_dynamics_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1364,56 +1375,69 @@ fn inverse_dynamics_and_transpose_times_with_trig_part0(
     qdd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 26],
+    scratch: &mut [f64; 31],
 ) {
-    let v11 = cos[0] * 9.81;
-    scratch[0] = v11;
-    let v18 = qdd[0] * 0.5;
-    let v19 = v11 + v18;
-    let v23 = cos[1] * v19;
     let v10 = sin[0] * 9.81;
-    scratch[1] = v10;
+    scratch[13] = v10;
+    let v11 = cos[0] * 9.81;
+    scratch[12] = v11;
     let v15 = qd[0] * qd[0];
     let v16 = 0.5 * v15;
     let v17 = v10 - v16;
-    let v24 = sin[1] * v17;
-    let v25 = v23 - v24;
-    scratch[5] = v25;
-    let v83 = 0.4 * theta[20];
-    let v84 = theta[11] + theta[21];
-    let v85 = v83 + v84;
-    let v106 = v25 * v85;
-    let v27 = qdd[0] + qdd[1];
-    scratch[6] = v27;
-    let v89 = theta[19] + theta[29];
-    let v87 = theta[20] * 0.16000000000000003;
-    let v88 = theta[21] * 0.8;
-    let v90 = v87 + v88;
-    let v91 = v89 + v90;
-    let v108 = v27 * v91;
-    let v109 = v106 + v108;
+    let v18 = qdd[0] * 0.5;
+    let v19 = v11 + v18;
     let v20 = cos[1] * v17;
     let v21 = sin[1] * v19;
     let v22 = v20 + v21;
-    scratch[4] = v22;
-    let v86 = theta[12] + theta[22];
-    let v107 = v22 * v86;
-    let v110 = v109 - v107;
-    scratch[3] = v110;
-    let v103 = v27 * v85;
+    scratch[15] = v22;
+    let v23 = cos[1] * v19;
+    let v24 = sin[1] * v17;
+    let v25 = v23 - v24;
+    scratch[14] = v25;
     let v26 = qd[0] + qd[1];
+    let v27 = qdd[0] + qdd[1];
+    scratch[4] = v27;
     let v28 = v26 * v26;
-    scratch[7] = v28;
-    let v104 = v28 * v86;
-    let v105 = v103 - v104;
-    let v111 = cos[1] * v105;
-    let v100 = v28 * v85;
-    let v101 = v27 * v86;
-    let v102 = v100 + v101;
-    let v112 = sin[1] * v102;
-    let v113 = v111 - v112;
-    let v115 = 0.5 * v113;
-    scratch[2] = v115;
+    scratch[0] = v28;
+    let v31 = v27 * 0.4000000000000001;
+    let v32 = v28 * 0.4;
+    let v33 = v22 - v32;
+    scratch[7] = v33;
+    let v34 = v25 + v31;
+    scratch[9] = v34;
+    let v35 = 0.4 * v34;
+    scratch[6] = v35;
+    let v36 = v31 + v34;
+    scratch[10] = v36;
+    let v39 = 0.5 * s[0];
+    let v40 = sin[1] * v39;
+    scratch[8] = v40;
+    let v41 = cos[1] * v39;
+    scratch[1] = v41;
+    let v42 = s[0] + s[1];
+    scratch[5] = v42;
+    let v43 = v11 * s[0];
+    scratch[22] = v43;
+    let v44 = v10 * s[0];
+    let v45 = -v44;
+    scratch[23] = v45;
+    let v46 = qdd[0] * s[0];
+    scratch[24] = v46;
+    let v47 = v22 * v40;
+    let v48 = v25 * v41;
+    let v49 = v47 + v48;
+    scratch[25] = v49;
+    let v50 = v27 * v41;
+    let v51 = v28 * v40;
+    let v52 = v50 - v51;
+    scratch[11] = v52;
+    let v53 = v25 * v42;
+    let v54 = v52 + v53;
+    scratch[26] = v54;
+    let v55 = v22 * v42;
+    scratch[3] = v55;
+    let v56 = v27 * v40;
+    scratch[2] = v56;
 }
 ///Part 2 of 3 of [`inverse_dynamics_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1426,64 +1450,57 @@ fn inverse_dynamics_and_transpose_times_with_trig_part1(
     qdd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 26],
+    scratch: &mut [f64; 31],
 ) {
+    let v57 = scratch[0] * scratch[1];
+    let v58 = scratch[2] + v57;
+    let v59 = scratch[3] + v58;
+    let v60 = -v59;
+    scratch[27] = v60;
+    let v61 = scratch[4] * scratch[5];
+    scratch[28] = v61;
+    let v62 = scratch[6] * scratch[5];
+    let v63 = scratch[7] * scratch[8];
+    let v64 = scratch[9] * scratch[1];
+    let v65 = v63 + v64;
+    let v66 = v62 + v65;
+    scratch[29] = v66;
+    let v67 = scratch[10] * scratch[5];
+    let v68 = scratch[11] + v67;
+    scratch[30] = v68;
     let v82 = theta[10] + theta[20];
+    let v83 = 0.4 * theta[20];
+    let v84 = theta[11] + theta[21];
+    let v85 = v83 + v84;
+    let v86 = theta[12] + theta[22];
+    let v87 = theta[20] * 0.16000000000000003;
+    let v88 = theta[21] * 0.8;
+    let v89 = theta[19] + theta[29];
+    let v90 = v87 + v88;
+    let v91 = v89 + v90;
     let v93 = 0.5 * v82;
     let v94 = theta[1] + v93;
-    let v97 = scratch[0] * v94;
-    let v98 = scratch[1] * theta[2];
-    let v99 = v97 - v98;
     let v95 = v82 * 0.25;
     let v96 = theta[9] + v95;
-    let v114 = qdd[0] * v96;
-    let v116 = v99 + v114;
-    let v117 = scratch[2] + v116;
-    let v118 = scratch[3] + v117;
-    scratch[16] = v118;
-    let v43 = scratch[0] * s[0];
-    scratch[17] = v43;
-    let v44 = scratch[1] * s[0];
-    let v45 = -v44;
-    scratch[18] = v45;
-    let v46 = qdd[0] * s[0];
-    scratch[19] = v46;
-    let v39 = 0.5 * s[0];
-    let v40 = sin[1] * v39;
-    scratch[9] = v40;
-    let v47 = scratch[4] * v40;
-    let v41 = cos[1] * v39;
-    scratch[11] = v41;
-    let v48 = scratch[5] * v41;
-    let v49 = v47 + v48;
-    scratch[20] = v49;
-    let v50 = scratch[6] * v41;
-    let v51 = scratch[7] * v40;
-    let v52 = v50 - v51;
-    scratch[15] = v52;
-    let v42 = s[0] + s[1];
-    scratch[14] = v42;
-    let v53 = scratch[5] * v42;
-    let v54 = v52 + v53;
-    scratch[21] = v54;
-    let v55 = scratch[4] * v42;
-    let v56 = scratch[6] * v40;
-    let v57 = scratch[7] * v41;
-    let v58 = v56 + v57;
-    let v59 = v55 + v58;
-    let v60 = -v59;
-    scratch[22] = v60;
-    let v61 = scratch[6] * v42;
-    scratch[23] = v61;
-    let v31 = scratch[6] * 0.4000000000000001;
-    scratch[13] = v31;
-    let v34 = scratch[5] + v31;
-    scratch[10] = v34;
-    let v35 = 0.4 * v34;
-    let v62 = v35 * v42;
-    scratch[12] = v62;
-    let v32 = scratch[7] * 0.4;
-    scratch[8] = v32;
+    scratch[18] = v96;
+    let v97 = scratch[12] * v94;
+    let v98 = scratch[13] * theta[2];
+    let v99 = v97 - v98;
+    scratch[19] = v99;
+    let v100 = scratch[0] * v85;
+    let v101 = scratch[4] * v86;
+    let v102 = v100 + v101;
+    scratch[17] = v102;
+    let v103 = scratch[4] * v85;
+    let v104 = scratch[0] * v86;
+    let v105 = v103 - v104;
+    scratch[16] = v105;
+    let v106 = scratch[14] * v85;
+    let v107 = scratch[15] * v86;
+    let v108 = scratch[4] * v91;
+    let v109 = v106 + v108;
+    let v110 = v109 - v107;
+    scratch[20] = v110;
 }
 ///Part 3 of 3 of [`inverse_dynamics_and_transpose_times_with_trig`].
 #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1496,18 +1513,17 @@ fn inverse_dynamics_and_transpose_times_with_trig_part2(
     qdd: &[f64; DOF],
     theta: &[f64; NUM_PARAMS],
     s: &[f64; DOF],
-    scratch: &mut [f64; 26],
+    scratch: &mut [f64; 31],
 ) {
-    let v33 = scratch[4] - scratch[8];
-    let v63 = v33 * scratch[9];
-    let v64 = scratch[10] * scratch[11];
-    let v65 = v63 + v64;
-    let v66 = scratch[12] + v65;
-    scratch[24] = v66;
-    let v36 = scratch[13] + scratch[10];
-    let v67 = v36 * scratch[14];
-    let v68 = scratch[15] + v67;
-    scratch[25] = v68;
+    let v111 = cos[1] * scratch[16];
+    let v112 = sin[1] * scratch[17];
+    let v113 = v111 - v112;
+    let v114 = qdd[0] * scratch[18];
+    let v115 = 0.5 * v113;
+    let v116 = scratch[19] + v114;
+    let v117 = v115 + v116;
+    let v118 = scratch[20] + v117;
+    scratch[21] = v118;
 }
 /** The mass matrix `H(q) = ∂²T/∂q̇²` (symmetric by construction).
 
@@ -1538,27 +1554,27 @@ pub fn mass_matrix_with_trig(
     theta: &[f64; NUM_PARAMS],
     h: &mut [[f64; DOF]; DOF],
 ) {
-    let v25 = theta[19] + theta[29];
-    let v23 = theta[20] * 0.16000000000000003;
-    let v24 = theta[21] * 0.8;
-    let v26 = v23 + v24;
-    let v27 = v25 + v26;
-    h[1][1] = v27;
+    let v5 = sin[1] * 0.5;
     let v6 = cos[1] * 0.5;
+    let v18 = theta[10] + theta[20];
     let v19 = 0.4 * theta[20];
     let v20 = theta[11] + theta[21];
     let v21 = v19 + v20;
-    let v31 = v6 * v21;
-    let v5 = sin[1] * 0.5;
     let v22 = theta[12] + theta[22];
+    let v23 = theta[20] * 0.16000000000000003;
+    let v24 = theta[21] * 0.8;
+    let v25 = theta[19] + theta[29];
+    let v26 = v23 + v24;
+    let v27 = v25 + v26;
+    h[1][1] = v27;
+    let v29 = v18 * 0.25;
+    let v30 = theta[9] + v29;
+    let v31 = v6 * v21;
     let v32 = v5 * v22;
     let v33 = v31 - v32;
     let v34 = v27 + v33;
     h[0][1] = v34;
     h[1][0] = v34;
-    let v18 = theta[10] + theta[20];
-    let v29 = v18 * 0.25;
-    let v30 = theta[9] + v29;
     let v35 = v30 + v33;
     let v36 = v34 + v35;
     h[0][0] = v36;
