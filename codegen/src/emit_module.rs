@@ -542,9 +542,9 @@ fn emit_entry(
 /// The recursive form's functions of θ (torque, gravity, mass matrix, the
 /// fused kernels) are emitted in the algorithm's order, every other one in
 /// demand order: measured side by side on the shipped models, the first
-/// made the default build's recursive inverse dynamics 8–14 % faster and
-/// the regressors in the algorithm's order were up to 10 % slower (README,
-/// Performance, "Statement order").
+/// made the default build's recursive inverse dynamics 7–17 % faster, while
+/// the regressors in the algorithm's order were up to 11 % slower with FMA
+/// (README, Performance, "Statement order of the functions of θ").
 fn statement_order(f: &GeneratedFunction<'_>, form: Form) -> StatementOrder {
     match form == Form::Recursive && f.inputs.contains(&Input::Theta) {
         true => StatementOrder::Creation,
