@@ -571,6 +571,40 @@ mod tests {
         );
     }
 
+    /// Every operand of a statement is a leaf or an earlier statement.
+    fn topological(graph: &Graph, statements: &[Id]) -> bool {
+        let mut done = BTreeSet::new();
+        statements.iter().all(|&id| {
+            let ready = graph.node(id).operands().all(|a| {
+                matches!(graph.node(a), Node::Const(_) | Node::Input(..)) || done.contains(&a)
+            });
+            done.insert(id);
+            ready
+        })
+    }
+
+    #[test]
+    fn both_statement_orders_are_topological_and_compute_the_same_statements() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../models/puma560.toml");
+        let model = crate::load_model(path, &crate::LoadOptions::default())
+            .expect("the shipped PUMA loads")
+            .rigid_only();
+        let layout = crate::params::ParamLayout::new(crate::ParamKind::Ten, false);
+        let (raw, tau) = crate::symbolic::symbolic_inverse_dynamics(&model, layout, false);
+        let merged = crate::identities::simplify(&raw, std::slice::from_ref(&tau));
+        let roots = merged.vector(&tau);
+        let demand = StatementOrder::Demand.statements(&merged.graph, roots.iter().copied());
+        let creation = StatementOrder::Creation.statements(&merged.graph, roots.iter().copied());
+        assert!(topological(&merged.graph, &demand));
+        assert!(topological(&merged.graph, &creation));
+        assert_ne!(demand, creation, "the orders differ on a real torque graph");
+        let (mut a, mut b) = (demand, creation.clone());
+        a.sort_unstable();
+        b.sort_unstable();
+        assert_eq!(a, b);
+        assert_eq!(b, creation);
+    }
+
     #[test]
     fn large_functions_split_into_parts() {
         let text = emitted(1);
