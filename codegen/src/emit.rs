@@ -598,6 +598,11 @@ mod tests {
         assert!(topological(&merged.graph, &demand));
         assert!(topological(&merged.graph, &creation));
         assert_ne!(demand, creation, "the orders differ on a real torque graph");
+        // The `_with_trig` function is emitted from a copy of the graph with
+        // the joint trigonometry as inputs: its id order must stay topological.
+        let (trig_graph, trig_roots) = merged.graph.with_trig_inputs(&roots);
+        let trig_creation = StatementOrder::Creation.statements(&trig_graph, trig_roots);
+        assert!(topological(&trig_graph, &trig_creation));
         let (mut a, mut b) = (demand, creation.clone());
         a.sort_unstable();
         b.sort_unstable();

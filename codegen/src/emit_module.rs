@@ -504,10 +504,10 @@ fn tool_functions(tool: &ToolSymbolic) -> Vec<GeneratedFunction<'_>> {
 fn emit_entry(
     f: &GeneratedFunction<'_>,
     counts: &OpCounts,
-    (dof, form): (usize, Form),
+    dof: usize,
+    order: StatementOrder,
     options: &EmitOptions,
 ) -> TokenStream {
-    let order = statement_order(f, form);
     let roots = f.roots();
     let coordinates = f.graph.trig_coordinates(&roots);
     let doc = with_counts(&f.doc, counts);
@@ -886,10 +886,10 @@ fn module_source_exact(
         scalar: options.scalar,
         max_statements_per_fn: options.max_statements_per_fn,
     };
-    let functions = table
-        .iter()
-        .zip(&stats.functions)
-        .map(|(f, s)| emit_entry(f, &s.counts, (model.nq(), parts.form), &emit_options));
+    let functions = table.iter().zip(&stats.functions).map(|(f, s)| {
+        let order = statement_order(f, parts.form);
+        emit_entry(f, &s.counts, model.nq(), order, &emit_options)
+    });
     let joint_trig = joint_trig_function(model.nq(), options.scalar);
     let constants = constants(
         model,
