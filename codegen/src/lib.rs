@@ -8,6 +8,7 @@
 pub mod base_parameters;
 pub mod columns;
 pub mod config;
+pub mod consistent_least_squares;
 pub mod dh;
 pub mod dynamics;
 pub mod emit;

@@ -1,26 +1,26 @@
 //! Physically consistent identification (beyond the thesis): the full
 //! parameter set constrained so that every body's pseudo-inertia
-//! `J = [[Σ, h], [hᵀ, m]] ≻ 0` (`Σ = ½ tr(I)·1 − I` about the body origin,
+//! `J = [[Σ, h], [hᵀ, m]] ⪰ 0` (`Σ = ½ tr(I)·1 − I` about the body origin,
 //! `h = m c`; Wensing, Kim and Slotine 2017), which is exactly the set of
-//! realisable mass distributions. Each body is parametrised by the
-//! log-Cholesky factor of Rucker and Wensing (2022), `J = UᵀU`,
-//! `U = e^α [[e^{d₁}, s₁₂, s₁₃, t₁], [0, e^{d₂}, s₂₃, t₂], [0, 0, e^{d₃}, t₃],
-//! [0, 0, 0, 1]]`: every value of the ten numbers is a consistent body, so
-//! an unconstrained Levenberg–Marquardt (Gauss–Newton steps) on
-//! `|W θ(φ) − τ|² + μ |θ(φ) − θ₀|²` stays consistent throughout. The rows
-//! are weighted by the per-joint noise of the ordinary fit; `θ₀` is the
+//! realisable mass distributions: `|W θ − τ|² + μ |θ − θ₀|²` minimised on
+//! that set by [`crate::consistent_least_squares`] (a log-det barrier
+//! method; the problem is convex, its optimum unique). The rows are
+//! weighted by the per-joint noise of the ordinary fit; `θ₀` is the
 //! consistent projection of the model's nominal bodies (a realisable body
 //! as it is, an unrealisable or singular one with its pseudo-inertia
-//! eigenvalues raised to at least 1 % of the largest) and `μ` (1e-6 of
+//! eigenvalues raised to at least 1 % of the largest) and `μ` (10⁻⁶ of
 //! `WᵀW`'s mean diagonal) fixes the directions the data leaves free. Where
-//! noisy data favours an unrealisable body the estimate converges to the
-//! boundary of the consistent set (a pseudo-inertia eigenvalue tending to
-//! zero: a flat or point-like body), never across it. Drive parameters stay
-//! linear and free.
+//! noisy data favours an unrealisable body the estimate lies at the
+//! boundary of the consistent set (a pseudo-inertia eigenvalue near zero: a
+//! flat or point-like body), never across it. Drive parameters stay linear
+//! and free. The log-Cholesky parametrisation of Rucker and Wensing (2022),
+//! `J = UᵀU`, here gives consistent bodies from any ten numbers (the
+//! projection, tests and simulated logs).
 
-use nalgebra::{DMatrix, DVector, Matrix4};
+use nalgebra::{DVector, Matrix4};
 
 use crate::Model;
+use crate::consistent_least_squares::{self, NormalEquations};
 use crate::identification::{
     self, FitColumns, Identification, ParamSet, Samples, Weighting, reduce,
 };
@@ -50,26 +50,36 @@ pub fn min_eigenvalues(theta: &[f64], bodies: usize) -> Vec<f64> {
 /// The ten parameters of the body whose log-Cholesky numbers are `phi`
 /// (`α, d₁, d₂, d₃, s₁₂, s₂₃, s₁₃, t₁, t₂, t₃`).
 pub fn theta_from_log_cholesky(phi: &[f64]) -> [f64; 10] {
-    let scale = phi[0].exp();
-    let u = Matrix4::new(
-        phi[1].exp(),
-        phi[4],
-        phi[6],
-        phi[7],
-        0.0,
-        phi[2].exp(),
-        phi[5],
-        phi[8],
-        0.0,
-        0.0,
-        phi[3].exp(),
-        phi[9],
-        0.0,
-        0.0,
-        0.0,
-        1.0,
-    ) * scale;
-    let j = u.transpose() * u;
+    let u = cholesky_factor(phi);
+    parameters(&(u.transpose() * u))
+}
+
+/// `U(φ)`, with `J = UᵀU`.
+fn cholesky_factor(phi: &[f64]) -> Matrix4<f64> {
+    let mut u = Matrix4::identity();
+    for (k, &(r, c)) in FACTOR_ENTRIES.iter().enumerate().skip(1) {
+        u[(r, c)] = if r == c { phi[k].exp() } else { phi[k] };
+    }
+    u * phi[0].exp()
+}
+
+/// The entry of `U` each log-Cholesky number sets (after the scale α):
+/// the diagonal through its logarithm, the rest as it is.
+const FACTOR_ENTRIES: [(usize, usize); 10] = [
+    (3, 3),
+    (0, 0),
+    (1, 1),
+    (2, 2),
+    (0, 1),
+    (1, 2),
+    (0, 2),
+    (0, 3),
+    (1, 3),
+    (2, 3),
+];
+
+/// The ten parameters of the (symmetric) pseudo-inertia `j`.
+fn parameters(j: &Matrix4<f64>) -> [f64; 10] {
     dynreg_runtime::pseudo_inertia::parameters(&std::array::from_fn(|r| {
         std::array::from_fn(|c| j[(r, c)])
     }))
@@ -108,17 +118,6 @@ pub fn log_cholesky_from_theta(theta: &[f64], floor: f64) -> [f64; 10] {
     ]
 }
 
-/// The full parameter vector of `phi` (ten log-Cholesky numbers per body,
-/// then the drive parameters as they are).
-fn theta_of(phi: &DVector<f64>, bodies: usize) -> DVector<f64> {
-    let mut theta = phi.clone();
-    for b in 0..bodies {
-        let block = theta_from_log_cholesky(&phi.as_slice()[10 * b..10 * b + 10]);
-        theta.rows_mut(10 * b, 10).copy_from_slice(&block);
-    }
-    theta
-}
-
 /// Physically consistent identification of every body (module documentation).
 ///
 /// # Errors
@@ -139,11 +138,10 @@ pub fn identify_physical(
     )?;
     let weights = identification::inverse_noise(&linear.residual_rms_per_joint);
     let reduced = reduce(model, layout, samples, FitColumns::All, &weights)?;
-    let start = consistent_start(&layout.nominal(model), bodies);
     // The divergence is from the consistent projection of the nominal
     // values (tables are not always realisable: the PUMA's links 1 and 3
-    // are not).
-    let prior = theta_of(&start, bodies);
+    // are not), which is also where the barrier method starts.
+    let prior = consistent_start(&layout.nominal(model), bodies);
     // The weighted `WᵀW = RᵀR`, `Wᵀτ = Rᵀz`, `|τ|² = |z|² + unfit` and
     // `|W|²_F = |R|²_F` of the streamed reduction.
     let (r, z) = (&reduced.r, &reduced.z);
@@ -152,10 +150,9 @@ pub fn identify_physical(
         wtt: r.transpose() * z,
         tt: z.norm_squared() + reduced.unfit,
         mu: 1e-6 * r.norm_squared() / r.ncols() as f64,
-        prior,
+        prior: prior.clone(),
     };
-    let phi = levenberg_marquardt(&normal, start, bodies);
-    let theta = theta_of(&phi, bodies);
+    let theta = consistent_least_squares::solve(&normal, prior, bodies);
     let rms = identification::residual_rms(model, layout, samples, FitColumns::All, &theta);
     let min_eigenvalues = min_eigenvalues(theta.as_slice(), bodies);
     Ok(Identification {
@@ -168,14 +165,17 @@ pub fn identify_physical(
     })
 }
 
-/// The log-Cholesky parameters of each nominal body's consistent
-/// projection: where Levenberg–Marquardt starts.
+/// Each nominal body's consistent projection (its pseudo-inertia made
+/// positive definite through the log-Cholesky factor), the drive
+/// parameters as they are: strictly consistent.
 fn consistent_start(nominal: &DVector<f64>, bodies: usize) -> DVector<f64> {
     let mut start = nominal.clone();
     for b in 0..bodies {
         let body = &nominal.as_slice()[10 * b..10 * b + 10];
         let phi = log_cholesky_from_theta(body, projection_floor(body));
-        start.rows_mut(10 * b, 10).copy_from_slice(&phi);
+        start
+            .rows_mut(10 * b, 10)
+            .copy_from_slice(&theta_from_log_cholesky(&phi));
     }
     start
 }
@@ -195,90 +195,6 @@ fn projection_floor(body: &[f64]) -> f64 {
     } else {
         1e-2
     }
-}
-
-/// The objective through `WᵀW`, `Wᵀτ`, `τᵀτ`: every iteration costs
-/// `O(p³)`, not `O(N p²)`.
-struct NormalEquations {
-    wtw: DMatrix<f64>,
-    wtt: DVector<f64>,
-    tt: f64,
-    prior: DVector<f64>,
-    mu: f64,
-}
-
-impl NormalEquations {
-    fn cost(&self, phi: &DVector<f64>, bodies: usize) -> f64 {
-        let theta = theta_of(phi, bodies);
-        let fit = theta.dot(&(&self.wtw * &theta)) - 2.0 * theta.dot(&self.wtt) + self.tt;
-        fit + self.mu * (&theta - &self.prior).norm_squared()
-    }
-
-    /// The gradient in φ, given `θ(φ)` and `∂θ/∂φ`.
-    fn gradient(&self, theta: &DVector<f64>, g: &DMatrix<f64>) -> DVector<f64> {
-        g.transpose() * ((&self.wtw * theta - &self.wtt + (theta - &self.prior) * self.mu) * 2.0)
-    }
-}
-
-/// Levenberg–Marquardt in φ with a forward-difference Jacobian of `θ(φ)`
-/// (block diagonal: ten columns per body, the drive columns the identity).
-fn levenberg_marquardt(eq: &NormalEquations, mut phi: DVector<f64>, bodies: usize) -> DVector<f64> {
-    let mut current = eq.cost(&phi, bodies);
-    let mut damping = 1e-3;
-    for _ in 0..500 {
-        let theta = theta_of(&phi, bodies);
-        let g = parametrisation_jacobian(&phi, &theta, bodies);
-        // Gauss–Newton on the fit and the prior.
-        let gradient = eq.gradient(&theta, &g);
-        let hessian = g.transpose() * (&eq.wtw * &g + &g * eq.mu) * 2.0;
-        let mut improved = false;
-        for _ in 0..30 {
-            let mut a = hessian.clone();
-            for i in 0..a.nrows() {
-                a[(i, i)] += damping * (hessian[(i, i)] + 1e-12);
-            }
-            let Some(step) = a.cholesky().map(|c| c.solve(&gradient)) else {
-                damping *= 10.0;
-                continue;
-            };
-            let trial = &phi - step;
-            let value = eq.cost(&trial, bodies);
-            if value.is_finite() && value < current {
-                let relative = (current - value) / current.abs().max(f64::MIN_POSITIVE);
-                phi = trial;
-                current = value;
-                damping = (damping / 3.0).max(1e-12);
-                improved = relative > 1e-10;
-                break;
-            }
-            damping *= 10.0;
-        }
-        if !improved {
-            break;
-        }
-    }
-    phi
-}
-
-/// `∂θ/∂φ` by forward differences, body by body.
-fn parametrisation_jacobian(
-    phi: &DVector<f64>,
-    theta: &DVector<f64>,
-    bodies: usize,
-) -> DMatrix<f64> {
-    let mut g = DMatrix::identity(phi.len(), phi.len());
-    for b in 0..bodies {
-        for k in 0..10 {
-            let mut shifted: Vec<f64> = phi.as_slice()[10 * b..10 * b + 10].to_vec();
-            let step = 1e-7 * (1.0 + shifted[k].abs());
-            shifted[k] += step;
-            let block = theta_from_log_cholesky(&shifted);
-            for r in 0..10 {
-                g[(10 * b + r, 10 * b + k)] = (block[r] - theta[10 * b + r]) / step;
-            }
-        }
-    }
-    g
 }
 
 #[cfg(test)]
@@ -349,42 +265,5 @@ mod tests {
         let j = pseudo_inertia(&theta);
         let v = nalgebra::Vector4::new(c[0], c[1], c[2], 1.0);
         assert!((j - v * v.transpose() * m).norm() < 1e-12);
-    }
-}
-
-#[cfg(test)]
-mod gradient_check {
-    use super::*;
-
-    #[test]
-    fn gradient_matches_finite_differences() {
-        let bodies = 2;
-        let p = 10 * bodies + 3;
-        let a = DMatrix::from_fn(p, p, |r, c| ((r * 7 + c * 3) as f64 * 0.37).sin());
-        let wtw = &a * a.transpose() + DMatrix::identity(p, p);
-        let eq = NormalEquations {
-            wtw,
-            wtt: DVector::from_fn(p, |r, _| (r as f64).cos()),
-            tt: 3.0,
-            prior: DVector::from_fn(p, |r, _| 0.1 * r as f64),
-            mu: 0.3,
-        };
-        let phi = DVector::from_fn(p, |r, _| 0.2 * ((r as f64) * 1.3).sin());
-        let theta = theta_of(&phi, bodies);
-        let g = parametrisation_jacobian(&phi, &theta, bodies);
-        let gradient = eq.gradient(&theta, &g);
-        for k in 0..p {
-            let h = 1e-6;
-            let mut up = phi.clone();
-            up[k] += h;
-            let mut down = phi.clone();
-            down[k] -= h;
-            let fd = (eq.cost(&up, bodies) - eq.cost(&down, bodies)) / (2.0 * h);
-            assert!(
-                (fd - gradient[k]).abs() < 1e-4 * (1.0 + fd.abs()),
-                "{k}: {fd} vs {}",
-                gradient[k]
-            );
-        }
     }
 }
