@@ -277,6 +277,27 @@ mod tests {
         }
     }
 
+    /// Without data the estimate is the prior; with zero torques it is
+    /// still consistent and finite (`|τ|² = 0` sets the gap's scale to 1).
+    #[test]
+    fn degenerate_problems_give_the_prior_or_a_consistent_estimate() {
+        let bodies = 2;
+        let mut eq = problem(bodies, 3, 7, 0.4);
+        let p = eq.wtw.nrows();
+        let (wtw, wtt, tt) = (eq.wtw.clone(), eq.wtt.clone(), eq.tt);
+        (eq.wtw, eq.wtt, eq.tt, eq.mu) = (DMatrix::zeros(p, p), DVector::zeros(p), 0.0, 1e-3);
+        let estimate = solve(&eq, eq.prior.clone(), bodies);
+        let error = (&estimate - &eq.prior).amax() / eq.prior.amax();
+        assert!(error <= 1e-9, "{error:e}");
+        (eq.wtw, eq.wtt, eq.tt) = (wtw, wtt * 0.0, tt * 0.0);
+        let estimate = solve(&eq, eq.prior.clone(), bodies);
+        // Zero torques pull every body to the boundary (θ = 0 fits them):
+        // consistent to rounding.
+        let smallest = min_eigenvalues(estimate.as_slice(), bodies);
+        assert!(smallest.iter().all(|&e| e > -1e-12), "{smallest:?}");
+        assert!(estimate.iter().all(|x| x.is_finite()));
+    }
+
     /// Where the unconstrained optimum is not realisable, the estimate is
     /// consistent and satisfies the optimality (KKT) conditions, sufficient
     /// for this convex problem: the free parameters' gradient vanishes, and
