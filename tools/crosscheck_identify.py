@@ -19,6 +19,7 @@ import argparse, csv, json, os, subprocess, sys, tempfile
 import numpy as np
 import pinocchio as pin
 
+import dynreg_logs as logs
 from crosscheck_generated import configuration
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -33,26 +34,11 @@ def identify(path, data):
 
 def dynreg_log(path, log, out):
     """The log with dynreg's own torques (`eval`) in place of excite's zeros."""
-    with open(log) as f:
-        rows = list(csv.DictReader(f))
-    names = [k[2:] for k in rows[0] if k.startswith("q_")]
-    states = [{k: [float(row[f"{k}_{n}"]) for n in names] for k in ("q", "qd", "qdd")} for row in rows]
-    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
-        json.dump(states, f)
-    run = subprocess.run([DYNREG, "eval", path, "--states", f.name, "--json", "--mimic", "independent"],
-                         capture_output=True, text=True, check=True)
-    os.unlink(f.name)
-    for row, state in zip(rows, json.loads(run.stdout)["states"]):
+    rows, names, states = logs.read(log)
+    for row, state in zip(rows, logs.evaluate(path, states, "--mimic", "independent")["states"]):
         for n, t in zip(names, state["tau"]):
             row[f"tau_{n}"] = repr(float(t))
-    write(out, rows)
-
-
-def write(out, rows):
-    with open(out, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-        w.writeheader()
-        w.writerows(rows)
+    logs.write(out, rows)
 
 
 def pinocchio_log(path, log, out, noise, rng):
@@ -66,7 +52,7 @@ def pinocchio_log(path, log, out, noise, rng):
         tau = pin.rnea(model, data, configuration(model, q), qd, qdd) + noise * rng.standard_normal(model.nv)
         for n, t in zip(names, tau):
             row[f"tau_{n}"] = repr(float(t))
-    write(out, rows)
+    logs.write(out, rows)
 
 
 def main():

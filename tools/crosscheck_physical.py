@@ -26,12 +26,12 @@ non-zero when dynreg's estimate costs more than Clarabel's by over 10⁻⁷ of
 the cost, or leaves the consistent set by more than 10⁻⁹ of its largest
 eigenvalue.
 """
-import csv, json, os, subprocess, sys, tempfile
+import json, os, subprocess, sys, tempfile
 import numpy as np
 import cvxpy as cp
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DYNREG = os.environ.get("DYNREG_BIN", os.path.join(ROOT, "target", "release", "dynreg"))
+import dynreg_logs as logs
+from dynreg_logs import DYNREG, ROOT
 
 
 def run_json(*args):
@@ -59,15 +59,9 @@ def projected(body):
 
 
 def problem(model, log):
-    with open(log) as f:
-        rows = list(csv.DictReader(f))
-    names = [k[2:] for k in rows[0] if k.startswith("q_")]
-    states = [{k: [float(r[f"{k}_{n}"]) for n in names] for k in ("q", "qd", "qdd")} for r in rows]
+    rows, names, states = logs.read(log)
     tau = np.array([[float(r[f"tau_{n}"]) for n in names] for r in rows])
-    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
-        json.dump(states, f)
-    evaluated = run_json("eval", model, "--states", f.name, "--json")
-    os.unlink(f.name)
+    evaluated = logs.evaluate(model, states)
     if evaluated["joint_names"] != names:
         raise SystemExit(f"{log}: joint order {names} is not dynreg's {evaluated['joint_names']}")
     y = np.array([s["Y10"] for s in evaluated["states"]])  # samples × n × p
@@ -98,22 +92,12 @@ def synthetic_log(model, samples, noise, seed, factor, out):
     trajectory = out + ".excite.csv"
     subprocess.run([DYNREG, "excite", model, "--samples", str(samples), "--seed", str(seed),
                     "--csv", trajectory], check=True, capture_output=True)
-    with open(trajectory) as f:
-        rows = list(csv.DictReader(f))
-    names = [k[2:] for k in rows[0] if k.startswith("q_")]
-    states = [{k: [float(r[f"{k}_{n}"]) for n in names] for k in ("q", "qd", "qdd")} for r in rows]
-    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
-        json.dump(states, f)
-    evaluated = run_json("eval", model, "--states", f.name, "--json")
-    os.unlink(f.name)
+    rows, names, states = logs.read(trajectory)
     rng = np.random.default_rng(seed)
-    for row, state in zip(rows, evaluated["states"]):
+    for row, state in zip(rows, logs.evaluate(model, states)["states"]):
         for j, (n, t) in enumerate(zip(names, state["tau"])):
             row[f"tau_{n}"] = repr(t * (factor if j == 1 else 1.0) + noise * rng.standard_normal())
-    with open(out, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-        writer.writeheader()
-        writer.writerows(rows)
+    logs.write(out, rows)
 
 
 def cost(w, t, prior, mu, theta):
