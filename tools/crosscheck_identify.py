@@ -13,7 +13,11 @@ that log. Without noise the estimate must equal the model's own base
 parameters (what `identify` returns on the torques of `dynreg eval`) to
 1e-8 relative; with noise its errors over its own standard deviations
 must have an RMS within 0.5 of 1 (calibrated), and the residual RMS must
-be SIGMA within 20 %.
+be SIGMA within 20 %. With `--physical` the Pinocchio log is also
+identified with `--physical`: its residual RMS must be below 1e-6 N·m
+without noise (the models' bodies are realisable, so their own parameters
+are a consistent exact fit), SIGMA within 20 % with noise, and every
+body's smallest pseudo-inertia eigenvalue above −1e-12.
 """
 import argparse, csv, json, os, subprocess, sys, tempfile
 import numpy as np
@@ -26,8 +30,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DYNREG = os.path.join(ROOT, "target", "release", "dynreg")
 
 
-def identify(path, data):
-    run = subprocess.run([DYNREG, "identify", path, "--data", data, "--json", "--ordinary", "--mimic", "independent"],
+def identify(path, data, *extra):
+    run = subprocess.run([DYNREG, "identify", path, "--data", data, "--json", "--mimic", "independent", *extra],
                          capture_output=True, text=True, check=True)
     return json.loads(run.stdout)
 
@@ -59,6 +63,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("urdf", nargs="+")
     ap.add_argument("--noise", type=float, default=0.0)
+    ap.add_argument("--physical", action="store_true")
     args = ap.parse_args()
     rng = np.random.default_rng(2026)
     bad = 0
@@ -69,9 +74,9 @@ def main():
         subprocess.run([DYNREG, "excite", path, "--samples", "400", "--iterations", "100", "--mimic", "independent", "--csv", log],
                        capture_output=True, check=True)
         dynreg_log(path, log, own_log)
-        own = identify(path, own_log)
+        own = identify(path, own_log, "--ordinary")
         pinocchio_log(path, log, pin_log, args.noise, rng)
-        fit = identify(path, pin_log)
+        fit = identify(path, pin_log, "--ordinary")
         theta, est, std = (np.array(x) for x in (own["estimate"], fit["estimate"], fit["std_dev"]))
         if args.noise == 0.0:
             err = np.max(np.abs(est - theta)) / max(np.max(np.abs(theta)), 1e-300)
@@ -84,6 +89,13 @@ def main():
             ok = abs(np.sqrt(np.mean(z**2)) - 1) < 0.5 and np.all(np.abs(rms / args.noise - 1) < 0.2)
             detail = (f"(θ̂ − θ_b)/σ RMS {np.sqrt(np.mean(z**2)):.2f}, worst {np.max(np.abs(z)):.2f}, "
                       f"residual RMS / noise {rms.min() / args.noise:.2f}–{rms.max() / args.noise:.2f}")
+        if args.physical:
+            physical = identify(path, pin_log, "--physical")
+            rms = np.array(physical["residual_rms_per_joint"])
+            lowest = min(physical["pseudo_inertia_min_eigenvalue"])
+            fits = rms.max() < 1e-6 if args.noise == 0.0 else np.all(np.abs(rms / args.noise - 1) < 0.2)
+            ok = ok and fits and lowest > -1e-12
+            detail += f"; --physical residual RMS {rms.min():.1e}–{rms.max():.1e} N·m, smallest eigenvalue {lowest:.1e}"
         bad += not ok
         print(f"{os.path.basename(path)}: {len(theta)} base parameters, condition {fit['condition_number']:.0f}, "
               f"{detail}{'' if ok else '  FAIL'}")
