@@ -65,11 +65,8 @@ const CENTRED: f64 = 1e-14;
 const MAX_NEWTON: usize = 100;
 
 /// The consistent least-squares estimate from the strictly consistent
-/// `start` (every body's pseudo-inertia positive definite).
-///
-/// # Panics
-/// Never for a strictly consistent `start`; the iterates stay strictly
-/// consistent.
+/// `start` (every body's pseudo-inertia positive definite; a start that is
+/// not is returned as it is). Every iterate is strictly consistent.
 pub fn solve(eq: &NormalEquations, start: DVector<f64>, bodies: usize) -> DVector<f64> {
     let cones = 4.0 * bodies as f64;
     let scale = if eq.tt > 0.0 { eq.tt } else { 1.0 };
