@@ -1,6 +1,7 @@
 //! Generated versus generic (run-time) regressor and inverse dynamics on the
-//! PUMA 560 and a 7-DOF arm, f64 and f32; the recursive against the closed
-//! form; the PUMA in full, base and base-reduced parameters.
+//! PUMA 560 and a 7-DOF arm, f64 and f32; the full regressor against its
+//! structurally nonzero entries; the recursive against the closed form; the
+//! PUMA in full, base and base-reduced parameters.
 //! `cargo bench --bench regressor`.
 
 use std::hint::black_box;
@@ -26,6 +27,18 @@ macro_rules! bench_model {
             let mut y = [[0.0; generated::NUM_PARAMS]; generated::DOF];
             b.iter(|| {
                 generated::regressor(black_box(&q), black_box(&qd), black_box(&qdd), &mut y);
+                black_box(&y);
+            })
+        });
+        group.bench_function("regressor/generated_nonzero", |b| {
+            let mut y = [0.0; generated::NNZ];
+            b.iter(|| {
+                generated::regressor_nonzero(
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&qdd),
+                    &mut y,
+                );
                 black_box(&y);
             })
         });
