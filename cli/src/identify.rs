@@ -12,7 +12,7 @@ use dynreg_codegen::identification::{
     Identification, ParamSet, Samples, Weighting, filtered_derivatives, identify,
 };
 use dynreg_codegen::params::{ParamKind, ParamLayout};
-use dynreg_codegen::physical_identification::identify_physical;
+use dynreg_codegen::physical_identification::{PRIOR_WEIGHT, identify_physical};
 use dynreg_codegen::sanitize;
 use serde_json::json;
 
@@ -47,6 +47,11 @@ pub struct IdentifyArgs {
     /// the nominal values; implies --params full.
     #[arg(long, conflicts_with = "ordinary")]
     physical: bool,
+    /// With --physical: the weight of the nominal values, μ as a fraction
+    /// of the regressor's mean squared column norm (larger trusts the model
+    /// more; any finite number above 0).
+    #[arg(long, requires = "physical", default_value_t = PRIOR_WEIGHT, value_name = "WEIGHT", allow_negative_numbers = true)]
+    prior_weight: f64,
     /// Low-pass cutoff (Hz) of the positions when the log has no qdd_ columns.
     #[arg(long, default_value_t = 10.0)]
     cutoff: f64,
@@ -72,7 +77,7 @@ pub fn run(args: &IdentifyArgs) -> Result<(), String> {
         Weighting::PerJointNoise
     };
     let result = if args.physical {
-        identify_physical(&model, args.drive, &samples)
+        identify_physical(&model, args.drive, &samples, args.prior_weight)
     } else {
         identify(&model, layout, &samples, params, weighting)
     }

@@ -190,6 +190,7 @@ fn fuzz_logs(cases: u32) {
         vec!["--json"],
         vec!["--params", "full"],
         vec!["--physical"],
+        vec!["--physical", "--prior-weight", "1e3"],
     ];
     let strategy = (edits(), 0..flags.len());
     TestRunner::new(Config::with_cases(cases))

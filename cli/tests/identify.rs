@@ -312,6 +312,60 @@ fn physical_identification_stays_realisable_and_fits() {
     }
 }
 
+/// `--prior-weight`: a heavier prior trades fit for the nominal values.
+/// On the convex problem the weighted misfit can only grow with μ (compare
+/// the optimality of two weights), and does here, a hundredfold from 10⁻⁶
+/// to 10²; weights that are not finite and positive are errors, and the
+/// flag needs `--physical`.
+#[test]
+fn the_prior_weight_trades_fit_for_the_nominal_values() {
+    let (path, model) = puma();
+    let layout = ParamLayout::new(ParamKind::Ten, true);
+    let data = log(
+        &model,
+        layout,
+        &true_theta(&model, layout),
+        1000,
+        100.0,
+        true,
+    );
+    // The rows' weights --physical uses: the weighted full fit's residuals.
+    let noise =
+        numbers(&identify_json(&path, &data, &["--params", "full"])["residual_rms_per_joint"]);
+    let misfit = |weight: &str| {
+        let fit = identify_json(&path, &data, &["--physical", "--prior-weight", weight]);
+        numbers(&fit["residual_rms_per_joint"])
+            .iter()
+            .zip(&noise)
+            .map(|(r, s)| (r / s).powi(2))
+            .sum::<f64>()
+    };
+    let misfits: Vec<f64> = ["1e-6", "1e-2", "1e2"].iter().map(|w| misfit(w)).collect();
+    assert!(
+        misfits.windows(2).all(|m| m[1] >= m[0] * (1.0 - 1e-9)),
+        "{misfits:?}"
+    );
+    assert!(misfits[2] > 100.0 * misfits[0], "{misfits:?}");
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("log.csv");
+    std::fs::write(&csv, &data).unwrap();
+    let csv = csv.to_str().unwrap();
+    for bad in ["0", "-1", "nan", "inf"] {
+        let (ok, _, err) = dynreg(&[
+            "identify",
+            &path,
+            "--data",
+            csv,
+            "--physical",
+            "--prior-weight",
+            bad,
+        ]);
+        assert!(!ok && err.contains("prior weight"), "{bad}: {err}");
+    }
+    let (ok, _, err) = dynreg(&["identify", &path, "--data", csv, "--prior-weight", "1e-3"]);
+    assert!(!ok && err.contains("--physical"), "{err}");
+}
+
 #[test]
 fn bad_logs_are_clear_errors() {
     let (path, model) = puma();

@@ -8,8 +8,9 @@
 //! weighted by the per-joint noise of the ordinary fit; `θ₀` is the
 //! consistent projection of the model's nominal bodies (a realisable body
 //! as it is, an unrealisable or singular one with its pseudo-inertia
-//! eigenvalues raised to at least 1 % of the largest) and `μ` (10⁻⁶ of
-//! `WᵀW`'s mean diagonal) fixes the directions the data leaves free. Where
+//! eigenvalues raised to at least 1 % of the largest) and `μ` (by default
+//! 10⁻⁶ of `WᵀW`'s mean diagonal, [`PRIOR_WEIGHT`]) fixes the directions
+//! the data leaves free. Where
 //! noisy data favours an unrealisable body the estimate lies at the
 //! boundary of the consistent set (a pseudo-inertia eigenvalue near zero: a
 //! flat or point-like body), never across it. Drive parameters stay linear
@@ -118,15 +119,29 @@ pub fn log_cholesky_from_theta(theta: &[f64], floor: f64) -> [f64; 10] {
     ]
 }
 
-/// Physically consistent identification of every body (module documentation).
+/// The default weight of the prior, μ as a fraction of `WᵀW`'s mean
+/// diagonal: enough to fix the directions the data leaves free, too little
+/// to move the ones it determines.
+pub const PRIOR_WEIGHT: f64 = 1e-6;
+
+/// Physically consistent identification of every body (module
+/// documentation), the prior weighted by `prior_weight` (μ as a fraction of
+/// `WᵀW`'s mean diagonal; [`PRIOR_WEIGHT`] by default).
 ///
 /// # Errors
-/// As [`identification::identify`].
+/// As [`identification::identify`]; a `prior_weight` that is not finite and
+/// positive.
 pub fn identify_physical(
     model: &Model,
     drive: bool,
     samples: &Samples,
+    prior_weight: f64,
 ) -> Result<Identification, String> {
+    if !(prior_weight.is_finite() && prior_weight > 0.0) {
+        return Err(format!(
+            "prior weight {prior_weight}: expected a finite number above 0 (default {PRIOR_WEIGHT})"
+        ));
+    }
     let layout = ParamLayout::new(ParamKind::Ten, drive);
     let bodies = ParamLayout::blocks(model);
     let linear = identification::identify(
@@ -149,7 +164,7 @@ pub fn identify_physical(
         wtw: r.transpose() * r,
         wtt: r.transpose() * z,
         tt: z.norm_squared() + reduced.unfit,
-        mu: 1e-6 * r.norm_squared() / r.ncols() as f64,
+        mu: prior_weight * r.norm_squared() / r.ncols() as f64,
         prior: prior.clone(),
     };
     let theta = consistent_least_squares::solve(&normal, prior, bodies);

@@ -531,10 +531,11 @@ impl Model {
 
 /// Identifies the base (or full) parameters from sampled motion and torque
 /// (arrays `(S, n)`; the drive columns if the model was loaded with
-/// `drive=True`), as `dynreg identify` (`physical=True`: `--physical`);
-/// returns its JSON fields as a dict.
+/// `drive=True`), as `dynreg identify` (`physical=True`: `--physical`, with
+/// `prior_weight` its `--prior-weight`); returns its JSON fields as a dict.
 #[pyfunction]
-#[pyo3(signature = (model, t, q, qd, qdd, tau, params="base", weighted=true, physical=false))]
+#[pyo3(signature = (model, t, q, qd, qdd, tau, params="base", weighted=true, physical=false,
+    prior_weight=dynreg_codegen::physical_identification::PRIOR_WEIGHT))]
 #[allow(clippy::too_many_arguments)]
 fn identify<'py>(
     py: Python<'py>,
@@ -547,6 +548,7 @@ fn identify<'py>(
     params: &str,
     weighted: bool,
     physical: bool,
+    prior_weight: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n = model.n();
     let rows = |name: &str, a: &In<'_>| -> PyResult<Vec<Vec<f64>>> {
@@ -580,6 +582,7 @@ fn identify<'py>(
                     &model.inner,
                     model.drive,
                     &samples,
+                    prior_weight,
                 )
             } else {
                 identification::identify(&model.inner, layout, &samples, set, weighting)

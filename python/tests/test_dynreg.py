@@ -179,6 +179,12 @@ def test_identify_recovers_the_parameters():
     physical = dynreg.identify(model, t, q, qd, qdd, tau, physical=True)
     assert min(physical["pseudo_inertia_min_eigenvalue"]) > -1e-12
     assert np.all(np.asarray(physical["residual_rms_per_joint"]) < 0.3)
+    # A heavier prior fits worse (the misfit can only grow with it).
+    trusting = dynreg.identify(model, t, q, qd, qdd, tau, physical=True, prior_weight=1e2)
+    misfit = lambda r: np.sum(np.asarray(r["residual_rms_per_joint"]) ** 2)
+    assert misfit(trusting) >= misfit(physical)
+    with pytest.raises(ValueError, match="prior weight"):
+        dynreg.identify(model, t, q, qd, qdd, tau, physical=True, prior_weight=0.0)
 
 
 def test_generate_writes_rust_and_c(tmp_path):
