@@ -85,7 +85,7 @@ pub fn run(args: &IdentifyArgs) -> Result<(), String> {
     if args.json {
         say!("{}", to_json(&result));
     } else {
-        print_table(&result, &joints);
+        print_table(&result, &joints, args.physical);
     }
     Ok(())
 }
@@ -106,7 +106,10 @@ fn to_json(r: &Identification) -> String {
     serde_json::to_string_pretty(&value).unwrap_or_default()
 }
 
-fn print_table(r: &Identification, joints: &[String]) {
+/// The table of estimates; `physical`: the undetermined parameters are
+/// where the prior and the consistency constraint put them, not nominal,
+/// and each body's smallest pseudo-inertia eigenvalue is printed.
+fn print_table(r: &Identification, joints: &[String], physical: bool) {
     say!(
         "{} samples, condition number {:.3e}",
         r.samples_used,
@@ -115,15 +118,26 @@ fn print_table(r: &Identification, joints: &[String]) {
     say!("{:>14} {:>10}  parameter", "estimate", "σ (%)");
     for k in 0..r.estimate.len() {
         let std = r.relative_std_pct[k].map_or("—".to_string(), |s| format!("{s:.2}"));
-        let flag = if r.determined[k] {
-            ""
-        } else {
-            "  (not determined: nominal)"
+        let flag = match (r.determined[k], physical) {
+            (true, _) => "",
+            (false, false) => "  (not determined: nominal)",
+            (false, true) => "  (not determined: prior and consistency)",
         };
         say!(
             "{:>14.6} {std:>10}  {}{flag}",
             r.estimate[k],
             sanitize::display(&r.param_names[k])
+        );
+    }
+    if physical {
+        let smallest: Vec<String> = r
+            .pseudo_inertia_min_eigenvalue
+            .iter()
+            .map(|e| format!("{e:.3e}"))
+            .collect();
+        say!(
+            "smallest pseudo-inertia eigenvalue per body: {}",
+            smallest.join(", ")
         );
     }
     say!("residual RMS per joint (fitted / nominal parameters):");

@@ -572,4 +572,31 @@ fn physical_identification_fits_a_realisable_model_exactly() {
     assert!(residuals.iter().all(|r| *r < 1e-6), "{residuals:?}");
     let eigenvalues = numbers(&physical["pseudo_inertia_min_eigenvalue"]);
     assert!(eigenvalues.iter().all(|&e| e > 0.0), "{eigenvalues:?}");
+    // The table says where undetermined parameters come from (not the
+    // nominal values: the prior and the constraint put them there) and
+    // prints each body's smallest pseudo-inertia eigenvalue.
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("log.csv");
+    std::fs::write(&csv, &data).unwrap();
+    let args = [
+        "identify",
+        &path,
+        "--data",
+        csv.to_str().unwrap(),
+        "--drive",
+    ];
+    let (ok, table, err) = dynreg(&[&args[..], &["--physical"]].concat());
+    assert!(ok, "{err}");
+    assert!(
+        table.contains("(not determined: prior and consistency)"),
+        "{table}"
+    );
+    assert!(!table.contains("(not determined: nominal)"), "{table}");
+    assert!(
+        table.contains("smallest pseudo-inertia eigenvalue per body: "),
+        "{table}"
+    );
+    let (ok, table, err) = dynreg(&args);
+    assert!(ok, "{err}");
+    assert!(!table.contains("pseudo-inertia"), "{table}");
 }
