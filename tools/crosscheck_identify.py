@@ -19,7 +19,7 @@ without noise (the models' bodies are realisable, so their own parameters
 are a consistent exact fit), SIGMA within 20 % with noise, and every
 body's smallest pseudo-inertia eigenvalue above −1e-12.
 """
-import argparse, csv, json, os, subprocess, sys, tempfile
+import argparse, json, os, subprocess, sys, tempfile
 import numpy as np
 import pinocchio as pin
 
@@ -49,8 +49,7 @@ def pinocchio_log(path, log, out, noise, rng):
     model = pin.buildModelFromUrdf(path)
     data = model.createData()
     names = [model.names[i] for i in range(1, model.njoints)]
-    with open(log) as f:
-        rows = list(csv.DictReader(f))
+    rows, _, _ = logs.read(log)
     for row in rows:
         q, qd, qdd = (np.array([float(row[f"{k}_{n}"]) for n in names]) for k in ("q", "qd", "qdd"))
         tau = pin.rnea(model, data, configuration(model, q), qd, qdd) + noise * rng.standard_normal(model.nv)

@@ -105,18 +105,11 @@ pub fn log_cholesky_from_theta(theta: &[f64], floor: f64) -> [f64; 10] {
     let u = l.transpose();
     let scale = u[(3, 3)];
     let n = u / scale;
-    [
-        scale.ln(),
-        n[(0, 0)].ln(),
-        n[(1, 1)].ln(),
-        n[(2, 2)].ln(),
-        n[(0, 1)],
-        n[(1, 2)],
-        n[(0, 2)],
-        n[(0, 3)],
-        n[(1, 3)],
-        n[(2, 3)],
-    ]
+    std::array::from_fn(|k| match FACTOR_ENTRIES[k] {
+        _ if k == 0 => scale.ln(),
+        (r, c) if r == c => n[(r, c)].ln(),
+        (r, c) => n[(r, c)],
+    })
 }
 
 /// The default weight of the prior, μ as a fraction of `WᵀW`'s mean
