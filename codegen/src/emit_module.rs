@@ -17,7 +17,7 @@ use crate::expr::{Graph, Id, Input, OpCounts};
 use crate::generate::{Form, GenerateError, GenerateOptions};
 use crate::params::{ParamKind, ParamLayout};
 use crate::stats::{FunctionStats, Stats};
-use crate::symbolic::{self, Symbolic, ToolSymbolic};
+use crate::symbolic::{self, Symbolic, ThetaEntry, ToolSymbolic};
 
 /// The length of a generated array: `DOF`, `NUM_PARAMS` or a number.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -233,13 +233,21 @@ fn function_table<'g>(
     table
 }
 
-/// `doc`, and when θ enters regrouped, a paragraph saying so (the sums of
-/// θ at the top of the function are the regrouped parameters).
-fn with_regrouped(doc: &str, regrouped: bool) -> String {
-    let note = "\n\n θ enters regrouped by the exact base-parameter rules (`θ' = K θ`: each body's\n \
-                mass, first moment along its joint axis and one inertia entry moved to its parent;\n \
-                the same result for every θ, from fewer operations).";
-    format!("{doc}{}", if regrouped { note } else { "" })
+/// `doc`, and when θ enters regrouped or slid, a paragraph saying so (the
+/// sums of θ at the top of the function are the regrouped parameters).
+fn with_regrouped(doc: &str, entry: ThetaEntry) -> String {
+    let regrouped = "θ enters regrouped by the exact base-parameter rules (`θ' = K θ`: each body's\n \
+                     mass, first moment along its joint axis and one inertia entry moved to its parent;\n \
+                     the same result for every θ, from fewer operations).";
+    let slid = "θ enters re-expressed in body frames slid along their joint axes where that removes\n \
+                offsets (a revolute joint's torque is the same about every point of its axis; each\n \
+                slid body's parameters about its new origin, `T θ`), then regrouped there by the\n \
+                exact base-parameter rules: the same result for every θ, from fewer operations.";
+    match entry {
+        ThetaEntry::Given => doc.to_string(),
+        ThetaEntry::Regrouped => format!("{doc}\n\n {regrouped}"),
+        ThetaEntry::Slid => format!("{doc}\n\n {slid}"),
+    }
 }
 
 impl<'g> GeneratedFunction<'g> {

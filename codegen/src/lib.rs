@@ -18,6 +18,7 @@ pub mod error;
 pub mod excitation;
 pub mod expr;
 pub mod factoring;
+pub mod frame_slide;
 pub mod generate;
 pub mod identification;
 pub mod identities;

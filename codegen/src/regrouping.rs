@@ -191,7 +191,7 @@ fn prismatic_share<T: Real>(body: &[T; 10]) -> ([T; 10], Vec<usize>) {
 /// − p pᵀ) + 2 (pᵀ h'') 1 − p h''ᵀ − h'' pᵀ` with `h'' = R h`, linear in
 /// the parameters (valid without a physical centre of mass). The geometry
 /// is snapped as in the outward pass, so a symbolic θ sees its structure.
-fn transformed<T: Real>(theta: &[T; 10], pose: &Isometry3<f64>) -> [T; 10] {
+pub(crate) fn transformed<T: Real>(theta: &[T; 10], pose: &Isometry3<f64>) -> [T; 10] {
     let r: Matrix3<T> = constant_matrix(&pose.rotation.to_rotation_matrix().into_inner());
     let p: Vector3<T> = constant_vector(&pose.translation.vector);
     let m = theta[0];

@@ -7,6 +7,7 @@
 use crate::Model;
 use crate::emit::ScalarType;
 use crate::expr::{Graph, Id, Input, Sym};
+use crate::frame_slide::{FrameSlide, frame_slide};
 use crate::generate::{Form, GenerateError};
 use crate::identities::simplify;
 use crate::inputs;
@@ -72,22 +73,37 @@ pub struct Symbolic {
     pub mass_matrix: Vec<Vec<Id>>,
     /// The Christoffel `C(q, q̇)` (closed form only).
     pub coriolis: Option<Vec<Vec<Id>>>,
-    /// Which of the outputs above are built from the regrouped θ.
+    /// How each of the outputs above that take θ is built from it.
     pub regrouped: Regrouped,
 }
 
-/// Which outputs that take θ are built from θ regrouped by the exact rules
-/// ([`regrouped`]); the generated functions say so in their docs.
+/// How the outputs that take θ are built from it (as given, regrouped by
+/// the exact rules, or in slid frames); the generated functions say so in
+/// their docs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Regrouped {
     /// `tau` (and, in the closed form, `coriolis`).
-    pub tau: bool,
+    pub tau: ThetaEntry,
     /// `tau_fused`.
-    pub tau_fused: bool,
+    pub tau_fused: ThetaEntry,
     /// `gravity`.
-    pub gravity: bool,
+    pub gravity: ThetaEntry,
     /// `mass_matrix`.
-    pub mass_matrix: bool,
+    pub mass_matrix: ThetaEntry,
+}
+
+/// How a function that takes θ computes from it: each is the same `Y θ`
+/// for every θ, and the generator takes the one of fewest operations.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ThetaEntry {
+    /// θ as given.
+    #[default]
+    Given,
+    /// θ regrouped by the exact rules ([`regrouped`]).
+    Regrouped,
+    /// θ re-expressed in frames slid along the joint axes
+    /// ([`crate::frame_slide`]) and regrouped there.
+    Slid,
 }
 
 impl Symbolic {
@@ -180,8 +196,8 @@ struct ThetaOutputs {
     regrouped: Regrouped,
 }
 
-/// `τ`, `τ` beside `Yᵀ s`, `g` and `H`, each built from θ as given or
-/// regrouped, whichever [`regrouping_pays`].
+/// `τ`, `τ` beside `Yᵀ s`, `g` and `H`, each built from θ as given,
+/// regrouped or slid, whichever [`cheapest`].
 fn theta_outputs(
     model: &Model,
     layout: ParamLayout,
@@ -189,46 +205,95 @@ fn theta_outputs(
     kept: &[usize],
     yts: &[Id],
 ) -> ThetaOutputs {
-    let theta = inputs::theta_inputs(layout.count(model), kept);
-    let grouped = regrouped(model, layout, &theta);
-    let choose =
-        |of: &dyn Fn(&[Sym]) -> Vec<Sym>, with: &[Id]| cheaper(&of(&theta), &of(&grouped), with);
-    let id = |qd: &[Sym], qdd: &[Sym], theta: &[Sym]| {
+    let forms = ThetaForms::new(model, layout, kept);
+    let id = |model: &Model, qd: &[Sym], qdd: &[Sym], theta: &[Sym]| {
         mimic::reduce(
             model,
             &rr::inverse_dynamics(model, layout, q, qd, qdd, theta),
         )
     };
-    let tau_of = |theta: &[Sym]| id(qd, qdd, theta);
-    let (tau_regrouped, tau) = choose(&tau_of, &[]);
-    let (fused_regrouped, tau_fused) = choose(&tau_of, yts);
+    let tau_of = |model: &Model, theta: &[Sym]| id(model, qd, qdd, theta);
+    let (tau_entry, tau) = forms.cheapest(&tau_of, &[]);
+    let (fused_entry, tau_fused) = forms.cheapest(&tau_of, yts);
     let zero = vec![Sym::constant(0.0); model.dof()];
-    let (gravity_regrouped, gravity) = choose(&|theta: &[Sym]| id(&zero, &zero, theta), &[]);
-    let (plain_h, grouped_h) = (
-        mass_matrix_recursive(model, layout, q, &theta),
-        mass_matrix_recursive(model, layout, q, &grouped),
-    );
-    let flat = |h: &[Vec<Id>]| h.concat().into_iter().map(Sym).collect::<Vec<_>>();
-    let pays = regrouping_pays(&flat(&plain_h), &flat(&grouped_h), &[]);
+    let gravity_of = |model: &Model, theta: &[Sym]| id(model, &zero, &zero, theta);
+    let (gravity_entry, gravity) = forms.cheapest(&gravity_of, &[]);
+    let mass_matrix_of = |model: &Model, theta: &[Sym]| {
+        let h = mass_matrix_recursive(model, layout, q, theta);
+        h.concat().into_iter().map(Sym).collect::<Vec<_>>()
+    };
+    let (mass_matrix_entry, h) = forms.cheapest(&mass_matrix_of, &[]);
+    let nq = model.nq();
     ThetaOutputs {
         tau,
         tau_fused,
         gravity,
-        mass_matrix: if pays { grouped_h } else { plain_h },
+        mass_matrix: h.chunks(nq).map(<[Id]>::to_vec).collect(),
         regrouped: Regrouped {
-            tau: tau_regrouped,
-            tau_fused: fused_regrouped,
-            gravity: gravity_regrouped,
-            mass_matrix: pays,
+            tau: tau_entry,
+            tau_fused: fused_entry,
+            gravity: gravity_entry,
+            mass_matrix: mass_matrix_entry,
         },
     }
 }
 
-/// Whether [`regrouping_pays`] for these outputs, and the ids of the ones
-/// to emit.
-fn cheaper(plain: &[Sym], grouped: &[Sym], with: &[Id]) -> (bool, Vec<Id>) {
-    let pays = regrouping_pays(plain, grouped, with);
-    (pays, ids(if pays { grouped } else { plain }))
+/// The symbolic θ of a module in each form its functions may take it.
+struct ThetaForms<'m> {
+    model: &'m Model,
+    /// θ as given (the kept columns inputs, the rest zero).
+    given: Vec<Sym>,
+    /// Regrouped by the exact rules.
+    grouped: Vec<Sym>,
+    /// The model in slid frames with `T θ` regrouped there, if any frame
+    /// slides.
+    slid: Option<(FrameSlide, Vec<Sym>)>,
+}
+
+impl<'m> ThetaForms<'m> {
+    fn new(model: &'m Model, layout: ParamLayout, kept: &[usize]) -> Self {
+        let mut forms = Self::unslid(model, layout, kept);
+        forms.slid = frame_slide(model, layout).map(|slide| {
+            let theta = regrouped(&slide.model, layout, &slide.theta(layout, &forms.given));
+            (slide, theta)
+        });
+        forms
+    }
+
+    /// As given and regrouped only.
+    fn unslid(model: &'m Model, layout: ParamLayout, kept: &[usize]) -> Self {
+        let given = inputs::theta_inputs(layout.count(model), kept);
+        ThetaForms {
+            model,
+            grouped: regrouped(model, layout, &given),
+            given,
+            slid: None,
+        }
+    }
+
+    /// The outputs `of` (model, θ) in the form of fewest operations (with
+    /// the other outputs `with` of the same function): regrouped where
+    /// [`regrouping_pays`], slid where that costs fewer still.
+    fn cheapest(
+        &self,
+        of: &dyn Fn(&Model, &[Sym]) -> Vec<Sym>,
+        with: &[Id],
+    ) -> (ThetaEntry, Vec<Id>) {
+        let plain = of(self.model, &self.given);
+        let grouped = of(self.model, &self.grouped);
+        let (mut entry, mut best) = if regrouping_pays(&plain, &grouped, with) {
+            (ThetaEntry::Regrouped, grouped)
+        } else {
+            (ThetaEntry::Given, plain)
+        };
+        if let Some((slide, theta)) = &self.slid {
+            let slid = of(&slide.model, theta);
+            if cost(&slid, with) < cost(&best, with) {
+                (entry, best) = (ThetaEntry::Slid, slid);
+            }
+        }
+        (entry, ids(&best))
+    }
 }
 
 /// Whether outputs cost clearly fewer operations built from θ regrouped by
@@ -248,15 +313,17 @@ fn regrouping_pays(plain: &[Sym], grouped: &[Sym], with: &[Id]) -> bool {
 /// Whether the regrouped outputs cost less than `1 − margin` times the
 /// plain ones (with `with`).
 fn regrouping_saves(plain: &[Sym], grouped: &[Sym], with: &[Id], margin: f64) -> bool {
-    let cost = |out: &[Sym]| {
-        let roots: Vec<Id> = out
-            .iter()
-            .map(|t| t.0)
-            .chain(with.iter().copied())
-            .collect();
-        Sym::with_graph(|g| g.op_counts(&roots).total()) as f64
-    };
-    cost(grouped) < (1.0 - margin) * cost(plain)
+    (cost(grouped, with) as f64) < (1.0 - margin) * cost(plain, with) as f64
+}
+
+/// Operations of `out` with the other outputs `with` of the same function.
+fn cost(out: &[Sym], with: &[Id]) -> usize {
+    let roots: Vec<Id> = out
+        .iter()
+        .map(|t| t.0)
+        .chain(with.iter().copied())
+        .collect();
+    Sym::with_graph(|g| g.op_counts(&roots).total())
 }
 
 /// The fraction of a function's operations regrouping must save.
@@ -323,11 +390,18 @@ fn build_closed(
         gravity: cf.gravity,
         mass_matrix: cf.mass_matrix,
         coriolis: Some(cf.coriolis),
-        regrouped: Regrouped {
-            tau: regroup,
-            tau_fused: regroup,
-            gravity: regroup,
-            mass_matrix: regroup,
+        regrouped: {
+            let entry = if regroup {
+                ThetaEntry::Regrouped
+            } else {
+                ThetaEntry::Given
+            };
+            Regrouped {
+                tau: entry,
+                tau_fused: entry,
+                gravity: entry,
+                mass_matrix: entry,
+            }
         },
     })
 }
@@ -534,8 +608,8 @@ pub(crate) struct SlotineLiRoots {
     pub tau: Vec<Id>,
     /// `Yᵀ s` for the kept columns.
     pub y_transpose_s: Vec<Id>,
-    /// Whether `tau` is built from the regrouped θ.
-    pub regrouped: bool,
+    /// How `tau` is built from θ.
+    pub regrouped: ThetaEntry,
 }
 
 impl SlotineLiRoots {
@@ -575,24 +649,22 @@ pub(crate) fn slotine_li_roots(
     let state = [&q[..], &qd[..], &qd_ref[..], &qdd_ref[..]];
     let yts = crate::regressor_slotine_li::transpose_times(model, layout, state, &s);
     let y_transpose_s: Vec<Id> = kept.iter().map(|&k| yts[k].0).collect();
-    let theta = inputs::theta_inputs(layout.count(model), kept);
-    let tau_of = |theta: &[Sym]| {
+    let tau_of = |model: &Model, theta: &[Sym]| {
         mimic::reduce(
             model,
             &crate::regressor_slotine_li::torque(model, layout, state, theta),
         )
     };
-    let (pays, tau) = cheaper(
-        &tau_of(&theta),
-        &tau_of(&regrouped(model, layout, &theta)),
-        &y_transpose_s,
-    );
+    // Not slid: the slid torque shares nodes with the Slotine–Li regressor
+    // that stop `identities` from merging them there (PUMA 560: kernel
+    // 1 063 → 1 057 operations, regressor 909 → 918).
+    let (entry, tau) = ThetaForms::unslid(model, layout, kept).cheapest(&tau_of, &y_transpose_s);
     SlotineLiRoots {
         y: (0..n)
             .map(|i| kept.iter().map(|&k| y[(i, k)].0).collect())
             .collect(),
         tau,
         y_transpose_s,
-        regrouped: pays,
+        regrouped: entry,
     }
 }

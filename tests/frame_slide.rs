@@ -1,0 +1,145 @@
+//! Body frames slid along their joint axes (`codegen::frame_slide`): the
+//! slid model with `T θ` gives the joint torques of the model with θ, for
+//! any θ (not only physical ones) and state, regrouped there too, and the
+//! same Slotine–Li torque `Y(q, q̇, q̇_r, q̈_r) θ` for `q̇_r ≠ q̇`; every
+//! named frame stays where it was; and the thesis PUMA's shoulder offsets
+//! move as the module's doc says. The generated functions that take the
+//! slid form are checked against Newton–Euler with the others
+//! (tests/generated.rs, the graph interpreter on random trees and chains).
+
+mod common;
+
+use common::*;
+use dynreg_codegen::frame_slide::{FrameSlide, frame_slide};
+use dynreg_codegen::generate::{Form, build_symbolic};
+use dynreg_codegen::kinematics::frame_pose;
+use dynreg_codegen::params::{ParamKind, ParamLayout};
+use dynreg_codegen::regressor_recursive::inverse_dynamics;
+use dynreg_codegen::regressor_slotine_li::torque;
+use dynreg_codegen::regrouping::regrouped;
+use dynreg_codegen::symbolic::ThetaEntry;
+use dynreg_codegen::{Columns, Model};
+use nalgebra::Vector3;
+use proptest::prelude::*;
+use proptest::test_runner::TestCaseError;
+
+const TOL: f64 = 1e-10;
+
+/// A θ of every sign and scale, not a physical body's (`T` is linear).
+fn arbitrary_theta(count: usize, seed: u8) -> Vec<f64> {
+    let (a, b, c) = states(count, 1, seed).remove(0);
+    (0..count).map(|k| a[k] + 0.1 * b[k] * c[k]).collect()
+}
+
+/// `τ` of the slid model from `T θ` (as given and regrouped there) against
+/// `τ` of the model from θ, on a few states; the named frames in place.
+fn slid_torques_agree(model: &Model, slide: &FrameSlide, seed: u8) -> Result<(), String> {
+    let layout = ParamLayout::new(ParamKind::Ten, true);
+    let theta = arbitrary_theta(layout.count(model), seed);
+    let moved = slide.theta(layout, &theta);
+    let grouped = regrouped(&slide.model, layout, &moved);
+    for (q, qd, qdd) in states(model.dof(), 3, seed) {
+        let tau = inverse_dynamics(model, layout, &q, &qd, &qdd, &theta);
+        for (what, t) in [("T θ", &moved), ("T θ regrouped", &grouped)] {
+            let slid = inverse_dynamics(&slide.model, layout, &q, &qd, &qdd, t);
+            let e = rel_err_slice(&slid, &tau);
+            if e > TOL {
+                return Err(format!("slid model from {what}: relative error {e:e}"));
+            }
+        }
+        let qd_ref: Vec<f64> = qd.iter().zip(&q).map(|(v, x)| 0.6 * v - 0.3 * x).collect();
+        let state = [&q[..], &qd[..], &qd_ref[..], &qdd[..]];
+        let slotine_li = |model: &Model, theta: &[f64]| torque(model, layout, state, theta);
+        let e = rel_err_slice(
+            &slotine_li(&slide.model, &grouped),
+            &slotine_li(model, &theta),
+        );
+        if e > TOL {
+            return Err(format!("slid Slotine–Li torque: relative error {e:e}"));
+        }
+        for frame in &model.frames {
+            let before = frame_pose(model, &q, &frame.name).unwrap();
+            let after = frame_pose(&slide.model, &q, &frame.name).unwrap();
+            let moved = (before.translation.vector - after.translation.vector).norm();
+            if moved > 1e-12 * (1.0 + before.translation.vector.norm()) {
+                return Err(format!("frame '{}' moved by {moved:e} m", frame.name));
+            }
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn the_puma_shoulder_frame_slides_onto_the_base_axis() {
+    let model = shipped("puma560.toml");
+    let layout = ParamLayout::new(ParamKind::Ten, true);
+    let slide = frame_slide(&model, layout).expect("the PUMA's parallel axes 2 and 3 slide");
+    assert_eq!(slide.slides.len(), 6);
+    assert!(
+        (slide.slides[1] + 0.234).abs() < 1e-15,
+        "{:?}",
+        slide.slides
+    );
+    assert!(
+        slide
+            .slides
+            .iter()
+            .enumerate()
+            .all(|(i, &s)| i == 1 || s == 0.0)
+    );
+    let origin = |i: usize| slide.model.joints[i].origin.translation.vector;
+    assert_eq!(origin(1), Vector3::zeros());
+    assert!((origin(2) - Vector3::new(0.432, 0.0, 0.14)).norm() < 1e-15);
+    slid_torques_agree(&model, &slide, 7).unwrap();
+}
+
+#[test]
+fn the_puma_base_inverse_dynamics_takes_the_slid_frames() {
+    let model = shipped("puma560.toml").rigid_only();
+    let layout = ParamLayout::new(ParamKind::Ten, false);
+    let columns =
+        dynreg_codegen::columns::column_set(&model, layout, Columns::BaseReduced).unwrap();
+    let sym = build_symbolic(&model, layout, Form::Recursive, &columns.kept, usize::MAX).unwrap();
+    assert_eq!(sym.regrouped.tau, ThetaEntry::Slid);
+}
+
+#[test]
+fn no_slide_without_an_offset_to_remove() {
+    // The planar arm's axes are parallel, but its offsets are all along x.
+    let model = shipped("planar_3dof.toml");
+    let layout = ParamLayout::new(ParamKind::Ten, true);
+    assert!(frame_slide(&model, layout).is_none());
+    assert!(frame_slide(&model, ParamLayout::new(ParamKind::Sixteen, true)).is_none());
+}
+
+#[test]
+fn shipped_models() {
+    for name in [
+        "puma560.toml",
+        "kuka_like_7dof.urdf",
+        "case_study_4dof.toml",
+    ] {
+        let model = shipped(name);
+        let layout = ParamLayout::new(ParamKind::Ten, true);
+        let slide = frame_slide(&model, layout).unwrap_or_else(|| panic!("{name}: no slide"));
+        slid_torques_agree(&model, &slide, 3).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn random_dh((text, model) in dh_model_strategy(6), seed in any::<u8>()) {
+        if let Some(slide) = frame_slide(&model, ParamLayout::new(ParamKind::Ten, true)) {
+            slid_torques_agree(&model, &slide, seed).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+        }
+    }
+
+    #[test]
+    fn random_trees((text, model) in urdf_model_strategy(6), seed in any::<u8>()) {
+        if let Some(slide) = frame_slide(&model, ParamLayout::new(ParamKind::Ten, true)) {
+            slid_torques_agree(&model, &slide, seed).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+        }
+    }
+}
