@@ -99,7 +99,15 @@ fn the_puma_base_inverse_dynamics_takes_the_slid_frames() {
     let layout = ParamLayout::new(ParamKind::Ten, false);
     let columns =
         dynreg_codegen::columns::column_set(&model, layout, Columns::BaseReduced).unwrap();
-    let sym = build_symbolic(&model, layout, Form::Recursive, &columns.kept, usize::MAX).unwrap();
+    let sym = build_symbolic(
+        &model,
+        layout,
+        Form::Recursive,
+        &columns.kept,
+        usize::MAX,
+        true,
+    )
+    .unwrap();
     assert_eq!(sym.regrouped.tau, ThetaEntry::Slid);
 }
 

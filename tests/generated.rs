@@ -377,8 +377,11 @@ fn module_graphs(
             "τ from the regrouped symbolic θ vs Newton–Euler: {e:e}"
         ));
     }
-    for form in forms {
-        let sym = build_symbolic(model, layout, form, &kept, usize::MAX)
+    let variants = forms
+        .into_iter()
+        .flat_map(|form| [(form, false), (form, true)]);
+    for (form, slide_frames) in variants {
+        let sym = build_symbolic(model, layout, form, &kept, usize::MAX, slide_frames)
             .map_err(|e| e.to_string())?
             .merged();
         let values = sym.graph.evaluate(inputs);
@@ -396,7 +399,9 @@ fn module_graphs(
         for (what, graph, oracle) in checks {
             let e = rel_err_slice(&graph, &oracle);
             if e > TOL {
-                return Err(format!("{form:?} module {what} vs Newton–Euler: {e:e}"));
+                return Err(format!(
+                    "{form:?} module (slid frames allowed: {slide_frames}) {what} vs Newton–Euler: {e:e}"
+                ));
             }
         }
     }

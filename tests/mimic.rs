@@ -339,8 +339,9 @@ fn generated_graphs_in_coordinates() {
         let kept: Vec<usize> = (0..count).collect();
         let theta = layout.nominal(model);
         let (graph, y_ids) = symbolic_regressor(model, layout);
-        let closed = build_symbolic(model, layout, Form::Closed, &kept, usize::MAX).unwrap();
-        let recursive = build_symbolic(model, layout, Form::Recursive, &kept, usize::MAX).unwrap();
+        let closed = build_symbolic(model, layout, Form::Closed, &kept, usize::MAX, false).unwrap();
+        let recursive =
+            build_symbolic(model, layout, Form::Recursive, &kept, usize::MAX, false).unwrap();
         for (q, qd, qdd) in states(model.nq(), 10, 6) {
             let s: Vec<f64> = (0..model.nq()).map(|i| 0.3 - 0.2 * i as f64).collect();
             let inputs = |kind: Input, i: u32| match kind {

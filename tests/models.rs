@@ -358,7 +358,7 @@ fn worked_example_closed_form_matches_the_thesis_expression() {
     let model = shipped("worked_example_2dof.toml");
     let layout = ParamLayout::new(ParamKind::Sixteen, false);
     let (kept, _) = select_columns(&model, layout, Columns::Reduced);
-    let sym = build_symbolic(&model, layout, Form::Closed, &kept, usize::MAX).unwrap();
+    let sym = build_symbolic(&model, layout, Form::Closed, &kept, usize::MAX, false).unwrap();
     for (q, qd, qdd) in states(2, 50, 13) {
         let values = sym.graph.evaluate(|kind, i| match kind {
             Input::Q => q[i as usize],

@@ -16,6 +16,8 @@ struct Row {
     model: String,
     form: Form,
     columns: Columns,
+    /// `--slide-frames` (the columns cell ends in "+ slid frames").
+    slide_frames: bool,
     function: String,
     numbers: [usize; 8],
 }
@@ -72,10 +74,15 @@ fn rows(readme: &str) -> Vec<Row> {
                 .map(|c| c.trim().trim_matches('`'))
                 .collect();
             assert_eq!(cells.len(), 11, "row '{line}' has not 11 cells");
+            let (columns, slide_frames) = match cells[2].strip_suffix(" + slid frames") {
+                Some(columns) => (columns, true),
+                None => (cells[2], false),
+            };
             Row {
                 model: cells[0].to_string(),
                 form: parse_form(cells[1]),
-                columns: parse_columns(cells[2]),
+                columns: parse_columns(columns),
+                slide_frames,
                 function: cells[3].to_string(),
                 numbers: parse_numbers(&cells[4..]),
             }
@@ -88,6 +95,7 @@ fn generated(row: &Row, root: &Path) -> [usize; 8] {
     let options = GenerateOptions {
         form: row.form,
         columns: Some(row.columns),
+        slide_frames: row.slide_frames,
         ..GenerateOptions::default()
     };
     let (_, stats) = module_source(&model, &options).unwrap();

@@ -84,6 +84,10 @@ pub struct GenerateArgs {
     /// Add rotor-inertia and friction columns [Im, Fv, Fc] per joint.
     #[arg(long)]
     drive: bool,
+    /// Let the functions that take θ compute in body frames slid along the joint axes where
+    /// that costs fewer operations (fewer operations; on x86-64's default target, slower code).
+    #[arg(long)]
+    slide_frames: bool,
     /// Write a complete no_std crate (Cargo.toml, src/lib.rs) into DIR.
     #[arg(long = "crate", value_name = "DIR", conflicts_with = "out")]
     crate_dir: Option<PathBuf>,
@@ -182,6 +186,7 @@ fn options(args: &GenerateArgs) -> GenerateOptions {
             }),
         },
         fallback: args.fallback,
+        slide_frames: args.slide_frames,
         max_statements_per_fn: usize::try_from(args.max_statements).unwrap_or(usize::MAX),
     }
 }

@@ -212,6 +212,13 @@ impl Config {
         self.set_generate(|g| g.fallback = on)
     }
 
+    /// Lets the functions that take θ compute in body frames slid along the
+    /// joint axes where that costs fewer operations (default off; see
+    /// [`crate::frame_slide`]).
+    pub fn slide_frames(&mut self, on: bool) -> &mut Self {
+        self.set_generate(|g| g.slide_frames = on)
+    }
+
     /// Adds rotor-inertia and friction columns.
     pub fn drive(&mut self, drive: bool) -> &mut Self {
         self.set_generate(|g| g.drive = drive)

@@ -796,8 +796,15 @@ impl ModuleParts {
         });
         let columns = column_set(model, layout, policy).map_err(GenerateError)?;
         let kept = &columns.kept;
-        let sym = symbolic::build_symbolic(model, layout, options.form, kept, options.size_budget)?
-            .merged();
+        let sym = symbolic::build_symbolic(
+            model,
+            layout,
+            options.form,
+            kept,
+            options.size_budget,
+            options.slide_frames,
+        )?
+        .merged();
         let node_limit = options
             .size_budget
             .saturating_mul(symbolic::NODES_PER_OPERATION);

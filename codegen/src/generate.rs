@@ -36,6 +36,11 @@ pub struct GenerateOptions {
     /// When the closed form exceeds the size budget, emit the recursive
     /// form (with a note in the header) instead of failing.
     pub fallback: bool,
+    /// Let the functions that take θ compute in body frames slid along the
+    /// joint axes where that costs fewer operations
+    /// ([`crate::frame_slide`]; off by default: fewer operations, but on
+    /// x86-64's default target LLVM packs the result into slower SIMD code).
+    pub slide_frames: bool,
 }
 
 /// The formulation of the emitted regressor.
@@ -60,6 +65,7 @@ impl Default for GenerateOptions {
             form: Form::Recursive,
             columns: None,
             fallback: false,
+            slide_frames: false,
         }
     }
 }

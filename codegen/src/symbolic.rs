@@ -136,17 +136,20 @@ impl Symbolic {
 }
 
 /// Builds the outputs of `form` for the `kept` columns (`kept[k]` is
-/// `theta[k]` and column `k` of the emitted `Y`).
+/// `theta[k]` and column `k` of the emitted `Y`); with `slide_frames`, the
+/// recursive form's functions that take θ may compute in slid frames
+/// ([`crate::frame_slide`]).
 pub fn build_symbolic(
     model: &Model,
     layout: ParamLayout,
     form: Form,
     kept: &[usize],
     size_budget: usize,
+    slide_frames: bool,
 ) -> Result<Symbolic, GenerateError> {
     let node_limit = size_budget.saturating_mul(NODES_PER_OPERATION);
     let built = match form {
-        Form::Recursive => build_recursive(model, layout, kept, node_limit),
+        Form::Recursive => build_recursive(model, layout, kept, node_limit, slide_frames),
         Form::Closed => build_closed(model, layout, kept, node_limit),
     };
     built.map_err(|nodes| over_budget(model, form, nodes, size_budget))
@@ -158,6 +161,7 @@ fn build_recursive(
     layout: ParamLayout,
     kept: &[usize],
     node_limit: usize,
+    slide_frames: bool,
 ) -> Result<Symbolic, usize> {
     let nq = model.nq();
     let built = Graph::build_limited(node_limit, || {
@@ -170,7 +174,12 @@ fn build_recursive(
         let s = mimic::rates(model, &Sym::inputs(Input::S, nq));
         let yts = rr::regressor_transpose_times(model, layout, &q, &qd, &qdd, &s);
         let yts: Vec<Id> = kept.iter().map(|&k| yts[k].0).collect();
-        let outputs = theta_outputs(model, layout, [&q, &qd, &qdd], kept, &yts);
+        let forms = if slide_frames {
+            ThetaForms::new(model, layout, kept)
+        } else {
+            ThetaForms::unslid(model, layout, kept)
+        };
+        let outputs = theta_outputs(&forms, layout, [&q, &qd, &qdd], &yts);
         (y, yts, outputs)
     });
     let (graph, (y, y_transpose_s, outputs)) = built?;
@@ -199,13 +208,12 @@ struct ThetaOutputs {
 /// `τ`, `τ` beside `Yᵀ s`, `g` and `H`, each built from θ as given,
 /// regrouped or slid, whichever [`cheapest`].
 fn theta_outputs(
-    model: &Model,
+    forms: &ThetaForms,
     layout: ParamLayout,
     [q, qd, qdd]: [&[Sym]; 3],
-    kept: &[usize],
     yts: &[Id],
 ) -> ThetaOutputs {
-    let forms = ThetaForms::new(model, layout, kept);
+    let model = forms.model;
     let id = |model: &Model, qd: &[Sym], qdd: &[Sym], theta: &[Sym]| {
         mimic::reduce(
             model,
