@@ -14,10 +14,13 @@
 //! `d₃ = −0.094` m become `0` and `0.14` m, which puts the shoulder frame on
 //! the base axis (its origin then accelerates with gravity only).
 //!
-//! The generator uses it only inside the functions that take θ, and only
-//! where it costs fewer operations ([`crate::symbolic`]): θ still comes in
-//! the model's own frames, so nothing a user sees (`Y`, θ, the base
-//! parameters and their names) depends on it.
+//! The generator uses it when asked (`Config::slide_frames`,
+//! `--slide-frames`; off by default, because on x86-64's default target
+//! LLVM packed the slid PUMA code into slower SSE2 pairs), only inside the
+//! functions that take θ, and only where it costs fewer operations
+//! ([`crate::symbolic`]): θ still comes in the model's own frames, so
+//! nothing a user sees (`Y`, θ, the base parameters and their names)
+//! depends on it.
 
 use nalgebra::{Isometry3, Translation3, Vector3};
 
