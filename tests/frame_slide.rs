@@ -10,11 +10,12 @@
 mod common;
 
 use common::*;
+use dynreg_codegen::expr::Input;
 use dynreg_codegen::frame_slide::{FrameSlide, frame_slide};
-use dynreg_codegen::generate::{Form, build_symbolic};
+use dynreg_codegen::generate::{Form, SlideFrames, build_symbolic};
 use dynreg_codegen::kinematics::frame_pose;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
-use dynreg_codegen::regressor_recursive::inverse_dynamics;
+use dynreg_codegen::regressor_recursive::{inverse_dynamics, regressor};
 use dynreg_codegen::regressor_slotine_li::torque;
 use dynreg_codegen::regrouping::regrouped;
 use dynreg_codegen::symbolic::ThetaEntry;
@@ -93,22 +94,101 @@ fn the_puma_shoulder_frame_slides_onto_the_base_axis() {
     slid_torques_agree(&model, &slide, 7).unwrap();
 }
 
-#[test]
-fn the_puma_base_inverse_dynamics_takes_the_slid_frames() {
-    let model = shipped("puma560.toml").rigid_only();
+/// The slid module's `τ`, `g` and `H` for the kept columns of `policy`
+/// from an arbitrary θ of those columns, against the generic regressor's
+/// columns times it (and its rows at rest, and its columns at `q̈ = e_j`
+/// without gravity); returns how `τ` was built.
+fn slid_module_agrees(model: &Model, policy: Columns, seed: u8) -> Result<ThetaEntry, String> {
     let layout = ParamLayout::new(ParamKind::Ten, false);
-    let columns =
-        dynreg_codegen::columns::column_set(&model, layout, Columns::BaseReduced).unwrap();
+    let kept = dynreg_codegen::columns::column_set(model, layout, policy)?.kept;
     let sym = build_symbolic(
-        &model,
+        model,
         layout,
         Form::Recursive,
-        &columns.kept,
+        &kept,
         usize::MAX,
-        true,
+        SlideFrames::FewestOperations,
     )
-    .unwrap();
-    assert_eq!(sym.regrouped.tau, ThetaEntry::Slid);
+    .map_err(|e| e.to_string())?
+    .merged();
+    let theta_kept = arbitrary_theta(kept.len(), seed);
+    let mut theta = vec![0.0; layout.count(model)];
+    for (&c, &x) in kept.iter().zip(&theta_kept) {
+        theta[c] = x;
+    }
+    let n = model.dof();
+    for (q, qd, qdd) in states(n, 3, seed) {
+        let values = sym.graph.evaluate(|kind, i| match kind {
+            Input::Q => q[i as usize],
+            Input::Qd => qd[i as usize],
+            Input::Qdd => qdd[i as usize],
+            Input::Theta => theta_kept[i as usize],
+            _ => 0.0,
+        });
+        let read =
+            |ids: &[u32]| -> Vec<f64> { ids.iter().map(|&id| values[id as usize]).collect() };
+        let y_theta = |qd: &[f64], qdd: &[f64], flat: bool| {
+            let m = if flat {
+                model.with_gravity(Vector3::zeros())
+            } else {
+                model.clone()
+            };
+            regressor(&m, layout, &q, qd, qdd) * nalgebra::DVector::from_column_slice(&theta)
+        };
+        let rest = vec![0.0; n];
+        let h: Vec<f64> = (0..n)
+            .flat_map(|j| {
+                let mut e = vec![0.0; n];
+                e[j] = 1.0;
+                y_theta(&rest, &e, true).iter().copied().collect::<Vec<_>>()
+            })
+            .collect();
+        let checks = [
+            (
+                "τ",
+                read(&sym.tau),
+                y_theta(&qd, &qdd, false).as_slice().to_vec(),
+            ),
+            (
+                "g",
+                read(&sym.gravity),
+                y_theta(&rest, &rest, false).as_slice().to_vec(),
+            ),
+            ("H", read(&sym.mass_matrix.concat()), h),
+        ];
+        for (what, graph, oracle) in checks {
+            let e = rel_err_slice(&graph, &oracle);
+            if e > TOL {
+                return Err(format!(
+                    "{policy:?} slid module {what}: relative error {e:e}"
+                ));
+            }
+        }
+    }
+    Ok(sym.regrouped.tau)
+}
+
+#[test]
+fn slid_modules_of_every_column_policy() {
+    for name in [
+        "puma560.toml",
+        "kuka_like_7dof.urdf",
+        "case_study_4dof.toml",
+    ] {
+        let model = shipped(name).rigid_only();
+        for policy in [
+            Columns::Full,
+            Columns::Reduced,
+            Columns::Base,
+            Columns::BaseReduced,
+        ] {
+            let entry =
+                slid_module_agrees(&model, policy, 11).unwrap_or_else(|e| panic!("{name}: {e}"));
+            if name == "puma560.toml" && policy == Columns::BaseReduced {
+                assert_eq!(entry, ThetaEntry::Slid);
+            }
+        }
+    }
 }
 
 #[test]

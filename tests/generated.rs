@@ -9,7 +9,8 @@ use dynreg_codegen::Columns;
 use dynreg_codegen::columns::column_set;
 use dynreg_codegen::expr::Input;
 use dynreg_codegen::generate::{
-    Form, build_symbolic, state_inputs, symbolic_inverse_dynamics, symbolic_regressor, theta_inputs,
+    Form, SlideFrames, build_symbolic, state_inputs, symbolic_inverse_dynamics, symbolic_regressor,
+    theta_inputs,
 };
 use dynreg_codegen::identities::merge_proportional;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
@@ -377,9 +378,10 @@ fn module_graphs(
             "τ from the regrouped symbolic θ vs Newton–Euler: {e:e}"
         ));
     }
+    let slides = [SlideFrames::Never, SlideFrames::FewestOperations];
     let variants = forms
         .into_iter()
-        .flat_map(|form| [(form, false), (form, true)]);
+        .flat_map(|form| slides.map(|slide| (form, slide)));
     for (form, slide_frames) in variants {
         let sym = build_symbolic(model, layout, form, &kept, usize::MAX, slide_frames)
             .map_err(|e| e.to_string())?
@@ -400,7 +402,7 @@ fn module_graphs(
             let e = rel_err_slice(&graph, &oracle);
             if e > TOL {
                 return Err(format!(
-                    "{form:?} module (slid frames allowed: {slide_frames}) {what} vs Newton–Euler: {e:e}"
+                    "{form:?} module (slid frames: {slide_frames:?}) {what} vs Newton–Euler: {e:e}"
                 ));
             }
         }

@@ -10,7 +10,7 @@ mod common;
 use common::*;
 use dynreg_codegen::dynamics::{coriolis_matrix, kinetic_energy, mass_matrix, potential_energy};
 use dynreg_codegen::expr::Input;
-use dynreg_codegen::generate::{Form, build_symbolic, symbolic_regressor};
+use dynreg_codegen::generate::{Form, SlideFrames, build_symbolic, symbolic_regressor};
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::regressor;
 use dynreg_codegen::{LoadOptions, MimicMode, Model, mimic, rnea, urdf};
@@ -339,9 +339,24 @@ fn generated_graphs_in_coordinates() {
         let kept: Vec<usize> = (0..count).collect();
         let theta = layout.nominal(model);
         let (graph, y_ids) = symbolic_regressor(model, layout);
-        let closed = build_symbolic(model, layout, Form::Closed, &kept, usize::MAX, false).unwrap();
-        let recursive =
-            build_symbolic(model, layout, Form::Recursive, &kept, usize::MAX, false).unwrap();
+        let closed = build_symbolic(
+            model,
+            layout,
+            Form::Closed,
+            &kept,
+            usize::MAX,
+            SlideFrames::Never,
+        )
+        .unwrap();
+        let recursive = build_symbolic(
+            model,
+            layout,
+            Form::Recursive,
+            &kept,
+            usize::MAX,
+            SlideFrames::Never,
+        )
+        .unwrap();
         for (q, qd, qdd) in states(model.nq(), 10, 6) {
             let s: Vec<f64> = (0..model.nq()).map(|i| 0.3 - 0.2 * i as f64).collect();
             let inputs = |kind: Input, i: u32| match kind {

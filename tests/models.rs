@@ -354,11 +354,19 @@ fn separate_payload_block() {
 #[test]
 fn worked_example_closed_form_matches_the_thesis_expression() {
     use dynreg_codegen::expr::Input;
-    use dynreg_codegen::generate::{Columns, Form, build_symbolic, select_columns};
+    use dynreg_codegen::generate::{Columns, Form, SlideFrames, build_symbolic, select_columns};
     let model = shipped("worked_example_2dof.toml");
     let layout = ParamLayout::new(ParamKind::Sixteen, false);
     let (kept, _) = select_columns(&model, layout, Columns::Reduced);
-    let sym = build_symbolic(&model, layout, Form::Closed, &kept, usize::MAX, false).unwrap();
+    let sym = build_symbolic(
+        &model,
+        layout,
+        Form::Closed,
+        &kept,
+        usize::MAX,
+        SlideFrames::Never,
+    )
+    .unwrap();
     for (q, qd, qdd) in states(2, 50, 13) {
         let values = sym.graph.evaluate(|kind, i| match kind {
             Input::Q => q[i as usize],

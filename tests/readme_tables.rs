@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use dynreg_codegen::generate::{GenerateOptions, module_source};
+use dynreg_codegen::generate::{GenerateOptions, SlideFrames, module_source};
 use dynreg_codegen::{Columns, Form, LoadOptions, load_model};
 
 /// The line just above the checked table in README.md.
@@ -16,8 +16,9 @@ struct Row {
     model: String,
     form: Form,
     columns: Columns,
-    /// `--slide-frames` (the columns cell ends in "+ slid frames").
-    slide_frames: bool,
+    /// `--slide-frames fewest-operations` where the columns cell ends in
+    /// "+ slid frames", else the default.
+    slide_frames: SlideFrames,
     function: String,
     numbers: [usize; 8],
 }
@@ -75,8 +76,8 @@ fn rows(readme: &str) -> Vec<Row> {
                 .collect();
             assert_eq!(cells.len(), 11, "row '{line}' has not 11 cells");
             let (columns, slide_frames) = match cells[2].strip_suffix(" + slid frames") {
-                Some(columns) => (columns, true),
-                None => (cells[2], false),
+                Some(columns) => (columns, SlideFrames::FewestOperations),
+                None => (cells[2], SlideFrames::default()),
             };
             Row {
                 model: cells[0].to_string(),

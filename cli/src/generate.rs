@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use dynreg_codegen::ScalarType;
 use dynreg_codegen::emit_c::c_module;
-use dynreg_codegen::generate::{Columns, Form, GenerateOptions, module_source};
+use dynreg_codegen::generate::{Columns, Form, GenerateOptions, SlideFrames, module_source};
 use dynreg_codegen::params::ParamKind;
 use dynreg_codegen::sanitize;
 use dynreg_codegen::standalone::{CrateTarget, write_crate};
@@ -49,6 +49,16 @@ pub enum ColumnsArg {
     BaseReduced,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+pub enum SlideArg {
+    /// Never.
+    Never,
+    /// Where a function costs 10 % fewer operations.
+    WhenItPays,
+    /// Wherever a function costs fewer operations.
+    FewestOperations,
+}
+
 impl From<FormArg> for Form {
     fn from(f: FormArg) -> Form {
         match f {
@@ -84,10 +94,11 @@ pub struct GenerateArgs {
     /// Add rotor-inertia and friction columns [Im, Fv, Fc] per joint.
     #[arg(long)]
     drive: bool,
-    /// Let the functions that take θ compute in body frames slid along the joint axes where
-    /// that costs fewer operations (fewer operations; on x86-64's default target, slower code).
-    #[arg(long)]
-    slide_frames: bool,
+    /// When the functions that take θ may compute in body frames slid along the joint axes:
+    /// where that saves 10 % of the operations (faster on x86-64), wherever it saves any (for a
+    /// scalar FPU), or never.
+    #[arg(long, value_enum, default_value = "when-it-pays")]
+    slide_frames: SlideArg,
     /// Write a complete no_std crate (Cargo.toml, src/lib.rs) into DIR.
     #[arg(long = "crate", value_name = "DIR", conflicts_with = "out")]
     crate_dir: Option<PathBuf>,
@@ -186,7 +197,11 @@ fn options(args: &GenerateArgs) -> GenerateOptions {
             }),
         },
         fallback: args.fallback,
-        slide_frames: args.slide_frames,
+        slide_frames: match args.slide_frames {
+            SlideArg::Never => SlideFrames::Never,
+            SlideArg::WhenItPays => SlideFrames::WhenItPays,
+            SlideArg::FewestOperations => SlideFrames::FewestOperations,
+        },
         max_statements_per_fn: usize::try_from(args.max_statements).unwrap_or(usize::MAX),
     }
 }

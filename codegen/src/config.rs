@@ -212,11 +212,11 @@ impl Config {
         self.set_generate(|g| g.fallback = on)
     }
 
-    /// Lets the functions that take θ compute in body frames slid along the
-    /// joint axes where that costs fewer operations (default off; see
+    /// When the functions that take θ may compute in body frames slid along
+    /// the joint axes (default: where that saves 10 % of the operations; see
     /// [`crate::frame_slide`]).
-    pub fn slide_frames(&mut self, on: bool) -> &mut Self {
-        self.set_generate(|g| g.slide_frames = on)
+    pub fn slide_frames(&mut self, when: crate::generate::SlideFrames) -> &mut Self {
+        self.set_generate(|g| g.slide_frames = when)
     }
 
     /// Adds rotor-inertia and friction columns.

@@ -14,13 +14,10 @@
 //! `d₃ = −0.094` m become `0` and `0.14` m, which puts the shoulder frame on
 //! the base axis (its origin then accelerates with gravity only).
 //!
-//! The generator uses it when asked (`Config::slide_frames`,
-//! `--slide-frames`; off by default, because on x86-64's default target
-//! LLVM packed the slid PUMA code into slower SSE2 pairs), only inside the
-//! functions that take θ, and only where it costs fewer operations
-//! ([`crate::symbolic`]): θ still comes in the model's own frames, so
-//! nothing a user sees (`Y`, θ, the base parameters and their names)
-//! depends on it.
+//! The generator uses it only inside the functions that take θ, and only
+//! where it saves enough operations ([`SlideFrames`], [`crate::symbolic`]):
+//! θ still comes in the model's own frames, so nothing a user sees (`Y`,
+//! θ, the base parameters and their names) depends on it.
 
 use nalgebra::{Isometry3, Translation3, Vector3};
 
@@ -29,6 +26,42 @@ use crate::model::JointKind;
 use crate::params::{ParamKind, ParamLayout};
 use crate::regrouping::transformed;
 use crate::scalar::Real;
+
+/// When the generated functions that take θ may compute in slid frames.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SlideFrames {
+    /// Never.
+    Never,
+    /// Where the function costs at least [`PAYING_SAVING`] fewer operations:
+    /// on this project's x86-64 host, smaller savings were no faster.
+    #[default]
+    WhenItPays,
+    /// Wherever the function costs fewer operations (for a scalar FPU,
+    /// where time follows the operation count).
+    FewestOperations,
+}
+
+/// The fraction of a function's operations the slid frames must save under
+/// [`SlideFrames::WhenItPays`]. Measured in the default x86-64 build
+/// (docs/performance.md, "Slid frames"): savings of 2.5–8.3 % ran 5–25 %
+/// slower or no faster (PUMA 560 inverse dynamics, base-reduced, reduced and
+/// all 60 parameters; the 7-DOF arm's and a UR5's inverse dynamics; the
+/// UR5's mass matrix), savings of 10.5–39 % ran 5–20 % faster (the 4-DOF
+/// case study's inverse dynamics, the 7-DOF arm's mass matrix, ANYmal's
+/// inverse dynamics and mass matrix); one saving of 8.4 % (the case study's
+/// mass matrix) ran 7 % faster.
+pub const PAYING_SAVING: f64 = 0.10;
+
+impl SlideFrames {
+    /// The saving a slid function must make, `None` for never.
+    pub fn margin(self) -> Option<f64> {
+        match self {
+            SlideFrames::Never => None,
+            SlideFrames::WhenItPays => Some(PAYING_SAVING),
+            SlideFrames::FewestOperations => Some(0.0),
+        }
+    }
+}
 
 /// A model with some body frames slid along their joint axes.
 #[derive(Clone, Debug)]

@@ -6,6 +6,7 @@
 
 pub use crate::columns::{Columns, DroppedColumn, select_columns};
 pub use crate::emit_module::module_source;
+pub use crate::frame_slide::SlideFrames;
 pub use crate::inputs::{position_velocity_inputs, state_inputs, theta_inputs};
 pub use crate::stats::{FunctionStats, Stats};
 pub use crate::symbolic::{
@@ -36,11 +37,9 @@ pub struct GenerateOptions {
     /// When the closed form exceeds the size budget, emit the recursive
     /// form (with a note in the header) instead of failing.
     pub fallback: bool,
-    /// Let the functions that take θ compute in body frames slid along the
-    /// joint axes where that costs fewer operations
-    /// ([`crate::frame_slide`]; off by default: fewer operations, but on
-    /// x86-64's default target LLVM packs the result into slower SIMD code).
-    pub slide_frames: bool,
+    /// When the functions that take θ may compute in body frames slid along
+    /// the joint axes ([`crate::frame_slide`]).
+    pub slide_frames: SlideFrames,
 }
 
 /// The formulation of the emitted regressor.
@@ -65,7 +64,7 @@ impl Default for GenerateOptions {
             form: Form::Recursive,
             columns: None,
             fallback: false,
-            slide_frames: false,
+            slide_frames: SlideFrames::WhenItPays,
         }
     }
 }

@@ -7,7 +7,7 @@
 use crate::Model;
 use crate::emit::ScalarType;
 use crate::expr::{Graph, Id, Input, Sym};
-use crate::frame_slide::{FrameSlide, frame_slide};
+use crate::frame_slide::{FrameSlide, SlideFrames, frame_slide};
 use crate::generate::{Form, GenerateError};
 use crate::identities::simplify;
 use crate::inputs;
@@ -136,8 +136,8 @@ impl Symbolic {
 }
 
 /// Builds the outputs of `form` for the `kept` columns (`kept[k]` is
-/// `theta[k]` and column `k` of the emitted `Y`); with `slide_frames`, the
-/// recursive form's functions that take θ may compute in slid frames
+/// `theta[k]` and column `k` of the emitted `Y`); `slide_frames` says when
+/// the recursive form's functions that take θ may compute in slid frames
 /// ([`crate::frame_slide`]).
 pub fn build_symbolic(
     model: &Model,
@@ -145,7 +145,7 @@ pub fn build_symbolic(
     form: Form,
     kept: &[usize],
     size_budget: usize,
-    slide_frames: bool,
+    slide_frames: SlideFrames,
 ) -> Result<Symbolic, GenerateError> {
     let node_limit = size_budget.saturating_mul(NODES_PER_OPERATION);
     let built = match form {
@@ -161,7 +161,7 @@ fn build_recursive(
     layout: ParamLayout,
     kept: &[usize],
     node_limit: usize,
-    slide_frames: bool,
+    slide_frames: SlideFrames,
 ) -> Result<Symbolic, usize> {
     let nq = model.nq();
     let built = Graph::build_limited(node_limit, || {
@@ -174,11 +174,7 @@ fn build_recursive(
         let s = mimic::rates(model, &Sym::inputs(Input::S, nq));
         let yts = rr::regressor_transpose_times(model, layout, &q, &qd, &qdd, &s);
         let yts: Vec<Id> = kept.iter().map(|&k| yts[k].0).collect();
-        let forms = if slide_frames {
-            ThetaForms::new(model, layout, kept)
-        } else {
-            ThetaForms::unslid(model, layout, kept)
-        };
+        let forms = ThetaForms::new(model, layout, kept, slide_frames);
         let outputs = theta_outputs(&forms, layout, [&q, &qd, &qdd], &yts);
         (y, yts, outputs)
     });
@@ -254,16 +250,19 @@ struct ThetaForms<'m> {
     /// Regrouped by the exact rules.
     grouped: Vec<Sym>,
     /// The model in slid frames with `T θ` regrouped there, if any frame
-    /// slides.
-    slid: Option<(FrameSlide, Vec<Sym>)>,
+    /// slides, and the saving it must make.
+    slid: Option<(FrameSlide, Vec<Sym>, f64)>,
 }
 
 impl<'m> ThetaForms<'m> {
-    fn new(model: &'m Model, layout: ParamLayout, kept: &[usize]) -> Self {
+    fn new(model: &'m Model, layout: ParamLayout, kept: &[usize], when: SlideFrames) -> Self {
         let mut forms = Self::unslid(model, layout, kept);
-        forms.slid = frame_slide(model, layout).map(|slide| {
+        let slide = when
+            .margin()
+            .and_then(|m| frame_slide(model, layout).map(|s| (s, m)));
+        forms.slid = slide.map(|(slide, margin)| {
             let theta = regrouped(&slide.model, layout, &slide.theta(layout, &forms.given));
-            (slide, theta)
+            (slide, theta, margin)
         });
         forms
     }
@@ -281,7 +280,7 @@ impl<'m> ThetaForms<'m> {
 
     /// The outputs `of` (model, θ) in the form of fewest operations (with
     /// the other outputs `with` of the same function): regrouped where
-    /// [`regrouping_pays`], slid where that costs fewer still.
+    /// [`regrouping_pays`], slid where that saves its margin more.
     fn cheapest(
         &self,
         of: &dyn Fn(&Model, &[Sym]) -> Vec<Sym>,
@@ -294,9 +293,9 @@ impl<'m> ThetaForms<'m> {
         } else {
             (ThetaEntry::Given, plain)
         };
-        if let Some((slide, theta)) = &self.slid {
+        if let Some((slide, theta, margin)) = &self.slid {
             let slid = of(&slide.model, theta);
-            if cost(&slid, with) < cost(&best, with) {
+            if (cost(&slid, with) as f64) < (1.0 - margin) * cost(&best, with) as f64 {
                 (entry, best) = (ThetaEntry::Slid, slid);
             }
         }
