@@ -96,7 +96,7 @@ pub struct GenerateArgs {
     drive: bool,
     /// When the functions that take θ may compute in body frames slid along the joint axes:
     /// where that saves 10 % of the operations (faster on x86-64), wherever it saves any (for a
-    /// scalar FPU), or never.
+    /// scalar FPU or a native + FMA build), or never.
     #[arg(long, value_enum, default_value = "when-it-pays")]
     slide_frames: SlideArg,
     /// Write a complete no_std crate (Cargo.toml, src/lib.rs) into DIR.

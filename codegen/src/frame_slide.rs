@@ -36,8 +36,9 @@ pub enum SlideFrames {
     /// on this project's x86-64 host, smaller savings were no faster.
     #[default]
     WhenItPays,
-    /// Wherever the function costs fewer operations (for a scalar FPU,
-    /// where time follows the operation count).
+    /// Wherever the function costs fewer operations: for a scalar FPU,
+    /// where time follows the operation count, and for native + FMA x86-64
+    /// builds, where the slid code was never slower.
     FewestOperations,
 }
 
@@ -49,7 +50,8 @@ pub enum SlideFrames {
 /// UR5's mass matrix), savings of 10.5–39 % ran 5–20 % faster (the 4-DOF
 /// case study's inverse dynamics, the 7-DOF arm's mass matrix, ANYmal's
 /// inverse dynamics and mass matrix); one saving of 8.4 % (the case study's
-/// mass matrix) ran 7 % faster.
+/// mass matrix) ran 7 % faster. Built with `-C target-cpu=native` and FMA
+/// contraction the same nine were never slower.
 pub const PAYING_SAVING: f64 = 0.10;
 
 impl SlideFrames {
