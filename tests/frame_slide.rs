@@ -75,18 +75,20 @@ fn the_puma_shoulder_frame_slides_onto_the_base_axis() {
     let model = shipped("puma560.toml");
     let layout = ParamLayout::new(ParamKind::Ten, true);
     let slide = frame_slide(&model, layout).expect("the PUMA's parallel axes 2 and 3 slide");
-    assert_eq!(slide.slides.len(), 6);
+    assert_eq!(slide.shifts.len(), 6);
+    // Along joint 2's axis, z in its own frame.
+    let expected = Vector3::new(0.0, 0.0, -0.234);
     assert!(
-        (slide.slides[1] + 0.234).abs() < 1e-15,
+        (slide.shifts[1] - expected).norm() < 1e-15,
         "{:?}",
-        slide.slides
+        slide.shifts
     );
     assert!(
         slide
-            .slides
+            .shifts
             .iter()
             .enumerate()
-            .all(|(i, &s)| i == 1 || s == 0.0)
+            .all(|(i, c)| i == 1 || *c == Vector3::zeros())
     );
     let origin = |i: usize| slide.model.joints[i].origin.translation.vector;
     assert_eq!(origin(1), Vector3::zeros());
@@ -189,6 +191,27 @@ fn slid_modules_of_every_column_policy() {
             }
         }
     }
+}
+
+#[test]
+fn a_prismatic_frame_moves_in_any_direction() {
+    // A revolute base, a prismatic joint offset in x and z from it, a
+    // revolute wrist offset from the slider: the slider's frame can take
+    // the whole of its offset, which then sits at the wrist.
+    let text = "name = \"slider\"\nconvention = \"modified\"\nangle_unit = \"rad\"\nproducts_of_inertia = \"tensor\"\ngravity = [0.0, 0.0, -9.81]\n\
+        [[link]]\nname = \"l1\"\nalpha = 0.0\na = 0.0\nd = 0.0\nmass = 1.0\ncom = [0.1, 0.0, 0.0]\ninertia = [0.01, 0.01, 0.01, 0.0, 0.0, 0.0]\n\
+        [[link]]\nname = \"l2\"\ntype = \"prismatic\"\nalpha = 1.0\na = 0.3\nd = 0.2\nmass = 2.0\ncom = [0.0, 0.05, 0.1]\ninertia = [0.02, 0.03, 0.01, 0.0, 0.0, 0.0]\n\
+        [[link]]\nname = \"l3\"\nalpha = 0.5\na = 0.25\nd = 0.15\nmass = 0.5\ncom = [0.0, 0.0, 0.05]\ninertia = [0.002, 0.002, 0.001, 0.0, 0.0, 0.0]\n";
+    let model =
+        dynreg_codegen::dh::from_str(text, "slider.toml", &dynreg_codegen::LoadOptions::default())
+            .unwrap();
+    let slide = frame_slide(&model, ParamLayout::new(ParamKind::Ten, true)).unwrap();
+    assert_ne!(slide.shifts[1], Vector3::zeros(), "{:?}", slide.shifts);
+    assert_eq!(
+        slide.model.joints[1].origin.translation.vector,
+        Vector3::zeros()
+    );
+    slid_torques_agree(&model, &slide, 5).unwrap();
 }
 
 #[test]

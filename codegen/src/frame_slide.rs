@@ -14,6 +14,11 @@
 //! `d₃ = −0.094` m become `0` and `0.14` m, which puts the shoulder frame on
 //! the base axis (its origin then accelerates with gravity only).
 //!
+//! A prismatic joint's force does not depend on the point it is taken
+//! about, so its body frame may move in any direction: onto the point its
+//! offset from the parent starts at (the offset then vanishes), or onto a
+//! child's origin.
+//!
 //! The generator uses it only inside the functions that take θ, and only
 //! where it saves enough operations ([`SlideFrames`], [`crate::symbolic`]):
 //! θ still comes in the model's own frames, so nothing a user sees (`Y`,
@@ -22,7 +27,7 @@
 use nalgebra::{Isometry3, Translation3, Vector3};
 
 use crate::Model;
-use crate::model::JointKind;
+use crate::model::{Joint, JointKind};
 use crate::params::{ParamKind, ParamLayout};
 use crate::regrouping::transformed;
 use crate::scalar::Real;
@@ -70,8 +75,10 @@ impl SlideFrames {
 pub struct FrameSlide {
     /// The same robot in the slid frames.
     pub model: Model,
-    /// Per joint, the slide `s` along its axis (m; 0 where the frame stays).
-    pub slides: Vec<f64>,
+    /// Per joint, where its body frame's origin moved, in the body frame
+    /// (m; zero where the frame stays): along the axis of a revolute joint,
+    /// in any direction for a prismatic one.
+    pub shifts: Vec<Vector3<f64>>,
 }
 
 /// The slides that leave the fewest nonzero offset components, `None` when
@@ -82,21 +89,21 @@ pub fn frame_slide(model: &Model, layout: ParamLayout) -> Option<FrameSlide> {
         return None;
     }
     let mut slid = model.clone();
-    let mut slides = Vec::with_capacity(model.dof());
+    let mut shifts = Vec::with_capacity(model.dof());
     for i in 0..model.dof() {
-        let s = match slid.joints[i].kind {
-            JointKind::Revolute => best_slide(&slid, i),
-            JointKind::Prismatic => 0.0,
-        };
-        if s != 0.0 {
-            slide_body(&mut slid, i, s);
+        let shift = best_shift(&slid, i);
+        if shift != Vector3::zeros() {
+            slide_body(&mut slid, i, &shift);
         }
-        slides.push(s);
+        shifts.push(shift);
     }
-    slides.iter().any(|&s| s != 0.0).then_some(FrameSlide {
-        model: slid,
-        slides,
-    })
+    shifts
+        .iter()
+        .any(|c| *c != Vector3::zeros())
+        .then_some(FrameSlide {
+            model: slid,
+            shifts,
+        })
 }
 
 impl FrameSlide {
@@ -105,11 +112,11 @@ impl FrameSlide {
     /// coordinates unchanged, their frames did not move).
     pub fn theta<T: Real>(&self, layout: ParamLayout, theta: &[T]) -> Vec<T> {
         let mut out = theta.to_vec();
-        for (i, &s) in self.slides.iter().enumerate() {
-            if s != 0.0 {
+        for (i, c) in self.shifts.iter().enumerate() {
+            if *c != Vector3::zeros() {
                 let offset = layout.body_offset(i);
                 let block: [T; 10] = std::array::from_fn(|k| theta[offset + k]);
-                let pose = shift(&self.model, i, -s);
+                let pose = Translation3::from(-c).into();
                 out[offset..offset + 10].copy_from_slice(&transformed(&block, &pose));
             }
         }
@@ -117,79 +124,104 @@ impl FrameSlide {
     }
 }
 
-/// `Tr(s u)` for joint `i`'s axis `u`.
-fn shift(model: &Model, i: usize, s: f64) -> Isometry3<f64> {
-    Translation3::from(model.joints[i].axis.into_inner() * s).into()
+/// The offsets a shift of body `i`'s frame moves: its joint's origin (in
+/// the parent frame), then its children's and attachments' (in its frame).
+struct Offsets {
+    own: Vector3<f64>,
+    /// The parent-frame direction of the joint frame's axes.
+    rotation: nalgebra::UnitQuaternion<f64>,
+    others: Vec<Vector3<f64>>,
+    scale: f64,
 }
 
-/// The offsets a slide of body `i` moves: each vector with the direction
-/// it moves in per unit slide; the joint's own origin first.
-fn moved_offsets(model: &Model, i: usize) -> Vec<(Vector3<f64>, Vector3<f64>)> {
-    let joint = &model.joints[i];
-    let u = joint.axis.into_inner();
-    let mut offsets = vec![(joint.origin.translation.vector, joint.origin.rotation * u)];
-    let children = model.joints.iter().filter(|j| j.parent == Some(i));
-    offsets.extend(children.map(|j| (j.origin.translation.vector, -u)));
-    let attached = model.attachments.iter().filter(|a| a.body == i);
-    offsets.extend(attached.map(|a| (a.offset.translation.vector, -u)));
-    offsets
+impl Offsets {
+    fn of(model: &Model, i: usize) -> Offsets {
+        let joint = &model.joints[i];
+        let children = model.joints.iter().filter(|j| j.parent == Some(i));
+        let attached = model.attachments.iter().filter(|a| a.body == i);
+        let others: Vec<Vector3<f64>> = children
+            .map(|j| j.origin.translation.vector)
+            .chain(attached.map(|a| a.offset.translation.vector))
+            .collect();
+        let own = joint.origin.translation.vector;
+        let scale = others.iter().map(|v| v.amax()).fold(own.amax(), f64::max);
+        Offsets {
+            own,
+            rotation: joint.origin.rotation,
+            others,
+            scale: scale.max(f64::MIN_POSITIVE),
+        }
+    }
+
+    /// Nonzero components after moving the frame by `c` (its frame): in all
+    /// the offsets, and in the joint's own origin.
+    fn nonzero_after(&self, c: &Vector3<f64>) -> (usize, usize) {
+        let scale = self.scale.max(c.amax());
+        let count = |v: Vector3<f64>| v.iter().filter(|x| x.abs() > ZERO * scale).count();
+        let own = count(self.own + self.rotation * c);
+        (
+            own + self.others.iter().map(|v| count(v - c)).sum::<usize>(),
+            own,
+        )
+    }
+
+    /// Shifts that zero a component: along a revolute joint's axis `u`,
+    /// each slide that cancels one component of one offset; for a
+    /// prismatic joint (free in every direction), the shifts that cancel
+    /// one offset whole.
+    fn candidates(&self, joint: &Joint) -> Vec<Vector3<f64>> {
+        match joint.kind {
+            JointKind::Revolute => {
+                let u = joint.axis.into_inner();
+                let moved = std::iter::once((self.own, self.rotation * u))
+                    .chain(self.others.iter().map(|v| (*v, -u)));
+                moved
+                    .flat_map(|(v, d)| {
+                        (0..3)
+                            .filter(move |&k| d[k].abs() > 1e-9)
+                            .map(move |k| u * (-v[k] / d[k]))
+                    })
+                    .collect()
+            }
+            JointKind::Prismatic => std::iter::once(-(self.rotation.inverse() * self.own))
+                .chain(self.others.iter().copied())
+                .collect(),
+        }
+    }
 }
 
 /// Components below this fraction of the offsets' scale are zero (the
 /// rounding of a cancelled offset, as `regressor_recursive::snap` does).
 const ZERO: f64 = 1e-12;
 
-/// Nonzero components of the moved offsets after a slide `s`: in all of
-/// them, and in the joint's own origin.
-fn nonzero_after(offsets: &[(Vector3<f64>, Vector3<f64>)], s: f64, scale: f64) -> (usize, usize) {
-    let count = |(v, d): &(Vector3<f64>, Vector3<f64>)| {
-        (v + d * s)
-            .iter()
-            .filter(|x| x.abs() > ZERO * scale)
-            .count()
-    };
-    let own = offsets.first().map_or(0, count);
-    (offsets.iter().map(count).sum(), own)
-}
-
-/// The slide of body `i` that zeroes the most offset components: among the
-/// slides that zero one component, the one leaving the fewest nonzero
+/// The shift of body `i`'s frame that zeroes the most offset components:
+/// among the [`Offsets::candidates`], the one leaving the fewest nonzero
 /// (ties: the fewest in the joint's own origin, then the shortest), taken
 /// only when strictly better than staying.
-fn best_slide(model: &Model, i: usize) -> f64 {
-    let offsets = moved_offsets(model, i);
-    let scale = offsets
-        .iter()
-        .map(|(v, _)| v.amax())
-        .fold(f64::MIN_POSITIVE, f64::max);
-    let candidates = offsets.iter().flat_map(|(v, d)| {
-        (0..3)
-            .filter(|&c| d[c].abs() > 1e-9)
-            .map(move |c| -v[c] / d[c])
-    });
-    let stay = nonzero_after(&offsets, 0.0, scale).0;
-    candidates
-        .filter(|s| s.abs() > ZERO * scale)
-        .map(|s| (nonzero_after(&offsets, s, scale.max(s.abs())), s))
+fn best_shift(model: &Model, i: usize) -> Vector3<f64> {
+    let offsets = Offsets::of(model, i);
+    let stay = offsets.nonzero_after(&Vector3::zeros()).0;
+    offsets
+        .candidates(&model.joints[i])
+        .into_iter()
+        .filter(|c| c.amax() > ZERO * offsets.scale)
+        .map(|c| (offsets.nonzero_after(&c), c))
         .filter(|((total, _), _)| *total < stay)
-        .min_by(|(a, s), (b, t)| a.cmp(b).then(s.abs().total_cmp(&t.abs())))
-        .map_or(0.0, |(_, s)| s)
+        .min_by(|(a, c), (b, d)| a.cmp(b).then(c.norm().total_cmp(&d.norm())))
+        .map_or(Vector3::zeros(), |(_, c)| c)
 }
 
-/// Slides body `i`'s frame by `s` along its axis in `model`.
-fn slide_body(model: &mut Model, i: usize, s: f64) {
-    let (forward, back) = (shift(model, i, s), shift(model, i, -s));
-    let scale = model.joints[i]
-        .origin
-        .translation
-        .vector
-        .amax()
-        .max(s.abs());
+/// Moves body `i`'s frame origin by `c` (body frame) in `model`.
+fn slide_body(model: &mut Model, i: usize, c: &Vector3<f64>) {
+    let forward: Isometry3<f64> = Translation3::from(*c).into();
+    let back: Isometry3<f64> = Translation3::from(-c).into();
+    let s = c.amax();
+    let scale = model.joints[i].origin.translation.vector.amax().max(s);
     let joint = &mut model.joints[i];
     joint.origin *= forward;
     clean(&mut joint.origin, scale);
     for child in model.joints.iter_mut().filter(|j| j.parent == Some(i)) {
-        let scale = child.origin.translation.vector.amax().max(s.abs());
+        let scale = child.origin.translation.vector.amax().max(s);
         child.origin = back * child.origin;
         clean(&mut child.origin, scale);
     }
