@@ -339,24 +339,10 @@ fn generated_graphs_in_coordinates() {
         let kept: Vec<usize> = (0..count).collect();
         let theta = layout.nominal(model);
         let (graph, y_ids) = symbolic_regressor(model, layout);
-        let closed = build_symbolic(
-            model,
-            layout,
-            Form::Closed,
-            &kept,
-            usize::MAX,
-            SlideFrames::Never,
-        )
-        .unwrap();
-        let recursive = build_symbolic(
-            model,
-            layout,
-            Form::Recursive,
-            &kept,
-            usize::MAX,
-            SlideFrames::Never,
-        )
-        .unwrap();
+        let build = |form| {
+            build_symbolic(model, layout, form, &kept, usize::MAX, SlideFrames::Never).unwrap()
+        };
+        let (closed, recursive) = (build(Form::Closed), build(Form::Recursive));
         for (q, qd, qdd) in states(model.nq(), 10, 6) {
             let s: Vec<f64> = (0..model.nq()).map(|i| 0.3 - 0.2 * i as f64).collect();
             let inputs = |kind: Input, i: u32| match kind {

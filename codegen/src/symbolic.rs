@@ -93,7 +93,9 @@ pub struct Regrouped {
 }
 
 /// How a function that takes θ computes from it: each is the same `Y θ`
-/// for every θ, and the generator takes the one of fewest operations.
+/// for every θ, and the generator takes the regrouped or slid form only
+/// where it saves the margin that form must save ([`REGROUPING_MARGIN`],
+/// [`crate::frame_slide::SlideFrames`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum ThetaEntry {
     /// θ as given.
