@@ -5,6 +5,7 @@
 
 #![warn(missing_docs)]
 
+pub mod axisymmetric;
 pub mod base_parameters;
 pub mod columns;
 pub mod config;

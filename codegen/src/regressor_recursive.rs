@@ -18,6 +18,7 @@
 
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
+use crate::axisymmetric;
 use crate::model::{JointKind, Model};
 use crate::params::{ParamKind, ParamLayout};
 use crate::scalar::Real;
@@ -66,15 +67,7 @@ pub fn joint_placement<T: Real>(model: &Model, i: usize, q: T) -> (Matrix3<T>, V
     let p_o = joint.origin.translation.vector;
     let a = joint.axis.into_inner();
     match joint.kind {
-        JointKind::Revolute => {
-            let aat = a * a.transpose();
-            let cos_part = constant_matrix::<T>(&(r_o * (Matrix3::identity() - aat)));
-            let sin_part = constant_matrix::<T>(&(r_o * a.cross_matrix()));
-            let fixed_part = constant_matrix::<T>(&(r_o * aat));
-            let (s, c) = (q.sin(), q.cos());
-            let rot = cos_part.map(|x| x * c) + sin_part.map(|x| x * s) + fixed_part;
-            (rot, constant_vector(&p_o))
-        }
+        JointKind::Revolute => (axis_rotation(&r_o, &a, q), constant_vector(&p_o)),
         JointKind::Prismatic => {
             let dir = constant_vector::<T>(&(r_o * a));
             (
@@ -85,10 +78,21 @@ pub fn joint_placement<T: Real>(model: &Model, i: usize, q: T) -> (Matrix3<T>, V
     }
 }
 
+/// `pre · (c (1 − a aᵀ) + s Ω(a) + a aᵀ)`, the rotation by `q` about the
+/// unit axis `a` after the constant rotation `pre` (folded into the
+/// constants, so that the graph multiplies `c` and `s` once per entry).
+pub(crate) fn axis_rotation<T: Real>(pre: &Matrix3<f64>, a: &Vector3<f64>, q: T) -> Matrix3<T> {
+    let aat = a * a.transpose();
+    let cos_part = constant_matrix::<T>(&(pre * (Matrix3::identity() - aat)));
+    let sin_part = constant_matrix::<T>(&(pre * a.cross_matrix()));
+    let fixed_part = constant_matrix::<T>(&(pre * aat));
+    let (s, c) = (q.sin(), q.cos());
+    cos_part.map(|x| x * c) + sin_part.map(|x| x * s) + fixed_part
+}
+
 /// The outward pass of Algorithm 2.1 (no parameters involved).
 pub fn outward<T: Real>(model: &Model, q: &[T], qd: &[T], qdd: &[T]) -> Kinematics<T> {
     let n = model.dof();
-    let gravity = constant_vector::<T>(&model.gravity);
     let mut kin = Kinematics {
         rot: Vec::with_capacity(n),
         pos: Vec::with_capacity(n),
@@ -97,35 +101,8 @@ pub fn outward<T: Real>(model: &Model, q: &[T], qd: &[T], qdd: &[T]) -> Kinemati
         vd: Vec::with_capacity(n),
     };
     for i in 0..n {
-        let joint = &model.joints[i];
         let (rot, pos) = joint_placement(model, i, q[i]);
-        let (w_p, wd_p, vd_p) = match joint.parent {
-            Some(p) => (kin.w[p], kin.wd[p], kin.vd[p]),
-            None => (Vector3::zeros(), Vector3::zeros(), -gravity),
-        };
-        let rt = rot.transpose();
-        let z = constant_vector::<T>(&joint.axis.into_inner());
-        let w_in = rt * w_p;
-        let vd_origin = rt * (acceleration_matrix(&w_p, &wd_p) * pos + vd_p);
-        let (w, wd, vd) = match joint.kind {
-            JointKind::Revolute => {
-                let zqd = z * qd[i];
-                (
-                    w_in + zqd,
-                    rt * wd_p + w_in.cross(&zqd) + z * qdd[i],
-                    vd_origin,
-                )
-            }
-            JointKind::Prismatic => {
-                let zqd = z * qd[i];
-                let two = T::constant(2.0);
-                (
-                    w_in,
-                    rt * wd_p,
-                    vd_origin + w_in.cross(&zqd) * two + z * qdd[i],
-                )
-            }
-        };
+        let (w, wd, vd) = frame_motion(model, &kin, i, &rot.transpose(), &pos, qd[i], qdd[i]);
         kin.rot.push(rot);
         kin.pos.push(pos);
         kin.w.push(w);
@@ -133,6 +110,47 @@ pub fn outward<T: Real>(model: &Model, q: &[T], qd: &[T], qdd: &[T]) -> Kinemati
         kin.vd.push(vd);
     }
     kin
+}
+
+/// Angular velocity, angular acceleration and origin acceleration of body
+/// `i` in the axes `rt · (parent axes)` from its parent's in `kin` (the
+/// base: at rest, accelerating at `−g`), its origin at `pos` in the parent
+/// frame, the joint's axis the same in both frames, joint rate `qd` and
+/// acceleration `qdd` [2.3]–[2.5].
+pub(crate) fn frame_motion<T: Real>(
+    model: &Model,
+    kin: &Kinematics<T>,
+    i: usize,
+    rt: &Matrix3<T>,
+    pos: &Vector3<T>,
+    qd: T,
+    qdd: T,
+) -> (Vector3<T>, Vector3<T>, Vector3<T>) {
+    let joint = &model.joints[i];
+    let (w_p, wd_p, vd_p) = match joint.parent {
+        Some(p) => (kin.w[p], kin.wd[p], kin.vd[p]),
+        None => (
+            Vector3::zeros(),
+            Vector3::zeros(),
+            -constant_vector::<T>(&model.gravity),
+        ),
+    };
+    let z = constant_vector::<T>(&joint.axis.into_inner());
+    let w_in = rt * w_p;
+    let vd_origin = rt * (acceleration_matrix(&w_p, &wd_p) * pos + vd_p);
+    let zqd = z * qd;
+    match joint.kind {
+        JointKind::Revolute => (
+            w_in + zqd,
+            rt * wd_p + w_in.cross(&zqd) + z * qdd,
+            vd_origin,
+        ),
+        JointKind::Prismatic => (
+            w_in,
+            rt * wd_p,
+            vd_origin + w_in.cross(&zqd) * T::constant(2.0) + z * qdd,
+        ),
+    }
 }
 
 /// `Hm = Ω(ω̇) + ω ωᵀ − |ω|² 1` [2.89]: `ω̇ × p + ω × (ω × p) = Hm p`.
@@ -188,7 +206,8 @@ pub(crate) fn unit_sym<T: Real>(j: usize, k: usize, w: &Vector3<T>) -> Vector3<T
 
 /// Index pairs of the six inertia-like entries, in each parameter order.
 pub(crate) const PAIRS10: [(usize, usize); 6] = [(0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2)];
-const PAIRS16_MPP: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
+pub(crate) const PAIRS16_MPP: [(usize, usize); 6] =
+    [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
 
 /// The body regressor of body `i` (6 × k, as columns): [2.87]–[2.94] for
 /// 16 parameters, the standard Newton–Euler body regressor for 10.
@@ -278,13 +297,16 @@ pub fn attachment_columns<T: Real>(
 }
 
 /// Every inertial block's columns as wrenches in the frame of the body that
-/// carries it, with the block's first column and that body.
+/// carries it, with the block's first column and that body; the own blocks
+/// of the bodies `skip` says are formed elsewhere left out.
 fn block_columns<T: Real>(
     model: &Model,
     layout: ParamLayout,
     kin: &Kinematics<T>,
+    skip: &dyn Fn(usize) -> bool,
 ) -> Vec<(usize, usize, Vec<Force<T>>)> {
     let mut blocks: Vec<(usize, usize, Vec<Force<T>>)> = (0..model.dof())
+        .filter(|&d| !skip(d))
         .map(|d| (layout.body_offset(d), d, body_columns(layout.kind, kin, d)))
         .collect();
     for a in 0..model.attachments.len() {
@@ -339,7 +361,7 @@ pub fn regressor<T: Real>(
     let n = model.dof();
     let kin = outward(model, q, qd, qdd);
     let mut y = DMatrix::zeros(n, layout.count(model));
-    for (offset, d, columns) in block_columns(model, layout, &kin) {
+    for (offset, d, columns) in block_columns(model, layout, &kin, &|_| false) {
         for (k, col) in columns.into_iter().enumerate() {
             let mut wrench = col;
             let mut i = d;
@@ -375,7 +397,7 @@ pub fn regressor_projected<T: Real>(
 ) -> DMatrix<T> {
     let n = model.dof();
     let kin = outward(model, q, qd, qdd);
-    let blocks = block_columns(model, layout, &kin);
+    let blocks = block_columns(model, layout, &kin, &|_| false);
     let mut y = DMatrix::zeros(n, layout.count(model));
     for i in 0..n {
         let z = constant_vector::<T>(&model.joints[i].axis.into_inner());
@@ -429,7 +451,7 @@ pub fn regressor_transpose_times<T: Real>(
         });
     }
     let mut out = vec![T::zero(); layout.count(model)];
-    for (offset, d, columns) in block_columns(model, layout, &kin) {
+    for (offset, d, columns) in block_columns(model, layout, &kin, &|_| false) {
         for (k, column) in columns.iter().enumerate() {
             out[offset + k] = u[d].dot(column);
         }
@@ -449,7 +471,9 @@ pub fn regressor_transpose_times<T: Real>(
 }
 
 /// `τ = Y(q, q̇, q̈) θ` computed without forming `Y`: each body's wrench
-/// is its columns contracted with θ, then one inward pass.
+/// is its columns contracted with θ, then one inward pass. A body
+/// symmetric about its joint axis in θ forms its wrench before the joint's
+/// rotation ([`crate::axisymmetric`]).
 pub fn inverse_dynamics<T: Real>(
     model: &Model,
     layout: ParamLayout,
@@ -460,8 +484,11 @@ pub fn inverse_dynamics<T: Real>(
 ) -> Vec<T> {
     let n = model.dof();
     let kin = outward(model, q, qd, qdd);
+    let unturned: Vec<_> = (0..n)
+        .map(|d| axisymmetric::unturned(model, layout, &kin, d, [q[d], qd[d], qdd[d]], theta))
+        .collect();
     let mut wrenches: Vec<Force<T>> = vec![Force::zero(); n];
-    for (offset, d, columns) in block_columns(model, layout, &kin) {
+    for (offset, d, columns) in block_columns(model, layout, &kin, &|d| unturned[d].is_some()) {
         for (k, column) in columns.into_iter().enumerate() {
             let t = theta[offset + k];
             wrenches[d].force += column.force * t;
@@ -470,14 +497,18 @@ pub fn inverse_dynamics<T: Real>(
     }
     let mut tau = vec![T::zero(); n];
     for i in (0..n).rev() {
-        tau[i] = project(model, i, &wrenches[i]);
+        let own = unturned[i].as_ref().map_or(Force::zero(), |u| u.wrench);
+        tau[i] = project(model, i, &(wrenches[i] + own));
         if layout.drive {
             let c = layout.drive_offset(model, i);
             let [a, v, s] = ParamLayout::drive_columns(qdd[i], qd[i]);
             tau[i] += theta[c] * a + theta[c + 1] * v + theta[c + 2] * s;
         }
         if let Some(p) = model.joints[i].parent {
-            let up = wrenches[i].to_parent(&kin.rot[i], &kin.pos[i]);
+            let up = match &unturned[i] {
+                Some(u) => u.to_parent(&wrenches[i], &kin.pos[i]),
+                None => wrenches[i].to_parent(&kin.rot[i], &kin.pos[i]),
+            };
             wrenches[p].force += up.force;
             wrenches[p].moment += up.moment;
         }
