@@ -5,17 +5,18 @@
 //! children, on random DH chains and on URDF trees with general fixed
 //! rotations), `τ` equals the regressor's `Y θ`, which never takes that
 //! route; and the thesis PUMA's base-reduced torque, whose last body keeps
-//! only `Izz`, no longer depends on `q₆` at all.
+//! only `Izz`, built for the fewest operations no longer depends on `q₆`.
 
 mod common;
 
 use common::*;
-use dynreg_codegen::Model;
+use dynreg_codegen::columns::column_set;
 use dynreg_codegen::expr::{Id, Input, Node};
 use dynreg_codegen::generate::{Form, SlideFrames, build_symbolic};
 use dynreg_codegen::model::JointKind;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
-use dynreg_codegen::regressor_recursive::{inverse_dynamics, regressor};
+use dynreg_codegen::regressor_recursive::{inverse_dynamics_unturned, regressor};
+use dynreg_codegen::{Columns, Model};
 use nalgebra::{DVector, Unit, Vector3};
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
@@ -129,7 +130,7 @@ fn symmetric_bodies_agree(
             }
         }
         for (q, qd, qdd) in states(model.dof(), 3, seed) {
-            let tau = inverse_dynamics(model, layout, &q, &qd, &qdd, &theta);
+            let tau = inverse_dynamics_unturned(model, layout, &q, &qd, &qdd, &theta);
             let y_theta =
                 regressor(model, layout, &q, &qd, &qdd) * DVector::from_column_slice(&theta);
             let e = rel_err_slice(&tau, y_theta.as_slice());
@@ -188,17 +189,17 @@ fn an_all_symmetric_chain_agrees() {
 
 /// Link 6 of the thesis PUMA keeps only `Izz` among the nonzero base
 /// parameters: its torque is the same at every `q₆`, and the base-reduced
-/// inverse dynamics (as given, regrouped or slid) reads neither `sin q₆`
-/// nor `cos q₆`.
+/// inverse dynamics built for the fewest operations (slid, link 6
+/// unturned) reads neither `sin q₆` nor `cos q₆`. The default keeps the
+/// plain form (3.4 % fewer operations are under the margin).
 #[test]
 fn the_puma_base_reduced_torque_ignores_the_last_joint_angle() {
     let model = shipped("puma560.toml");
     let layout = ParamLayout::new(ParamKind::Ten, false);
-    let kept =
-        dynreg_codegen::columns::column_set(&model, layout, dynreg_codegen::Columns::BaseReduced)
-            .unwrap()
-            .kept;
-    for slide in [SlideFrames::Never, SlideFrames::FewestOperations] {
+    let kept = column_set(&model, layout, Columns::BaseReduced)
+        .unwrap()
+        .kept;
+    for slide in [SlideFrames::WhenItPays, SlideFrames::FewestOperations] {
         let sym = build_symbolic(&model, layout, Form::Recursive, &kept, usize::MAX, slide)
             .unwrap()
             .merged();
@@ -209,7 +210,9 @@ fn the_puma_base_reduced_torque_ignores_the_last_joint_angle() {
                     Node::Input(Input::Q | Input::Sin | Input::Cos, i) if i == joint)
             })
         };
-        assert!(!reads(5), "{slide:?}: τ reads q₆");
+        let fewest = slide == SlideFrames::FewestOperations;
+        assert_eq!(sym.regrouped.tau.unturned, fewest, "{slide:?}");
+        assert_eq!(reads(5), !fewest, "{slide:?}: τ reads q₆");
         assert!(reads(4), "{slide:?}: τ does not read q₅");
     }
 }

@@ -18,7 +18,7 @@ use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::{inverse_dynamics, regressor};
 use dynreg_codegen::regressor_slotine_li::torque;
 use dynreg_codegen::regrouping::regrouped;
-use dynreg_codegen::symbolic::ThetaEntry;
+use dynreg_codegen::symbolic::{ThetaEntry, ThetaForm};
 use dynreg_codegen::{Columns, Model};
 use nalgebra::Vector3;
 use proptest::prelude::*;
@@ -187,7 +187,7 @@ fn slid_modules_of_every_column_policy() {
             let entry =
                 slid_module_agrees(&model, policy, 11).unwrap_or_else(|e| panic!("{name}: {e}"));
             if name == "puma560.toml" && policy == Columns::BaseReduced {
-                assert_eq!(entry, ThetaEntry::Slid);
+                assert_eq!(entry.theta, ThetaForm::Slid);
             }
         }
     }

@@ -94,9 +94,10 @@ pub struct GenerateArgs {
     /// Add rotor-inertia and friction columns [Im, Fv, Fc] per joint.
     #[arg(long)]
     drive: bool,
-    /// When the functions that take θ may compute in body frames slid along the joint axes:
-    /// where that saves 10 % of the operations (faster on x86-64), wherever it saves any (for a
-    /// scalar FPU or a native + FMA build), or never.
+    /// When the functions that take θ may compute in body frames slid along the joint axes
+    /// (and form the wrenches of bodies symmetric about their joint axes before the joint's
+    /// rotation): where that saves 10 % of the operations (faster on x86-64), wherever it saves
+    /// any (for a scalar FPU or a native + FMA build), or never.
     #[arg(long, value_enum, default_value = "when-it-pays")]
     slide_frames: SlideArg,
     /// Write a complete no_std crate (Cargo.toml, src/lib.rs) into DIR.

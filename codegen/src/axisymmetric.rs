@@ -13,7 +13,11 @@
 //! into its frame and back, which the expression graph cannot see
 //! (`c² + s² = 1`). Base parameters with nominally zero ones dropped often
 //! leave the last body only `Izz`: the PUMA 560's base-reduced inverse
-//! dynamics saves 12 operations of 334.
+//! dynamics saves 12 operations of 353. The generator takes this form like
+//! slid frames, where it saves their margin
+//! ([`crate::frame_slide::SlideFrames`]): on x86-64's default target
+//! LLVM's SLP vectoriser packed the PUMA's 3 % smaller function into SSE2
+//! pairs and it ran 70 ns against 59 (51 ns unpacked).
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -57,13 +61,12 @@ pub(crate) fn unturned<T: Real>(
     [q, qd, qdd]: [T; 3],
     theta: &[T],
 ) -> Option<Unturned<T>> {
-    let joint = &model.joints[d];
-    let axis = joint.axis.into_inner();
-    let k = (0..3).find(|&k| snap(axis[k]).abs() == 1.0)?;
-    let block = &theta[layout.body_offset(d)..][..layout.kind.per_body()];
-    if joint.kind != JointKind::Revolute || !symmetric_about(layout.kind, block, k) {
+    if !symmetric(model, layout, d, theta) {
         return None;
     }
+    let joint = &model.joints[d];
+    let axis = joint.axis.into_inner();
+    let block = &theta[layout.body_offset(d)..][..layout.kind.per_body()];
     let r_o = *joint.origin.rotation.to_rotation_matrix().matrix();
     let fixed = constant_matrix::<T>(&r_o);
     let (w, wd, vd) = frame_motion(model, kin, d, &fixed.transpose(), &kin.pos[d], qd, qdd);
@@ -77,6 +80,25 @@ pub(crate) fn unturned<T: Real>(
         turn: axis_rotation(&Matrix3::identity(), &axis, q),
         wrench,
     })
+}
+
+/// Whether some body of `model` is symmetric about its joint axis in
+/// `theta` (so that [`crate::regressor_recursive::inverse_dynamics_unturned`]
+/// differs from the plain inverse dynamics).
+pub fn any_symmetric<T: Real>(model: &Model, layout: ParamLayout, theta: &[T]) -> bool {
+    (0..model.dof()).any(|d| symmetric(model, layout, d, theta))
+}
+
+/// Whether body `d` is revolute about an axis along a frame axis and its
+/// own block of `theta` is symmetric about it.
+fn symmetric<T: Real>(model: &Model, layout: ParamLayout, d: usize, theta: &[T]) -> bool {
+    let joint = &model.joints[d];
+    let axis = joint.axis.into_inner();
+    let block = &theta[layout.body_offset(d)..][..layout.kind.per_body()];
+    joint.kind == JointKind::Revolute
+        && (0..3)
+            .find(|&k| snap(axis[k]).abs() == 1.0)
+            .is_some_and(|k| symmetric_about(layout.kind, block, k))
 }
 
 /// Whether a body's parameter `block` is unchanged by rotations about

@@ -213,8 +213,9 @@ impl Config {
     }
 
     /// When the functions that take θ may compute in body frames slid along
-    /// the joint axes (default: where that saves 10 % of the operations; see
-    /// [`crate::frame_slide`]).
+    /// the joint axes, and with bodies symmetric about their joint axes
+    /// unturned (default: where that saves 10 % of the operations; see
+    /// [`crate::frame_slide`], [`crate::axisymmetric`]).
     pub fn slide_frames(&mut self, when: crate::generate::SlideFrames) -> &mut Self {
         self.set_generate(|g| g.slide_frames = when)
     }

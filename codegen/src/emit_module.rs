@@ -17,7 +17,7 @@ use crate::expr::{Graph, Id, Input, OpCounts};
 use crate::generate::{Form, GenerateError, GenerateOptions};
 use crate::params::{ParamKind, ParamLayout};
 use crate::stats::{FunctionStats, Stats};
-use crate::symbolic::{self, Symbolic, ThetaEntry, ToolSymbolic};
+use crate::symbolic::{self, Symbolic, ThetaEntry, ThetaForm, ToolSymbolic};
 
 /// The length of a generated array: `DOF`, `NUM_PARAMS` or a number.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -243,10 +243,18 @@ fn with_regrouped(doc: &str, entry: ThetaEntry) -> String {
                 offsets (a revolute joint's torque is the same about every point of its axis; each\n \
                 slid body's parameters about its new origin, `T θ`), then regrouped there by the\n \
                 exact base-parameter rules: the same result for every θ, from fewer operations.";
-    match entry {
-        ThetaEntry::Given => doc.to_string(),
-        ThetaEntry::Regrouped => format!("{doc}\n\n {regrouped}"),
-        ThetaEntry::Slid => format!("{doc}\n\n {slid}"),
+    let unturned = "Bodies symmetric about their joint axes in that θ (first moment on the axis,\n \
+                    inertia `α 1 + β a aᵀ`) form their wrenches before their joints' rotation: the\n \
+                    same result without turning them into their frames and back.";
+    let doc = match entry.theta {
+        ThetaForm::Given => doc.to_string(),
+        ThetaForm::Regrouped => format!("{doc}\n\n {regrouped}"),
+        ThetaForm::Slid => format!("{doc}\n\n {slid}"),
+    };
+    if entry.unturned {
+        format!("{doc}\n\n {unturned}")
+    } else {
+        doc
     }
 }
 

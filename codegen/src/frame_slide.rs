@@ -32,7 +32,10 @@ use crate::params::{ParamKind, ParamLayout};
 use crate::regrouping::transformed;
 use crate::scalar::Real;
 
-/// When the generated functions that take θ may compute in slid frames.
+/// When the generated functions that take θ may compute in slid frames,
+/// and form the wrenches of bodies symmetric about their joint axes before
+/// their joints' rotation ([`crate::axisymmetric`]): both are frames other
+/// than the model's, taken under the same margin.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum SlideFrames {
     /// Never.

@@ -471,9 +471,7 @@ pub fn regressor_transpose_times<T: Real>(
 }
 
 /// `τ = Y(q, q̇, q̈) θ` computed without forming `Y`: each body's wrench
-/// is its columns contracted with θ, then one inward pass. A body
-/// symmetric about its joint axis in θ forms its wrench before the joint's
-/// rotation ([`crate::axisymmetric`]).
+/// is its columns contracted with θ, then one inward pass.
 pub fn inverse_dynamics<T: Real>(
     model: &Model,
     layout: ParamLayout,
@@ -482,13 +480,43 @@ pub fn inverse_dynamics<T: Real>(
     qdd: &[T],
     theta: &[T],
 ) -> Vec<T> {
-    let n = model.dof();
     let kin = outward(model, q, qd, qdd);
-    let unturned: Vec<_> = (0..n)
+    let unturned: Vec<_> = (0..model.dof()).map(|_| None).collect();
+    inward(model, layout, &kin, [qd, qdd], theta, &unturned)
+}
+
+/// The same `τ` with every body symmetric about its joint axis in θ
+/// forming its wrench before the joint's rotation
+/// ([`crate::axisymmetric`]): fewer operations where such a body has no
+/// children, the same numbers up to rounding.
+pub fn inverse_dynamics_unturned<T: Real>(
+    model: &Model,
+    layout: ParamLayout,
+    q: &[T],
+    qd: &[T],
+    qdd: &[T],
+    theta: &[T],
+) -> Vec<T> {
+    let kin = outward(model, q, qd, qdd);
+    let unturned: Vec<_> = (0..model.dof())
         .map(|d| axisymmetric::unturned(model, layout, &kin, d, [q[d], qd[d], qdd[d]], theta))
         .collect();
+    inward(model, layout, &kin, [qd, qdd], theta, &unturned)
+}
+
+/// The bodies' wrenches from θ and the inward pass to `τ`; the bodies with
+/// an [`axisymmetric::Unturned`] frame bring their own block from there.
+fn inward<T: Real>(
+    model: &Model,
+    layout: ParamLayout,
+    kin: &Kinematics<T>,
+    [qd, qdd]: [&[T]; 2],
+    theta: &[T],
+    unturned: &[Option<axisymmetric::Unturned<T>>],
+) -> Vec<T> {
+    let n = model.dof();
     let mut wrenches: Vec<Force<T>> = vec![Force::zero(); n];
-    for (offset, d, columns) in block_columns(model, layout, &kin, &|d| unturned[d].is_some()) {
+    for (offset, d, columns) in block_columns(model, layout, kin, &|d| unturned[d].is_some()) {
         for (k, column) in columns.into_iter().enumerate() {
             let t = theta[offset + k];
             wrenches[d].force += column.force * t;

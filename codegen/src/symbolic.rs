@@ -93,11 +93,22 @@ pub struct Regrouped {
 }
 
 /// How a function that takes θ computes from it: each is the same `Y θ`
-/// for every θ, and the generator takes the regrouped or slid form only
-/// where it saves the margin that form must save ([`REGROUPING_MARGIN`],
-/// [`crate::frame_slide::SlideFrames`]).
+/// for every θ, and the generator takes the regrouped, slid or unturned
+/// form only where it saves the margin that form must save
+/// ([`REGROUPING_MARGIN`], [`crate::frame_slide::SlideFrames`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum ThetaEntry {
+pub struct ThetaEntry {
+    /// The θ the function computes from.
+    pub theta: ThetaForm,
+    /// Whether the bodies symmetric about their joint axes in that θ form
+    /// their wrenches before their joints' rotation
+    /// ([`crate::axisymmetric`]).
+    pub unturned: bool,
+}
+
+/// The θ a function that takes θ computes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ThetaForm {
     /// θ as given.
     #[default]
     Given,
@@ -106,6 +117,16 @@ pub enum ThetaEntry {
     /// θ re-expressed in frames slid along the joint axes
     /// ([`crate::frame_slide`]) and regrouped there.
     Slid,
+}
+
+impl ThetaForm {
+    /// This θ, with the symmetric bodies turned or not.
+    fn entry(self, unturned: bool) -> ThetaEntry {
+        ThetaEntry {
+            theta: self,
+            unturned,
+        }
+    }
 }
 
 impl Symbolic {
@@ -212,20 +233,23 @@ fn theta_outputs(
     yts: &[Id],
 ) -> ThetaOutputs {
     let model = forms.model;
-    let id = |model: &Model, qd: &[Sym], qdd: &[Sym], theta: &[Sym]| {
-        mimic::reduce(
-            model,
-            &rr::inverse_dynamics(model, layout, q, qd, qdd, theta),
-        )
+    let id = |model: &Model, qd: &[Sym], qdd: &[Sym], theta: &[Sym], unturned: bool| {
+        let tau = if unturned {
+            rr::inverse_dynamics_unturned(model, layout, q, qd, qdd, theta)
+        } else {
+            rr::inverse_dynamics(model, layout, q, qd, qdd, theta)
+        };
+        mimic::reduce(model, &tau)
     };
-    let tau_of = |model: &Model, theta: &[Sym]| id(model, qd, qdd, theta);
+    let tau_of = |model: &Model, theta: &[Sym], unturned| id(model, qd, qdd, theta, unturned);
     let (tau_entry, tau) = forms.cheapest(&tau_of, &[]);
     let (fused_entry, tau_fused) = forms.cheapest(&tau_of, yts);
     let zero = vec![Sym::constant(0.0); model.dof()];
-    let gravity_of = |model: &Model, theta: &[Sym]| id(model, &zero, &zero, theta);
+    let gravity_of =
+        |model: &Model, theta: &[Sym], unturned| id(model, &zero, &zero, theta, unturned);
     let (gravity_entry, gravity) = forms.cheapest(&gravity_of, &[]);
-    let mass_matrix_of = |model: &Model, theta: &[Sym]| {
-        let h = mass_matrix_recursive(model, layout, q, theta);
+    let mass_matrix_of = |model: &Model, theta: &[Sym], unturned| {
+        let h = mass_matrix_recursive(model, layout, q, theta, unturned);
         h.concat().into_iter().map(Sym).collect::<Vec<_>>()
     };
     let (mass_matrix_entry, h) = forms.cheapest(&mass_matrix_of, &[]);
@@ -247,25 +271,33 @@ fn theta_outputs(
 /// The symbolic θ of a module in each form its functions may take it.
 struct ThetaForms<'m> {
     model: &'m Model,
+    layout: ParamLayout,
     /// θ as given (the kept columns inputs, the rest zero).
     given: Vec<Sym>,
     /// Regrouped by the exact rules.
     grouped: Vec<Sym>,
     /// The model in slid frames with `T θ` regrouped there, if any frame
-    /// slides, and the saving it must make.
-    slid: Option<(FrameSlide, Vec<Sym>, f64)>,
+    /// slides.
+    slid: Option<(FrameSlide, Vec<Sym>)>,
+    /// The saving a slid or unturned form must make; `None`: neither is
+    /// built.
+    margin: Option<f64>,
 }
+
+/// The outputs of a function of (model, θ), with the symmetric bodies
+/// unturned or not.
+type ThetaFunction<'a> = dyn Fn(&Model, &[Sym], bool) -> Vec<Sym> + 'a;
 
 impl<'m> ThetaForms<'m> {
     fn new(model: &'m Model, layout: ParamLayout, kept: &[usize], when: SlideFrames) -> Self {
         let mut forms = Self::unslid(model, layout, kept);
-        let slide = when
-            .margin()
-            .and_then(|m| frame_slide(model, layout).map(|s| (s, m)));
-        forms.slid = slide.map(|(slide, margin)| {
-            let theta = regrouped(&slide.model, layout, &slide.theta(layout, &forms.given));
-            (slide, theta, margin)
-        });
+        forms.margin = when.margin();
+        if forms.margin.is_some() {
+            forms.slid = frame_slide(model, layout).map(|slide| {
+                let theta = regrouped(&slide.model, layout, &slide.theta(layout, &forms.given));
+                (slide, theta)
+            });
+        }
         forms
     }
 
@@ -274,31 +306,51 @@ impl<'m> ThetaForms<'m> {
         let given = inputs::theta_inputs(layout.count(model), kept);
         ThetaForms {
             model,
+            layout,
             grouped: regrouped(model, layout, &given),
             given,
             slid: None,
+            margin: None,
         }
     }
 
-    /// The outputs `of` (model, θ) in the form of fewest operations (with
-    /// the other outputs `with` of the same function): regrouped where
-    /// [`regrouping_pays`], slid where that saves its margin more.
-    fn cheapest(
-        &self,
-        of: &dyn Fn(&Model, &[Sym]) -> Vec<Sym>,
-        with: &[Id],
-    ) -> (ThetaEntry, Vec<Id>) {
-        let plain = of(self.model, &self.given);
-        let grouped = of(self.model, &self.grouped);
-        let (mut entry, mut best) = if regrouping_pays(&plain, &grouped, with) {
-            (ThetaEntry::Regrouped, grouped)
+    /// The outputs `of` (model, θ, unturned) in the form of fewest
+    /// operations (with the other outputs `with` of the same function):
+    /// regrouped where [`regrouping_pays`]; slid, or with the symmetric
+    /// bodies unturned, where the cheapest of those saves the margin more.
+    fn cheapest(&self, of: &ThetaFunction, with: &[Id]) -> (ThetaEntry, Vec<Id>) {
+        let plain = of(self.model, &self.given, false);
+        let grouped = of(self.model, &self.grouped, false);
+        let (base, theta, best) = if regrouping_pays(&plain, &grouped, with) {
+            (ThetaForm::Regrouped, &self.grouped, grouped)
         } else {
-            (ThetaEntry::Given, plain)
+            (ThetaForm::Given, &self.given, plain)
         };
-        if let Some((slide, theta, margin)) = &self.slid {
-            let slid = of(&slide.model, theta);
-            if (cost(&slid, with) as f64) < (1.0 - margin) * cost(&best, with) as f64 {
-                (entry, best) = (ThetaEntry::Slid, slid);
+        let (mut entry, mut best) = (base.entry(false), best);
+        let Some(margin) = self.margin else {
+            return (entry, ids(&best));
+        };
+        let mut options = vec![(base, self.model, theta)];
+        options.extend(
+            self.slid
+                .iter()
+                .map(|(s, t)| (ThetaForm::Slid, &s.model, t)),
+        );
+        let mut bound = (1.0 - margin) * cost(&best, with) as f64;
+        for (form, model, theta) in options {
+            let mut variants = vec![];
+            if form == ThetaForm::Slid {
+                variants.push(false);
+            }
+            if crate::axisymmetric::any_symmetric(model, self.layout, theta) {
+                variants.push(true);
+            }
+            for unturned in variants {
+                let out = of(model, theta, unturned);
+                let c = cost(&out, with) as f64;
+                if c < bound {
+                    (entry, best, bound) = (form.entry(unturned), out, c);
+                }
             }
         }
         (entry, ids(&best))
@@ -400,11 +452,12 @@ fn build_closed(
         mass_matrix: cf.mass_matrix,
         coriolis: Some(cf.coriolis),
         regrouped: {
-            let entry = if regroup {
-                ThetaEntry::Regrouped
+            let form = if regroup {
+                ThetaForm::Regrouped
             } else {
-                ThetaEntry::Given
+                ThetaForm::Given
             };
+            let entry = form.entry(false);
             Regrouped {
                 tau: entry,
                 tau_fused: entry,
@@ -425,6 +478,7 @@ fn mass_matrix_recursive(
     layout: ParamLayout,
     q: &[Sym],
     theta: &[Sym],
+    unturned: bool,
 ) -> Vec<Vec<Id>> {
     let flat = model.with_gravity(nalgebra::Vector3::zeros());
     let (n, nq) = (model.dof(), model.nq());
@@ -434,10 +488,12 @@ fn mass_matrix_recursive(
         let mut e = vec![Sym::constant(0.0); nq];
         e[j] = Sym::constant(1.0);
         let qdd = mimic::rates(model, &e);
-        let column = mimic::reduce(
-            model,
-            &rr::inverse_dynamics(&flat, layout, q, &rest, &qdd, theta),
-        );
+        let torque = if unturned {
+            rr::inverse_dynamics_unturned
+        } else {
+            rr::inverse_dynamics
+        };
+        let column = mimic::reduce(model, &torque(&flat, layout, q, &rest, &qdd, theta));
         for i in j..nq {
             (h[i][j], h[j][i]) = (column[i].0, column[i].0);
         }
@@ -658,7 +714,8 @@ pub(crate) fn slotine_li_roots(
     let state = [&q[..], &qd[..], &qd_ref[..], &qdd_ref[..]];
     let yts = crate::regressor_slotine_li::transpose_times(model, layout, state, &s);
     let y_transpose_s: Vec<Id> = kept.iter().map(|&k| yts[k].0).collect();
-    let tau_of = |model: &Model, theta: &[Sym]| {
+    // Unslid forms build no unturned variant.
+    let tau_of = |model: &Model, theta: &[Sym], _unturned| {
         mimic::reduce(
             model,
             &crate::regressor_slotine_li::torque(model, layout, state, theta),
