@@ -17,7 +17,8 @@ use dynreg_codegen::model::JointKind;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::{inverse_dynamics_unturned, regressor};
 use dynreg_codegen::{Columns, Model};
-use nalgebra::{DVector, Unit, Vector3};
+use dynreg_codegen::{dynamics, rnea};
+use nalgebra::{DVector, Matrix3, Unit, Vector3};
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 
@@ -146,8 +147,101 @@ fn arbitrary_theta(count: usize, seed: u8) -> Vec<f64> {
     (0..count).map(|k| a[k] + 0.1 * b[k] * c[k]).collect()
 }
 
+/// Gives every revolute leaf body about a frame axis a symmetric inertia
+/// (centre of mass on the axis, equal moments across it, no products), so
+/// that its base parameters off the axis are nominally zero.
+fn symmetric_leaves(model: &mut Model) {
+    for d in 0..model.dof() {
+        let leaf = !model.joints.iter().any(|j| j.parent == Some(d));
+        let revolute = model.joints[d].kind == JointKind::Revolute;
+        let (Some(k), true, true) = (frame_axis(model, d), leaf, revolute) else {
+            continue;
+        };
+        let (j, l) = ((k + 1) % 3, (k + 2) % 3);
+        let body = &mut model.bodies[d].inertia;
+        let across = 0.5 * (body.inertia_com[(j, j)] + body.inertia_com[(l, l)]);
+        let along = body.inertia_com[(k, k)].min(2.0 * across);
+        body.inertia_com = Matrix3::zeros();
+        body.inertia_com[(j, j)] = across;
+        body.inertia_com[(l, l)] = across;
+        body.inertia_com[(k, k)] = along;
+        let on_axis = body.com[k];
+        body.com = Vector3::zeros();
+        body.com[k] = on_axis;
+    }
+}
+
+/// The base-reduced module built for the fewest operations (symmetric
+/// bodies unturned where that is cheaper) from the nominal base
+/// parameters: `τ`, `g`, `H` against Newton–Euler.
+fn base_reduced_module_agrees(model: &Model, seed: u8) -> Result<(), TestCaseError> {
+    let layout = ParamLayout::new(ParamKind::Ten, false);
+    let set = column_set(model, layout, Columns::BaseReduced).map_err(TestCaseError::fail)?;
+    let sym = build_symbolic(
+        model,
+        layout,
+        Form::Recursive,
+        &set.kept,
+        usize::MAX,
+        SlideFrames::FewestOperations,
+    )
+    .map_err(|e| TestCaseError::fail(e.to_string()))?
+    .merged();
+    let n = model.dof();
+    let rest = vec![0.0; n];
+    for (q, qd, qdd) in states(n, 3, seed) {
+        let values = sym.graph.evaluate(|kind, i| match kind {
+            Input::Q => q[i as usize],
+            Input::Qd => qd[i as usize],
+            Input::Qdd => qdd[i as usize],
+            Input::Theta => set.nominal[i as usize],
+            _ => 0.0,
+        });
+        let read = |ids: &[Id]| -> Vec<f64> { ids.iter().map(|&id| values[id as usize]).collect() };
+        let h = dynamics::mass_matrix(model, &q);
+        let checks = [
+            (
+                "τ",
+                read(&sym.tau),
+                rnea::inverse_dynamics(model, &q, &qd, &qdd),
+            ),
+            (
+                "g",
+                read(&sym.gravity),
+                rnea::inverse_dynamics(model, &q, &rest, &rest),
+            ),
+            (
+                "H",
+                read(&sym.mass_matrix.concat()),
+                DVector::from_column_slice(h.transpose().as_slice()),
+            ),
+        ];
+        for (what, graph, oracle) in checks {
+            let e = rel_err_slice(&graph, oracle.as_slice());
+            prop_assert!(
+                e < TOL,
+                "{what}: relative error {e:e} ({:?})",
+                sym.regrouped.tau
+            );
+        }
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// The generated functions (as the graph computes them) on chains with
+    /// symmetric leaves.
+    #[test]
+    fn base_reduced_modules_with_symmetric_leaves(
+        (_, model) in dh_model_strategy(5),
+        seed in any::<u8>(),
+    ) {
+        let mut model = model.rigid_only();
+        symmetric_leaves(&mut model);
+        base_reduced_module_agrees(&model, seed)?;
+    }
 
     #[test]
     fn symmetric_bodies_on_dh_chains(
