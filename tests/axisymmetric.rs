@@ -38,6 +38,12 @@ fn tensors(kind: ParamKind) -> Vec<(usize, [(usize, usize); 6])> {
     }
 }
 
+/// Where tensor entry `(a, b)` sits among a block's six `pairs`.
+fn pair_index(pairs: &[(usize, usize); 6], a: usize, b: usize) -> usize {
+    let key = (a.min(b), a.max(b));
+    pairs.iter().position(|&p| p == key).unwrap()
+}
+
 /// Makes body `d`'s block of θ symmetric about frame axis `k`: first moment
 /// on the axis, no products with or across it, equal moments across it.
 fn symmetrise(block: &mut [f64], kind: ParamKind, k: usize) {
@@ -45,13 +51,7 @@ fn symmetrise(block: &mut [f64], kind: ParamKind, k: usize) {
     block[1 + j] = 0.0;
     block[1 + l] = 0.0;
     for (offset, pairs) in tensors(kind) {
-        let at = |a: usize, b: usize| {
-            offset
-                + pairs
-                    .iter()
-                    .position(|&p| p == (a.min(b), a.max(b)))
-                    .unwrap()
-        };
+        let at = |a, b| offset + pair_index(&pairs, a, b);
         for (a, b) in [(j, l), (j, k), (l, k)] {
             block[at(a, b)] = 0.0;
         }
@@ -66,13 +66,7 @@ fn break_symmetry(block: &mut [f64], kind: ParamKind, k: usize, which: usize) {
     let (j, l) = ((k + 1) % 3, (k + 2) % 3);
     let mut entries = vec![1 + j, 1 + l];
     for (offset, pairs) in tensors(kind) {
-        let at = |a: usize, b: usize| {
-            offset
-                + pairs
-                    .iter()
-                    .position(|&p| p == (a.min(b), a.max(b)))
-                    .unwrap()
-        };
+        let at = |a, b| offset + pair_index(&pairs, a, b);
         entries.extend([at(j, l), at(j, k), at(l, k), at(l, l)]);
     }
     block[entries[which % entries.len()]] += 0.37;
@@ -131,7 +125,7 @@ fn symmetric_bodies_agree(
             }
         }
         for (q, qd, qdd) in states(model.dof(), 3, seed) {
-            let tau = inverse_dynamics_unturned(model, layout, &q, &qd, &qdd, &theta);
+            let tau = inverse_dynamics_unturned(model, layout, [&q, &qd, &qdd], &theta);
             let y_theta =
                 regressor(model, layout, &q, &qd, &qdd) * DVector::from_column_slice(&theta);
             let e = rel_err_slice(&tau, y_theta.as_slice());

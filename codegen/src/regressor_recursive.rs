@@ -492,9 +492,7 @@ pub fn inverse_dynamics<T: Real>(
 pub fn inverse_dynamics_unturned<T: Real>(
     model: &Model,
     layout: ParamLayout,
-    q: &[T],
-    qd: &[T],
-    qdd: &[T],
+    [q, qd, qdd]: [&[T]; 3],
     theta: &[T],
 ) -> Vec<T> {
     let kin = outward(model, q, qd, qdd);

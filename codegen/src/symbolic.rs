@@ -235,7 +235,7 @@ fn theta_outputs(
     let model = forms.model;
     let id = |model: &Model, qd: &[Sym], qdd: &[Sym], theta: &[Sym], unturned: bool| {
         let tau = if unturned {
-            rr::inverse_dynamics_unturned(model, layout, q, qd, qdd, theta)
+            rr::inverse_dynamics_unturned(model, layout, [q, qd, qdd], theta)
         } else {
             rr::inverse_dynamics(model, layout, q, qd, qdd, theta)
         };
@@ -489,11 +489,11 @@ fn mass_matrix_recursive(
         e[j] = Sym::constant(1.0);
         let qdd = mimic::rates(model, &e);
         let torque = if unturned {
-            rr::inverse_dynamics_unturned
+            rr::inverse_dynamics_unturned(&flat, layout, [q, &rest, &qdd], theta)
         } else {
-            rr::inverse_dynamics
+            rr::inverse_dynamics(&flat, layout, q, &rest, &qdd, theta)
         };
-        let column = mimic::reduce(model, &torque(&flat, layout, q, &rest, &qdd, theta));
+        let column = mimic::reduce(model, &torque);
         for i in j..nq {
             (h[i][j], h[j][i]) = (column[i].0, column[i].0);
         }
