@@ -319,41 +319,55 @@ impl<'m> ThetaForms<'m> {
     /// regrouped where [`regrouping_pays`]; slid, or with the symmetric
     /// bodies unturned, where the cheapest of those saves the margin more.
     fn cheapest(&self, of: &ThetaFunction, with: &[Id]) -> (ThetaEntry, Vec<Id>) {
-        let plain = of(self.model, &self.given, false);
-        let grouped = of(self.model, &self.grouped, false);
-        let (base, theta, best) = if regrouping_pays(&plain, &grouped, with) {
-            (ThetaForm::Regrouped, &self.grouped, grouped)
-        } else {
-            (ThetaForm::Given, &self.given, plain)
-        };
-        let (mut entry, mut best) = (base.entry(false), best);
-        let Some(margin) = self.margin else {
-            return (entry, ids(&best));
-        };
-        let mut options = vec![(base, self.model, theta)];
-        options.extend(
-            self.slid
-                .iter()
-                .map(|(s, t)| (ThetaForm::Slid, &s.model, t)),
-        );
-        let mut bound = (1.0 - margin) * cost(&best, with) as f64;
-        for (form, model, theta) in options {
-            let mut variants = vec![];
-            if form == ThetaForm::Slid {
-                variants.push(false);
-            }
-            if crate::axisymmetric::any_symmetric(model, self.layout, theta) {
-                variants.push(true);
-            }
-            for unturned in variants {
-                let out = of(model, theta, unturned);
+        let (base, theta, mut best) = self.base_form(of, with);
+        let mut entry = base.entry(false);
+        if let Some(margin) = self.margin {
+            let mut bound = (1.0 - margin) * cost(&best, with) as f64;
+            for (candidate, out) in self.alternatives(base, theta, of) {
                 let c = cost(&out, with) as f64;
                 if c < bound {
-                    (entry, best, bound) = (form.entry(unturned), out, c);
+                    (entry, best, bound) = (candidate, out, c);
                 }
             }
         }
         (entry, ids(&best))
+    }
+
+    /// θ as given or regrouped, whichever [`regrouping_pays`], with the
+    /// outputs from it.
+    fn base_form(&self, of: &ThetaFunction, with: &[Id]) -> (ThetaForm, &[Sym], Vec<Sym>) {
+        let plain = of(self.model, &self.given, false);
+        let grouped = of(self.model, &self.grouped, false);
+        if regrouping_pays(&plain, &grouped, with) {
+            (ThetaForm::Regrouped, &self.grouped, grouped)
+        } else {
+            (ThetaForm::Given, &self.given, plain)
+        }
+    }
+
+    /// The outputs in the slid frames, and from the base form `base` (θ
+    /// `theta`) and the slid one with the symmetric bodies unturned where
+    /// there are any.
+    fn alternatives(
+        &self,
+        base: ThetaForm,
+        theta: &[Sym],
+        of: &ThetaFunction,
+    ) -> Vec<(ThetaEntry, Vec<Sym>)> {
+        let slid = self
+            .slid
+            .iter()
+            .map(|(s, t)| (ThetaForm::Slid, &s.model, &t[..]));
+        let mut out = vec![];
+        for (form, model, theta) in std::iter::once((base, self.model, theta)).chain(slid) {
+            if form == ThetaForm::Slid {
+                out.push((form.entry(false), of(model, theta, false)));
+            }
+            if crate::axisymmetric::any_symmetric(model, self.layout, theta) {
+                out.push((form.entry(true), of(model, theta, true)));
+            }
+        }
+        out
     }
 }
 
