@@ -97,7 +97,7 @@ pub struct FunctionSpec<'a> {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StatementOrder {
     /// Each operation just before its first use, the outputs in turn
-    /// ([`demand_order`]): a matrix of many outputs is stored as it is
+    /// (`demand_order`): a matrix of many outputs is stored as it is
     /// finished, so few values stay live.
     Demand,
     /// The order the graph was built in, which is the algorithm's: the

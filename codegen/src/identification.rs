@@ -273,7 +273,7 @@ pub struct Reduced {
 }
 
 /// The streamed QR reduction of the (weighted) stacked regressor, block by
-/// block (module documentation); every block checked as [`check_magnitudes`].
+/// block (module documentation); every block checked as `check_magnitudes` does.
 ///
 /// # Errors
 /// A sample whose regressor or torque is not finite or too large.
