@@ -180,7 +180,7 @@ fn base_reduced_module_agrees(model: &Model, seed: u8) -> Result<(), TestCaseErr
         SlideFrames::FewestOperations,
     )
     .map_err(|e| TestCaseError::fail(e.to_string()))?
-    .merged();
+    .merged_with(SlideFrames::FewestOperations.signs());
     let n = model.dof();
     let rest = vec![0.0; n];
     for (q, qd, qdd) in states(n, 3, seed) {
@@ -290,7 +290,7 @@ fn the_puma_base_reduced_torque_ignores_the_last_joint_angle() {
     for slide in [SlideFrames::WhenItPays, SlideFrames::FewestOperations] {
         let sym = build_symbolic(&model, layout, Form::Recursive, &kept, usize::MAX, slide)
             .unwrap()
-            .merged();
+            .merged_with(slide.signs());
         let reads = |joint: u32| {
             let live = sym.graph.live(&sym.tau);
             (0..sym.graph.len()).filter(|&id| live[id]).any(|id| {

@@ -112,7 +112,7 @@ fn slid_module_agrees(model: &Model, policy: Columns, seed: u8) -> Result<ThetaE
         SlideFrames::FewestOperations,
     )
     .map_err(|e| e.to_string())?
-    .merged();
+    .merged_with(SlideFrames::FewestOperations.signs());
     let theta_kept = arbitrary_theta(kept.len(), seed);
     let mut theta = vec![0.0; layout.count(model)];
     for (&c, &x) in kept.iter().zip(&theta_kept) {

@@ -385,7 +385,7 @@ fn module_graphs(
     for (form, slide_frames) in variants {
         let sym = build_symbolic(model, layout, form, &kept, usize::MAX, slide_frames)
             .map_err(|e| e.to_string())?
-            .merged();
+            .merged_with(slide_frames.signs());
         let values = sym.graph.evaluate(inputs);
         let read =
             |ids: &[u32]| -> Vec<f64> { ids.iter().map(|&id| values[id as usize]).collect() };

@@ -55,7 +55,7 @@ pub enum SlideArg {
     Never,
     /// Where a function costs 10 % fewer operations.
     WhenItPays,
-    /// Wherever a function costs fewer operations.
+    /// Wherever a function costs fewer operations (and negations carried to the sums that absorb them).
     FewestOperations,
 }
 
@@ -97,7 +97,8 @@ pub struct GenerateArgs {
     /// When the functions that take θ may compute in body frames slid along the joint axes
     /// (and form the wrenches of bodies symmetric about their joint axes before the joint's
     /// rotation): where that saves 10 % of the operations (faster on x86-64), wherever it saves
-    /// any (for a scalar FPU or a native + FMA build), or never.
+    /// any (for a scalar FPU or a native + FMA build; negations are then also carried to the
+    /// sums that absorb them), or never.
     #[arg(long, value_enum, default_value = "when-it-pays")]
     slide_frames: SlideArg,
     /// Write a complete no_std crate (Cargo.toml, src/lib.rs) into DIR.

@@ -591,7 +591,11 @@ mod tests {
             .rigid_only();
         let layout = crate::params::ParamLayout::new(crate::ParamKind::Ten, false);
         let (raw, tau) = crate::symbolic::symbolic_inverse_dynamics(&model, layout, false);
-        let merged = crate::identities::simplify(&raw, std::slice::from_ref(&tau));
+        let merged = crate::identities::simplify(
+            &raw,
+            std::slice::from_ref(&tau),
+            crate::identities::Signs::Built,
+        );
         let roots = merged.vector(&tau);
         let demand = StatementOrder::Demand.statements(&merged.graph, roots.iter().copied());
         let creation = StatementOrder::Creation.statements(&merged.graph, roots.iter().copied());

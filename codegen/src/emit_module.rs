@@ -812,7 +812,7 @@ impl ModuleParts {
             options.size_budget,
             options.slide_frames,
         )?
-        .merged();
+        .merged_with(options.slide_frames.signs());
         let node_limit = options
             .size_budget
             .saturating_mul(symbolic::NODES_PER_OPERATION);
@@ -821,14 +821,14 @@ impl ModuleParts {
             symbolic::slotine_li_roots(model, layout, kept)
         })
         .map_err(over)?;
-        let (graph, roots) = roots.merged(&graph);
+        let (graph, roots) = roots.merged(&graph, options.slide_frames.signs());
         let slotine_li = SlotineLi { graph, roots };
         let tool_frame = model.tool.as_ref().and_then(|name| model.frame(name));
         let tool = tool_frame
             .map(|frame| symbolic::symbolic_tool(model, frame, node_limit))
             .transpose()
             .map_err(over)?
-            .map(ToolSymbolic::merged);
+            .map(|tool| tool.merged(options.slide_frames.signs()));
         symbolic::check_representable(
             model,
             layout,
@@ -1193,4 +1193,102 @@ pub(crate) fn header(
     }
     text.push('\n');
     text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::expr::Input;
+    use crate::generate::SlideFrames;
+
+    /// Every output of the module's graphs at the inputs `x`, with the
+    /// largest magnitude among them.
+    fn outputs(parts: &ModuleParts, x: &dyn Fn(Input, u32) -> f64) -> (Vec<f64>, f64) {
+        let read = |graph: &Graph, roots: Vec<Id>| -> Vec<f64> {
+            let values = graph.evaluate(x);
+            roots.iter().map(|&r| values[r as usize]).collect()
+        };
+        let sym = &parts.sym;
+        let mut out = read(
+            &sym.graph,
+            [
+                sym.y.concat(),
+                sym.y_transpose_s.clone(),
+                sym.tau.clone(),
+                sym.tau_fused.clone(),
+                sym.gravity.clone(),
+                sym.mass_matrix.concat(),
+            ]
+            .concat(),
+        );
+        let sl = &parts.slotine_li.roots;
+        let sl_roots = [sl.y.concat(), sl.tau.clone(), sl.y_transpose_s.clone()].concat();
+        out.extend(read(&parts.slotine_li.graph, sl_roots));
+        if let Some(t) = &parts.tool {
+            let tool_roots = [
+                t.position.clone(),
+                t.rotation.concat(),
+                t.jacobian.concat(),
+                t.bias.clone(),
+                t.jacobian_rate.concat(),
+                t.jacobian_transpose_w.clone(),
+            ];
+            out.extend(read(&t.graph, tool_roots.concat()));
+        }
+        let largest = out.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        (out, largest)
+    }
+
+    /// A pseudo-random input value in `(−1, 1)` (positions' sines and
+    /// cosines consistent with them).
+    fn input(state: u64, kind: Input, index: u32) -> f64 {
+        let uniform = |kind: Input| {
+            let x = (state * 1000 + kind as u64 * 100 + u64::from(index) + 1) as f64;
+            (x * 12.9898).sin() * 43_758.545 % 1.0
+        };
+        match kind {
+            Input::Sin => (3.0 * uniform(Input::Q)).sin(),
+            Input::Cos => (3.0 * uniform(Input::Q)).cos(),
+            Input::Q => 3.0 * uniform(Input::Q),
+            _ => uniform(kind),
+        }
+    }
+
+    #[test]
+    fn fewest_operations_modules_compute_what_the_default_ones_do() {
+        let models = [
+            "puma560.toml",
+            "kuka_like_7dof.urdf",
+            "gripper_mimic.urdf",
+            "case_study_4dof.toml",
+        ];
+        for name in models {
+            let path = format!("{}/../models/{name}", env!("CARGO_MANIFEST_DIR"));
+            let model = crate::load_model(&path, &crate::LoadOptions::default())
+                .expect("a shipped model loads");
+            for (columns, drive) in [(Columns::Full, true), (Columns::BaseReduced, false)] {
+                let build = |slide_frames| {
+                    let options = GenerateOptions {
+                        columns: Some(columns),
+                        drive,
+                        slide_frames,
+                        ..GenerateOptions::default()
+                    };
+                    ModuleParts::build(&model, &options).expect("the module builds")
+                };
+                let default = build(SlideFrames::WhenItPays);
+                let fewest = build(SlideFrames::FewestOperations);
+                for state in 0..4 {
+                    let x = |kind, index| input(state, kind, index);
+                    let (expected, largest) = outputs(&default, &x);
+                    let (got, _) = outputs(&fewest, &x);
+                    assert_eq!(got.len(), expected.len());
+                    for (k, (a, b)) in got.iter().zip(&expected).enumerate() {
+                        let error = (a - b).abs() / largest;
+                        assert!(error < 1e-12, "{name} {columns:?} output {k}: {a} vs {b}");
+                    }
+                }
+            }
+        }
+    }
 }

@@ -20,12 +20,20 @@
 //! sums and products are built as balanced trees by dependency depth
 //! (Huffman order), which keeps the critical path short.
 //!
+//! Signs are carried, not built (issue 12's sign propagation): a form whose
+//! terms are the negation of an earlier form's (`a − b` beside `b − a`,
+//! which a model's rotations make often) is that form negated, and a
+//! negated value (that, `−x`, or a product with a negative coefficient)
+//! reaches its consumers as a node and a sign, which their forms absorb
+//! into their coefficients; only an output or an operand of `sin`, `cos`
+//! or `sign` is negated by an operation.
+//!
 //! The rewrite is exact in real arithmetic; in floating point it
 //! reassociates, so results change by rounding only (the generated code is
 //! checked against Newton–Euler like any other, tests/generated.rs).
 
 use std::cmp::Reverse;
-use std::collections::{BTreeMap, BinaryHeap};
+use std::collections::{BTreeMap, BinaryHeap, HashMap};
 
 use crate::expr::{Graph, Id, Node};
 use crate::identities::Merged;
@@ -38,6 +46,39 @@ struct Term {
     factors: Vec<Id>,
 }
 
+/// A value of the rebuilt graph: a node, or the node negated without an
+/// operation (its consumers absorb the sign).
+#[derive(Clone, Copy, Debug, Default)]
+struct Signed {
+    id: Id,
+    negative: bool,
+}
+
+impl Signed {
+    fn positive(id: Id) -> Signed {
+        Signed {
+            id,
+            negative: false,
+        }
+    }
+
+    fn negated(self) -> Signed {
+        Signed {
+            negative: !self.negative,
+            ..self
+        }
+    }
+
+    /// `±1`, the sign as a coefficient.
+    fn sign(self) -> f64 {
+        if self.negative { -1.0 } else { 1.0 }
+    }
+}
+
+/// A form's like-combined terms, ordered by factors, coefficients as bits:
+/// what identifies a form, and, negated, the form it is the negation of.
+type FormKey = Vec<(Vec<Id>, u64)>;
+
 /// What may be taken out of several terms: a node or a constant magnitude.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 enum Factor {
@@ -46,22 +87,72 @@ enum Factor {
 }
 
 /// `graph` with the sums of products reachable from `groups` factored
-/// (module documentation).
+/// (module documentation), signs built where they arise.
 pub fn factor_sums(graph: &Graph, groups: &[Vec<Id>]) -> Merged {
+    factor_sums_carrying(graph, groups, &vec![false; graph.len()])
+}
+
+/// [`factor_sums`] with the signs carried (module documentation) wherever
+/// that costs no group of outputs an operation: where a group would cost
+/// more, the signs of every node it depends on are built instead, until none
+/// does (it ends: a group none of whose nodes carries a sign is built as
+/// [`factor_sums`] builds it).
+pub fn factor_sums_with_signs(graph: &Graph, groups: &[Vec<Id>]) -> Merged {
+    let plain = factor_sums(graph, groups);
+    let cost =
+        |merged: &Merged, group: &[Id]| merged.graph.op_counts(&merged.vector(group)).total();
+    let plain_costs: Vec<usize> = groups.iter().map(|g| cost(&plain, g)).collect();
+    let mut signs = vec![true; graph.len()];
+    loop {
+        let carried = factor_sums_carrying(graph, groups, &signs);
+        let worse: Vec<&Vec<Id>> = groups
+            .iter()
+            .zip(&plain_costs)
+            .filter(|&(g, &c)| cost(&carried, g) > c)
+            .map(|(g, _)| g)
+            .collect();
+        if worse.is_empty() {
+            return carried;
+        }
+        for group in worse {
+            for (id, live) in graph.live(group).into_iter().enumerate() {
+                signs[id] &= !live;
+            }
+        }
+    }
+}
+
+/// The factored graph, signs carried from the nodes where `signs` holds.
+fn factor_sums_carrying(graph: &Graph, groups: &[Vec<Id>], signs: &[bool]) -> Merged {
     let roots: Vec<Id> = groups.concat();
     let absorbed = absorbed_nodes(graph, &roots);
     let live = graph.live(&roots);
+    let mut sign_free = sign_free_nodes(graph, &absorbed, &live, &roots);
+    sign_free
+        .iter_mut()
+        .zip(signs)
+        .for_each(|(free, &s)| *free &= s);
     let mut builder = Builder {
         old: graph,
         absorbed: &absorbed,
+        signs,
+        sign_free: &sign_free,
         new: Graph::default(),
-        map: vec![0; graph.len()],
+        map: vec![Signed::default(); graph.len()],
         depth: Vec::new(),
+        forms: HashMap::new(),
     };
-    for id in (0..graph.len()).filter(|&id| live[id] && !absorbed[id]) {
+    let rebuilt: Vec<usize> = (0..graph.len())
+        .filter(|&id| live[id] && !absorbed[id])
+        .collect();
+    for &id in &rebuilt {
         builder.map[id] = builder.rebuild(id as Id);
     }
-    Merged::from_parts(builder.new, builder.map)
+    let mut map = vec![0; graph.len()];
+    for id in rebuilt {
+        map[id] = builder.materialized(builder.map[id]);
+    }
+    Merged::from_parts(builder.new, map)
 }
 
 /// For each node: whether it is part of its single consumer's linear form
@@ -94,6 +185,69 @@ fn absorbed_nodes(graph: &Graph, roots: &[Id]) -> Vec<bool> {
         .collect()
 }
 
+/// For each live node kept as a leaf: whether its value can reach every
+/// consumer negated at no cost. A sum of two or more terms absorbs the sign
+/// into a coefficient; a single-term form (a product, a negation) passes it
+/// on to its own consumers; an output or an operand of `sin`, `cos` or
+/// `sign` needs the operation.
+fn sign_free_nodes(graph: &Graph, absorbed: &[bool], live: &[bool], roots: &[Id]) -> Vec<bool> {
+    let mut free = vec![true; graph.len()];
+    roots.iter().for_each(|&r| free[r as usize] = false);
+    for id in (0..graph.len())
+        .rev()
+        .filter(|&id| live[id] && !absorbed[id])
+    {
+        let node = graph.node(id as Id);
+        if !matches!(
+            node,
+            Node::Add(..) | Node::Sub(..) | Node::Neg(_) | Node::Mul(..)
+        ) {
+            node.operands().for_each(|o| free[o as usize] = false);
+            continue;
+        }
+        let leaves = form_leaves(graph, absorbed, id as Id);
+        if leaves.terms == 1 && !free[id] {
+            leaves.ids.iter().for_each(|&o| free[o as usize] = false);
+        }
+    }
+    free
+}
+
+/// The leaves of the form of old node `root` and its number of terms.
+struct FormLeaves {
+    ids: Vec<Id>,
+    terms: usize,
+}
+
+/// [`FormLeaves`] of `root`, walked as [`Builder::collect_terms`] does.
+fn form_leaves(graph: &Graph, absorbed: &[bool], root: Id) -> FormLeaves {
+    let mut leaves = FormLeaves {
+        ids: Vec::new(),
+        terms: 0,
+    };
+    let mut stack = vec![(root, true)];
+    while let Some((id, in_sum)) = stack.pop() {
+        let expand = id == root || absorbed[id as usize];
+        match graph.node(id) {
+            Node::Add(a, b) | Node::Sub(a, b) if expand && in_sum => {
+                stack.extend([(a, true), (b, true)])
+            }
+            Node::Neg(a) if expand && in_sum => stack.push((a, true)),
+            Node::Mul(a, b) if expand => {
+                leaves.terms += usize::from(in_sum);
+                stack.extend([(a, false), (b, false)]);
+            }
+            _ => {
+                leaves.terms += usize::from(in_sum);
+                if graph.constant(id).is_none() {
+                    leaves.ids.push(id);
+                }
+            }
+        }
+    }
+    leaves
+}
+
 fn is_mul(node: Node) -> bool {
     matches!(node, Node::Mul(..))
 }
@@ -102,28 +256,66 @@ fn is_mul(node: Node) -> bool {
 struct Builder<'a> {
     old: &'a Graph,
     absorbed: &'a [bool],
+    /// Whether each old node's form carries signs: looks up the forms it
+    /// is the negation of and leaves its inner factored sums signed.
+    signs: &'a [bool],
+    /// Whether each old node's value may reach its consumers negated
+    /// ([`sign_free_nodes`], where `signs` holds); the others are built as
+    /// themselves.
+    sign_free: &'a [bool],
     new: Graph,
-    /// New id of each old node that is not absorbed (operands first).
-    map: Vec<Id>,
+    /// New value of each old node that is not absorbed (operands first).
+    map: Vec<Signed>,
     /// Dependency depth of each new node (extended as nodes are added).
     depth: Vec<u32>,
+    /// The value of each form built so far, by its key.
+    forms: HashMap<FormKey, Signed>,
 }
 
 impl Builder<'_> {
-    /// The new id of the value of old node `id` (not absorbed).
-    fn rebuild(&mut self, id: Id) -> Id {
-        let m = |o: Id| self.map[o as usize];
-        match self.old.node(id) {
+    /// The new value of old node `id` (not absorbed).
+    fn rebuild(&mut self, id: Id) -> Signed {
+        let node = self.old.node(id);
+        let operand = |builder: &mut Self| {
+            let a = node.operands().next().expect("a unary node");
+            builder.materialized(builder.map[a as usize])
+        };
+        let id = match node {
             Node::Add(..) | Node::Sub(..) | Node::Neg(_) | Node::Mul(..) => {
                 let mut terms = Vec::new();
                 self.collect_terms(id, &mut terms);
-                self.form(terms)
+                let (signs, free) = (self.signs[id as usize], self.sign_free[id as usize]);
+                let value = self.form(terms, signs, free);
+                return if free {
+                    value
+                } else {
+                    Signed::positive(self.materialized(value))
+                };
             }
             Node::Const(bits) => self.new.constant_node(f64::from_bits(bits)),
             Node::Input(kind, index) => self.new.input(kind, index),
-            Node::Sin(a) => self.new.sin(m(a)),
-            Node::Cos(a) => self.new.cos(m(a)),
-            Node::Sign(a) => self.new.sign(m(a)),
+            Node::Sin(_) => {
+                let a = operand(self);
+                self.new.sin(a)
+            }
+            Node::Cos(_) => {
+                let a = operand(self);
+                self.new.cos(a)
+            }
+            Node::Sign(_) => {
+                let a = operand(self);
+                self.new.sign(a)
+            }
+        };
+        Signed::positive(id)
+    }
+
+    /// The node of `value`, negated by an operation if it must be.
+    fn materialized(&mut self, value: Signed) -> Id {
+        if value.negative {
+            self.new.neg(value.id)
+        } else {
+            value.id
         }
     }
 
@@ -163,7 +355,9 @@ impl Builder<'_> {
             } else if let Some(c) = self.old.constant(id) {
                 term.coefficient *= c;
             } else {
-                term.factors.push(self.map[id as usize]);
+                let value = self.map[id as usize];
+                term.coefficient *= value.sign();
+                term.factors.push(value.id);
             }
         }
         term.factors.sort_unstable();
@@ -177,30 +371,55 @@ impl Builder<'_> {
                 coefficient: sign * c,
                 factors: Vec::new(),
             },
-            None => Term {
-                coefficient: sign,
-                factors: vec![self.map[id as usize]],
-            },
+            None => {
+                let value = self.map[id as usize];
+                Term {
+                    coefficient: sign * value.sign(),
+                    factors: vec![value.id],
+                }
+            }
         }
     }
 
     /// The sum of `terms`, with like terms combined and shared factors
-    /// taken out greedily.
-    fn form(&mut self, terms: Vec<Term>) -> Id {
-        let mut terms = combine_like_terms(terms);
+    /// taken out greedily; with `signs`, the negation of an earlier form
+    /// where it is one and `may_negate`.
+    fn form(&mut self, terms: Vec<Term>, signs: bool, may_negate: bool) -> Signed {
+        let terms = combine_like_terms(terms);
+        if !signs {
+            return self.factored(terms, false);
+        }
+        let key = form_key(&terms, 1.0);
+        if let Some(&value) = self.forms.get(&key) {
+            return value;
+        }
+        if may_negate && let Some(&value) = self.forms.get(&form_key(&terms, -1.0)) {
+            return value.negated();
+        }
+        let value = self.factored(terms, true);
+        self.forms.insert(key, value);
+        value
+    }
+
+    /// The sum of `terms` (like terms combined) with shared factors taken
+    /// out greedily, the inner sums' signs carried with `signs`.
+    fn factored(&mut self, mut terms: Vec<Term>, signs: bool) -> Signed {
         while let Some(factor) = most_shared_factor(&terms) {
             let (with, rest): (Vec<Term>, Vec<Term>) =
                 terms.into_iter().partition(|t| contains(t, factor));
             let inner = with.into_iter().map(|t| without(t, factor)).collect();
-            let inner = self.form(inner);
+            let mut inner = self.form(inner, signs, signs);
+            if !signs {
+                inner = Signed::positive(self.materialized(inner));
+            }
             let factor_id = match factor {
                 Factor::Node(id) => id,
                 Factor::Magnitude(bits) => self.new.constant_node(f64::from_bits(bits)),
             };
-            let product = self.new.mul(factor_id, inner);
+            let product = self.new.mul(factor_id, inner.id);
             terms = rest;
             terms.push(Term {
-                coefficient: 1.0,
+                coefficient: inner.sign(),
                 factors: vec![product],
             });
         }
@@ -208,7 +427,7 @@ impl Builder<'_> {
     }
 
     /// `Σ terms` as a balanced tree by depth, each term a balanced product.
-    fn sum(&mut self, terms: Vec<Term>) -> Id {
+    fn sum(&mut self, terms: Vec<Term>) -> Signed {
         let mut signed: Vec<(Id, bool)> = terms
             .into_iter()
             .map(|t| {
@@ -221,17 +440,15 @@ impl Builder<'_> {
             })
             .collect();
         if signed.is_empty() {
-            return self.new.constant_node(0.0);
+            return Signed::positive(self.new.constant_node(0.0));
         }
         let all_negative = signed.iter().all(|&(_, negative)| negative);
         if all_negative {
             signed.iter_mut().for_each(|t| t.1 = false);
         }
-        let total = self.signed_sum(signed);
-        if all_negative {
-            self.new.neg(total)
-        } else {
-            total
+        Signed {
+            id: self.signed_sum(signed),
+            negative: all_negative,
         }
     }
 
@@ -291,6 +508,16 @@ impl Builder<'_> {
         }
         self.depth[id as usize]
     }
+}
+
+/// The key of the form `sign · Σ terms` (`terms` like-combined).
+fn form_key(terms: &[Term], sign: f64) -> FormKey {
+    let mut key: FormKey = terms
+        .iter()
+        .map(|t| (t.factors.clone(), (sign * t.coefficient).to_bits()))
+        .collect();
+    key.sort_unstable();
+    key
 }
 
 /// `terms` with equal factor lists merged (coefficients added) and zero
@@ -431,6 +658,82 @@ mod tests {
         let x = [0.3, -1.7, 2.5];
         for r in [root, negative] {
             assert!((value(&f.graph, f.id(r), &x) - value(&g, r, &x)).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn a_difference_beside_its_negation_is_computed_once() {
+        // x + (a − b)·p and y + (b − a)·r: the second is y − (a − b)·r.
+        let mut g = Graph::default();
+        let v = inputs(&mut g, 6);
+        let (d, e) = (g.sub(v[0], v[1]), g.sub(v[1], v[0]));
+        let (dp, er) = (g.mul(d, v[2]), g.mul(e, v[3]));
+        let roots = vec![g.add(v[4], dp), g.add(v[5], er)];
+        let plain = factor_sums(&g, std::slice::from_ref(&roots));
+        let carried = factor_sums_with_signs(&g, std::slice::from_ref(&roots));
+        let ops = |m: &Merged| m.graph.op_counts(&m.vector(&roots)).total();
+        assert_eq!((ops(&plain), ops(&carried)), (6, 5));
+        let x = [0.3, -1.7, 2.5, 0.9, -0.4, 1.1];
+        for r in roots {
+            assert!((value(&carried.graph, carried.id(r), &x) - value(&g, r, &x)).abs() < 1e-15);
+        }
+    }
+
+    /// A random graph over `inputs` inputs rich in differences and their
+    /// negations, and three groups of outputs drawn from it.
+    fn random_graph(seed: u64, inputs: u32) -> (Graph, Vec<Vec<Id>>) {
+        let mut state = seed;
+        let mut next = move |n: usize| {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 33) as usize % n
+        };
+        let mut g = Graph::default();
+        let mut nodes: Vec<Id> = (0..inputs).map(|i| g.input(Input::Qd, i)).collect();
+        for _ in 0..40 {
+            let (a, b) = (nodes[next(nodes.len())], nodes[next(nodes.len())]);
+            let node = match next(6) {
+                0 | 1 => {
+                    let d = g.sub(a, b);
+                    nodes.push(g.sub(b, a));
+                    d
+                }
+                2 => g.add(a, b),
+                3 => g.neg(a),
+                _ => g.mul(a, b),
+            };
+            nodes.push(node);
+        }
+        let groups = (0..3)
+            .map(|_| {
+                (0..3)
+                    .map(|_| nodes[inputs as usize + next(nodes.len() - inputs as usize)])
+                    .collect()
+            })
+            .collect();
+        (g, groups)
+    }
+
+    #[test]
+    fn carried_signs_never_cost_a_group_an_operation() {
+        let x = [0.3, -1.7, 2.5, 0.9, -0.4];
+        for seed in 0..300 {
+            let (g, groups) = random_graph(seed, 5);
+            let plain = factor_sums(&g, &groups);
+            let carried = factor_sums_with_signs(&g, &groups);
+            for group in &groups {
+                let ops = |m: &Merged| m.graph.op_counts(&m.vector(group)).total();
+                assert!(ops(&carried) <= ops(&plain), "seed {seed}");
+                for &r in group {
+                    let (got, expected) =
+                        (value(&carried.graph, carried.id(r), &x), value(&g, r, &x));
+                    assert!(
+                        (got - expected).abs() <= 1e-12 * expected.abs().max(1.0),
+                        "seed {seed}"
+                    );
+                }
+            }
         }
     }
 }

@@ -27,6 +27,7 @@
 use nalgebra::{Isometry3, Translation3, Vector3};
 
 use crate::Model;
+use crate::identities::Signs;
 use crate::model::{Joint, JointKind};
 use crate::params::{ParamKind, ParamLayout};
 use crate::regrouping::transformed;
@@ -46,7 +47,8 @@ pub enum SlideFrames {
     WhenItPays,
     /// Wherever the function costs fewer operations: for a scalar FPU,
     /// where time follows the operation count, and for native + FMA x86-64
-    /// builds, where the slid code was never slower.
+    /// builds, where the slid code was never slower. Negations are carried
+    /// too ([`SlideFrames::signs`]).
     FewestOperations,
 }
 
@@ -63,6 +65,19 @@ pub enum SlideFrames {
 pub const PAYING_SAVING: f64 = 0.10;
 
 impl SlideFrames {
+    /// How the generated functions' negations are built:
+    /// [`SlideFrames::FewestOperations`] carries them to the consumers that
+    /// absorb them ([`Signs::Carried`]), which saves up to 8 % of a
+    /// function's operations, 1–3 % of the large ones (PUMA 560 inverse
+    /// dynamics 575 → 569, base-reduced 322 → 319): under the margin that
+    /// made slid frames pay on x86-64.
+    pub fn signs(self) -> Signs {
+        match self {
+            SlideFrames::FewestOperations => Signs::Carried,
+            SlideFrames::Never | SlideFrames::WhenItPays => Signs::Built,
+        }
+    }
+
     /// The saving a slid function must make, `None` for never.
     pub fn margin(self) -> Option<f64> {
         match self {

@@ -102,12 +102,28 @@ pub fn merge_proportional(graph: &Graph, groups: &[Vec<Id>]) -> Merged {
     }
 }
 
+/// Whether [`simplify`] carries negations to the consumers that absorb them
+/// ([`crate::factoring::factor_sums_with_signs`]) or builds them where they
+/// arise ([`crate::factoring::factor_sums`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Signs {
+    /// Built where they arise.
+    #[default]
+    Built,
+    /// Carried wherever that costs no group of outputs an operation.
+    Carried,
+}
+
 /// [`merge_proportional`], then [`crate::factoring::factor_sums`] on the
-/// result: the simplification every symbolic module goes through.
-pub fn simplify(graph: &Graph, groups: &[Vec<Id>]) -> Merged {
+/// result (with the `signs`): the simplification every symbolic module goes
+/// through.
+pub fn simplify(graph: &Graph, groups: &[Vec<Id>], signs: Signs) -> Merged {
     let merged = merge_proportional(graph, groups);
     let groups: Vec<Vec<Id>> = groups.iter().map(|g| merged.vector(g)).collect();
-    let factored = crate::factoring::factor_sums(&merged.graph, &groups);
+    let factored = match signs {
+        Signs::Built => crate::factoring::factor_sums(&merged.graph, &groups),
+        Signs::Carried => crate::factoring::factor_sums_with_signs(&merged.graph, &groups),
+    };
     let map = merged
         .map
         .iter()

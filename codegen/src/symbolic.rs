@@ -9,7 +9,7 @@ use crate::emit::ScalarType;
 use crate::expr::{Graph, Id, Input, Sym};
 use crate::frame_slide::{FrameSlide, SlideFrames, frame_slide};
 use crate::generate::{Form, GenerateError};
-use crate::identities::simplify;
+use crate::identities::{Signs, simplify};
 use crate::inputs;
 use crate::mimic;
 use crate::params::ParamLayout;
@@ -133,6 +133,11 @@ impl Symbolic {
     /// The same outputs with the nodes that are constant multiples of
     /// others merged ([`crate::identities`]).
     pub fn merged(self) -> Symbolic {
+        self.merged_with(Signs::Built)
+    }
+
+    /// [`Symbolic::merged`], with the `signs`.
+    pub fn merged_with(self, signs: Signs) -> Symbolic {
         let flat = |m: &[Vec<Id>]| m.concat();
         let mut groups = vec![
             flat(&self.y),
@@ -143,7 +148,7 @@ impl Symbolic {
             flat(&self.mass_matrix),
         ];
         groups.extend(self.coriolis.as_deref().map(flat));
-        let m = simplify(&self.graph, &groups);
+        let m = simplify(&self.graph, &groups, signs);
         Symbolic {
             y: m.matrix(&self.y),
             y_transpose_s: m.vector(&self.y_transpose_s),
@@ -534,8 +539,9 @@ pub struct ToolSymbolic {
 }
 
 impl ToolSymbolic {
-    /// The same outputs with proportional nodes merged ([`crate::identities`]).
-    pub fn merged(self) -> ToolSymbolic {
+    /// The same outputs with proportional nodes merged
+    /// ([`crate::identities`]), with the `signs`.
+    pub fn merged(self, signs: Signs) -> ToolSymbolic {
         let groups = [
             [self.position.clone(), self.rotation.concat()].concat(),
             self.jacobian.concat(),
@@ -543,7 +549,7 @@ impl ToolSymbolic {
             self.jacobian_rate.concat(),
             self.jacobian_transpose_w.clone(),
         ];
-        let m = simplify(&self.graph, &groups);
+        let m = simplify(&self.graph, &groups, signs);
         ToolSymbolic {
             position: m.vector(&self.position),
             rotation: m.matrix(&self.rotation),
@@ -693,14 +699,14 @@ pub(crate) struct SlotineLiRoots {
 
 impl SlotineLiRoots {
     /// `graph` and these roots with proportional nodes merged
-    /// ([`crate::identities`]).
-    pub(crate) fn merged(self, graph: &Graph) -> (Graph, SlotineLiRoots) {
+    /// ([`crate::identities`]), with the `signs`.
+    pub(crate) fn merged(self, graph: &Graph, signs: Signs) -> (Graph, SlotineLiRoots) {
         let groups = [
             self.y.concat(),
             self.tau.clone(),
             self.y_transpose_s.clone(),
         ];
-        let m = simplify(graph, &groups);
+        let m = simplify(graph, &groups, signs);
         let merged = SlotineLiRoots {
             y: m.matrix(&self.y),
             tau: m.vector(&self.tau),
