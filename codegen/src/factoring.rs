@@ -26,7 +26,9 @@
 //! negated value (that, `−x`, or a product with a negative coefficient)
 //! reaches its consumers as a node and a sign, which their forms absorb
 //! into their coefficients; only an output or an operand of `sin`, `cos`
-//! or `sign` is negated by an operation.
+//! or `sign` is negated by an operation. A sum that contains an earlier
+//! two-term form, or its negation, among its terms uses it (`x + (a − b)`
+//! beside `b − a` is `x − (b − a)`).
 //!
 //! The rewrite is exact in real arithmetic; in floating point it
 //! reassociates, so results change by rounding only (the generated code is
@@ -396,9 +398,45 @@ impl Builder<'_> {
         if may_negate && let Some(&value) = self.forms.get(&form_key(&terms, -1.0)) {
             return value.negated();
         }
+        let terms = self.with_built_pairs(terms);
         let value = self.factored(terms, true);
         self.forms.insert(key, value);
         value
+    }
+
+    /// `terms` with every pair that is an earlier two-term form, or its
+    /// negation, replaced by that form's value (`x + (a − b)` beside a
+    /// built `b − a` is `x − (b − a)`: one addition fewer). Forms of at
+    /// most [`PAIRED_TERMS`] terms only: the search is quadratic.
+    fn with_built_pairs(&self, mut terms: Vec<Term>) -> Vec<Term> {
+        if terms.len() > PAIRED_TERMS {
+            return terms;
+        }
+        while let Some((i, j, term)) = self.built_pair(&terms) {
+            terms.remove(j);
+            terms[i] = term;
+        }
+        terms
+    }
+
+    /// The first pair of `terms` (`i < j`) that is a built form or its
+    /// negation, with the term that replaces it.
+    fn built_pair(&self, terms: &[Term]) -> Option<(usize, usize, Term)> {
+        for j in 1..terms.len() {
+            for i in 0..j {
+                let pair = [terms[i].clone(), terms[j].clone()];
+                for sign in [1.0, -1.0] {
+                    if let Some(&value) = self.forms.get(&form_key(&pair, sign)) {
+                        let term = Term {
+                            coefficient: sign * value.sign(),
+                            factors: vec![value.id],
+                        };
+                        return Some((i, j, term));
+                    }
+                }
+            }
+        }
+        None
     }
 
     /// The sum of `terms` (like terms combined) with shared factors taken
@@ -509,6 +547,10 @@ impl Builder<'_> {
         self.depth[id as usize]
     }
 }
+
+/// The most terms a form may have for [`Builder::with_built_pairs`] to look
+/// for built pairs in it.
+const PAIRED_TERMS: usize = 16;
 
 /// The key of the form `sign · Σ terms` (`terms` like-combined).
 fn form_key(terms: &[Term], sign: f64) -> FormKey {
@@ -674,6 +716,24 @@ mod tests {
         let ops = |m: &Merged| m.graph.op_counts(&m.vector(&roots)).total();
         assert_eq!((ops(&plain), ops(&carried)), (6, 5));
         let x = [0.3, -1.7, 2.5, 0.9, -0.4, 1.1];
+        for r in roots {
+            assert!((value(&carried.graph, carried.id(r), &x) - value(&g, r, &x)).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn a_sum_containing_a_built_difference_uses_it() {
+        // a − b, and (c + b) − a = c − (a − b): two additions, not three.
+        let mut g = Graph::default();
+        let v = inputs(&mut g, 3);
+        let d = g.sub(v[0], v[1]);
+        let t = g.add(v[2], v[1]);
+        let roots = vec![d, g.sub(t, v[0])];
+        let plain = factor_sums(&g, std::slice::from_ref(&roots));
+        let carried = factor_sums_with_signs(&g, std::slice::from_ref(&roots));
+        let ops = |m: &Merged| m.graph.op_counts(&m.vector(&roots)).total();
+        assert_eq!((ops(&plain), ops(&carried)), (3, 2));
+        let x = [0.3, -1.7, 2.5];
         for r in roots {
             assert!((value(&carried.graph, carried.id(r), &x) - value(&g, r, &x)).abs() < 1e-15);
         }
