@@ -382,27 +382,49 @@ fn module_graphs(
     let variants = forms
         .into_iter()
         .flat_map(|form| slides.map(|slide| (form, slide)));
+    let y = regressor(model, layout, q, qd, qdd);
+    let s: Vec<f64> = (0..y.nrows()).map(|i| 0.1 * i as f64 - 0.3).collect();
+    let y_transpose_s = y.transpose() * nalgebra::DVector::from_column_slice(&s);
+    let with_s = |kind: Input, i: u32| match kind {
+        Input::S => s[i as usize],
+        _ => inputs(kind, i),
+    };
     for (form, slide_frames) in variants {
         let sym = build_symbolic(model, layout, form, &kept, usize::MAX, slide_frames)
             .map_err(|e| e.to_string())?
             .merged_with(slide_frames.signs());
-        let values = sym.graph.evaluate(inputs);
+        let values = sym.graph.evaluate(with_s);
         let read =
             |ids: &[u32]| -> Vec<f64> { ids.iter().map(|&id| values[id as usize]).collect() };
         let checks = [
             ("τ", read(&sym.tau), tau.as_slice().to_vec()),
+            (
+                "τ beside Yᵀ s",
+                read(&sym.tau_fused),
+                tau.as_slice().to_vec(),
+            ),
             ("g", read(&sym.gravity), gravity.as_slice().to_vec()),
             (
                 "H",
                 read(&sym.mass_matrix.concat()),
                 h.transpose().as_slice().to_vec(),
             ),
+            (
+                "Y",
+                read(&sym.y.concat()),
+                y.transpose().as_slice().to_vec(),
+            ),
+            (
+                "Yᵀ s",
+                read(&sym.y_transpose_s),
+                y_transpose_s.as_slice().to_vec(),
+            ),
         ];
         for (what, graph, oracle) in checks {
             let e = rel_err_slice(&graph, &oracle);
             if e > TOL {
                 return Err(format!(
-                    "{form:?} module (slid frames: {slide_frames:?}) {what} vs Newton–Euler: {e:e}"
+                    "{form:?} module (slid frames: {slide_frames:?}) {what} vs Newton–Euler and the generic regressor: {e:e}"
                 ));
             }
         }
