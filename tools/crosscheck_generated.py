@@ -2,7 +2,7 @@
 """Optional cross-check of the *generated* code (not the generic functions
 `dynreg eval` runs) against Pinocchio (pip install pin). Not part of CI.
 
-    python3 tools/crosscheck_generated.py [--states N] URDF ...
+    python3 tools/crosscheck_generated.py [--states N] [--generate-args ARGS] URDF ...
 
 For each URDF (mimic joints folded into their masters by both; Pinocchio's
 regressor does not take them, so `Y` is not compared there): `dynreg
@@ -12,7 +12,9 @@ release) evaluates `inverse_dynamics` (at THETA_NOMINAL), `regressor`,
 `mass_matrix` and `gravity` at N random states read from stdin, and the
 results are compared with Pinocchio's `rnea`, `computeJointTorqueRegressor`,
 `crba` and `computeGeneralizedGravity`. Exits non-zero when the worst
-relative error exceeds 1e-9.
+relative error exceeds 1e-9. `--generate-args` passes more options to
+`dynreg generate` (for instance `--generate-args='--slide-frames
+fewest-operations'`).
 """
 import argparse, os, subprocess, sys, tempfile
 import numpy as np
@@ -51,9 +53,10 @@ fn main() {{
 """
 
 
-def build_harness(path, tmp):
+def build_harness(path, tmp, generate_args):
     crate = os.path.join(tmp, "generated")
-    subprocess.run([DYNREG, "generate", path, "--crate", crate], capture_output=True, check=True)
+    command = [DYNREG, "generate", path, "--crate", crate] + generate_args
+    subprocess.run(command, capture_output=True, check=True)
     package = next(line.split('"')[1] for line in open(os.path.join(crate, "Cargo.toml"))
                    if line.startswith("name = "))
     harness = os.path.join(tmp, "harness")
@@ -87,14 +90,14 @@ def relative_error(a, b):
     return float(np.max(np.abs(np.asarray(a) - b)) / max(1.0, np.max(np.abs(b))))
 
 
-def check(path, states, rng):
+def check(path, states, rng, generate_args):
     model = pin.buildModelFromUrdf(path, mimic=True)
     data = model.createData()
     mimic = any(j.shortname() == "JointModelMimic" for j in model.joints[1:])
     n, p = model.nv, 10 * (model.njoints - 1)
     samples = [(rng.uniform(-3, 3, n), rng.uniform(-2, 2, n), rng.uniform(-4, 4, n)) for _ in range(states)]
     with tempfile.TemporaryDirectory() as tmp:
-        binary = build_harness(path, tmp)
+        binary = build_harness(path, tmp, generate_args)
         text = "\n".join(" ".join(repr(float(x)) for x in np.concatenate(s)) for s in samples)
         out = subprocess.run([binary], input=text, capture_output=True, text=True, check=True).stdout
     worst = {"tau": 0.0, "Y": 0.0, "H": 0.0, "g": 0.0}
@@ -124,12 +127,14 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("urdf", nargs="+")
     ap.add_argument("--states", type=int, default=50)
+    ap.add_argument("--generate-args", default="", help="more options for dynreg generate")
     args = ap.parse_args()
+    generate_args = args.generate_args.split()
     rng = np.random.default_rng(2026)
     total = 0.0
     for path in args.urdf:
         try:
-            worst = check(path, args.states, rng)
+            worst = check(path, args.states, rng, generate_args)
         except ValueError as e:
             print(os.path.basename(path), "skipped, Pinocchio refuses it:", e)
             continue
