@@ -97,15 +97,16 @@ pub fn factor_sums(graph: &Graph, groups: &[Vec<Id>]) -> Merged {
 /// [`factor_sums`] with the signs carried (module documentation) wherever
 /// that costs no group of outputs an operation: where a group would cost
 /// more, the signs of every node it depends on are built instead, until none
-/// does (it ends: a group none of whose nodes carries a sign is built as
-/// [`factor_sums`] builds it).
+/// does. A group none of whose nodes carries a sign is built as
+/// [`factor_sums`] builds it, so each round adds a group and the rounds end
+/// within one per group (the plain graph, should they not).
 pub fn factor_sums_with_signs(graph: &Graph, groups: &[Vec<Id>]) -> Merged {
     let plain = factor_sums(graph, groups);
     let cost =
         |merged: &Merged, group: &[Id]| merged.graph.op_counts(&merged.vector(group)).total();
     let plain_costs: Vec<usize> = groups.iter().map(|g| cost(&plain, g)).collect();
     let mut signs = vec![true; graph.len()];
-    loop {
+    for _ in 0..=groups.len() {
         let carried = factor_sums_carrying(graph, groups, &signs);
         let worse: Vec<&Vec<Id>> = groups
             .iter()
@@ -122,6 +123,7 @@ pub fn factor_sums_with_signs(graph: &Graph, groups: &[Vec<Id>]) -> Merged {
             }
         }
     }
+    plain
 }
 
 /// The factored graph, signs carried from the nodes where `signs` holds.
