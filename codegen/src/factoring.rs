@@ -280,10 +280,9 @@ impl Builder<'_> {
     /// The new value of old node `id` (not absorbed).
     fn rebuild(&mut self, id: Id) -> Signed {
         let node = self.old.node(id);
-        let operand = |builder: &mut Self| {
-            let a = node.operands().next().expect("a unary node");
-            builder.materialized(builder.map[a as usize])
-        };
+        // The operand of `sin`, `cos` or `sign`, negated by an operation
+        // if it is carried negated.
+        let mut operand = |a: Id| self.materialized(self.map[a as usize]);
         let id = match node {
             Node::Add(..) | Node::Sub(..) | Node::Neg(_) | Node::Mul(..) => {
                 let mut terms = Vec::new();
@@ -298,16 +297,16 @@ impl Builder<'_> {
             }
             Node::Const(bits) => self.new.constant_node(f64::from_bits(bits)),
             Node::Input(kind, index) => self.new.input(kind, index),
-            Node::Sin(_) => {
-                let a = operand(self);
+            Node::Sin(a) => {
+                let a = operand(a);
                 self.new.sin(a)
             }
-            Node::Cos(_) => {
-                let a = operand(self);
+            Node::Cos(a) => {
+                let a = operand(a);
                 self.new.cos(a)
             }
-            Node::Sign(_) => {
-                let a = operand(self);
+            Node::Sign(a) => {
+                let a = operand(a);
                 self.new.sign(a)
             }
         };
