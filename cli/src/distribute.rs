@@ -22,8 +22,8 @@ pub const MAX_ROBOTS: usize = 6;
 
 #[derive(Args)]
 pub struct DistributeArgs {
-    /// The problem: {"p", "epsilon", "mu", "method": "newton"|"scalar"|"least-squares",
-    /// "load": [m], "robots": [{"jacobian": [[m × n_k]], "torque": [n_k], "bounds": [n_k]}]}.
+    /// The problem: `{"p", "epsilon", "mu", "method": "newton"|"scalar"|"least-squares",
+    /// "load": [m], "robots": [{"jacobian": [[m × n_k]], "torque": [n_k], "bounds": [n_k]}]}`.
     problem: PathBuf,
     /// Print one JSON object instead of text.
     #[arg(long)]

@@ -23,7 +23,7 @@ pub enum Scalar {
 pub enum LangArg {
     /// A Rust module or crate.
     Rust,
-    /// C99: <NAME>.h and <NAME>.c in the directory --out (functions prefixed NAME_).
+    /// C99: `<NAME>.h` and `<NAME>.c` in the directory --out (functions prefixed NAME_).
     C,
 }
 

@@ -30,7 +30,7 @@ pub enum ParamsArg {
 pub struct IdentifyArgs {
     #[command(flatten)]
     model: ModelArgs,
-    /// The log: CSV with t, q_<joint>, qd_<joint>, [qdd_<joint>], tau_<joint>.
+    /// The log: CSV with `t`, `q_<joint>`, `qd_<joint>`, `[qdd_<joint>]`, `tau_<joint>`.
     #[arg(long, value_name = "FILE.csv")]
     data: PathBuf,
     /// Which parameters to estimate.

@@ -90,7 +90,7 @@ pub struct ModelArgs {
     /// chain's single leaf link, a DH table's `tool` frame).
     #[arg(long, value_name = "LINK")]
     pub tool: Option<String>,
-    /// URDF <mimic> joints: fold into the master's coordinate (default) or read as independent joints.
+    /// URDF `<mimic>` joints: fold into the master's coordinate (default) or read as independent joints.
     #[arg(long, value_enum, default_value = "fold")]
     pub mimic: MimicArg,
     /// Gravity in the base frame, m/s² (URDF default 0,0,-9.81; DH tables state their own).
