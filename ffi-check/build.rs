@@ -97,15 +97,19 @@ fn main() {
     }
     build.compile("dynreg_generated_c");
     let mut declarations = String::new();
-    let mut entries = String::new();
+    let (mut entries, mut checked) = (String::new(), String::new());
     for m in modules.iter().filter(|m| m.module != "hostile") {
         for f in header_functions(&m.path.with_extension("h")) {
             declarations += &f.declaration();
-            entries += &f.entry(&m.module);
+            match f.checked {
+                true => checked += &f.checked_entry(&m.module),
+                false => entries += &f.entry(&m.module),
+            }
         }
     }
     let table = format!(
-        "unsafe extern \"C\" {{\n{declarations}}}\n\n/// Every generated C function and its Rust counterpart.\npub static ENTRIES: &[Entry] = &[\n{entries}];\n"
+        "unsafe extern \"C\" {{\n{declarations}}}\n\n/// Every generated C function and its Rust counterpart.\npub static ENTRIES: &[Entry] = &[\n{entries}];\n\n\
+         /// Every generated C `_checked` function and its Rust `checked` counterpart.\npub static CHECKED: &[CheckedEntry] = &[\n{checked}];\n"
     );
     std::fs::write(out.join("ffi_table.rs"), table).expect("OUT_DIR is writable");
 }
@@ -147,12 +151,16 @@ struct CFunction {
     symbol: String,
     name: String,
     float: bool,
+    /// A `<module>_non_finite <module>_<name>_checked(…)` function (`name`
+    /// without the suffix).
+    checked: bool,
     /// `(name, dims)`, inputs then outputs.
     inputs: Vec<(String, Vec<usize>)>,
     outputs: Vec<(String, Vec<usize>)>,
 }
 
-/// The `void <module>_<name>(…);` declarations of a generated header, with
+/// The `void <module>_<name>(…);` and `<module>_non_finite
+/// <module>_<name>_checked(…);` declarations of a generated header, with
 /// the sizes of its `#define`s resolved.
 fn header_functions(header: &Path) -> Vec<CFunction> {
     let text = std::fs::read_to_string(header).expect("the header was just written");
@@ -173,16 +181,24 @@ fn header_functions(header: &Path) -> Vec<CFunction> {
             .or_else(|| s.parse().ok())
             .expect("a known size")
     };
+    let returns_finding = format!("{module}_non_finite ");
     let mut out = Vec::new();
-    for line in text.lines().filter(|l| l.starts_with("void ")) {
-        let (symbol, rest) = line["void ".len()..]
-            .split_once('(')
-            .expect("a declaration");
+    for line in text.lines() {
+        let checked = line.starts_with(&returns_finding);
+        let Some(declaration) = line
+            .strip_prefix("void ")
+            .or_else(|| line.strip_prefix(&returns_finding))
+        else {
+            continue;
+        };
+        let (symbol, rest) = declaration.split_once('(').expect("a declaration");
         let params = rest.trim_end_matches(");");
+        let name = &symbol[module.len() + 1..];
         let mut f = CFunction {
             symbol: symbol.to_string(),
-            name: symbol[module.len() + 1..].to_string(),
+            name: name.trim_end_matches("_checked").to_string(),
             float: params.contains("float "),
+            checked,
             inputs: Vec::new(),
             outputs: Vec::new(),
         };
@@ -217,26 +233,67 @@ impl CFunction {
         let inputs = self.inputs.iter().map(|(n, _)| format!("{n}: *const {t}"));
         let outputs = self.outputs.iter().map(|(n, _)| format!("{n}: *mut {t}"));
         let params: Vec<String> = inputs.chain(outputs).collect();
-        format!("    pub fn {}({});\n", self.symbol, params.join(", "))
+        let returns = if self.checked { " -> NonFiniteC" } else { "" };
+        format!(
+            "    pub fn {}({}){returns};\n",
+            self.symbol,
+            params.join(", ")
+        )
     }
 
     /// A table entry: sizes, the C call and the Rust call on `f64` data.
     fn entry(&self, module: &str) -> String {
+        let (t, call) = (self.scalar(), self.call_text());
+        format!(
+            "    Entry {{ module: \"{module}\", function: \"{name}\", inputs: &[{il}], outputs: &[{ol}],\n      \
+             c: |i, o| {{ let i = narrow::<{t}>(i); let mut w = zeros::<{t}>(o); unsafe {{ {symbol}({c}) }}; widen(&w, o); }},\n      \
+             rust: |i, o| {{ {zeros}dynreg::{module}::{name}({r}); {copies}}} }},\n",
+            name = self.name,
+            il = call.input_lens,
+            ol = call.output_lens,
+            symbol = self.symbol,
+            c = call.c_args,
+            r = call.rust_args,
+            zeros = call.zeros,
+            copies = call.copies,
+        )
+    }
+
+    /// A table entry of a `_checked` function: as [`Self::entry`], each
+    /// call returning its finding.
+    fn checked_entry(&self, module: &str) -> String {
+        let (t, call) = (self.scalar(), self.call_text());
+        format!(
+            "    CheckedEntry {{ module: \"{module}\", function: \"{name}\", inputs: &[{il}], outputs: &[{ol}],\n      \
+             c: |i, o| {{ let i = narrow::<{t}>(i); let mut w = zeros::<{t}>(o); let found = unsafe {{ {symbol}({c}) }}; widen(&w, o); c_finding(found) }},\n      \
+             rust: |i, o| {{ {zeros}let found = dynreg::{module}::checked::{name}({r}); {copies}\n        \
+             match found {{ Ok(()) => None, Err(dynreg::{module}::NonFinite::Input {{ argument, index }}) => Some(Finding::Input(argument.to_string(), index)),\n          \
+             Err(dynreg::{module}::NonFinite::Output {{ argument, index }}) => Some(Finding::Output(argument.to_string(), index)) }} }} }},\n",
+            name = self.name,
+            il = call.input_lens,
+            ol = call.output_lens,
+            symbol = self.symbol,
+            c = call.c_args,
+            r = call.rust_args,
+            zeros = call.zeros,
+            copies = call.copies,
+        )
+    }
+
+    /// The pieces of a table entry's two calls.
+    fn call_text(&self) -> CallText {
         let t = self.scalar();
-        let len = |d: &[usize]| d.iter().product::<usize>();
-        let input_lens: Vec<String> = self
-            .inputs
-            .iter()
-            .map(|(_, d)| len(d).to_string())
-            .collect();
-        let output_lens: Vec<String> = self
-            .outputs
-            .iter()
-            .map(|(_, d)| len(d).to_string())
-            .collect();
+        let len = |d: &[usize]| d.iter().product::<usize>().to_string();
+        let lens = |arrays: &[(String, Vec<usize>)]| -> String {
+            arrays
+                .iter()
+                .map(|(_, d)| len(d))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
         let c_args: Vec<String> = (0..self.inputs.len())
             .map(|k| format!("i[{k}].as_ptr()"))
-            .chain((0..self.outputs.len()).map(|k| format!("o[{k}].as_mut_ptr()")))
+            .chain((0..self.outputs.len()).map(|k| format!("w[{k}].as_mut_ptr()")))
             .collect();
         let zeros: String = self
             .outputs
@@ -267,16 +324,25 @@ impl CFunction {
                 format!("o[{k}] = r{k}{flat}.map(|&x| wide(x)).collect(); ")
             })
             .collect();
-        format!(
-            "    Entry {{ module: \"{module}\", function: \"{name}\", inputs: &[{il}], outputs: &[{ol}],\n      \
-             c: |i, o| {{ let i = narrow::<{t}>(i); let mut w = zeros::<{t}>(o); unsafe {{ {symbol}({c}) }}; widen(&w, o); }},\n      \
-             rust: |i, o| {{ {zeros}dynreg::{module}::{name}({r}); {copies}}} }},\n",
-            name = self.name,
-            il = input_lens.join(", "),
-            ol = output_lens.join(", "),
-            symbol = self.symbol,
-            c = c_args.join(", ").replace("o[", "w["),
-            r = rust_args.join(", "),
-        )
+        CallText {
+            input_lens: lens(&self.inputs),
+            output_lens: lens(&self.outputs),
+            c_args: c_args.join(", "),
+            zeros,
+            rust_args: rust_args.join(", "),
+            copies,
+        }
     }
+}
+
+/// The text of a table entry's sizes and calls.
+struct CallText {
+    input_lens: String,
+    output_lens: String,
+    c_args: String,
+    /// The Rust outputs' declarations, zeroed.
+    zeros: String,
+    rust_args: String,
+    /// The Rust outputs copied into `o`, row-major.
+    copies: String,
 }

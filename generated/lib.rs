@@ -8,7 +8,9 @@
 //! also `TOOL_FRAME` and the `tool_*` task-space kinematics; the `_base`
 //! modules `BASE_MAP` and `DROPPED_BASE_MAP`): unrolled,
 //! allocation-free, branch-free straight-line code that only needs `core`
-//! and `libm`.
+//! and `libm`. Each module's `checked` submodule has every function again
+//! with its inputs and outputs checked for NaN and infinities
+//! (`NonFinite`).
 #![no_std]
 
 macro_rules! registry {

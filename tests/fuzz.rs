@@ -150,14 +150,27 @@ fn generate_small(model: &Model) {
     if let Ok((text, _)) = module_source(model, &options) {
         let file = syn::parse_file(&text).expect("generated code parses");
         for item in &file.items {
-            assert!(
-                matches!(
-                    item,
-                    syn::Item::Const(_) | syn::Item::Fn(_) | syn::Item::Type(_)
-                ),
-                "unexpected item in generated code"
-            );
+            assert!(expected_item(item), "unexpected item in generated code");
         }
+    }
+}
+
+/// Constants, functions and type aliases, the one `NonFinite` enum and the
+/// `checked` module of functions: nothing a model's text could add.
+fn expected_item(item: &syn::Item) -> bool {
+    match item {
+        syn::Item::Const(_) | syn::Item::Fn(_) | syn::Item::Type(_) => true,
+        syn::Item::Enum(e) => e.ident == "NonFinite",
+        syn::Item::Mod(m) => {
+            let items = m.content.as_ref().map_or(&[][..], |(_, items)| items);
+            m.ident == "checked"
+                && items.iter().all(|i| match i {
+                    syn::Item::Fn(_) => true,
+                    syn::Item::Use(u) => quote::quote!(#u).to_string() == "use super :: * ;",
+                    _ => false,
+                })
+        }
+        _ => false,
     }
 }
 

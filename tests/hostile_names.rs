@@ -99,17 +99,35 @@ fn items_and_attributes(source: &str) -> (BTreeSet<String>, BTreeSet<String>) {
         .iter()
         .map(|a| format!("inner {}", quote_path(a)))
         .collect();
-    for item in &file.items {
+    add_items(&file.items, "", &mut items, &mut attributes);
+    (items, attributes)
+}
+
+/// `items` as `kind name` under `prefix` (a module's items under its
+/// name), their attribute paths into `attributes`.
+fn add_items(
+    items: &[syn::Item],
+    prefix: &str,
+    names: &mut BTreeSet<String>,
+    attributes: &mut BTreeSet<String>,
+) {
+    for item in items {
         let (kind, name, attrs) = match item {
             syn::Item::Const(c) => ("const", c.ident.to_string(), &c.attrs),
             syn::Item::Fn(f) => ("fn", f.sig.ident.to_string(), &f.attrs),
             syn::Item::Type(t) => ("type", t.ident.to_string(), &t.attrs),
+            syn::Item::Enum(e) => ("enum", e.ident.to_string(), &e.attrs),
+            syn::Item::Use(u) => ("use", quote::quote!(#u).to_string(), &u.attrs),
+            syn::Item::Mod(m) => {
+                let inner = m.content.as_ref().map_or(&[][..], |(_, items)| items);
+                add_items(inner, &format!("{prefix}{}::", m.ident), names, attributes);
+                ("mod", m.ident.to_string(), &m.attrs)
+            }
             other => panic!("unexpected item kind: {}", quote::quote!(#other)),
         };
-        items.insert(format!("{kind} {name}"));
+        names.insert(format!("{prefix}{kind} {name}"));
         attributes.extend(attrs.iter().map(quote_path));
     }
-    (items, attributes)
 }
 
 fn quote_path(a: &syn::Attribute) -> String {

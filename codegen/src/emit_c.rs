@@ -10,9 +10,13 @@
 //!
 //! The output compiles warning-free with `-std=c99 -Wall -Wextra
 //! -Wpedantic -Wconversion` (checked by the `ffi-check` crate, which also
-//! compares every function with the generated Rust).
+//! compares every function with the generated Rust). Each function also
+//! comes as `<name>_checked`, which reports NaN and infinities
+//! ([`checked`]).
 
 use std::fmt::Write as _;
+
+mod checked;
 
 use crate::Model;
 use crate::columns::BaseMap;
@@ -65,6 +69,10 @@ pub fn c_module(
         header += &declaration(&f.trig_doc, &f.trig_counts, &f.trig_signature);
     }
     header += &format!("\n{JOINT_TRIG_DOC}\n{};\n", c.joint_trig_signature());
+    header += &c.checked_types();
+    for f in &table {
+        header += &c.checked_declaration(f);
+    }
     let _ = writeln!(header, "\n#endif // {guard}");
     let mut source = emit_module::header(model, c.scalar_name(), &stats, sanitize::c_comment_line);
     let _ = writeln!(source, "#include <math.h>\n\n#include \"{prefix}.h\"\n");
@@ -75,6 +83,11 @@ pub fn c_module(
         source += &f.definitions;
     }
     source += &c.joint_trig(nq);
+    source += "\n";
+    source += &c.scan_helper();
+    for f in &table {
+        source += &c.checked_definition(f);
+    }
     Ok(CModule {
         header,
         source,

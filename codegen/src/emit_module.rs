@@ -625,7 +625,7 @@ fn trig_forward(
 }
 
 /// `f`'s parameter list and the arguments that pass its parameters on.
-fn forwarding(f: &GeneratedFunction<'_>, t: &Ident) -> (TokenStream, TokenStream) {
+pub(crate) fn forwarding(f: &GeneratedFunction<'_>, t: &Ident) -> (TokenStream, TokenStream) {
     let input_types = input_types(f.inputs, t);
     let names: Vec<Ident> = f
         .inputs
@@ -923,11 +923,13 @@ fn module_source_exact(
         &parts.compact,
     );
     let sign = sign_helper(&stats, options.scalar);
+    let checked = crate::emit_checked::checked_functions(&table, options.scalar);
     let items = quote! {
         #constants
         #(#functions)*
         #joint_trig
         #sign
+        #checked
     };
     let file: syn::File = syn::parse2(items)
         .map_err(|e| GenerateError(format!("internal error: emitted code does not parse: {e}")))?;

@@ -20,6 +20,54 @@ pub struct Entry {
     pub rust: fn(&[Vec<f64>], &mut [Vec<f64>]),
 }
 
+/// What a `_checked` function (C) or a `checked` one (Rust) reported.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Finding {
+    /// A non-finite input: its name and the entry.
+    Input(String, usize),
+    /// A non-finite output of finite inputs: its name and the entry.
+    Output(String, usize),
+}
+
+/// One generated `_checked` function in C and its `checked` counterpart in
+/// Rust, on `f64` data as [`Entry`], each returning its finding.
+pub struct CheckedEntry {
+    /// The module (registry name, C prefix).
+    pub module: &'static str,
+    /// The function name (without the prefix and the suffix).
+    pub function: &'static str,
+    /// Lengths of the input arrays, in parameter order.
+    pub inputs: &'static [usize],
+    /// Lengths of the output arrays (matrices row-major).
+    pub outputs: &'static [usize],
+    /// Calls the C function.
+    pub c: CheckedCall,
+    /// Calls the Rust function.
+    pub rust: CheckedCall,
+}
+
+/// A checked function on `f64` inputs and outputs.
+pub type CheckedCall = fn(&[Vec<f64>], &mut [Vec<f64>]) -> Option<Finding>;
+
+/// Every module's `<module>_non_finite`: the same layout in each header.
+#[repr(C)]
+pub struct NonFiniteC {
+    kind: std::ffi::c_uint,
+    argument: *const std::ffi::c_char,
+    index: std::ffi::c_int,
+}
+
+fn c_finding(found: NonFiniteC) -> Option<Finding> {
+    let argument = c_text(found.argument).unwrap_or_default();
+    let index = usize::try_from(found.index).expect("a nonnegative index");
+    match found.kind {
+        0 => None,
+        1 => Some(Finding::Input(argument, index)),
+        2 => Some(Finding::Output(argument, index)),
+        other => panic!("a finding of kind {other}"),
+    }
+}
+
 /// `f32` or `f64`, converted from and to `f64` at the boundary.
 pub trait Scalar: Copy + Into<f64> {
     /// The nearest value of this type.

@@ -1,13 +1,15 @@
 //! The generated C against the generated Rust: every function of every
 //! module of `models/registry.rs` on random inputs (f64: 1e-14 relative
 //! to the largest entry of the output; f32: 1e-5, the two languages' `sinf`
-//! differing in the last bits), and the hostile model's names read back
-//! from its C byte for byte.
+//! differing in the last bits); every `_checked` function against the
+//! Rust `checked` one on finite, non-finite and overflowing inputs; and the
+//! hostile model's names read back from its C byte for byte.
 
 use dynreg_codegen::params::ParamLayout;
 use dynreg_codegen::{LoadOptions, load_model};
 use dynreg_ffi_check::{
-    ENTRIES, hostile_joint_names, hostile_model_name, hostile_param_names, readme_example,
+    CHECKED, ENTRIES, Finding, hostile_joint_names, hostile_model_name, hostile_param_names,
+    readme_example,
 };
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -55,6 +57,86 @@ fn every_c_function_matches_its_rust_counterpart() {
     }
     for (w, t) in worst.iter().zip(["f64", "f32"]) {
         eprintln!("worst {t} C/Rust difference: {:e} in {}::{}", w.0, w.1, w.2);
+    }
+}
+
+/// Every C `_checked` function reports what the Rust `checked` one does:
+/// nothing on finite inputs (writing what the plain function writes), the
+/// same argument and entry for a NaN or an infinity put into any input,
+/// the same overflowing output entry for huge inputs; and every plain
+/// function of `q` (not the `_with_trig` forms) has one.
+#[test]
+fn every_checked_c_function_reports_what_the_rust_one_does() {
+    let mut rng = StdRng::seed_from_u64(16);
+    let mut overflows = 0;
+    for entry in CHECKED {
+        let what = format!("{}::{}_checked", entry.module, entry.function);
+        let single = entry.module.contains("f32");
+        let random = |rng: &mut StdRng| -> Vec<Vec<f64>> {
+            let mut value = || rng.random_range(-2.0..2.0);
+            entry
+                .inputs
+                .iter()
+                .map(|&n| (0..n).map(|_| value()).collect())
+                .collect()
+        };
+        let both = |inputs: &[Vec<f64>]| {
+            let mut c: Vec<Vec<f64>> = entry.outputs.iter().map(|&n| vec![0.0; n]).collect();
+            let mut rust = c.clone();
+            (
+                (entry.c)(inputs, &mut c),
+                (entry.rust)(inputs, &mut rust),
+                c,
+                rust,
+            )
+        };
+        for _ in 0..5 {
+            let (c, rust, c_out, rust_out) = both(&random(&mut rng));
+            assert_eq!((c, rust), (None, None), "{what}: finite inputs");
+            for (a, b) in c_out.iter().flatten().zip(rust_out.iter().flatten()) {
+                assert!(
+                    (a - b).abs() <= 1e-5 * (1.0 + b.abs()),
+                    "{what}: C {a}, Rust {b}"
+                );
+            }
+        }
+        for (k, &n) in entry.inputs.iter().enumerate() {
+            let mut inputs = random(&mut rng);
+            let index = rng.random_range(0..n);
+            inputs[k][index] = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][k % 3];
+            let (c, rust, c_out, _) = both(&inputs);
+            assert!(
+                matches!(&c, Some(Finding::Input(_, i)) if *i == index),
+                "{what}: {c:?}"
+            );
+            assert_eq!(c, rust, "{what}");
+            assert!(c_out.iter().flatten().all(|&x| x == 0.0), "{what}: wrote");
+        }
+        // Every input huge, then one entry of each input (overflows that
+        // start past an output's first row).
+        let huge = if single { 1e37 } else { 1e300 };
+        let mut huge_inputs = vec![entry.inputs.iter().map(|&n| vec![huge; n]).collect()];
+        for (k, &n) in entry.inputs.iter().enumerate() {
+            let mut inputs = random(&mut rng);
+            inputs[k][rng.random_range(0..n)] = huge;
+            huge_inputs.push(inputs);
+        }
+        for inputs in &huge_inputs {
+            let (c, rust, _, _) = both(inputs);
+            assert_eq!(c, rust, "{what}: huge inputs");
+            overflows += usize::from(matches!(c, Some(Finding::Output(_, i)) if i > 0));
+        }
+    }
+    assert!(
+        overflows > 0,
+        "no overflow: the output scans are not exercised"
+    );
+    for entry in ENTRIES {
+        let plain = !entry.function.ends_with("_with_trig") && entry.function != "joint_trig";
+        let checked = CHECKED
+            .iter()
+            .any(|c| c.module == entry.module && c.function == entry.function);
+        assert_eq!(plain, checked, "{}::{}", entry.module, entry.function);
     }
 }
 

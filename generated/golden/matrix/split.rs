@@ -1869,3 +1869,278 @@ pub fn joint_trig(q: &[f64; DOF], sin: &mut [f64; DOF], cos: &mut [f64; DOF]) {
     (sin[0], cos[0]) = libm::sincos(q[0]);
     (sin[1], cos[1]) = libm::sincos(q[1]);
 }
+/// A NaN or an infinity that a function of [`checked`] found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NonFinite {
+    /// In this input, at this entry (row-major in a matrix): nothing was written.
+    Input { argument: &'static str, index: usize },
+    /// In this output although the inputs were finite (an overflow): the outputs were
+    /// written and are not to be used.
+    Output { argument: &'static str, index: usize },
+}
+/// The functions of this module with their inputs checked for NaN and infinities
+/// before the call and their outputs after it. The first non-finite entry found is
+/// returned as [`NonFinite`]; a non-finite input leaves the outputs untouched. The
+/// plain functions do not check: NaN in, NaN out.
+#[allow(clippy::too_many_arguments)]
+pub mod checked {
+    use super::*;
+    fn first_non_finite<'a>(values: impl IntoIterator<Item = &'a f64>) -> Option<usize> {
+        values.into_iter().position(|x| !x.is_finite())
+    }
+    fn input<'a>(
+        argument: &'static str,
+        values: impl IntoIterator<Item = &'a f64>,
+    ) -> Result<(), NonFinite> {
+        match first_non_finite(values) {
+            Some(index) => {
+                Err(NonFinite::Input {
+                    argument,
+                    index,
+                })
+            }
+            None => Ok(()),
+        }
+    }
+    fn output<'a>(
+        argument: &'static str,
+        values: impl IntoIterator<Item = &'a f64>,
+    ) -> Result<(), NonFinite> {
+        match first_non_finite(values) {
+            Some(index) => {
+                Err(NonFinite::Output {
+                    argument,
+                    index,
+                })
+            }
+            None => Ok(()),
+        }
+    }
+    /// [`super::regressor`], its inputs and outputs checked.
+    pub fn regressor(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+        y: &mut [[f64; NUM_PARAMS]; DOF],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        super::regressor(q, qd, qdd, y);
+        output("y", y.iter().flatten())?;
+        Ok(())
+    }
+    /// [`super::regressor_transpose_times`], its inputs and outputs checked.
+    pub fn regressor_transpose_times(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+        s: &[f64; DOF],
+        out: &mut [f64; NUM_PARAMS],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        input("s", s)?;
+        super::regressor_transpose_times(q, qd, qdd, s, out);
+        output("out", out.iter())?;
+        Ok(())
+    }
+    /// [`super::slotine_li_regressor`], its inputs and outputs checked.
+    pub fn slotine_li_regressor(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qd_ref: &[f64; DOF],
+        qdd_ref: &[f64; DOF],
+        y: &mut [[f64; NUM_PARAMS]; DOF],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qd_ref", qd_ref)?;
+        input("qdd_ref", qdd_ref)?;
+        super::slotine_li_regressor(q, qd, qd_ref, qdd_ref, y);
+        output("y", y.iter().flatten())?;
+        Ok(())
+    }
+    /// [`super::slotine_li_torque_and_transpose_times`], its inputs and outputs checked.
+    pub fn slotine_li_torque_and_transpose_times(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qd_ref: &[f64; DOF],
+        qdd_ref: &[f64; DOF],
+        theta: &[f64; NUM_PARAMS],
+        s: &[f64; DOF],
+        tau: &mut [f64; DOF],
+        out: &mut [f64; NUM_PARAMS],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qd_ref", qd_ref)?;
+        input("qdd_ref", qdd_ref)?;
+        input("theta", theta)?;
+        input("s", s)?;
+        super::slotine_li_torque_and_transpose_times(
+            q,
+            qd,
+            qd_ref,
+            qdd_ref,
+            theta,
+            s,
+            tau,
+            out,
+        );
+        output("tau", tau.iter())?;
+        output("out", out.iter())?;
+        Ok(())
+    }
+    /// [`super::inverse_dynamics`], its inputs and outputs checked.
+    pub fn inverse_dynamics(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+        theta: &[f64; NUM_PARAMS],
+        tau: &mut [f64; DOF],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        input("theta", theta)?;
+        super::inverse_dynamics(q, qd, qdd, theta, tau);
+        output("tau", tau.iter())?;
+        Ok(())
+    }
+    /// [`super::gravity`], its inputs and outputs checked.
+    pub fn gravity(
+        q: &[f64; DOF],
+        theta: &[f64; NUM_PARAMS],
+        g: &mut [f64; DOF],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        input("theta", theta)?;
+        super::gravity(q, theta, g);
+        output("g", g.iter())?;
+        Ok(())
+    }
+    /// [`super::regressor_nonzero`], its inputs and outputs checked.
+    pub fn regressor_nonzero(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+        y: &mut [f64; NNZ],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        super::regressor_nonzero(q, qd, qdd, y);
+        output("y", y.iter())?;
+        Ok(())
+    }
+    /// [`super::inverse_dynamics_and_transpose_times`], its inputs and outputs checked.
+    pub fn inverse_dynamics_and_transpose_times(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+        theta: &[f64; NUM_PARAMS],
+        s: &[f64; DOF],
+        tau: &mut [f64; DOF],
+        out: &mut [f64; NUM_PARAMS],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        input("theta", theta)?;
+        input("s", s)?;
+        super::inverse_dynamics_and_transpose_times(q, qd, qdd, theta, s, tau, out);
+        output("tau", tau.iter())?;
+        output("out", out.iter())?;
+        Ok(())
+    }
+    /// [`super::mass_matrix`], its inputs and outputs checked.
+    pub fn mass_matrix(
+        q: &[f64; DOF],
+        theta: &[f64; NUM_PARAMS],
+        h: &mut [[f64; DOF]; DOF],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        input("theta", theta)?;
+        super::mass_matrix(q, theta, h);
+        output("h", h.iter().flatten())?;
+        Ok(())
+    }
+    /// [`super::tool_pose`], its inputs and outputs checked.
+    pub fn tool_pose(
+        q: &[f64; DOF],
+        p: &mut [f64; 3],
+        r: &mut [[f64; 3]; 3],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        super::tool_pose(q, p, r);
+        output("p", p.iter())?;
+        output("r", r.iter().flatten())?;
+        Ok(())
+    }
+    /// [`super::tool_jacobian`], its inputs and outputs checked.
+    pub fn tool_jacobian(
+        q: &[f64; DOF],
+        j: &mut [[f64; DOF]; 6],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        super::tool_jacobian(q, j);
+        output("j", j.iter().flatten())?;
+        Ok(())
+    }
+    /// [`super::tool_bias_acceleration`], its inputs and outputs checked.
+    pub fn tool_bias_acceleration(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        a: &mut [f64; 6],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        input("qd", qd)?;
+        super::tool_bias_acceleration(q, qd, a);
+        output("a", a.iter())?;
+        Ok(())
+    }
+    /// [`super::tool_jacobian_derivative`], its inputs and outputs checked.
+    pub fn tool_jacobian_derivative(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        jd: &mut [[f64; DOF]; 6],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        input("qd", qd)?;
+        super::tool_jacobian_derivative(q, qd, jd);
+        output("jd", jd.iter().flatten())?;
+        Ok(())
+    }
+    /// [`super::tool_jacobian_transpose_times`], its inputs and outputs checked.
+    pub fn tool_jacobian_transpose_times(
+        q: &[f64; DOF],
+        w: &[f64; 6],
+        tau: &mut [f64; DOF],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        input("w", w)?;
+        super::tool_jacobian_transpose_times(q, w, tau);
+        output("tau", tau.iter())?;
+        Ok(())
+    }
+    /// [`super::tool_kinematics`], its inputs and outputs checked.
+    pub fn tool_kinematics(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        p: &mut [f64; 3],
+        r: &mut [[f64; 3]; 3],
+        j: &mut [[f64; DOF]; 6],
+        jd: &mut [[f64; DOF]; 6],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        input("qd", qd)?;
+        super::tool_kinematics(q, qd, p, r, j, jd);
+        output("p", p.iter())?;
+        output("r", r.iter().flatten())?;
+        output("j", j.iter().flatten())?;
+        output("jd", jd.iter().flatten())?;
+        Ok(())
+    }
+}

@@ -1,0 +1,97 @@
+//! The `checked` functions of a generated Rust module: every table entry of
+//! [`crate::emit_module`] again, its inputs checked for NaN and infinities
+//! before the call and its outputs after it (finite inputs can still
+//! overflow), a finding reported as `NonFinite` with the argument's name
+//! and the entry's index. The plain functions stay branch-free for callers
+//! that check once per control step, as the runtime's controllers do; a
+//! caller of the generated code alone gets the report instead of a torque
+//! that is silently NaN.
+
+use proc_macro2::{Ident, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::emit::ScalarType;
+use crate::emit_module::{GeneratedFunction, OutputArray, forwarding};
+
+/// `NonFinite` and the module `checked` with one function per entry of
+/// `table`.
+pub(crate) fn checked_functions(
+    table: &[GeneratedFunction<'_>],
+    scalar: ScalarType,
+) -> TokenStream {
+    let t = scalar.ident();
+    let functions = table.iter().map(|f| checked_function(f, &t));
+    quote! {
+        /// A NaN or an infinity that a function of [`checked`] found.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum NonFinite {
+            /// In this input, at this entry (row-major in a matrix): nothing was written.
+            Input { argument: &'static str, index: usize },
+            /// In this output although the inputs were finite (an overflow): the outputs were
+            /// written and are not to be used.
+            Output { argument: &'static str, index: usize },
+        }
+
+        /// The functions of this module with their inputs checked for NaN and infinities
+        /// before the call and their outputs after it. The first non-finite entry found is
+        /// returned as [`NonFinite`]; a non-finite input leaves the outputs untouched. The
+        /// plain functions do not check: NaN in, NaN out.
+        #[allow(clippy::too_many_arguments)]
+        pub mod checked {
+            use super::*;
+
+            fn first_non_finite<'a>(values: impl IntoIterator<Item = &'a #t>) -> Option<usize> {
+                values.into_iter().position(|x| !x.is_finite())
+            }
+
+            fn input<'a>(
+                argument: &'static str,
+                values: impl IntoIterator<Item = &'a #t>,
+            ) -> Result<(), NonFinite> {
+                match first_non_finite(values) {
+                    Some(index) => Err(NonFinite::Input { argument, index }),
+                    None => Ok(()),
+                }
+            }
+
+            fn output<'a>(
+                argument: &'static str,
+                values: impl IntoIterator<Item = &'a #t>,
+            ) -> Result<(), NonFinite> {
+                match first_non_finite(values) {
+                    Some(index) => Err(NonFinite::Output { argument, index }),
+                    None => Ok(()),
+                }
+            }
+
+            #(#functions)*
+        }
+    }
+}
+
+/// `checked::name`: the inputs checked, `super::name`, the outputs checked.
+fn checked_function(f: &GeneratedFunction<'_>, t: &Ident) -> TokenStream {
+    let name = format_ident!("{}", f.name);
+    let (params, args) = forwarding(f, t);
+    let doc = format!(" [`super::{}`], its inputs and outputs checked.", f.name);
+    let inputs = f.inputs.iter().map(|i| {
+        let (argument, value) = (i.name(), format_ident!("{}", i.name()));
+        quote!(input(#argument, #value)?;)
+    });
+    let outputs = f.outputs.iter().map(|o| {
+        let (argument, value) = (o.name(), format_ident!("{}", o.name()));
+        match o {
+            OutputArray::Vector { .. } => quote!(output(#argument, #value.iter())?;),
+            OutputArray::Matrix { .. } => quote!(output(#argument, #value.iter().flatten())?;),
+        }
+    });
+    quote! {
+        #[doc = #doc]
+        pub fn #name(#params) -> Result<(), NonFinite> {
+            #(#inputs)*
+            super::#name(#args);
+            #(#outputs)*
+            Ok(())
+        }
+    }
+}
