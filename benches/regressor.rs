@@ -1,7 +1,8 @@
 //! Generated versus generic (run-time) regressor and inverse dynamics on the
 //! PUMA 560 and a 7-DOF arm, f64 and f32; the full regressor against its
-//! structurally nonzero entries; the recursive against the closed form; the
-//! PUMA in full, base and base-reduced parameters.
+//! structurally nonzero entries; the inverse dynamics against its `checked`
+//! form; the recursive against the closed form; the PUMA in full, base and
+//! base-reduced parameters.
 //! `cargo bench --bench regressor`.
 
 use std::hint::black_box;
@@ -64,6 +65,19 @@ macro_rules! bench_model {
                     &mut tau,
                 );
                 black_box(&tau);
+            })
+        });
+        group.bench_function("inverse_dynamics/generated_checked", |b| {
+            let mut tau = [0.0; generated::DOF];
+            b.iter(|| {
+                let found = generated::checked::inverse_dynamics(
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&qdd),
+                    black_box(&theta),
+                    &mut tau,
+                );
+                black_box((&found, &tau));
             })
         });
         group.bench_function("inverse_dynamics/generic_newton_euler", |b| {

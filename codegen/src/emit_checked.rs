@@ -40,24 +40,23 @@ pub(crate) fn checked_functions(
         pub mod checked {
             use super::*;
 
-            fn first_non_finite<'a>(values: impl IntoIterator<Item = &'a #t>) -> Option<usize> {
-                values.into_iter().position(|x| !x.is_finite())
+            /// One branch-free pass over `values` (which the compiler vectorises), the
+            /// position only after a finding.
+            fn first_non_finite(values: &[#t]) -> Option<usize> {
+                match values.iter().fold(true, |all, x| all & x.is_finite()) {
+                    true => None,
+                    false => values.iter().position(|x| !x.is_finite()),
+                }
             }
 
-            fn input<'a>(
-                argument: &'static str,
-                values: impl IntoIterator<Item = &'a #t>,
-            ) -> Result<(), NonFinite> {
+            fn input(argument: &'static str, values: &[#t]) -> Result<(), NonFinite> {
                 match first_non_finite(values) {
                     Some(index) => Err(NonFinite::Input { argument, index }),
                     None => Ok(()),
                 }
             }
 
-            fn output<'a>(
-                argument: &'static str,
-                values: impl IntoIterator<Item = &'a #t>,
-            ) -> Result<(), NonFinite> {
+            fn output(argument: &'static str, values: &[#t]) -> Result<(), NonFinite> {
                 match first_non_finite(values) {
                     Some(index) => Err(NonFinite::Output { argument, index }),
                     None => Ok(()),
@@ -81,8 +80,8 @@ fn checked_function(f: &GeneratedFunction<'_>, t: &Ident) -> TokenStream {
     let outputs = f.outputs.iter().map(|o| {
         let (argument, value) = (o.name(), format_ident!("{}", o.name()));
         match o {
-            OutputArray::Vector { .. } => quote!(output(#argument, #value.iter())?;),
-            OutputArray::Matrix { .. } => quote!(output(#argument, #value.iter().flatten())?;),
+            OutputArray::Vector { .. } => quote!(output(#argument, #value)?;),
+            OutputArray::Matrix { .. } => quote!(output(#argument, #value.as_flattened())?;),
         }
     });
     quote! {

@@ -14,7 +14,7 @@ pub mod dh;
 pub mod dynamics;
 pub mod emit;
 pub mod emit_c;
-mod emit_checked;
+pub mod emit_checked;
 pub mod emit_module;
 pub mod error;
 pub mod excitation;

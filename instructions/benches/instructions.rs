@@ -181,6 +181,25 @@ macro_rules! generated_inverse_dynamics {
     };
 }
 
+// The same call through the module's `checked` form: the NaN and infinity
+// scans of the inputs and the torque around it.
+#[library_benchmark]
+#[bench::state(setup = state_in)]
+fn puma_inverse_dynamics_checked(
+    [q, qd, qdd]: State<f64, { dynreg::puma560::DOF }>,
+) -> [f64; dynreg::puma560::DOF] {
+    use dynreg::puma560 as m;
+    let mut tau = [0.0; m::DOF];
+    let found = m::checked::inverse_dynamics(
+        black_box(&q),
+        black_box(&qd),
+        black_box(&qdd),
+        &m::THETA_NOMINAL,
+        &mut tau,
+    );
+    black_box(found).map_or([f64::NAN; m::DOF], |()| black_box(tau))
+}
+
 generated_inverse_dynamics!(puma_inverse_dynamics, puma560, f64);
 generated_inverse_dynamics!(puma_f32_inverse_dynamics, puma560_f32, f32);
 generated_inverse_dynamics!(arm7_inverse_dynamics, kuka_like_7dof, f64);
@@ -519,6 +538,7 @@ library_benchmark_group!(
     benchmarks = [
         puma_regressor,
         puma_inverse_dynamics,
+        puma_inverse_dynamics_checked,
         puma_f32_regressor,
         puma_f32_inverse_dynamics,
         arm7_regressor,

@@ -1745,13 +1745,15 @@ pub enum NonFinite {
 #[allow(clippy::too_many_arguments)]
 pub mod checked {
     use super::*;
-    fn first_non_finite<'a>(values: impl IntoIterator<Item = &'a f64>) -> Option<usize> {
-        values.into_iter().position(|x| !x.is_finite())
+    /// One branch-free pass over `values` (which the compiler vectorises), the
+    /// position only after a finding.
+    fn first_non_finite(values: &[f64]) -> Option<usize> {
+        match values.iter().fold(true, |all, x| all & x.is_finite()) {
+            true => None,
+            false => values.iter().position(|x| !x.is_finite()),
+        }
     }
-    fn input<'a>(
-        argument: &'static str,
-        values: impl IntoIterator<Item = &'a f64>,
-    ) -> Result<(), NonFinite> {
+    fn input(argument: &'static str, values: &[f64]) -> Result<(), NonFinite> {
         match first_non_finite(values) {
             Some(index) => {
                 Err(NonFinite::Input {
@@ -1762,10 +1764,7 @@ pub mod checked {
             None => Ok(()),
         }
     }
-    fn output<'a>(
-        argument: &'static str,
-        values: impl IntoIterator<Item = &'a f64>,
-    ) -> Result<(), NonFinite> {
+    fn output(argument: &'static str, values: &[f64]) -> Result<(), NonFinite> {
         match first_non_finite(values) {
             Some(index) => {
                 Err(NonFinite::Output {
@@ -1787,7 +1786,7 @@ pub mod checked {
         input("qd", qd)?;
         input("qdd", qdd)?;
         super::regressor(q, qd, qdd, y);
-        output("y", y.iter().flatten())?;
+        output("y", y.as_flattened())?;
         Ok(())
     }
     /// [`super::regressor_transpose_times`], its inputs and outputs checked.
@@ -1803,7 +1802,7 @@ pub mod checked {
         input("qdd", qdd)?;
         input("s", s)?;
         super::regressor_transpose_times(q, qd, qdd, s, out);
-        output("out", out.iter())?;
+        output("out", out)?;
         Ok(())
     }
     /// [`super::slotine_li_regressor`], its inputs and outputs checked.
@@ -1819,7 +1818,7 @@ pub mod checked {
         input("qd_ref", qd_ref)?;
         input("qdd_ref", qdd_ref)?;
         super::slotine_li_regressor(q, qd, qd_ref, qdd_ref, y);
-        output("y", y.iter().flatten())?;
+        output("y", y.as_flattened())?;
         Ok(())
     }
     /// [`super::slotine_li_torque_and_transpose_times`], its inputs and outputs checked.
@@ -1849,8 +1848,8 @@ pub mod checked {
             tau,
             out,
         );
-        output("tau", tau.iter())?;
-        output("out", out.iter())?;
+        output("tau", tau)?;
+        output("out", out)?;
         Ok(())
     }
     /// [`super::inverse_dynamics`], its inputs and outputs checked.
@@ -1866,7 +1865,7 @@ pub mod checked {
         input("qdd", qdd)?;
         input("theta", theta)?;
         super::inverse_dynamics(q, qd, qdd, theta, tau);
-        output("tau", tau.iter())?;
+        output("tau", tau)?;
         Ok(())
     }
     /// [`super::gravity`], its inputs and outputs checked.
@@ -1878,7 +1877,7 @@ pub mod checked {
         input("q", q)?;
         input("theta", theta)?;
         super::gravity(q, theta, g);
-        output("g", g.iter())?;
+        output("g", g)?;
         Ok(())
     }
     /// [`super::regressor_nonzero`], its inputs and outputs checked.
@@ -1892,7 +1891,7 @@ pub mod checked {
         input("qd", qd)?;
         input("qdd", qdd)?;
         super::regressor_nonzero(q, qd, qdd, y);
-        output("y", y.iter())?;
+        output("y", y)?;
         Ok(())
     }
     /// [`super::inverse_dynamics_and_transpose_times`], its inputs and outputs checked.
@@ -1911,8 +1910,8 @@ pub mod checked {
         input("theta", theta)?;
         input("s", s)?;
         super::inverse_dynamics_and_transpose_times(q, qd, qdd, theta, s, tau, out);
-        output("tau", tau.iter())?;
-        output("out", out.iter())?;
+        output("tau", tau)?;
+        output("out", out)?;
         Ok(())
     }
     /// [`super::mass_matrix`], its inputs and outputs checked.
@@ -1924,7 +1923,7 @@ pub mod checked {
         input("q", q)?;
         input("theta", theta)?;
         super::mass_matrix(q, theta, h);
-        output("h", h.iter().flatten())?;
+        output("h", h.as_flattened())?;
         Ok(())
     }
     /// [`super::coriolis_matrix`], its inputs and outputs checked.
@@ -1938,7 +1937,7 @@ pub mod checked {
         input("qd", qd)?;
         input("theta", theta)?;
         super::coriolis_matrix(q, qd, theta, c);
-        output("c", c.iter().flatten())?;
+        output("c", c.as_flattened())?;
         Ok(())
     }
     /// [`super::tool_pose`], its inputs and outputs checked.
@@ -1949,8 +1948,8 @@ pub mod checked {
     ) -> Result<(), NonFinite> {
         input("q", q)?;
         super::tool_pose(q, p, r);
-        output("p", p.iter())?;
-        output("r", r.iter().flatten())?;
+        output("p", p)?;
+        output("r", r.as_flattened())?;
         Ok(())
     }
     /// [`super::tool_jacobian`], its inputs and outputs checked.
@@ -1960,7 +1959,7 @@ pub mod checked {
     ) -> Result<(), NonFinite> {
         input("q", q)?;
         super::tool_jacobian(q, j);
-        output("j", j.iter().flatten())?;
+        output("j", j.as_flattened())?;
         Ok(())
     }
     /// [`super::tool_bias_acceleration`], its inputs and outputs checked.
@@ -1972,7 +1971,7 @@ pub mod checked {
         input("q", q)?;
         input("qd", qd)?;
         super::tool_bias_acceleration(q, qd, a);
-        output("a", a.iter())?;
+        output("a", a)?;
         Ok(())
     }
     /// [`super::tool_jacobian_derivative`], its inputs and outputs checked.
@@ -1984,7 +1983,7 @@ pub mod checked {
         input("q", q)?;
         input("qd", qd)?;
         super::tool_jacobian_derivative(q, qd, jd);
-        output("jd", jd.iter().flatten())?;
+        output("jd", jd.as_flattened())?;
         Ok(())
     }
     /// [`super::tool_jacobian_transpose_times`], its inputs and outputs checked.
@@ -1996,7 +1995,7 @@ pub mod checked {
         input("q", q)?;
         input("w", w)?;
         super::tool_jacobian_transpose_times(q, w, tau);
-        output("tau", tau.iter())?;
+        output("tau", tau)?;
         Ok(())
     }
     /// [`super::tool_kinematics`], its inputs and outputs checked.
@@ -2011,10 +2010,10 @@ pub mod checked {
         input("q", q)?;
         input("qd", qd)?;
         super::tool_kinematics(q, qd, p, r, j, jd);
-        output("p", p.iter())?;
-        output("r", r.iter().flatten())?;
-        output("j", j.iter().flatten())?;
-        output("jd", jd.iter().flatten())?;
+        output("p", p)?;
+        output("r", r.as_flattened())?;
+        output("j", j.as_flattened())?;
+        output("jd", jd.as_flattened())?;
         Ok(())
     }
 }

@@ -4588,13 +4588,15 @@ pub enum NonFinite {
 #[allow(clippy::too_many_arguments)]
 pub mod checked {
     use super::*;
-    fn first_non_finite<'a>(values: impl IntoIterator<Item = &'a f64>) -> Option<usize> {
-        values.into_iter().position(|x| !x.is_finite())
+    /// One branch-free pass over `values` (which the compiler vectorises), the
+    /// position only after a finding.
+    fn first_non_finite(values: &[f64]) -> Option<usize> {
+        match values.iter().fold(true, |all, x| all & x.is_finite()) {
+            true => None,
+            false => values.iter().position(|x| !x.is_finite()),
+        }
     }
-    fn input<'a>(
-        argument: &'static str,
-        values: impl IntoIterator<Item = &'a f64>,
-    ) -> Result<(), NonFinite> {
+    fn input(argument: &'static str, values: &[f64]) -> Result<(), NonFinite> {
         match first_non_finite(values) {
             Some(index) => {
                 Err(NonFinite::Input {
@@ -4605,10 +4607,7 @@ pub mod checked {
             None => Ok(()),
         }
     }
-    fn output<'a>(
-        argument: &'static str,
-        values: impl IntoIterator<Item = &'a f64>,
-    ) -> Result<(), NonFinite> {
+    fn output(argument: &'static str, values: &[f64]) -> Result<(), NonFinite> {
         match first_non_finite(values) {
             Some(index) => {
                 Err(NonFinite::Output {
@@ -4630,7 +4629,7 @@ pub mod checked {
         input("qd", qd)?;
         input("qdd", qdd)?;
         super::regressor(q, qd, qdd, y);
-        output("y", y.iter().flatten())?;
+        output("y", y.as_flattened())?;
         Ok(())
     }
     /// [`super::regressor_transpose_times`], its inputs and outputs checked.
@@ -4646,7 +4645,7 @@ pub mod checked {
         input("qdd", qdd)?;
         input("s", s)?;
         super::regressor_transpose_times(q, qd, qdd, s, out);
-        output("out", out.iter())?;
+        output("out", out)?;
         Ok(())
     }
     /// [`super::slotine_li_regressor`], its inputs and outputs checked.
@@ -4662,7 +4661,7 @@ pub mod checked {
         input("qd_ref", qd_ref)?;
         input("qdd_ref", qdd_ref)?;
         super::slotine_li_regressor(q, qd, qd_ref, qdd_ref, y);
-        output("y", y.iter().flatten())?;
+        output("y", y.as_flattened())?;
         Ok(())
     }
     /// [`super::slotine_li_torque_and_transpose_times`], its inputs and outputs checked.
@@ -4692,8 +4691,8 @@ pub mod checked {
             tau,
             out,
         );
-        output("tau", tau.iter())?;
-        output("out", out.iter())?;
+        output("tau", tau)?;
+        output("out", out)?;
         Ok(())
     }
     /// [`super::inverse_dynamics`], its inputs and outputs checked.
@@ -4709,7 +4708,7 @@ pub mod checked {
         input("qdd", qdd)?;
         input("theta", theta)?;
         super::inverse_dynamics(q, qd, qdd, theta, tau);
-        output("tau", tau.iter())?;
+        output("tau", tau)?;
         Ok(())
     }
     /// [`super::gravity`], its inputs and outputs checked.
@@ -4721,7 +4720,7 @@ pub mod checked {
         input("q", q)?;
         input("theta", theta)?;
         super::gravity(q, theta, g);
-        output("g", g.iter())?;
+        output("g", g)?;
         Ok(())
     }
     /// [`super::regressor_nonzero`], its inputs and outputs checked.
@@ -4735,7 +4734,7 @@ pub mod checked {
         input("qd", qd)?;
         input("qdd", qdd)?;
         super::regressor_nonzero(q, qd, qdd, y);
-        output("y", y.iter())?;
+        output("y", y)?;
         Ok(())
     }
     /// [`super::inverse_dynamics_and_transpose_times`], its inputs and outputs checked.
@@ -4754,8 +4753,8 @@ pub mod checked {
         input("theta", theta)?;
         input("s", s)?;
         super::inverse_dynamics_and_transpose_times(q, qd, qdd, theta, s, tau, out);
-        output("tau", tau.iter())?;
-        output("out", out.iter())?;
+        output("tau", tau)?;
+        output("out", out)?;
         Ok(())
     }
     /// [`super::mass_matrix`], its inputs and outputs checked.
@@ -4767,7 +4766,7 @@ pub mod checked {
         input("q", q)?;
         input("theta", theta)?;
         super::mass_matrix(q, theta, h);
-        output("h", h.iter().flatten())?;
+        output("h", h.as_flattened())?;
         Ok(())
     }
 }
