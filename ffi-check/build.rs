@@ -244,39 +244,51 @@ impl CFunction {
     /// A table entry: sizes, the C call and the Rust call on `f64` data.
     fn entry(&self, module: &str) -> String {
         let (t, call) = (self.scalar(), self.call_text());
-        format!(
-            "    Entry {{ module: \"{module}\", function: \"{name}\", inputs: &[{il}], outputs: &[{ol}],\n      \
-             c: |i, o| {{ let i = narrow::<{t}>(i); let mut w = zeros::<{t}>(o); unsafe {{ {symbol}({c}) }}; widen(&w, o); }},\n      \
-             rust: |i, o| {{ {zeros}dynreg::{module}::{name}({r}); {copies}}} }},\n",
-            name = self.name,
-            il = call.input_lens,
-            ol = call.output_lens,
-            symbol = self.symbol,
-            c = call.c_args,
-            r = call.rust_args,
-            zeros = call.zeros,
-            copies = call.copies,
-        )
+        let c = format!(
+            "let i = narrow::<{t}>(i); let mut w = zeros::<{t}>(o); unsafe {{ {}({}) }}; widen(&w, o);",
+            self.symbol, call.c_args
+        );
+        let rust = format!(
+            "{}dynreg::{module}::{}({}); {}",
+            call.zeros, self.name, call.rust_args, call.copies
+        );
+        self.table_row("Entry", module, &call, &c, &rust)
     }
 
     /// A table entry of a `_checked` function: as [`Self::entry`], each
     /// call returning its finding.
     fn checked_entry(&self, module: &str) -> String {
         let (t, call) = (self.scalar(), self.call_text());
+        let c = format!(
+            "let i = narrow::<{t}>(i); let mut w = zeros::<{t}>(o); \
+             let found = unsafe {{ {}({}) }}; widen(&w, o); c_finding(found)",
+            self.symbol, call.c_args
+        );
+        let finding = |kind: &str| {
+            format!(
+                "Err(dynreg::{module}::NonFinite::{kind} {{ argument, index }}) => \
+                 Some(Finding::{kind}(argument.to_string(), index))"
+            )
+        };
+        let rust = format!(
+            "{}let found = dynreg::{module}::checked::{}({}); {}\n        \
+             match found {{ Ok(()) => None, {}, {} }}",
+            call.zeros,
+            self.name,
+            call.rust_args,
+            call.copies,
+            finding("Input"),
+            finding("Output")
+        );
+        self.table_row("CheckedEntry", module, &call, &c, &rust)
+    }
+
+    /// One `kind { … }` row of a table with the calls `c` and `rust`.
+    fn table_row(&self, kind: &str, module: &str, call: &CallText, c: &str, rust: &str) -> String {
         format!(
-            "    CheckedEntry {{ module: \"{module}\", function: \"{name}\", inputs: &[{il}], outputs: &[{ol}],\n      \
-             c: |i, o| {{ let i = narrow::<{t}>(i); let mut w = zeros::<{t}>(o); let found = unsafe {{ {symbol}({c}) }}; widen(&w, o); c_finding(found) }},\n      \
-             rust: |i, o| {{ {zeros}let found = dynreg::{module}::checked::{name}({r}); {copies}\n        \
-             match found {{ Ok(()) => None, Err(dynreg::{module}::NonFinite::Input {{ argument, index }}) => Some(Finding::Input(argument.to_string(), index)),\n          \
-             Err(dynreg::{module}::NonFinite::Output {{ argument, index }}) => Some(Finding::Output(argument.to_string(), index)) }} }} }},\n",
-            name = self.name,
-            il = call.input_lens,
-            ol = call.output_lens,
-            symbol = self.symbol,
-            c = call.c_args,
-            r = call.rust_args,
-            zeros = call.zeros,
-            copies = call.copies,
+            "    {kind} {{ module: \"{module}\", function: \"{}\", inputs: &[{}], outputs: &[{}],\n      \
+             c: |i, o| {{ {c} }},\n      rust: |i, o| {{ {rust} }} }},\n",
+            self.name, call.input_lens, call.output_lens
         )
     }
 

@@ -50,6 +50,42 @@ fn panic(_: &PanicInfo) -> ! {
 
 mod rt;
 
+/// Calls every `checked` function of the generated module `m` on the
+/// inputs of [`every_generated_function`] and counts the calls that found
+/// nothing non-finite.
+macro_rules! every_checked_function {
+    ($m:ident, $q:ident, $qd:ident, $qdd:ident, $theta:ident, $w:ident) => {{
+        use $m::checked as c;
+        let (q, qd, qdd, theta, w) = (&$q, &$qd, &$qdd, &$theta, &$w);
+        let mut y = [[0.0; $m::NUM_PARAMS]; $m::DOF];
+        let (mut out, mut compact) = ([0.0; $m::NUM_PARAMS], [0.0; $m::NNZ]);
+        let (mut tau, mut h) = ([0.0; $m::DOF], [[0.0; $m::DOF]; $m::DOF]);
+        let (mut p, mut r, mut j, mut a) = ([0.0; 3], [[0.0; 3]; 3], [[0.0; $m::DOF]; 6], [0.0; 6]);
+        let mut jd = j;
+        let found = [
+            c::regressor(q, qd, qdd, &mut y),
+            c::regressor_transpose_times(q, qd, qdd, qdd, &mut out),
+            c::slotine_li_regressor(q, qd, qd, qdd, &mut y),
+            c::slotine_li_torque_and_transpose_times(
+                q, qd, qd, qdd, theta, qdd, &mut tau, &mut out,
+            ),
+            c::inverse_dynamics(q, qd, qdd, theta, &mut tau),
+            c::gravity(q, theta, &mut tau),
+            c::regressor_nonzero(q, qd, qdd, &mut compact),
+            c::inverse_dynamics_and_transpose_times(q, qd, qdd, theta, qdd, &mut tau, &mut out),
+            c::mass_matrix(q, theta, &mut h),
+            c::tool_pose(q, &mut p, &mut r),
+            c::tool_jacobian(q, &mut j),
+            c::tool_bias_acceleration(q, qd, &mut a),
+            c::tool_jacobian_derivative(q, qd, &mut j),
+            c::tool_jacobian_transpose_times(q, w, &mut tau),
+            c::tool_kinematics(q, qd, &mut p, &mut r, &mut j, &mut jd),
+        ];
+        black_box((&y, &out, &compact, &tau, &h, &p, &r, &j, &a, &jd));
+        found.iter().filter(|f| f.is_ok()).count() as f64
+    }};
+}
+
 /// Calls every function of one generated PUMA module on opaque inputs and
 /// folds the results into a checksum.
 macro_rules! every_generated_function {
@@ -97,49 +133,8 @@ macro_rules! every_generated_function {
         black_box(&h);
         m::mass_matrix_with_trig(&sin, &cos, &q, &theta, &mut h);
         black_box(&h);
-        f64::from(tau[1]) + f64::from(y[1][3]) + f64::from(g[2]) + f64::from(out[5])
-    }};
-}
-
-/// Calls every `checked` function of one generated PUMA module on opaque
-/// inputs and counts the calls that found nothing non-finite.
-macro_rules! every_checked_function {
-    ($module:path, $t:ty) => {{
-        use m::checked as c;
-        use $module as m;
-        let q: [$t; m::DOF] = black_box([0.1; m::DOF]);
-        let qd: [$t; m::DOF] = black_box([0.2; m::DOF]);
-        let qdd: [$t; m::DOF] = black_box([0.3; m::DOF]);
-        let theta: [$t; m::NUM_PARAMS] = black_box(m::THETA_NOMINAL);
-        let w: [$t; 6] = black_box([0.5; 6]);
-        let mut y = [[0.0; m::NUM_PARAMS]; m::DOF];
-        let (mut out, mut compact) = ([0.0; m::NUM_PARAMS], [0.0; m::NNZ]);
-        let (mut tau, mut h) = ([0.0; m::DOF], [[0.0; m::DOF]; m::DOF]);
-        let (mut p, mut r, mut j, mut a) = ([0.0; 3], [[0.0; 3]; 3], [[0.0; m::DOF]; 6], [0.0; 6]);
-        let mut jd = j;
-        let found = [
-            c::regressor(&q, &qd, &qdd, &mut y),
-            c::regressor_transpose_times(&q, &qd, &qdd, &qdd, &mut out),
-            c::slotine_li_regressor(&q, &qd, &qd, &qdd, &mut y),
-            c::slotine_li_torque_and_transpose_times(
-                &q, &qd, &qd, &qdd, &theta, &qdd, &mut tau, &mut out,
-            ),
-            c::inverse_dynamics(&q, &qd, &qdd, &theta, &mut tau),
-            c::gravity(&q, &theta, &mut tau),
-            c::regressor_nonzero(&q, &qd, &qdd, &mut compact),
-            c::inverse_dynamics_and_transpose_times(
-                &q, &qd, &qdd, &theta, &qdd, &mut tau, &mut out,
-            ),
-            c::mass_matrix(&q, &theta, &mut h),
-            c::tool_pose(&q, &mut p, &mut r),
-            c::tool_jacobian(&q, &mut j),
-            c::tool_bias_acceleration(&q, &qd, &mut a),
-            c::tool_jacobian_derivative(&q, &qd, &mut j),
-            c::tool_jacobian_transpose_times(&q, &w, &mut tau),
-            c::tool_kinematics(&q, &qd, &mut p, &mut r, &mut j, &mut jd),
-        ];
-        black_box((&y, &out, &compact, &tau, &h, &p, &r, &j, &a, &jd));
-        found.iter().filter(|f| f.is_ok()).count() as f64
+        let checked = every_checked_function!(m, q, qd, qdd, theta, w);
+        f64::from(tau[1]) + f64::from(y[1][3]) + f64::from(g[2]) + f64::from(out[5]) + checked
     }};
 }
 
@@ -605,8 +600,6 @@ extern "C" fn check() -> ! {
         + every_generated_function!(dynreg::puma560_drive, f64)
         + every_generated_function!(dynreg::puma560_closed, f64)
         + closed_form_matrices!(dynreg::puma560_closed)
-        + every_checked_function!(dynreg::puma560, f64)
-        + every_checked_function!(dynreg::puma560_f32, f32)
         + every_controller_step()
         + consistent_adaptation_steps::<f64, Puma>(dynreg::puma560::THETA_NOMINAL)
         + f64::from(consistent_adaptation_steps::<f32, Puma32>(

@@ -77,13 +77,7 @@ impl C<'_> {
             text,
             "    if (found.kind != {u}_FINITE) {{\n        return found;\n    }}"
         );
-        let args: Vec<&str> = f
-            .inputs
-            .iter()
-            .map(|&i| c_name(i))
-            .chain(f.outputs.iter().map(OutputArray::name))
-            .collect();
-        let _ = writeln!(text, "    {p}_{}({});", f.name, args.join(", "));
+        text += &self.call(f.name, &[], f);
         for output in &f.outputs {
             text += &self.output_scan(output);
         }
