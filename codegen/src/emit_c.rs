@@ -16,7 +16,7 @@
 
 use std::fmt::Write as _;
 
-mod checked;
+pub mod checked;
 
 use crate::Model;
 use crate::columns::BaseMap;
