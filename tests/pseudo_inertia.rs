@@ -122,8 +122,7 @@ proptest! {
         let root = eigen.eigenvectors * Matrix4::from_diagonal(&eigen.eigenvalues.map(f64::sqrt)) * eigen.eigenvectors.transpose();
         let h = 1e-3 / (root * matrix(&gradient_matrix(&d)) * root).norm().max(1e-300);
         let divergence = |x: &[f64; 10]| bregman(&truth, x);
-        let rate = (divergence(&natural_step(&estimate, &d, h).unwrap())
-            - divergence(&natural_step(&estimate, &d, -h).unwrap())) / (2.0 * h);
+        let rate = derivative_at_zero(|t| divergence(&natural_step(&estimate, &d, t).unwrap()), h);
         let terms = d.iter().zip(estimate.iter().zip(&truth)).map(|(d, (e, t))| d * (e - t));
         let expected: f64 = terms.clone().sum();
         let magnitude: f64 = terms.map(f64::abs).sum();
@@ -211,12 +210,31 @@ proptest! {
             weight * (basis[k] * basis[l]).trace() + if k == l { 1.0 / gain[k] } else { 0.0 }
         });
         let expected = metric.cholesky().unwrap().solve(&nalgebra::SVector::<f64, 10>::from(d));
-        let h = 1e-7;
-        let forward = barrier_step(&theta, &d, &gain, weight, h).unwrap().theta;
-        let backward = barrier_step(&theta, &d.map(|x| -x), &gain, weight, h).unwrap().theta;
-        let rate = nalgebra::SVector::<f64, 10>::from_fn(|k, _| (forward[k] - backward[k]) / (2.0 * h));
+        // A step that moves J by a relative 10⁻⁵ along the law itself
+        // (bodies 10⁴ from degenerate have third derivatives a fixed step
+        // does not survive, and where the barrier dominates the law moves
+        // far less than the gradient law would).
+        let expected_step: [f64; 10] = std::array::from_fn(|k| expected[k]);
+        let h = 1e-5 / relative_size(&theta, &expected_step).max(1e-300);
+        let step = |t: f64| {
+            let push = d.map(|x| x * t.signum());
+            nalgebra::SVector::<f64, 10>::from(barrier_step(&theta, &push, &gain, weight, t.abs()).unwrap().theta)
+        };
+        let rate = derivative_at_zero(step, h);
         prop_assert!((rate - expected).norm() <= 1e-5 * expected.norm() + 1e-9, "{rate} vs {expected}");
     }
+}
+
+/// `f'(0)` by the fourth-order central difference of step `h`, whose
+/// truncation error (`h⁴ f⁽⁵⁾/30`) stays below the tests' tolerances where
+/// the second-order one's (`h² f'''/6`) did not near degenerate bodies.
+fn derivative_at_zero<V>(f: impl Fn(f64) -> V, h: f64) -> V
+where
+    V: std::ops::Sub<Output = V> + std::ops::Mul<f64, Output = V>,
+{
+    let near = f(h / 2.0) - f(-h / 2.0);
+    let far = f(h) - f(-h);
+    (near * 8.0 - far) * (1.0 / (6.0 * h))
 }
 
 /// `‖J^-½ J(δ) J^-½‖₂` at `θ`: how far `δ` moves `J(θ)` relative to itself.
@@ -252,11 +270,14 @@ fn check_mirror_equation(
         (residual, scale)
     });
     // Norm-wise: the entries of θ⁺ carry rounding relative to J's size, so
-    // an entry whose own terms are all tiny is judged against the largest.
+    // an entry whose own terms are all tiny is judged against the largest;
+    // and θ⁺ is rounded to its own magnitude, which `(θ⁺ − θ̂)/Γ` sees in
+    // full when the step is tiny (a 19.5 kg mass, Γ = 0.05: 9·10⁻¹⁴).
     let scale = terms.iter().map(|t| t.1).fold(0.0, f64::max);
     for (k, (residual, _)) in terms.iter().enumerate() {
+        let representation = f64::EPSILON * (next[k].abs() + theta[k].abs()) / gain[k];
         prop_assert!(
-            residual.abs() <= tolerance * scale,
+            residual.abs() <= tolerance * scale + representation,
             "{k}: {residual} of {scale}"
         );
     }
@@ -357,12 +378,19 @@ fn barrier_step_is_the_gradient_step_far_from_the_boundary_and_refuses_bad_input
 
 /// `d(θ* ‖ θ̂)` of `F = −log det J`.
 fn bregman(truth: &[f64; 10], estimate: &[f64; 10]) -> f64 {
+    // ln det from Cholesky pivots: nalgebra's 4 × 4 `determinant` expands
+    // cofactors, whose terms (about ‖J‖⁴) swamp a det of 10⁻¹⁰ (a relative
+    // 10⁻⁷, which a finite difference divides by its step).
+    let log_det = |x: &[f64; 10]| {
+        let l = matrix(&pseudo_inertia(x)).cholesky().unwrap().l();
+        2.0 * l.diagonal().map(f64::ln).sum()
+    };
     let (t, e) = (
         matrix(&pseudo_inertia(truth)),
         matrix(&pseudo_inertia(estimate)),
     );
-    let inverse = e.try_inverse().unwrap();
-    -t.determinant().ln() + e.determinant().ln() + (inverse * (t - e)).trace()
+    let inverse = e.cholesky().unwrap().inverse();
+    -log_det(truth) + log_det(estimate) + (inverse * (t - e)).trace()
 }
 
 fn check_eigen(a: &Sym4<f64>) {
