@@ -62,11 +62,13 @@ fn check(model: &Model, layout: ParamLayout) -> Result<usize, String> {
     // K reproduces a fresh stack: W_B K = W (W_B has full column rank, so
     // this K is the unique one). Judged by its effect on the torques, not
     // entry by entry: an entry onto a column 1e-9 the size of the others is
-    // only determined to 1e-7, and matters as little.
+    // only determined to 1e-7, and matters as little. (Fitted by SVD, K was
+    // 1.5e-9 off on a random tree of 2 400: nalgebra's SVD reproduced W_B
+    // to 5e-10 there; by QR every one of them is within 1e-12.)
     let w = stacked_regressor(model, layout, base.states + 7);
     let w_b = w.select_columns(base.independent.iter());
     let e = (&w_b * &base.regrouping - &w).amax() / w.amax();
-    if e > 1e-9 {
+    if e > 1e-11 {
         return Err(format!("W_B K vs W: {e:e}"));
     }
     // Any θ, not only the nominal one: τ depends on θ through K θ alone.

@@ -164,7 +164,7 @@ pub fn base_parameters(
     let nonzero: Vec<usize> = kept.iter().copied().filter(|c| !zero.contains(c)).collect();
     let mut independent = pivoted_columns(&w, &nonzero);
     independent.sort_unstable();
-    let (beta, exact) = least_squares_regrouping(&w, &independent, &kept);
+    let (beta, exact) = least_squares_regrouping(&w, &independent, &kept)?;
     // θ_b = β (K_r θ): the rules first, then the numerical step.
     let mut regrouping = &beta * rules.k;
     regrouping.iter_mut().for_each(|x| {
@@ -186,17 +186,20 @@ pub fn base_parameters(
 /// `β` (base × full, zero outside `kept`) with `W_B β = W_kept` by least
 /// squares, each row set to its exact unit vector where the fit adds
 /// nothing else; and per row whether it did so. The fit is made on the
-/// columns scaled to unit norm, where `W_B` is well conditioned.
+/// columns scaled to unit norm, where `W_B` is well conditioned, by
+/// Householder QR: backward stable, where nalgebra's SVD sometimes
+/// reproduces its matrix to only 5·10⁻¹⁰ (nalgebra issue 1172), which put
+/// coefficients of that size between bodies that never share a joint.
 fn least_squares_regrouping(
     w: &DMatrix<f64>,
     independent: &[usize],
     kept: &[usize],
-) -> (DMatrix<f64>, Vec<bool>) {
+) -> Result<(DMatrix<f64>, Vec<bool>), String> {
     let mut beta = DMatrix::zeros(independent.len(), w.ncols());
     let mut exact = vec![true; independent.len()];
     if independent.is_empty() {
-        // No column acts on any joint: nothing to fit (and no SVD of nothing).
-        return (beta, exact);
+        // No column acts on any joint: nothing to fit.
+        return Ok((beta, exact));
     }
     let norms = column_norms(w);
     let unit = |c: usize| if norms[c] > 0.0 { norms[c] } else { 1.0 };
@@ -207,10 +210,11 @@ fn least_squares_regrouping(
         }
         m
     };
-    let mut fit = scaled(independent)
-        .svd(true, true)
-        .solve(&scaled(kept), TOLERANCE)
-        .expect("SVD with both factors");
+    let basis = scaled(independent).qr();
+    let mut fit = basis
+        .r()
+        .solve_upper_triangular(&(basis.q().transpose() * scaled(kept)))
+        .ok_or("the independent columns are singular after pivoting (a rounding failure)")?;
     for (b, &own) in independent.iter().enumerate() {
         for (k, &c) in kept.iter().enumerate() {
             fit[(b, k)] *= unit(c) / unit(own);
@@ -230,7 +234,7 @@ fn least_squares_regrouping(
             beta[(b, own)] = 1.0;
         }
     }
-    (beta, exact)
+    Ok((beta, exact))
 }
 
 /// `link2.Izz + 0.1870·link3.m − …` per base parameter.

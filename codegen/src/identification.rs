@@ -499,12 +499,17 @@ fn solve(reduced: &Reduced, prior: &DVector<f64>, params: ParamSet) -> Result<Fi
             s_max / s.min().max(f64::MIN_POSITIVE)
         ));
     }
-    // θ = θ₀ + V_r S_r⁻¹ U_rᵀ (z − R θ₀): the least-squares solution closest to θ₀.
-    let offset = z - r * prior;
+    // θ = θ₀ + V_r S_r⁻¹ U_rᵀ (z − R θ₀): the least-squares solution closest
+    // to θ₀; then the same correction of its own residual twice, because
+    // nalgebra's SVD sometimes reproduces its matrix to only 5·10⁻¹⁰
+    // (nalgebra issue 1172), which refinement removes.
     let mut estimate = prior.clone();
-    for &i in &kept {
-        let coefficient = u.column(i).dot(&offset) / s[i];
-        estimate += v_t.row(i).transpose() * coefficient;
+    for _ in 0..3 {
+        let offset = z - r * &estimate;
+        for &i in &kept {
+            let coefficient = u.column(i).dot(&offset) / s[i];
+            estimate += v_t.row(i).transpose() * coefficient;
+        }
     }
     let residual_squared = reduced.unfit + (z - r * &estimate).norm_squared();
     let dof = (reduced.rows - rank).max(1) as f64;
