@@ -556,6 +556,32 @@ fn noise_free_log(plant: &Model, layout: ParamLayout, count: usize) -> String {
     text
 }
 
+/// Noise-free data determine the base parameters to rounding: ordinary
+/// least squares on the PUMA's and the 7-DOF arm's own torques (drive
+/// terms included) returns
+/// `θ_b = K θ` of the nominal model to 1e-9 of its largest entry (the
+/// solution through nalgebra's SVD is refined against its residual, since
+/// that SVD sometimes reproduces its matrix to only 5e-10).
+#[test]
+fn noise_free_identification_returns_the_base_parameters() {
+    for file in ["puma560.toml", "kuka_like_7dof.urdf"] {
+        let path = model(file);
+        let plant = load_model(&path, &LoadOptions::default()).unwrap();
+        let layout = ParamLayout::new(ParamKind::Ten, true);
+        let fit = identify_json(
+            &path,
+            &noise_free_log(&plant, layout, 1500),
+            &["--ordinary"],
+        );
+        let base = base_parameters::base_parameters(&plant, layout, 0).unwrap();
+        let truth = base.theta(&layout.nominal(&plant));
+        let estimate = DVector::from_vec(numbers(&fit["estimate"]));
+        assert_eq!(estimate.len(), truth.len(), "{file}");
+        let error = (&estimate - &truth).amax() / truth.amax();
+        assert!(error < 1e-9, "{file}: {error:e}");
+    }
+}
+
 /// A realisable nominal model fits its own noise-free data exactly: the
 /// consistent projection leaves realisable bodies as they are. (With every
 /// eigenvalue raised to 1 % of the largest, as before 2026-12-22, the 7-DOF
