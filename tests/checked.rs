@@ -1,4 +1,5 @@
-//! The generated `checked` functions of every shipped module: with finite
+//! The generated `checked` functions of every shipped module, plain and
+//! `_with_trig`, and `checked::joint_trig`: with finite
 //! inputs they return `Ok` and exactly what the plain function writes; a
 //! NaN or an infinity at any entry of any input is reported by argument and
 //! index with the outputs untouched; finite inputs that overflow are
@@ -111,34 +112,80 @@ macro_rules! case {
     };
 }
 
-/// The functions every module has.
+/// A function's two cases: its plain form and its `_with_trig` form (the
+/// sines and cosines given first, arbitrary values here: the check is of
+/// the wrapper, which compares with the plain `_with_trig` function).
+macro_rules! both {
+    ($m:ident, $f:ident, $ft:ident, [$($i:ident),*], [$($o:ident: $shape:ty),*]) => {
+        [
+            case!($m, $f, [$($i),*], [$($o: $shape),*]),
+            case!($m, $ft, [sin, cos, $($i),*], [$($o: $shape),*]),
+        ]
+    };
+}
+
+/// The functions every module has, and `joint_trig`.
 macro_rules! common_cases {
     ($m:ident, $t:ty) => {{
         use dynreg::$m::{DOF, NNZ, NUM_PARAMS};
         type V = [$t; DOF];
         type Y = [[$t; NUM_PARAMS]; DOF];
         type P = [$t; NUM_PARAMS];
-        vec![
-            case!($m, regressor, [q, qd, qdd], [y: Y]),
-            case!($m, regressor_transpose_times, [q, qd, qdd, s], [out: P]),
-            case!($m, slotine_li_regressor, [q, qd, qd_ref, qdd_ref], [y: Y]),
-            case!(
+        let pairs = vec![
+            both!($m, regressor, regressor_with_trig, [q, qd, qdd], [y: Y]),
+            both!(
+                $m,
+                regressor_transpose_times,
+                regressor_transpose_times_with_trig,
+                [q, qd, qdd, s],
+                [out: P]
+            ),
+            both!(
+                $m,
+                slotine_li_regressor,
+                slotine_li_regressor_with_trig,
+                [q, qd, qd_ref, qdd_ref],
+                [y: Y]
+            ),
+            both!(
                 $m,
                 slotine_li_torque_and_transpose_times,
+                slotine_li_torque_and_transpose_times_with_trig,
                 [q, qd, qd_ref, qdd_ref, theta, s],
                 [tau: V, out: P]
             ),
-            case!($m, inverse_dynamics, [q, qd, qdd, theta], [tau: V]),
-            case!($m, gravity, [q, theta], [g: V]),
-            case!($m, regressor_nonzero, [q, qd, qdd], [y: [$t; NNZ]]),
-            case!(
+            both!(
+                $m,
+                inverse_dynamics,
+                inverse_dynamics_with_trig,
+                [q, qd, qdd, theta],
+                [tau: V]
+            ),
+            both!($m, gravity, gravity_with_trig, [q, theta], [g: V]),
+            both!(
+                $m,
+                regressor_nonzero,
+                regressor_nonzero_with_trig,
+                [q, qd, qdd],
+                [y: [$t; NNZ]]
+            ),
+            both!(
                 $m,
                 inverse_dynamics_and_transpose_times,
+                inverse_dynamics_and_transpose_times_with_trig,
                 [q, qd, qdd, theta, s],
                 [tau: V, out: P]
             ),
-            case!($m, mass_matrix, [q, theta], [h: [[$t; DOF]; DOF]]),
-        ]
+            both!(
+                $m,
+                mass_matrix,
+                mass_matrix_with_trig,
+                [q, theta],
+                [h: [[$t; DOF]; DOF]]
+            ),
+        ];
+        let joint_trig = case!($m, joint_trig, [q], [sin: V, cos: V]);
+        pairs.into_iter().flatten().chain([joint_trig]).collect::<Vec<_>>()
     }};
 }
 
@@ -148,14 +195,39 @@ macro_rules! tool_cases {
         use dynreg::$m::DOF;
         type J = [[$t; DOF]; 6];
         type R = [[$t; 3]; 3];
-        vec![
-            case!($m, tool_pose, [q], [p: [$t; 3], r: R]),
-            case!($m, tool_jacobian, [q], [j: J]),
-            case!($m, tool_bias_acceleration, [q, qd], [a: [$t; 6]]),
-            case!($m, tool_jacobian_derivative, [q, qd], [jd: J]),
-            case!($m, tool_jacobian_transpose_times, [q, w], [tau: [$t; DOF]]),
-            case!($m, tool_kinematics, [q, qd], [p: [$t; 3], r: R, j: J, jd: J]),
-        ]
+        let pairs = vec![
+            both!($m, tool_pose, tool_pose_with_trig, [q], [p: [$t; 3], r: R]),
+            both!($m, tool_jacobian, tool_jacobian_with_trig, [q], [j: J]),
+            both!(
+                $m,
+                tool_bias_acceleration,
+                tool_bias_acceleration_with_trig,
+                [q, qd],
+                [a: [$t; 6]]
+            ),
+            both!(
+                $m,
+                tool_jacobian_derivative,
+                tool_jacobian_derivative_with_trig,
+                [q, qd],
+                [jd: J]
+            ),
+            both!(
+                $m,
+                tool_jacobian_transpose_times,
+                tool_jacobian_transpose_times_with_trig,
+                [q, w],
+                [tau: [$t; DOF]]
+            ),
+            both!(
+                $m,
+                tool_kinematics,
+                tool_kinematics_with_trig,
+                [q, qd],
+                [p: [$t; 3], r: R, j: J, jd: J]
+            ),
+        ];
+        pairs.into_iter().flatten().collect::<Vec<_>>()
     }};
 }
 
@@ -253,7 +325,7 @@ macro_rules! coriolis_cases {
     ($m:ident, $t:ty) => {{
         use dynreg::$m::DOF;
         type C = [[$t; DOF]; DOF];
-        vec![case!($m, coriolis_matrix, [q, qd, theta], [c: C])]
+        Vec::from(both!($m, coriolis_matrix, coriolis_matrix_with_trig, [q, qd, theta], [c: C]))
     }};
 }
 

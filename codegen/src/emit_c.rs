@@ -70,8 +70,9 @@ pub fn c_module(
     }
     header += &format!("\n{JOINT_TRIG_DOC}\n{};\n", c.joint_trig_signature());
     header += &c.checked_types();
+    header += &c.joint_trig_checked_declaration();
     for f in &table {
-        header += &c.checked_declaration(f);
+        header += &c.checked_declarations(f);
     }
     let _ = writeln!(header, "\n#endif // {guard}");
     let mut source = emit_module::header(model, c.scalar_name(), &stats, sanitize::c_comment_line);
@@ -85,8 +86,9 @@ pub fn c_module(
     source += &c.joint_trig(nq);
     source += "\n";
     source += &c.scan_helper();
+    source += &c.joint_trig_checked_definition();
     for f in &table {
-        source += &c.checked_definition(f);
+        source += &c.checked_definitions(f);
     }
     Ok(CModule {
         header,
@@ -200,14 +202,18 @@ impl C<'_> {
     /// The statements of `name_with_trig` without trigonometry: `(void)` the
     /// unread `unused` inputs, then call `name` with `f`'s parameters.
     fn call(&self, name: &str, unused: &[&str], f: &GeneratedFunction<'_>) -> String {
-        let args: Vec<&str> = f
-            .inputs
+        let voids: String = unused.iter().map(|u| format!("    (void){u};\n")).collect();
+        voids + &self.call_with(name, f.inputs, &f.outputs)
+    }
+
+    /// `<prefix>_name(inputs…, outputs…);`.
+    fn call_with(&self, name: &str, inputs: &[Input], outputs: &[OutputArray<'_>]) -> String {
+        let args: Vec<&str> = inputs
             .iter()
             .map(|&i| c_name(i))
-            .chain(f.outputs.iter().map(OutputArray::name))
+            .chain(outputs.iter().map(OutputArray::name))
             .collect();
-        let voids: String = unused.iter().map(|u| format!("    (void){u};\n")).collect();
-        format!("{voids}    {}_{name}({});\n", self.prefix, args.join(", "))
+        format!("    {}_{name}({});\n", self.prefix, args.join(", "))
     }
 
     /// The body of `name`: the sines and cosines of `coordinates` (0 for

@@ -1,8 +1,9 @@
 //! The `checked` functions of a generated Rust module: every table entry of
-//! [`crate::emit_module`] again, its inputs checked for NaN and infinities
-//! before the call and its outputs after it (finite inputs can still
-//! overflow), a finding reported as `NonFinite` with the argument's name
-//! and the entry's index. The plain functions stay branch-free for callers
+//! [`crate::emit_module`] again, in its plain and its `_with_trig` form,
+//! and `joint_trig`, its inputs checked for NaN and infinities before the
+//! call and its outputs after it (finite inputs can still overflow), a
+//! finding reported as `NonFinite` with the argument's name and the entry's
+//! index. The plain functions stay branch-free for callers
 //! that check once per control step, as the runtime's controllers do; a
 //! caller of the generated code alone gets the report instead of a torque
 //! that is silently NaN.
@@ -21,6 +22,7 @@ pub(crate) fn checked_functions(
 ) -> TokenStream {
     let t = scalar.ident();
     let functions = table.iter().map(|f| checked_function(f, &t));
+    let joint_trig = checked_joint_trig(&t);
     quote! {
         /// A NaN or an infinity that a function of [`checked`] found.
         #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -63,27 +65,68 @@ pub(crate) fn checked_functions(
                 }
             }
 
+            #joint_trig
             #(#functions)*
         }
     }
 }
 
-/// `checked::name`: the inputs checked, `super::name`, the outputs checked.
+/// `checked::name` and `checked::name_with_trig`: the inputs (and the
+/// given sines and cosines) checked, the plain function, the outputs
+/// checked.
 fn checked_function(f: &GeneratedFunction<'_>, t: &Ident) -> TokenStream {
-    let name = format_ident!("{}", f.name);
     let (params, args) = forwarding(f, t);
-    let doc = format!(" [`super::{}`], its inputs and outputs checked.", f.name);
-    let inputs = f.inputs.iter().map(|i| {
-        let (argument, value) = (i.name(), format_ident!("{}", i.name()));
-        quote!(input(#argument, #value)?;)
-    });
-    let outputs = f.outputs.iter().map(|o| {
-        let (argument, value) = (o.name(), format_ident!("{}", o.name()));
-        match o {
-            OutputArray::Vector { .. } => quote!(output(#argument, #value)?;),
-            OutputArray::Matrix { .. } => quote!(output(#argument, #value.as_flattened())?;),
-        }
-    });
+    let inputs: Vec<TokenStream> = f.inputs.iter().map(|i| input_check(i.name())).collect();
+    let outputs: Vec<TokenStream> = f.outputs.iter().map(output_check).collect();
+    let plain = wrapper(f.name, params.clone(), args.clone(), &inputs, &outputs);
+    let with_trig = format!("{}_with_trig", f.name);
+    let trig_inputs = [input_check("sin"), input_check("cos")];
+    let trig = wrapper(
+        &with_trig,
+        quote!(sin: &[#t; DOF], cos: &[#t; DOF], #params),
+        quote!(sin, cos, #args),
+        &[&trig_inputs[..], &inputs].concat(),
+        &outputs,
+    );
+    quote!(#plain #trig)
+}
+
+/// `checked::joint_trig`: `q` checked, the sines and cosines after (never
+/// non-finite for a finite `q`, checked as every output is).
+fn checked_joint_trig(t: &Ident) -> TokenStream {
+    let outputs = [quote!(output("sin", sin)?;), quote!(output("cos", cos)?;)];
+    wrapper(
+        "joint_trig",
+        quote!(q: &[#t; DOF], sin: &mut [#t; DOF], cos: &mut [#t; DOF]),
+        quote!(q, sin, cos),
+        &[input_check("q")],
+        &outputs,
+    )
+}
+
+fn input_check(argument: &str) -> TokenStream {
+    let value = format_ident!("{argument}");
+    quote!(input(#argument, #value)?;)
+}
+
+fn output_check(o: &OutputArray<'_>) -> TokenStream {
+    let (argument, value) = (o.name(), format_ident!("{}", o.name()));
+    match o {
+        OutputArray::Vector { .. } => quote!(output(#argument, #value)?;),
+        OutputArray::Matrix { .. } => quote!(output(#argument, #value.as_flattened())?;),
+    }
+}
+
+/// `pub fn name(params) -> Result<(), NonFinite>` around `super::name(args)`.
+fn wrapper(
+    name: &str,
+    params: TokenStream,
+    args: TokenStream,
+    inputs: &[TokenStream],
+    outputs: &[TokenStream],
+) -> TokenStream {
+    let doc = format!(" [`super::{name}`], its inputs and outputs checked.");
+    let name = format_ident!("{name}");
     quote! {
         #[doc = #doc]
         pub fn #name(#params) -> Result<(), NonFinite> {

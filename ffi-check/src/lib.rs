@@ -57,8 +57,16 @@ pub struct NonFiniteC {
     index: std::ffi::c_int,
 }
 
+/// The C finding in the Rust module's terms: each language names its own
+/// parameters, and C's joint trigonometry is `sin_q`, `cos_q` where Rust's
+/// is `sin`, `cos`.
 fn c_finding(found: NonFiniteC) -> Option<Finding> {
     let argument = c_text(found.argument).unwrap_or_default();
+    let argument = match argument.as_str() {
+        "sin_q" => "sin".to_string(),
+        "cos_q" => "cos".to_string(),
+        _ => argument,
+    };
     let index = usize::try_from(found.index).expect("a nonnegative index");
     match found.kind {
         0 => None,

@@ -131,12 +131,13 @@ fn every_checked_c_function_reports_what_the_rust_one_does() {
         overflows > 0,
         "no overflow: the output scans are not exercised"
     );
+    // Every C function, `_with_trig` forms and `joint_trig` included, has
+    // its checked form.
     for entry in ENTRIES {
-        let plain = !entry.function.ends_with("_with_trig") && entry.function != "joint_trig";
         let checked = CHECKED
             .iter()
             .any(|c| c.module == entry.module && c.function == entry.function);
-        assert_eq!(plain, checked, "{}::{}", entry.module, entry.function);
+        assert!(checked, "{}::{}", entry.module, entry.function);
     }
 }
 

@@ -81,8 +81,34 @@ macro_rules! every_checked_function {
             c::tool_jacobian_transpose_times(q, w, &mut tau),
             c::tool_kinematics(q, qd, &mut p, &mut r, &mut j, &mut jd),
         ];
+        let (mut sin, mut cos) = ([0.0; $m::DOF], [0.0; $m::DOF]);
+        let trig = c::joint_trig(q, &mut sin, &mut cos);
+        let (s, k) = (&sin, &cos);
+        let found_with_trig = [
+            trig,
+            c::regressor_with_trig(s, k, q, qd, qdd, &mut y),
+            c::regressor_transpose_times_with_trig(s, k, q, qd, qdd, qdd, &mut out),
+            c::slotine_li_regressor_with_trig(s, k, q, qd, qd, qdd, &mut y),
+            c::slotine_li_torque_and_transpose_times_with_trig(
+                s, k, q, qd, qd, qdd, theta, qdd, &mut tau, &mut out,
+            ),
+            c::inverse_dynamics_with_trig(s, k, q, qd, qdd, theta, &mut tau),
+            c::gravity_with_trig(s, k, q, theta, &mut tau),
+            c::regressor_nonzero_with_trig(s, k, q, qd, qdd, &mut compact),
+            c::inverse_dynamics_and_transpose_times_with_trig(
+                s, k, q, qd, qdd, theta, qdd, &mut tau, &mut out,
+            ),
+            c::mass_matrix_with_trig(s, k, q, theta, &mut h),
+            c::tool_pose_with_trig(s, k, q, &mut p, &mut r),
+            c::tool_jacobian_with_trig(s, k, q, &mut j),
+            c::tool_bias_acceleration_with_trig(s, k, q, qd, &mut a),
+            c::tool_jacobian_derivative_with_trig(s, k, q, qd, &mut j),
+            c::tool_jacobian_transpose_times_with_trig(s, k, q, w, &mut tau),
+            c::tool_kinematics_with_trig(s, k, q, qd, &mut p, &mut r, &mut j, &mut jd),
+        ];
         black_box((&y, &out, &compact, &tau, &h, &p, &r, &j, &a, &jd));
-        found.iter().filter(|f| f.is_ok()).count() as f64
+        let ok = |found: &[Result<(), $m::NonFinite>]| found.iter().filter(|f| f.is_ok()).count();
+        (ok(&found) + ok(&found_with_trig)) as f64
     }};
 }
 

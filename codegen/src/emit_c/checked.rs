@@ -1,5 +1,6 @@
-//! The C module's `<prefix>_<name>_checked` functions, as the Rust
-//! module's `checked` ([`crate::emit_checked`]): the inputs scanned for NaN
+//! The C module's `<prefix>_<name>_checked` functions (of the plain and the
+//! `_with_trig` form of every table entry, and of `joint_trig`), as the
+//! Rust module's `checked` ([`crate::emit_checked`]): the inputs scanned for NaN
 //! and infinities before the call, the outputs after it, the first finding
 //! returned as `<prefix>_non_finite` (kind, argument name, entry index).
 //! The scan is the only loop of the C output; the plain functions stay
@@ -9,6 +10,7 @@ use std::fmt::Write as _;
 
 use super::{C, c_name};
 use crate::emit_module::{GeneratedFunction, Len, OutputArray};
+use crate::expr::Input;
 
 impl C<'_> {
     /// The header's `<prefix>_finiteness` and `<prefix>_non_finite` types.
@@ -27,20 +29,41 @@ impl C<'_> {
         )
     }
 
-    /// `f`'s checked declaration (its doc included), for the header.
-    pub(super) fn checked_declaration(&self, f: &GeneratedFunction<'_>) -> String {
+    /// `f`'s checked declarations, plain and `_with_trig` (their docs
+    /// included), for the header.
+    pub(super) fn checked_declarations(&self, f: &GeneratedFunction<'_>) -> String {
+        Checked::of(f)
+            .iter()
+            .map(|c| self.checked_declaration(&c.name, &self.checked_signature(c)))
+            .collect()
+    }
+
+    /// `<prefix>_joint_trig_checked`'s declaration.
+    pub(super) fn joint_trig_checked_declaration(&self) -> String {
+        self.checked_declaration("joint_trig", &self.joint_trig_checked_signature())
+    }
+
+    fn checked_declaration(&self, name: &str, signature: &str) -> String {
         format!(
             "\n// {p}_{name}, its inputs checked for NaN and infinities before the call and its\n\
-             // outputs after it.\n{};\n",
-            self.checked_signature(f),
+             // outputs after it.\n{signature};\n",
             p = self.prefix,
-            name = f.name
         )
     }
 
-    fn checked_signature(&self, f: &GeneratedFunction<'_>) -> String {
-        let plain = self.signature(&format!("{}_checked", f.name), f.inputs, &f.outputs);
-        let parameters = plain.strip_prefix("void ").unwrap_or(&plain);
+    fn checked_signature(&self, c: &Checked<'_, '_>) -> String {
+        let plain = self.signature(&format!("{}_checked", c.name), &c.inputs, c.outputs);
+        self.returning_finding(&plain)
+    }
+
+    fn joint_trig_checked_signature(&self) -> String {
+        let plain = self.joint_trig_signature();
+        self.returning_finding(&plain.replacen("_joint_trig(", "_joint_trig_checked(", 1))
+    }
+
+    /// `void f(…)` as `<prefix>_non_finite f(…)`.
+    fn returning_finding(&self, signature: &str) -> String {
+        let parameters = signature.strip_prefix("void ").unwrap_or(signature);
         format!("{}_non_finite {parameters}", self.prefix)
     }
 
@@ -59,14 +82,52 @@ impl C<'_> {
         )
     }
 
-    /// `f`'s checked definition.
-    pub(super) fn checked_definition(&self, f: &GeneratedFunction<'_>) -> String {
+    /// `f`'s checked definitions, plain and `_with_trig`.
+    pub(super) fn checked_definitions(&self, f: &GeneratedFunction<'_>) -> String {
+        Checked::of(f)
+            .iter()
+            .map(|c| {
+                let outputs: String = c.outputs.iter().map(|o| self.output_scan(o)).collect();
+                let call = self.call_with(&c.name, &c.inputs, c.outputs);
+                self.checked_definition(&self.checked_signature(c), &c.inputs, &call, &outputs)
+            })
+            .collect()
+    }
+
+    /// `<prefix>_joint_trig_checked`: `q` scanned, the sines and cosines
+    /// after (never non-finite for a finite `q`, scanned as every output is).
+    pub(super) fn joint_trig_checked_definition(&self) -> String {
+        let (p, u, n) = (self.prefix, &self.upper, self.len(Len::Dof));
+        let outputs: String = ["sin_q", "cos_q"]
+            .iter()
+            .map(|name| {
+                format!(
+                    "    {p}_scan(&found, {u}_NON_FINITE_OUTPUT, \"{name}\", {name}, {n}, 0);\n"
+                )
+            })
+            .collect();
+        let call = format!("    {p}_joint_trig(q, sin_q, cos_q);\n");
+        self.checked_definition(
+            &self.joint_trig_checked_signature(),
+            &[Input::Q],
+            &call,
+            &outputs,
+        )
+    }
+
+    /// A checked function: `inputs` scanned, then (if finite) `call` and
+    /// the `output_scans`.
+    fn checked_definition(
+        &self,
+        signature: &str,
+        inputs: &[Input],
+        call: &str,
+        output_scans: &str,
+    ) -> String {
         let (p, u) = (self.prefix, &self.upper);
-        let mut text = format!(
-            "{} {{\n    {p}_non_finite found = {{{u}_FINITE, \"\", 0}};\n",
-            self.checked_signature(f)
-        );
-        for &input in f.inputs {
+        let mut text =
+            format!("{signature} {{\n    {p}_non_finite found = {{{u}_FINITE, \"\", 0}};\n");
+        for &input in inputs {
             let (name, len) = (c_name(input), self.len(Len::of(input)));
             let _ = writeln!(
                 text,
@@ -77,11 +138,7 @@ impl C<'_> {
             text,
             "    if (found.kind != {u}_FINITE) {{\n        return found;\n    }}"
         );
-        text += &self.call(f.name, &[], f);
-        for output in &f.outputs {
-            text += &self.output_scan(output);
-        }
-        text + "    return found;\n}\n\n"
+        text + call + output_scans + "    return found;\n}\n\n"
     }
 
     fn output_scan(&self, output: &OutputArray<'_>) -> String {
@@ -102,5 +159,32 @@ impl C<'_> {
                 )
             }
         }
+    }
+}
+
+/// One checked C function of a table entry: the plain function's name,
+/// inputs (the `_with_trig` form's with `sin_q` and `cos_q` first) and
+/// outputs.
+struct Checked<'f, 'g> {
+    name: String,
+    inputs: Vec<Input>,
+    outputs: &'f [OutputArray<'g>],
+}
+
+impl<'f, 'g> Checked<'f, 'g> {
+    fn of(f: &'f GeneratedFunction<'g>) -> [Checked<'f, 'g>; 2] {
+        let trig_inputs = [Input::Sin, Input::Cos].iter().chain(f.inputs).copied();
+        [
+            Checked {
+                name: f.name.to_string(),
+                inputs: f.inputs.to_vec(),
+                outputs: &f.outputs,
+            },
+            Checked {
+                name: format!("{}_with_trig", f.name),
+                inputs: trig_inputs.collect(),
+                outputs: &f.outputs,
+            },
+        ]
     }
 }

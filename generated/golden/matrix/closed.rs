@@ -1775,6 +1775,18 @@ pub mod checked {
             None => Ok(()),
         }
     }
+    /// [`super::joint_trig`], its inputs and outputs checked.
+    pub fn joint_trig(
+        q: &[f64; DOF],
+        sin: &mut [f64; DOF],
+        cos: &mut [f64; DOF],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        super::joint_trig(q, sin, cos);
+        output("sin", sin)?;
+        output("cos", cos)?;
+        Ok(())
+    }
     /// [`super::regressor`], its inputs and outputs checked.
     pub fn regressor(
         q: &[f64; DOF],
@@ -1786,6 +1798,24 @@ pub mod checked {
         input("qd", qd)?;
         input("qdd", qdd)?;
         super::regressor(q, qd, qdd, y);
+        output("y", y.as_flattened())?;
+        Ok(())
+    }
+    /// [`super::regressor_with_trig`], its inputs and outputs checked.
+    pub fn regressor_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+        y: &mut [[f64; NUM_PARAMS]; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        super::regressor_with_trig(sin, cos, q, qd, qdd, y);
         output("y", y.as_flattened())?;
         Ok(())
     }
@@ -1805,6 +1835,26 @@ pub mod checked {
         output("out", out)?;
         Ok(())
     }
+    /// [`super::regressor_transpose_times_with_trig`], its inputs and outputs checked.
+    pub fn regressor_transpose_times_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+        s: &[f64; DOF],
+        out: &mut [f64; NUM_PARAMS],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        input("s", s)?;
+        super::regressor_transpose_times_with_trig(sin, cos, q, qd, qdd, s, out);
+        output("out", out)?;
+        Ok(())
+    }
     /// [`super::slotine_li_regressor`], its inputs and outputs checked.
     pub fn slotine_li_regressor(
         q: &[f64; DOF],
@@ -1818,6 +1868,26 @@ pub mod checked {
         input("qd_ref", qd_ref)?;
         input("qdd_ref", qdd_ref)?;
         super::slotine_li_regressor(q, qd, qd_ref, qdd_ref, y);
+        output("y", y.as_flattened())?;
+        Ok(())
+    }
+    /// [`super::slotine_li_regressor_with_trig`], its inputs and outputs checked.
+    pub fn slotine_li_regressor_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qd_ref: &[f64; DOF],
+        qdd_ref: &[f64; DOF],
+        y: &mut [[f64; NUM_PARAMS]; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qd_ref", qd_ref)?;
+        input("qdd_ref", qdd_ref)?;
+        super::slotine_li_regressor_with_trig(sin, cos, q, qd, qd_ref, qdd_ref, y);
         output("y", y.as_flattened())?;
         Ok(())
     }
@@ -1852,6 +1922,43 @@ pub mod checked {
         output("out", out)?;
         Ok(())
     }
+    /// [`super::slotine_li_torque_and_transpose_times_with_trig`], its inputs and outputs checked.
+    pub fn slotine_li_torque_and_transpose_times_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qd_ref: &[f64; DOF],
+        qdd_ref: &[f64; DOF],
+        theta: &[f64; NUM_PARAMS],
+        s: &[f64; DOF],
+        tau: &mut [f64; DOF],
+        out: &mut [f64; NUM_PARAMS],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qd_ref", qd_ref)?;
+        input("qdd_ref", qdd_ref)?;
+        input("theta", theta)?;
+        input("s", s)?;
+        super::slotine_li_torque_and_transpose_times_with_trig(
+            sin,
+            cos,
+            q,
+            qd,
+            qd_ref,
+            qdd_ref,
+            theta,
+            s,
+            tau,
+            out,
+        );
+        output("tau", tau)?;
+        output("out", out)?;
+        Ok(())
+    }
     /// [`super::inverse_dynamics`], its inputs and outputs checked.
     pub fn inverse_dynamics(
         q: &[f64; DOF],
@@ -1868,6 +1975,26 @@ pub mod checked {
         output("tau", tau)?;
         Ok(())
     }
+    /// [`super::inverse_dynamics_with_trig`], its inputs and outputs checked.
+    pub fn inverse_dynamics_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+        theta: &[f64; NUM_PARAMS],
+        tau: &mut [f64; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        input("theta", theta)?;
+        super::inverse_dynamics_with_trig(sin, cos, q, qd, qdd, theta, tau);
+        output("tau", tau)?;
+        Ok(())
+    }
     /// [`super::gravity`], its inputs and outputs checked.
     pub fn gravity(
         q: &[f64; DOF],
@@ -1877,6 +2004,22 @@ pub mod checked {
         input("q", q)?;
         input("theta", theta)?;
         super::gravity(q, theta, g);
+        output("g", g)?;
+        Ok(())
+    }
+    /// [`super::gravity_with_trig`], its inputs and outputs checked.
+    pub fn gravity_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        theta: &[f64; NUM_PARAMS],
+        g: &mut [f64; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("theta", theta)?;
+        super::gravity_with_trig(sin, cos, q, theta, g);
         output("g", g)?;
         Ok(())
     }
@@ -1891,6 +2034,24 @@ pub mod checked {
         input("qd", qd)?;
         input("qdd", qdd)?;
         super::regressor_nonzero(q, qd, qdd, y);
+        output("y", y)?;
+        Ok(())
+    }
+    /// [`super::regressor_nonzero_with_trig`], its inputs and outputs checked.
+    pub fn regressor_nonzero_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+        y: &mut [f64; NNZ],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        super::regressor_nonzero_with_trig(sin, cos, q, qd, qdd, y);
         output("y", y)?;
         Ok(())
     }
@@ -1914,6 +2075,40 @@ pub mod checked {
         output("out", out)?;
         Ok(())
     }
+    /// [`super::inverse_dynamics_and_transpose_times_with_trig`], its inputs and outputs checked.
+    pub fn inverse_dynamics_and_transpose_times_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+        theta: &[f64; NUM_PARAMS],
+        s: &[f64; DOF],
+        tau: &mut [f64; DOF],
+        out: &mut [f64; NUM_PARAMS],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        input("theta", theta)?;
+        input("s", s)?;
+        super::inverse_dynamics_and_transpose_times_with_trig(
+            sin,
+            cos,
+            q,
+            qd,
+            qdd,
+            theta,
+            s,
+            tau,
+            out,
+        );
+        output("tau", tau)?;
+        output("out", out)?;
+        Ok(())
+    }
     /// [`super::mass_matrix`], its inputs and outputs checked.
     pub fn mass_matrix(
         q: &[f64; DOF],
@@ -1923,6 +2118,22 @@ pub mod checked {
         input("q", q)?;
         input("theta", theta)?;
         super::mass_matrix(q, theta, h);
+        output("h", h.as_flattened())?;
+        Ok(())
+    }
+    /// [`super::mass_matrix_with_trig`], its inputs and outputs checked.
+    pub fn mass_matrix_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        theta: &[f64; NUM_PARAMS],
+        h: &mut [[f64; DOF]; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("theta", theta)?;
+        super::mass_matrix_with_trig(sin, cos, q, theta, h);
         output("h", h.as_flattened())?;
         Ok(())
     }
@@ -1940,6 +2151,24 @@ pub mod checked {
         output("c", c.as_flattened())?;
         Ok(())
     }
+    /// [`super::coriolis_matrix_with_trig`], its inputs and outputs checked.
+    pub fn coriolis_matrix_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        theta: &[f64; NUM_PARAMS],
+        c: &mut [[f64; DOF]; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("theta", theta)?;
+        super::coriolis_matrix_with_trig(sin, cos, q, qd, theta, c);
+        output("c", c.as_flattened())?;
+        Ok(())
+    }
     /// [`super::tool_pose`], its inputs and outputs checked.
     pub fn tool_pose(
         q: &[f64; DOF],
@@ -1952,6 +2181,22 @@ pub mod checked {
         output("r", r.as_flattened())?;
         Ok(())
     }
+    /// [`super::tool_pose_with_trig`], its inputs and outputs checked.
+    pub fn tool_pose_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        p: &mut [f64; 3],
+        r: &mut [[f64; 3]; 3],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        super::tool_pose_with_trig(sin, cos, q, p, r);
+        output("p", p)?;
+        output("r", r.as_flattened())?;
+        Ok(())
+    }
     /// [`super::tool_jacobian`], its inputs and outputs checked.
     pub fn tool_jacobian(
         q: &[f64; DOF],
@@ -1959,6 +2204,20 @@ pub mod checked {
     ) -> Result<(), NonFinite> {
         input("q", q)?;
         super::tool_jacobian(q, j);
+        output("j", j.as_flattened())?;
+        Ok(())
+    }
+    /// [`super::tool_jacobian_with_trig`], its inputs and outputs checked.
+    pub fn tool_jacobian_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        j: &mut [[f64; DOF]; 6],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        super::tool_jacobian_with_trig(sin, cos, q, j);
         output("j", j.as_flattened())?;
         Ok(())
     }
@@ -1974,6 +2233,22 @@ pub mod checked {
         output("a", a)?;
         Ok(())
     }
+    /// [`super::tool_bias_acceleration_with_trig`], its inputs and outputs checked.
+    pub fn tool_bias_acceleration_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        a: &mut [f64; 6],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        super::tool_bias_acceleration_with_trig(sin, cos, q, qd, a);
+        output("a", a)?;
+        Ok(())
+    }
     /// [`super::tool_jacobian_derivative`], its inputs and outputs checked.
     pub fn tool_jacobian_derivative(
         q: &[f64; DOF],
@@ -1983,6 +2258,22 @@ pub mod checked {
         input("q", q)?;
         input("qd", qd)?;
         super::tool_jacobian_derivative(q, qd, jd);
+        output("jd", jd.as_flattened())?;
+        Ok(())
+    }
+    /// [`super::tool_jacobian_derivative_with_trig`], its inputs and outputs checked.
+    pub fn tool_jacobian_derivative_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        jd: &mut [[f64; DOF]; 6],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        super::tool_jacobian_derivative_with_trig(sin, cos, q, qd, jd);
         output("jd", jd.as_flattened())?;
         Ok(())
     }
@@ -1998,6 +2289,22 @@ pub mod checked {
         output("tau", tau)?;
         Ok(())
     }
+    /// [`super::tool_jacobian_transpose_times_with_trig`], its inputs and outputs checked.
+    pub fn tool_jacobian_transpose_times_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        w: &[f64; 6],
+        tau: &mut [f64; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("w", w)?;
+        super::tool_jacobian_transpose_times_with_trig(sin, cos, q, w, tau);
+        output("tau", tau)?;
+        Ok(())
+    }
     /// [`super::tool_kinematics`], its inputs and outputs checked.
     pub fn tool_kinematics(
         q: &[f64; DOF],
@@ -2010,6 +2317,28 @@ pub mod checked {
         input("q", q)?;
         input("qd", qd)?;
         super::tool_kinematics(q, qd, p, r, j, jd);
+        output("p", p)?;
+        output("r", r.as_flattened())?;
+        output("j", j.as_flattened())?;
+        output("jd", jd.as_flattened())?;
+        Ok(())
+    }
+    /// [`super::tool_kinematics_with_trig`], its inputs and outputs checked.
+    pub fn tool_kinematics_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        p: &mut [f64; 3],
+        r: &mut [[f64; 3]; 3],
+        j: &mut [[f64; DOF]; 6],
+        jd: &mut [[f64; DOF]; 6],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        super::tool_kinematics_with_trig(sin, cos, q, qd, p, r, j, jd);
         output("p", p)?;
         output("r", r.as_flattened())?;
         output("j", j.as_flattened())?;

@@ -1493,6 +1493,18 @@ pub mod checked {
             None => Ok(()),
         }
     }
+    /// [`super::joint_trig`], its inputs and outputs checked.
+    pub fn joint_trig(
+        q: &[f32; DOF],
+        sin: &mut [f32; DOF],
+        cos: &mut [f32; DOF],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        super::joint_trig(q, sin, cos);
+        output("sin", sin)?;
+        output("cos", cos)?;
+        Ok(())
+    }
     /// [`super::regressor`], its inputs and outputs checked.
     pub fn regressor(
         q: &[f32; DOF],
@@ -1504,6 +1516,24 @@ pub mod checked {
         input("qd", qd)?;
         input("qdd", qdd)?;
         super::regressor(q, qd, qdd, y);
+        output("y", y.as_flattened())?;
+        Ok(())
+    }
+    /// [`super::regressor_with_trig`], its inputs and outputs checked.
+    pub fn regressor_with_trig(
+        sin: &[f32; DOF],
+        cos: &[f32; DOF],
+        q: &[f32; DOF],
+        qd: &[f32; DOF],
+        qdd: &[f32; DOF],
+        y: &mut [[f32; NUM_PARAMS]; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        super::regressor_with_trig(sin, cos, q, qd, qdd, y);
         output("y", y.as_flattened())?;
         Ok(())
     }
@@ -1523,6 +1553,26 @@ pub mod checked {
         output("out", out)?;
         Ok(())
     }
+    /// [`super::regressor_transpose_times_with_trig`], its inputs and outputs checked.
+    pub fn regressor_transpose_times_with_trig(
+        sin: &[f32; DOF],
+        cos: &[f32; DOF],
+        q: &[f32; DOF],
+        qd: &[f32; DOF],
+        qdd: &[f32; DOF],
+        s: &[f32; DOF],
+        out: &mut [f32; NUM_PARAMS],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        input("s", s)?;
+        super::regressor_transpose_times_with_trig(sin, cos, q, qd, qdd, s, out);
+        output("out", out)?;
+        Ok(())
+    }
     /// [`super::slotine_li_regressor`], its inputs and outputs checked.
     pub fn slotine_li_regressor(
         q: &[f32; DOF],
@@ -1536,6 +1586,26 @@ pub mod checked {
         input("qd_ref", qd_ref)?;
         input("qdd_ref", qdd_ref)?;
         super::slotine_li_regressor(q, qd, qd_ref, qdd_ref, y);
+        output("y", y.as_flattened())?;
+        Ok(())
+    }
+    /// [`super::slotine_li_regressor_with_trig`], its inputs and outputs checked.
+    pub fn slotine_li_regressor_with_trig(
+        sin: &[f32; DOF],
+        cos: &[f32; DOF],
+        q: &[f32; DOF],
+        qd: &[f32; DOF],
+        qd_ref: &[f32; DOF],
+        qdd_ref: &[f32; DOF],
+        y: &mut [[f32; NUM_PARAMS]; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qd_ref", qd_ref)?;
+        input("qdd_ref", qdd_ref)?;
+        super::slotine_li_regressor_with_trig(sin, cos, q, qd, qd_ref, qdd_ref, y);
         output("y", y.as_flattened())?;
         Ok(())
     }
@@ -1570,6 +1640,43 @@ pub mod checked {
         output("out", out)?;
         Ok(())
     }
+    /// [`super::slotine_li_torque_and_transpose_times_with_trig`], its inputs and outputs checked.
+    pub fn slotine_li_torque_and_transpose_times_with_trig(
+        sin: &[f32; DOF],
+        cos: &[f32; DOF],
+        q: &[f32; DOF],
+        qd: &[f32; DOF],
+        qd_ref: &[f32; DOF],
+        qdd_ref: &[f32; DOF],
+        theta: &[f32; NUM_PARAMS],
+        s: &[f32; DOF],
+        tau: &mut [f32; DOF],
+        out: &mut [f32; NUM_PARAMS],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qd_ref", qd_ref)?;
+        input("qdd_ref", qdd_ref)?;
+        input("theta", theta)?;
+        input("s", s)?;
+        super::slotine_li_torque_and_transpose_times_with_trig(
+            sin,
+            cos,
+            q,
+            qd,
+            qd_ref,
+            qdd_ref,
+            theta,
+            s,
+            tau,
+            out,
+        );
+        output("tau", tau)?;
+        output("out", out)?;
+        Ok(())
+    }
     /// [`super::inverse_dynamics`], its inputs and outputs checked.
     pub fn inverse_dynamics(
         q: &[f32; DOF],
@@ -1586,6 +1693,26 @@ pub mod checked {
         output("tau", tau)?;
         Ok(())
     }
+    /// [`super::inverse_dynamics_with_trig`], its inputs and outputs checked.
+    pub fn inverse_dynamics_with_trig(
+        sin: &[f32; DOF],
+        cos: &[f32; DOF],
+        q: &[f32; DOF],
+        qd: &[f32; DOF],
+        qdd: &[f32; DOF],
+        theta: &[f32; NUM_PARAMS],
+        tau: &mut [f32; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        input("theta", theta)?;
+        super::inverse_dynamics_with_trig(sin, cos, q, qd, qdd, theta, tau);
+        output("tau", tau)?;
+        Ok(())
+    }
     /// [`super::gravity`], its inputs and outputs checked.
     pub fn gravity(
         q: &[f32; DOF],
@@ -1595,6 +1722,22 @@ pub mod checked {
         input("q", q)?;
         input("theta", theta)?;
         super::gravity(q, theta, g);
+        output("g", g)?;
+        Ok(())
+    }
+    /// [`super::gravity_with_trig`], its inputs and outputs checked.
+    pub fn gravity_with_trig(
+        sin: &[f32; DOF],
+        cos: &[f32; DOF],
+        q: &[f32; DOF],
+        theta: &[f32; NUM_PARAMS],
+        g: &mut [f32; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("theta", theta)?;
+        super::gravity_with_trig(sin, cos, q, theta, g);
         output("g", g)?;
         Ok(())
     }
@@ -1609,6 +1752,24 @@ pub mod checked {
         input("qd", qd)?;
         input("qdd", qdd)?;
         super::regressor_nonzero(q, qd, qdd, y);
+        output("y", y)?;
+        Ok(())
+    }
+    /// [`super::regressor_nonzero_with_trig`], its inputs and outputs checked.
+    pub fn regressor_nonzero_with_trig(
+        sin: &[f32; DOF],
+        cos: &[f32; DOF],
+        q: &[f32; DOF],
+        qd: &[f32; DOF],
+        qdd: &[f32; DOF],
+        y: &mut [f32; NNZ],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        super::regressor_nonzero_with_trig(sin, cos, q, qd, qdd, y);
         output("y", y)?;
         Ok(())
     }
@@ -1632,6 +1793,40 @@ pub mod checked {
         output("out", out)?;
         Ok(())
     }
+    /// [`super::inverse_dynamics_and_transpose_times_with_trig`], its inputs and outputs checked.
+    pub fn inverse_dynamics_and_transpose_times_with_trig(
+        sin: &[f32; DOF],
+        cos: &[f32; DOF],
+        q: &[f32; DOF],
+        qd: &[f32; DOF],
+        qdd: &[f32; DOF],
+        theta: &[f32; NUM_PARAMS],
+        s: &[f32; DOF],
+        tau: &mut [f32; DOF],
+        out: &mut [f32; NUM_PARAMS],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        input("theta", theta)?;
+        input("s", s)?;
+        super::inverse_dynamics_and_transpose_times_with_trig(
+            sin,
+            cos,
+            q,
+            qd,
+            qdd,
+            theta,
+            s,
+            tau,
+            out,
+        );
+        output("tau", tau)?;
+        output("out", out)?;
+        Ok(())
+    }
     /// [`super::mass_matrix`], its inputs and outputs checked.
     pub fn mass_matrix(
         q: &[f32; DOF],
@@ -1641,6 +1836,22 @@ pub mod checked {
         input("q", q)?;
         input("theta", theta)?;
         super::mass_matrix(q, theta, h);
+        output("h", h.as_flattened())?;
+        Ok(())
+    }
+    /// [`super::mass_matrix_with_trig`], its inputs and outputs checked.
+    pub fn mass_matrix_with_trig(
+        sin: &[f32; DOF],
+        cos: &[f32; DOF],
+        q: &[f32; DOF],
+        theta: &[f32; NUM_PARAMS],
+        h: &mut [[f32; DOF]; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("theta", theta)?;
+        super::mass_matrix_with_trig(sin, cos, q, theta, h);
         output("h", h.as_flattened())?;
         Ok(())
     }
@@ -1656,6 +1867,22 @@ pub mod checked {
         output("r", r.as_flattened())?;
         Ok(())
     }
+    /// [`super::tool_pose_with_trig`], its inputs and outputs checked.
+    pub fn tool_pose_with_trig(
+        sin: &[f32; DOF],
+        cos: &[f32; DOF],
+        q: &[f32; DOF],
+        p: &mut [f32; 3],
+        r: &mut [[f32; 3]; 3],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        super::tool_pose_with_trig(sin, cos, q, p, r);
+        output("p", p)?;
+        output("r", r.as_flattened())?;
+        Ok(())
+    }
     /// [`super::tool_jacobian`], its inputs and outputs checked.
     pub fn tool_jacobian(
         q: &[f32; DOF],
@@ -1663,6 +1890,20 @@ pub mod checked {
     ) -> Result<(), NonFinite> {
         input("q", q)?;
         super::tool_jacobian(q, j);
+        output("j", j.as_flattened())?;
+        Ok(())
+    }
+    /// [`super::tool_jacobian_with_trig`], its inputs and outputs checked.
+    pub fn tool_jacobian_with_trig(
+        sin: &[f32; DOF],
+        cos: &[f32; DOF],
+        q: &[f32; DOF],
+        j: &mut [[f32; DOF]; 6],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        super::tool_jacobian_with_trig(sin, cos, q, j);
         output("j", j.as_flattened())?;
         Ok(())
     }
@@ -1678,6 +1919,22 @@ pub mod checked {
         output("a", a)?;
         Ok(())
     }
+    /// [`super::tool_bias_acceleration_with_trig`], its inputs and outputs checked.
+    pub fn tool_bias_acceleration_with_trig(
+        sin: &[f32; DOF],
+        cos: &[f32; DOF],
+        q: &[f32; DOF],
+        qd: &[f32; DOF],
+        a: &mut [f32; 6],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        super::tool_bias_acceleration_with_trig(sin, cos, q, qd, a);
+        output("a", a)?;
+        Ok(())
+    }
     /// [`super::tool_jacobian_derivative`], its inputs and outputs checked.
     pub fn tool_jacobian_derivative(
         q: &[f32; DOF],
@@ -1687,6 +1944,22 @@ pub mod checked {
         input("q", q)?;
         input("qd", qd)?;
         super::tool_jacobian_derivative(q, qd, jd);
+        output("jd", jd.as_flattened())?;
+        Ok(())
+    }
+    /// [`super::tool_jacobian_derivative_with_trig`], its inputs and outputs checked.
+    pub fn tool_jacobian_derivative_with_trig(
+        sin: &[f32; DOF],
+        cos: &[f32; DOF],
+        q: &[f32; DOF],
+        qd: &[f32; DOF],
+        jd: &mut [[f32; DOF]; 6],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        super::tool_jacobian_derivative_with_trig(sin, cos, q, qd, jd);
         output("jd", jd.as_flattened())?;
         Ok(())
     }
@@ -1702,6 +1975,22 @@ pub mod checked {
         output("tau", tau)?;
         Ok(())
     }
+    /// [`super::tool_jacobian_transpose_times_with_trig`], its inputs and outputs checked.
+    pub fn tool_jacobian_transpose_times_with_trig(
+        sin: &[f32; DOF],
+        cos: &[f32; DOF],
+        q: &[f32; DOF],
+        w: &[f32; 6],
+        tau: &mut [f32; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("w", w)?;
+        super::tool_jacobian_transpose_times_with_trig(sin, cos, q, w, tau);
+        output("tau", tau)?;
+        Ok(())
+    }
     /// [`super::tool_kinematics`], its inputs and outputs checked.
     pub fn tool_kinematics(
         q: &[f32; DOF],
@@ -1714,6 +2003,28 @@ pub mod checked {
         input("q", q)?;
         input("qd", qd)?;
         super::tool_kinematics(q, qd, p, r, j, jd);
+        output("p", p)?;
+        output("r", r.as_flattened())?;
+        output("j", j.as_flattened())?;
+        output("jd", jd.as_flattened())?;
+        Ok(())
+    }
+    /// [`super::tool_kinematics_with_trig`], its inputs and outputs checked.
+    pub fn tool_kinematics_with_trig(
+        sin: &[f32; DOF],
+        cos: &[f32; DOF],
+        q: &[f32; DOF],
+        qd: &[f32; DOF],
+        p: &mut [f32; 3],
+        r: &mut [[f32; 3]; 3],
+        j: &mut [[f32; DOF]; 6],
+        jd: &mut [[f32; DOF]; 6],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        super::tool_kinematics_with_trig(sin, cos, q, qd, p, r, j, jd);
         output("p", p)?;
         output("r", r.as_flattened())?;
         output("j", j.as_flattened())?;

@@ -4618,6 +4618,18 @@ pub mod checked {
             None => Ok(()),
         }
     }
+    /// [`super::joint_trig`], its inputs and outputs checked.
+    pub fn joint_trig(
+        q: &[f64; DOF],
+        sin: &mut [f64; DOF],
+        cos: &mut [f64; DOF],
+    ) -> Result<(), NonFinite> {
+        input("q", q)?;
+        super::joint_trig(q, sin, cos);
+        output("sin", sin)?;
+        output("cos", cos)?;
+        Ok(())
+    }
     /// [`super::regressor`], its inputs and outputs checked.
     pub fn regressor(
         q: &[f64; DOF],
@@ -4629,6 +4641,24 @@ pub mod checked {
         input("qd", qd)?;
         input("qdd", qdd)?;
         super::regressor(q, qd, qdd, y);
+        output("y", y.as_flattened())?;
+        Ok(())
+    }
+    /// [`super::regressor_with_trig`], its inputs and outputs checked.
+    pub fn regressor_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+        y: &mut [[f64; NUM_PARAMS]; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        super::regressor_with_trig(sin, cos, q, qd, qdd, y);
         output("y", y.as_flattened())?;
         Ok(())
     }
@@ -4648,6 +4678,26 @@ pub mod checked {
         output("out", out)?;
         Ok(())
     }
+    /// [`super::regressor_transpose_times_with_trig`], its inputs and outputs checked.
+    pub fn regressor_transpose_times_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+        s: &[f64; DOF],
+        out: &mut [f64; NUM_PARAMS],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        input("s", s)?;
+        super::regressor_transpose_times_with_trig(sin, cos, q, qd, qdd, s, out);
+        output("out", out)?;
+        Ok(())
+    }
     /// [`super::slotine_li_regressor`], its inputs and outputs checked.
     pub fn slotine_li_regressor(
         q: &[f64; DOF],
@@ -4661,6 +4711,26 @@ pub mod checked {
         input("qd_ref", qd_ref)?;
         input("qdd_ref", qdd_ref)?;
         super::slotine_li_regressor(q, qd, qd_ref, qdd_ref, y);
+        output("y", y.as_flattened())?;
+        Ok(())
+    }
+    /// [`super::slotine_li_regressor_with_trig`], its inputs and outputs checked.
+    pub fn slotine_li_regressor_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qd_ref: &[f64; DOF],
+        qdd_ref: &[f64; DOF],
+        y: &mut [[f64; NUM_PARAMS]; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qd_ref", qd_ref)?;
+        input("qdd_ref", qdd_ref)?;
+        super::slotine_li_regressor_with_trig(sin, cos, q, qd, qd_ref, qdd_ref, y);
         output("y", y.as_flattened())?;
         Ok(())
     }
@@ -4695,6 +4765,43 @@ pub mod checked {
         output("out", out)?;
         Ok(())
     }
+    /// [`super::slotine_li_torque_and_transpose_times_with_trig`], its inputs and outputs checked.
+    pub fn slotine_li_torque_and_transpose_times_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qd_ref: &[f64; DOF],
+        qdd_ref: &[f64; DOF],
+        theta: &[f64; NUM_PARAMS],
+        s: &[f64; DOF],
+        tau: &mut [f64; DOF],
+        out: &mut [f64; NUM_PARAMS],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qd_ref", qd_ref)?;
+        input("qdd_ref", qdd_ref)?;
+        input("theta", theta)?;
+        input("s", s)?;
+        super::slotine_li_torque_and_transpose_times_with_trig(
+            sin,
+            cos,
+            q,
+            qd,
+            qd_ref,
+            qdd_ref,
+            theta,
+            s,
+            tau,
+            out,
+        );
+        output("tau", tau)?;
+        output("out", out)?;
+        Ok(())
+    }
     /// [`super::inverse_dynamics`], its inputs and outputs checked.
     pub fn inverse_dynamics(
         q: &[f64; DOF],
@@ -4711,6 +4818,26 @@ pub mod checked {
         output("tau", tau)?;
         Ok(())
     }
+    /// [`super::inverse_dynamics_with_trig`], its inputs and outputs checked.
+    pub fn inverse_dynamics_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+        theta: &[f64; NUM_PARAMS],
+        tau: &mut [f64; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        input("theta", theta)?;
+        super::inverse_dynamics_with_trig(sin, cos, q, qd, qdd, theta, tau);
+        output("tau", tau)?;
+        Ok(())
+    }
     /// [`super::gravity`], its inputs and outputs checked.
     pub fn gravity(
         q: &[f64; DOF],
@@ -4720,6 +4847,22 @@ pub mod checked {
         input("q", q)?;
         input("theta", theta)?;
         super::gravity(q, theta, g);
+        output("g", g)?;
+        Ok(())
+    }
+    /// [`super::gravity_with_trig`], its inputs and outputs checked.
+    pub fn gravity_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        theta: &[f64; NUM_PARAMS],
+        g: &mut [f64; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("theta", theta)?;
+        super::gravity_with_trig(sin, cos, q, theta, g);
         output("g", g)?;
         Ok(())
     }
@@ -4734,6 +4877,24 @@ pub mod checked {
         input("qd", qd)?;
         input("qdd", qdd)?;
         super::regressor_nonzero(q, qd, qdd, y);
+        output("y", y)?;
+        Ok(())
+    }
+    /// [`super::regressor_nonzero_with_trig`], its inputs and outputs checked.
+    pub fn regressor_nonzero_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+        y: &mut [f64; NNZ],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        super::regressor_nonzero_with_trig(sin, cos, q, qd, qdd, y);
         output("y", y)?;
         Ok(())
     }
@@ -4757,6 +4918,40 @@ pub mod checked {
         output("out", out)?;
         Ok(())
     }
+    /// [`super::inverse_dynamics_and_transpose_times_with_trig`], its inputs and outputs checked.
+    pub fn inverse_dynamics_and_transpose_times_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+        theta: &[f64; NUM_PARAMS],
+        s: &[f64; DOF],
+        tau: &mut [f64; DOF],
+        out: &mut [f64; NUM_PARAMS],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("qd", qd)?;
+        input("qdd", qdd)?;
+        input("theta", theta)?;
+        input("s", s)?;
+        super::inverse_dynamics_and_transpose_times_with_trig(
+            sin,
+            cos,
+            q,
+            qd,
+            qdd,
+            theta,
+            s,
+            tau,
+            out,
+        );
+        output("tau", tau)?;
+        output("out", out)?;
+        Ok(())
+    }
     /// [`super::mass_matrix`], its inputs and outputs checked.
     pub fn mass_matrix(
         q: &[f64; DOF],
@@ -4766,6 +4961,22 @@ pub mod checked {
         input("q", q)?;
         input("theta", theta)?;
         super::mass_matrix(q, theta, h);
+        output("h", h.as_flattened())?;
+        Ok(())
+    }
+    /// [`super::mass_matrix_with_trig`], its inputs and outputs checked.
+    pub fn mass_matrix_with_trig(
+        sin: &[f64; DOF],
+        cos: &[f64; DOF],
+        q: &[f64; DOF],
+        theta: &[f64; NUM_PARAMS],
+        h: &mut [[f64; DOF]; DOF],
+    ) -> Result<(), NonFinite> {
+        input("sin", sin)?;
+        input("cos", cos)?;
+        input("q", q)?;
+        input("theta", theta)?;
+        super::mass_matrix_with_trig(sin, cos, q, theta, h);
         output("h", h.as_flattened())?;
         Ok(())
     }
