@@ -268,10 +268,12 @@ pub fn joint_velocity(
     let k = tool_kinematics_in_coordinates(model, frame, q, &vec![0.0; q.len()]);
     let j = DMatrix::from_fn(rows.len(), q.len(), |r, c| k.columns[c][rows[r]]);
     let v = DVector::from_iterator(rows.len(), rows.iter().map(|&r| velocity[r]));
-    let qd = j
-        .svd(true, true)
-        .solve(&v, 1e-12)
-        .map_err(|e| format!("joint velocity: {e}"))?;
+    let svd = j.clone().svd(true, true);
+    let solve = |b: &DVector<f64>| svd.solve(b, 1e-12).map_err(|e| format!("joint velocity: {e}"));
+    // Then the same solve of its own residual: nalgebra's SVD sometimes
+    // reproduces its matrix to only 5·10⁻¹⁰ (nalgebra issue 1172).
+    let first = solve(&v)?;
+    let qd = &first + solve(&(&v - &j * &first))?;
     Ok(qd.as_slice().to_vec())
 }
 
