@@ -251,9 +251,14 @@ impl C<'_> {
     }
 
     fn joint_trig_signature(&self) -> String {
+        self.joint_trig_signature_named("void", "joint_trig")
+    }
+
+    /// `returns <prefix>_name(q, sin_q, cos_q)`, as `joint_trig` takes them.
+    fn joint_trig_signature_named(&self, returns: &str, name: &str) -> String {
         let (t, n) = (self.scalar_name(), self.len(Len::Dof));
         format!(
-            "void {}_joint_trig(const {t} q[{n}], {t} sin_q[{n}], {t} cos_q[{n}])",
+            "{returns} {}_{name}(const {t} q[{n}], {t} sin_q[{n}], {t} cos_q[{n}])",
             self.prefix
         )
     }

@@ -57,8 +57,8 @@ impl C<'_> {
     }
 
     fn joint_trig_checked_signature(&self) -> String {
-        let plain = self.joint_trig_signature();
-        self.returning_finding(&plain.replacen("_joint_trig(", "_joint_trig_checked(", 1))
+        let finding = format!("{}_non_finite", self.prefix);
+        self.joint_trig_signature_named(&finding, "joint_trig_checked")
     }
 
     /// `void f(…)` as `<prefix>_non_finite f(…)`.
