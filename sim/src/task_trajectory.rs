@@ -269,7 +269,10 @@ pub fn joint_velocity(
     let j = DMatrix::from_fn(rows.len(), q.len(), |r, c| k.columns[c][rows[r]]);
     let v = DVector::from_iterator(rows.len(), rows.iter().map(|&r| velocity[r]));
     let svd = j.clone().svd(true, true);
-    let solve = |b: &DVector<f64>| svd.solve(b, 1e-12).map_err(|e| format!("joint velocity: {e}"));
+    let solve = |b: &DVector<f64>| {
+        svd.solve(b, 1e-12)
+            .map_err(|e| format!("joint velocity: {e}"))
+    };
     // Then the same solve of its own residual: nalgebra's SVD sometimes
     // reproduces its matrix to only 5·10⁻¹⁰ (nalgebra issue 1172).
     let first = solve(&v)?;
