@@ -9,7 +9,7 @@
 mod common;
 
 use common::*;
-use dynreg_codegen::base_parameters::{base_parameters, stacked_regressor};
+use dynreg_codegen::base_parameters::{BaseParameters, base_parameters, stacked_regressor};
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::regressor;
 use dynreg_codegen::regrouping::regrouping;
@@ -48,6 +48,7 @@ fn check(model: &Model, layout: ParamLayout) -> Result<usize, String> {
             return Err(format!("K[{b}][{c}] = {}", base.regrouping[(b, c)]));
         }
     }
+    separate_parts_stay_apart(model, layout, &base)?;
     let theta = layout.nominal(model);
     let theta_b = base.theta(&theta);
     for (q, qd, qdd) in states(model.nq(), 20, 77) {
@@ -104,6 +105,57 @@ fn shipped_models() {
             check(&model, layout).unwrap_or_else(|e| panic!("{file} {layout:?}: {e}"));
         }
     }
+}
+
+/// Columns and joints linked where a column acts on a joint fall into
+/// connected parts (a tree's branches below the root); the least squares
+/// then separates into one problem per part, so `K` is zero between parts
+/// but for rounding: at most 1e-10 once scaled to unit columns (`K[b][c]
+/// |W_b| / |W_c|`; rounding reached 2e-12 in a random tree). Fitted by nalgebra's SVD, a random tree had 5e-9
+/// there; pivoting a column 1e-7 the size of its proportional neighbours,
+/// another had 8.7e-9.
+fn separate_parts_stay_apart(
+    model: &Model,
+    layout: ParamLayout,
+    base: &BaseParameters,
+) -> Result<(), String> {
+    let w = stacked_regressor(model, layout, base.states);
+    let n = model.nq();
+    // Union–find over joints: each column links the joints it acts on.
+    let mut part: Vec<usize> = (0..n).collect();
+    fn root(part: &mut [usize], mut j: usize) -> usize {
+        while part[j] != j {
+            j = part[j];
+        }
+        j
+    }
+    let acts = |c: usize| -> Vec<usize> {
+        (0..n)
+            .filter(|&j| (0..base.states).any(|k| w[(k * n + j, c)] != 0.0))
+            .collect()
+    };
+    for c in 0..w.ncols() {
+        let joints = acts(c);
+        for pair in joints.windows(2) {
+            let (a, b) = (root(&mut part, pair[0]), root(&mut part, pair[1]));
+            part[a] = b;
+        }
+    }
+    let mut part_of = |c: usize| acts(c).first().map(|&j| root(&mut part, j));
+    let norm = |c: usize| w.column(c).norm();
+    for (b, &own) in base.independent.iter().enumerate() {
+        let own_part = part_of(own);
+        for c in 0..w.ncols() {
+            let scaled = base.regrouping[(b, c)] * norm(own) / norm(c).max(f64::MIN_POSITIVE);
+            if part_of(c) != own_part && scaled.abs() > 1e-10 {
+                return Err(format!(
+                    "K[{b}][{c}] = {:e} ({scaled:e} scaled) between separate parts of the model",
+                    base.regrouping[(b, c)]
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Known counts: the planar two-link arm with gravity in its plane has six

@@ -149,7 +149,7 @@ fn print_base(model: &Model, layout: ParamLayout) -> Result<(), String> {
     let base = base_parameters(model, layout, 0)?;
     let numerical = base.exact.iter().filter(|e| !**e).count();
     say!(
-        "\nbase parameters: {} of {} (exact regrouping rules, then the regressor stacked over {} states, Gram–Schmidt with column-norm pivoting on columns scaled to unit norm, dependent below {:e} of a column's own norm; {} regrouped by least squares, marked ~):",
+        "\nbase parameters: {} of {} (exact regrouping rules, then the regressor stacked over {} states, Gram–Schmidt with column-norm pivoting on columns scaled to unit norm (ties to the larger column), dependent below {:e} of a column's own norm; {} regrouped by least squares, marked ~):",
         base.independent.len(),
         layout.count(model),
         base.states,

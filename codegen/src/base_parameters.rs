@@ -38,6 +38,13 @@ pub const TOLERANCE: f64 = 1e-9;
 /// is zero (the rounding of a structurally zero column, about 10⁻¹⁶).
 pub const ZERO_TOLERANCE: f64 = 1e-12;
 
+/// Relative residuals this close count as a tie in the pivoting, which then
+/// takes the larger column: among proportional columns (a body's inertias
+/// about a joint axis nearly along x, say) the dominant parameter becomes
+/// the base one, instead of one 10⁻⁷ of its size whose base parameter reads
+/// `Iyy + 2.6·10⁷ Ixx` and whose fit amplifies rounding by that ratio.
+const PIVOT_TIE: f64 = 1e-6;
+
 /// The base parameters of a model in one layout.
 #[derive(Clone, Debug)]
 pub struct BaseParameters {
@@ -94,7 +101,8 @@ fn column_norms(w: &DMatrix<f64>) -> Vec<f64> {
 }
 
 /// Independent columns among the nonzero `candidates` by Gram–Schmidt with
-/// pivoting on the largest residual relative to the column's own norm;
+/// pivoting on the largest residual relative to the column's own norm,
+/// ties (within [`PIVOT_TIE`]) going to the column of the larger norm;
 /// returns them in pivot order.
 fn pivoted_columns(w: &DMatrix<f64>, candidates: &[usize]) -> Vec<usize> {
     let norms = column_norms(w);
@@ -103,11 +111,22 @@ fn pivoted_columns(w: &DMatrix<f64>, candidates: &[usize]) -> Vec<usize> {
     let mut basis: Vec<DVector<f64>> = Vec::new();
     let mut chosen = Vec::new();
     while chosen.len() < candidates.len().min(w.nrows()) {
-        let (best, norm) = (0..candidates.len())
+        let open: Vec<(usize, f64)> = (0..candidates.len())
             .filter(|k| !chosen.contains(&candidates[*k]))
             .map(|k| (k, residual[k].norm()))
-            .fold((usize::MAX, 0.0), |a, b| if b.1 > a.1 { b } else { a });
-        if best == usize::MAX || norm <= TOLERANCE {
+            .collect();
+        let largest = open.iter().map(|x| x.1).fold(0.0, f64::max);
+        let Some(&(best, norm)) = open
+            .iter()
+            .filter(|x| x.1 >= largest * (1.0 - PIVOT_TIE))
+            .fold(None, |a: Option<&(usize, f64)>, b| match a {
+                Some(a) if norms[candidates[a.0]] >= norms[candidates[b.0]] => Some(a),
+                _ => Some(b),
+            })
+        else {
+            break;
+        };
+        if norm <= TOLERANCE {
             break;
         }
         let mut u = &residual[best] / norm;
