@@ -119,10 +119,12 @@ fn pivoted_columns(w: &DMatrix<f64>, candidates: &[usize]) -> Vec<usize> {
         let Some(&(best, norm)) = open
             .iter()
             .filter(|x| x.1 >= largest * (1.0 - PIVOT_TIE))
-            .fold(None, |a: Option<&(usize, f64)>, b| match a {
-                Some(a) if norms[candidates[a.0]] >= norms[candidates[b.0]] => Some(a),
-                _ => Some(b),
-            })
+            .reduce(
+                |a, b| match norms[candidates[b.0]] > norms[candidates[a.0]] {
+                    true => b,
+                    false => a,
+                },
+            )
         else {
             break;
         };
