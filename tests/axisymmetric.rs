@@ -15,7 +15,7 @@ use dynreg_codegen::expr::{Id, Input, Node};
 use dynreg_codegen::generate::{Form, SlideFrames, build_symbolic};
 use dynreg_codegen::model::JointKind;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
-use dynreg_codegen::regressor_recursive::{inverse_dynamics_unturned, regressor};
+use dynreg_codegen::regressor_recursive::{Route, inverse_dynamics_routed, regressor};
 use dynreg_codegen::{Columns, Model};
 use dynreg_codegen::{dynamics, rnea};
 use nalgebra::{DVector, Matrix3, Unit, Vector3};
@@ -125,11 +125,20 @@ fn symmetric_bodies_agree(
             }
         }
         for (q, qd, qdd) in states(model.dof(), 3, seed) {
-            let tau = inverse_dynamics_unturned(model, layout, [&q, &qd, &qdd], &theta);
             let y_theta =
                 regressor(model, layout, &q, &qd, &qdd) * DVector::from_column_slice(&theta);
-            let e = rel_err_slice(&tau, y_theta.as_slice());
-            prop_assert!(e < TOL, "{kind:?}: relative error {e:e}, shapes {shapes:?}");
+            for compound in [false, true] {
+                let route = Route {
+                    unturned: true,
+                    compound,
+                };
+                let tau = inverse_dynamics_routed(model, layout, [&q, &qd, &qdd], &theta, route);
+                let e = rel_err_slice(&tau, y_theta.as_slice());
+                prop_assert!(
+                    e < TOL,
+                    "{route:?} {kind:?}: relative error {e:e}, shapes {shapes:?}"
+                );
+            }
         }
     }
     Ok(symmetric)
@@ -277,9 +286,9 @@ fn an_all_symmetric_chain_agrees() {
 
 /// Link 6 of the thesis PUMA keeps only `Izz` among the nonzero base
 /// parameters: its torque is the same at every `q₆`, and the base-reduced
-/// inverse dynamics built for the fewest operations (slid, link 6
-/// unturned) reads neither `sin q₆` nor `cos q₆`. The default keeps the
-/// plain form (3.4 % fewer operations are under the margin).
+/// inverse dynamics, by default and built for the fewest operations (link
+/// 6 unturned, joints 2 and 3 by their compound angle), reads neither
+/// `sin q₆` nor `cos q₆`.
 #[test]
 fn the_puma_base_reduced_torque_ignores_the_last_joint_angle() {
     let model = shipped("puma560.toml");
@@ -298,9 +307,9 @@ fn the_puma_base_reduced_torque_ignores_the_last_joint_angle() {
                     Node::Input(Input::Q | Input::Sin | Input::Cos, i) if i == joint)
             })
         };
-        let fewest = slide == SlideFrames::FewestOperations;
-        assert_eq!(sym.regrouped.tau.unturned, fewest, "{slide:?}");
-        assert_eq!(reads(5), !fewest, "{slide:?}: τ reads q₆");
+        assert!(sym.regrouped.tau.unturned, "{slide:?}");
+        assert!(sym.regrouped.tau.compound, "{slide:?}");
+        assert!(!reads(5), "{slide:?}: τ reads q₆");
         assert!(reads(4), "{slide:?}: τ does not read q₅");
     }
 }

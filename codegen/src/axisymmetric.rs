@@ -83,7 +83,8 @@ pub(crate) fn unturned<T: Real>(
 }
 
 /// Whether some body of `model` is symmetric about its joint axis in
-/// `theta` (so that [`crate::regressor_recursive::inverse_dynamics_unturned`]
+/// `theta` (so that the unturned route of
+/// [`crate::regressor_recursive::inverse_dynamics_routed`]
 /// differs from the plain inverse dynamics).
 pub fn any_symmetric<T: Real>(model: &Model, layout: ParamLayout, theta: &[T]) -> bool {
     (0..model.dof()).any(|d| symmetric(model, layout, d, theta))

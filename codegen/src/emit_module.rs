@@ -251,8 +251,16 @@ fn with_regrouped(doc: &str, entry: ThetaEntry) -> String {
         ThetaForm::Regrouped => format!("{doc}\n\n {regrouped}"),
         ThetaForm::Slid => format!("{doc}\n\n {slid}"),
     };
-    if entry.unturned {
+    let compound = "Bodies whose joints are parallel to their parents' take their angular motion from,\n \
+                    and pass their moments to, their grandparents through the compound angle\n \
+                    (`sin(q_p + q_j)` from products of the joints' sines and cosines).";
+    let doc = if entry.unturned {
         format!("{doc}\n\n {unturned}")
+    } else {
+        doc
+    };
+    if entry.compound {
+        format!("{doc}\n\n {compound}")
     } else {
         doc
     }

@@ -8,6 +8,7 @@
 pub mod axisymmetric;
 pub mod base_parameters;
 pub mod columns;
+pub mod compound_angles;
 pub mod config;
 pub mod consistent_least_squares;
 pub mod dh;

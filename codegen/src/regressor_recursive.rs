@@ -19,6 +19,7 @@
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use crate::axisymmetric;
+use crate::compound_angles::{self, Compound};
 use crate::model::{JointKind, Model};
 use crate::params::{ParamKind, ParamLayout};
 use crate::scalar::Real;
@@ -82,16 +83,46 @@ pub fn joint_placement<T: Real>(model: &Model, i: usize, q: T) -> (Matrix3<T>, V
 /// unit axis `a` after the constant rotation `pre` (folded into the
 /// constants, so that the graph multiplies `c` and `s` once per entry).
 pub(crate) fn axis_rotation<T: Real>(pre: &Matrix3<f64>, a: &Vector3<f64>, q: T) -> Matrix3<T> {
-    let aat = a * a.transpose();
-    let cos_part = constant_matrix::<T>(&(pre * (Matrix3::identity() - aat)));
-    let sin_part = constant_matrix::<T>(&(pre * a.cross_matrix()));
-    let fixed_part = constant_matrix::<T>(&(pre * aat));
-    let (s, c) = (q.sin(), q.cos());
-    cos_part.map(|x| x * c) + sin_part.map(|x| x * s) + fixed_part
+    let turn = Turn::new(pre, a, &Matrix3::identity());
+    turn.at(q.sin(), q.cos())
+}
+
+/// `pre · Rot(a, φ) · post` as its three constant parts, folded.
+pub(crate) struct Turn<T: Real> {
+    cos_part: Matrix3<T>,
+    sin_part: Matrix3<T>,
+    fixed_part: Matrix3<T>,
+}
+
+impl<T: Real> Turn<T> {
+    pub(crate) fn new(pre: &Matrix3<f64>, a: &Vector3<f64>, post: &Matrix3<f64>) -> Self {
+        let aat = a * a.transpose();
+        Turn {
+            cos_part: constant_matrix(&(pre * (Matrix3::identity() - aat) * post)),
+            sin_part: constant_matrix(&(pre * a.cross_matrix() * post)),
+            fixed_part: constant_matrix(&(pre * aat * post)),
+        }
+    }
+
+    /// The rotation at `sin φ`, `cos φ`.
+    pub(crate) fn at(&self, s: T, c: T) -> Matrix3<T> {
+        self.cos_part.map(|x| x * c) + self.sin_part.map(|x| x * s) + self.fixed_part
+    }
 }
 
 /// The outward pass of Algorithm 2.1 (no parameters involved).
 pub fn outward<T: Real>(model: &Model, q: &[T], qd: &[T], qdd: &[T]) -> Kinematics<T> {
+    outward_compound(model, [q, qd, qdd], &[])
+}
+
+/// The outward pass with the angular motion of the bodies that have a
+/// `compound` frame taken from their grandparents
+/// ([`crate::compound_angles`]).
+fn outward_compound<T: Real>(
+    model: &Model,
+    [q, qd, qdd]: [&[T]; 3],
+    compound: &[Option<Compound<T>>],
+) -> Kinematics<T> {
     let n = model.dof();
     let mut kin = Kinematics {
         rot: Vec::with_capacity(n),
@@ -102,7 +133,11 @@ pub fn outward<T: Real>(model: &Model, q: &[T], qd: &[T], qdd: &[T]) -> Kinemati
     };
     for i in 0..n {
         let (rot, pos) = joint_placement(model, i, q[i]);
-        let (w, wd, vd) = frame_motion(model, &kin, i, &rot.transpose(), &pos, qd[i], qdd[i]);
+        let (mut w, mut wd, vd) =
+            frame_motion(model, &kin, i, &rot.transpose(), &pos, qd[i], qdd[i]);
+        if let Some(Some(frame)) = compound.get(i) {
+            (w, wd) = compound_angles::motion(model, &kin, i, frame, qd, qdd);
+        }
         kin.rot.push(rot);
         kin.pos.push(pos);
         kin.w.push(w);
@@ -480,39 +515,82 @@ pub fn inverse_dynamics<T: Real>(
     qdd: &[T],
     theta: &[T],
 ) -> Vec<T> {
-    let kin = outward(model, q, qd, qdd);
-    let unturned: Vec<_> = (0..model.dof()).map(|_| None).collect();
-    inward(model, layout, &kin, [qd, qdd], theta, &unturned)
+    inverse_dynamics_routed(model, layout, [q, qd, qdd], theta, Route::default())
 }
 
-/// The same `τ` with every body symmetric about its joint axis in θ
-/// forming its wrench before the joint's rotation
-/// ([`crate::axisymmetric`]): fewer operations where such a body has no
-/// children, the same numbers up to rounding.
-pub fn inverse_dynamics_unturned<T: Real>(
+/// How [`inverse_dynamics_routed`] passes motion out and wrenches in; every
+/// route computes the same `τ` up to rounding.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Route {
+    /// Every body symmetric about its joint axis in θ forms its wrench
+    /// before the joint's rotation ([`crate::axisymmetric`]): fewer
+    /// operations where such a body has no children.
+    pub unturned: bool,
+    /// Bodies whose joint is parallel to their parent's take their angular
+    /// motion from, and pass their moment to, their grandparent through the
+    /// compound angle ([`crate::compound_angles`]).
+    pub compound: bool,
+}
+
+/// `τ = Y(q, q̇, q̈) θ` by `route`.
+pub fn inverse_dynamics_routed<T: Real>(
     model: &Model,
     layout: ParamLayout,
     [q, qd, qdd]: [&[T]; 3],
     theta: &[T],
+    route: Route,
 ) -> Vec<T> {
-    let kin = outward(model, q, qd, qdd);
-    let unturned: Vec<_> = (0..model.dof())
-        .map(|d| axisymmetric::unturned(model, layout, &kin, d, [q[d], qd[d], qdd[d]], theta))
+    let n = model.dof();
+    let mut compound = if route.compound {
+        compound_angles::compound_frames(model, q)
+    } else {
+        (0..n).map(|_| None).collect()
+    };
+    let kin = outward_compound(model, [q, qd, qdd], &compound);
+    let unturned: Vec<_> = (0..n)
+        .map(|d| {
+            route
+                .unturned
+                .then(|| {
+                    axisymmetric::unturned(model, layout, &kin, d, [q[d], qd[d], qdd[d]], theta)
+                })
+                .flatten()
+        })
         .collect();
-    inward(model, layout, &kin, [qd, qdd], theta, &unturned)
+    for j in 0..n {
+        let turned_near = compound[j]
+            .as_ref()
+            .is_some_and(|c| unturned[j].is_some() || unturned[c.parent].is_some());
+        if turned_near {
+            compound[j] = None;
+        }
+    }
+    let routes = Routes {
+        unturned: &unturned,
+        compound: &compound,
+    };
+    inward(model, layout, &kin, [qd, qdd], theta, routes)
+}
+
+/// The bodies' own routes for the inward pass.
+struct Routes<'a, T: Real> {
+    unturned: &'a [Option<axisymmetric::Unturned<T>>],
+    compound: &'a [Option<Compound<T>>],
 }
 
 /// The bodies' wrenches from θ and the inward pass to `τ`; the bodies with
-/// an [`axisymmetric::Unturned`] frame bring their own block from there.
+/// an [`axisymmetric::Unturned`] frame bring their own block from there,
+/// those with a [`Compound`] frame pass their moment to the grandparent.
 fn inward<T: Real>(
     model: &Model,
     layout: ParamLayout,
     kin: &Kinematics<T>,
     [qd, qdd]: [&[T]; 2],
     theta: &[T],
-    unturned: &[Option<axisymmetric::Unturned<T>>],
+    routes: Routes<T>,
 ) -> Vec<T> {
     let n = model.dof();
+    let unturned = routes.unturned;
     let mut wrenches: Vec<Force<T>> = vec![Force::zero(); n];
     for (offset, d, columns) in block_columns(model, layout, kin, &|d| unturned[d].is_some()) {
         for (k, column) in columns.into_iter().enumerate() {
@@ -522,22 +600,40 @@ fn inward<T: Real>(
         }
     }
     let mut tau = vec![T::zero(); n];
+    // Moment torques of compound children (σ a_j · n_j), by parent.
+    let mut passed: Vec<Option<T>> = vec![None; n];
     for i in (0..n).rev() {
         let own = unturned[i].as_ref().map_or(Force::zero(), |u| u.wrench);
-        tau[i] = project(model, i, &(wrenches[i] + own));
+        let moment_torque = project(model, i, &(wrenches[i] + own));
+        tau[i] = passed[i].map_or(moment_torque, |t| moment_torque + t);
         if layout.drive {
             let c = layout.drive_offset(model, i);
             let [a, v, s] = ParamLayout::drive_columns(qdd[i], qd[i]);
             tau[i] += theta[c] * a + theta[c + 1] * v + theta[c + 2] * s;
         }
-        if let Some(p) = model.joints[i].parent {
-            let up = match &unturned[i] {
-                Some(u) => u.to_parent(&wrenches[i], &kin.pos[i]),
-                None => wrenches[i].to_parent(&kin.rot[i], &kin.pos[i]),
-            };
-            wrenches[p].force += up.force;
-            wrenches[p].moment += up.moment;
-        }
+        let Some(p) = model.joints[i].parent else {
+            continue;
+        };
+        let up = match (&unturned[i], &routes.compound[i]) {
+            (Some(u), _) => u.to_parent(&wrenches[i], &kin.pos[i]),
+            (None, Some(frame)) => {
+                let (up, moment) =
+                    compound_angles::split(model, i, frame, &wrenches[i], &kin.rot[i]);
+                if let Some(pp) = model.joints[p].parent {
+                    wrenches[pp].moment += moment;
+                }
+                let signed = if frame.sign > 0.0 {
+                    moment_torque
+                } else {
+                    -moment_torque
+                };
+                passed[p] = Some(passed[p].map_or(signed, |t| t + signed));
+                up
+            }
+            (None, None) => wrenches[i].to_parent(&kin.rot[i], &kin.pos[i]),
+        };
+        wrenches[p].force += up.force;
+        wrenches[p].moment += up.moment;
     }
     tau
 }

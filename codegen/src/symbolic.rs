@@ -5,6 +5,7 @@
 //! limit), and the check that every constant is representable.
 
 use crate::Model;
+use crate::compound_angles;
 use crate::emit::ScalarType;
 use crate::expr::{Graph, Id, Input, Sym};
 use crate::frame_slide::{FrameSlide, SlideFrames, frame_slide};
@@ -13,7 +14,7 @@ use crate::identities::{Signs, simplify};
 use crate::inputs;
 use crate::mimic;
 use crate::params::ParamLayout;
-use crate::regressor_recursive as rr;
+use crate::regressor_recursive::{self as rr, Route};
 use crate::regrouping::regrouped;
 use crate::scalar::Real;
 
@@ -104,6 +105,9 @@ pub struct ThetaEntry {
     /// their wrenches before their joints' rotation
     /// ([`crate::axisymmetric`]).
     pub unturned: bool,
+    /// Whether the bodies whose joints are parallel to their parents' move
+    /// through the compound angle ([`crate::compound_angles`]).
+    pub compound: bool,
 }
 
 /// The θ a function that takes θ computes from.
@@ -120,11 +124,12 @@ pub enum ThetaForm {
 }
 
 impl ThetaForm {
-    /// This θ, with the symmetric bodies turned or not.
-    fn entry(self, unturned: bool) -> ThetaEntry {
+    /// This θ, by `route`.
+    fn entry(self, route: Route) -> ThetaEntry {
         ThetaEntry {
             theta: self,
-            unturned,
+            unturned: route.unturned,
+            compound: route.compound,
         }
     }
 }
@@ -238,23 +243,18 @@ fn theta_outputs(
     yts: &[Id],
 ) -> ThetaOutputs {
     let model = forms.model;
-    let id = |model: &Model, qd: &[Sym], qdd: &[Sym], theta: &[Sym], unturned: bool| {
-        let tau = if unturned {
-            rr::inverse_dynamics_unturned(model, layout, [q, qd, qdd], theta)
-        } else {
-            rr::inverse_dynamics(model, layout, q, qd, qdd, theta)
-        };
+    let id = |model: &Model, qd: &[Sym], qdd: &[Sym], theta: &[Sym], route: Route| {
+        let tau = rr::inverse_dynamics_routed(model, layout, [q, qd, qdd], theta, route);
         mimic::reduce(model, &tau)
     };
-    let tau_of = |model: &Model, theta: &[Sym], unturned| id(model, qd, qdd, theta, unturned);
+    let tau_of = |model: &Model, theta: &[Sym], route| id(model, qd, qdd, theta, route);
     let (tau_entry, tau) = forms.cheapest(&tau_of, &[]);
     let (fused_entry, tau_fused) = forms.cheapest(&tau_of, yts);
     let zero = vec![Sym::constant(0.0); model.dof()];
-    let gravity_of =
-        |model: &Model, theta: &[Sym], unturned| id(model, &zero, &zero, theta, unturned);
+    let gravity_of = |model: &Model, theta: &[Sym], route| id(model, &zero, &zero, theta, route);
     let (gravity_entry, gravity) = forms.cheapest(&gravity_of, &[]);
-    let mass_matrix_of = |model: &Model, theta: &[Sym], unturned| {
-        let h = mass_matrix_recursive(model, layout, q, theta, unturned);
+    let mass_matrix_of = |model: &Model, theta: &[Sym], route| {
+        let h = mass_matrix_recursive(model, layout, q, theta, route);
         h.concat().into_iter().map(Sym).collect::<Vec<_>>()
     };
     let (mass_matrix_entry, h) = forms.cheapest(&mass_matrix_of, &[]);
@@ -289,9 +289,8 @@ struct ThetaForms<'m> {
     margin: Option<f64>,
 }
 
-/// The outputs of a function of (model, θ), with the symmetric bodies
-/// unturned or not.
-type ThetaFunction<'a> = dyn Fn(&Model, &[Sym], bool) -> Vec<Sym> + 'a;
+/// The outputs of a function of (model, θ) by a route.
+type ThetaFunction<'a> = dyn Fn(&Model, &[Sym], Route) -> Vec<Sym> + 'a;
 
 impl<'m> ThetaForms<'m> {
     fn new(model: &'m Model, layout: ParamLayout, kept: &[usize], when: SlideFrames) -> Self {
@@ -319,13 +318,17 @@ impl<'m> ThetaForms<'m> {
         }
     }
 
-    /// The outputs `of` (model, θ, unturned) in the form of fewest
+    /// The outputs `of` (model, θ, route) in the form of fewest
     /// operations (with the other outputs `with` of the same function):
-    /// regrouped where [`regrouping_pays`]; slid, or with the symmetric
-    /// bodies unturned, where the cheapest of those saves the margin more.
+    /// regrouped where [`regrouping_pays`]; slid, or by another route,
+    /// where the cheapest of those saves the margin more. Counted before
+    /// [`simplify`], which may take back a few operations of a route:
+    /// counting each candidate simplified alone predicted the emitted
+    /// counts worse (the 7-DOF arm's base-reduced inverse dynamics 400 →
+    /// 442).
     fn cheapest(&self, of: &ThetaFunction, with: &[Id]) -> (ThetaEntry, Vec<Id>) {
         let (base, theta, mut best) = self.base_form(of, with);
-        let mut entry = base.entry(false);
+        let mut entry = base.entry(Route::default());
         if let Some(margin) = self.margin {
             let mut bound = (1.0 - margin) * cost(&best, with) as f64;
             for (candidate, out) in self.alternatives(base, theta, of) {
@@ -341,8 +344,8 @@ impl<'m> ThetaForms<'m> {
     /// θ as given or regrouped, whichever [`regrouping_pays`], with the
     /// outputs from it.
     fn base_form(&self, of: &ThetaFunction, with: &[Id]) -> (ThetaForm, &[Sym], Vec<Sym>) {
-        let plain = of(self.model, &self.given, false);
-        let grouped = of(self.model, &self.grouped, false);
+        let plain = of(self.model, &self.given, Route::default());
+        let grouped = of(self.model, &self.grouped, Route::default());
         if regrouping_pays(&plain, &grouped, with) {
             (ThetaForm::Regrouped, &self.grouped, grouped)
         } else {
@@ -351,8 +354,8 @@ impl<'m> ThetaForms<'m> {
     }
 
     /// The outputs in the slid frames, and from the base form `base` (θ
-    /// `theta`) and the slid one with the symmetric bodies unturned where
-    /// there are any.
+    /// `theta`) and the slid one by the other routes where they differ
+    /// (symmetric bodies unturned, compound angles of parallel joints).
     fn alternatives(
         &self,
         base: ThetaForm,
@@ -365,11 +368,20 @@ impl<'m> ThetaForms<'m> {
             .map(|(s, t)| (ThetaForm::Slid, &s.model, &t[..]));
         let mut out = vec![];
         for (form, model, theta) in std::iter::once((base, self.model, theta)).chain(slid) {
-            if form == ThetaForm::Slid {
-                out.push((form.entry(false), of(model, theta, false)));
-            }
-            if crate::axisymmetric::any_symmetric(model, self.layout, theta) {
-                out.push((form.entry(true), of(model, theta, true)));
+            let symmetric = crate::axisymmetric::any_symmetric(model, self.layout, theta);
+            let parallel = compound_angles::any_parallel(model);
+            for unturned in [false, true] {
+                for compound in [false, true] {
+                    let plain = !unturned && !compound;
+                    if (plain && form != ThetaForm::Slid)
+                        || (unturned && !symmetric)
+                        || (compound && !parallel)
+                    {
+                        continue;
+                    }
+                    let route = Route { unturned, compound };
+                    out.push((form.entry(route), of(model, theta, route)));
+                }
             }
         }
         out
@@ -398,12 +410,16 @@ fn regrouping_saves(plain: &[Sym], grouped: &[Sym], with: &[Id], margin: f64) ->
 
 /// Operations of `out` with the other outputs `with` of the same function.
 fn cost(out: &[Sym], with: &[Id]) -> usize {
-    let roots: Vec<Id> = out
-        .iter()
+    let roots = roots(out, with);
+    Sym::with_graph(|g| g.op_counts(&roots).total())
+}
+
+/// The nodes of `out` and `with`.
+fn roots(out: &[Sym], with: &[Id]) -> Vec<Id> {
+    out.iter()
         .map(|t| t.0)
         .chain(with.iter().copied())
-        .collect();
-    Sym::with_graph(|g| g.op_counts(&roots).total())
+        .collect()
 }
 
 /// The fraction of a function's operations regrouping must save.
@@ -476,7 +492,7 @@ fn build_closed(
             } else {
                 ThetaForm::Given
             };
-            let entry = form.entry(false);
+            let entry = form.entry(Route::default());
             Regrouped {
                 tau: entry,
                 tau_fused: entry,
@@ -497,7 +513,7 @@ fn mass_matrix_recursive(
     layout: ParamLayout,
     q: &[Sym],
     theta: &[Sym],
-    unturned: bool,
+    route: Route,
 ) -> Vec<Vec<Id>> {
     let flat = model.with_gravity(nalgebra::Vector3::zeros());
     let (n, nq) = (model.dof(), model.nq());
@@ -507,11 +523,7 @@ fn mass_matrix_recursive(
         let mut e = vec![Sym::constant(0.0); nq];
         e[j] = Sym::constant(1.0);
         let qdd = mimic::rates(model, &e);
-        let torque = if unturned {
-            rr::inverse_dynamics_unturned(&flat, layout, [q, &rest, &qdd], theta)
-        } else {
-            rr::inverse_dynamics(&flat, layout, q, &rest, &qdd, theta)
-        };
+        let torque = rr::inverse_dynamics_routed(&flat, layout, [q, &rest, &qdd], theta, route);
         let column = mimic::reduce(model, &torque);
         for i in j..nq {
             (h[i][j], h[j][i]) = (column[i].0, column[i].0);

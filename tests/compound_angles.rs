@@ -1,0 +1,229 @@
+//! Compound angles of parallel revolute joints (`codegen::compound_angles`):
+//! the inverse dynamics by every route (compound, unturned, both) equals
+//! `Y θ` for any θ (not only physical ones) on chains and trees whose
+//! joints are parallel or antiparallel to their parents' by construction,
+//! prismatic joints and drive terms included; the generated base-reduced
+//! functions that take the route equal Newton–Euler; and the thesis PUMA's
+//! fewest-operations base-reduced inverse dynamics takes it.
+
+mod common;
+
+use common::*;
+use dynreg_codegen::columns::column_set;
+use dynreg_codegen::expr::{Id, Input};
+use dynreg_codegen::generate::{Form, SlideFrames, build_symbolic};
+use dynreg_codegen::model::JointKind;
+use dynreg_codegen::params::{ParamKind, ParamLayout};
+use dynreg_codegen::regressor_recursive::{Route, inverse_dynamics_routed, regressor};
+use dynreg_codegen::{Columns, Model, dynamics, rnea};
+use nalgebra::{DVector, Unit, UnitQuaternion, Vector3};
+use proptest::prelude::*;
+use proptest::test_runner::TestCaseError;
+
+const TOL: f64 = 1e-10;
+
+/// A θ of every sign and scale, not a physical body's.
+fn arbitrary_theta(count: usize, seed: u8) -> Vec<f64> {
+    let (a, b, c) = states(count, 1, seed).remove(0);
+    (0..count).map(|k| a[k] + 0.1 * b[k] * c[k]).collect()
+}
+
+const ROUTES: [Route; 4] = [
+    Route {
+        unturned: false,
+        compound: false,
+    },
+    Route {
+        unturned: false,
+        compound: true,
+    },
+    Route {
+        unturned: true,
+        compound: false,
+    },
+    Route {
+        unturned: true,
+        compound: true,
+    },
+];
+
+/// `τ` by every route against `Y θ`, both layouts, a few states.
+fn routes_agree(model: &Model, seed: u8) -> Result<(), TestCaseError> {
+    for kind in [ParamKind::Ten, ParamKind::Sixteen] {
+        let layout = ParamLayout::new(kind, true);
+        let theta = arbitrary_theta(layout.count(model), seed);
+        for (q, qd, qdd) in states(model.dof(), 3, seed) {
+            let y_theta =
+                regressor(model, layout, &q, &qd, &qdd) * DVector::from_column_slice(&theta);
+            for route in ROUTES {
+                let tau = inverse_dynamics_routed(model, layout, [&q, &qd, &qdd], &theta, route);
+                let e = rel_err_slice(&tau, y_theta.as_slice());
+                prop_assert!(e < TOL, "{route:?} {kind:?}: relative error {e:e}");
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Makes joint `j`'s axis parallel (`sense` +1) or antiparallel (−1) to its
+/// parent's, keeping the joint origin's rotation about that axis.
+fn make_parallel(model: &mut Model, j: usize, sense: f64, turn: f64) {
+    let Some(p) = model.joints[j].parent else {
+        return;
+    };
+    let a_p = model.joints[p].axis.into_inner();
+    let a_j = model.joints[j].axis.into_inner();
+    let align = UnitQuaternion::rotation_between(&a_j, &(a_p * sense)).unwrap_or_else(|| {
+        // a_j = −σ a_p: half a turn about any axis across it.
+        let across = a_j.cross(&Vector3::x()) + a_j.cross(&Vector3::y());
+        UnitQuaternion::from_axis_angle(&Unit::new_normalize(across), std::f64::consts::PI)
+    });
+    let about = UnitQuaternion::from_axis_angle(&model.joints[p].axis, turn);
+    model.joints[j].origin.rotation = about * align;
+}
+
+/// The number of joints parallel to their revolute parents.
+fn parallel_count(model: &Model) -> usize {
+    (0..model.dof())
+        .filter(|&j| {
+            let joint = &model.joints[j];
+            joint.parent.is_some_and(|p| {
+                let along = joint.origin.rotation * joint.axis.into_inner();
+                let parent = &model.joints[p];
+                (along.dot(&parent.axis.into_inner()).abs() - 1.0).abs() < 1e-12
+                    && parent.kind == JointKind::Revolute
+                    && joint.kind == JointKind::Revolute
+            })
+        })
+        .count()
+}
+
+/// The base-reduced module built for the fewest operations, by the graph,
+/// against Newton–Euler (`τ`, `g`, `H`) at the nominal base parameters;
+/// whether its `τ` took the compound route.
+fn base_reduced_module_agrees(model: &Model, seed: u8) -> Result<bool, TestCaseError> {
+    let layout = ParamLayout::new(ParamKind::Ten, false);
+    let set = column_set(model, layout, Columns::BaseReduced).map_err(TestCaseError::fail)?;
+    let slide = SlideFrames::FewestOperations;
+    let sym = build_symbolic(model, layout, Form::Recursive, &set.kept, usize::MAX, slide)
+        .map_err(|e| TestCaseError::fail(e.to_string()))?
+        .merged_with(slide.signs());
+    let n = model.dof();
+    let rest = vec![0.0; n];
+    for (q, qd, qdd) in states(n, 3, seed) {
+        let values = sym.graph.evaluate(|kind, i| match kind {
+            Input::Q => q[i as usize],
+            Input::Qd => qd[i as usize],
+            Input::Qdd => qdd[i as usize],
+            Input::Theta => set.nominal[i as usize],
+            _ => 0.0,
+        });
+        let read = |ids: &[Id]| -> Vec<f64> { ids.iter().map(|&id| values[id as usize]).collect() };
+        let h = dynamics::mass_matrix(model, &q);
+        let checks = [
+            (
+                "τ",
+                read(&sym.tau),
+                rnea::inverse_dynamics(model, &q, &qd, &qdd),
+            ),
+            (
+                "g",
+                read(&sym.gravity),
+                rnea::inverse_dynamics(model, &q, &rest, &rest),
+            ),
+            (
+                "H",
+                read(&sym.mass_matrix.concat()),
+                DVector::from_column_slice(h.transpose().as_slice()),
+            ),
+        ];
+        for (what, graph, oracle) in checks {
+            let e = rel_err_slice(&graph, oracle.as_slice());
+            prop_assert!(
+                e < TOL,
+                "{what}: relative error {e:e} ({:?})",
+                sym.regrouped
+            );
+        }
+    }
+    Ok(sym.regrouped.tau.compound)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// DH chains with some twists 0 or π (parallel, antiparallel axes).
+    #[test]
+    fn routes_agree_on_dh_chains(
+        (_, mut model) in dh_model_strategy(6),
+        senses in prop::collection::vec(prop_oneof![2 => Just(1.0), 1 => Just(-1.0), 1 => Just(0.0)], 6),
+        turns in prop::collection::vec(-3.0f64..3.0, 6),
+        seed in any::<u8>(),
+    ) {
+        for j in 1..model.dof() {
+            if senses[j] != 0.0 {
+                make_parallel(&mut model, j, senses[j], turns[j]);
+            }
+        }
+        routes_agree(&model, seed)?;
+    }
+
+    /// Trees (siblings parallel to one parent, chains of three parallel).
+    #[test]
+    fn routes_agree_on_urdf_trees(
+        (_, mut model) in urdf_model_strategy(7),
+        senses in prop::collection::vec(prop_oneof![2 => Just(1.0), 1 => Just(-1.0), 1 => Just(0.0)], 7),
+        turns in prop::collection::vec(-3.0f64..3.0, 7),
+        seed in any::<u8>(),
+    ) {
+        for j in 0..model.dof() {
+            if senses[j] != 0.0 {
+                make_parallel(&mut model, j, senses[j], turns[j]);
+            }
+        }
+        routes_agree(&model, seed)?;
+    }
+
+    /// The generated functions (as the graph computes them) on rigid DH
+    /// chains with parallel joints, whichever route they take.
+    #[test]
+    fn base_reduced_modules_with_parallel_joints(
+        (_, model) in dh_model_strategy(5),
+        senses in prop::collection::vec(prop_oneof![2 => Just(1.0), 1 => Just(-1.0)], 5),
+        seed in any::<u8>(),
+    ) {
+        let mut model = model.rigid_only();
+        for (j, &sense) in senses.iter().enumerate().take(model.dof()).skip(1) {
+            make_parallel(&mut model, j, sense, 0.3 * j as f64);
+        }
+        base_reduced_module_agrees(&model, seed)?;
+    }
+}
+
+/// The shipped models with parallel joints agree by every route, and the
+/// PUMA's and planar arms' parallel pairs are found.
+#[test]
+fn shipped_models_agree_by_every_route() {
+    for (name, parallel) in [
+        ("puma560.toml", 1),
+        ("planar_3dof.toml", 2),
+        ("puma_like_3dof.toml", 1),
+        ("kuka_like_7dof.urdf", 0),
+        ("case_study_4dof.toml", usize::MAX),
+    ] {
+        let model = shipped(name);
+        if parallel != usize::MAX {
+            assert_eq!(parallel_count(&model), parallel, "{name}");
+        }
+        routes_agree(&model, 11).unwrap();
+    }
+}
+
+/// The thesis PUMA's base-reduced inverse dynamics for the fewest
+/// operations takes the compound route (joints 2 and 3) and equals
+/// Newton–Euler.
+#[test]
+fn the_puma_base_reduced_torque_takes_the_compound_angle() {
+    let model = shipped("puma560.toml").rigid_only();
+    assert!(base_reduced_module_agrees(&model, 5).unwrap());
+}
