@@ -127,7 +127,7 @@ fn symmetric_bodies_agree(
         for (q, qd, qdd) in states(model.dof(), 3, seed) {
             let y_theta =
                 regressor(model, layout, &q, &qd, &qdd) * DVector::from_column_slice(&theta);
-            for compound in [false, true] {
+            for compound in [0, u64::MAX] {
                 let route = Route {
                     unturned: true,
                     compound,
@@ -308,7 +308,7 @@ fn the_puma_base_reduced_torque_ignores_the_last_joint_angle() {
             })
         };
         assert!(sym.regrouped.tau.unturned, "{slide:?}");
-        assert!(sym.regrouped.tau.compound, "{slide:?}");
+        assert_ne!(sym.regrouped.tau.compound, 0, "{slide:?}");
         assert!(!reads(5), "{slide:?}: τ reads q₆");
         assert!(reads(4), "{slide:?}: τ does not read q₅");
     }

@@ -31,19 +31,19 @@ fn arbitrary_theta(count: usize, seed: u8) -> Vec<f64> {
 const ROUTES: [Route; 4] = [
     Route {
         unturned: false,
-        compound: false,
+        compound: 0,
     },
     Route {
         unturned: false,
-        compound: true,
+        compound: u64::MAX,
     },
     Route {
         unturned: true,
-        compound: false,
+        compound: 0,
     },
     Route {
         unturned: true,
-        compound: true,
+        compound: u64::MAX,
     },
 ];
 
@@ -100,8 +100,8 @@ fn parallel_count(model: &Model) -> usize {
 
 /// The base-reduced module built for the fewest operations, by the graph,
 /// against Newton–Euler (`τ`, `g`, `H`) at the nominal base parameters;
-/// whether its `τ` took the compound route.
-fn base_reduced_module_agrees(model: &Model, seed: u8) -> Result<bool, TestCaseError> {
+/// the joints its `τ` moved by their compound angles.
+fn base_reduced_module_agrees(model: &Model, seed: u8) -> Result<u64, TestCaseError> {
     let layout = ParamLayout::new(ParamKind::Ten, false);
     let set = column_set(model, layout, Columns::BaseReduced).map_err(TestCaseError::fail)?;
     let slide = SlideFrames::FewestOperations;
@@ -225,5 +225,5 @@ fn shipped_models_agree_by_every_route() {
 #[test]
 fn the_puma_base_reduced_torque_takes_the_compound_angle() {
     let model = shipped("puma560.toml").rigid_only();
-    assert!(base_reduced_module_agrees(&model, 5).unwrap());
+    assert_eq!(base_reduced_module_agrees(&model, 5).unwrap(), 1 << 2);
 }

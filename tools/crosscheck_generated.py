@@ -5,7 +5,8 @@
     python3 tools/crosscheck_generated.py [--states N] [--generate-args ARGS] URDF ...
 
 For each URDF (mimic joints folded into their masters by both; Pinocchio's
-regressor does not take them, so `Y` is not compared there): `dynreg
+regressor does not take them, so `Y` is not compared there, nor with a
+`--columns` other than full): `dynreg
 generate --crate` writes the
 no_std crate, a small harness crate (path dependency, built offline in
 release) evaluates `inverse_dynamics` (at THETA_NOMINAL), `regressor`,
@@ -94,15 +95,19 @@ def check(path, states, rng, generate_args):
     model = pin.buildModelFromUrdf(path, mimic=True)
     data = model.createData()
     mimic = any(j.shortname() == "JointModelMimic" for j in model.joints[1:])
-    n, p = model.nv, 10 * (model.njoints - 1)
+    n, full = model.nv, 10 * (model.njoints - 1)
     samples = [(rng.uniform(-3, 3, n), rng.uniform(-2, 2, n), rng.uniform(-4, 4, n)) for _ in range(states)]
     with tempfile.TemporaryDirectory() as tmp:
         binary = build_harness(path, tmp, generate_args)
         text = "\n".join(" ".join(repr(float(x)) for x in np.concatenate(s)) for s in samples)
         out = subprocess.run([binary], input=text, capture_output=True, text=True, check=True).stdout
-    worst = {"tau": 0.0, "Y": 0.0, "H": 0.0, "g": 0.0}
+    worst = {}
     for (q, qd, qdd), line in zip(samples, out.splitlines()):
         values = np.array([float(x) for x in line.split()])
+        # NUM_PARAMS from the row's length: fewer than 10 per body with
+        # --columns reduced/base (τ at their THETA_NOMINAL is still the
+        # model's; Pinocchio's regressor has every column, so Y is skipped).
+        p = (len(values) - 2 * n - n * n) // n
         tau, y = values[:n], values[n:n + n * p].reshape(n, p)
         h, g = values[n + n * p:n + n * p + n * n].reshape(n, n), values[n + n * p + n * n:]
         c = configuration(model, q)
@@ -116,10 +121,11 @@ def check(path, states, rng, generate_args):
             H = np.atleast_2d(pin.crba(model, data, c))
             H = np.triu(H) + np.triu(H, 1).T
             Y = np.atleast_2d(pin.computeJointTorqueRegressor(model, data, c, qd, qdd)).reshape(n, -1)
-            comparisons.append(("Y", y, Y[:, :p]))
+            if p == full:
+                comparisons.append(("Y", y, Y[:, :p]))
         comparisons.append(("H", h, H))
         for key, a, b in comparisons:
-            worst[key] = max(worst[key], relative_error(a, b))
+            worst[key] = max(worst.get(key, 0.0), relative_error(a, b))
     return worst
 
 

@@ -96,7 +96,8 @@ pub struct GenerateArgs {
     drive: bool,
     /// When the functions that take θ may compute in body frames slid along the joint axes
     /// (and form the wrenches of bodies symmetric about their joint axes before the joint's
-    /// rotation): where that saves 10 % of the operations (faster on x86-64), wherever it saves
+    /// rotation, and move joints parallel to their parents' by the compound angle): where that
+    /// saves 10 % of the operations (faster on x86-64), wherever it saves
     /// any (for a scalar FPU or a native + FMA build; negations are then also carried to the
     /// sums that absorb them), or never.
     #[arg(long, value_enum, default_value = "when-it-pays")]

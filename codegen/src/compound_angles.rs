@@ -67,17 +67,26 @@ fn parallel_parent(model: &Model, j: usize) -> Option<(usize, f64)> {
     ((dot.abs() - 1.0).abs() < PARALLEL).then_some((p, dot.signum()))
 }
 
-/// Whether some joint of `model` is parallel to its parent's (so that the
-/// compound route differs from the plain one).
-pub fn any_parallel(model: &Model) -> bool {
-    (0..model.dof()).any(|j| parallel_parent(model, j).is_some())
+/// The joints of `model` parallel to their parents' (below 64, the joints
+/// a [`crate::regressor_recursive::Route`] can name).
+pub fn parallel_joints(model: &Model) -> Vec<usize> {
+    (0..model.dof().min(64))
+        .filter(|&j| parallel_parent(model, j).is_some())
+        .collect()
 }
 
-/// Every body's compound frame (`None` where its joint is not parallel to
-/// its parent's) at joint positions `q`.
-pub(crate) fn compound_frames<T: Real>(model: &Model, q: &[T]) -> Vec<Option<Compound<T>>> {
+/// The compound frame of every body whose joint is in `joints` (bit `j`)
+/// and parallel to its parent's (`None` for the others) at positions `q`.
+pub(crate) fn compound_frames<T: Real>(
+    model: &Model,
+    q: &[T],
+    joints: u64,
+) -> Vec<Option<Compound<T>>> {
     (0..model.dof())
         .map(|j| {
+            if j >= 64 || joints & (1 << j) == 0 {
+                return None;
+            }
             let (p, sign) = parallel_parent(model, j)?;
             let (joint, parent) = (&model.joints[j], &model.joints[p]);
             let a_p = parent.axis.into_inner();

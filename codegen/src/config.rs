@@ -213,9 +213,10 @@ impl Config {
     }
 
     /// When the functions that take θ may compute in body frames slid along
-    /// the joint axes, and with bodies symmetric about their joint axes
-    /// unturned (default: where that saves 10 % of the operations; see
-    /// [`crate::frame_slide`], [`crate::axisymmetric`]);
+    /// the joint axes, with bodies symmetric about their joint axes
+    /// unturned, and with parallel joints by their compound angle (default:
+    /// where that saves 10 % of the operations; see [`crate::frame_slide`],
+    /// [`crate::axisymmetric`], [`crate::compound_angles`]);
     /// [`SlideFrames::FewestOperations`](crate::generate::SlideFrames::FewestOperations)
     /// also carries negations ([`crate::factoring`]).
     pub fn slide_frames(&mut self, when: crate::generate::SlideFrames) -> &mut Self {

@@ -259,7 +259,7 @@ fn with_regrouped(doc: &str, entry: ThetaEntry) -> String {
     } else {
         doc
     };
-    if entry.compound {
+    if entry.compound != 0 {
         format!("{doc}\n\n {compound}")
     } else {
         doc

@@ -34,9 +34,11 @@ use crate::regrouping::transformed;
 use crate::scalar::Real;
 
 /// When the generated functions that take θ may compute in slid frames,
-/// and form the wrenches of bodies symmetric about their joint axes before
-/// their joints' rotation ([`crate::axisymmetric`]): both are frames other
-/// than the model's, taken under the same margin.
+/// form the wrenches of bodies symmetric about their joint axes before
+/// their joints' rotation ([`crate::axisymmetric`]), and move joints
+/// parallel to their parents' by the compound angle
+/// ([`crate::compound_angles`]): all are frames other than the model's,
+/// taken under the same margin.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum SlideFrames {
     /// Never.

@@ -526,10 +526,11 @@ pub struct Route {
     /// before the joint's rotation ([`crate::axisymmetric`]): fewer
     /// operations where such a body has no children.
     pub unturned: bool,
-    /// Bodies whose joint is parallel to their parent's take their angular
-    /// motion from, and pass their moment to, their grandparent through the
-    /// compound angle ([`crate::compound_angles`]).
-    pub compound: bool,
+    /// The joints (bit `j` for joint `j`) whose bodies, where the joint is
+    /// parallel to its parent's, take their angular motion from, and pass
+    /// their moment to, their grandparent through the compound angle
+    /// ([`crate::compound_angles`]); joints from 64 on never do.
+    pub compound: u64,
 }
 
 /// `τ = Y(q, q̇, q̈) θ` by `route`.
@@ -541,11 +542,7 @@ pub fn inverse_dynamics_routed<T: Real>(
     route: Route,
 ) -> Vec<T> {
     let n = model.dof();
-    let mut compound = if route.compound {
-        compound_angles::compound_frames(model, q)
-    } else {
-        (0..n).map(|_| None).collect()
-    };
+    let mut compound = compound_angles::compound_frames(model, q, route.compound);
     let kin = outward_compound(model, [q, qd, qdd], &compound);
     let unturned: Vec<_> = (0..n)
         .map(|d| {

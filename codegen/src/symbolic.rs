@@ -105,9 +105,9 @@ pub struct ThetaEntry {
     /// their wrenches before their joints' rotation
     /// ([`crate::axisymmetric`]).
     pub unturned: bool,
-    /// Whether the bodies whose joints are parallel to their parents' move
-    /// through the compound angle ([`crate::compound_angles`]).
-    pub compound: bool,
+    /// The joints (bit `j` for joint `j`) whose bodies move through the
+    /// compound angle with their parents ([`crate::compound_angles`]).
+    pub compound: u64,
 }
 
 /// The θ a function that takes θ computes from.
@@ -207,8 +207,8 @@ fn build_recursive(
         let s = mimic::rates(model, &Sym::inputs(Input::S, nq));
         let yts = rr::regressor_transpose_times(model, layout, &q, &qd, &qdd, &s);
         let yts: Vec<Id> = kept.iter().map(|&k| yts[k].0).collect();
-        let forms = ThetaForms::new(model, layout, kept, slide_frames);
-        let outputs = theta_outputs(&forms, layout, [&q, &qd, &qdd], &yts);
+        let mut forms = ThetaForms::new(model, layout, kept, slide_frames);
+        let outputs = theta_outputs(&mut forms, layout, [&q, &qd, &qdd], &yts);
         (y, yts, outputs)
     });
     let (graph, (y, y_transpose_s, outputs)) = built?;
@@ -237,7 +237,7 @@ struct ThetaOutputs {
 /// `τ`, `τ` beside `Yᵀ s`, `g` and `H`, each built from θ as given,
 /// regrouped or slid, whichever [`cheapest`].
 fn theta_outputs(
-    forms: &ThetaForms,
+    forms: &mut ThetaForms,
     layout: ParamLayout,
     [q, qd, qdd]: [&[Sym]; 3],
     yts: &[Id],
@@ -248,6 +248,7 @@ fn theta_outputs(
         mimic::reduce(model, &tau)
     };
     let tau_of = |model: &Model, theta: &[Sym], route| id(model, qd, qdd, theta, route);
+    forms.find_compound(&tau_of);
     let (tau_entry, tau) = forms.cheapest(&tau_of, &[]);
     let (fused_entry, tau_fused) = forms.cheapest(&tau_of, yts);
     let zero = vec![Sym::constant(0.0); model.dof()];
@@ -287,6 +288,9 @@ struct ThetaForms<'m> {
     /// The saving a slid or unturned form must make; `None`: neither is
     /// built.
     margin: Option<f64>,
+    /// The parallel joints whose compound angle saves operations in `τ`
+    /// ([`ThetaForms::find_compound`]).
+    compound: u64,
 }
 
 /// The outputs of a function of (model, θ) by a route.
@@ -315,6 +319,7 @@ impl<'m> ThetaForms<'m> {
             given,
             slid: None,
             margin: None,
+            compound: 0,
         }
     }
 
@@ -353,9 +358,46 @@ impl<'m> ThetaForms<'m> {
         }
     }
 
+    /// The parallel joints to move by their compound angles: added one at a
+    /// time, in joint order, where `of` (the inverse dynamics) then costs
+    /// fewer operations, from θ as [`ThetaForms::base_form`] takes it. Per
+    /// joint, because it pays where the grandparent's motion is simple (the
+    /// PUMA's joint 3 under the base joint) and not further out (a UR arm's
+    /// joint 4 under two turned joints: 13 operations more).
+    fn find_compound(&mut self, of: &ThetaFunction) {
+        if self.margin.is_none() {
+            return;
+        }
+        let (_, theta, _) = self.base_form(of, &[]);
+        let theta = theta.to_vec();
+        let cost_of = |compound| {
+            cost(
+                &of(
+                    self.model,
+                    &theta,
+                    Route {
+                        unturned: false,
+                        compound,
+                    },
+                ),
+                &[],
+            )
+        };
+        let mut best = cost_of(0);
+        let mut joints = 0;
+        for j in compound_angles::parallel_joints(self.model) {
+            let c = cost_of(joints | 1 << j);
+            if c < best {
+                (best, joints) = (c, joints | 1 << j);
+            }
+        }
+        self.compound = joints;
+    }
+
     /// The outputs in the slid frames, and from the base form `base` (θ
     /// `theta`) and the slid one by the other routes where they differ
-    /// (symmetric bodies unturned, compound angles of parallel joints).
+    /// (symmetric bodies unturned, the compound angles of
+    /// [`ThetaForms::find_compound`]'s joints).
     fn alternatives(
         &self,
         base: ThetaForm,
@@ -366,17 +408,18 @@ impl<'m> ThetaForms<'m> {
             .slid
             .iter()
             .map(|(s, t)| (ThetaForm::Slid, &s.model, &t[..]));
+        let compounds: &[u64] = if self.compound == 0 {
+            &[0]
+        } else {
+            &[0, self.compound]
+        };
         let mut out = vec![];
         for (form, model, theta) in std::iter::once((base, self.model, theta)).chain(slid) {
             let symmetric = crate::axisymmetric::any_symmetric(model, self.layout, theta);
-            let parallel = compound_angles::any_parallel(model);
             for unturned in [false, true] {
-                for compound in [false, true] {
-                    let plain = !unturned && !compound;
-                    if (plain && form != ThetaForm::Slid)
-                        || (unturned && !symmetric)
-                        || (compound && !parallel)
-                    {
+                for &compound in compounds {
+                    let plain = !unturned && compound == 0;
+                    if (plain && form != ThetaForm::Slid) || (unturned && !symmetric) {
                         continue;
                     }
                     let route = Route { unturned, compound };

@@ -201,6 +201,11 @@ fn puma_inverse_dynamics_checked(
 }
 
 generated_inverse_dynamics!(puma_inverse_dynamics, puma560, f64);
+generated_inverse_dynamics!(
+    puma_base_reduced_inverse_dynamics,
+    puma560_base_reduced,
+    f64
+);
 generated_inverse_dynamics!(puma_f32_inverse_dynamics, puma560_f32, f32);
 generated_inverse_dynamics!(arm7_inverse_dynamics, kuka_like_7dof, f64);
 generated_inverse_dynamics!(arm7_f32_inverse_dynamics, kuka_like_7dof_f32, f32);
@@ -538,6 +543,7 @@ library_benchmark_group!(
     benchmarks = [
         puma_regressor,
         puma_inverse_dynamics,
+        puma_base_reduced_inverse_dynamics,
         puma_inverse_dynamics_checked,
         puma_f32_regressor,
         puma_f32_inverse_dynamics,
