@@ -17,7 +17,6 @@ use dynreg_codegen::model::JointKind;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::{Route, inverse_dynamics_routed, regressor};
 use dynreg_codegen::{Columns, Model};
-use dynreg_codegen::{dynamics, rnea};
 use nalgebra::{DVector, Matrix3, Unit, Vector3};
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
@@ -174,63 +173,6 @@ fn symmetric_leaves(model: &mut Model) {
     }
 }
 
-/// The base-reduced module built for the fewest operations (symmetric
-/// bodies unturned where that is cheaper) from the nominal base
-/// parameters: `τ`, `g`, `H` against Newton–Euler.
-fn base_reduced_module_agrees(model: &Model, seed: u8) -> Result<(), TestCaseError> {
-    let layout = ParamLayout::new(ParamKind::Ten, false);
-    let set = column_set(model, layout, Columns::BaseReduced).map_err(TestCaseError::fail)?;
-    let sym = build_symbolic(
-        model,
-        layout,
-        Form::Recursive,
-        &set.kept,
-        usize::MAX,
-        SlideFrames::FewestOperations,
-    )
-    .map_err(|e| TestCaseError::fail(e.to_string()))?
-    .merged_with(SlideFrames::FewestOperations.signs());
-    let n = model.dof();
-    let rest = vec![0.0; n];
-    for (q, qd, qdd) in states(n, 3, seed) {
-        let values = sym.graph.evaluate(|kind, i| match kind {
-            Input::Q => q[i as usize],
-            Input::Qd => qd[i as usize],
-            Input::Qdd => qdd[i as usize],
-            Input::Theta => set.nominal[i as usize],
-            _ => 0.0,
-        });
-        let read = |ids: &[Id]| -> Vec<f64> { ids.iter().map(|&id| values[id as usize]).collect() };
-        let h = dynamics::mass_matrix(model, &q);
-        let checks = [
-            (
-                "τ",
-                read(&sym.tau),
-                rnea::inverse_dynamics(model, &q, &qd, &qdd),
-            ),
-            (
-                "g",
-                read(&sym.gravity),
-                rnea::inverse_dynamics(model, &q, &rest, &rest),
-            ),
-            (
-                "H",
-                read(&sym.mass_matrix.concat()),
-                DVector::from_column_slice(h.transpose().as_slice()),
-            ),
-        ];
-        for (what, graph, oracle) in checks {
-            let e = rel_err_slice(&graph, oracle.as_slice());
-            prop_assert!(
-                e < TOL,
-                "{what}: relative error {e:e} ({:?})",
-                sym.regrouped.tau
-            );
-        }
-    }
-    Ok(())
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
@@ -243,7 +185,7 @@ proptest! {
     ) {
         let mut model = model.rigid_only();
         symmetric_leaves(&mut model);
-        base_reduced_module_agrees(&model, seed)?;
+        base_reduced_fewest_agrees(&model, seed)?;
     }
 
     #[test]

@@ -9,13 +9,10 @@
 mod common;
 
 use common::*;
-use dynreg_codegen::columns::column_set;
-use dynreg_codegen::expr::{Id, Input};
-use dynreg_codegen::generate::{Form, SlideFrames, build_symbolic};
+use dynreg_codegen::Model;
 use dynreg_codegen::model::JointKind;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::{Route, inverse_dynamics_routed, regressor};
-use dynreg_codegen::{Columns, Model, dynamics, rnea};
 use nalgebra::{DVector, Unit, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
@@ -98,57 +95,6 @@ fn parallel_count(model: &Model) -> usize {
         .count()
 }
 
-/// The base-reduced module built for the fewest operations, by the graph,
-/// against Newton–Euler (`τ`, `g`, `H`) at the nominal base parameters;
-/// the joints its `τ` moved by their compound angles.
-fn base_reduced_module_agrees(model: &Model, seed: u8) -> Result<u64, TestCaseError> {
-    let layout = ParamLayout::new(ParamKind::Ten, false);
-    let set = column_set(model, layout, Columns::BaseReduced).map_err(TestCaseError::fail)?;
-    let slide = SlideFrames::FewestOperations;
-    let sym = build_symbolic(model, layout, Form::Recursive, &set.kept, usize::MAX, slide)
-        .map_err(|e| TestCaseError::fail(e.to_string()))?
-        .merged_with(slide.signs());
-    let n = model.dof();
-    let rest = vec![0.0; n];
-    for (q, qd, qdd) in states(n, 3, seed) {
-        let values = sym.graph.evaluate(|kind, i| match kind {
-            Input::Q => q[i as usize],
-            Input::Qd => qd[i as usize],
-            Input::Qdd => qdd[i as usize],
-            Input::Theta => set.nominal[i as usize],
-            _ => 0.0,
-        });
-        let read = |ids: &[Id]| -> Vec<f64> { ids.iter().map(|&id| values[id as usize]).collect() };
-        let h = dynamics::mass_matrix(model, &q);
-        let checks = [
-            (
-                "τ",
-                read(&sym.tau),
-                rnea::inverse_dynamics(model, &q, &qd, &qdd),
-            ),
-            (
-                "g",
-                read(&sym.gravity),
-                rnea::inverse_dynamics(model, &q, &rest, &rest),
-            ),
-            (
-                "H",
-                read(&sym.mass_matrix.concat()),
-                DVector::from_column_slice(h.transpose().as_slice()),
-            ),
-        ];
-        for (what, graph, oracle) in checks {
-            let e = rel_err_slice(&graph, oracle.as_slice());
-            prop_assert!(
-                e < TOL,
-                "{what}: relative error {e:e} ({:?})",
-                sym.regrouped
-            );
-        }
-    }
-    Ok(sym.regrouped.tau.compound)
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
@@ -196,7 +142,7 @@ proptest! {
         for (j, &sense) in senses.iter().enumerate().take(model.dof()).skip(1) {
             make_parallel(&mut model, j, sense, 0.3 * j as f64);
         }
-        base_reduced_module_agrees(&model, seed)?;
+        base_reduced_fewest_agrees(&model, seed)?;
     }
 }
 
@@ -225,5 +171,8 @@ fn shipped_models_agree_by_every_route() {
 #[test]
 fn the_puma_base_reduced_torque_takes_the_compound_angle() {
     let model = shipped("puma560.toml").rigid_only();
-    assert_eq!(base_reduced_module_agrees(&model, 5).unwrap(), 1 << 2);
+    assert_eq!(
+        base_reduced_fewest_agrees(&model, 5).unwrap().compound,
+        1 << 2
+    );
 }

@@ -264,3 +264,63 @@ pub fn cargo_offline(
     );
     String::from_utf8(output.stdout).expect("UTF-8 output")
 }
+
+/// The base-reduced module of `model` built for the fewest operations, as
+/// its expression graph computes it from the nominal base parameters:
+/// `τ`, `g`, `H` against Newton–Euler at a few states (1e-10 relative);
+/// how its `τ` takes θ.
+pub fn base_reduced_fewest_agrees(
+    model: &Model,
+    seed: u8,
+) -> Result<dynreg_codegen::symbolic::ThetaEntry, TestCaseError> {
+    use dynreg_codegen::columns::column_set;
+    use dynreg_codegen::expr::{Id, Input};
+    use dynreg_codegen::generate::{Form, SlideFrames, build_symbolic};
+    use dynreg_codegen::params::{ParamKind, ParamLayout};
+    use dynreg_codegen::{Columns, dynamics, rnea};
+    let layout = ParamLayout::new(ParamKind::Ten, false);
+    let set = column_set(model, layout, Columns::BaseReduced).map_err(TestCaseError::fail)?;
+    let slide = SlideFrames::FewestOperations;
+    let sym = build_symbolic(model, layout, Form::Recursive, &set.kept, usize::MAX, slide)
+        .map_err(|e| TestCaseError::fail(e.to_string()))?
+        .merged_with(slide.signs());
+    let n = model.dof();
+    let rest = vec![0.0; n];
+    for (q, qd, qdd) in states(n, 3, seed) {
+        let values = sym.graph.evaluate(|kind, i| match kind {
+            Input::Q => q[i as usize],
+            Input::Qd => qd[i as usize],
+            Input::Qdd => qdd[i as usize],
+            Input::Theta => set.nominal[i as usize],
+            _ => 0.0,
+        });
+        let read = |ids: &[Id]| -> Vec<f64> { ids.iter().map(|&id| values[id as usize]).collect() };
+        let h = dynamics::mass_matrix(model, &q);
+        let checks = [
+            (
+                "τ",
+                read(&sym.tau),
+                rnea::inverse_dynamics(model, &q, &qd, &qdd),
+            ),
+            (
+                "g",
+                read(&sym.gravity),
+                rnea::inverse_dynamics(model, &q, &rest, &rest),
+            ),
+            (
+                "H",
+                read(&sym.mass_matrix.concat()),
+                nalgebra::DVector::from_column_slice(h.transpose().as_slice()),
+            ),
+        ];
+        for (what, graph, oracle) in checks {
+            let e = rel_err_slice(&graph, oracle.as_slice());
+            prop_assert!(
+                e < 1e-10,
+                "{what}: relative error {e:e} ({:?})",
+                sym.regrouped
+            );
+        }
+    }
+    Ok(sym.regrouped.tau)
+}
