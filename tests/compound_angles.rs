@@ -2,18 +2,25 @@
 //! the inverse dynamics by every route (compound, unturned, both) equals
 //! `Y θ` for any θ (not only physical ones) on chains and trees whose
 //! joints are parallel or antiparallel to their parents' by construction,
-//! prismatic joints and drive terms included; the generated base-reduced
-//! functions that take the route equal Newton–Euler; and the thesis PUMA's
-//! fewest-operations base-reduced inverse dynamics takes it.
+//! prismatic joints and drive terms included; the route forced on every
+//! parallel joint, as an expression graph simplified both ways, equals
+//! Newton–Euler on such trees (random geometry seldom makes the generator
+//! choose it: none of 1 000 random base-reduced chains did); the generated
+//! base-reduced functions equal Newton–Euler whichever route they take; and
+//! the thesis PUMA's fewest-operations base-reduced inverse dynamics takes
+//! it for joint 3.
 
 mod common;
 
 use common::*;
-use dynreg_codegen::Model;
+use dynreg_codegen::expr::{Graph, Input, Sym};
+use dynreg_codegen::identities::{Signs, simplify};
+use dynreg_codegen::inputs;
 use dynreg_codegen::model::JointKind;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
 use dynreg_codegen::regressor_recursive::{Route, inverse_dynamics_routed, regressor};
-use nalgebra::{DVector, Unit, UnitQuaternion, Vector3};
+use dynreg_codegen::{Model, rnea};
+use nalgebra::DVector;
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 
@@ -62,23 +69,6 @@ fn routes_agree(model: &Model, seed: u8) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-/// Makes joint `j`'s axis parallel (`sense` +1) or antiparallel (−1) to its
-/// parent's, keeping the joint origin's rotation about that axis.
-fn make_parallel(model: &mut Model, j: usize, sense: f64, turn: f64) {
-    let Some(p) = model.joints[j].parent else {
-        return;
-    };
-    let a_p = model.joints[p].axis.into_inner();
-    let a_j = model.joints[j].axis.into_inner();
-    let align = UnitQuaternion::rotation_between(&a_j, &(a_p * sense)).unwrap_or_else(|| {
-        // a_j = −σ a_p: half a turn about any axis across it.
-        let across = a_j.cross(&Vector3::x()) + a_j.cross(&Vector3::y());
-        UnitQuaternion::from_axis_angle(&Unit::new_normalize(across), std::f64::consts::PI)
-    });
-    let about = UnitQuaternion::from_axis_angle(&model.joints[p].axis, turn);
-    model.joints[j].origin.rotation = about * align;
-}
-
 /// The number of joints parallel to their revolute parents.
 fn parallel_count(model: &Model) -> usize {
     (0..model.dof())
@@ -93,6 +83,49 @@ fn parallel_count(model: &Model) -> usize {
             })
         })
         .count()
+}
+
+/// The compound route forced on every parallel joint, as the generator
+/// emits it (the expression graph built from symbolic θ, then simplified
+/// both ways), against Newton–Euler at the model's θ: random geometry
+/// seldom makes the generator choose the route, so this is where its
+/// symbolic form meets random models.
+fn forced_route_graph_agrees(model: &Model, seed: u8) -> Result<(), TestCaseError> {
+    let layout = ParamLayout::new(ParamKind::Ten, false);
+    let count = layout.count(model);
+    let theta = layout.nominal(model);
+    for unturned in [false, true] {
+        let route = Route {
+            unturned,
+            compound: u64::MAX,
+        };
+        let (graph, tau) = Graph::build(|| {
+            let (q, qd, qdd) = inputs::state_inputs(model);
+            let all: Vec<usize> = (0..count).collect();
+            let symbolic = inputs::theta_inputs(count, &all);
+            let tau: Vec<Sym> =
+                inverse_dynamics_routed(model, layout, [&q, &qd, &qdd], &symbolic, route);
+            tau.into_iter().map(|t| t.0).collect::<Vec<_>>()
+        });
+        for signs in [Signs::Built, Signs::Carried] {
+            let merged = simplify(&graph, std::slice::from_ref(&tau), signs);
+            let ids = merged.vector(&tau);
+            for (q, qd, qdd) in states(model.dof(), 2, seed) {
+                let values = merged.graph.evaluate(|kind, i| match kind {
+                    Input::Q => q[i as usize],
+                    Input::Qd => qd[i as usize],
+                    Input::Qdd => qdd[i as usize],
+                    Input::Theta => theta[i as usize],
+                    _ => 0.0,
+                });
+                let graph_tau: Vec<f64> = ids.iter().map(|&id| values[id as usize]).collect();
+                let oracle = rnea::inverse_dynamics(model, &q, &qd, &qdd);
+                let e = rel_err_slice(&graph_tau, oracle.as_slice());
+                prop_assert!(e < TOL, "{route:?} {signs:?}: relative error {e:e}");
+            }
+        }
+    }
+    Ok(())
 }
 
 proptest! {
@@ -128,6 +161,22 @@ proptest! {
             }
         }
         routes_agree(&model, seed)?;
+    }
+
+    /// The forced compound route through the graph and its simplification.
+    #[test]
+    fn forced_route_graphs_on_parallel_trees(
+        (_, model) in urdf_model_strategy(6),
+        senses in prop::collection::vec(prop_oneof![2 => Just(1.0), 1 => Just(-1.0), 1 => Just(0.0)], 6),
+        seed in any::<u8>(),
+    ) {
+        let mut model = model.rigid_only();
+        for (j, &sense) in senses.iter().enumerate().take(model.dof()) {
+            if sense != 0.0 {
+                make_parallel(&mut model, j, sense, 0.4 * j as f64);
+            }
+        }
+        forced_route_graph_agrees(&model, seed)?;
     }
 
     /// The generated functions (as the graph computes them) on rigid DH

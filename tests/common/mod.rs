@@ -324,3 +324,24 @@ pub fn base_reduced_fewest_agrees(
     }
     Ok(sym.regrouped.tau)
 }
+
+/// Makes joint `j`'s axis parallel (`sense` +1) or antiparallel (−1) to its
+/// parent's, keeping the joint origin's rotation about that axis.
+pub fn make_parallel(model: &mut Model, j: usize, sense: f64, turn: f64) {
+    let Some(p) = model.joints[j].parent else {
+        return;
+    };
+    let a_p = model.joints[p].axis.into_inner();
+    let a_j = model.joints[j].axis.into_inner();
+    let align =
+        nalgebra::UnitQuaternion::rotation_between(&a_j, &(a_p * sense)).unwrap_or_else(|| {
+            // a_j = −σ a_p: half a turn about any axis across it.
+            let across = a_j.cross(&Vector3::x()) + a_j.cross(&Vector3::y());
+            nalgebra::UnitQuaternion::from_axis_angle(
+                &nalgebra::Unit::new_normalize(across),
+                std::f64::consts::PI,
+            )
+        });
+    let about = nalgebra::UnitQuaternion::from_axis_angle(&model.joints[p].axis, turn);
+    model.joints[j].origin.rotation = about * align;
+}
