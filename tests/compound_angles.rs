@@ -18,7 +18,10 @@ use dynreg_codegen::identities::{Signs, simplify};
 use dynreg_codegen::inputs;
 use dynreg_codegen::model::JointKind;
 use dynreg_codegen::params::{ParamKind, ParamLayout};
-use dynreg_codegen::regressor_recursive::{Route, inverse_dynamics_routed, regressor};
+use dynreg_codegen::regressor_recursive::{
+    Route, inverse_dynamics_routed, regressor, regressor_transpose_times,
+    regressor_transpose_times_routed,
+};
 use dynreg_codegen::{Model, rnea};
 use nalgebra::DVector;
 use proptest::prelude::*;
@@ -51,12 +54,19 @@ const ROUTES: [Route; 4] = [
     },
 ];
 
-/// `τ` by every route against `Y θ`, both layouts, a few states.
+/// `τ` by every route against `Y θ`, and `Yᵀ s` through the compound
+/// angles against the plain one, both layouts, a few states.
 fn routes_agree(model: &Model, seed: u8) -> Result<(), TestCaseError> {
     for kind in [ParamKind::Ten, ParamKind::Sixteen] {
         let layout = ParamLayout::new(kind, true);
         let theta = arbitrary_theta(layout.count(model), seed);
         for (q, qd, qdd) in states(model.dof(), 3, seed) {
+            let s: Vec<f64> = qd.iter().zip(&qdd).map(|(v, a)| v - 0.3 * a).collect();
+            let plain = regressor_transpose_times(model, layout, &q, &qd, &qdd, &s);
+            let routed =
+                regressor_transpose_times_routed(model, layout, [&q, &qd, &qdd], &s, u64::MAX);
+            let e = rel_err_slice(&routed, &plain);
+            prop_assert!(e < TOL, "compound Yᵀ s {kind:?}: relative error {e:e}");
             let y_theta =
                 regressor(model, layout, &q, &qd, &qdd) * DVector::from_column_slice(&theta);
             for route in ROUTES {

@@ -415,6 +415,11 @@ fn module_graphs(
                 y.transpose().as_slice().to_vec(),
             ),
             (
+                "Yᵀ s beside τ",
+                read(&sym.y_transpose_s_fused),
+                y_transpose_s.as_slice().to_vec(),
+            ),
+            (
                 "Yᵀ s",
                 read(&sym.y_transpose_s),
                 y_transpose_s.as_slice().to_vec(),

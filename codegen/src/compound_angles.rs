@@ -33,7 +33,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::model::{JointKind, Model};
 use crate::regressor_recursive::{Kinematics, Turn, constant_vector};
 use crate::scalar::Real;
-use crate::spatial::Force;
+use crate::spatial::{Force, Motion};
 
 /// How close `|R_o,j a_j · a_p|` must be to 1 for the axes to count as
 /// parallel: the compound route is exact only for parallel axes, so only
@@ -130,6 +130,24 @@ pub(crate) fn motion<T: Real>(
     let w_in = rt * w_pp;
     let wd = rt * wd_pp + w_in.cross(&rate) + a * (sigma * qdd[p] + qdd[j]);
     (w_in + rate, wd)
+}
+
+/// The angular part of body `j`'s motion vector `u` in the adaptation
+/// product `Yᵀ s` before its own joint's rate (`Rᵀ u_pp + σ s_p a_j`, the
+/// rates `s` in place of `q̇`), from the grandparent's in `u`.
+pub(crate) fn motion_rate<T: Real>(
+    model: &Model,
+    u: &[Motion<T>],
+    j: usize,
+    frame: &Compound<T>,
+    s: &[T],
+) -> Vector3<T> {
+    let p = frame.parent;
+    let u_pp = model.joints[p]
+        .parent
+        .map_or(Vector3::zeros(), |pp| u[pp].angular);
+    let a = constant_vector::<T>(&model.joints[j].axis.into_inner());
+    frame.rot.transpose() * u_pp + a * (T::constant(frame.sign) * s[p])
 }
 
 /// Body `j`'s wrench `w` (own frame, children included) split for the

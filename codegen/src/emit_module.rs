@@ -418,7 +418,7 @@ fn compact_and_fused_functions<'g>(
     let nonzero = OutputArray::vector("y", Len::Nonzeros, &compact.values);
     let fused = vec![
         OutputArray::vector("tau", Len::Dof, &sym.tau_fused),
-        OutputArray::vector("out", Len::Params, &sym.y_transpose_s),
+        OutputArray::vector("out", Len::Params, &sym.y_transpose_s_fused),
     ];
     let h = OutputArray::matrix("h", Len::Dof, Len::Dof, &sym.mass_matrix);
     let mut table = vec![
@@ -1224,6 +1224,7 @@ mod tests {
             [
                 sym.y.concat(),
                 sym.y_transpose_s.clone(),
+                sym.y_transpose_s_fused.clone(),
                 sym.tau.clone(),
                 sym.tau_fused.clone(),
                 sym.gravity.clone(),

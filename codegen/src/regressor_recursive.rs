@@ -473,13 +473,32 @@ pub fn regressor_transpose_times<T: Real>(
     qdd: &[T],
     s: &[T],
 ) -> Vec<T> {
+    regressor_transpose_times_routed(model, layout, [q, qd, qdd], s, 0)
+}
+
+/// The same `Yᵀ s` with the bodies of the `compound` joints (bit `j`)
+/// parallel to their parents' moving through the compound angle
+/// ([`crate::compound_angles`]): their angular motion, and the angular
+/// part of `u`, `Rᵀ u_pp + (σ s_p + s_j) a_j`, straight from the
+/// grandparent.
+pub fn regressor_transpose_times_routed<T: Real>(
+    model: &Model,
+    layout: ParamLayout,
+    [q, qd, qdd]: [&[T]; 3],
+    s: &[T],
+    compound: u64,
+) -> Vec<T> {
     let n = model.dof();
-    let kin = outward(model, q, qd, qdd);
+    let frames = compound_angles::compound_frames(model, q, compound);
+    let kin = outward_compound(model, [q, qd, qdd], &frames);
     let mut u: Vec<Motion<T>> = Vec::with_capacity(n);
     for (d, joint) in model.joints.iter().enumerate() {
         let parent = joint.parent.map_or(Motion::zero(), |p| u[p]);
         let z = constant_vector::<T>(&joint.axis.into_inner()) * s[d];
-        let m = parent.to_child(&kin.rot[d], &kin.pos[d]);
+        let mut m = parent.to_child(&kin.rot[d], &kin.pos[d]);
+        if let Some(frame) = &frames[d] {
+            m.angular = compound_angles::motion_rate(model, &u, d, frame, s);
+        }
         u.push(match joint.kind {
             JointKind::Revolute => Motion::new(m.angular + z, m.linear),
             JointKind::Prismatic => Motion::new(m.angular, m.linear + z),

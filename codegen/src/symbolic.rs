@@ -63,6 +63,9 @@ pub struct Symbolic {
     pub y: Vec<Vec<Id>>,
     /// `(Yᵀ s)_k` for the kept columns, `s` an input.
     pub y_transpose_s: Vec<Id>,
+    /// The same `Yᵀ s` as the fused kernel computes it beside `tau_fused`
+    /// (through the compound angles where that kernel takes them).
+    pub y_transpose_s_fused: Vec<Id>,
     /// `τ = Y θ`.
     pub tau: Vec<Id>,
     /// `τ = Y θ` as the fused kernel computes it beside `Yᵀ s` (θ regrouped
@@ -147,6 +150,7 @@ impl Symbolic {
         let mut groups = vec![
             flat(&self.y),
             self.y_transpose_s.clone(),
+            self.y_transpose_s_fused.clone(),
             self.tau.clone(),
             self.tau_fused.clone(),
             self.gravity.clone(),
@@ -157,6 +161,7 @@ impl Symbolic {
         Symbolic {
             y: m.matrix(&self.y),
             y_transpose_s: m.vector(&self.y_transpose_s),
+            y_transpose_s_fused: m.vector(&self.y_transpose_s_fused),
             tau: m.vector(&self.tau),
             tau_fused: m.vector(&self.tau_fused),
             gravity: m.vector(&self.gravity),
@@ -205,10 +210,14 @@ fn build_recursive(
             .map(|i| kept.iter().map(|&k| full[(i, k)].0).collect())
             .collect();
         let s = mimic::rates(model, &Sym::inputs(Input::S, nq));
-        let yts = rr::regressor_transpose_times(model, layout, &q, &qd, &qdd, &s);
-        let yts: Vec<Id> = kept.iter().map(|&k| yts[k].0).collect();
+        let yts_of = |compound| {
+            let yts =
+                rr::regressor_transpose_times_routed(model, layout, [&q, &qd, &qdd], &s, compound);
+            kept.iter().map(|&k| yts[k]).collect::<Vec<_>>()
+        };
+        let yts = ids(&yts_of(0));
         let mut forms = ThetaForms::new(model, layout, kept, slide_frames);
-        let outputs = theta_outputs(&mut forms, layout, [&q, &qd, &qdd], &yts);
+        let outputs = theta_outputs(&mut forms, layout, [&q, &qd, &qdd], &yts_of);
         (y, yts, outputs)
     });
     let (graph, (y, y_transpose_s, outputs)) = built?;
@@ -216,6 +225,7 @@ fn build_recursive(
         graph,
         y,
         y_transpose_s,
+        y_transpose_s_fused: outputs.y_transpose_s_fused,
         tau: outputs.tau,
         tau_fused: outputs.tau_fused,
         gravity: outputs.gravity,
@@ -229,18 +239,19 @@ fn build_recursive(
 struct ThetaOutputs {
     tau: Vec<Id>,
     tau_fused: Vec<Id>,
+    y_transpose_s_fused: Vec<Id>,
     gravity: Vec<Id>,
     mass_matrix: Vec<Vec<Id>>,
     regrouped: Regrouped,
 }
 
-/// `τ`, `τ` beside `Yᵀ s`, `g` and `H`, each built from θ as given,
-/// regrouped or slid, whichever [`cheapest`].
+/// `τ`, `τ` beside `Yᵀ s` (`yts_of` the compound joints), `g` and `H`,
+/// each built from θ as given, regrouped or slid, whichever [`cheapest`].
 fn theta_outputs(
     forms: &mut ThetaForms,
     layout: ParamLayout,
     [q, qd, qdd]: [&[Sym]; 3],
-    yts: &[Id],
+    yts_of: &dyn Fn(u64) -> Vec<Sym>,
 ) -> ThetaOutputs {
     let model = forms.model;
     let id = |model: &Model, qd: &[Sym], qdd: &[Sym], theta: &[Sym], route: Route| {
@@ -250,7 +261,12 @@ fn theta_outputs(
     let tau_of = |model: &Model, theta: &[Sym], route| id(model, qd, qdd, theta, route);
     forms.find_compound(&tau_of);
     let (tau_entry, tau) = forms.cheapest(&tau_of, &[]);
-    let (fused_entry, tau_fused) = forms.cheapest(&tau_of, yts);
+    // `Yᵀ s` of the model's own θ, through the route's compound angles.
+    let fused_of = |model: &Model, theta: &[Sym], route: Route| {
+        [tau_of(model, theta, route), yts_of(route.compound)].concat()
+    };
+    let (fused_entry, fused) = forms.cheapest(&fused_of, &[]);
+    let (tau_fused, y_transpose_s_fused) = fused.split_at(model.nq());
     let zero = vec![Sym::constant(0.0); model.dof()];
     let gravity_of = |model: &Model, theta: &[Sym], route| id(model, &zero, &zero, theta, route);
     let (gravity_entry, gravity) = forms.cheapest(&gravity_of, &[]);
@@ -262,7 +278,8 @@ fn theta_outputs(
     let nq = model.nq();
     ThetaOutputs {
         tau,
-        tau_fused,
+        tau_fused: tau_fused.to_vec(),
+        y_transpose_s_fused: y_transpose_s_fused.to_vec(),
         gravity,
         mass_matrix: h.chunks(nq).map(<[Id]>::to_vec).collect(),
         regrouped: Regrouped {
@@ -509,7 +526,7 @@ fn build_closed(
             .map(|row| kept.iter().map(|&k| row[k]).collect())
             .collect();
     let mut graph = cf.graph;
-    let y_transpose_s = (0..kept.len())
+    let y_transpose_s: Vec<Id> = (0..kept.len())
         .map(|k| {
             let mut acc = graph.constant_node(0.0);
             for (i, row) in y.iter().enumerate() {
@@ -523,6 +540,7 @@ fn build_closed(
     Ok(Symbolic {
         graph,
         y,
+        y_transpose_s_fused: y_transpose_s.clone(),
         y_transpose_s,
         tau_fused: cf.tau.clone(),
         tau: cf.tau,
