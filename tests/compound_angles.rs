@@ -13,7 +13,7 @@
 mod common;
 
 use common::*;
-use dynreg_codegen::expr::{Graph, Input, Sym};
+use dynreg_codegen::expr::{Graph, Sym};
 use dynreg_codegen::identities::{Signs, simplify};
 use dynreg_codegen::inputs;
 use dynreg_codegen::model::JointKind;
@@ -121,13 +121,9 @@ fn forced_route_graph_agrees(model: &Model, seed: u8) -> Result<(), TestCaseErro
             let merged = simplify(&graph, std::slice::from_ref(&tau), signs);
             let ids = merged.vector(&tau);
             for (q, qd, qdd) in states(model.dof(), 2, seed) {
-                let values = merged.graph.evaluate(|kind, i| match kind {
-                    Input::Q => q[i as usize],
-                    Input::Qd => qd[i as usize],
-                    Input::Qdd => qdd[i as usize],
-                    Input::Theta => theta[i as usize],
-                    _ => 0.0,
-                });
+                let values = merged
+                    .graph
+                    .evaluate(graph_inputs([&q, &qd, &qdd], theta.as_slice()));
                 let graph_tau: Vec<f64> = ids.iter().map(|&id| values[id as usize]).collect();
                 let oracle = rnea::inverse_dynamics(model, &q, &qd, &qdd);
                 let e = rel_err_slice(&graph_tau, oracle.as_slice());

@@ -274,7 +274,7 @@ pub fn base_reduced_fewest_agrees(
     seed: u8,
 ) -> Result<dynreg_codegen::symbolic::ThetaEntry, TestCaseError> {
     use dynreg_codegen::columns::column_set;
-    use dynreg_codegen::expr::{Id, Input};
+    use dynreg_codegen::expr::Id;
     use dynreg_codegen::generate::{Form, SlideFrames, build_symbolic};
     use dynreg_codegen::params::{ParamKind, ParamLayout};
     use dynreg_codegen::{Columns, dynamics, rnea};
@@ -287,13 +287,9 @@ pub fn base_reduced_fewest_agrees(
     let n = model.dof();
     let rest = vec![0.0; n];
     for (q, qd, qdd) in states(n, 3, seed) {
-        let values = sym.graph.evaluate(|kind, i| match kind {
-            Input::Q => q[i as usize],
-            Input::Qd => qd[i as usize],
-            Input::Qdd => qdd[i as usize],
-            Input::Theta => set.nominal[i as usize],
-            _ => 0.0,
-        });
+        let values = sym
+            .graph
+            .evaluate(graph_inputs([&q, &qd, &qdd], &set.nominal));
         let read = |ids: &[Id]| -> Vec<f64> { ids.iter().map(|&id| values[id as usize]).collect() };
         let h = dynamics::mass_matrix(model, &q);
         let checks = [
@@ -344,4 +340,19 @@ pub fn make_parallel(model: &mut Model, j: usize, sense: f64, turn: f64) {
         });
     let about = nalgebra::UnitQuaternion::from_axis_angle(&model.joints[p].axis, turn);
     model.joints[j].origin.rotation = about * align;
+}
+
+/// The expression graph's inputs at a state and θ (the other inputs zero).
+pub fn graph_inputs<'a>(
+    [q, qd, qdd]: [&'a [f64]; 3],
+    theta: &'a [f64],
+) -> impl Fn(dynreg_codegen::expr::Input, u32) -> f64 + 'a {
+    use dynreg_codegen::expr::Input;
+    move |kind, i| match kind {
+        Input::Q => q[i as usize],
+        Input::Qd => qd[i as usize],
+        Input::Qdd => qdd[i as usize],
+        Input::Theta => theta[i as usize],
+        _ => 0.0,
+    }
 }
