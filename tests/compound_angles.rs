@@ -141,15 +141,11 @@ proptest! {
     #[test]
     fn routes_agree_on_dh_chains(
         (_, mut model) in dh_model_strategy(6),
-        senses in prop::collection::vec(prop_oneof![2 => Just(1.0), 1 => Just(-1.0), 1 => Just(0.0)], 6),
+        senses in senses_strategy(6, true),
         turns in prop::collection::vec(-3.0f64..3.0, 6),
         seed in any::<u8>(),
     ) {
-        for j in 1..model.dof() {
-            if senses[j] != 0.0 {
-                make_parallel(&mut model, j, senses[j], turns[j]);
-            }
-        }
+        make_parallel(&mut model, &senses, |j| turns[j]);
         routes_agree(&model, seed)?;
     }
 
@@ -157,15 +153,11 @@ proptest! {
     #[test]
     fn routes_agree_on_urdf_trees(
         (_, mut model) in urdf_model_strategy(7),
-        senses in prop::collection::vec(prop_oneof![2 => Just(1.0), 1 => Just(-1.0), 1 => Just(0.0)], 7),
+        senses in senses_strategy(7, true),
         turns in prop::collection::vec(-3.0f64..3.0, 7),
         seed in any::<u8>(),
     ) {
-        for j in 0..model.dof() {
-            if senses[j] != 0.0 {
-                make_parallel(&mut model, j, senses[j], turns[j]);
-            }
-        }
+        make_parallel(&mut model, &senses, |j| turns[j]);
         routes_agree(&model, seed)?;
     }
 
@@ -173,15 +165,11 @@ proptest! {
     #[test]
     fn forced_route_graphs_on_parallel_trees(
         (_, model) in urdf_model_strategy(6),
-        senses in prop::collection::vec(prop_oneof![2 => Just(1.0), 1 => Just(-1.0), 1 => Just(0.0)], 6),
+        senses in senses_strategy(6, true),
         seed in any::<u8>(),
     ) {
         let mut model = model.rigid_only();
-        for (j, &sense) in senses.iter().enumerate().take(model.dof()) {
-            if sense != 0.0 {
-                make_parallel(&mut model, j, sense, 0.4 * j as f64);
-            }
-        }
+        make_parallel(&mut model, &senses, |j| 0.4 * j as f64);
         forced_route_graph_agrees(&model, seed)?;
     }
 
@@ -190,13 +178,11 @@ proptest! {
     #[test]
     fn base_reduced_modules_with_parallel_joints(
         (_, model) in dh_model_strategy(5),
-        senses in prop::collection::vec(prop_oneof![2 => Just(1.0), 1 => Just(-1.0)], 5),
+        senses in senses_strategy(5, false),
         seed in any::<u8>(),
     ) {
         let mut model = model.rigid_only();
-        for (j, &sense) in senses.iter().enumerate().take(model.dof()).skip(1) {
-            make_parallel(&mut model, j, sense, 0.3 * j as f64);
-        }
+        make_parallel(&mut model, &senses, |j| 0.3 * j as f64);
         base_reduced_fewest_agrees(&model, seed)?;
     }
 }

@@ -491,15 +491,11 @@ proptest! {
     #[test]
     fn graph_interpreter_on_parallel_dh(
         (text, model) in dh_model_strategy(5),
-        senses in prop::collection::vec(prop_oneof![2 => Just(1.0), 1 => Just(-1.0), 1 => Just(0.0)], 5),
+        senses in senses_strategy(5, true),
         seed in any::<u8>(),
     ) {
         let mut model = model.rigid_only();
-        for (j, &sense) in senses.iter().enumerate().take(model.dof()).skip(1) {
-            if sense != 0.0 {
-                make_parallel(&mut model, j, sense, 0.2 * j as f64);
-            }
-        }
+        make_parallel(&mut model, &senses, |j| 0.2 * j as f64);
         let layout = ParamLayout::new(ParamKind::Ten, false);
         let theta = layout.nominal(&model);
         for (q, qd, qdd) in states(model.dof(), 2, seed) {

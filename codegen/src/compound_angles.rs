@@ -22,11 +22,13 @@
 //!   σ a_j · n` (joint `j`'s own moment torque), and the grandparent takes
 //!   `R M`.
 //!
-//! Each is exact; the generator takes this route where it costs fewer
+//! The adaptation product `Yᵀ s` of a fused kernel moves the same way (its
+//! `u`'s angular part `Rᵀ u_pp + (σ s_p + s_j) a_j`). Each is exact; the
+//! generator takes this route joint by joint where it costs fewer
 //! operations, like slid frames ([`crate::frame_slide::SlideFrames`]): the
 //! PUMA 560's base-reduced inverse dynamics in its fewest-operations form
-//! goes from 317 to 309 operations (docs/performance.md, "Compound angles
-//! of parallel joints").
+//! goes from 317 to 304 operations, by default from 353 to 307
+//! (docs/performance.md, "Compound angles of parallel joints").
 
 use nalgebra::{Matrix3, Vector3};
 

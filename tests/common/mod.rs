@@ -321,9 +321,20 @@ pub fn base_reduced_fewest_agrees(
     Ok(sym.regrouped.tau)
 }
 
-/// Makes joint `j`'s axis parallel (`sense` +1) or antiparallel (−1) to its
-/// parent's, keeping the joint origin's rotation about that axis.
-pub fn make_parallel(model: &mut Model, j: usize, sense: f64, turn: f64) {
+/// Makes every joint `j` with a nonzero `senses[j]` parallel (+1) or
+/// antiparallel (−1) to its parent's axis (roots stay), its origin then
+/// turned by `turn(j)` about that axis.
+pub fn make_parallel(model: &mut Model, senses: &[f64], turn: impl Fn(usize) -> f64) {
+    for (j, &sense) in senses.iter().enumerate().take(model.dof()) {
+        if sense != 0.0 {
+            align_to_parent(model, j, sense, turn(j));
+        }
+    }
+}
+
+/// Joint `j`'s axis along `sense` times its parent's, the origin's rotation
+/// then turned by `turn` about the parent's axis.
+fn align_to_parent(model: &mut Model, j: usize, sense: f64, turn: f64) {
     let Some(p) = model.joints[j].parent else {
         return;
     };
@@ -331,8 +342,10 @@ pub fn make_parallel(model: &mut Model, j: usize, sense: f64, turn: f64) {
     let a_j = model.joints[j].axis.into_inner();
     let align =
         nalgebra::UnitQuaternion::rotation_between(&a_j, &(a_p * sense)).unwrap_or_else(|| {
-            // a_j = −σ a_p: half a turn about any axis across it.
-            let across = a_j.cross(&Vector3::x()) + a_j.cross(&Vector3::y());
+            // a_j = −σ a_p: half a turn about an axis across it (crossed
+            // with the frame axis it leans on least).
+            let least = a_j.iamin();
+            let across = a_j.cross(&Vector3::ith(least, 1.0));
             nalgebra::UnitQuaternion::from_axis_angle(
                 &nalgebra::Unit::new_normalize(across),
                 std::f64::consts::PI,
@@ -340,6 +353,16 @@ pub fn make_parallel(model: &mut Model, j: usize, sense: f64, turn: f64) {
         });
     let about = nalgebra::UnitQuaternion::from_axis_angle(&model.joints[p].axis, turn);
     model.joints[j].origin.rotation = about * align;
+}
+
+/// Senses for [`make_parallel`] of `n` joints: parallel twice as often as
+/// antiparallel, and with `keep` some joints left as they are.
+pub fn senses_strategy(n: usize, keep: bool) -> impl Strategy<Value = Vec<f64>> {
+    let keep_weight = u32::from(keep);
+    prop::collection::vec(
+        prop_oneof![2 => Just(1.0), 1 => Just(-1.0), keep_weight => Just(0.0)],
+        n,
+    )
 }
 
 /// The expression graph's inputs at a state and θ (the other inputs zero).
